@@ -1,0 +1,8 @@
+//! Contact physics: the restitution -> stiffness/damping formulas shared by every code, the
+//! per-pair table derived from a scene, and the force laws of the native engine.
+
+pub mod formulas;
+mod table;
+
+pub use formulas::{normal_coefficients, NormalCoefficients};
+pub use table::{ContactTable, PairKind, PairParams};

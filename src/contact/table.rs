@@ -1,0 +1,154 @@
+//! The per-pair contact table derived from a scene: what every code is handed.
+
+use super::formulas::{normal_coefficients, verlet_stability_limit, FormulaError};
+use crate::scene::{ContactSpec, NormalForceSetting, PairSpec, Scene};
+
+/// The kinds of contact a scene can contain.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PairKind {
+    LowerLower,
+    LowerTracer,
+    LowerPlate,
+    TracerPlate,
+    LowerWall,
+    TracerWall,
+    TracerFloor,
+}
+
+impl PairKind {
+    /// All kinds, in table order.
+    pub const ALL: [PairKind; 7] = [
+        PairKind::LowerLower,
+        PairKind::LowerTracer,
+        PairKind::LowerPlate,
+        PairKind::TracerPlate,
+        PairKind::LowerWall,
+        PairKind::TracerWall,
+        PairKind::TracerFloor,
+    ];
+
+    /// The scene field (`contact.<name>`) that sets this pair.
+    pub fn field(self) -> &'static str {
+        match self {
+            PairKind::LowerLower => "lower_lower",
+            PairKind::LowerTracer => "lower_tracer",
+            PairKind::LowerPlate => "lower_plate",
+            PairKind::TracerPlate => "tracer_plate",
+            PairKind::LowerWall => "lower_wall",
+            PairKind::TracerWall => "tracer_wall",
+            PairKind::TracerFloor => "tracer_floor",
+        }
+    }
+}
+
+/// Derived parameters of one pair kind; SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairParams {
+    /// Effective mass m_eff (kg): m1 m2 / (m1 + m2); m of the sphere against a wall, the plate,
+    /// the floor or a frozen (kinematic) lower sphere.
+    pub m_eff: f64,
+    /// Normal stiffness k_n (N/m).
+    pub kn: f64,
+    /// Normal damping gamma_n (N s/m).
+    pub gamma_n: f64,
+    /// Tangential stiffness k_t = ratio k_n (N/m).
+    pub kt: f64,
+    /// Tangential damping gamma_t = ratio gamma_n (N s/m).
+    pub gamma_t: f64,
+    /// Coulomb coefficient mu.
+    pub mu: f64,
+    /// The set restitution e.
+    pub restitution: f64,
+}
+
+/// Contact parameters for every pair kind of a scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactTable {
+    pub setting: NormalForceSetting,
+    /// Collision time t_c (s).
+    pub collision_time: f64,
+    params: [PairParams; 7],
+}
+
+impl ContactTable {
+    /// Derives the table; an error names the scene field at fault.
+    pub fn from_scene(scene: &Scene) -> Result<ContactTable, (String, FormulaError)> {
+        let m_lower = scene.species.lower.mass();
+        let m_tracer = scene.species.tracer.mass();
+        let frozen = scene.lower_layer.frozen;
+        let c = &scene.contact;
+        let mut params = [None; 7];
+        for (slot, kind) in params.iter_mut().zip(PairKind::ALL) {
+            let spec = c.pair(kind);
+            let m_eff = match kind {
+                PairKind::LowerLower => 0.5 * m_lower,
+                PairKind::LowerTracer if frozen => m_tracer,
+                PairKind::LowerTracer => m_lower * m_tracer / (m_lower + m_tracer),
+                PairKind::LowerPlate | PairKind::LowerWall => m_lower,
+                PairKind::TracerPlate | PairKind::TracerWall | PairKind::TracerFloor => m_tracer,
+            };
+            let field = format!("contact.{}.restitution", kind.field());
+            let n = normal_coefficients(spec.restitution, c.collision_time, m_eff, c.normal_force)
+                .map_err(|e| (field, e))?;
+            *slot = Some(PairParams {
+                m_eff,
+                kn: n.kn,
+                gamma_n: n.gamma_n,
+                kt: c.tangential_stiffness_ratio * n.kn,
+                gamma_t: c.tangential_damping_ratio * n.gamma_n,
+                mu: spec.friction,
+                restitution: spec.restitution,
+            });
+        }
+        Ok(ContactTable {
+            setting: c.normal_force,
+            collision_time: c.collision_time,
+            params: params.map(|p| p.expect("every kind filled")),
+        })
+    }
+
+    /// Parameters of one pair kind.
+    pub fn get(&self, kind: PairKind) -> &PairParams {
+        &self.params[kind as usize]
+    }
+
+    /// Largest stable velocity-Verlet step (s) over all pairs, normal and tangential, and the
+    /// pair that sets it. The tangential oscillation of a solid sphere has effective mass
+    /// 2/7 m_eff (rolling couples translation and rotation).
+    pub fn stability_limit(&self) -> (f64, PairKind) {
+        PairKind::ALL
+            .iter()
+            .map(|&kind| {
+                let p = self.get(kind);
+                let normal = verlet_stability_limit(p.kn, p.gamma_n, p.m_eff);
+                let tangential = if p.mu > 0.0 && p.kt > 0.0 {
+                    verlet_stability_limit(p.kt, p.gamma_t, p.m_eff * 2.0 / 7.0)
+                } else {
+                    f64::INFINITY
+                };
+                (normal.min(tangential), kind)
+            })
+            .fold((f64::INFINITY, PairKind::LowerLower), |a, b| {
+                if b.0 < a.0 {
+                    b
+                } else {
+                    a
+                }
+            })
+    }
+}
+
+impl ContactSpec {
+    /// The scene's restitution and friction for one pair kind.
+    pub fn pair(&self, kind: PairKind) -> &PairSpec {
+        match kind {
+            PairKind::LowerLower => &self.lower_lower,
+            PairKind::LowerTracer => &self.lower_tracer,
+            PairKind::LowerPlate => &self.lower_plate,
+            PairKind::TracerPlate => &self.tracer_plate,
+            PairKind::LowerWall => &self.lower_wall,
+            PairKind::TracerWall => &self.tracer_wall,
+            PairKind::TracerFloor => &self.tracer_floor,
+        }
+    }
+}

@@ -1,0 +1,9 @@
+//! bilayer: a DEM of one tracer on a vibrated granular monolayer, and a harness that runs the
+//! same scene in LIGGGHTS and YADE and compares their velocity statistics.
+//!
+//! The pipeline: [`scene`] (one validated description) -> a code ([`dem`] native,
+//! [`codes::liggghts`], [`codes::yade`]) -> [`trajectory`] frames -> [`stats`].
+
+pub mod contact;
+pub mod scene;
+pub mod trajectory;

@@ -1,0 +1,301 @@
+//! The scene's data model. Every quantity is SI; each field's doc gives its unit.
+
+use serde::{Deserialize, Serialize};
+
+/// A complete, code-independent description of one simulation case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Short name used in file names and tables.
+    pub name: String,
+    /// One line saying what the case is.
+    #[serde(default)]
+    pub description: String,
+    /// Seed of the portable RNG (ChaCha8) used for the initial placement; run k of an ensemble
+    /// uses stream k of this seed.
+    pub seed: u64,
+    /// Gravitational acceleration g along -z (m/s^2).
+    pub gravity: f64,
+    pub geometry: Geometry,
+    pub drive: Drive,
+    pub species: SpeciesTable,
+    pub lower_layer: LowerLayer,
+    pub contact: ContactSpec,
+    pub virtual_floor: VirtualFloor,
+    pub time: TimeSpec,
+    pub sampling: Sampling,
+}
+
+/// The horizontal boundary of the cell. The plate is the plane z = z_p(t) in every case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Geometry {
+    /// A circular cell centred on the origin with a cylindrical side wall that moves with the
+    /// plate. Open top.
+    Circular {
+        /// Inner radius R of the side wall (m).
+        radius: f64,
+    },
+    /// A rectangular box [0, lx) x [0, ly), periodic in x and y, no side wall. Open top.
+    Periodic {
+        /// Period along x (m).
+        lx: f64,
+        /// Period along y (m).
+        ly: f64,
+    },
+}
+
+/// Sinusoidal plate motion z_p(t) = A sin(2 pi f t + phase).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Drive {
+    /// Shaking frequency f (Hz).
+    pub frequency: f64,
+    /// Dimensionless rms acceleration Gamma_rms = A_rms (2 pi f)^2 / g; peak amplitude
+    /// A = sqrt(2) A_rms.
+    pub gamma_rms: f64,
+    /// Phase of the plate at t = 0 (rad).
+    #[serde(default)]
+    pub phase: f64,
+    /// The frame the equations of motion are integrated in.
+    #[serde(default)]
+    pub frame: Frame,
+}
+
+/// Lab frame: the plate, wall and floor move. Plate frame: they are static and gravity is
+/// g_eff(t) = g - A w^2 sin(w t + phase) (the rigid cell's rest frame). Horizontal positions
+/// and velocities are identical in both frames; z and vz are plate-relative in the plate frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Frame {
+    #[default]
+    Lab,
+    Plate,
+}
+
+/// The two species of the bilayer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeciesTable {
+    /// Spheres of the lower layer (steel in the paper).
+    pub lower: Species,
+    /// The single upper-layer tracer (Delrin in the paper).
+    pub tracer: Species,
+}
+
+/// One species of sphere.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Species {
+    /// Diameter d (m).
+    pub diameter: f64,
+    /// Mass density rho (kg/m^3); mass m = rho pi d^3 / 6.
+    pub density: f64,
+}
+
+impl Species {
+    /// Radius d/2 (m).
+    pub fn radius(&self) -> f64 {
+        0.5 * self.diameter
+    }
+    /// Mass m = rho pi d^3 / 6 (kg).
+    pub fn mass(&self) -> f64 {
+        self.density * std::f64::consts::PI * self.diameter.powi(3) / 6.0
+    }
+    /// Moment of inertia of a solid sphere, 2/5 m r^2 (kg m^2).
+    pub fn inertia(&self) -> f64 {
+        0.4 * self.mass() * self.radius().powi(2)
+    }
+}
+
+/// How the lower layer starts and whether it moves.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LowerLayer {
+    pub arrangement: Arrangement,
+    /// A frozen layer moves rigidly with the plate (kinematic) and is never integrated.
+    #[serde(default)]
+    pub frozen: bool,
+}
+
+/// Initial arrangement of the lower layer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Arrangement {
+    /// `count` spheres placed at random without overlap, stacked in as many layers as needed
+    /// (one layer cannot reach coverage 0.73 by random placement), then settled by the run's
+    /// settle phase.
+    Random {
+        /// Number of lower spheres.
+        count: usize,
+    },
+    /// A hexagonal lattice of `nx` x `ny` spheres, resting on the plate. Rows run along x with
+    /// spacing `spacing` (m); row separation spacing sqrt(3)/2; odd rows shifted by half a
+    /// spacing. In a periodic box the box must hold the lattice exactly.
+    Hexagonal {
+        /// Spheres per row.
+        nx: usize,
+        /// Rows (even in a periodic box).
+        ny: usize,
+        /// Centre-to-centre distance within a row (m); at least the lower diameter.
+        spacing: f64,
+    },
+}
+
+/// Whether the total normal force may become attractive at the end of a contact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NormalForceSetting {
+    /// F_n = k_n delta + gamma_n d(delta)/dt may become negative (the textbook model).
+    Attractive,
+    /// F_n = max(0, k_n delta + gamma_n d(delta)/dt); the contact ends when the force vanishes.
+    Clipped,
+}
+
+/// The contact model and its per-pair parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// Normal-force setting; k_n and gamma_n are derived for it so the set restitution comes out.
+    pub normal_force: NormalForceSetting,
+    /// Duration of a binary collision t_c (s), the same for every pair; fixes the stiffness.
+    pub collision_time: f64,
+    /// Tangential stiffness ratio k_t / k_n (dimensionless).
+    pub tangential_stiffness_ratio: f64,
+    /// Tangential damping ratio gamma_t / gamma_n (dimensionless).
+    pub tangential_damping_ratio: f64,
+    /// Lower sphere with lower sphere.
+    pub lower_lower: PairSpec,
+    /// Lower sphere with the tracer.
+    pub lower_tracer: PairSpec,
+    /// Lower sphere with the plate.
+    pub lower_plate: PairSpec,
+    /// Tracer with the plate.
+    pub tracer_plate: PairSpec,
+    /// Lower sphere with the side wall (circular cells).
+    pub lower_wall: PairSpec,
+    /// Tracer with the side wall (circular cells).
+    pub tracer_wall: PairSpec,
+    /// Tracer with the virtual floor.
+    pub tracer_floor: PairSpec,
+}
+
+/// Material parameters of one pair.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairSpec {
+    /// Normal coefficient of restitution e, in (0, 1].
+    pub restitution: f64,
+    /// Coulomb friction coefficient mu >= 0: |F_t| <= mu |F_n|.
+    pub friction: f64,
+}
+
+/// The tracer-only plane that stands for the dimers' connecting rods.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VirtualFloor {
+    pub enabled: bool,
+    /// The tracer touches the floor when its centre is less than `height_factor` d_tracer above
+    /// the plate: the plane sits at z_p + (height_factor - 1/2) d_tracer. Paper: 0.93.
+    pub height_factor: f64,
+}
+
+/// Time step and run phases.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// Time step as a fraction of the collision time: dt = t_c / steps_per_collision.
+    /// Exactly one of `steps_per_collision` and `dt` is given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps_per_collision: Option<f64>,
+    /// Absolute time step (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
+    /// Settling time with the plate shaking, not recorded (s).
+    pub settle: f64,
+    /// Further unrecorded time to forget the initial state (s).
+    pub transient: f64,
+    /// Recorded time (s).
+    pub sample: f64,
+}
+
+/// How the camera samples the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sampling {
+    /// Camera frame rate (1/s). The frame stride is round(1 / (fps dt)) steps; the actual frame
+    /// interval stride * dt is used for velocities and reported.
+    pub fps: f64,
+    /// Radial cuts r/R: samples whose particle centre lies within r of the cell centre
+    /// (circular cells only; the full cell is always reported as well).
+    pub radial_cuts: Vec<f64>,
+    /// Width of the velocity histogram bins (m/s); pdfs are rebinned in v/sigma on output.
+    pub pdf_bin_width: f64,
+}
+
+impl Drive {
+    /// Angular frequency w = 2 pi f (rad/s).
+    pub fn omega(&self) -> f64 {
+        2.0 * std::f64::consts::PI * self.frequency
+    }
+    /// Peak amplitude A = sqrt(2) Gamma_rms g / w^2 (m).
+    pub fn amplitude(&self, gravity: f64) -> f64 {
+        std::f64::consts::SQRT_2 * self.gamma_rms * gravity / self.omega().powi(2)
+    }
+}
+
+impl Scene {
+    /// The time step dt (s).
+    pub fn dt(&self) -> f64 {
+        match (self.time.dt, self.time.steps_per_collision) {
+            (Some(dt), _) => dt,
+            (None, Some(n)) => self.contact.collision_time / n,
+            (None, None) => f64::NAN, // refused by validation
+        }
+    }
+
+    /// Steps between camera frames, round(1 / (fps dt)), at least 1.
+    pub fn frame_stride(&self) -> u64 {
+        ((1.0 / (self.sampling.fps * self.dt())).round() as u64).max(1)
+    }
+
+    /// The actual interval between recorded frames, stride * dt (s).
+    pub fn frame_interval(&self) -> f64 {
+        self.frame_stride() as f64 * self.dt()
+    }
+
+    /// Number of steps of a phase of duration `seconds`, rounded to whole frames.
+    pub fn steps_for(&self, seconds: f64) -> u64 {
+        let stride = self.frame_stride();
+        ((seconds / self.dt() / stride as f64).round() as u64) * stride
+    }
+
+    /// Number of lower-layer spheres.
+    pub fn lower_count(&self) -> usize {
+        match self.lower_layer.arrangement {
+            Arrangement::Random { count } => count,
+            Arrangement::Hexagonal { nx, ny, .. } => nx * ny,
+        }
+    }
+
+    /// Radius R of a circular cell (m), or None in a periodic box.
+    pub fn cell_radius(&self) -> Option<f64> {
+        match self.geometry {
+            Geometry::Circular { radius } => Some(radius),
+            Geometry::Periodic { .. } => None,
+        }
+    }
+
+    /// Periods (lx, ly) of a periodic box (m), or None in a circular cell.
+    pub fn periods(&self) -> Option<(f64, f64)> {
+        match self.geometry {
+            Geometry::Periodic { lx, ly } => Some((lx, ly)),
+            Geometry::Circular { .. } => None,
+        }
+    }
+
+    /// Height of the virtual floor's plane above the plate, (h - 1/2) d_tracer (m).
+    pub fn floor_offset(&self) -> f64 {
+        (self.virtual_floor.height_factor - 0.5) * self.species.tracer.diameter
+    }
+}

@@ -1,0 +1,3 @@
+//! One integration-test binary (links once); each module is one area of the suite.
+
+mod scene_files;
