@@ -4,6 +4,7 @@
 //! The pipeline: [`scene`] (one validated description) -> a code ([`dem`] native,
 //! [`codes::liggghts`], [`codes::yade`]) -> [`trajectory`] frames -> [`stats`].
 
+pub mod codes;
 pub mod contact;
 pub mod scene;
 pub mod trajectory;

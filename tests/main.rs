@@ -1,3 +1,4 @@
 //! One integration-test binary (links once); each module is one area of the suite.
 
 mod scene_files;
+mod support;

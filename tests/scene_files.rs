@@ -1,6 +1,6 @@
 //! Presets load, validate and place their spheres; bad scenes are refused naming the field.
 
-use bilayer::scene::{placement, presets, Scene};
+use bilayer::scene::{placement, presets};
 
 #[test]
 fn every_preset_loads_and_places_without_overlap() {

@@ -1,0 +1,1 @@
+//! LIGGGHTS 3.8.0: deck generation, running the Debian binary, dump parsing.

@@ -1,0 +1,183 @@
+//! Finding and running an external code's binary, with a wall-clock limit and its output kept.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// An external code as the user's machine provides it.
+#[derive(Debug, Clone, Copy)]
+pub struct ExternalCode {
+    /// Human name, e.g. "LIGGGHTS".
+    pub name: &'static str,
+    /// Executable looked up on PATH, e.g. "liggghts".
+    pub executable: &'static str,
+    /// Environment variable that overrides the executable's path, e.g. "BILAYER_LIGGGHTS".
+    pub override_var: &'static str,
+    /// Debian package that provides it.
+    pub debian_package: &'static str,
+}
+
+/// Why an external run gave no usable output.
+#[derive(Debug, thiserror::Error)]
+pub enum ExternalError {
+    #[error(
+        "{name} not found: no `{executable}` on PATH and {override_var} is not set; install it \
+         with `sudo apt-get install {package}` (Debian/Ubuntu) or set {override_var} to the binary"
+    )]
+    Missing {
+        name: &'static str,
+        executable: &'static str,
+        override_var: &'static str,
+        package: &'static str,
+    },
+    #[error("{override_var} = {path} is not an executable file")]
+    BadOverride {
+        override_var: &'static str,
+        path: String,
+    },
+    #[error("could not start {name} ({path}): {message}")]
+    Spawn {
+        name: &'static str,
+        path: String,
+        message: String,
+    },
+    #[error("{name} was killed after the time limit of {limit_s} s; its log is {log}")]
+    TimedOut {
+        name: &'static str,
+        limit_s: f64,
+        log: String,
+    },
+    #[error("{name} failed: {detail}; its log is {log}")]
+    Failed {
+        name: &'static str,
+        detail: String,
+        log: String,
+    },
+}
+
+/// What a finished run left behind.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// Exit status code (None if killed by a signal).
+    pub status: Option<i32>,
+    /// Everything the code printed on stdout.
+    pub stdout: String,
+    /// Everything the code printed on stderr.
+    pub stderr: String,
+    /// Wall time of the process as seen from here (s); prefer the code's own timer where it has one.
+    pub wall_seconds: f64,
+    /// File holding stdout then stderr, kept for the user.
+    pub log_path: PathBuf,
+}
+
+impl ExternalCode {
+    /// The binary to run: `$override_var` if set, else `executable` on PATH.
+    pub fn locate(&self) -> Result<PathBuf, ExternalError> {
+        if let Some(path) = std::env::var_os(self.override_var) {
+            let path = PathBuf::from(path);
+            return if path.is_file() {
+                Ok(path)
+            } else {
+                Err(ExternalError::BadOverride {
+                    override_var: self.override_var,
+                    path: path.display().to_string(),
+                })
+            };
+        }
+        let path_var = std::env::var_os("PATH").unwrap_or_default();
+        std::env::split_paths(&path_var)
+            .map(|dir| dir.join(self.executable))
+            .find(|candidate| candidate.is_file())
+            .ok_or(ExternalError::Missing {
+                name: self.name,
+                executable: self.executable,
+                override_var: self.override_var,
+                package: self.debian_package,
+            })
+    }
+
+    /// Runs `binary args` in `dir` with no stdin, killing it after `limit`. The combined output
+    /// is written to `dir/<log_name>`. A non-zero exit is *not* an error here: the caller reads
+    /// the log to say what went wrong in the code's own words.
+    pub fn run(
+        &self,
+        binary: &Path,
+        args: &[&str],
+        dir: &Path,
+        limit: Duration,
+        log_name: &str,
+    ) -> Result<RunOutput, ExternalError> {
+        let start = Instant::now();
+        let mut child = Command::new(binary)
+            .args(args)
+            .current_dir(dir)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .map_err(|e| ExternalError::Spawn {
+                name: self.name,
+                path: binary.display().to_string(),
+                message: e.to_string(),
+            })?;
+        let stdout_reader = spawn_reader(child.stdout.take());
+        let stderr_reader = spawn_reader(child.stderr.take());
+        let log_path = dir.join(log_name);
+        let status = loop {
+            if let Some(status) = child.try_wait().map_err(|e| ExternalError::Spawn {
+                name: self.name,
+                path: binary.display().to_string(),
+                message: e.to_string(),
+            })? {
+                break status;
+            }
+            if start.elapsed() > limit {
+                let _ = child.kill();
+                let _ = child.wait();
+                let (out, err) = (join_reader(stdout_reader), join_reader(stderr_reader));
+                let _ = std::fs::write(&log_path, format!("{out}\n--- stderr ---\n{err}"));
+                return Err(ExternalError::TimedOut {
+                    name: self.name,
+                    limit_s: limit.as_secs_f64(),
+                    log: log_path.display().to_string(),
+                });
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        let (stdout, stderr) = (join_reader(stdout_reader), join_reader(stderr_reader));
+        let _ = std::fs::write(&log_path, format!("{stdout}\n--- stderr ---\n{stderr}"));
+        Ok(RunOutput {
+            status: status.code(),
+            stdout,
+            stderr,
+            wall_seconds: start.elapsed().as_secs_f64(),
+            log_path,
+        })
+    }
+}
+
+type Reader = Option<std::thread::JoinHandle<String>>;
+
+fn spawn_reader<R: std::io::Read + Send + 'static>(stream: Option<R>) -> Reader {
+    stream.map(|mut s| {
+        std::thread::spawn(move || {
+            let mut bytes = Vec::new();
+            let _ = s.read_to_end(&mut bytes);
+            String::from_utf8_lossy(&bytes).into_owned()
+        })
+    })
+}
+
+fn join_reader(reader: Reader) -> String {
+    reader.and_then(|h| h.join().ok()).unwrap_or_default()
+}
+
+/// The installed Debian package version, e.g. "3.8.0+repack1-9+b2", if dpkg knows it.
+pub fn debian_version(package: &str) -> Option<String> {
+    let out = Command::new("dpkg-query")
+        .args(["-W", "-f=${Version}", package])
+        .output()
+        .ok()?;
+    let v = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    (out.status.success() && !v.is_empty()).then_some(v)
+}
