@@ -2,6 +2,7 @@
 //! per-pair table derived from a scene, and the force laws of the native engine.
 
 pub mod formulas;
+pub mod impact;
 mod table;
 
 pub use formulas::{normal_coefficients, NormalCoefficients};
