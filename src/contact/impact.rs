@@ -21,7 +21,7 @@ pub struct ImpactSetup {
     pub mass1: f64,
     /// Radius of sphere 2 (m); None for a flat immovable wall.
     pub radius2: Option<f64>,
-    /// Mass of sphere 2 (kg); ignored for a wall.
+    /// Mass of sphere 2 (kg); infinite for a wall or a frozen sphere.
     pub mass2: f64,
     /// Normal approach speed (m/s), > 0.
     pub normal_speed: f64,
@@ -69,7 +69,11 @@ impl ImpactSetup {
             radius1: s1.radius(),
             mass1: s1.mass(),
             radius2: s2.map(|s| s.radius()),
-            mass2: s2.map_or(f64::INFINITY, |s| s.mass()),
+            // A frozen lower sphere is kinematic: infinitely heavy, like a wall.
+            mass2: match s2 {
+                Some(s) if !(kind == PairKind::LowerTracer && scene.lower_layer.frozen) => s.mass(),
+                _ => f64::INFINITY,
+            },
             normal_speed,
             tangential_speed,
             dt: scene.dt(),
