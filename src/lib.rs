@@ -6,5 +6,6 @@
 
 pub mod codes;
 pub mod contact;
+pub mod dem;
 pub mod scene;
 pub mod trajectory;

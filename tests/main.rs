@@ -1,4 +1,6 @@
 //! One integration-test binary (links once); each module is one area of the suite.
 
+mod native_impacts;
+mod native_physics;
 mod scene_files;
 mod support;

@@ -3,7 +3,9 @@
 
 pub mod formulas;
 pub mod impact;
+pub mod normal;
 mod table;
+pub mod tangential;
 
 pub use formulas::{normal_coefficients, NormalCoefficients};
 pub use table::{ContactTable, PairKind, PairParams};

@@ -211,12 +211,27 @@ pub struct TimeSpec {
     /// Absolute time step (s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dt: Option<f64>,
+    /// Time-integration scheme of the native engine (LIGGGHTS and YADE always use plain
+    /// velocity Verlet).
+    #[serde(default)]
+    pub integrator: Integrator,
     /// Settling time with the plate shaking, not recorded (s).
     pub settle: f64,
     /// Further unrecorded time to forget the initial state (s).
     pub transient: f64,
     /// Recorded time (s).
     pub sample: f64,
+}
+
+/// The native engine's scheme: velocity Verlet (kick-drift-kick, as LIGGGHTS and YADE), with
+/// the normal force evaluated at the step, or with the contact's start and end resolved
+/// within the step ([`crate::contact::normal::OnsetResolved`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    #[default]
+    VelocityVerlet,
+    OnsetResolved,
 }
 
 /// How the camera samples the run.

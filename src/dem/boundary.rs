@@ -1,0 +1,98 @@
+//! The horizontal boundary, a type parameter of the engine: a circular side wall, or periodic
+//! x/y with minimum image. A periodic box has no side wall and a circular cell no wrapping.
+
+use super::vec3::V3;
+
+/// Horizontal topology of the cell.
+pub trait Boundary: Copy + Send + Sync + 'static {
+    /// Whether spheres meet a cylindrical side wall.
+    const HAS_SIDE_WALL: bool;
+    /// The separation vector a - b reduced by minimum image (m).
+    fn separation(&self, d: V3) -> V3;
+    /// Puts a position back into the primary cell.
+    fn wrap(&self, p: &mut V3);
+    /// Radius of the side wall (m); infinite without one.
+    fn wall_radius(&self) -> f64;
+}
+
+/// A circular cell of radius `radius` (m) centred on the z axis.
+#[derive(Debug, Clone, Copy)]
+pub struct Circular {
+    /// Inner radius R of the side wall (m).
+    pub radius: f64,
+}
+
+/// A box [0, lx) x [0, ly) periodic in x and y.
+#[derive(Debug, Clone, Copy)]
+pub struct Periodic {
+    /// Period along x (m).
+    pub lx: f64,
+    /// Period along y (m).
+    pub ly: f64,
+}
+
+impl Boundary for Circular {
+    const HAS_SIDE_WALL: bool = true;
+    #[inline(always)]
+    fn separation(&self, d: V3) -> V3 {
+        d
+    }
+    #[inline(always)]
+    fn wrap(&self, _: &mut V3) {}
+    fn wall_radius(&self) -> f64 {
+        self.radius
+    }
+}
+
+impl Boundary for Periodic {
+    const HAS_SIDE_WALL: bool = false;
+    /// Both points lie in the primary cell, so one shift by a period suffices (and avoids
+    /// `round`, a library call on baseline x86-64).
+    #[inline(always)]
+    fn separation(&self, d: V3) -> V3 {
+        [
+            nearest_image(d[0], self.lx),
+            nearest_image(d[1], self.ly),
+            d[2],
+        ]
+    }
+    /// A particle moves far less than a period per step, so one shift suffices.
+    #[inline(always)]
+    fn wrap(&self, p: &mut V3) {
+        p[0] = into_period(p[0], self.lx);
+        p[1] = into_period(p[1], self.ly);
+    }
+    fn wall_radius(&self) -> f64 {
+        f64::INFINITY
+    }
+}
+
+/// d reduced to [-L/2, L/2] for |d| < 3L/2.
+#[inline(always)]
+fn nearest_image(d: f64, period: f64) -> f64 {
+    if d > 0.5 * period {
+        d - period
+    } else if d < -0.5 * period {
+        d + period
+    } else {
+        d
+    }
+}
+
+/// x put into [0, L) for -L <= x < 2L.
+#[inline(always)]
+fn into_period(x: f64, period: f64) -> f64 {
+    if x < 0.0 {
+        let y = x + period;
+        // x just below 0 rounds to exactly L.
+        if y >= period {
+            0.0
+        } else {
+            y
+        }
+    } else if x >= period {
+        x - period
+    } else {
+        x
+    }
+}

@@ -1,0 +1,297 @@
+//! The step loop: kick, drift, (rebuild neighbours), forces, kick, watch for blow-ups, record.
+//!
+//! `Engine<N, T, B>` is monomorphised over the normal law, the tangential law and the boundary,
+//! so a frictionless periodic scene runs a loop with no tangential, rotation or side-wall code.
+
+use super::boundary::Boundary;
+use super::forces::{self, Coefficients, Diagnostics, ForceParams, WallHistory};
+use super::integrator::{closing_kick, drift, half_kick};
+use super::neighbours::NeighbourList;
+use super::state::{Particles, TRACER};
+use super::walls::{PlateDrive, PlateState};
+use crate::contact::normal::NormalLaw;
+use crate::contact::tangential::TangentialLaw;
+use crate::contact::{ContactTable, PairKind};
+use crate::scene::{placement::Placement, Scene};
+use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
+use std::marker::PhantomData;
+
+/// A run that cannot go on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A particle's speed left the physical range or became NaN.
+    #[error(
+        "blow-up at step {step} (t = {time:.6} s): {species} particle {particle} reached speed \
+         {speed:.3e} m/s (limit {limit:.3e} m/s); reduce the time step (time.steps_per_collision) \
+         or check the contact parameters"
+    )]
+    Runaway {
+        step: u64,
+        time: f64,
+        particle: usize,
+        species: &'static str,
+        speed: f64,
+        limit: f64,
+    },
+    /// Two bodies overlap by more than the physical bound.
+    #[error(
+        "blow-up at step {step} (t = {time:.6} s): {species} particle {particle} overlaps {with} \
+         by {ratio:.3} of its radius (limit {limit}); the springs are too soft for this impact \
+         or the time step too large"
+    )]
+    Overlap {
+        step: u64,
+        time: f64,
+        particle: usize,
+        species: &'static str,
+        with: String,
+        ratio: f64,
+        limit: f64,
+    },
+}
+
+/// Largest overlap / radius before a contact counts as a blow-up.
+pub const OVERLAP_LIMIT: f64 = 0.5;
+
+/// The native engine for one scene.
+pub struct Engine<N: NormalLaw, T: TangentialLaw, B: Boundary> {
+    /// Particle state.
+    pub particles: Particles,
+    list: NeighbourList,
+    walls: WallHistory,
+    params: ForceParams,
+    boundary: B,
+    drive: PlateDrive,
+    dt: f64,
+    v_max: f64,
+    /// Steps taken so far; the time is `step * dt`.
+    pub step: u64,
+    diag: Diagnostics,
+    plate: PlateState,
+    laws: PhantomData<(N, T)>,
+}
+
+fn species_name(s: u8) -> &'static str {
+    if s == TRACER {
+        "tracer"
+    } else {
+        "lower"
+    }
+}
+
+impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
+    /// Sets up the engine from a validated scene and its placement.
+    pub fn new(
+        scene: &Scene,
+        placement: &Placement,
+        boundary: B,
+        lo: [f64; 2],
+        extent: [f64; 2],
+    ) -> Self {
+        let table = ContactTable::from_scene(scene).expect("validated scene");
+        let drive = PlateDrive::of(scene);
+        let particles = Particles::new(scene, placement, &drive);
+        let dt = scene.dt();
+        let c = |kind| Coefficients::for_step::<N>(table.get(kind), dt);
+        let params = ForceParams {
+            pair: [c(PairKind::LowerLower), c(PairKind::LowerTracer)],
+            plate: [c(PairKind::LowerPlate), c(PairKind::TracerPlate)],
+            side: [c(PairKind::LowerWall), c(PairKind::TracerWall)],
+            floor: scene
+                .virtual_floor
+                .enabled
+                .then(|| (c(PairKind::TracerFloor), scene.floor_offset())),
+        };
+        let r_max = scene
+            .species
+            .lower
+            .radius()
+            .max(scene.species.tracer.radius());
+        let d_low = scene.species.lower.diameter;
+        let frozen_travel =
+            if scene.lower_layer.frozen && scene.drive.frame == crate::scene::Frame::Lab {
+                2.0 * drive.amplitude
+            } else {
+                0.0
+            };
+        let skin = 0.15 * d_low + frozen_travel;
+        let periodic = !B::HAS_SIDE_WALL;
+        let n = particles.len();
+        let plate_speed = drive.amplitude * drive.omega;
+        // 100 times the larger of the plate speed, the free-fall speed over a diameter and 0.1 m/s.
+        let v_max = 100.0 * plate_speed.max((scene.gravity * d_low).sqrt()).max(0.1);
+        let mut engine = Engine {
+            particles,
+            list: NeighbourList::new(lo, extent, periodic, r_max, skin),
+            walls: WallHistory::new(n),
+            params,
+            boundary,
+            drive,
+            dt: scene.dt(),
+            v_max,
+            step: 0,
+            diag: Diagnostics {
+                overlap_limit: OVERLAP_LIMIT,
+                ..Diagnostics::default()
+            },
+            plate: drive.at(0.0),
+            laws: PhantomData,
+        };
+        engine
+            .list
+            .rebuild(&engine.particles, &engine.boundary, engine.plate.z);
+        engine.compute_forces();
+        engine
+    }
+
+    fn compute_forces(&mut self) {
+        forces::compute::<N, T, B>(
+            &mut self.particles,
+            &mut self.list,
+            &mut self.walls,
+            &self.params,
+            &self.boundary,
+            self.plate,
+            self.dt,
+            &mut self.diag,
+        );
+    }
+
+    /// Time of the current state (s), computed as step * dt so the plate phase stays exact.
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dt
+    }
+
+    /// Advances one step.
+    #[inline]
+    pub fn advance(&mut self) -> Result<(), SimError> {
+        let half = 0.5 * self.dt;
+        half_kick(&mut self.particles, half, self.plate.gravity_z, T::ACTIVE);
+        drift(&mut self.particles, self.dt, &self.boundary);
+        self.step += 1;
+        self.plate = self.drive.at(self.time());
+        if self
+            .list
+            .needs_rebuild(&self.particles, &self.boundary, self.plate.z)
+        {
+            self.list
+                .rebuild(&self.particles, &self.boundary, self.plate.z);
+        }
+        self.compute_forces();
+        let runaway = closing_kick(
+            &mut self.particles,
+            half,
+            self.plate.gravity_z,
+            T::ACTIVE,
+            self.v_max,
+        );
+        if let Some(fault) = self.diag.fault {
+            return Err(self.overlap_error(fault));
+        }
+        match runaway {
+            None => Ok(()),
+            Some(i) => Err(SimError::Runaway {
+                step: self.step,
+                time: self.time(),
+                particle: i,
+                species: species_name(self.particles.species[i]),
+                speed: crate::dem::vec3::norm2(self.particles.vel[i]).sqrt(),
+                limit: self.v_max,
+            }),
+        }
+    }
+
+    fn overlap_error(&self, fault: forces::OverlapFault) -> SimError {
+        let with = match fault.other {
+            Some(j) => format!("{} particle {j}", species_name(self.particles.species[j])),
+            None => "a wall".to_string(),
+        };
+        SimError::Overlap {
+            step: self.step,
+            time: self.time(),
+            particle: fault.particle,
+            species: species_name(self.particles.species[fault.particle]),
+            with,
+            ratio: fault.ratio,
+            limit: OVERLAP_LIMIT,
+        }
+    }
+
+    /// Largest overlap / radius seen so far.
+    pub fn max_overlap_ratio(&self) -> f64 {
+        self.diag.max_overlap_ratio
+    }
+
+    /// Number of neighbour-list builds so far.
+    pub fn list_builds(&self) -> u64 {
+        self.list.builds
+    }
+
+    /// Writes the current state into `frame` (scene order; frozen spheres at their moving
+    /// positions).
+    pub fn fill_frame(&self, frame: &mut Frame) {
+        let p = &self.particles;
+        frame.step = self.step;
+        frame.time = self.time();
+        frame.positions.clear();
+        frame.velocities.clear();
+        for i in 0..p.len() {
+            if i < p.first_mobile {
+                let x = p.pos[i];
+                frame.positions.push([x[0], x[1], x[2] + self.plate.z]);
+                frame.velocities.push([0.0, 0.0, self.plate.vz]);
+            } else {
+                frame.positions.push(p.pos[i]);
+                frame.velocities.push(p.vel[i]);
+            }
+        }
+    }
+
+    /// Advances `steps` steps without recording, telling `progress` the step count about
+    /// every `report_every` steps.
+    pub fn advance_by(
+        &mut self,
+        steps: u64,
+        report_every: u64,
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<(), SimError> {
+        let end = self.step + steps;
+        while self.step < end {
+            let chunk_end = end.min(self.step + report_every.max(1));
+            while self.step < chunk_end {
+                self.advance()?;
+            }
+            progress(self.step);
+        }
+        Ok(())
+    }
+
+    /// Records the current state, then `intervals` times advances `stride` steps and records
+    /// again (intervals + 1 frames in all).
+    pub fn record(
+        &mut self,
+        intervals: u64,
+        stride: u64,
+        header: &TrajectoryHeader,
+        sink: &mut dyn FrameSink,
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<(), SimError> {
+        let mut frame = Frame {
+            step: 0,
+            time: 0.0,
+            positions: Vec::new(),
+            velocities: Vec::new(),
+        };
+        self.fill_frame(&mut frame);
+        sink.frame(header, &frame);
+        for _ in 0..intervals {
+            for _ in 0..stride {
+                self.advance()?;
+            }
+            self.fill_frame(&mut frame);
+            sink.frame(header, &frame);
+            progress(self.step);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,225 @@
+//! The native DEM engine: state, neighbours, walls, forces, integrator, step loop.
+//!
+//! [`run`] picks the engine's specialisation once from the scene (normal-force setting,
+//! friction or none, circular or periodic) and drives the run's phases: settle, transient,
+//! sample (recorded at the camera rate).
+
+pub mod boundary;
+pub mod engine;
+pub mod forces;
+pub mod impact;
+pub mod integrator;
+pub mod neighbours;
+pub mod state;
+pub mod vec3;
+pub mod walls;
+
+pub use engine::{Engine, SimError};
+
+use crate::contact::normal::{AtStep, Attractive, Clipped, NormalLaw, OnsetResolved};
+use crate::contact::tangential::{CoulombHistory, Frictionless, TangentialLaw};
+use crate::contact::PairKind;
+use crate::scene::{placement, Geometry, Integrator, NormalForceSetting, Scene};
+use crate::trajectory::{FrameSink, TrajectoryHeader};
+use boundary::{Boundary, Circular, Periodic};
+
+/// Facts about a finished native run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct NativeRun {
+    /// Ensemble member (seed stream) of this run.
+    pub run: u64,
+    /// Steps taken in all phases.
+    pub steps: u64,
+    /// Particles in the scene.
+    pub particles: usize,
+    /// Particles integrated (the frozen layer is not).
+    pub mobile: usize,
+    /// Wall-clock time of the whole run (s).
+    pub wall_seconds: f64,
+    /// Neighbour-list builds.
+    pub list_builds: u64,
+    /// Largest overlap seen, as a fraction of the smaller radius.
+    pub max_overlap_ratio: f64,
+    /// Which specialisation ran, e.g. "clipped/coulomb/circular".
+    pub specialisation: String,
+}
+
+/// The trajectory header every code's frames of this scene share.
+pub fn trajectory_header(scene: &Scene) -> TrajectoryHeader {
+    TrajectoryHeader {
+        n_lower: scene.lower_count(),
+        frame_interval: scene.frame_interval(),
+        geometry: scene.geometry.clone(),
+    }
+}
+
+/// True when some pair of the scene has friction (otherwise no tangential work is done).
+pub fn has_friction(scene: &Scene) -> bool {
+    PairKind::ALL
+        .iter()
+        .any(|&k| scene.contact.pair(k).friction > 0.0)
+}
+
+/// Something to do with an engine specialised for a scene: [`dispatch`] picks the normal law,
+/// the tangential law and the boundary once and calls `visit` with them as type parameters.
+pub trait EngineVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Called with the scene's specialisation; `name` says which it is, e.g.
+    /// "clipped/velocity_verlet/coulomb/circular", and `domain` gives the grid's (lo, extent).
+    fn visit<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+        self,
+        boundary: B,
+        domain: Domain,
+        name: String,
+    ) -> Self::Output;
+}
+
+/// Horizontal extent of the neighbour grid: lower corner and size (m).
+#[derive(Debug, Clone, Copy)]
+pub struct Domain {
+    /// Lower corner (x, y) (m).
+    pub lo: [f64; 2],
+    /// Size (x, y) (m).
+    pub extent: [f64; 2],
+}
+
+/// Calls `visitor` with the engine types the scene requires.
+pub fn dispatch<V: EngineVisitor>(scene: &Scene, visitor: V) -> V::Output {
+    use NormalForceSetting::{Attractive as A, Clipped as C};
+    let scheme = match scene.time.integrator {
+        Integrator::VelocityVerlet => "velocity_verlet",
+        Integrator::OnsetResolved => "onset_resolved",
+    };
+    let name = |setting: &str| format!("{setting}/{scheme}");
+    match (scene.contact.normal_force, scene.time.integrator) {
+        (C, Integrator::VelocityVerlet) => {
+            with_tangential::<AtStep<Clipped>, V>(scene, visitor, name("clipped"))
+        }
+        (C, Integrator::OnsetResolved) => {
+            with_tangential::<OnsetResolved<Clipped>, V>(scene, visitor, name("clipped"))
+        }
+        (A, Integrator::VelocityVerlet) => {
+            with_tangential::<AtStep<Attractive>, V>(scene, visitor, name("attractive"))
+        }
+        (A, Integrator::OnsetResolved) => {
+            with_tangential::<OnsetResolved<Attractive>, V>(scene, visitor, name("attractive"))
+        }
+    }
+}
+
+fn with_tangential<N: NormalLaw, V: EngineVisitor>(
+    scene: &Scene,
+    visitor: V,
+    name: String,
+) -> V::Output {
+    if has_friction(scene) {
+        with_boundary::<N, CoulombHistory, V>(scene, visitor, format!("{name}/coulomb"))
+    } else {
+        with_boundary::<N, Frictionless, V>(scene, visitor, format!("{name}/frictionless"))
+    }
+}
+
+fn with_boundary<N: NormalLaw, T: TangentialLaw, V: EngineVisitor>(
+    scene: &Scene,
+    visitor: V,
+    name: String,
+) -> V::Output {
+    match scene.geometry {
+        Geometry::Circular { radius } => {
+            let domain = Domain {
+                lo: [-radius, -radius],
+                extent: [2.0 * radius, 2.0 * radius],
+            };
+            visitor.visit::<N, T, Circular>(Circular { radius }, domain, format!("{name}/circular"))
+        }
+        Geometry::Periodic { lx, ly } => {
+            let domain = Domain {
+                lo: [0.0, 0.0],
+                extent: [lx, ly],
+            };
+            visitor.visit::<N, T, Periodic>(Periodic { lx, ly }, domain, format!("{name}/periodic"))
+        }
+    }
+}
+
+/// Runs ensemble member `run` of a validated scene natively, feeding the sample phase's camera
+/// frames to `sink` and the number of steps done so far to `progress`.
+pub fn run(
+    scene: &Scene,
+    run: u64,
+    sink: &mut dyn FrameSink,
+    progress: &mut dyn FnMut(u64),
+) -> Result<NativeRun, SimError> {
+    dispatch(
+        scene,
+        FullRun {
+            scene,
+            run,
+            sink,
+            progress,
+        },
+    )
+}
+
+struct FullRun<'a> {
+    scene: &'a Scene,
+    run: u64,
+    sink: &'a mut dyn FrameSink,
+    progress: &'a mut dyn FnMut(u64),
+}
+
+impl EngineVisitor for FullRun<'_> {
+    type Output = Result<NativeRun, SimError>;
+    fn visit<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+        self,
+        boundary: B,
+        domain: Domain,
+        name: String,
+    ) -> Self::Output {
+        let placement = placement::place(self.scene, self.run);
+        let engine =
+            Engine::<N, T, B>::new(self.scene, &placement, boundary, domain.lo, domain.extent);
+        drive(
+            engine,
+            self.scene,
+            self.run,
+            self.sink,
+            self.progress,
+            &name,
+        )
+    }
+}
+
+fn drive<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+    mut engine: Engine<N, T, B>,
+    scene: &Scene,
+    run: u64,
+    sink: &mut dyn FrameSink,
+    progress: &mut dyn FnMut(u64),
+    name: &str,
+) -> Result<NativeRun, SimError> {
+    let start = std::time::Instant::now();
+    let stride = scene.frame_stride();
+    let unrecorded = scene.steps_for(scene.time.settle) + scene.steps_for(scene.time.transient);
+    engine.advance_by(unrecorded, stride, progress)?;
+    let intervals = scene.steps_for(scene.time.sample) / stride;
+    engine.record(intervals, stride, &trajectory_header(scene), sink, progress)?;
+    Ok(NativeRun {
+        run,
+        steps: engine.step,
+        particles: engine.particles.len(),
+        mobile: engine.particles.mobile().len(),
+        wall_seconds: start.elapsed().as_secs_f64(),
+        list_builds: engine.list_builds(),
+        max_overlap_ratio: engine.max_overlap_ratio(),
+        specialisation: name.to_string(),
+    })
+}
+
+/// Total steps of a native run of the scene (settle + transient + sample).
+pub fn total_steps(scene: &Scene) -> u64 {
+    scene.steps_for(scene.time.settle)
+        + scene.steps_for(scene.time.transient)
+        + scene.steps_for(scene.time.sample)
+}

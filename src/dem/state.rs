@@ -1,0 +1,99 @@
+//! Particle state, struct-of-arrays. Lower spheres first, the tracer last (scene order).
+//!
+//! Particles `first_mobile..len` are integrated. A frozen lower layer occupies `0..first_mobile`
+//! and is kinematic: its stored positions are *relative to the plate* and never change; the
+//! force loop adds the plate height and velocity when a mobile sphere meets one.
+
+use super::vec3::V3;
+use super::walls::PlateDrive;
+use crate::scene::{placement::Placement, Frame, Scene};
+
+/// Species index of a lower-layer sphere.
+pub const LOWER: u8 = 0;
+/// Species index of the tracer.
+pub const TRACER: u8 = 1;
+
+/// All per-particle arrays.
+#[derive(Debug, Clone)]
+pub struct Particles {
+    /// Centre positions (m); plate-relative for frozen particles.
+    pub pos: Vec<V3>,
+    /// Velocities (m/s); unused for frozen particles.
+    pub vel: Vec<V3>,
+    /// Angular velocities (rad/s).
+    pub omega: Vec<V3>,
+    /// Contact force of the current step (N), gravity excluded.
+    pub force: Vec<V3>,
+    /// Contact torque of the current step (N m).
+    pub torque: Vec<V3>,
+    /// Radii (m).
+    pub radius: Vec<f64>,
+    /// 1 / mass (1/kg).
+    pub inv_mass: Vec<f64>,
+    /// 1 / moment of inertia, 1 / (2/5 m r^2) (1/(kg m^2)).
+    pub inv_inertia: Vec<f64>,
+    /// Species index, [`LOWER`] or [`TRACER`].
+    pub species: Vec<u8>,
+    /// Index of the first integrated particle.
+    pub first_mobile: usize,
+}
+
+impl Particles {
+    /// Builds the state from a lab-frame placement at rest at t = 0. In a plate-frame run every
+    /// z is made plate-relative and every velocity gets -v_p(0); frozen positions are always
+    /// stored plate-relative.
+    pub fn new(scene: &Scene, placement: &Placement, drive: &PlateDrive) -> Particles {
+        let n = placement.positions.len();
+        let frozen = scene.lower_layer.frozen;
+        let lab_z0 = drive.lab_height(0.0);
+        let (shift_mobile, v0) = match drive.frame {
+            Frame::Lab => (0.0, 0.0),
+            Frame::Plate => (lab_z0, -drive.amplitude * drive.omega * drive.phase.cos()),
+        };
+        let mut p = Particles {
+            pos: Vec::with_capacity(n),
+            vel: vec![[0.0, 0.0, v0]; n],
+            omega: vec![[0.0; 3]; n],
+            force: vec![[0.0; 3]; n],
+            torque: vec![[0.0; 3]; n],
+            radius: Vec::with_capacity(n),
+            inv_mass: Vec::with_capacity(n),
+            inv_inertia: Vec::with_capacity(n),
+            species: Vec::with_capacity(n),
+            first_mobile: if frozen { placement.n_lower } else { 0 },
+        };
+        for (i, &x) in placement.positions.iter().enumerate() {
+            let (species, kind) = if i < placement.n_lower {
+                (&scene.species.lower, LOWER)
+            } else {
+                (&scene.species.tracer, TRACER)
+            };
+            let shift = if frozen && i < placement.n_lower {
+                lab_z0
+            } else {
+                shift_mobile
+            };
+            p.pos.push([x[0], x[1], x[2] - shift]);
+            p.radius.push(species.radius());
+            p.inv_mass.push(1.0 / species.mass());
+            p.inv_inertia.push(1.0 / species.inertia());
+            p.species.push(kind);
+        }
+        p
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True when there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Indices of the integrated particles.
+    pub fn mobile(&self) -> std::ops::Range<usize> {
+        self.first_mobile..self.len()
+    }
+}

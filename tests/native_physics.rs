@@ -1,0 +1,195 @@
+//! Physics invariants of the native engine, as property tests over bounded strategies.
+
+use bilayer::contact::impact::ImpactSetup;
+use bilayer::contact::normal::{AtStep, Clipped};
+use bilayer::contact::tangential::{CoulombHistory, Frictionless};
+use bilayer::contact::PairKind;
+use bilayer::dem::boundary::{Boundary, Periodic};
+use bilayer::dem::impact::run_impact;
+use bilayer::dem::vec3::{dot, norm2};
+use bilayer::dem::Engine;
+use bilayer::scene::{
+    placement::Placement, presets, Geometry, Integrator, NormalForceSetting, Scene,
+};
+use proptest::prelude::*;
+
+/// The ph preset with gravity and shaking off, every restitution `e` and friction `mu`.
+fn quiet_box(e: f64, mu: f64) -> Scene {
+    let mut scene = presets::load("ph").unwrap();
+    scene.gravity = 0.0;
+    scene.drive.gamma_rms = 0.0;
+    scene.virtual_floor.enabled = false;
+    for kind in PairKind::ALL {
+        set_pair(&mut scene, kind, e, mu);
+    }
+    scene
+}
+
+fn set_pair(scene: &mut Scene, kind: PairKind, e: f64, mu: f64) {
+    let c = &mut scene.contact;
+    let pair = match kind {
+        PairKind::LowerLower => &mut c.lower_lower,
+        PairKind::LowerTracer => &mut c.lower_tracer,
+        PairKind::LowerPlate => &mut c.lower_plate,
+        PairKind::TracerPlate => &mut c.tracer_plate,
+        PairKind::LowerWall => &mut c.lower_wall,
+        PairKind::TracerWall => &mut c.tracer_wall,
+        PairKind::TracerFloor => &mut c.tracer_floor,
+    };
+    pair.restitution = e;
+    pair.friction = mu;
+}
+
+fn periodic_engine<T: bilayer::contact::tangential::TangentialLaw>(
+    scene: &Scene,
+    placement: &Placement,
+) -> Engine<AtStep<Clipped>, T, Periodic> {
+    let Geometry::Periodic { lx, ly } = scene.geometry else {
+        panic!("periodic scene")
+    };
+    Engine::new(scene, placement, Periodic { lx, ly }, [0.0, 0.0], [lx, ly])
+}
+
+/// Kinetic (translation and rotation) plus elastic energy of the particles (J); gravity is off.
+fn energy<T: bilayer::contact::tangential::TangentialLaw>(
+    e: &Engine<AtStep<Clipped>, T, Periodic>,
+    scene: &Scene,
+) -> f64 {
+    let p = &e.particles;
+    let kn = bilayer::contact::ContactTable::from_scene(scene).unwrap();
+    let mut total = 0.0;
+    for i in p.mobile() {
+        total += 0.5 * norm2(p.vel[i]) / p.inv_mass[i] + 0.5 * norm2(p.omega[i]) / p.inv_inertia[i];
+        let plate_overlap = p.radius[i] - p.pos[i][2];
+        if plate_overlap > 0.0 {
+            total += 0.5 * kn.get(PairKind::LowerPlate).kn * plate_overlap * plate_overlap;
+        }
+    }
+    let b = Periodic {
+        lx: 0.0256,
+        ly: 0.02217025033688163,
+    };
+    for i in 0..p.len() {
+        for j in 0..i {
+            let d = b.separation([
+                p.pos[i][0] - p.pos[j][0],
+                p.pos[i][1] - p.pos[j][1],
+                p.pos[i][2] - p.pos[j][2],
+            ]);
+            let overlap = p.radius[i] + p.radius[j] - norm2(d).sqrt();
+            if overlap > 0.0 {
+                total += 0.5 * kn.get(PairKind::LowerLower).kn * overlap * overlap;
+            }
+        }
+    }
+    total
+}
+
+/// Four lower spheres in a row at height `z`, moving at random velocities.
+fn four_spheres(z: f64, velocities: &[[f64; 3]; 4]) -> (Placement, [[f64; 3]; 4]) {
+    let positions = (0..4)
+        .map(|k| [0.003 + 0.0055 * k as f64, 0.011, z])
+        .collect();
+    (
+        Placement {
+            positions,
+            n_lower: 4,
+        },
+        *velocities,
+    )
+}
+
+fn velocity() -> impl Strategy<Value = [f64; 3]> {
+    [-0.3f64..0.3, -0.3f64..0.3, -0.3f64..0.3]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, .. ProptestConfig::default() })]
+
+    /// e = 1 and mu = 0: energy (kinetic + elastic) never grows over many collisions.
+    #[test]
+    fn elastic_frictionless_energy_does_not_grow(v in [velocity(), velocity(), velocity(), velocity()]) {
+        let scene = quiet_box(1.0, 0.0);
+        let (placement, v) = four_spheres(0.004, &v);
+        let mut engine = periodic_engine::<Frictionless>(&scene, &placement);
+        for (i, vi) in v.iter().enumerate() {
+            engine.particles.vel[i] = *vi;
+        }
+        let e0 = energy(&engine, &scene);
+        for _ in 0..20_000 {
+            engine.advance().unwrap();
+        }
+        let e1 = energy(&engine, &scene);
+        prop_assert!(e1 <= e0 * (1.0 + 1e-3), "energy grew from {e0:e} J to {e1:e} J");
+    }
+
+    /// Periodic wrapping keeps every particle in [0, lx) x [0, ly).
+    #[test]
+    fn periodic_wrap_keeps_particles_in_the_box(v in [velocity(), velocity(), velocity(), velocity()]) {
+        let scene = quiet_box(0.5, 0.3);
+        let (placement, v) = four_spheres(0.004, &v);
+        let mut engine = periodic_engine::<CoulombHistory>(&scene, &placement);
+        for (i, vi) in v.iter().enumerate() {
+            engine.particles.vel[i] = [vi[0] * 10.0, vi[1] * 10.0, vi[2]];
+        }
+        for _ in 0..5_000 {
+            engine.advance().unwrap();
+            for p in &engine.particles.pos {
+                prop_assert!((0.0..0.0256).contains(&p[0]) && (0.0..0.02217025033688163).contains(&p[1]), "{p:?}");
+            }
+        }
+    }
+
+    /// Two spheres alone (no walls touched, no gravity): linear momentum is conserved, with
+    /// friction and rotation, to rounding.
+    #[test]
+    fn pair_collision_conserves_momentum(e in 0.2f64..1.0, mu in 0.0f64..1.0, vt in 0.0f64..0.5) {
+        let scene = quiet_box(e, mu);
+        let positions = vec![[0.010, 0.011, 0.01], [0.0134, 0.0115, 0.01]];
+        let mut engine = periodic_engine::<CoulombHistory>(&scene, &Placement { positions, n_lower: 2 });
+        engine.particles.vel[0] = [0.2, vt, 0.0];
+        let p0: Vec<f64> = (0..3).map(|k| engine.particles.vel.iter().map(|v| v[k]).sum()).collect();
+        for _ in 0..3_000 {
+            engine.advance().unwrap();
+        }
+        let p1: Vec<f64> = (0..3).map(|k| engine.particles.vel.iter().map(|v| v[k]).sum()).collect();
+        for k in 0..3 {
+            prop_assert!((p1[k] - p0[k]).abs() < 1e-12, "momentum {k}: {} -> {}", p0[k], p1[k]);
+        }
+        let rel = [engine.particles.pos[0][0] - engine.particles.pos[1][0], 0.0, 0.0];
+        prop_assert!(dot(rel, rel) > 0.0);
+    }
+
+    /// The measured restitution of a head-on impact matches the set value, for any pair, speed
+    /// and e: clipped within 0.5% at dt = t_c/25, attractive within 1% at t_c/100
+    /// (onset-resolved scheme; the attractive end of contact is resolved only to first order).
+    #[test]
+    fn restitution_matches_its_setting(e in 0.15f64..1.0, speed in 0.01f64..1.0, clipped in any::<bool>(), k in 0usize..7) {
+        let mut scene = presets::load("s46").unwrap();
+        scene.contact.normal_force = if clipped { NormalForceSetting::Clipped } else { NormalForceSetting::Attractive };
+        let kind = PairKind::ALL[k];
+        set_pair(&mut scene, kind, e, 0.0);
+        scene.time.integrator = Integrator::OnsetResolved;
+        scene.time.steps_per_collision = Some(if clipped { 25.0 } else { 100.0 });
+        let tolerance = if clipped { 0.005 } else { 0.01 };
+        let out = run_impact(&scene, &ImpactSetup::from_scene(&scene, kind, speed, 0.0)).unwrap();
+        prop_assert!((out.restitution / e - 1.0).abs() < tolerance, "{kind:?} e = {e}: measured {}", out.restitution);
+        prop_assert!((out.contact_time / 2e-5 - 1.0).abs() < 0.01, "{kind:?}: t_c {}", out.contact_time);
+    }
+
+    /// Oblique impact on the plate with friction: the tangential force never exceeds mu F_n,
+    /// so the tangential speed lost is at most mu (1 + e) v_n, and a sliding sphere spins up.
+    #[test]
+    fn friction_is_coulomb_limited(mu in 0.05f64..1.0, vt in 0.01f64..0.5) {
+        let mut scene = presets::load("s46").unwrap();
+        set_pair(&mut scene, PairKind::LowerPlate, 0.5, mu);
+        scene.time.steps_per_collision = Some(100.0);
+        let (vn, e) = (0.1, 0.5);
+        let out = run_impact(&scene, &ImpactSetup::from_scene(&scene, PairKind::LowerPlate, vn, vt)).unwrap();
+        let lost = vt * (1.0 - out.tangential_ratio);
+        // Contact-point tangential speed changes by 7/2 of the centre's (solid sphere).
+        let bound = 3.5 * mu * (1.0 + out.restitution.max(e)) * vn * 1.02;
+        prop_assert!(lost <= bound, "lost {lost} m/s > {bound} m/s (mu {mu})");
+        prop_assert!(out.spin.abs() > 0.0);
+    }
+}
