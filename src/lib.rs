@@ -4,8 +4,10 @@
 //! The pipeline: [`scene`] (one validated description) -> a code ([`dem`] native,
 //! [`codes::liggghts`], [`codes::yade`]) -> [`trajectory`] frames -> [`stats`].
 
+pub mod bench;
 pub mod codes;
 pub mod contact;
 pub mod dem;
+pub mod output;
 pub mod scene;
 pub mod trajectory;

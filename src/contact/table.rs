@@ -151,4 +151,17 @@ impl ContactSpec {
             PairKind::TracerFloor => &self.tracer_floor,
         }
     }
+
+    /// Mutable access to one pair kind's parameters.
+    pub fn pair_mut(&mut self, kind: PairKind) -> &mut PairSpec {
+        match kind {
+            PairKind::LowerLower => &mut self.lower_lower,
+            PairKind::LowerTracer => &mut self.lower_tracer,
+            PairKind::LowerPlate => &mut self.lower_plate,
+            PairKind::TracerPlate => &mut self.tracer_plate,
+            PairKind::LowerWall => &mut self.lower_wall,
+            PairKind::TracerWall => &mut self.tracer_wall,
+            PairKind::TracerFloor => &mut self.tracer_floor,
+        }
+    }
 }

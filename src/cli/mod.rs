@@ -1,0 +1,62 @@
+//! The command line: parse arguments, call the library, show progress, write files.
+
+mod bench;
+mod scene;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+/// bilayer: a DEM of one tracer on a vibrated granular monolayer, cross-checked against
+/// LIGGGHTS and YADE.
+#[derive(Debug, Parser)]
+#[command(name = "bilayer", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Inspect the built-in scenes or check a scene file.
+    Scene {
+        #[command(subcommand)]
+        action: scene::SceneAction,
+    },
+    /// Time the native engine (and LIGGGHTS/YADE) on a scene: ns per particle-step and wall
+    /// seconds per simulated second, with the saving of each specialisation.
+    Bench {
+        /// Preset name or scene file.
+        #[arg(default_value = "s46")]
+        scene: String,
+        /// Codes to time, comma-separated: native, liggghts, yade.
+        #[arg(long, default_value = "native", value_delimiter = ',')]
+        codes: Vec<String>,
+        /// Simulated seconds per timing run.
+        #[arg(long, default_value_t = 2.0)]
+        seconds: f64,
+        /// Timing runs per case (the median is reported).
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+        /// Also time the scene with each specialisation switched off.
+        #[arg(long)]
+        variants: bool,
+        /// Directory for bench.csv and bench.json.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+/// Runs the parsed command line.
+pub fn main() -> anyhow::Result<()> {
+    match Cli::parse().command {
+        Command::Scene { action } => scene::run(action),
+        Command::Bench {
+            scene,
+            codes,
+            seconds,
+            repeats,
+            variants,
+            out,
+        } => bench::run(&scene, &codes, seconds, repeats, variants, out.as_deref()),
+    }
+}

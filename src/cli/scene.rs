@@ -1,0 +1,74 @@
+//! `bilayer scene`: list, show and check scenes.
+
+use bilayer::contact::{ContactTable, PairKind};
+use bilayer::scene::{presets, Scene};
+use clap::Subcommand;
+
+#[derive(Debug, Subcommand)]
+pub enum SceneAction {
+    /// List the built-in presets.
+    List,
+    /// Print a preset's TOML (copy it to start a scene file of your own).
+    Show {
+        /// Preset name or scene file.
+        name: String,
+    },
+    /// Validate a scene and print the contact parameters every code is given.
+    Check {
+        /// Preset name or scene file.
+        name: String,
+    },
+}
+
+pub fn run(action: SceneAction) -> anyhow::Result<()> {
+    match action {
+        SceneAction::List => {
+            for name in presets::NAMES {
+                let scene = presets::load(name).expect("preset");
+                println!("{name:<5} {}", scene.description);
+            }
+        }
+        SceneAction::Show { name } => match presets::text(&name) {
+            Some(text) => print!("{text}"),
+            None => print!("{}", Scene::load(&name)?.to_toml_string()),
+        },
+        SceneAction::Check { name } => {
+            let scene = Scene::load(&name)?;
+            print!("{}", contact_table_text(&scene));
+        }
+    }
+    Ok(())
+}
+
+/// The derived contact table, one line per pair kind.
+fn contact_table_text(scene: &Scene) -> String {
+    let table = ContactTable::from_scene(scene).expect("validated");
+    let (limit, kind) = table.stability_limit();
+    let mut out = format!(
+        "scene {}: valid; dt = {:.4e} s (stability limit {:.4e} s, set by {}), {} steps per frame\n",
+        scene.name,
+        scene.dt(),
+        limit,
+        kind.field(),
+        scene.frame_stride()
+    );
+    out.push_str(&format!(
+        "{:<13} {:>6} {:>5} {:>11} {:>11} {:>11} {:>11} {:>11}\n",
+        "pair", "e", "mu", "m_eff kg", "kn N/m", "gn N s/m", "kt N/m", "gt N s/m"
+    ));
+    for kind in PairKind::ALL {
+        let p = table.get(kind);
+        out.push_str(&format!(
+            "{:<13} {:>6.3} {:>5.2} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e}\n",
+            kind.field(),
+            p.restitution,
+            p.mu,
+            p.m_eff,
+            p.kn,
+            p.gamma_n,
+            p.kt,
+            p.gamma_t
+        ));
+    }
+    out
+}

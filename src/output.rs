@@ -1,0 +1,63 @@
+//! Writing result files atomically (temp file in the same directory, then rename), so an
+//! interrupted run never leaves a half-written file in place of a good one.
+
+use serde::Serialize;
+use std::io::Write;
+use std::path::Path;
+
+/// Writes `contents` to `path` atomically, creating the directory if needed.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)?;
+    let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
+    tmp.write_all(contents)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
+/// Writes a value as pretty JSON, atomically.
+pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> anyhow::Result<()> {
+    let mut text = serde_json::to_string_pretty(value)?;
+    text.push('\n');
+    write_atomic(path, text.as_bytes())?;
+    Ok(())
+}
+
+/// Writes serialisable rows as CSV with a header from the first row's field names, atomically.
+/// Rows must serialise to flat JSON objects (numbers, strings, booleans).
+pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> anyhow::Result<()> {
+    write_atomic(path, csv_text(rows)?.as_bytes())?;
+    Ok(())
+}
+
+/// The CSV text of flat rows (see [`write_csv`]).
+pub fn csv_text<T: Serialize>(rows: &[T]) -> anyhow::Result<String> {
+    let mut out = String::new();
+    for (k, row) in rows.iter().enumerate() {
+        let serde_json::Value::Object(map) = serde_json::to_value(row)? else {
+            anyhow::bail!("CSV rows must be objects");
+        };
+        if k == 0 {
+            out.push_str(&map.keys().cloned().collect::<Vec<_>>().join(","));
+            out.push('\n');
+        }
+        let cells: Vec<String> = map
+            .values()
+            .map(|v| match v {
+                serde_json::Value::String(s) if s.contains([',', '"', '\n']) => {
+                    format!("\"{}\"", s.replace('"', "\"\""))
+                }
+                serde_json::Value::String(s) => s.clone(),
+                serde_json::Value::Null => String::new(),
+                other => other.to_string(),
+            })
+            .collect();
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    Ok(out)
+}
