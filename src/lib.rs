@@ -7,4 +7,5 @@
 pub mod codes;
 pub mod contact;
 pub mod scene;
+pub mod stats;
 pub mod trajectory;

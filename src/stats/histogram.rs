@@ -1,0 +1,133 @@
+//! Velocity histogram in fixed-width bins (growing as needed) and its rebinning to a normalised
+//! pdf of v/sigma.
+
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Output pdf bins: width in units of sigma, and the half-range covered (in sigma).
+pub const PDF_BIN_SIGMA: f64 = 0.2;
+/// Half-range of the output pdf (in units of sigma).
+pub const PDF_RANGE_SIGMA: f64 = 8.0;
+
+/// Counts of v in bins [i w, (i + 1) w) of width w (m/s); sparse and ordered, so any velocity
+/// can be recorded and iteration order is deterministic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Histogram {
+    bin_width: f64,
+    counts: BTreeMap<i64, u64>,
+}
+
+/// One point of a pdf P(v/sigma) with the standard Gaussian at the same abscissa.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PdfPoint {
+    /// Bin centre v/sigma (dimensionless).
+    pub v_over_sigma: f64,
+    /// Probability density per unit v/sigma.
+    pub pdf: f64,
+    /// exp(-x^2/2) / sqrt(2 pi) at the bin centre.
+    pub gaussian: f64,
+}
+
+impl Histogram {
+    /// An empty histogram with bins of `bin_width` (m/s).
+    pub fn new(bin_width: f64) -> Histogram {
+        Histogram {
+            bin_width,
+            counts: BTreeMap::new(),
+        }
+    }
+
+    /// Counts one finite sample v (m/s).
+    #[inline]
+    pub fn add(&mut self, v: f64) {
+        let bin = (v / self.bin_width).floor() as i64;
+        *self.counts.entry(bin).or_insert(0) += 1;
+    }
+
+    /// Adds the counts of another histogram with the same bin width.
+    pub fn merge(&mut self, other: &Histogram) {
+        assert_eq!(
+            self.bin_width, other.bin_width,
+            "histograms of different bins"
+        );
+        for (&bin, &n) in &other.counts {
+            *self.counts.entry(bin).or_insert(0) += n;
+        }
+    }
+
+    /// Total number of samples.
+    pub fn total(&self) -> u64 {
+        self.counts.values().sum()
+    }
+
+    /// The pdf of v/sigma in bins of [`PDF_BIN_SIGMA`] over +-[`PDF_RANGE_SIGMA`], normalised by
+    /// all samples (those beyond the range included). Each fine bin's count is shared among the
+    /// output bins in proportion to overlap (uniform within a fine bin). Empty when there are no
+    /// samples or sigma (m/s) is not positive.
+    pub fn pdf(&self, sigma: f64) -> Vec<PdfPoint> {
+        let total = self.total();
+        if total == 0 || !(sigma > 0.0) {
+            return Vec::new();
+        }
+        let n_out = (2.0 * PDF_RANGE_SIGMA / PDF_BIN_SIGMA).round() as usize;
+        let mut mass = vec![0.0; n_out];
+        for (&bin, &count) in &self.counts {
+            let lo = bin as f64 * self.bin_width / sigma;
+            let hi = (bin + 1) as f64 * self.bin_width / sigma;
+            share(lo, hi, count as f64, &mut mass);
+        }
+        let norm = 1.0 / (total as f64 * PDF_BIN_SIGMA);
+        mass.iter()
+            .enumerate()
+            .map(|(j, m)| {
+                let x = -PDF_RANGE_SIGMA + (j as f64 + 0.5) * PDF_BIN_SIGMA;
+                PdfPoint {
+                    v_over_sigma: x,
+                    pdf: m * norm,
+                    gaussian: (-0.5 * x * x).exp() / (2.0 * std::f64::consts::PI).sqrt(),
+                }
+            })
+            .collect()
+    }
+}
+
+/// Spreads `count` uniformly over [lo, hi) (units of sigma) into the output bins.
+fn share(lo: f64, hi: f64, count: f64, mass: &mut [f64]) {
+    let first = ((lo + PDF_RANGE_SIGMA) / PDF_BIN_SIGMA).floor().max(0.0) as usize;
+    let last = ((hi + PDF_RANGE_SIGMA) / PDF_BIN_SIGMA).ceil().max(0.0) as usize;
+    for (j, m) in mass.iter_mut().enumerate().take(last).skip(first) {
+        let a = -PDF_RANGE_SIGMA + j as f64 * PDF_BIN_SIGMA;
+        let overlap = (hi.min(a + PDF_BIN_SIGMA) - lo.max(a)).max(0.0);
+        *m += count * overlap / (hi - lo);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bins_are_half_open_and_grow_both_ways() {
+        let mut h = Histogram::new(0.5);
+        for v in [0.0, 0.49, 0.5, -0.01, -7.0] {
+            h.add(v);
+        }
+        let bins: Vec<_> = h.counts.iter().map(|(&b, &n)| (b, n)).collect();
+        assert_eq!(bins, vec![(-14, 1), (-1, 1), (0, 2), (1, 1)]);
+    }
+
+    #[test]
+    fn a_fine_bin_straddling_two_output_bins_is_shared_by_overlap() {
+        let mut h = Histogram::new(0.3);
+        h.add(0.1); // bin [0, 0.3) m/s = [0, 0.3) sigma for sigma = 1 m/s
+        let pdf = h.pdf(1.0);
+        let filled: Vec<_> = pdf
+            .iter()
+            .filter(|p| p.pdf > 0.0)
+            .map(|p| (p.v_over_sigma, p.pdf * PDF_BIN_SIGMA))
+            .collect();
+        assert_eq!(filled.len(), 2, "{filled:?}");
+        assert!((filled[0].0 - 0.1).abs() < 1e-12 && (filled[0].1 - 2.0 / 3.0).abs() < 1e-12);
+        assert!((filled[1].0 - 0.3).abs() < 1e-12 && (filled[1].1 - 1.0 / 3.0).abs() < 1e-12);
+    }
+}

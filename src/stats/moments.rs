@@ -1,0 +1,98 @@
+//! Raw moments of the pooled horizontal velocity components of one group.
+
+use super::sum::NeumaierSum;
+
+/// Count and compensated power sums of velocity samples v (m/s).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Moments {
+    /// Number of samples.
+    pub count: u64,
+    /// Sum of v (m/s).
+    pub sum_v: NeumaierSum,
+    /// Sum of v^2 (m^2/s^2).
+    pub sum_v2: NeumaierSum,
+    /// Sum of v^4 (m^4/s^4).
+    pub sum_v4: NeumaierSum,
+}
+
+/// Plain sums of the samples of one group in one frame; at most a few hundred terms, so a plain
+/// sum is exact enough before it enters the compensated totals.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FrameTotals {
+    /// Number of samples in the frame.
+    pub count: u64,
+    /// Sum of v (m/s).
+    pub sum_v: f64,
+    /// Sum of v^2 (m^2/s^2).
+    pub sum_v2: f64,
+    /// Sum of v^4 (m^4/s^4).
+    pub sum_v4: f64,
+}
+
+impl FrameTotals {
+    /// Adds one sample v (m/s).
+    #[inline]
+    pub fn add(&mut self, v: f64) {
+        let v2 = v * v;
+        self.count += 1;
+        self.sum_v += v;
+        self.sum_v2 += v2;
+        self.sum_v4 += v2 * v2;
+    }
+}
+
+impl Moments {
+    /// Adds the totals of one frame.
+    pub fn add_frame(&mut self, totals: &FrameTotals) {
+        self.count += totals.count;
+        self.sum_v.add(totals.sum_v);
+        self.sum_v2.add(totals.sum_v2);
+        self.sum_v4.add(totals.sum_v4);
+    }
+
+    /// Adds the moments of an independent run.
+    pub fn merge(&mut self, other: &Moments) {
+        self.count += other.count;
+        self.sum_v.merge(&other.sum_v);
+        self.sum_v2.merge(&other.sum_v2);
+        self.sum_v4.merge(&other.sum_v4);
+    }
+
+    /// <v> (m/s); NaN without samples.
+    pub fn mean_v(&self) -> f64 {
+        self.sum_v.value() / self.count as f64
+    }
+
+    /// <v^2> (m^2/s^2); NaN without samples.
+    pub fn mean_v2(&self) -> f64 {
+        self.sum_v2.value() / self.count as f64
+    }
+
+    /// <v^4> (m^4/s^4); NaN without samples.
+    pub fn mean_v4(&self) -> f64 {
+        self.sum_v4.value() / self.count as f64
+    }
+
+    /// Flatness F = <v^4> / <v^2>^2 (dimensionless; 3 for a Gaussian, 9/5 for a uniform
+    /// distribution); NaN without samples or when every sample is zero.
+    pub fn flatness(&self) -> f64 {
+        self.mean_v4() / self.mean_v2().powi(2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{FrameTotals, Moments};
+
+    #[test]
+    fn two_point_distribution_has_flatness_one() {
+        let mut frame = FrameTotals::default();
+        for v in [-2.0, 2.0, 2.0, -2.0] {
+            frame.add(v);
+        }
+        let mut m = Moments::default();
+        m.add_frame(&frame);
+        assert_eq!((m.count, m.mean_v(), m.mean_v2()), (4, 0.0, 4.0));
+        assert_eq!(m.flatness(), 1.0);
+    }
+}

@@ -1,0 +1,127 @@
+//! Files for pandas and gnuplot (`summary.json`, `stats.csv`, `pdf.csv`) and a text table.
+//!
+//! CSV conventions: one header line, comma separated, no quoting (no field contains a comma);
+//! `cut_r_over_R` is empty for the full cell; an unavailable error is an empty field and an
+//! undefined moment is `NaN` (both read as NaN by pandas).
+
+use super::groups::Cut;
+use super::summary::{GroupSummary, Summary};
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+
+/// Header of `stats.csv`.
+pub const STATS_HEADER: &str = "kind,species,cut_r_over_R,samples,non_finite,mean_v,mean_v2,\
+mean_v2_err,mean_v4,flatness,flatness_err,error_status,tau_int_s,block_frames,block_s,blocks,\
+runs,seed_scatter_mean_v2,seed_scatter_flatness";
+
+/// Header of `pdf.csv`.
+pub const PDF_HEADER: &str = "kind,species,cut_r_over_R,v_over_sigma,pdf,gaussian";
+
+fn opt<T: std::fmt::Display>(value: Option<T>) -> String {
+    value.map_or(String::new(), |v| v.to_string())
+}
+
+fn cut_field(cut: &Cut) -> String {
+    opt(cut.r_over_radius())
+}
+
+fn status_name(g: &GroupSummary) -> String {
+    serde_json::to_value(g.errors.status)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
+/// `stats.csv`: one row per velocity kind x species x cut.
+pub fn stats_csv(summary: &Summary) -> String {
+    let mut out = format!("{STATS_HEADER}\n");
+    for g in &summary.groups {
+        let e = &g.errors;
+        let fields = [
+            g.kind.name().to_string(),
+            g.species.name().to_string(),
+            cut_field(&g.cut),
+            g.samples.to_string(),
+            g.non_finite.to_string(),
+            g.mean_v.to_string(),
+            g.mean_v2.to_string(),
+            opt(e.mean_v2_err),
+            g.mean_v4.to_string(),
+            g.flatness.to_string(),
+            opt(e.flatness_err),
+            status_name(g),
+            opt(e.tau_int_s),
+            opt(e.block_frames),
+            opt(e.block_s),
+            opt(e.blocks),
+            g.seeds.per_run.len().to_string(),
+            opt(g.seeds.mean_v2),
+            opt(g.seeds.flatness),
+        ];
+        out.push_str(&fields.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// `pdf.csv`: the rebinned pdf of every group, long format.
+pub fn pdf_csv(summary: &Summary) -> String {
+    let mut out = format!("{PDF_HEADER}\n");
+    for g in &summary.groups {
+        let (kind, species, cut) = (g.kind.name(), g.species.name(), cut_field(&g.cut));
+        for p in &g.pdf {
+            let (x, pdf, gauss) = (p.v_over_sigma, p.pdf, p.gaussian);
+            writeln!(out, "{kind},{species},{cut},{x},{pdf},{gauss}").expect("String write");
+        }
+    }
+    out
+}
+
+/// A human-readable table: kind, species, cut, samples, <v^2>, F +- error.
+pub fn table(summary: &Summary) -> String {
+    let mut out = format!(
+        "{:<13} {:<7} {:>6} {:>12} {:>13} {:>24}\n",
+        "kind", "species", "r/R", "samples", "<v^2> m2/s2", "F +- err"
+    );
+    for g in &summary.groups {
+        let cut = g
+            .cut
+            .r_over_radius()
+            .map_or("all".to_string(), |f| f.to_string());
+        let flatness = match g.errors.flatness_err {
+            Some(err) => format!("{:.4} +- {:.4}", g.flatness, err),
+            None => format!("{:.4} ({})", g.flatness, status_name(g)),
+        };
+        writeln!(
+            out,
+            "{:<13} {:<7} {:>6} {:>12} {:>13.4e} {:>24}",
+            g.kind.name(),
+            g.species.name(),
+            cut,
+            g.samples,
+            g.mean_v2,
+            flatness
+        )
+        .expect("String write");
+    }
+    out
+}
+
+/// Writes `contents` to `path` atomically: a temporary file in the same directory, renamed.
+pub fn write_atomically(path: &Path, contents: &str) -> std::io::Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+    let mut file = tempfile::NamedTempFile::new_in(dir.unwrap_or(Path::new(".")))?;
+    file.write_all(contents.as_bytes())?;
+    file.as_file().sync_all()?;
+    file.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
+/// Writes `summary.json`, `stats.csv` and `pdf.csv` into `dir` (which must exist).
+pub fn write_outputs(summary: &Summary, dir: &Path) -> std::io::Result<()> {
+    let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
+    write_atomically(&dir.join("summary.json"), &json)?;
+    write_atomically(&dir.join("stats.csv"), &stats_csv(summary))?;
+    write_atomically(&dir.join("pdf.csv"), &pdf_csv(summary))
+}

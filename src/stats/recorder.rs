@@ -1,0 +1,201 @@
+//! The frame sink that streams camera frames into the statistics of every group.
+
+use super::group::GroupAccumulator;
+use super::groups::{minimum_image, Cut, Species, StatsConfig, VelocityKind};
+use super::moments::Moments;
+use super::summary::Summary;
+use crate::scene::Scene;
+use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
+
+/// Horizontal positions (m) and time (s) of the previous frame, for camera velocities.
+#[derive(Debug, Clone, PartialEq)]
+struct PreviousFrame {
+    time: f64,
+    xy: Vec<[f64; 2]>,
+}
+
+/// Streams frames into per-group moments, blocking sums, autocorrelations and histograms.
+///
+/// Groups are velocity kind x species x cut, in the order of [`VelocityKind::ALL`],
+/// [`Species::ALL`] and [`StatsConfig::cuts`]. A recorder holds one run; [`Recorder::merge`]
+/// combines finished runs into an ensemble, which accepts no further frames.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recorder {
+    config: StatsConfig,
+    cuts: Vec<Cut>,
+    groups: Vec<GroupAccumulator>,
+    previous: Option<PreviousFrame>,
+    frames: u64,
+    frame_interval: f64,
+    /// Moments of each run per group, filled by merges; empty for a single run.
+    runs: Vec<Vec<Moments>>,
+}
+
+impl Recorder {
+    /// A recorder for the scene's geometry, radial cuts and histogram bin width.
+    pub fn new(scene: &Scene) -> Recorder {
+        Recorder::from_config(StatsConfig::from_scene(scene))
+    }
+
+    /// A recorder for an explicit configuration.
+    pub fn from_config(config: StatsConfig) -> Recorder {
+        let cuts = config.cuts();
+        let n_groups = VelocityKind::ALL.len() * Species::ALL.len() * cuts.len();
+        Recorder {
+            groups: vec![GroupAccumulator::new(config.pdf_bin_width); n_groups],
+            cuts,
+            config,
+            previous: None,
+            frames: 0,
+            frame_interval: f64::NAN,
+            runs: Vec::new(),
+        }
+    }
+
+    /// Frames received (summed over merged runs).
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    fn group_index(&self, kind: VelocityKind, species: Species, cut: usize) -> usize {
+        let k = kind as usize;
+        let s = species as usize;
+        (k * Species::ALL.len() + s) * self.cuts.len() + cut
+    }
+
+    /// Adds the samples vx, vy (m/s) of a particle at (x, y) (m) to every cut containing it.
+    fn add_particle(&mut self, kind: VelocityKind, species: Species, xy: [f64; 2], v: [f64; 2]) {
+        for c in 0..self.cuts.len() {
+            if self.cuts[c].contains(xy[0], xy[1]) {
+                let g = self.group_index(kind, species, c);
+                self.groups[g].add_sample(v[0]);
+                self.groups[g].add_sample(v[1]);
+            }
+        }
+    }
+
+    fn close_frame(&mut self, kind: VelocityKind) {
+        for species in Species::ALL {
+            for c in 0..self.cuts.len() {
+                let g = self.group_index(kind, species, c);
+                self.groups[g].close_frame();
+            }
+        }
+    }
+
+    fn record_instantaneous(&mut self, n_lower: usize, frame: &Frame) {
+        for (i, (p, v)) in frame.positions.iter().zip(&frame.velocities).enumerate() {
+            let species = Species::of_particle(i, n_lower);
+            self.add_particle(
+                VelocityKind::Instantaneous,
+                species,
+                [p[0], p[1]],
+                [v[0], v[1]],
+            );
+        }
+        self.close_frame(VelocityKind::Instantaneous);
+    }
+
+    /// Camera velocities between the previous frame and this one, at the midpoints.
+    fn record_camera(&mut self, n_lower: usize, previous: &PreviousFrame, frame: &Frame) {
+        let dt = frame.time - previous.time;
+        for (i, (a, b)) in previous.xy.iter().zip(&frame.positions).enumerate() {
+            let (dx, dy) = minimum_image(&self.config.geometry, b[0] - a[0], b[1] - a[1]);
+            let mid = [a[0] + 0.5 * dx, a[1] + 0.5 * dy];
+            let species = Species::of_particle(i, n_lower);
+            self.add_particle(VelocityKind::Camera, species, mid, [dx / dt, dy / dt]);
+        }
+        self.close_frame(VelocityKind::Camera);
+    }
+
+    /// Combines a finished independent run (in the caller's run order): counts, sums,
+    /// histograms and correlation sums add; complete blocks of both runs are kept as
+    /// independent blocks and partial blocks are dropped.
+    ///
+    /// # Panics
+    /// If the two recorders have different configurations.
+    pub fn merge(&mut self, other: &Recorder) {
+        assert_eq!(
+            self.config, other.config,
+            "merging recorders of different configurations"
+        );
+        let mut runs = self.run_moments();
+        runs.extend(other.run_moments());
+        for (mine, theirs) in self.groups.iter_mut().zip(&other.groups) {
+            mine.merge(theirs);
+        }
+        if self.frame_interval.is_nan() {
+            self.frame_interval = other.frame_interval;
+        }
+        self.frames += other.frames;
+        self.previous = None;
+        self.runs = runs;
+    }
+
+    /// The moments of each run, per group.
+    fn run_moments(&self) -> Vec<Vec<Moments>> {
+        if self.runs.is_empty() {
+            vec![self.groups.iter().map(|g| g.moments.clone()).collect()]
+        } else {
+            self.runs.clone()
+        }
+    }
+
+    /// The statistics of everything recorded so far (the recorder is unchanged).
+    pub fn finish(&self) -> Summary {
+        let runs = self.run_moments();
+        let mut groups = Vec::with_capacity(self.groups.len());
+        for kind in VelocityKind::ALL {
+            for species in Species::ALL {
+                for (c, &cut) in self.cuts.iter().enumerate() {
+                    let g = self.group_index(kind, species, c);
+                    let per_run: Vec<&Moments> = runs.iter().map(|r| &r[g]).collect();
+                    let labels = super::summary::GroupLabels { kind, species, cut };
+                    groups.push(super::summary::summarise(
+                        labels,
+                        &self.groups[g],
+                        &per_run,
+                        self.frame_interval,
+                    ));
+                }
+            }
+        }
+        Summary {
+            frame_interval: self.frame_interval,
+            frames: self.frames,
+            runs: runs.len(),
+            groups,
+        }
+    }
+}
+
+impl FrameSink for Recorder {
+    /// # Panics
+    /// If the recorder is a merged ensemble, or the frame's arrays differ in length.
+    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) {
+        assert!(
+            self.runs.is_empty(),
+            "a merged recorder holds finished runs and takes no frames"
+        );
+        assert_eq!(
+            frame.positions.len(),
+            frame.velocities.len(),
+            "frame arrays"
+        );
+        self.frame_interval = header.frame_interval;
+        self.record_instantaneous(header.n_lower, frame);
+        let previous = self.previous.take();
+        if let Some(p) = &previous {
+            self.record_camera(header.n_lower, p, frame);
+        }
+        let mut next = previous.unwrap_or(PreviousFrame {
+            time: frame.time,
+            xy: Vec::new(),
+        });
+        next.time = frame.time;
+        next.xy.clear();
+        next.xy.extend(frame.positions.iter().map(|p| [p[0], p[1]]));
+        self.previous = Some(next);
+        self.frames += 1;
+    }
+}
