@@ -257,3 +257,279 @@ fn ar1_error_bars_match_the_scatter_over_seeds() {
     );
     assert_eq!(g.seeds.per_run.len(), SEEDS);
 }
+
+/// Feeds explicit frames (positions and velocities per frame, times given) into a recorder.
+fn feed(
+    config: StatsConfig,
+    n_lower: usize,
+    frames: &[(f64, Vec<[f64; 3]>, Vec<[f64; 3]>)],
+) -> Recorder {
+    let header = header(&config, n_lower);
+    let mut recorder = Recorder::from_config(config);
+    for (k, (time, positions, velocities)) in frames.iter().enumerate() {
+        let frame = Frame {
+            step: k as u64,
+            time: *time,
+            positions: positions.clone(),
+            velocities: velocities.clone(),
+        };
+        recorder.frame(&header, &frame);
+    }
+    recorder
+}
+
+#[test]
+fn camera_velocity_of_uniform_motion_is_that_velocity_across_the_periodic_boundary() {
+    let u = [0.9, -0.4]; // m/s: crosses the 0.05 m box every ~50 ms
+    let mut t = 0.0;
+    let frames: Vec<_> = (0..200)
+        .map(|k| {
+            t += DT * (1.0 + 0.3 * (k as f64).sin().powi(2)); // uneven intervals
+            let p = |x0: f64, c: usize| (x0 + u[c] * t).rem_euclid(BOX);
+            let positions = vec![
+                [p(0.01, 0), p(0.02, 1), 0.0],
+                [p(0.04, 0), p(0.001, 1), 0.0],
+            ];
+            (t, positions, vec![[0.0; 3]; 2])
+        })
+        .collect();
+    let summary = feed(periodic_config(), 1, &frames).finish();
+    for species in Species::ALL {
+        let g = group(&summary, VelocityKind::Camera, species);
+        assert_eq!(g.samples, 2 * 199);
+        let (m1, m2) = ((u[0] + u[1]) / 2.0, (u[0] * u[0] + u[1] * u[1]) / 2.0);
+        let m4 = (u[0].powi(4) + u[1].powi(4)) / 2.0;
+        for (got, want) in [(g.mean_v, m1), (g.mean_v2, m2), (g.mean_v4, m4)] {
+            assert!(
+                (got / want - 1.0).abs() < 1e-9,
+                "{species:?}: {got} vs {want}"
+            );
+        }
+        let still = group(&summary, VelocityKind::Instantaneous, species);
+        assert_eq!((still.samples, still.mean_v2), (2 * 200, 0.0));
+    }
+}
+
+#[test]
+fn radial_cuts_count_particle_centres_within_r_and_camera_samples_at_midpoints() {
+    let config = StatsConfig {
+        geometry: Geometry::Circular { radius: 2.0 },
+        radial_cuts: vec![0.25, 0.4],
+        pdf_bin_width: 0.01,
+    };
+    // Lower spheres at r = 0.3, 0.5 (on the r/R = 0.25 boundary), 0.7 and 1.9 m, at rest.
+    let lower = [
+        [0.3, 0.0, 0.0],
+        [0.0, -0.5, 0.0],
+        [-0.7, 0.0, 0.0],
+        [0.0, 1.9, 0.0],
+    ];
+    // The tracer jumps along a chord between (-0.6, 0.3) and (0.6, 0.3), r = 0.67 m, so its
+    // camera samples sit at the midpoint (0, 0.3) m, inside every cut.
+    let frames: Vec<_> = (0..10)
+        .map(|k| {
+            let x = if k % 2 == 0 { -0.6 } else { 0.6 };
+            let mut positions = lower.to_vec();
+            positions.push([x, 0.3, 0.0]);
+            (k as f64 * DT, positions, vec![[0.1, -0.1, 0.0]; 5])
+        })
+        .collect();
+    let summary = feed(config, 4, &frames).finish();
+    let cuts: Vec<Cut> = summary.groups.iter().map(|g| g.cut).take(3).collect();
+    let count = |kind, species, cut| summary.group(kind, species, cut).unwrap().samples;
+    let per_frame = |kind, species| -> Vec<u64> {
+        let frames = if kind == VelocityKind::Camera { 9 } else { 10 };
+        cuts.iter()
+            .map(|&c| count(kind, species, c) / (2 * frames))
+            .collect()
+    };
+    assert_eq!(
+        per_frame(VelocityKind::Instantaneous, Species::Lower),
+        [4, 2, 3]
+    );
+    assert_eq!(per_frame(VelocityKind::Camera, Species::Lower), [4, 2, 3]);
+    assert_eq!(
+        per_frame(VelocityKind::Instantaneous, Species::Tracer),
+        [1, 0, 1]
+    );
+    assert_eq!(per_frame(VelocityKind::Camera, Species::Tracer), [1, 1, 1]);
+    assert_eq!(
+        cuts[1],
+        Cut::Within {
+            r_over_radius: 0.25,
+            r: 0.5
+        }
+    );
+}
+
+#[test]
+fn a_periodic_box_has_only_the_full_cell() {
+    let summary = Recorder::from_config(periodic_config()).finish();
+    assert_eq!(summary.groups.len(), 4);
+    assert!(summary.groups.iter().all(|g| g.cut == Cut::All));
+}
+
+/// Velocities that are multiples of 1/8 m/s, so every sum of v, v^2 and v^4 is exact.
+fn dyadic_run(seed: u64, frames: usize) -> Recorder {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    run_periodic(3, frames, |_, _| rng.gen_range(-40i32..=40) as f64 / 8.0)
+}
+
+#[test]
+fn merging_two_halves_equals_one_run_on_the_whole() {
+    let whole = dyadic_run(7, 4096).finish();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut draw = || rng.gen_range(-40i32..=40) as f64 / 8.0;
+    // The same sequence of draws, split after 2048 frames.
+    let velocities: Vec<f64> = (0..4096 * 6).map(|_| draw()).collect();
+    let mut it = velocities.iter();
+    let mut first = run_periodic(3, 2048, |_, _| *it.next().unwrap());
+    let second = run_periodic(3, 2048, |_, _| *it.next().unwrap());
+    first.merge(&second);
+    let merged = first.finish();
+    assert_eq!((merged.frames, merged.runs), (4096, 2));
+    for (w, m) in whole.groups.iter().zip(&merged.groups) {
+        if w.kind == VelocityKind::Camera {
+            // No camera pair spans the two runs: 4094 pairs instead of 4095.
+            assert_eq!(m.samples, w.samples / 4095 * 4094, "{:?}", w.species);
+            continue;
+        }
+        assert_eq!(m.samples, w.samples);
+        assert_eq!(
+            (m.mean_v, m.mean_v2, m.mean_v4),
+            (w.mean_v, w.mean_v2, w.mean_v4)
+        );
+        assert_eq!(m.pdf, w.pdf);
+        // Blocks of up to 2048 frames are the same blocks; the one 4096-frame block is lost.
+        assert_eq!(m.levels.len() + 1, w.levels.len());
+        for (lm, lw) in m.levels.iter().zip(&w.levels) {
+            assert_eq!((lm.block_frames, lm.blocks), (lw.block_frames, lw.blocks));
+            let (em, ew) = (lm.flatness_err.unwrap(), lw.flatness_err.unwrap());
+            assert!((em / ew - 1.0).abs() < 1e-12, "{em} vs {ew}");
+        }
+        let runs: Vec<u64> = m.seeds.per_run.iter().map(|r| r.samples).collect();
+        assert_eq!(runs, [w.samples / 2, w.samples / 2]);
+    }
+}
+
+#[test]
+fn compensated_sum_keeps_1e8_tiny_terms_next_to_a_large_one() {
+    let mut sum = NeumaierSum::default();
+    let mut naive = 0.0;
+    sum.add(1.0);
+    naive += 1.0;
+    for _ in 0..100_000_000 {
+        sum.add(1e-16);
+        naive += 1e-16;
+    }
+    let exact = 1.0 + 1e-8;
+    assert!(
+        (sum.value() - exact).abs() < 1e-15,
+        "compensated {} vs {exact}",
+        sum.value()
+    );
+    assert_eq!(naive, 1.0, "the naive sum should lose every tiny term");
+}
+
+#[test]
+fn a_short_run_says_its_error_is_unknown_rather_than_quoting_one() {
+    let summary = ar1_run(9, 0.9, 0.1, 3, 1000).finish();
+    let e = group(&summary, VelocityKind::Instantaneous, Species::Lower).errors;
+    assert_eq!(e.status, ErrorStatus::TooFewBlocks, "{e:?}");
+    assert_eq!(
+        (e.flatness_err, e.mean_v2_err, e.blocks),
+        (None, None, None)
+    );
+}
+
+#[test]
+fn non_finite_samples_are_counted_and_kept_out_of_the_moments() {
+    let mut k = 0;
+    let summary = run_periodic(2, 100, |_, _| {
+        k += 1;
+        if k == 10 {
+            f64::NAN
+        } else {
+            0.5
+        }
+    })
+    .finish();
+    let g = group(&summary, VelocityKind::Instantaneous, Species::Lower);
+    assert_eq!((g.samples, g.non_finite, g.mean_v2), (199, 1, 0.25));
+}
+
+#[test]
+fn gaussian_pdf_matches_the_gaussian_within_counting_error() {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let summary = run_periodic(5, 20_000, |_, _| 0.1 * gaussian(&mut rng)).finish();
+    let g = group(&summary, VelocityKind::Instantaneous, Species::Lower);
+    let mass: f64 = g.pdf.iter().map(|p| p.pdf * 0.2).sum();
+    assert!((mass - 1.0).abs() < 1e-12, "pdf mass {mass}");
+    for p in g.pdf.iter().filter(|p| p.v_over_sigma.abs() < 3.0) {
+        // Counting error of a bin of width 0.2 sigma; rebinning 0.01-sigma bins adds < 1e-4.
+        let sd = (p.gaussian / (g.samples as f64 * 0.2)).sqrt();
+        assert!(
+            (p.pdf - p.gaussian).abs() < 4.0 * sd,
+            "at {}: {} vs {}",
+            p.v_over_sigma,
+            p.pdf,
+            p.gaussian
+        );
+    }
+}
+
+/// 600 frames of two lower spheres and the tracer at uniform random places in a 1 cm cell with
+/// uniform random velocities (m/s): short, but long enough for quoted errors.
+fn small_fixed_summary() -> Summary {
+    let config = StatsConfig {
+        geometry: Geometry::Circular { radius: 0.01 },
+        radial_cuts: vec![0.5],
+        pdf_bin_width: 0.01,
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let frames: Vec<_> = (0..600)
+        .map(|k| {
+            let mut place = || {
+                [
+                    rng.gen_range(-0.007..0.007),
+                    rng.gen_range(-0.007..0.007),
+                    0.0,
+                ]
+            };
+            let positions = vec![place(), place(), place()];
+            let mut velocity = || [rng.gen_range(-0.1..0.1), rng.gen_range(-0.1..0.1), 0.0];
+            let velocities = vec![velocity(), velocity(), velocity()];
+            (k as f64 * DT, positions, velocities)
+        })
+        .collect();
+    feed(config, 2, &frames).finish()
+}
+
+#[test]
+fn stats_csv_and_table_of_a_small_fixed_input() {
+    let summary = small_fixed_summary();
+    insta::assert_snapshot!("stats_csv", output::stats_csv(&summary));
+    insta::assert_snapshot!("table", table(&summary));
+}
+
+#[test]
+fn output_files_are_written_and_readable() {
+    let summary = small_fixed_summary();
+    let dir = tempfile::tempdir().unwrap();
+    bilayer::stats::write_outputs(&summary, dir.path()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        json["groups"].as_array().unwrap().len(),
+        summary.groups.len()
+    );
+    let stats = std::fs::read_to_string(dir.path().join("stats.csv")).unwrap();
+    assert_eq!(stats.lines().count(), summary.groups.len() + 1);
+    let pdf = std::fs::read_to_string(dir.path().join("pdf.csv")).unwrap();
+    assert_eq!(pdf.lines().next(), Some(output::PDF_HEADER));
+    let columns = output::PDF_HEADER.split(',').count();
+    assert!(pdf.lines().all(|l| l.split(',').count() == columns));
+    let leftovers = std::fs::read_dir(dir.path()).unwrap().count();
+    assert_eq!(leftovers, 3, "temporary files left behind");
+}

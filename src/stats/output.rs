@@ -18,8 +18,22 @@ runs,seed_scatter_mean_v2,seed_scatter_flatness";
 /// Header of `pdf.csv`.
 pub const PDF_HEADER: &str = "kind,species,cut_r_over_R,v_over_sigma,pdf,gaussian";
 
-fn opt<T: std::fmt::Display>(value: Option<T>) -> String {
-    value.map_or(String::new(), |v| v.to_string())
+/// Shortest round-trip text of x: plain notation for 1e-4 <= |x| < 1e15 (and 0), exponent
+/// notation otherwise, so no field carries hundreds of zeros.
+fn num(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        x.to_string()
+    } else {
+        format!("{x:e}")
+    }
+}
+
+fn opt(value: Option<f64>) -> String {
+    value.map_or(String::new(), num)
+}
+
+fn opt_count(value: Option<u64>) -> String {
+    value.map_or(String::new(), |n| n.to_string())
 }
 
 fn cut_field(cut: &Cut) -> String {
@@ -44,17 +58,17 @@ pub fn stats_csv(summary: &Summary) -> String {
             cut_field(&g.cut),
             g.samples.to_string(),
             g.non_finite.to_string(),
-            g.mean_v.to_string(),
-            g.mean_v2.to_string(),
+            num(g.mean_v),
+            num(g.mean_v2),
             opt(e.mean_v2_err),
-            g.mean_v4.to_string(),
-            g.flatness.to_string(),
+            num(g.mean_v4),
+            num(g.flatness),
             opt(e.flatness_err),
             status_name(g),
             opt(e.tau_int_s),
-            opt(e.block_frames),
+            opt_count(e.block_frames),
             opt(e.block_s),
-            opt(e.blocks),
+            opt_count(e.blocks),
             g.seeds.per_run.len().to_string(),
             opt(g.seeds.mean_v2),
             opt(g.seeds.flatness),
@@ -71,7 +85,7 @@ pub fn pdf_csv(summary: &Summary) -> String {
     for g in &summary.groups {
         let (kind, species, cut) = (g.kind.name(), g.species.name(), cut_field(&g.cut));
         for p in &g.pdf {
-            let (x, pdf, gauss) = (p.v_over_sigma, p.pdf, p.gaussian);
+            let (x, pdf, gauss) = (num(p.v_over_sigma), num(p.pdf), num(p.gaussian));
             writeln!(out, "{kind},{species},{cut},{x},{pdf},{gauss}").expect("String write");
         }
     }
@@ -81,7 +95,7 @@ pub fn pdf_csv(summary: &Summary) -> String {
 /// A human-readable table: kind, species, cut, samples, <v^2>, F +- error.
 pub fn table(summary: &Summary) -> String {
     let mut out = format!(
-        "{:<13} {:<7} {:>6} {:>12} {:>13} {:>24}\n",
+        "{:<13} {:<7} {:>6} {:>12} {:>13}  {}\n",
         "kind", "species", "r/R", "samples", "<v^2> m2/s2", "F +- err"
     );
     for g in &summary.groups {
@@ -95,7 +109,7 @@ pub fn table(summary: &Summary) -> String {
         };
         writeln!(
             out,
-            "{:<13} {:<7} {:>6} {:>12} {:>13.4e} {:>24}",
+            "{:<13} {:<7} {:>6} {:>12} {:>13.4e}  {}",
             g.kind.name(),
             g.species.name(),
             cut,

@@ -8,7 +8,7 @@ use crate::scene::Scene;
 use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
 
 /// Horizontal positions (m) and time (s) of the previous frame, for camera velocities.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 struct PreviousFrame {
     time: f64,
     xy: Vec<[f64; 2]>,
@@ -19,7 +19,7 @@ struct PreviousFrame {
 /// Groups are velocity kind x species x cut, in the order of [`VelocityKind::ALL`],
 /// [`Species::ALL`] and [`StatsConfig::cuts`]. A recorder holds one run; [`Recorder::merge`]
 /// combines finished runs into an ensemble, which accepts no further frames.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Recorder {
     config: StatsConfig,
     cuts: Vec<Cut>,
