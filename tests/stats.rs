@@ -508,8 +508,11 @@ fn small_fixed_summary() -> Summary {
 #[test]
 fn stats_csv_and_table_of_a_small_fixed_input() {
     let summary = small_fixed_summary();
-    insta::assert_snapshot!("stats_csv", output::stats_csv(&summary));
-    insta::assert_snapshot!("table", table(&summary));
+    // Named without the module path, so the snapshot is the same from any test binary.
+    insta::with_settings!({ prepend_module_to_snapshot => false }, {
+        insta::assert_snapshot!("stats_csv", output::stats_csv(&summary));
+        insta::assert_snapshot!("stats_table", table(&summary));
+    });
 }
 
 #[test]
