@@ -49,10 +49,12 @@ impl LagSums {
 /// The autocorrelation accumulator of one series.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AutoCorrelation {
-    /// Weight (1 present, 0 gap) of the value l frames ago, at index l.
+    /// Weights (1 present, 0 gap) of the last WINDOW frames, stored twice (length 2 WINDOW) so
+    /// that `past_weight[head..head + WINDOW]` lists them newest first without copying.
     past_weight: Vec<f64>,
-    /// Weight times value l frames ago, at index l.
+    /// Weight times value, laid out as `past_weight`.
     past_weighted: Vec<f64>,
+    head: usize,
     chunk: LagSums,
     chunk_frames: u32,
     /// Compensated totals per lag: pairs, earlier, later, product.
@@ -62,8 +64,9 @@ pub struct AutoCorrelation {
 impl Default for AutoCorrelation {
     fn default() -> Self {
         AutoCorrelation {
-            past_weight: vec![0.0; WINDOW],
-            past_weighted: vec![0.0; WINDOW],
+            past_weight: vec![0.0; 2 * WINDOW],
+            past_weighted: vec![0.0; 2 * WINDOW],
+            head: 0,
             chunk: LagSums::zeros(),
             chunk_frames: 0,
             totals: vec![[NeumaierSum::default(); 4]; WINDOW],
@@ -83,18 +86,24 @@ pub struct TauEstimate {
 impl AutoCorrelation {
     /// Adds the next frame's value, or None for a frame without samples.
     pub fn push(&mut self, value: Option<f64>) {
-        self.past_weight.copy_within(0..WINDOW - 1, 1);
-        self.past_weighted.copy_within(0..WINDOW - 1, 1);
         let (w, wx) = value.map_or((0.0, 0.0), |x| (1.0, x));
-        self.past_weight[0] = w;
-        self.past_weighted[0] = wx;
+        self.head = (self.head + WINDOW - 1) % WINDOW;
+        let h = self.head;
+        for buffer in [(&mut self.past_weight, w), (&mut self.past_weighted, wx)] {
+            buffer.0[h] = buffer.1;
+            buffer.0[h + WINDOW] = buffer.1;
+        }
+        let past_w = &self.past_weight[h..h + WINDOW];
+        let past_wx = &self.past_weighted[h..h + WINDOW];
         let c = &mut self.chunk;
-        for l in 0..WINDOW {
-            let (pw, pwx) = (self.past_weight[l], self.past_weighted[l]);
-            c.pairs[l] += w * pw;
-            c.earlier[l] += w * pwx;
-            c.later[l] += wx * pw;
-            c.product[l] += wx * pwx;
+        let sums = c.pairs.iter_mut().zip(&mut c.earlier).zip(&mut c.later);
+        for ((((pairs, earlier), later), product), (pw, pwx)) in
+            sums.zip(&mut c.product).zip(past_w.iter().zip(past_wx))
+        {
+            *pairs += w * pw;
+            *earlier += w * pwx;
+            *later += wx * pw;
+            *product += wx * pwx;
         }
         self.chunk_frames += 1;
         if self.chunk_frames == CHUNK_FRAMES {

@@ -18,7 +18,7 @@
 //!   Var(<v^2>) = <v^2>^2 B/(B-1) [sum s2^2/S2^2 - 2 sum n s2/(N S2) + sum n^2/N^2].
 //! - F = S4 N / S2^2: u_b = s4_b/S4 + n_b/N - 2 s2_b/S2, so
 //!   Var(F) = F^2 B/(B-1) [sum s4^2/S4^2 + sum n^2/N^2 + 4 sum s2^2/S2^2
-//!            + 2 sum n s4/(N S4) - 4 sum s2 s4/(S2 S4) - 4 sum n s2/(N S2)].
+//!   + 2 sum n s4/(N S4) - 4 sum s2 s4/(S2 S4) - 4 sum n s2/(N S2)].
 //!
 //! Each bracketed term is of order 1/B while their combination is of order sigma_rel^2/B, so
 //! every sum is compensated ([`NeumaierSum`]); block totals themselves are built pairwise.

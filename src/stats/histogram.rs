@@ -9,12 +9,19 @@ pub const PDF_BIN_SIGMA: f64 = 0.2;
 /// Half-range of the output pdf (in units of sigma).
 pub const PDF_RANGE_SIGMA: f64 = 8.0;
 
-/// Counts of v in bins [i w, (i + 1) w) of width w (m/s); sparse and ordered, so any velocity
-/// can be recorded and iteration order is deterministic.
+/// Most dense bins kept (8 MB of counts); bins that would stretch the dense range further are
+/// kept sparsely.
+const DENSE_LIMIT: usize = 1 << 20;
+
+/// Counts of v in bins [i w, (i + 1) w) of width w (m/s), growing as needed: a dense range of
+/// bins (fast for the bulk of the distribution) and a sparse, ordered map for far outliers, so
+/// any velocity can be recorded and iteration order is deterministic.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Histogram {
     bin_width: f64,
-    counts: BTreeMap<i64, u64>,
+    first_bin: i64,
+    dense: Vec<u64>,
+    outliers: BTreeMap<i64, u64>,
 }
 
 /// One point of a pdf P(v/sigma) with the standard Gaussian at the same abscissa.
@@ -33,15 +40,59 @@ impl Histogram {
     pub fn new(bin_width: f64) -> Histogram {
         Histogram {
             bin_width,
-            counts: BTreeMap::new(),
+            first_bin: 0,
+            dense: Vec::new(),
+            outliers: BTreeMap::new(),
         }
     }
 
     /// Counts one finite sample v (m/s).
     #[inline]
     pub fn add(&mut self, v: f64) {
-        let bin = (v / self.bin_width).floor() as i64;
-        *self.counts.entry(bin).or_insert(0) += 1;
+        self.add_count((v / self.bin_width).floor() as i64, 1);
+    }
+
+    fn add_count(&mut self, bin: i64, n: u64) {
+        match self.dense_slot(bin) {
+            Some(slot) => self.dense[slot] += n,
+            None => *self.outliers.entry(bin).or_insert(0) += n,
+        }
+    }
+
+    /// The index of `bin` in the dense range, extending the range if it stays under the limit.
+    fn dense_slot(&mut self, bin: i64) -> Option<usize> {
+        if self.dense.is_empty() {
+            self.first_bin = bin;
+            self.dense.push(0);
+        }
+        let len = self.dense.len() as i128;
+        let offset = bin as i128 - self.first_bin as i128;
+        let needed = if offset < 0 {
+            len - offset
+        } else {
+            len.max(offset + 1)
+        };
+        if needed > DENSE_LIMIT as i128 {
+            return None;
+        }
+        if offset < 0 {
+            let grow = (-offset) as usize;
+            self.dense.splice(0..0, std::iter::repeat_n(0, grow));
+            self.first_bin = bin;
+            return Some(0);
+        }
+        if offset >= len {
+            self.dense.resize(offset as usize + 1, 0);
+        }
+        Some(offset as usize)
+    }
+
+    /// Non-empty bins as (bin index, count): the dense range in order, then the outliers.
+    fn bins(&self) -> impl Iterator<Item = (i64, u64)> + '_ {
+        let dense = (self.first_bin..).zip(self.dense.iter().copied());
+        dense
+            .chain(self.outliers.iter().map(|(&b, &n)| (b, n)))
+            .filter(|&(_, n)| n > 0)
     }
 
     /// Adds the counts of another histogram with the same bin width.
@@ -50,14 +101,14 @@ impl Histogram {
             self.bin_width, other.bin_width,
             "histograms of different bins"
         );
-        for (&bin, &n) in &other.counts {
-            *self.counts.entry(bin).or_insert(0) += n;
+        for (bin, n) in other.bins() {
+            self.add_count(bin, n);
         }
     }
 
     /// Total number of samples.
     pub fn total(&self) -> u64 {
-        self.counts.values().sum()
+        self.bins().map(|(_, n)| n).sum()
     }
 
     /// The pdf of v/sigma in bins of [`PDF_BIN_SIGMA`] over +-[`PDF_RANGE_SIGMA`], normalised by
@@ -66,14 +117,14 @@ impl Histogram {
     /// samples or sigma (m/s) is not positive.
     pub fn pdf(&self, sigma: f64) -> Vec<PdfPoint> {
         let total = self.total();
-        if total == 0 || !(sigma > 0.0) {
+        if total == 0 || sigma.is_nan() || sigma <= 0.0 {
             return Vec::new();
         }
         let n_out = (2.0 * PDF_RANGE_SIGMA / PDF_BIN_SIGMA).round() as usize;
         let mut mass = vec![0.0; n_out];
-        for (&bin, &count) in &self.counts {
+        for (bin, count) in self.bins() {
             let lo = bin as f64 * self.bin_width / sigma;
-            let hi = (bin + 1) as f64 * self.bin_width / sigma;
+            let hi = (bin as f64 + 1.0) * self.bin_width / sigma;
             share(lo, hi, count as f64, &mut mass);
         }
         let norm = 1.0 / (total as f64 * PDF_BIN_SIGMA);
@@ -112,8 +163,21 @@ mod tests {
         for v in [0.0, 0.49, 0.5, -0.01, -7.0] {
             h.add(v);
         }
-        let bins: Vec<_> = h.counts.iter().map(|(&b, &n)| (b, n)).collect();
+        let bins: Vec<_> = h.bins().collect();
         assert_eq!(bins, vec![(-14, 1), (-1, 1), (0, 2), (1, 1)]);
+    }
+
+    #[test]
+    fn far_outliers_are_kept_sparsely_and_in_order() {
+        let mut h = Histogram::new(1.0);
+        for v in [0.5, 1e300, -1e300, 2.5] {
+            h.add(v);
+        }
+        assert!(h.dense.len() <= 3, "dense range of {} bins", h.dense.len());
+        let bins: Vec<_> = h.bins().collect();
+        assert_eq!(bins, vec![(0, 1), (2, 1), (i64::MIN, 1), (i64::MAX, 1)]);
+        let mass: f64 = h.pdf(1.0).iter().map(|p| p.pdf * PDF_BIN_SIGMA).sum();
+        assert!((mass - 0.5).abs() < 1e-12, "mass within +-8 sigma {mass}");
     }
 
     #[test]
