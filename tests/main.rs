@@ -1,5 +1,5 @@
 //! One integration-test binary (links once); each module is one area of the suite.
 
 mod scene_files;
-mod support;
 mod stats;
+mod support;

@@ -258,12 +258,11 @@ fn ar1_error_bars_match_the_scatter_over_seeds() {
     assert_eq!(g.seeds.per_run.len(), SEEDS);
 }
 
-/// Feeds explicit frames (positions and velocities per frame, times given) into a recorder.
-fn feed(
-    config: StatsConfig,
-    n_lower: usize,
-    frames: &[(f64, Vec<[f64; 3]>, Vec<[f64; 3]>)],
-) -> Recorder {
+/// A frame as (time in s, positions in m, velocities in m/s).
+type FrameData = (f64, Vec<[f64; 3]>, Vec<[f64; 3]>);
+
+/// Feeds explicit frames into a recorder.
+fn feed(config: StatsConfig, n_lower: usize, frames: &[FrameData]) -> Recorder {
     let header = header(&config, n_lower);
     let mut recorder = Recorder::from_config(config);
     for (k, (time, positions, velocities)) in frames.iter().enumerate() {
