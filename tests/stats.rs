@@ -535,3 +535,71 @@ fn output_files_are_written_and_readable() {
     let leftovers = std::fs::read_dir(dir.path()).unwrap().count();
     assert_eq!(leftovers, 3, "temporary files left behind");
 }
+
+#[test]
+fn a_recorder_from_a_preset_has_its_radial_cuts() {
+    let scene = bilayer::scene::presets::load("s46").unwrap();
+    let summary = Recorder::new(&scene).finish();
+    let radius = scene.cell_radius().unwrap();
+    let cuts: Vec<Cut> = summary.groups.iter().map(|g| g.cut).take(7).collect();
+    assert_eq!(
+        summary.groups.len(),
+        2 * 2 * (1 + scene.sampling.radial_cuts.len())
+    );
+    assert_eq!(cuts[0], Cut::All);
+    for (cut, &f) in cuts[1..].iter().zip(&scene.sampling.radial_cuts) {
+        assert_eq!(
+            *cut,
+            Cut::Within {
+                r_over_radius: f,
+                r: f * radius
+            }
+        );
+    }
+}
+
+mod properties {
+    use super::*;
+    use proptest::prelude::{prop_assert, prop_assert_eq, proptest, ProptestConfig};
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+
+        #[test]
+        fn merge_at_any_split_keeps_every_instantaneous_sample(seed in 0u64..1000, split in 1usize..199) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let velocities: Vec<f64> = (0..200 * 4).map(|_| rng.gen_range(-40i32..=40) as f64 / 8.0).collect();
+            let mut all = velocities.iter();
+            let whole = run_periodic(2, 200, |_, _| *all.next().unwrap()).finish();
+            let mut it = velocities.iter();
+            let mut first = run_periodic(2, split, |_, _| *it.next().unwrap());
+            first.merge(&run_periodic(2, 200 - split, |_, _| *it.next().unwrap()));
+            let merged = first.finish();
+            for species in Species::ALL {
+                let (w, m) = (group(&whole, VelocityKind::Instantaneous, species), group(&merged, VelocityKind::Instantaneous, species));
+                prop_assert_eq!(m.samples, w.samples);
+                prop_assert_eq!((m.mean_v, m.mean_v2, m.mean_v4), (w.mean_v, w.mean_v2, w.mean_v4));
+                prop_assert_eq!(&m.pdf, &w.pdf);
+            }
+        }
+
+        #[test]
+        fn camera_velocity_recovers_any_uniform_motion(
+            ux in -20.0f64..20.0, uy in -20.0f64..20.0, x0 in 0.0f64..BOX, y0 in 0.0f64..BOX,
+        ) {
+            // |u| dt stays under half the period, so the minimum image is the true displacement.
+            let frames: Vec<FrameData> = (0..20)
+                .map(|k| {
+                    let t = k as f64 * DT;
+                    let p = [(x0 + ux * t).rem_euclid(BOX), (y0 + uy * t).rem_euclid(BOX), 0.0];
+                    (t, vec![p, p], vec![[0.0; 3]; 2])
+                })
+                .collect();
+            let summary = feed(periodic_config(), 1, &frames).finish();
+            let g = group(&summary, VelocityKind::Camera, Species::Tracer);
+            let want = (ux * ux + uy * uy) / 2.0;
+            prop_assert!((g.mean_v2 - want).abs() <= 1e-9 * want.max(1.0), "{} vs {}", g.mean_v2, want);
+            prop_assert!((g.mean_v - (ux + uy) / 2.0).abs() < 1e-9);
+        }
+    }
+}

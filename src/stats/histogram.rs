@@ -9,9 +9,9 @@ pub const PDF_BIN_SIGMA: f64 = 0.2;
 /// Half-range of the output pdf (in units of sigma).
 pub const PDF_RANGE_SIGMA: f64 = 8.0;
 
-/// Most dense bins kept (8 MB of counts); bins that would stretch the dense range further are
-/// kept sparsely.
-const DENSE_LIMIT: usize = 1 << 20;
+/// Most dense bins kept (512 kB of counts, +-3.3 m/s at 0.1 mm/s bins); bins that would
+/// stretch the dense range further are kept sparsely.
+const DENSE_LIMIT: usize = 1 << 16;
 
 /// Counts of v in bins [i w, (i + 1) w) of width w (m/s), growing as needed: a dense range of
 /// bins (fast for the bulk of the distribution) and a sparse, ordered map for far outliers, so
