@@ -96,7 +96,8 @@ impl Recorder {
         self.close_frame(VelocityKind::Instantaneous);
     }
 
-    /// Camera velocities between the previous frame and this one, at the midpoints.
+    /// Camera velocities between the previous frame and this one, attributed to the midpoints
+    /// (not wrapped: they only select radial cuts, which periodic boxes do not have).
     fn record_camera(&mut self, n_lower: usize, previous: &PreviousFrame, frame: &Frame) {
         let dt = frame.time - previous.time;
         for (i, (a, b)) in previous.xy.iter().zip(&frame.positions).enumerate() {
@@ -171,7 +172,8 @@ impl Recorder {
 
 impl FrameSink for Recorder {
     /// # Panics
-    /// If the recorder is a merged ensemble, or the frame's arrays differ in length.
+    /// If the recorder is a merged ensemble, or the frame's arrays differ in length from each
+    /// other or from the previous frame's.
     fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) {
         assert!(
             self.runs.is_empty(),
@@ -186,6 +188,7 @@ impl FrameSink for Recorder {
         self.record_instantaneous(header.n_lower, frame);
         let previous = self.previous.take();
         if let Some(p) = &previous {
+            assert_eq!(p.xy.len(), frame.positions.len(), "particle count changed");
             self.record_camera(header.n_lower, p, frame);
         }
         let mut next = previous.unwrap_or(PreviousFrame {

@@ -123,7 +123,7 @@ pub struct RunValues {
 
 /// The labels of a group.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GroupLabels {
+pub(crate) struct GroupLabels {
     /// Velocity kind.
     pub kind: VelocityKind,
     /// Species.
@@ -150,7 +150,7 @@ impl Summary {
 }
 
 /// Summarises one group from its accumulators and its per-run moments.
-pub fn summarise(
+pub(crate) fn summarise(
     labels: GroupLabels,
     group: &GroupAccumulator,
     per_run: &[&Moments],
