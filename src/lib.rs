@@ -10,4 +10,5 @@ pub mod contact;
 pub mod dem;
 pub mod output;
 pub mod scene;
+pub mod stats;
 pub mod trajectory;

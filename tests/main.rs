@@ -3,4 +3,5 @@
 mod native_impacts;
 mod native_physics;
 mod scene_files;
+mod stats;
 mod support;
