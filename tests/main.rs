@@ -1,4 +1,5 @@
 //! One integration-test binary (links once); each module is one area of the suite.
 
+mod liggghts;
 mod scene_files;
 mod support;

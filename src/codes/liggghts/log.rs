@@ -1,0 +1,95 @@
+//! Reading what LIGGGHTS printed: its own timing, and which deck line an `ERROR:` refers to.
+
+/// One "Loop time of T on P procs for N steps with M atoms" line: LIGGGHTS's timing of a `run`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopTime {
+    /// Wall time of the run's loop (s).
+    pub seconds: f64,
+    /// MPI processes.
+    pub procs: u32,
+    /// Time steps of the run.
+    pub steps: u64,
+    /// Atoms at the end of the run.
+    pub atoms: u64,
+}
+
+/// Every "Loop time" line of `log`, in order.
+pub fn loop_times(log: &str) -> Vec<LoopTime> {
+    log.lines().filter_map(loop_time_of_line).collect()
+}
+
+fn loop_time_of_line(line: &str) -> Option<LoopTime> {
+    let rest = line.trim_start().strip_prefix("Loop time of ")?;
+    let words: Vec<&str> = rest.split_whitespace().collect();
+    // T on P procs for N steps with M atoms
+    match words.as_slice() {
+        [t, "on", p, "procs", "for", n, "steps", "with", m, ..] => Some(LoopTime {
+            seconds: t.parse().ok()?,
+            procs: p.parse().ok()?,
+            steps: n.parse().ok()?,
+            atoms: m.trim_end_matches(',').parse().ok()?,
+        }),
+        _ => None,
+    }
+}
+
+/// The first `ERROR` message of LIGGGHTS's screen output `output` (run with `-echo screen`, so
+/// every input line is echoed as it is executed), and the 1-based number and text of the line
+/// of `deck` that was executing: the last deck line echoed before the error.
+pub fn deck_line_of_error(output: &str, deck: &str) -> Option<(String, usize, String)> {
+    let deck_lines: Vec<&str> = deck.lines().map(str::trim).collect();
+    let mut cursor = 0;
+    let mut last = None;
+    for line in output.lines() {
+        let line = line.trim();
+        if let Some(message) = error_message(line) {
+            let (no, text) = last.map_or((0, String::new()), |i: usize| {
+                (i + 1, deck_lines[i].to_string())
+            });
+            return Some((message, no, text));
+        }
+        if line.is_empty() {
+            continue;
+        }
+        if let Some(offset) = deck_lines[cursor..].iter().position(|d| *d == line) {
+            last = Some(cursor + offset);
+            cursor += offset + 1;
+        }
+    }
+    None
+}
+
+/// The text of an `ERROR: ...` or `ERROR on proc N: ...` line.
+fn error_message(line: &str) -> Option<String> {
+    let rest = line.strip_prefix("ERROR")?;
+    let message = rest.split_once(':').map_or(rest, |(_, m)| m);
+    Some(message.trim().to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn loop_time_line_is_read() {
+        let log =
+            "x\nLoop time of 0.0018401 on 1 procs for 1000 steps with 3 atoms, finish time Sun\n";
+        let t = loop_times(log);
+        assert_eq!(t.len(), 1);
+        assert_eq!(
+            (t[0].seconds, t[0].procs, t[0].steps, t[0].atoms),
+            (0.0018401, 1, 1000, 3)
+        );
+    }
+
+    #[test]
+    fn error_names_the_last_echoed_deck_line() {
+        let deck = "units si\n# c\npair_coeff * * bogus\nrun 10\n";
+        let out = "LIGGGHTS (Version 3.8.0)\nunits si\n# c\npair_coeff * * bogus\n\
+                   ERROR: Incorrect args for pair coefficients (./src/pair_gran.cpp:208)\n";
+        let (msg, no, line) = deck_line_of_error(out, deck).unwrap();
+        assert_eq!(no, 3);
+        assert_eq!(line, "pair_coeff * * bogus");
+        assert!(msg.starts_with("Incorrect args"), "{msg}");
+    }
+}

@@ -1,0 +1,218 @@
+//! Running a scene deck in LIGGGHTS and streaming its dump into a frame sink.
+
+use super::emit::{emit, plate_motion, write_deck, DECK_INPUT, DUMP_FILE};
+use super::log::{deck_line_of_error, loop_times, LoopTime};
+use super::parse::read_dump;
+use super::{LiggghtsError, LIGGGHTS, MPIRUN};
+use crate::codes::process::{debian_version, RunOutput};
+use crate::scene::placement::Placement;
+use crate::scene::{Frame as SceneFrame, Scene};
+use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// The screen output of the run (stdout, then stderr), kept in the run directory.
+pub const SCREEN_LOG: &str = "screen.log";
+
+/// How to run LIGGGHTS.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Wall-clock limit after which LIGGGHTS is killed (default: 1 hour).
+    pub time_limit: Duration,
+    /// MPI processes; more than 1 runs through `mpirun -np N` (default: 1).
+    pub np: usize,
+    /// Run in this directory and keep everything (deck, log, dump). None: a temporary
+    /// directory, removed after a successful run and kept (its path in the error) after a
+    /// failed one.
+    pub keep_dir: Option<PathBuf>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            time_limit: Duration::from_secs(3600),
+            np: 1,
+            keep_dir: None,
+        }
+    }
+}
+
+/// A completed LIGGGHTS run.
+#[derive(Debug, Clone)]
+pub struct LiggghtsRun {
+    /// Frames delivered to the sink.
+    pub frames: u64,
+    /// LIGGGHTS's own timing, one entry per `run` command.
+    pub loop_times: Vec<LoopTime>,
+    /// The screen log, if the run directory was kept (`keep_dir`).
+    pub log_path: Option<PathBuf>,
+    /// The screen log's text.
+    pub log: String,
+    /// Installed Debian package version, e.g. "3.8.0+repack1-9+b2".
+    pub version: Option<String>,
+}
+
+impl LiggghtsRun {
+    /// Total loop time of all runs (s).
+    pub fn loop_seconds(&self) -> f64 {
+        self.loop_times.iter().map(|t| t.seconds).sum()
+    }
+    /// Total time steps of all runs.
+    pub fn steps(&self) -> u64 {
+        self.loop_times.iter().map(|t| t.steps).sum()
+    }
+    /// LIGGGHTS wall time per step (s).
+    pub fn seconds_per_step(&self) -> f64 {
+        self.loop_seconds() / self.steps() as f64
+    }
+}
+
+/// Runs `scene` from `placement` in LIGGGHTS and feeds the sample phase's frames, in time
+/// order, to `sink` (z and vz converted back to the lab frame for a lab-frame scene). On an
+/// error the sink may already have seen some frames: they are an incomplete run and must be
+/// discarded.
+pub fn run_scene(
+    scene: &Scene,
+    placement: &Placement,
+    opts: &RunOptions,
+    sink: &mut impl FrameSink,
+) -> Result<LiggghtsRun, LiggghtsError> {
+    let binary = LIGGGHTS.locate()?;
+    let (dir, temp) = match &opts.keep_dir {
+        Some(dir) => (dir.clone(), None),
+        None => {
+            let temp = tempfile::Builder::new()
+                .prefix("bilayer-liggghts-")
+                .tempdir()
+                .map_err(|e| LiggghtsError::io(&std::env::temp_dir(), e))?;
+            (temp.path().to_path_buf(), Some(temp))
+        }
+    };
+    let result = run_in(scene, placement, opts, &binary, &dir, sink);
+    match (result, temp) {
+        (Ok(mut run), Some(_temp)) => {
+            run.log_path = None;
+            Ok(run)
+        }
+        (Ok(run), None) => Ok(run),
+        (Err(e), temp) => {
+            if let Some(temp) = temp {
+                let _ = temp.keep();
+            }
+            Err(e)
+        }
+    }
+}
+
+fn run_in(
+    scene: &Scene,
+    placement: &Placement,
+    opts: &RunOptions,
+    binary: &Path,
+    dir: &Path,
+    sink: &mut impl FrameSink,
+) -> Result<LiggghtsRun, LiggghtsError> {
+    let deck = emit(scene, placement);
+    write_deck(dir, &deck)?;
+    let output = launch(binary, dir, opts)?;
+    let deck_text = deck.file(DECK_INPUT).unwrap_or_default();
+    check_output(&output, deck_text, dir)?;
+    let log = output.log_path.display().to_string();
+    let times = loop_times(&output.stdout);
+    if times.is_empty() {
+        return Err(LiggghtsError::NoLoopTime { log });
+    }
+    let frames = stream_frames(scene, &dir.join(DUMP_FILE), &log, sink)?;
+    Ok(LiggghtsRun {
+        frames,
+        loop_times: times,
+        log_path: Some(output.log_path.clone()),
+        log: format!("{}\n--- stderr ---\n{}", output.stdout, output.stderr),
+        version: debian_version(LIGGGHTS.debian_package),
+    })
+}
+
+/// Runs `liggghts -in in.bilayer -echo screen` in `dir`, through `mpirun -np N` if N > 1.
+fn launch(binary: &Path, dir: &Path, opts: &RunOptions) -> Result<RunOutput, LiggghtsError> {
+    let liggghts_args = ["-in", DECK_INPUT, "-echo", "screen", "-log", "log.liggghts"];
+    if opts.np <= 1 {
+        return Ok(LIGGGHTS.run(binary, &liggghts_args, dir, opts.time_limit, SCREEN_LOG)?);
+    }
+    let mpirun = MPIRUN.locate()?;
+    let np = opts.np.to_string();
+    let binary = binary.display().to_string();
+    // Open MPI refuses to run as root without this flag.
+    let mut args = vec!["--allow-run-as-root", "-np", &np, &binary];
+    args.extend(liggghts_args);
+    Ok(LIGGGHTS.run(&mpirun, &args, dir, opts.time_limit, SCREEN_LOG)?)
+}
+
+/// An `ERROR:` line (with the deck line it refers to) or a failure status is an error.
+pub(super) fn check_output(
+    output: &RunOutput,
+    deck_text: &str,
+    dir: &Path,
+) -> Result<(), LiggghtsError> {
+    let log = output.log_path.display().to_string();
+    if let Some((message, line_no, deck_line)) = deck_line_of_error(&output.stdout, deck_text) {
+        return Err(LiggghtsError::Deck {
+            message,
+            deck: dir.join(DECK_INPUT).display().to_string(),
+            line_no,
+            deck_line,
+            log,
+        });
+    }
+    if output.status != Some(0) {
+        let text = format!("{}{}", output.stdout, output.stderr);
+        let lines: Vec<&str> = text.lines().collect();
+        let tail = lines[lines.len().saturating_sub(10)..].join("\n");
+        return Err(LiggghtsError::Failed {
+            status: output.status,
+            tail,
+            log,
+        });
+    }
+    Ok(())
+}
+
+/// Number of frames the sample phase writes: one at its start, then one every stride.
+pub fn expected_frames(scene: &Scene) -> u64 {
+    scene.steps_for(scene.time.sample) / scene.frame_stride() + 1
+}
+
+fn stream_frames(
+    scene: &Scene,
+    dump: &Path,
+    log: &str,
+    sink: &mut impl FrameSink,
+) -> Result<u64, LiggghtsError> {
+    let header = TrajectoryHeader {
+        n_lower: scene.lower_count(),
+        frame_interval: scene.frame_interval(),
+        geometry: scene.geometry.clone(),
+    };
+    let to_lab = scene.drive.frame == SceneFrame::Lab;
+    let adjust = |frame: &mut Frame| {
+        if to_lab {
+            let (z_p, v_p) = plate_motion(scene, frame.time);
+            frame.positions.iter_mut().for_each(|p| p[2] += z_p);
+            frame.velocities.iter_mut().for_each(|v| v[2] += v_p);
+        }
+    };
+    let got = if dump.exists() {
+        read_dump(dump, &header, scene.dt(), adjust, sink)?
+    } else {
+        0
+    };
+    let expected = expected_frames(scene);
+    if got != expected {
+        return Err(LiggghtsError::ShortDump {
+            path: dump.display().to_string(),
+            expected,
+            got,
+            log: log.to_string(),
+        });
+    }
+    Ok(got)
+}

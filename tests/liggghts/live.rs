@@ -1,0 +1,172 @@
+//! Live runs of the LIGGGHTS binary (skipped with a reason where it is not installed).
+
+use crate::support;
+use bilayer::codes::liggghts::{
+    expected_frames, run_impact, run_scene, LiggghtsError, RunOptions, LIGGGHTS,
+};
+use bilayer::codes::process::ExternalError;
+use bilayer::contact::impact::ImpactSetup;
+use bilayer::contact::PairKind;
+use bilayer::scene::{placement, presets, Scene};
+use bilayer::trajectory::{Frame, TrajectoryHeader};
+use std::time::Duration;
+
+/// s46 with a 0.05 s settle and a 0.05 s sample.
+fn short_s46() -> Scene {
+    let mut scene = presets::load("s46").unwrap();
+    scene.time.settle = 0.05;
+    scene.time.transient = 0.0;
+    scene.time.sample = 0.05;
+    scene
+}
+
+/// Head-on impacts of every pair of s46 at v_n = 0.1 m/s give the set restitution and
+/// collision time. Tolerances: with dt = t_c / 25 the contact is resolved in 25 steps; velocity
+/// Verlet's phase error over a contact is of order (w dt)^2 ~ (pi / 25)^2 = 1.6 %, and the
+/// damping force sees the half-step velocity, a lag of dt / 2 = t_c / 50 (2 %) on a term that
+/// carries the dissipation. So e within 3 % and t_c within 3 % (about three quarters of a
+/// step) of the set values.
+#[test]
+fn liggghts_binary_collisions_match_set_restitution() {
+    let Some(binary) = support::require(&LIGGGHTS) else {
+        return;
+    };
+    let scene = presets::load("s46").unwrap();
+    let t_c = scene.contact.collision_time;
+    let mut rows = Vec::new();
+    for kind in PairKind::ALL {
+        let setup = ImpactSetup::from_scene(&scene, kind, 0.1, 0.0);
+        let out = run_impact(&binary, &setup).unwrap();
+        let e_set = setup.params.restitution;
+        rows.push((
+            kind,
+            e_set,
+            out.restitution,
+            out.contact_time,
+            out.max_overlap,
+        ));
+    }
+    let table: String = rows
+        .iter()
+        .map(|(k, e, e_m, t, d)| {
+            format!("{k:?}: e set {e}, LIGGGHTS {e_m:.5}; t_c {t:.4e} s (set {t_c:e}); max overlap {d:.3e} m\n")
+        })
+        .collect();
+    println!("{table}");
+    for (kind, e_set, e, t, _) in &rows {
+        assert!(
+            (e / e_set - 1.0).abs() < 0.03,
+            "{kind:?} restitution off:\n{table}"
+        );
+        assert!(
+            (t / t_c - 1.0).abs() < 0.03,
+            "{kind:?} contact time off:\n{table}"
+        );
+    }
+}
+
+/// An oblique sphere-plate impact: friction brakes the contact point and spins the sphere
+/// forwards (positive spin about n x t), and the contact point never reverses past sticking.
+#[test]
+fn liggghts_oblique_impact_spins_the_sphere() {
+    let Some(binary) = support::require(&LIGGGHTS) else {
+        return;
+    };
+    let scene = presets::load("s46").unwrap();
+    let setup = ImpactSetup::from_scene(&scene, PairKind::LowerPlate, 0.1, 0.05);
+    let out = run_impact(&binary, &setup).unwrap();
+    assert!(out.spin > 0.0, "{out:?}");
+    assert!(
+        out.tangential_ratio < 1.0 && out.tangential_ratio > -1.0,
+        "{out:?}"
+    );
+}
+
+#[test]
+fn liggghts_short_s46_run_gives_frames() {
+    if support::require(&LIGGGHTS).is_none() {
+        return;
+    }
+    let scene = short_s46();
+    let placed = placement::place(&scene, 0);
+    let mut frames: Vec<(f64, Vec<[f64; 3]>, Vec<[f64; 3]>)> = Vec::new();
+    let mut sink = |h: &TrajectoryHeader, f: &Frame| {
+        assert_eq!(h.n_lower, 46);
+        frames.push((f.time, f.positions.clone(), f.velocities.clone()));
+    };
+    let opts = RunOptions {
+        time_limit: Duration::from_secs(300),
+        ..RunOptions::default()
+    };
+    let run = run_scene(&scene, &placed, &opts, &mut sink).unwrap();
+    println!(
+        "LIGGGHTS {:?}: {} steps in {:.3} s loop time, {:.3e} s/step, {} frames",
+        run.version,
+        run.steps(),
+        run.loop_seconds(),
+        run.seconds_per_step(),
+        run.frames
+    );
+    assert_eq!(run.frames, expected_frames(&scene));
+    assert_eq!(frames.len() as u64, run.frames);
+    let expected_steps = scene.steps_for(0.05) * 2;
+    assert_eq!(run.steps(), expected_steps);
+    let (r_cell, amp) = (
+        scene.cell_radius().unwrap(),
+        scene.drive.amplitude(scene.gravity),
+    );
+    for (k, (t, pos, vel)) in frames.iter().enumerate() {
+        let t_expected =
+            (scene.steps_for(0.05) + k as u64 * scene.frame_stride()) as f64 * scene.dt();
+        assert!((t - t_expected).abs() < 1e-12, "frame {k} at {t} s");
+        for (i, (p, v)) in pos.iter().zip(vel).enumerate() {
+            let r = if i < 46 { 0.0016 } else { 0.00238 };
+            let rho = (p[0] * p[0] + p[1] * p[1]).sqrt();
+            assert!(
+                rho < r_cell - 0.9 * r,
+                "frame {k} sphere {i} outside the cell: {p:?}"
+            );
+            assert!(
+                p[2] > -amp + 0.9 * r,
+                "frame {k} sphere {i} under the plate: {p:?}"
+            );
+            assert!(p[2] < 0.05, "frame {k} sphere {i} flew off: {p:?}");
+            assert!(
+                v.iter().all(|c| c.abs() < 1.0),
+                "frame {k} sphere {i} too fast: {v:?}"
+            );
+        }
+        // The tracer rides on the layer or on the virtual floor.
+        let floor = scene.floor_offset() + 0.00238;
+        assert!(
+            pos[46][2] > -amp + 0.9 * floor,
+            "frame {k}: tracer under the floor"
+        );
+    }
+}
+
+#[test]
+fn liggghts_time_limit_is_an_error_not_a_result() {
+    if support::require(&LIGGGHTS).is_none() {
+        return;
+    }
+    let scene = short_s46();
+    let opts = RunOptions {
+        time_limit: Duration::from_millis(1),
+        ..RunOptions::default()
+    };
+    let mut count = 0;
+    let err = run_scene(
+        &scene,
+        &placement::place(&scene, 0),
+        &opts,
+        &mut |_: &TrajectoryHeader, _: &Frame| count += 1,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, LiggghtsError::External(ExternalError::TimedOut { .. })),
+        "{err}"
+    );
+    assert_eq!(count, 0);
+    assert!(err.to_string().contains("time limit"), "{err}");
+}

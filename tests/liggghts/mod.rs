@@ -1,0 +1,6 @@
+//! LIGGGHTS harness: deck generation (pure), dump parsing, and live runs of the binary
+//! (tests with `liggghts` in their name; skipped with a reason where it is not installed).
+
+mod decks;
+mod dump_parser;
+mod live;
