@@ -21,11 +21,13 @@ fn short_s46() -> Scene {
 }
 
 /// Head-on impacts of every pair of s46 at v_n = 0.1 m/s give the set restitution and
-/// collision time. Tolerances: with dt = t_c / 25 the contact is resolved in 25 steps; velocity
-/// Verlet's phase error over a contact is of order (w dt)^2 ~ (pi / 25)^2 = 1.6 %, and the
-/// damping force sees the half-step velocity, a lag of dt / 2 = t_c / 50 (2 %) on a term that
-/// carries the dissipation. So e within 3 % and t_c within 3 % (about three quarters of a
-/// step) of the set values.
+/// collision time, to within what the time step explains.
+///
+/// LIGGGHTS's velocity Verlet evaluates the damping force with the half-step velocity, a lag of
+/// dt / 2, and a clipped contact ends between two steps: both are errors of first order in
+/// dt / t_c. So the tolerance is one step's share of the contact, dt / t_c (4 % at the scene's
+/// dt = t_c / 25), and to show that the remaining difference *is* the time step, the same
+/// impacts at dt / 8 must come within dt / (8 t_c) = 0.5 %.
 #[test]
 fn liggghts_binary_collisions_match_set_restitution() {
     let Some(binary) = support::require(&LIGGGHTS) else {
@@ -34,33 +36,36 @@ fn liggghts_binary_collisions_match_set_restitution() {
     let scene = presets::load("s46").unwrap();
     let t_c = scene.contact.collision_time;
     let mut rows = Vec::new();
-    for kind in PairKind::ALL {
-        let setup = ImpactSetup::from_scene(&scene, kind, 0.1, 0.0);
-        let out = run_impact(&binary, &setup).unwrap();
-        let e_set = setup.params.restitution;
-        rows.push((
-            kind,
-            e_set,
-            out.restitution,
-            out.contact_time,
-            out.max_overlap,
-        ));
+    for refinement in [1.0, 8.0] {
+        for kind in PairKind::ALL {
+            let mut setup = ImpactSetup::from_scene(&scene, kind, 0.1, 0.0);
+            setup.dt /= refinement;
+            let out = run_impact(&binary, &setup).unwrap();
+            rows.push((kind, setup.dt, setup.params.restitution, out));
+        }
     }
     let table: String = rows
         .iter()
-        .map(|(k, e, e_m, t, d)| {
-            format!("{k:?}: e set {e}, LIGGGHTS {e_m:.5}; t_c {t:.4e} s (set {t_c:e}); max overlap {d:.3e} m\n")
+        .map(|(k, dt, e, out)| {
+            format!(
+                "{k:?} dt {dt:.1e} s: e set {e}, LIGGGHTS {:.5}; t_c {:.4e} s (set {t_c:e}); \
+                 max overlap {:.3e} m\n",
+                out.restitution, out.contact_time, out.max_overlap
+            )
         })
         .collect();
     println!("{table}");
-    for (kind, e_set, e, t, _) in &rows {
+    for (kind, dt, e_set, out) in &rows {
+        let tolerance = dt / t_c;
+        let e_err = (out.restitution / e_set - 1.0).abs();
+        let t_err = (out.contact_time / t_c - 1.0).abs();
         assert!(
-            (e / e_set - 1.0).abs() < 0.03,
-            "{kind:?} restitution off:\n{table}"
+            e_err < tolerance,
+            "{kind:?} at dt {dt:e}: restitution off by {e_err:.4}:\n{table}"
         );
         assert!(
-            (t / t_c - 1.0).abs() < 0.03,
-            "{kind:?} contact time off:\n{table}"
+            t_err < tolerance,
+            "{kind:?} at dt {dt:e}: contact time off by {t_err:.4}:\n{table}"
         );
     }
 }

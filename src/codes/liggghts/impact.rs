@@ -2,7 +2,7 @@
 //! wall, no gravity, a frame dumped every step, the outcome measured from the frames.
 //!
 //! Geometry: the normal n is +z (sphere 2 or the wall z = 0 below sphere 1), the tangent t is
-//! +x; sphere 1 starts 3 steps' travel above contact moving at (v_t, 0, -v_n), sphere 2 at
+//! +x; sphere 1 starts 3.5 steps' travel above contact moving at (v_t, 0, -v_n), sphere 2 at
 //! rest. A sphere 2 of infinite mass (a frozen lower sphere) is not integrated.
 //!
 //! Measurement: the contact starts where the gap, interpolated linearly between the last
@@ -27,8 +27,10 @@ const DATA: &str = "impact.data";
 const DUMP: &str = "dump.impact";
 /// Columns read besides id, x, y, z, vx, vy, vz: force on the atom (N), spin (rad/s).
 const EXTRA: [&str; 6] = ["fx", "fy", "fz", "omegax", "omegay", "omegaz"];
-/// Steps of free flight before contact.
-const APPROACH_STEPS: f64 = 3.0;
+/// Steps of free flight before contact: a half-integer, so the contact begins mid-step (at a
+/// whole step LIGGGHTS may or may not count the touching frame, by rounding, and the
+/// damping force gamma_n v_n it then applies at zero overlap shifts e by several per cent).
+const APPROACH_STEPS: f64 = 3.5;
 
 /// Runs the impact `setup` with the LIGGGHTS `binary` (in a temporary directory, kept on
 /// failure) and measures its outcome.
