@@ -2,7 +2,7 @@
 
 use crate::support;
 use bilayer::codes::liggghts::{
-    expected_frames, run_impact, run_scene, LiggghtsError, RunOptions, LIGGGHTS,
+    expected_frames, plate_motion, run_impact, run_scene, LiggghtsError, RunOptions, LIGGGHTS,
 };
 use bilayer::codes::process::ExternalError;
 use bilayer::contact::impact::ImpactSetup;
@@ -116,11 +116,13 @@ fn liggghts_short_s46_run_gives_frames() {
     assert_eq!(frames.len() as u64, run.frames);
     let expected_steps = scene.steps_for(0.05) * 2;
     assert_eq!(run.steps(), expected_steps);
-    let (r_cell, amp) = (
-        scene.cell_radius().unwrap(),
-        scene.drive.amplitude(scene.gravity),
-    );
+    let r_cell = scene.cell_radius().unwrap();
+    // Heights are lab-frame: above the moving plate z_p(t) by a radius less at most a few
+    // micrometres of overlap (the plate moves by 0.14 mm, so a missing or wrong frame
+    // conversion puts resting spheres deep in it), and some sphere touches it.
+    let mut lowest_over_plate = f64::INFINITY;
     for (k, (t, pos, vel)) in frames.iter().enumerate() {
+        let (z_p, _) = plate_motion(&scene, *t);
         let t_expected =
             (scene.steps_for(0.05) + k as u64 * scene.frame_stride()) as f64 * scene.dt();
         assert!((t - t_expected).abs() < 1e-12, "frame {k} at {t} s");
@@ -131,9 +133,11 @@ fn liggghts_short_s46_run_gives_frames() {
                 rho < r_cell - 0.9 * r,
                 "frame {k} sphere {i} outside the cell: {p:?}"
             );
+            let over_plate = p[2] - z_p - r;
+            lowest_over_plate = lowest_over_plate.min(over_plate);
             assert!(
-                p[2] > -amp + 0.9 * r,
-                "frame {k} sphere {i} under the plate: {p:?}"
+                over_plate > -5e-6,
+                "frame {k} sphere {i} in the plate: {p:?}, z_p {z_p}"
             );
             assert!(p[2] < 0.05, "frame {k} sphere {i} flew off: {p:?}");
             assert!(
@@ -142,12 +146,16 @@ fn liggghts_short_s46_run_gives_frames() {
             );
         }
         // The tracer rides on the layer or on the virtual floor.
-        let floor = scene.floor_offset() + 0.00238;
+        let floor = z_p + scene.floor_offset() + 0.00238;
         assert!(
-            pos[46][2] > -amp + 0.9 * floor,
+            pos[46][2] > floor - 5e-6,
             "frame {k}: tracer under the floor"
         );
     }
+    assert!(
+        lowest_over_plate < 5e-6,
+        "no sphere ever touched the plate: {lowest_over_plate}"
+    );
 }
 
 #[test]

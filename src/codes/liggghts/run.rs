@@ -216,3 +216,63 @@ fn stream_frames(
     }
     Ok(got)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn output(stdout: &str, status: i32) -> RunOutput {
+        RunOutput {
+            status: Some(status),
+            stdout: stdout.to_string(),
+            stderr: String::new(),
+            wall_seconds: 0.1,
+            log_path: PathBuf::from("/run/screen.log"),
+        }
+    }
+
+    #[test]
+    fn error_line_is_reported_with_the_deck_line() {
+        let deck = "units si\nfix w all wall/gran zplanx 0\nrun 5\n";
+        let out = output(
+            "units si\nfix w all wall/gran zplanx 0\nERROR: unknown primitive wall style (x.cpp:1)\n",
+            1,
+        );
+        let err = check_output(&out, deck, Path::new("/run"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("unknown primitive wall style"), "{err}");
+        assert!(
+            err.contains("/run/in.bilayer:2: fix w all wall/gran zplanx 0"),
+            "{err}"
+        );
+        assert!(err.contains("/run/screen.log"), "{err}");
+    }
+
+    #[test]
+    fn failure_status_without_error_line_is_an_error() {
+        let err = check_output(
+            &output("Segmentation fault\n", 139),
+            "run 5\n",
+            Path::new("/r"),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(
+                err,
+                LiggghtsError::Failed {
+                    status: Some(139),
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        assert!(err.to_string().contains("Segmentation fault"), "{err}");
+        assert!(check_output(
+            &output("Loop time of 1 on 1 procs\n", 0),
+            "",
+            Path::new("/r")
+        )
+        .is_ok());
+    }
+}
