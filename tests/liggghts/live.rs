@@ -183,3 +183,46 @@ fn liggghts_time_limit_is_an_error_not_a_result() {
     assert_eq!(count, 0);
     assert!(err.to_string().contains("time limit"), "{err}");
 }
+
+/// Through `mpirun -np 2`, with no unrecorded phase: the first frame is the placement itself,
+/// at rest in the lab (the deck's plate-frame start converted back), in particle order.
+#[test]
+fn liggghts_two_processes_first_frame_is_the_placement() {
+    if support::require(&LIGGGHTS).is_none() {
+        return;
+    }
+    let mut scene = presets::load("s46").unwrap();
+    scene.drive.phase = 0.7;
+    scene.time.settle = 0.0;
+    scene.time.transient = 0.0;
+    scene.time.sample = 0.005;
+    let placed = placement::place(&scene, 0);
+    let mut first: Option<Frame> = None;
+    let mut sink = |_: &TrajectoryHeader, f: &Frame| {
+        first.get_or_insert_with(|| f.clone());
+    };
+    let opts = RunOptions {
+        np: 2,
+        time_limit: Duration::from_secs(120),
+        ..RunOptions::default()
+    };
+    let run = run_scene(&scene, &placed, &opts, &mut sink).unwrap();
+    assert_eq!(run.frames, expected_frames(&scene));
+    assert!(
+        run.loop_times.iter().all(|t| t.procs == 2),
+        "{:?}",
+        run.loop_times
+    );
+    let first = first.unwrap();
+    assert_eq!(first.step, 0);
+    for (i, (p, q)) in first.positions.iter().zip(&placed.positions).enumerate() {
+        let d = (0..3).map(|a| (p[a] - q[a]).abs()).fold(0.0, f64::max);
+        assert!(d < 1e-15, "particle {i}: frame {p:?}, placement {q:?}");
+    }
+    for (i, v) in first.velocities.iter().enumerate() {
+        assert!(
+            v.iter().all(|c| c.abs() < 1e-15),
+            "particle {i} not at rest: {v:?}"
+        );
+    }
+}

@@ -11,47 +11,73 @@ pub enum LiggghtsError {
     External(#[from] ExternalError),
     /// A file of the run directory could not be written or read.
     #[error("{path}: {message}")]
-    Io { path: String, message: String },
-    /// LIGGGHTS stopped with an `ERROR:` line; `deck_line` is the input line it was executing.
+    Io {
+        /// The file or directory.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+    /// LIGGGHTS stopped with an `ERROR:` line while executing a line of the deck.
     #[error(
         "LIGGGHTS refused the deck: {message}\n  at {deck}:{line_no}: {deck_line}\n  full log: {log}"
     )]
     Deck {
+        /// LIGGGHTS's message, after `ERROR:`.
         message: String,
+        /// The input script.
         deck: String,
+        /// 1-based line of the input script that was executing (0 if none was echoed).
         line_no: usize,
+        /// The text of that line.
         deck_line: String,
+        /// The screen log.
         log: String,
     },
     /// LIGGGHTS exited with a failure status but printed no `ERROR:` line.
-    #[error("LIGGGHTS exited with status {status:?} without an ERROR line; last output:\n{tail}\n  full log: {log}")]
+    #[error(
+        "LIGGGHTS exited with status {status:?} without an ERROR line; last output:\n{tail}\n  \
+         full log: {log}"
+    )]
     Failed {
+        /// Exit status (None: killed by a signal).
         status: Option<i32>,
+        /// The last ten lines of its output.
         tail: String,
+        /// The screen log.
         log: String,
     },
     /// The dump file is malformed.
     #[error(transparent)]
     Dump(#[from] DumpError),
-    /// The dump ended before every expected frame was written: the run is incomplete.
+    /// The dump holds fewer (or more) frames than the deck asks for: the run is incomplete.
     #[error(
         "{path} holds {got} frames, the run should have written {expected}; the run is \
          incomplete and its statistics would be partial (log: {log})"
     )]
     ShortDump {
+        /// The dump file.
         path: String,
+        /// Frames the deck writes.
         expected: u64,
+        /// Frames found.
         got: u64,
+        /// The screen log.
         log: String,
     },
-    /// The log has no "Loop time" line, so LIGGGHTS did not finish its run.
+    /// The output has no "Loop time" line, so LIGGGHTS did not complete a run.
     #[error("{log} has no \"Loop time\" line: LIGGGHTS did not complete a run")]
-    NoLoopTime { log: String },
+    NoLoopTime {
+        /// The screen log.
+        log: String,
+    },
     /// An impact run did not produce a complete collision.
     #[error("LIGGGHTS impact of {pair}: {detail} (log: {log})")]
     Impact {
+        /// The scene field of the pair (`lower_plate`, ...).
         pair: &'static str,
+        /// What was wrong.
         detail: String,
+        /// The screen log, if the run got that far.
         log: String,
     },
 }

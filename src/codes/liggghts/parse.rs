@@ -29,29 +29,77 @@ pub struct DumpError {
 /// What is wrong with a dump line.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DumpErrorKind {
+    /// The file ended inside a frame.
     #[error("the file ends inside a frame (expected {expected}): the last frame is truncated")]
-    Truncated { expected: String },
+    Truncated {
+        /// What the next line should have been.
+        expected: String,
+    },
+    /// A header line is not the `ITEM:` line that belongs there.
     #[error("expected `{expected}`, found `{found}`")]
     UnexpectedLine {
+        /// The expected item.
         expected: &'static str,
+        /// The line found.
         found: String,
     },
+    /// The `ITEM: ATOMS` header lacks a needed column.
     #[error("the ITEM: ATOMS header `{header}` has no `{column}` column")]
-    MissingColumn { column: String, header: String },
+    MissingColumn {
+        /// The missing column.
+        column: String,
+        /// The header line.
+        header: String,
+    },
+    /// A value is not a finite number.
     #[error("column `{column}`: `{value}` is not a number")]
-    NotANumber { column: String, value: String },
+    NotANumber {
+        /// Column (or header field) the value belongs to.
+        column: String,
+        /// The text found.
+        value: String,
+    },
+    /// An atom line has another number of fields than the header names.
     #[error("{found} fields, the ITEM: ATOMS header names {expected}")]
-    FieldCount { expected: usize, found: usize },
+    FieldCount {
+        /// Columns of the header.
+        expected: usize,
+        /// Fields of the line.
+        found: usize,
+    },
+    /// A frame holds another number of atoms than the first frame.
     #[error(
         "frame has {found} atoms, the first frame had {expected}; atoms may not be lost or added"
     )]
-    AtomCountChanged { expected: usize, found: usize },
+    AtomCountChanged {
+        /// Atoms of the first frame.
+        expected: usize,
+        /// Atoms of this frame.
+        found: usize,
+    },
+    /// A frame holds another number of atoms than the scene.
     #[error("frame has {found} atoms, the scene has {expected}")]
-    WrongAtomCount { expected: usize, found: usize },
+    WrongAtomCount {
+        /// Particles of the scene.
+        expected: usize,
+        /// Atoms of the frame.
+        found: usize,
+    },
+    /// An atom id outside 1..=N.
     #[error("atom id {id} is outside 1..={n}")]
-    IdOutOfRange { id: u64, n: usize },
+    IdOutOfRange {
+        /// The id found.
+        id: u64,
+        /// Atoms of the frame.
+        n: usize,
+    },
+    /// An atom id seen twice in one frame.
     #[error("atom id {id} appears twice in one frame")]
-    DuplicateId { id: u64 },
+    DuplicateId {
+        /// The id.
+        id: u64,
+    },
+    /// The file could not be read.
     #[error("read error: {0}")]
     Io(String),
 }
