@@ -5,7 +5,7 @@ use bilayer::codes::liggghts::{
     expected_frames, plate_motion, run_impact, run_scene, LiggghtsError, RunOptions, LIGGGHTS,
 };
 use bilayer::codes::process::ExternalError;
-use bilayer::contact::impact::ImpactSetup;
+use bilayer::contact::impact::{ImpactOutcome, ImpactSetup};
 use bilayer::contact::PairKind;
 use bilayer::scene::{placement, presets, Scene};
 use bilayer::trajectory::{Frame, TrajectoryHeader};
@@ -70,20 +70,100 @@ fn liggghts_binary_collisions_match_set_restitution() {
     }
 }
 
-/// An oblique sphere-plate impact: friction brakes the contact point and spins the sphere
-/// forwards (positive spin about n x t), and the contact point never reverses past sticking.
+/// Tangential impulse / normal impulse and w' r / (v_t - v_t') of an oblique sphere-plate
+/// impact of s46 at v_n = 0.1 m/s.
+fn oblique_impact(binary: &std::path::Path, v_t: f64) -> (f64, f64, ImpactOutcome) {
+    let scene = presets::load("s46").unwrap();
+    let v_n = 0.1;
+    let setup = ImpactSetup::from_scene(&scene, PairKind::LowerPlate, v_n, v_t);
+    let out = run_impact(binary, &setup).unwrap();
+    // contact-point slip after = v_t' - w' r
+    let v_t_after = out.tangential_ratio * v_t + out.spin * setup.radius1;
+    let friction = (v_t - v_t_after) / ((1.0 + out.restitution) * v_n);
+    let spin_ratio = out.spin * setup.radius1 / (v_t - v_t_after);
+    (friction, spin_ratio, out)
+}
+
+/// An oblique impact that slides from its first step (v_t = 2 m/s: k_t v_t dt > mu F_n at
+/// once): LIGGGHTS caps the tangential force at mu F_n, so the tangential impulse is mu times
+/// the normal one, m (v_t - v_t') = mu m (1 + e) v_n, and the torque of that force about the
+/// centre spins the solid sphere to w' r = 5/2 (v_t - v_t') (lever r - delta/2: 1e-4 off).
 #[test]
-fn liggghts_oblique_impact_spins_the_sphere() {
+fn liggghts_sliding_impact_obeys_coulomb() {
     let Some(binary) = support::require(&LIGGGHTS) else {
         return;
     };
-    let scene = presets::load("s46").unwrap();
-    let setup = ImpactSetup::from_scene(&scene, PairKind::LowerPlate, 0.1, 0.05);
-    let out = run_impact(&binary, &setup).unwrap();
-    assert!(out.spin > 0.0, "{out:?}");
+    let (friction, spin_ratio, out) = oblique_impact(&binary, 2.0);
+    let mu = 0.3;
     assert!(
-        out.tangential_ratio < 1.0 && out.tangential_ratio > -1.0,
-        "{out:?}"
+        (friction / mu - 1.0).abs() < 0.01,
+        "impulse ratio {friction}, mu {mu}: {out:?}"
+    );
+    assert!(
+        (spin_ratio / 2.5 - 1.0).abs() < 0.001,
+        "w' r / dv_t = {spin_ratio}: {out:?}"
+    );
+    assert!(
+        out.tangential_ratio > 0.0,
+        "still sliding forwards: {out:?}"
+    );
+}
+
+/// A LIGGGHTS quirk the native engine must reproduce: at v_t = 0.5 m/s the first contact step
+/// sticks (k_t v_t dt < mu F_n), and LIGGGHTS then adds the damping -gamma_t v_t *after* the
+/// Coulomb test: for that one step |F_t| is about gamma_t v_t, five times mu F_n. The
+/// tangential impulse then exceeds the Coulomb one, mu m (1 + e) v_n, by about gamma_t v_t dt
+/// (17 % here); the rest of the contact slides at |F_t| = mu F_n.
+#[test]
+fn liggghts_sticking_step_damping_exceeds_coulomb() {
+    let Some(binary) = support::require(&LIGGGHTS) else {
+        return;
+    };
+    let v_t = 0.5;
+    let (friction, _, out) = oblique_impact(&binary, v_t);
+    let setup = ImpactSetup::from_scene(
+        &presets::load("s46").unwrap(),
+        PairKind::LowerPlate,
+        0.1,
+        v_t,
+    );
+    let p = setup.params;
+    let coulomb_impulse = p.mu * setup.mass1 * (1.0 + out.restitution) * 0.1;
+    let predicted = p.mu * (1.0 + p.gamma_t * v_t * setup.dt / coulomb_impulse);
+    assert!(
+        friction > 1.1 * p.mu,
+        "no excess over Coulomb: {friction}, mu {}: {out:?}",
+        p.mu
+    );
+    assert!(
+        (friction / predicted - 1.0).abs() < 0.01,
+        "impulse ratio {friction}, predicted {predicted} (mu {}): {out:?}",
+        p.mu
+    );
+}
+
+/// A tracer hitting a frozen lower sphere (fz): the lower sphere is infinitely heavy and not
+/// integrated, and the restitution is still the set one (tolerance dt / t_c, as above).
+#[test]
+fn liggghts_impact_on_frozen_sphere_matches_set_restitution() {
+    let Some(binary) = support::require(&LIGGGHTS) else {
+        return;
+    };
+    let scene = presets::load("fz").unwrap();
+    let setup = ImpactSetup::from_scene(&scene, PairKind::LowerTracer, 0.1, 0.0);
+    assert!(setup.mass2.is_infinite());
+    let out = run_impact(&binary, &setup).unwrap();
+    let (e, t_c) = (setup.params.restitution, scene.contact.collision_time);
+    let tolerance = setup.dt / t_c;
+    assert!(
+        (out.restitution / e - 1.0).abs() < tolerance,
+        "e {} set {e}: {out:?}",
+        out.restitution
+    );
+    assert!(
+        (out.contact_time / t_c - 1.0).abs() < tolerance,
+        "t_c {}: {out:?}",
+        out.contact_time
     );
 }
 

@@ -12,6 +12,8 @@
 //! * Relative velocity of the contact point, v = v_i - v_j + n x (c_i w_i + c_j w_j); normal
 //!   part v_n = v . n (negative while approaching), tangential part v_t = v - v_n n.
 //!   Velocities are those LIGGGHTS holds at force time (velocity Verlet: the half-step ones).
+//! * A contact exists from delta >= 0 (touching at exactly zero overlap counts, and then gets
+//!   the damping force -gamma_n v_n alone).
 //! * Normal force along n: F_n = k_n delta - gamma_n v_n. With `limitForce on`, a negative
 //!   F_n is set to 0 (the "clipped" setting); with `off` it stays attractive.
 //!   (`absolute_damping on`: gamma_n and gamma_t are the given N s/m, not multiplied by m_eff.)
@@ -23,7 +25,10 @@
 //!   F_t is scaled to length mu |F_n|, s is set to -F_t / k_t (so k_t |s| = mu |F_n|), and **no
 //!   tangential damping** is added that step. Otherwise it sticks and F_t = -k_t s - gamma_t v_t:
 //!   the damping term is added *after* the Coulomb test, so |F_t| may exceed mu |F_n| while
-//!   sticking. The test is strict (slip only if k_t |s| > mu |F_n|), so a contact whose
+//!   sticking: in an oblique impact the first step usually sticks (|s| = |v_t| dt is small)
+//!   and F_t ~ gamma_t v_t is then several times mu F_n for that step (measured: 1.63 N against
+//!   mu F_n = 0.31 N for a steel sphere at v_t = 0.5 m/s, v_n = 0.1 m/s; 17 % more tangential
+//!   impulse than Coulomb sliding gives). The test is strict (slip only if k_t |s| > mu |F_n|), so a contact whose
 //!   normal force is clipped to 0 slips with F_t = 0 and s reset to 0, except when s is already
 //!   exactly 0, where the sticking branch gives F_t = -gamma_t v_t.
 //! * Force on i: F_n n + F_t; on j: the opposite. Torque on i: -c_i n x F_t; on j: -c_j n x F_t

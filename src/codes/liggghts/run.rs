@@ -114,6 +114,11 @@ fn run_in(
 ) -> Result<LiggghtsRun, LiggghtsError> {
     let deck = emit(scene, placement);
     write_deck(dir, &deck)?;
+    // A dump left by an earlier run in a kept directory must never pass for this run's.
+    let dump = dir.join(DUMP_FILE);
+    if dump.exists() {
+        std::fs::remove_file(&dump).map_err(|e| LiggghtsError::io(&dump, e))?;
+    }
     let output = launch(binary, dir, opts)?;
     let deck_text = deck.file(DECK_INPUT).unwrap_or_default();
     check_output(&output, deck_text, dir)?;
@@ -122,7 +127,7 @@ fn run_in(
     if times.is_empty() {
         return Err(LiggghtsError::NoLoopTime { log });
     }
-    let frames = stream_frames(scene, &dir.join(DUMP_FILE), &log, sink)?;
+    let frames = stream_frames(scene, &dump, &log, sink)?;
     Ok(LiggghtsRun {
         frames,
         loop_times: times,
