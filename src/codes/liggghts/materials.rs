@@ -12,8 +12,9 @@
 //! * Relative velocity of the contact point, v = v_i - v_j + n x (c_i w_i + c_j w_j); normal
 //!   part v_n = v . n (negative while approaching), tangential part v_t = v - v_n n.
 //!   Velocities are those LIGGGHTS holds at force time (velocity Verlet: the half-step ones).
-//! * A contact exists from delta >= 0 (touching at exactly zero overlap counts, and then gets
-//!   the damping force -gamma_n v_n alone).
+//! * A sphere that exactly touches (delta = 0 up to rounding; seen at a wall) already feels
+//!   the contact, and then only its damping force -gamma_n v_n: a step-sized kick whose
+//!   presence depends on rounding, so an impact benchmark should not start contact at a step.
 //! * Normal force along n: F_n = k_n delta - gamma_n v_n. With `limitForce on`, a negative
 //!   F_n is set to 0 (the "clipped" setting); with `off` it stays attractive.
 //!   (`absolute_damping on`: gamma_n and gamma_t are the given N s/m, not multiplied by m_eff.)
