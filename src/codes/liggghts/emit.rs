@@ -84,28 +84,20 @@ fn input_script(scene: &Scene, placement: &Placement) -> String {
 
 fn header(s: &mut String, scene: &Scene) {
     let frame = match scene.drive.frame {
-        Frame::Lab => "lab: the run converts z, vz back to the lab frame (z + z_p(t), vz + v_p(t))",
+        Frame::Lab => "lab: the run converts z, vz back (z + z_p(t), vz + v_p(t))",
         Frame::Plate => "plate: z, vz are reported as they are",
     };
-    let _ = writeln!(
+    let _ = write!(
         s,
-        "# LIGGGHTS 3.8.0 deck for scene {}, written by bilayer",
-        scene.name
+        "# LIGGGHTS 3.8.0 deck for scene {name}, written by bilayer\n\
+         # scene sha256 {hash}\n\
+         # Plate frame: plate, side wall and virtual floor are static; gravity is\n\
+         # g_eff(t) = g - A w^2 sin(w t + phase). x, y, vx, vy are those of the lab frame;\n\
+         # z and vz are relative to the plate. The scene's frame is {frame}.\n\
+         # SI units throughout.\n",
+        name = scene.name,
+        hash = scene.hash_hex(),
     );
-    let _ = writeln!(s, "# scene sha256 {}", scene.hash_hex());
-    let _ = writeln!(
-        s,
-        "# Plate frame: plate, side wall and virtual floor are static; gravity is"
-    );
-    let _ = writeln!(
-        s,
-        "# g_eff(t) = g - A w^2 sin(w t + phase). x, y, vx, vy are those of the lab"
-    );
-    let _ = writeln!(
-        s,
-        "# frame; z and vz are relative to the plate. The scene's frame is {frame}."
-    );
-    let _ = writeln!(s, "# SI units throughout.");
 }
 
 fn setup(s: &mut String, scene: &Scene) {
