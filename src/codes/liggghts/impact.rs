@@ -33,7 +33,8 @@ const EXTRA: [&str; 6] = ["fx", "fy", "fz", "omegax", "omegay", "omegaz"];
 const APPROACH_STEPS: f64 = 3.5;
 
 /// Runs the impact `setup` with the LIGGGHTS `binary` (in a temporary directory, kept on
-/// failure) and measures its outcome.
+/// failure) and measures its outcome. `tangential_ratio` is NaN for a head-on impact
+/// (tangential speed 0: there is nothing to take a ratio of); `spin` is about +y = n x t.
 pub fn run_impact(binary: &Path, setup: &ImpactSetup) -> Result<ImpactOutcome, LiggghtsError> {
     let pair = setup.kind.field();
     let coeff = NormalCoefficients {
