@@ -106,11 +106,11 @@ fn circular_deck_has_plate_side_wall_and_tracer_floor() {
     assert!(text.contains("primitive type 3 zplane 0.0 absolute_damping on limitForce on"));
     let side = format!("zcylinder {:e} 0.0 0.0", scene.cell_radius().unwrap());
     assert!(text.contains(&side), "no `{side}`");
-    let floor = format!("fix floor tracer wall/gran");
+    let floor = "fix floor tracer wall/gran";
     let at = format!("zplane {:e}", scene.floor_offset());
     assert!(
         text.lines()
-            .any(|l| l.starts_with(&floor) && l.contains(&at)),
+            .any(|l| l.starts_with(floor) && l.contains(&at)),
         "no tracer-only floor at {at}"
     );
     assert!(text.contains("fix integrate mobile nve/sphere"));

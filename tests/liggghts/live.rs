@@ -174,10 +174,10 @@ fn liggghts_short_s46_run_gives_frames() {
     }
     let scene = short_s46();
     let placed = placement::place(&scene, 0);
-    let mut frames: Vec<(f64, Vec<[f64; 3]>, Vec<[f64; 3]>)> = Vec::new();
+    let mut frames: Vec<Frame> = Vec::new();
     let mut sink = |h: &TrajectoryHeader, f: &Frame| {
         assert_eq!(h.n_lower, 46);
-        frames.push((f.time, f.positions.clone(), f.velocities.clone()));
+        frames.push(f.clone());
     };
     let opts = RunOptions {
         time_limit: Duration::from_secs(300),
@@ -201,7 +201,16 @@ fn liggghts_short_s46_run_gives_frames() {
     // micrometres of overlap (the plate moves by 0.14 mm, so a missing or wrong frame
     // conversion puts resting spheres deep in it), and some sphere touches it.
     let mut lowest_over_plate = f64::INFINITY;
-    for (k, (t, pos, vel)) in frames.iter().enumerate() {
+    for (
+        k,
+        Frame {
+            time: t,
+            positions: pos,
+            velocities: vel,
+            ..
+        },
+    ) in frames.iter().enumerate()
+    {
         let (z_p, _) = plate_motion(&scene, *t);
         let t_expected =
             (scene.steps_for(0.05) + k as u64 * scene.frame_stride()) as f64 * scene.dt();
