@@ -29,9 +29,10 @@
 //!   sticking: in an oblique impact the first step usually sticks (|s| = |v_t| dt is small)
 //!   and F_t ~ gamma_t v_t is then several times mu F_n for that step (measured: 1.63 N against
 //!   mu F_n = 0.31 N for a steel sphere at v_t = 0.5 m/s, v_n = 0.1 m/s; 17 % more tangential
-//!   impulse than Coulomb sliding gives). The test is strict (slip only if k_t |s| > mu |F_n|), so a contact whose
-//!   normal force is clipped to 0 slips with F_t = 0 and s reset to 0, except when s is already
-//!   exactly 0, where the sticking branch gives F_t = -gamma_t v_t.
+//!   impulse than Coulomb sliding gives). The test is strict (slip only if
+//!   k_t |s| > mu |F_n|), so a contact whose normal force is clipped to 0 slips with F_t = 0
+//!   and s reset to 0, except when s is already exactly 0, where the sticking branch gives
+//!   F_t = -gamma_t v_t.
 //! * Force on i: F_n n + F_t; on j: the opposite. Torque on i: -c_i n x F_t; on j: -c_j n x F_t
 //!   (the same sign: the lever of j is +c_j n and its force -F_t). A wall gets no torque.
 //! * No rolling resistance is applied (no `rolling_friction` option is given).
