@@ -8,6 +8,7 @@ pub mod bench;
 pub mod codes;
 pub mod contact;
 pub mod dem;
+pub mod ensemble;
 pub mod output;
 pub mod scene;
 pub mod stats;

@@ -1,6 +1,7 @@
 //! The command line: parse arguments, call the library, show progress, write files.
 
 mod bench;
+mod run;
 mod scene;
 
 use clap::{Parser, Subcommand};
@@ -17,6 +18,9 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Simulate a scene (default: the s46 preset) and measure the tracer's and the lower
+    /// layer's velocity statistics as the 955 fps camera sees them.
+    Run(run::RunArgs),
     /// Inspect the built-in scenes or check a scene file.
     Scene {
         #[command(subcommand)]
@@ -49,6 +53,7 @@ enum Command {
 /// Runs the parsed command line.
 pub fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
+        Command::Run(args) => run::run(args),
         Command::Scene { action } => scene::run(action),
         Command::Bench {
             scene,

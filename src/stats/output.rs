@@ -6,8 +6,8 @@
 
 use super::groups::Cut;
 use super::summary::{GroupSummary, Summary};
+use crate::output::write_atomic;
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::Path;
 
 /// Header of `stats.csv`.
@@ -122,20 +122,10 @@ pub fn table(summary: &Summary) -> String {
     out
 }
 
-/// Writes `contents` to `path` atomically: a temporary file in the same directory, renamed.
-pub fn write_atomically(path: &Path, contents: &str) -> std::io::Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
-    let mut file = tempfile::NamedTempFile::new_in(dir.unwrap_or(Path::new(".")))?;
-    file.write_all(contents.as_bytes())?;
-    file.as_file().sync_all()?;
-    file.persist(path).map_err(|e| e.error)?;
-    Ok(())
-}
-
 /// Writes `summary.json`, `stats.csv` and `pdf.csv` into `dir` (which must exist).
 pub fn write_outputs(summary: &Summary, dir: &Path) -> std::io::Result<()> {
     let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
-    write_atomically(&dir.join("summary.json"), &json)?;
-    write_atomically(&dir.join("stats.csv"), &stats_csv(summary))?;
-    write_atomically(&dir.join("pdf.csv"), &pdf_csv(summary))
+    write_atomic(&dir.join("summary.json"), json.as_bytes())?;
+    write_atomic(&dir.join("stats.csv"), stats_csv(summary).as_bytes())?;
+    write_atomic(&dir.join("pdf.csv"), pdf_csv(summary).as_bytes())
 }

@@ -9,6 +9,7 @@
 use super::materials::{self, number, FLOOR, LOWER, PLATE, SIDE_WALL, TRACER, TYPE_COUNT};
 use super::LiggghtsError;
 use crate::contact::ContactTable;
+use crate::output::write_atomic;
 use crate::scene::placement::Placement;
 use crate::scene::{Frame, Geometry, Scene};
 use std::fmt::Write as _;
@@ -44,9 +45,7 @@ pub fn write_deck(dir: &Path, deck: &Deck) -> Result<(), LiggghtsError> {
     std::fs::create_dir_all(dir).map_err(|e| LiggghtsError::io(dir, e))?;
     for (name, text) in &deck.files {
         let target = dir.join(name);
-        let temp = dir.join(format!(".{name}.tmp"));
-        std::fs::write(&temp, text).map_err(|e| LiggghtsError::io(&temp, e))?;
-        std::fs::rename(&temp, &target).map_err(|e| LiggghtsError::io(&target, e))?;
+        write_atomic(&target, text.as_bytes()).map_err(|e| LiggghtsError::io(&target, e))?;
     }
     Ok(())
 }

@@ -1,0 +1,140 @@
+//! `bilayer run`: one scene, one code, an ensemble of runs -> statistics files and a table.
+
+use bilayer::ensemble::{self, Code, Ensemble};
+use bilayer::output::{write_atomic, write_json, TrajectoryCsv};
+use bilayer::scene::Scene;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use std::path::Path;
+
+/// Options of `bilayer run`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Preset name (s46, s52, ph, fz) or scene file.
+    #[arg(default_value = "s46")]
+    pub scene: String,
+    /// Recorded (sample) duration in simulated seconds, overriding the scene's time.sample.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Independent runs (seed streams 0..K), run in parallel and merged.
+    #[arg(long, default_value_t = 1)]
+    pub runs: u64,
+    /// Which code simulates the scene.
+    #[arg(long, value_enum, default_value_t = Code::Native)]
+    pub code: Code,
+    /// Output directory (default: out/<scene>-<code>).
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Also write run 0's frames to trajectory.csv.
+    #[arg(long)]
+    pub trajectory: bool,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// What `run.json` records next to the statistics.
+#[derive(Serialize)]
+struct Provenance<'a> {
+    bilayer_version: &'static str,
+    code: &'static str,
+    scene: &'a str,
+    scene_sha256: String,
+    runs: &'a [ensemble::RunRecord],
+    dt_s: f64,
+    frame_interval_s: f64,
+    settle_s: f64,
+    transient_s: f64,
+    sample_s: f64,
+    wall_seconds: f64,
+}
+
+pub fn run(args: RunArgs) -> anyhow::Result<()> {
+    let mut scene = Scene::load(&args.scene)?;
+    if let Some(d) = args.duration {
+        scene.time.sample = d;
+        scene.validate()?;
+    }
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| format!("out/{}-{}", scene.name, args.code.name()).into());
+    std::fs::create_dir_all(&out)?;
+    if let Some(n) = args.threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()?;
+    }
+    eprintln!(
+        "{}: {} | code {} | dt = {:.3e} s | {} + {} + {} s (settle, transient, sample) | {} run(s)",
+        scene.name,
+        scene.description,
+        args.code.name(),
+        scene.dt(),
+        scene.time.settle,
+        scene.time.transient,
+        scene.time.sample,
+        args.runs
+    );
+    let start = std::time::Instant::now();
+    let ensemble = run_with_progress(&scene, &args, &out)?;
+    let wall = start.elapsed().as_secs_f64();
+    print!("{}", bilayer::stats::table(&ensemble.summary));
+    write_results(&scene, &ensemble, &out, wall)?;
+    eprintln!(
+        "wrote summary.json, stats.csv, pdf.csv, run.json, scene.toml in {}",
+        out.display()
+    );
+    Ok(())
+}
+
+fn run_with_progress(scene: &Scene, args: &RunArgs, out: &Path) -> anyhow::Result<Ensemble> {
+    let total_steps = bilayer::dem::total_steps(scene) * args.runs;
+    let bar = ProgressBar::new(total_steps);
+    let dt = scene.dt();
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {percent:>3}% simulated {msg} | elapsed {elapsed} | eta {eta}",
+        )
+        .expect("template"),
+    );
+    let started = std::time::Instant::now();
+    let progress = |steps: u64| {
+        bar.inc(steps);
+        let simulated = bar.position() as f64 * dt;
+        let speed = simulated / started.elapsed().as_secs_f64().max(1e-9);
+        bar.set_message(format!("{simulated:.1} s ({speed:.2} sim s / wall s)"));
+    };
+    let result = if args.trajectory {
+        let file = std::io::BufWriter::new(std::fs::File::create(out.join("trajectory.csv"))?);
+        let mut csv = TrajectoryCsv::new(file)?;
+        let r = ensemble::run(scene, args.code, args.runs, &progress, Some(&mut csv));
+        csv.finish()?;
+        r
+    } else {
+        ensemble::run(scene, args.code, args.runs, &progress, None)
+    };
+    bar.finish_and_clear();
+    Ok(result?)
+}
+
+fn write_results(scene: &Scene, ensemble: &Ensemble, out: &Path, wall: f64) -> anyhow::Result<()> {
+    bilayer::stats::write_outputs(&ensemble.summary, out)?;
+    write_atomic(&out.join("scene.toml"), scene.to_toml_string().as_bytes())?;
+    write_json(
+        &out.join("run.json"),
+        &Provenance {
+            bilayer_version: env!("CARGO_PKG_VERSION"),
+            code: ensemble.code.name(),
+            scene: &scene.name,
+            scene_sha256: scene.hash_hex(),
+            runs: &ensemble.runs,
+            dt_s: scene.dt(),
+            frame_interval_s: scene.frame_interval(),
+            settle_s: scene.time.settle,
+            transient_s: scene.time.transient,
+            sample_s: scene.time.sample,
+            wall_seconds: wall,
+        },
+    )
+}
