@@ -3,6 +3,7 @@
 mod liggghts;
 mod native_impacts;
 mod native_physics;
+mod native_runs;
 mod scene_files;
 mod stats;
 mod support;

@@ -1,0 +1,80 @@
+//! Whole native runs: determinism across thread counts, a stable summary, and the lab and
+//! plate frames agreeing.
+
+use bilayer::ensemble::{self, Code};
+use bilayer::scene::{presets, Frame as DriveFrame, Scene};
+use bilayer::trajectory::{Frame, TrajectoryHeader};
+
+/// A preset shortened to `settle` + `sample` seconds.
+fn short(name: &str, settle: f64, sample: f64) -> Scene {
+    let mut scene = presets::load(name).unwrap();
+    scene.time.settle = settle;
+    scene.time.transient = 0.0;
+    scene.time.sample = sample;
+    scene.validate().unwrap();
+    scene
+}
+
+fn ensemble_json(scene: &Scene, runs: u64, threads: usize) -> String {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let e = pool.install(|| ensemble::run(scene, Code::Native, runs, &|_| {}, None)).unwrap();
+    serde_json::to_string(&e.summary).unwrap()
+}
+
+#[test]
+fn ensemble_statistics_are_bit_identical_for_one_and_two_threads() {
+    let scene = short("s46", 0.05, 0.1);
+    let one = ensemble_json(&scene, 3, 1);
+    let two = ensemble_json(&scene, 3, 2);
+    assert!(one == two, "summaries differ between 1 and 2 threads");
+}
+
+#[test]
+fn same_seed_gives_bit_identical_frames() {
+    let scene = short("ph", 0.02, 0.02);
+    let frames = || {
+        let mut out: Vec<Frame> = Vec::new();
+        let mut sink = |_: &TrajectoryHeader, f: &Frame| out.push(f.clone());
+        bilayer::dem::run(&scene, 0, &mut sink, &mut |_| {}).unwrap();
+        out
+    };
+    let (a, b) = (frames(), frames());
+    let intervals = scene.steps_for(scene.time.sample) / scene.frame_stride();
+    assert_eq!(a.len() as u64, intervals + 1);
+    assert!(a == b, "two runs of the same scene and seed differ");
+}
+
+#[test]
+fn short_s46_summary_is_stable() {
+    let scene = short("s46", 0.3, 0.5);
+    let e = ensemble::run(&scene, Code::Native, 1, &|_| {}, None).unwrap();
+    insta::assert_snapshot!("s46_short_summary", bilayer::stats::table(&e.summary));
+}
+
+/// The rigid cell simulated in the plate's rest frame is the same physics: its horizontal
+/// statistics agree with the lab frame's within the error bars (different rounding makes the
+/// two trajectories diverge, so only statistics can agree).
+#[test]
+fn lab_and_plate_frames_give_the_same_horizontal_statistics() {
+    let lab = short("s46", 0.5, 5.0);
+    let mut plate = lab.clone();
+    plate.drive.frame = DriveFrame::Plate;
+    let run = |s: &Scene| ensemble::run(s, Code::Native, 2, &|_| {}, None).unwrap().summary;
+    let (a, b) = (run(&lab), run(&plate));
+    use bilayer::stats::{Cut, Species, VelocityKind};
+    for species in [Species::Lower, Species::Tracer] {
+        let ga = a.group(VelocityKind::Camera, species, Cut::All).unwrap();
+        let gb = b.group(VelocityKind::Camera, species, Cut::All).unwrap();
+        let err = |g: &bilayer::stats::GroupSummary| {
+            g.errors.mean_v2_err.unwrap_or_else(|| panic!("{species:?}: no error bar: {:?}", g.errors))
+        };
+        let (ea, eb) = (err(ga), err(gb));
+        let z = (ga.mean_v2 - gb.mean_v2) / (ea * ea + eb * eb).sqrt();
+        assert!(
+            z.abs() < 4.0,
+            "{species:?} <v^2>: lab {:.4e} +- {ea:.1e}, plate {:.4e} +- {eb:.1e} (z = {z:.2})",
+            ga.mean_v2,
+            gb.mean_v2
+        );
+    }
+}
