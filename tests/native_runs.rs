@@ -16,8 +16,13 @@ fn short(name: &str, settle: f64, sample: f64) -> Scene {
 }
 
 fn ensemble_json(scene: &Scene, runs: u64, threads: usize) -> String {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    let e = pool.install(|| ensemble::run(scene, Code::Native, runs, &|_| {}, None)).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let e = pool
+        .install(|| ensemble::run(scene, Code::Native, runs, &|_| {}, None))
+        .unwrap();
     serde_json::to_string(&e.summary).unwrap()
 }
 
@@ -59,14 +64,20 @@ fn lab_and_plate_frames_give_the_same_horizontal_statistics() {
     let lab = short("s46", 0.5, 5.0);
     let mut plate = lab.clone();
     plate.drive.frame = DriveFrame::Plate;
-    let run = |s: &Scene| ensemble::run(s, Code::Native, 2, &|_| {}, None).unwrap().summary;
+    let run = |s: &Scene| {
+        ensemble::run(s, Code::Native, 2, &|_| {}, None)
+            .unwrap()
+            .summary
+    };
     let (a, b) = (run(&lab), run(&plate));
     use bilayer::stats::{Cut, Species, VelocityKind};
     for species in [Species::Lower, Species::Tracer] {
         let ga = a.group(VelocityKind::Camera, species, Cut::All).unwrap();
         let gb = b.group(VelocityKind::Camera, species, Cut::All).unwrap();
         let err = |g: &bilayer::stats::GroupSummary| {
-            g.errors.mean_v2_err.unwrap_or_else(|| panic!("{species:?}: no error bar: {:?}", g.errors))
+            g.errors
+                .mean_v2_err
+                .unwrap_or_else(|| panic!("{species:?}: no error bar: {:?}", g.errors))
         };
         let (ea, eb) = (err(ga), err(gb));
         let z = (ga.mean_v2 - gb.mean_v2) / (ea * ea + eb * eb).sqrt();

@@ -1,6 +1,7 @@
 //! The command line: parse arguments, call the library, show progress, write files.
 
 mod bench;
+mod emit;
 mod run;
 mod scene;
 
@@ -26,6 +27,11 @@ enum Command {
         #[command(subcommand)]
         action: scene::SceneAction,
     },
+    /// LIGGGHTS input decks.
+    Liggghts {
+        #[command(subcommand)]
+        action: LiggghtsAction,
+    },
     /// Time the native engine (and LIGGGHTS/YADE) on a scene: ns per particle-step and wall
     /// seconds per simulated second, with the saving of each specialisation.
     Bench {
@@ -50,11 +56,29 @@ enum Command {
     },
 }
 
+#[derive(Debug, Subcommand)]
+enum LiggghtsAction {
+    /// Write the deck (in.bilayer, atoms.data) of a scene.
+    Emit {
+        /// Preset name or scene file.
+        scene: String,
+        /// Directory to write into.
+        #[arg(long, default_value = ".")]
+        out: PathBuf,
+        /// Ensemble member whose initial placement the deck uses.
+        #[arg(long, default_value_t = 0)]
+        run: u64,
+    },
+}
+
 /// Runs the parsed command line.
 pub fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Run(args) => run::run(args),
         Command::Scene { action } => scene::run(action),
+        Command::Liggghts {
+            action: LiggghtsAction::Emit { scene, out, run },
+        } => emit::liggghts_deck(&scene, run, &out),
         Command::Bench {
             scene,
             codes,

@@ -1,0 +1,21 @@
+//! `bilayer liggghts emit` / `bilayer yade emit`: the input files of a scene for another code.
+
+use bilayer::codes::liggghts;
+use bilayer::scene::{placement, Scene};
+use std::path::Path;
+
+/// Writes the LIGGGHTS deck of `scene` (ensemble member `run`) into `out`.
+pub fn liggghts_deck(scene: &str, run: u64, out: &Path) -> anyhow::Result<()> {
+    let scene = Scene::load(scene)?;
+    let deck = liggghts::emit(&scene, &placement::place(&scene, run));
+    liggghts::write_deck(out, &deck)?;
+    for (name, _) in &deck.files {
+        eprintln!("wrote {}", out.join(name).display());
+    }
+    eprintln!(
+        "run it with: cd {} && liggghts -in {}",
+        out.display(),
+        liggghts::DECK_INPUT
+    );
+    Ok(())
+}
