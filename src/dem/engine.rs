@@ -5,7 +5,7 @@
 
 use super::boundary::Boundary;
 use super::forces::{self, Coefficients, Diagnostics, ForceParams, WallHistory};
-use super::integrator::{closing_kick, drift, half_kick};
+use super::integrator::{drift, kick, runaway_particle};
 use super::neighbours::NeighbourList;
 use super::state::{Particles, TRACER};
 use super::walls::{PlateDrive, PlateState};
@@ -162,42 +162,63 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         self.step as f64 * self.dt
     }
 
-    /// Advances one step.
-    #[inline]
+    /// Advances one step; the velocities are then those of the new step.
     pub fn advance(&mut self) -> Result<(), SimError> {
-        let half = 0.5 * self.dt;
-        half_kick(&mut self.particles, half, self.plate.gravity_z, T::ACTIVE);
-        drift(&mut self.particles, self.dt, &self.boundary);
-        self.step += 1;
-        self.plate = self.drive.at(self.time());
-        if self
-            .list
-            .needs_rebuild(&self.particles, &self.boundary, self.plate.z)
-        {
-            self.list
-                .rebuild(&self.particles, &self.boundary, self.plate.z);
+        self.advance_steps(1)
+    }
+
+    /// Advances `steps` steps with the closing and opening half kicks between them fused; the
+    /// velocities are then those of the last step.
+    pub fn advance_steps(&mut self, steps: u64) -> Result<(), SimError> {
+        if steps == 0 {
+            return Ok(());
         }
-        self.compute_forces();
-        let runaway = closing_kick(
+        let half = 0.5 * self.dt;
+        let mut report = kick(
             &mut self.particles,
             half,
             self.plate.gravity_z,
-            T::ACTIVE,
             self.v_max,
+            T::ACTIVE,
         );
-        if let Some(fault) = self.diag.fault {
-            return Err(self.overlap_error(fault));
+        for k in 0..steps {
+            self.list.note_travel(report.max_speed2.sqrt() * self.dt);
+            drift(&mut self.particles, self.dt, &self.boundary);
+            self.step += 1;
+            self.plate = self.drive.at(self.time());
+            if self.list.needs_rebuild(self.plate.z) {
+                self.list
+                    .rebuild(&self.particles, &self.boundary, self.plate.z);
+            }
+            self.compute_forces();
+            let dt_kick = if k + 1 == steps { half } else { self.dt };
+            report = kick(
+                &mut self.particles,
+                dt_kick,
+                self.plate.gravity_z,
+                self.v_max,
+                T::ACTIVE,
+            );
+            if let Some(fault) = self.diag.fault {
+                return Err(self.overlap_error(fault));
+            }
+            if report.runaway {
+                return Err(self.runaway_error());
+            }
         }
-        match runaway {
-            None => Ok(()),
-            Some(i) => Err(SimError::Runaway {
-                step: self.step,
-                time: self.time(),
-                particle: i,
-                species: species_name(self.particles.species[i]),
-                speed: crate::dem::vec3::norm2(self.particles.vel[i]).sqrt(),
-                limit: self.v_max,
-            }),
+        Ok(())
+    }
+
+    fn runaway_error(&self) -> SimError {
+        let i =
+            runaway_particle(&self.particles, self.v_max).unwrap_or(self.particles.first_mobile);
+        SimError::Runaway {
+            step: self.step,
+            time: self.time(),
+            particle: i,
+            species: species_name(self.particles.species[i]),
+            speed: crate::dem::vec3::norm2(self.particles.vel[i]).sqrt(),
+            limit: self.v_max,
         }
     }
 
@@ -257,10 +278,8 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
     ) -> Result<(), SimError> {
         let end = self.step + steps;
         while self.step < end {
-            let chunk_end = end.min(self.step + report_every.max(1));
-            while self.step < chunk_end {
-                self.advance()?;
-            }
+            let chunk = (end - self.step).min(report_every.max(1));
+            self.advance_steps(chunk)?;
             progress(self.step);
         }
         Ok(())
@@ -285,9 +304,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         self.fill_frame(&mut frame);
         sink.frame(header, &frame);
         for _ in 0..intervals {
-            for _ in 0..stride {
-                self.advance()?;
-            }
+            self.advance_steps(stride)?;
             self.fill_frame(&mut frame);
             sink.frame(header, &frame);
             progress(self.step);

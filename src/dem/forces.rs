@@ -297,48 +297,62 @@ fn wall_contacts<N: NormalLaw, T: TangentialLaw, B: Boundary>(
         let delta = r - (p.pos[i][2] - plate.z);
         if delta > -lookahead {
             check_overlap(diag, delta, r, i, None);
-            wall_contact::<N, T>(
-                p,
-                i,
-                &params.plate[s],
-                up,
-                delta,
-                wall_v,
-                &mut walls.plate[i],
-                dt,
-            );
+            let xi = &mut walls.plate[i];
+            wall_contact::<N, T>(p, i, &params.plate[s], up, delta, wall_v, xi, dt);
         } else if T::ACTIVE {
             walls.plate[i] = [0.0; 3];
         }
         if B::HAS_SIDE_WALL {
             let [x, y, _] = p.pos[i];
-            let rho = (x * x + y * y).sqrt();
+            let rho2 = x * x + y * y;
+            let clear = boundary.wall_radius() - r - lookahead;
+            if clear > 0.0 && rho2 <= clear * clear {
+                if T::ACTIVE {
+                    walls.side[i] = [0.0; 3];
+                }
+                continue;
+            }
+            let rho = rho2.sqrt();
             let delta = rho + r - boundary.wall_radius();
             if delta > -lookahead && rho > 0.0 {
                 check_overlap(diag, delta, r, i, None);
                 let n = [-x / rho, -y / rho, 0.0];
-                wall_contact::<N, T>(
-                    p,
-                    i,
-                    &params.side[s],
-                    n,
-                    delta,
-                    wall_v,
-                    &mut walls.side[i],
-                    dt,
-                );
+                let xi = &mut walls.side[i];
+                wall_contact::<N, T>(p, i, &params.side[s], n, delta, wall_v, xi, dt);
             } else if T::ACTIVE {
                 walls.side[i] = [0.0; 3];
             }
         }
-        if let (Some((c, height)), true) = (&params.floor, p.species[i] == TRACER) {
-            let delta = r - (p.pos[i][2] - plate.z - height);
-            if delta > -lookahead {
-                check_overlap(diag, delta, r, i, None);
-                wall_contact::<N, T>(p, i, c, up, delta, wall_v, &mut walls.floor[i], dt);
-            } else if T::ACTIVE {
-                walls.floor[i] = [0.0; 3];
-            }
+    }
+    if let Some((c, height)) = &params.floor {
+        floor_contacts::<N, T>(p, walls, c, *height, plate, dt, diag);
+    }
+}
+
+/// The virtual floor, felt by tracers only, at `height` (m) above the plate.
+fn floor_contacts<N: NormalLaw, T: TangentialLaw>(
+    p: &mut Particles,
+    walls: &mut WallHistory,
+    c: &Coefficients,
+    height: f64,
+    plate: PlateState,
+    dt: f64,
+    diag: &mut Diagnostics,
+) {
+    let lookahead = N::lookahead(dt);
+    let wall_v = [0.0, 0.0, plate.vz];
+    // Tracers follow the lower spheres, so the search from the end stops at the first lower.
+    for i in p.mobile().rev() {
+        if p.species[i] != TRACER {
+            break;
+        }
+        let delta = p.radius[i] - (p.pos[i][2] - plate.z - height);
+        if delta > -lookahead {
+            check_overlap(diag, delta, p.radius[i], i, None);
+            let xi = &mut walls.floor[i];
+            wall_contact::<N, T>(p, i, c, [0.0, 0.0, 1.0], delta, wall_v, xi, dt);
+        } else if T::ACTIVE {
+            walls.floor[i] = [0.0; 3];
         }
     }
 }

@@ -4,8 +4,7 @@
 //! efficient for a monolayer. Two lists are kept, each sorted and carrying the tangential
 //! history of its contacts: mobile-mobile pairs (i < j) and mobile-frozen pairs (frozen-frozen
 //! pairs are never listed). A list stays valid while no pair can have closed its gap by more
-//! than the skin: it is rebuilt when the largest mobile displacement d plus the larger of d and
-//! the frozen layer's (plate's) shift since the last build exceeds the skin.
+//! than the skin ([`NeighbourList::needs_rebuild`]).
 
 use super::boundary::Boundary;
 use super::state::Particles;
@@ -27,7 +26,8 @@ pub struct NeighbourList {
     /// Number of builds so far.
     pub builds: u64,
     grid: Grid,
-    build_pos: Vec<V3>,
+    /// Bound on any mobile particle's travel since the last build (m).
+    travel: f64,
     build_plate_z: f64,
     scratch_pairs: Vec<(u32, u32)>,
     scratch_history: Vec<V3>,
@@ -139,25 +139,27 @@ impl NeighbourList {
             frozen_history: Vec::new(),
             builds: 0,
             grid: Grid::new(lo, extent, 2.0 * max_radius + skin, periodic),
-            build_pos: Vec::new(),
+            travel: 0.0,
             build_plate_z: 0.0,
             scratch_pairs: Vec::new(),
             scratch_history: Vec::new(),
         }
     }
 
-    /// Whether some pair may have come within contact since the last build.
-    pub fn needs_rebuild<B: Boundary>(&self, p: &Particles, boundary: &B, plate_z: f64) -> bool {
-        if self.builds == 0 {
-            return true;
-        }
-        let mut d2_max = 0.0f64;
-        for i in p.mobile() {
-            d2_max = d2_max.max(norm2(boundary.separation(sub(p.pos[i], self.build_pos[i]))));
-        }
-        let d = d2_max.sqrt();
+    /// Records that the mobile particles moved at most `distance` (m) in the last step.
+    #[inline(always)]
+    pub fn note_travel(&mut self, distance: f64) {
+        self.travel += distance;
+    }
+
+    /// Whether some pair may have come within contact since the last build: the largest
+    /// distance d a mobile particle can have travelled (the sum over steps of the largest
+    /// speed times dt, a bound) plus the larger of d and the frozen layer's shift with the
+    /// plate exceeds the skin.
+    #[inline(always)]
+    pub fn needs_rebuild(&self, plate_z: f64) -> bool {
         let frozen_shift = (plate_z - self.build_plate_z).abs();
-        d + d.max(frozen_shift) > self.skin
+        self.builds == 0 || self.travel + self.travel.max(frozen_shift) > self.skin
     }
 
     /// Rebuilds both lists at plate height `plate_z` (m), keeping the history of pairs that
@@ -202,8 +204,7 @@ impl NeighbourList {
         self.scratch_pairs = carry_history(pairs, history, mobile_new, scratch);
         let (pairs, history) = (&mut self.frozen_pairs, &mut self.frozen_history);
         carry_history(pairs, history, frozen_new, &mut self.scratch_history);
-        self.build_pos.clear();
-        self.build_pos.extend_from_slice(&p.pos);
+        self.travel = 0.0;
         self.build_plate_z = plate_z;
         self.builds += 1;
     }
