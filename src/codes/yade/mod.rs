@@ -1,1 +1,29 @@
-//! YADE 2023.02a: script generation, running the Debian binary headless, output parsing.
+//! YADE 2023.02a: script generation ([`emit`]), running the Debian binary headless ([`run`]),
+//! reading its recorded frames ([`parse`]), and the binary-impact benchmark ([`impact`]).
+//!
+//! The per-pair contact constants YADE is handed are derived in [`pairs`] from the same
+//! [`crate::contact::ContactTable`] every code uses, inverted through YADE's own formulas so the
+//! stiffness and damping YADE computes equal ours.
+
+pub mod emit;
+mod error;
+
+pub mod pairs;
+pub mod parse;
+pub mod run;
+
+pub use emit::{emit, write_script, Script};
+pub use error::YadeError;
+
+pub use parse::{parse_frames, ParseError};
+pub use run::{run_scene, RunOptions, YadeRun};
+
+use crate::codes::process::ExternalCode;
+
+/// YADE as the Debian package `yade` installs it; `BILAYER_YADE` overrides the binary.
+pub const YADE: ExternalCode = ExternalCode {
+    name: "YADE",
+    executable: "yade",
+    override_var: "BILAYER_YADE",
+    debian_package: "yade",
+};

@@ -1,0 +1,298 @@
+//! Scene -> YADE script (pure text). The script is a data header written here followed by the
+//! fixed simulation body `scene_body.py`.
+//!
+//! Choices, each checked by a test:
+//! * **Lab frame.** Plate, side wall, virtual floor (and a frozen layer) are kinematic bodies
+//!   moved by one `HarmonicMotionEngine`, its velocity evaluated at mid-step so the plate
+//!   follows z_p(t) = A sin(w t + phase) to O(dt^2). A plate-frame scene is run the same way
+//!   and recorded with z and vz relative to the plate body.
+//! * **Plate and floor**: an infinite `Wall` in a circular cell; in a periodic cell (where a
+//!   Wall fails the collider) a tiling of [`PLANE_TILES`]^2 squares of two facets each.
+//! * **Side wall**: [`SIDE_FACES`] flat faces whose planes are tangent to the circle of radius
+//!   R (a face's centre line is at R, not the chord).
+//! * **Virtual floor**: mask bit 2, shared by the tracer only.
+//! * Walls carry [`WALL_MASS`]; `NewtonIntegrator(damping=0)`; `O.dt` = the scene's dt.
+//! * Frames: `frames.csv`, one row per particle per frame, `step,time,id,x,y,z,vx,vy,vz`
+//!   (SI), the first at the start of the sample phase and then every `frame_stride()` steps.
+//!   x, y are not wrapped into a periodic cell (the parser does that).
+
+use super::pairs::{scene_pairs, Material, YadePair, WALL_MASS};
+use super::YadeError;
+use crate::scene::placement::Placement;
+use crate::scene::{Frame, Scene};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Flat faces of the polygonal side wall. With R = 12.7 mm a face's corner lies
+/// R (1/cos(pi/N) - 1) = 3.8 um beyond the circle.
+pub const SIDE_FACES: usize = 128;
+/// Tiles per period and axis of a periodic plate: each facet must be under half the period.
+pub const PLANE_TILES: usize = 3;
+/// Height of a periodic cell (m); z is periodic too, so it is far taller than any hop.
+pub const PERIODIC_CELL_HEIGHT: f64 = 0.2;
+/// Side wall band height as a multiple of the lower diameter: faces cover this much above the
+/// plate with their full width.
+const WALL_HEIGHT_DIAMETERS: f64 = 10.0;
+/// File the script records frames to.
+pub const FRAMES_FILE: &str = "frames.csv";
+/// Line prefix of the script's own timing report.
+pub const TIMING_MARKER: &str = "BILAYER_TIMING";
+/// Line prefix the script prints last, when every frame is written.
+pub const DONE_MARKER: &str = "BILAYER_DONE";
+
+/// A generated script: files (name, text); the first is the one YADE executes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Script {
+    /// (file name, contents), entry point first.
+    pub files: Vec<(String, String)>,
+}
+
+impl Script {
+    /// File name of the entry point.
+    pub fn main_file(&self) -> &str {
+        &self.files[0].0
+    }
+    /// Text of the entry point.
+    pub fn main_text(&self) -> &str {
+        &self.files[0].1
+    }
+}
+
+/// Writes every file of `script` into `dir`, each atomically (temporary file, then rename).
+pub fn write_script(dir: &Path, script: &Script) -> Result<(), YadeError> {
+    std::fs::create_dir_all(dir).map_err(|e| YadeError::io(dir, e))?;
+    for (name, text) in &script.files {
+        let path = dir.join(name);
+        let tmp = dir.join(format!(".{name}.tmp"));
+        std::fs::write(&tmp, text).map_err(|e| YadeError::io(&tmp, e))?;
+        std::fs::rename(&tmp, &path).map_err(|e| YadeError::io(&path, e))?;
+    }
+    Ok(())
+}
+
+/// The YADE script of `scene` started from `placement`. Refused: an attractive normal force
+/// (YADE always clips), tangential constants YADE cannot express, a placement that does not
+/// belong to the scene.
+pub fn emit(scene: &Scene, placement: &Placement) -> Result<Script, YadeError> {
+    check_placement(scene, placement)?;
+    let pairs = scene_pairs(scene)?;
+    let mut text = String::new();
+    header(&mut text, scene);
+    geometry(&mut text, scene);
+    species(&mut text, scene, placement);
+    contacts(&mut text, &pairs);
+    phases(&mut text, scene);
+    text.push_str(include_str!("scene_body.py"));
+    Ok(Script {
+        files: vec![(script_name(&scene.name), text)],
+    })
+}
+
+/// `<name>.py`, with characters other than letters, digits, '-' and '_' replaced by '_'.
+fn script_name(scene_name: &str) -> String {
+    let safe: String = scene_name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    format!("{safe}.py")
+}
+
+fn check_placement(scene: &Scene, placement: &Placement) -> Result<(), YadeError> {
+    let expected = scene.lower_count() + 1;
+    if placement.n_lower != scene.lower_count() || placement.positions.len() != expected {
+        return Err(YadeError::Unsupported(format!(
+            "the placement has {} lower spheres and {} particles, the scene {} and {expected}",
+            placement.n_lower,
+            placement.positions.len(),
+            scene.lower_count()
+        )));
+    }
+    Ok(())
+}
+
+/// A Python float literal that reads back to the same f64 (validated scenes are finite).
+fn py(x: f64) -> String {
+    format!("{x:?}")
+}
+
+fn py_option(x: Option<f64>) -> String {
+    x.map_or_else(|| "None".to_string(), py)
+}
+
+fn header(s: &mut String, scene: &Scene) {
+    let _ = writeln!(
+        s,
+        "# YADE 2023.02a script for scene \"{}\" (sha256 {}).",
+        scene.name,
+        scene.hash_hex()
+    );
+    let _ = writeln!(
+        s,
+        "# Generated by bilayer (src/codes/yade/emit.rs); do not edit. SI units."
+    );
+    let _ = writeln!(s, "# Run: yade -n -j1 -x {}", script_name(&scene.name));
+    let _ = writeln!(s, "DT = {}  # time step (s)", py(scene.dt()));
+    let _ = writeln!(s, "GRAVITY = {}  # g along -z (m/s^2)", py(scene.gravity));
+    let d = &scene.drive;
+    let _ = writeln!(
+        s,
+        "AMPLITUDE = {}  # peak plate amplitude A (m)",
+        py(d.amplitude(scene.gravity))
+    );
+    let _ = writeln!(s, "FREQUENCY = {}  # f (Hz)", py(d.frequency));
+    let _ = writeln!(s, "PHASE = {}  # plate phase at t = 0 (rad)", py(d.phase));
+    let plate_frame = d.frame == Frame::Plate;
+    let _ = writeln!(
+        s,
+        "PLATE_FRAME = {}  # record z, vz relative to the plate",
+        if plate_frame { "True" } else { "False" }
+    );
+    let v0 = if plate_frame {
+        d.amplitude(scene.gravity) * d.omega() * d.phase.cos()
+    } else {
+        0.0
+    };
+    let _ = writeln!(
+        s,
+        "INITIAL_VZ = {}  # lab vz of every sphere at t = 0: at rest in the scene's frame (m/s)",
+        py(v0)
+    );
+    let _ = writeln!(
+        s,
+        "WALL_MASS = {}  # mass of each kinematic wall body (kg)",
+        py(WALL_MASS)
+    );
+}
+
+fn geometry(s: &mut String, scene: &Scene) {
+    match scene.periods() {
+        Some((lx, ly)) => {
+            let _ = writeln!(
+                s,
+                "PERIODIC = ({}, {})  # periods lx, ly (m)",
+                py(lx),
+                py(ly)
+            );
+            let _ = writeln!(
+                s,
+                "CELL_HEIGHT = {}  # z period, far above any hop (m)",
+                py(PERIODIC_CELL_HEIGHT)
+            );
+            let _ = writeln!(
+                s,
+                "Z_OFFSET = {}  # YADE z = scene z + Z_OFFSET, inside the cell (m)",
+                py(0.5 * PERIODIC_CELL_HEIGHT)
+            );
+        }
+        None => {
+            let _ = writeln!(s, "PERIODIC = None");
+            let _ = writeln!(s, "CELL_HEIGHT = None");
+            let _ = writeln!(s, "Z_OFFSET = 0.0  # YADE z = scene z (m)");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "PLANE_TILES = {PLANE_TILES}  # periodic plate: tiles per period and axis"
+    );
+    let _ = writeln!(
+        s,
+        "CELL_RADIUS = {}  # side wall radius R (m)",
+        py_option(scene.cell_radius())
+    );
+    let _ = writeln!(s, "SIDE_FACES = {SIDE_FACES}");
+    let wall_height = WALL_HEIGHT_DIAMETERS * scene.species.lower.diameter;
+    let _ = writeln!(
+        s,
+        "WALL_HEIGHT = {}  # side wall band height (m)",
+        py(wall_height)
+    );
+    let floor = scene.virtual_floor.enabled.then(|| scene.floor_offset());
+    let _ = writeln!(
+        s,
+        "FLOOR_OFFSET = {}  # virtual floor above the plate (m), tracer only",
+        py_option(floor)
+    );
+}
+
+fn species(s: &mut String, scene: &Scene, placement: &Placement) {
+    let (lower, tracer) = (&scene.species.lower, &scene.species.tracer);
+    let _ = writeln!(s, "LOWER_RADIUS = {}  # (m)", py(lower.radius()));
+    let _ = writeln!(s, "LOWER_DENSITY = {}  # (kg/m^3)", py(lower.density));
+    let _ = writeln!(s, "TRACER_RADIUS = {}  # (m)", py(tracer.radius()));
+    let _ = writeln!(s, "TRACER_DENSITY = {}  # (kg/m^3)", py(tracer.density));
+    let frozen = if scene.lower_layer.frozen {
+        "True"
+    } else {
+        "False"
+    };
+    let _ = writeln!(
+        s,
+        "FROZEN = {frozen}  # lower layer kinematic, moving with the plate"
+    );
+    let _ = writeln!(s, "N_LOWER = {}", placement.n_lower);
+    let _ = writeln!(s, "# Initial centres (m), lab frame at t = 0, plate mean at z = 0; lower spheres, then the tracer.");
+    let _ = writeln!(s, "POSITIONS = [");
+    for p in &placement.positions {
+        let _ = writeln!(s, "    ({}, {}, {}),", py(p[0]), py(p[1]), py(p[2]));
+    }
+    let _ = writeln!(s, "]");
+}
+
+fn material_name(m: Material) -> &'static str {
+    match m {
+        Material::Lower => "lower",
+        Material::Tracer => "tracer",
+        Material::Plate => "plate",
+        Material::Wall => "wall",
+        Material::Floor => "floor",
+    }
+}
+
+fn contacts(s: &mut String, pairs: &[YadePair]) {
+    let _ = writeln!(
+        s,
+        "# Per pair: materials, tc (s), en, et, friction angle (rad). They make YADE's ViscElPhys"
+    );
+    let _ = writeln!(s, "# k_n, c_n, k_s, c_s equal bilayer's k_n, gamma_n, k_t, gamma_t (see src/codes/yade/pairs.rs).");
+    let _ = writeln!(s, "PAIRS = [");
+    for p in pairs {
+        let (a, b) = Material::of(p.kind);
+        let _ = writeln!(
+            s,
+            "    (\"{}\", \"{}\", {}, {}, {}, {}),  # {}: kn {:.6e} N/m, cn {:.6e} N s/m",
+            material_name(a),
+            material_name(b),
+            py(p.tc),
+            py(p.en),
+            py(p.et),
+            py(p.friction_angle),
+            p.kind.field(),
+            p.kn(),
+            p.cn()
+        );
+    }
+    let _ = writeln!(s, "]");
+}
+
+fn phases(s: &mut String, scene: &Scene) {
+    let unrecorded = scene.steps_for(scene.time.settle) + scene.steps_for(scene.time.transient);
+    let stride = scene.frame_stride();
+    let _ = writeln!(s, "UNRECORDED_STEPS = {unrecorded}  # settle + transient");
+    let _ = writeln!(
+        s,
+        "FRAME_STRIDE = {stride}  # steps between frames ({} s)",
+        py(scene.frame_interval())
+    );
+    let _ = writeln!(
+        s,
+        "SAMPLE_INTERVALS = {}  # frames recorded: one more than this",
+        scene.steps_for(scene.time.sample) / stride
+    );
+    let _ = writeln!(s, "FRAMES_FILE = \"{FRAMES_FILE}\"");
+}

@@ -1,0 +1,222 @@
+//! The script's `frames.csv` -> [`Frame`]s, streamed to a [`FrameSink`] one frame at a time.
+//!
+//! Format: a header naming the columns `step,time,id,x,y,z,vx,vy,vz` (any order), then one
+//! row per particle per frame, the rows of a frame in particle order (lower spheres 0..n_lower,
+//! then the tracer). In a periodic cell x and y are wrapped into [0, L) here, since YADE does
+//! not wrap positions; unwrapping across frames is the statistics' job.
+
+use crate::scene::Geometry;
+use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
+use std::io::BufRead;
+
+/// The columns a frame file must have.
+pub const COLUMNS: [&str; 9] = ["step", "time", "id", "x", "y", "z", "vx", "vy", "vz"];
+
+/// A frame file that does not parse: which file, which line, what is wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}:{line}: {problem}")]
+pub struct ParseError {
+    /// The file being read.
+    pub file: String,
+    /// Line number, 1-based (the header is line 1).
+    pub line: u64,
+    /// What is wrong there.
+    pub problem: Problem,
+}
+
+/// What is wrong with a line of a frame file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Problem {
+    #[error("the file is empty: no header line")]
+    Empty,
+    #[error("the header lacks column `{0}` (expected step,time,id,x,y,z,vx,vy,vz)")]
+    MissingColumn(&'static str),
+    #[error("{found} fields where the header has {expected}")]
+    FieldCount { found: usize, expected: usize },
+    #[error("column `{column}` holds {value:?}, not a number")]
+    NotNumeric { column: &'static str, value: String },
+    #[error("particle id {found} where {expected} was expected (a frame lists particles 0..{particles} in order)")]
+    UnexpectedId {
+        found: u64,
+        expected: u64,
+        particles: usize,
+    },
+    #[error("the frame at step {step} has {found} particles, expected {expected}")]
+    WrongCount {
+        step: u64,
+        found: usize,
+        expected: usize,
+    },
+    #[error("the file ends inside the frame at step {step}: {found} of {expected} particles (truncated output)")]
+    Truncated {
+        step: u64,
+        found: usize,
+        expected: usize,
+    },
+    #[error("read error: {0}")]
+    Io(String),
+}
+
+/// Column positions found in the header.
+struct Layout {
+    index: [usize; 9],
+    fields: usize,
+}
+
+/// One parsed row.
+struct Row {
+    step: u64,
+    time: f64,
+    id: u64,
+    position: [f64; 3],
+    velocity: [f64; 3],
+}
+
+/// Reads every frame of `reader` (named `file` in errors) and hands each, complete, to `sink`.
+/// Returns the number of frames. On an error the sink may already have received the frames
+/// before it; the caller must discard them.
+pub fn parse_frames<R: BufRead>(
+    reader: R,
+    file: &str,
+    header: &TrajectoryHeader,
+    sink: &mut dyn FrameSink,
+) -> Result<u64, ParseError> {
+    let particles = header.n_lower + 1;
+    let fail = |line: u64, problem: Problem| ParseError {
+        file: file.to_string(),
+        line,
+        problem,
+    };
+    let mut lines = reader.lines();
+    let first = lines
+        .next()
+        .ok_or_else(|| fail(1, Problem::Empty))?
+        .map_err(|e| fail(1, Problem::Io(e.to_string())))?;
+    let layout = layout(&first).map_err(|p| fail(1, p))?;
+    let mut frame = empty_frame(particles);
+    let mut frames = 0u64;
+    let mut line_no = 1u64;
+    for line in lines {
+        line_no += 1;
+        let line = line.map_err(|e| fail(line_no, Problem::Io(e.to_string())))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let row = parse_row(&line, &layout).map_err(|p| fail(line_no, p))?;
+        let filled = frame.positions.len();
+        if filled > 0 && row.step != frame.step {
+            return Err(fail(
+                line_no,
+                Problem::WrongCount {
+                    step: frame.step,
+                    found: filled,
+                    expected: particles,
+                },
+            ));
+        }
+        if row.id != filled as u64 {
+            return Err(fail(
+                line_no,
+                Problem::UnexpectedId {
+                    found: row.id,
+                    expected: filled as u64,
+                    particles,
+                },
+            ));
+        }
+        frame.step = row.step;
+        frame.time = row.time;
+        frame.positions.push(wrap(row.position, &header.geometry));
+        frame.velocities.push(row.velocity);
+        if frame.positions.len() == particles {
+            sink.frame(header, &frame);
+            frames += 1;
+            frame.positions.clear();
+            frame.velocities.clear();
+        }
+    }
+    if !frame.positions.is_empty() {
+        return Err(fail(
+            line_no,
+            Problem::Truncated {
+                step: frame.step,
+                found: frame.positions.len(),
+                expected: particles,
+            },
+        ));
+    }
+    Ok(frames)
+}
+
+fn empty_frame(particles: usize) -> Frame {
+    Frame {
+        step: 0,
+        time: 0.0,
+        positions: Vec::with_capacity(particles),
+        velocities: Vec::with_capacity(particles),
+    }
+}
+
+fn layout(header: &str) -> Result<Layout, Problem> {
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let mut index = [0; 9];
+    for (slot, column) in index.iter_mut().zip(COLUMNS) {
+        *slot = names
+            .iter()
+            .position(|n| *n == column)
+            .ok_or(Problem::MissingColumn(column))?;
+    }
+    Ok(Layout {
+        index,
+        fields: names.len(),
+    })
+}
+
+fn parse_row(line: &str, layout: &Layout) -> Result<Row, Problem> {
+    let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+    if fields.len() != layout.fields {
+        return Err(Problem::FieldCount {
+            found: fields.len(),
+            expected: layout.fields,
+        });
+    }
+    let number = |k: usize| -> Result<f64, Problem> {
+        let value = fields[layout.index[k]];
+        value.parse::<f64>().map_err(|_| Problem::NotNumeric {
+            column: COLUMNS[k],
+            value: value.to_string(),
+        })
+    };
+    let integer = |k: usize| -> Result<u64, Problem> {
+        let value = fields[layout.index[k]];
+        value.parse::<u64>().map_err(|_| Problem::NotNumeric {
+            column: COLUMNS[k],
+            value: value.to_string(),
+        })
+    };
+    Ok(Row {
+        step: integer(0)?,
+        time: number(1)?,
+        id: integer(2)?,
+        position: [number(3)?, number(4)?, number(5)?],
+        velocity: [number(6)?, number(7)?, number(8)?],
+    })
+}
+
+/// x, y wrapped into [0, L) in a periodic cell; unchanged in a circular one.
+fn wrap(p: [f64; 3], geometry: &Geometry) -> [f64; 3] {
+    match *geometry {
+        Geometry::Circular { .. } => p,
+        Geometry::Periodic { lx, ly } => [wrap_into(p[0], lx), wrap_into(p[1], ly), p[2]],
+    }
+}
+
+fn wrap_into(x: f64, period: f64) -> f64 {
+    let w = x - period * (x / period).floor();
+    // Rounding can land a tiny negative x exactly on `period`.
+    if w >= period {
+        0.0
+    } else {
+        w
+    }
+}

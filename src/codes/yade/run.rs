@@ -1,0 +1,196 @@
+//! Running a scene in YADE: emit into a temporary directory, run `yade -n -j1 -x`, check that
+//! the script completed, then stream its frames to a sink.
+//!
+//! A run counts only when the script printed its final marker and the frame file holds exactly
+//! the rows the scene implies; anything else is an error, never partial statistics. The run
+//! directory (script, log, frames) is kept when asked, and always when the run failed.
+
+use super::emit::{emit, write_script, DONE_MARKER, FRAMES_FILE, TIMING_MARKER};
+use super::parse::parse_frames;
+use super::{YadeError, YADE};
+use crate::codes::process::{debian_version, RunOutput};
+use crate::scene::placement::Placement;
+use crate::scene::Scene;
+use crate::trajectory::{FrameSink, TrajectoryHeader};
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// Name of the log (stdout then stderr) in the run directory.
+pub const LOG_FILE: &str = "yade.log";
+
+/// How to run YADE.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// Wall-clock limit of the YADE process; it is killed after this.
+    pub time_limit: Duration,
+    /// Keep the run directory after a successful run (it is always kept after a failure).
+    pub keep_dir: bool,
+}
+
+/// What a completed YADE run reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct YadeRun {
+    /// Frames handed to the sink.
+    pub frames: u64,
+    /// YADE's own wall time of the sample phase, recording included (s).
+    pub sample_wall_seconds: f64,
+    /// Steps of the sample phase.
+    pub sample_steps: u64,
+    /// YADE's own wall time from building the scene to the last frame (s).
+    pub total_wall_seconds: f64,
+    /// Steps of the whole run.
+    pub total_steps: u64,
+    /// Plate height at the end minus A sin(w t + phase) (m): checks the kinematic drive.
+    pub plate_error: f64,
+    /// Wall time of the whole process seen from here, start-up included (s).
+    pub process_wall_seconds: f64,
+    /// Installed Debian version of `yade`, if dpkg knows it.
+    pub version: Option<String>,
+    /// The run directory, when kept.
+    pub run_dir: Option<PathBuf>,
+    /// The log (stdout then stderr), when the run directory is kept.
+    pub log_path: Option<PathBuf>,
+}
+
+impl YadeRun {
+    /// YADE's wall time per step in the sample phase (s).
+    pub fn seconds_per_step(&self) -> f64 {
+        self.sample_wall_seconds / self.sample_steps as f64
+    }
+}
+
+/// The trajectory header of a scene's run.
+pub fn trajectory_header(scene: &Scene) -> TrajectoryHeader {
+    TrajectoryHeader {
+        n_lower: scene.lower_count(),
+        frame_interval: scene.frame_interval(),
+        geometry: scene.geometry.clone(),
+    }
+}
+
+/// Runs `scene` from `placement` in YADE and streams the recorded frames to `sink`.
+pub fn run_scene(
+    scene: &Scene,
+    placement: &Placement,
+    opts: &RunOptions,
+    sink: &mut impl FrameSink,
+) -> Result<YadeRun, YadeError> {
+    let script = emit(scene, placement)?;
+    let binary = YADE.locate()?;
+    let dir = tempfile::Builder::new()
+        .prefix("bilayer-yade-")
+        .tempdir()
+        .map_err(|e| YadeError::io(&std::env::temp_dir(), e))?;
+    let result = execute(scene, &binary, dir.path(), &script, opts, sink);
+    let kept = (opts.keep_dir || result.is_err()).then(|| dir.keep());
+    let mut run = result?;
+    run.log_path = kept.as_ref().map(|d| d.join(LOG_FILE));
+    run.run_dir = kept;
+    Ok(run)
+}
+
+fn execute(
+    scene: &Scene,
+    binary: &Path,
+    dir: &Path,
+    script: &super::Script,
+    opts: &RunOptions,
+    sink: &mut dyn FrameSink,
+) -> Result<YadeRun, YadeError> {
+    write_script(dir, script)?;
+    let args = ["-n", "-j1", "-x", script.main_file()];
+    let out = YADE.run(binary, &args, dir, opts.time_limit, LOG_FILE)?;
+    check_completed(&out)?;
+    let log = out.log_path.display().to_string();
+    let timing = marker_fields(&out.stdout, TIMING_MARKER).ok_or(YadeError::NoTiming {
+        marker: TIMING_MARKER,
+        log: log.clone(),
+    })?;
+    let done = marker_fields(&out.stdout, DONE_MARKER).ok_or(YadeError::NoTiming {
+        marker: DONE_MARKER,
+        log: log.clone(),
+    })?;
+    let field = |fields: &[(String, f64)], name: &'static str, marker: &'static str| {
+        fields
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|&(_, v)| v)
+            .ok_or(YadeError::NoTiming {
+                marker,
+                log: log.clone(),
+            })
+    };
+    let frames_path = dir.join(FRAMES_FILE);
+    let expected_frames = scene.steps_for(scene.time.sample) / scene.frame_stride() + 1;
+    check_length(&frames_path, expected_frames, scene.lower_count() + 1)?;
+    let file = std::fs::File::open(&frames_path).map_err(|e| YadeError::io(&frames_path, e))?;
+    let header = trajectory_header(scene);
+    let name = frames_path.display().to_string();
+    let frames = parse_frames(BufReader::new(file), &name, &header, sink)?;
+    Ok(YadeRun {
+        frames,
+        sample_wall_seconds: field(&timing, "sample_wall_s", TIMING_MARKER)?,
+        sample_steps: field(&timing, "sample_steps", TIMING_MARKER)? as u64,
+        total_wall_seconds: field(&timing, "total_wall_s", TIMING_MARKER)?,
+        total_steps: field(&timing, "total_steps", TIMING_MARKER)? as u64,
+        plate_error: field(&done, "plate_error_m", DONE_MARKER)?,
+        process_wall_seconds: out.wall_seconds,
+        version: debian_version(YADE.debian_package),
+        run_dir: None,
+        log_path: None,
+    })
+}
+
+/// A Python traceback or a missing final marker makes the run an error.
+pub(crate) fn check_completed(out: &RunOutput) -> Result<(), YadeError> {
+    let log = out.log_path.display().to_string();
+    for text in [&out.stderr, &out.stdout] {
+        if let Some(at) = text.find("Traceback (most recent call last)") {
+            return Err(YadeError::Python {
+                traceback: text[at..].lines().take(40).collect::<Vec<_>>().join("\n"),
+                log,
+            });
+        }
+    }
+    if !out.stdout.lines().any(|l| l.starts_with(DONE_MARKER)) {
+        return Err(YadeError::Incomplete {
+            status: out.status,
+            log,
+        });
+    }
+    Ok(())
+}
+
+/// The `key=value` fields of the last stdout line starting with `marker`.
+pub(crate) fn marker_fields(stdout: &str, marker: &str) -> Option<Vec<(String, f64)>> {
+    let line = stdout.lines().rev().find(|l| l.starts_with(marker))?;
+    line[marker.len()..]
+        .split_whitespace()
+        .map(|kv| {
+            let (k, v) = kv.split_once('=')?;
+            Some((k.to_string(), v.parse().ok()?))
+        })
+        .collect()
+}
+
+/// Refuses a frame file whose row count is not `frames * particles` before any frame is used.
+fn check_length(path: &Path, frames: u64, particles: usize) -> Result<(), YadeError> {
+    let file = std::fs::File::open(path).map_err(|e| YadeError::io(path, e))?;
+    let mut rows = 0u64;
+    for line in BufReader::new(file).lines().skip(1) {
+        let line = line.map_err(|e| YadeError::io(path, e))?;
+        rows += u64::from(!line.trim().is_empty());
+    }
+    let expected = frames * particles as u64;
+    if rows != expected {
+        return Err(YadeError::WrongLength {
+            file: path.display().to_string(),
+            found: rows,
+            expected,
+            frames,
+            particles,
+        });
+    }
+    Ok(())
+}
