@@ -7,6 +7,7 @@
 
 pub mod emit;
 mod error;
+pub mod impact;
 
 pub mod pairs;
 pub mod parse;
@@ -14,6 +15,7 @@ pub mod run;
 
 pub use emit::{emit, write_script, Script};
 pub use error::YadeError;
+pub use impact::{run_impact, run_impacts, YadeImpact, YadePhys};
 
 pub use parse::{parse_frames, ParseError};
 pub use run::{run_scene, RunOptions, YadeRun};
