@@ -2,11 +2,25 @@
 //! and every error), and live runs (tests with `yade` in the name need the binary).
 
 use crate::support;
-use bilayer::codes::yade::{self, emit, parse_frames, ParseError, YADE};
+use bilayer::codes::yade::parse::Problem;
+use bilayer::codes::yade::{self, emit, parse_frames, ParseError, RunOptions, YADE};
 use bilayer::contact::impact::ImpactSetup;
 use bilayer::contact::PairKind;
-use bilayer::scene::{placement, presets, NormalForceSetting, Scene};
+use bilayer::scene::{placement, presets, Geometry, NormalForceSetting, Scene};
+use bilayer::trajectory::{Frame, TrajectoryHeader};
+use proptest::prelude::*;
 use std::path::PathBuf;
+use std::sync::{Mutex, MutexGuard};
+use std::time::Duration;
+
+/// Held by every test that starts YADE: the machine is shared, one YADE at a time.
+static ONE_YADE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+fn yade_lock() -> MutexGuard<'static, ()> {
+    ONE_YADE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
 
 /// Set to regenerate `yade_scripts/` from the generator.
 const REGENERATE: &str = "BILAYER_REGENERATE_YADE_SCRIPTS";
@@ -43,6 +57,54 @@ fn s46_script_snapshot() {
     insta::assert_snapshot!(script_of(&preset("s46")).main_text());
 }
 
+#[test]
+fn attractive_normal_force_is_refused() {
+    let mut scene = preset("s46");
+    scene.contact.normal_force = NormalForceSetting::Attractive;
+    let err = emit(&scene, &placement::place(&scene, 0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("always clips") && err.contains("clipped"),
+        "{err}"
+    );
+}
+
+#[test]
+fn placement_of_another_scene_is_refused() {
+    let (s46, s52) = (preset("s46"), preset("s52"));
+    let err = emit(&s46, &placement::place(&s52, 0))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("52 lower spheres"), "{err}");
+}
+
+#[test]
+fn periodic_script_uses_a_facet_plate_and_shifts_z_into_the_cell() {
+    let text = script_of(&preset("ph")).main_text().to_string();
+    assert!(
+        text.contains("PERIODIC = (0.0256, 0.02217025033688163)"),
+        "periods"
+    );
+    assert!(text.contains("Z_OFFSET = 0.1"), "z offset");
+    assert!(text.contains("CELL_RADIUS = None"), "no side wall");
+    let fz = script_of(&preset("fz")).main_text().to_string();
+    assert!(fz.contains("FROZEN = True"), "frozen layer");
+}
+
+#[test]
+fn plate_frame_scene_records_plate_relative_z_and_starts_at_rest_on_the_plate() {
+    let mut scene = preset("s46");
+    scene.drive.frame = bilayer::scene::Frame::Plate;
+    let text = script_of(&scene).main_text().to_string();
+    let v0 = scene.drive.amplitude(scene.gravity) * scene.drive.omega();
+    assert!(text.contains("PLATE_FRAME = True"), "plate frame flag");
+    assert!(
+        text.contains(&format!("INITIAL_VZ = {v0:?}")),
+        "initial vz {v0:?}"
+    );
+}
+
 /// Onset phases tried per pair: the contact begins this fraction of a step after a step.
 const ONSET_PHASES: [f64; 4] = [0.0, 0.25, 0.5, 0.75];
 
@@ -77,6 +139,7 @@ fn yade_binary_collisions_match_set_restitution() {
     let Some(binary) = support::require(&YADE) else {
         return;
     };
+    let _one = yade_lock();
     let (scene, setups) = s46_impacts();
     let impacts = yade::run_impacts(&binary, &setups).unwrap();
     let (t_c, dt) = (scene.contact.collision_time, scene.dt());
@@ -126,4 +189,283 @@ fn yade_binary_collisions_match_set_restitution() {
             o.contact_time
         );
     }
+}
+
+// ---- The frame parser ----
+
+/// A frame file in the script's format.
+fn frames_csv(frames: &[Frame]) -> String {
+    let mut s = String::from("step,time,id,x,y,z,vx,vy,vz\n");
+    for f in frames {
+        for (id, (p, v)) in f.positions.iter().zip(&f.velocities).enumerate() {
+            s += &format!(
+                "{},{:?},{id},{:?},{:?},{:?},{:?},{:?},{:?}\n",
+                f.step, f.time, p[0], p[1], p[2], v[0], v[1], v[2]
+            );
+        }
+    }
+    s
+}
+
+fn header(n_lower: usize, geometry: Geometry) -> TrajectoryHeader {
+    TrajectoryHeader {
+        n_lower,
+        frame_interval: 1e-3,
+        geometry,
+    }
+}
+
+fn parse(text: &str, header: &TrajectoryHeader) -> Result<Vec<Frame>, ParseError> {
+    let mut frames = Vec::new();
+    let mut sink = |_: &TrajectoryHeader, f: &Frame| frames.push(f.clone());
+    parse_frames(text.as_bytes(), "frames.csv", header, &mut sink)?;
+    Ok(frames)
+}
+
+fn frame_strategy(particles: usize, lx: f64, ly: f64) -> impl Strategy<Value = Frame> {
+    let point = (0.0..lx, 0.0..ly, -0.1..0.1f64);
+    let velocity = (-10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64);
+    (
+        0u64..1 << 40,
+        0.0..1e3f64,
+        prop::collection::vec((point, velocity), particles),
+    )
+        .prop_map(|(step, time, rows)| Frame {
+            step,
+            time,
+            positions: rows.iter().map(|((x, y, z), _)| [*x, *y, *z]).collect(),
+            velocities: rows.iter().map(|(_, (a, b, c))| [*a, *b, *c]).collect(),
+        })
+}
+
+fn trajectory_strategy() -> impl Strategy<Value = (TrajectoryHeader, Vec<Frame>)> {
+    (0usize..6, any::<bool>(), 1e-3..1.0f64, 1e-3..1.0f64).prop_flat_map(
+        |(n_lower, periodic, lx, ly)| {
+            let geometry = if periodic {
+                Geometry::Periodic { lx, ly }
+            } else {
+                Geometry::Circular { radius: lx }
+            };
+            let frames = prop::collection::vec(frame_strategy(n_lower + 1, lx, ly), 0..5)
+                // Consecutive frames have distinct steps, as the script writes them.
+                .prop_map(|mut frames| {
+                    for (k, f) in frames.iter_mut().enumerate() {
+                        f.step = k as u64 * 1309;
+                    }
+                    frames
+                });
+            (Just(header(n_lower, geometry)), frames)
+        },
+    )
+}
+
+proptest! {
+    #[test]
+    fn parsed_frames_equal_written_frames((header, frames) in trajectory_strategy()) {
+        let parsed = parse(&frames_csv(&frames), &header).unwrap();
+        prop_assert_eq!(parsed, frames);
+    }
+}
+
+fn two_particle_frames() -> Vec<Frame> {
+    (0..2)
+        .map(|k| Frame {
+            step: 10 * k,
+            time: 1e-5 * k as f64,
+            positions: vec![[0.001, 0.002, 0.003], [0.004, 0.005, 0.006]],
+            velocities: vec![[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]],
+        })
+        .collect()
+}
+
+fn parse_error(text: &str) -> ParseError {
+    parse(text, &header(1, Geometry::Circular { radius: 0.01 })).unwrap_err()
+}
+
+#[test]
+fn periodic_positions_are_wrapped_into_the_cell() {
+    let mut frames = two_particle_frames();
+    frames[1].positions[0] = [0.013, -0.001, 0.003];
+    let geometry = Geometry::Periodic { lx: 0.01, ly: 0.01 };
+    let parsed = parse(&frames_csv(&frames), &header(1, geometry)).unwrap();
+    let [x, y, z] = parsed[1].positions[0];
+    assert!(
+        (x - 0.003).abs() < 1e-15 && (y - 0.009).abs() < 1e-15 && z == 0.003,
+        "{x} {y} {z}"
+    );
+}
+
+#[test]
+fn truncated_last_frame_is_an_error_naming_the_line() {
+    let text = frames_csv(&two_particle_frames());
+    let cut: Vec<&str> = text.lines().take(4).collect();
+    let err = parse_error(&cut.join("\n"));
+    assert_eq!((err.line, err.file.as_str()), (4, "frames.csv"), "{err}");
+    assert!(
+        matches!(
+            err.problem,
+            Problem::Truncated {
+                step: 10,
+                found: 1,
+                expected: 2
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("truncated"), "{err}");
+}
+
+#[test]
+fn missing_column_is_an_error() {
+    let text = frames_csv(&two_particle_frames()).replacen("vy,", "", 1);
+    let err = parse_error(&text);
+    assert_eq!(err.line, 1);
+    assert_eq!(err.problem, Problem::MissingColumn("vy"), "{err}");
+}
+
+#[test]
+fn non_numeric_value_is_an_error_naming_the_column() {
+    let text = frames_csv(&two_particle_frames()).replacen("0.005", "nan?", 1);
+    let err = parse_error(&text);
+    assert_eq!(err.line, 3, "{err}");
+    assert!(
+        matches!(&err.problem, Problem::NotNumeric { column: "y", value } if value == "nan?"),
+        "{err}"
+    );
+}
+
+#[test]
+fn frame_with_a_missing_particle_is_an_error() {
+    let text = frames_csv(&two_particle_frames());
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.remove(2); // frame 0 loses the tracer
+    let err = parse_error(&lines.join("\n"));
+    assert_eq!(err.line, 3, "{err}");
+    assert!(
+        matches!(
+            err.problem,
+            Problem::WrongCount {
+                step: 0,
+                found: 1,
+                expected: 2
+            }
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn out_of_order_particle_is_an_error() {
+    let text = frames_csv(&two_particle_frames());
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.swap(1, 2);
+    let err = parse_error(&lines.join("\n"));
+    assert_eq!(err.line, 2, "{err}");
+    assert!(
+        matches!(
+            err.problem,
+            Problem::UnexpectedId {
+                found: 1,
+                expected: 0,
+                ..
+            }
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn row_with_too_few_fields_and_empty_file_are_errors() {
+    let text = frames_csv(&two_particle_frames()).replacen(",0.6\n", "\n", 1);
+    let err = parse_error(&text);
+    assert!(
+        matches!(
+            err.problem,
+            Problem::FieldCount {
+                found: 8,
+                expected: 9
+            }
+        ),
+        "{err}"
+    );
+    assert_eq!(parse_error("").problem, Problem::Empty);
+}
+
+// ---- A live run ----
+
+#[test]
+fn yade_short_s46_run_gives_frames() {
+    let Some(_) = support::require(&YADE) else {
+        return;
+    };
+    let _one = yade_lock();
+    let mut scene = preset("s46");
+    (scene.time.settle, scene.time.transient, scene.time.sample) = (0.05, 0.0, 0.05);
+    let placement = placement::place(&scene, 0);
+    let opts = RunOptions {
+        time_limit: Duration::from_secs(300),
+        keep_dir: false,
+    };
+    let (r_cell, r_low) = (scene.cell_radius().unwrap(), scene.species.lower.radius());
+    let mut frames = Vec::new();
+    let mut sink = |_: &TrajectoryHeader, f: &Frame| frames.push(f.clone());
+    let run = yade::run_scene(&scene, &placement, &opts, &mut sink).unwrap();
+    let expected = scene.steps_for(0.05) / scene.frame_stride() + 1;
+    eprintln!(
+        "YADE {:?}: {} frames, sample {:.3} s for {} steps = {:.2e} s/step; total {:.3} s, {} steps; process {:.2} s",
+        run.version,
+        run.frames,
+        run.sample_wall_seconds,
+        run.sample_steps,
+        run.seconds_per_step(),
+        run.total_wall_seconds,
+        run.total_steps,
+        run.process_wall_seconds
+    );
+    assert_eq!((run.frames, frames.len() as u64), (expected, expected));
+    assert_eq!(run.sample_steps, scene.steps_for(0.05));
+    assert!(
+        run.plate_error.abs() < 1e-9,
+        "plate off its sine by {} m",
+        run.plate_error
+    );
+    assert!(
+        run.log_path.is_none() && run.run_dir.is_none(),
+        "the run dir was removed"
+    );
+    let stride = scene.frame_stride();
+    for (k, f) in frames.iter().enumerate() {
+        assert_eq!(f.step, scene.steps_for(0.05) + k as u64 * stride);
+        assert!(
+            (f.time - f.step as f64 * scene.dt()).abs() < 1e-12,
+            "time {}",
+            f.time
+        );
+        for (i, (p, v)) in f.positions.iter().zip(&f.velocities).enumerate() {
+            let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
+            let radius = if i < placement.n_lower {
+                r_low
+            } else {
+                scene.species.tracer.radius()
+            };
+            assert!(
+                r <= r_cell - radius + 1e-5,
+                "frame {k} particle {i} outside the cell: r = {r}"
+            );
+            assert!(
+                p[2] > radius * 0.9 - 2e-4 && p[2] < 0.03,
+                "frame {k} particle {i}: z = {}",
+                p[2]
+            );
+            assert!(
+                v.iter().all(|c| c.abs() < 1.0),
+                "frame {k} particle {i}: v = {v:?}"
+            );
+        }
+    }
+    let tracer_z = frames.last().unwrap().positions[placement.n_lower][2];
+    assert!(
+        tracer_z > scene.floor_offset() + scene.species.tracer.radius() - 1e-5,
+        "tracer below the virtual floor: z = {tracer_z}"
+    );
 }
