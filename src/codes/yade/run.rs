@@ -22,6 +22,8 @@ pub const LOG_FILE: &str = "yade.log";
 /// How to run YADE.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunOptions {
+    /// The YADE executable; None: `$BILAYER_YADE`, else `yade` on PATH.
+    pub binary: Option<PathBuf>,
     /// Wall-clock limit of the YADE process; it is killed after this.
     pub time_limit: Duration,
     /// Keep the run directory after a successful run (it is always kept after a failure).
@@ -77,7 +79,10 @@ pub fn run_scene(
     sink: &mut impl FrameSink,
 ) -> Result<YadeRun, YadeError> {
     let script = emit(scene, placement)?;
-    let binary = YADE.locate()?;
+    let binary = match &opts.binary {
+        Some(path) => path.clone(),
+        None => YADE.locate()?,
+    };
     let dir = tempfile::Builder::new()
         .prefix("bilayer-yade-")
         .tempdir()
