@@ -556,3 +556,48 @@ fn missing_binary_is_reported_with_its_path() {
     let err = run_with(PathBuf::from("/nonexistent/yade"), 30).unwrap_err();
     assert!(err.to_string().contains("/nonexistent/yade"), "{err}");
 }
+
+#[test]
+fn yade_sliding_impact_obeys_coulomb() {
+    let Some(binary) = support::require(&YADE) else {
+        return;
+    };
+    let _one = yade_lock();
+    let scene = preset("s46");
+    // Tangential 1 m/s against normal 0.1 m/s: the contact slides throughout, so the
+    // tangential impulse is mu times the normal one, m v_n (1 + e). For a solid sphere on an
+    // immovable plane the contact point then slows by 7/2 of the centre's change.
+    let kinds = [
+        PairKind::LowerPlate,
+        PairKind::TracerFloor,
+        PairKind::LowerWall,
+    ];
+    let setups: Vec<_> = kinds
+        .iter()
+        .map(|&k| ImpactSetup::from_scene(&scene, k, 0.1, 1.0))
+        .collect();
+    let impacts = yade::run_impacts(&binary, &setups).unwrap();
+    for (setup, impact) in setups.iter().zip(&impacts) {
+        let o = impact.outcome;
+        let (mu, vn, vt) = (setup.params.mu, setup.normal_speed, setup.tangential_speed);
+        let normal_impulse = vn * (1.0 + o.restitution); // per unit mass
+        let ratio = 1.0 - 3.5 * mu * normal_impulse / vt;
+        let spin = 2.5 * mu * normal_impulse / setup.radius1;
+        eprintln!(
+            "{:?}: tangential ratio YADE {:.5} Coulomb {ratio:.5}; spin YADE {:.3} Coulomb {spin:.3} rad/s",
+            setup.kind, o.tangential_ratio, o.spin
+        );
+        assert!(
+            (o.tangential_ratio - ratio).abs() < 1e-3,
+            "{:?}: tangential ratio {} vs {ratio}",
+            setup.kind,
+            o.tangential_ratio
+        );
+        assert!(
+            (o.spin / spin - 1.0).abs() < 1e-3,
+            "{:?}: spin {} vs {spin}",
+            setup.kind,
+            o.spin
+        );
+    }
+}

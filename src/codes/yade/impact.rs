@@ -3,7 +3,8 @@
 //!
 //! Body 2 sits below with its surface at z = 0 (a sphere, an infinite `Wall` for the plate and
 //! the floor as in a circular cell, a large facet for the side wall); sphere 1 starts a gap of
-//! 0.02 r1 above it moving at -v_n along z and v_t along x. The normal is n = +z (from body 2
+//! 0.02 r1 above it moving at -v_n along z and v_t along x, set back along x by its drift
+//! during the approach so that the centres align when contact begins (a truly head-on normal). The normal is n = +z (from body 2
 //! to sphere 1), the tangent t = +x, spin is about n x t. The script prints every step's gap,
 //! normal force and velocities; the outcome is measured here, and YADE's contact constants
 //! (`phys.kn`, `cn`, `ks`, `cs`) are read back so the inversion of [`super::pairs`] is checked.

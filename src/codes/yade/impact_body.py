@@ -17,7 +17,7 @@ def sphere(center, radius, mass, material, fixed):
 
 def build(impact):
     """Body 2 (id 0: sphere, Wall or facet, its surface at z = 0) and sphere 1 (id 1) above it,
-    moving down at vn and along +x at vt; no gravity."""
+    moving down at vn and along +x at vt, reaching x = 0 as it touches; no gravity."""
     O.reset()
     O.dt = impact["dt"]
     mat1 = O.materials.append(ViscElMat(density=1000.0))
@@ -36,7 +36,10 @@ def build(impact):
         O.bodies.append(utils.facet([(-size, -size, 0), (size, -size, 0), (0, size, 0)], material=mat2))
     if impact["body2"] != "sphere":
         O.bodies[0].state.mass = impact["m2"]
-    O.bodies.append(sphere((0, 0, r1 * (1.0 + GAP)), r1, impact["m1"], mat1, False))
+    # Start behind by the tangential drift of the approach, so the centres align at contact:
+    # the impact is then head-on along z whatever v_t.
+    x0 = -impact["vt"] * r1 * GAP / impact["vn"]
+    O.bodies.append(sphere((x0, 0, r1 * (1.0 + GAP)), r1, impact["m1"], mat1, False))
     O.bodies[1].state.vel = (impact["vt"], 0, -impact["vn"])
     O.engines = [
         ForceResetter(),
