@@ -601,3 +601,53 @@ fn yade_sliding_impact_obeys_coulomb() {
         );
     }
 }
+
+#[test]
+fn yade_short_fz_run_moves_the_frozen_layer_with_the_plate() {
+    let Some(_) = support::require(&YADE) else {
+        return;
+    };
+    let _one = yade_lock();
+    let mut scene = preset("fz");
+    (scene.time.settle, scene.time.transient, scene.time.sample) = (0.01, 0.0, 0.02);
+    let placement = placement::place(&scene, 0);
+    let opts = RunOptions {
+        binary: None,
+        time_limit: Duration::from_secs(300),
+        keep_dir: false,
+    };
+    let (lx, ly) = scene.periods().unwrap();
+    let (a, w) = (scene.drive.amplitude(scene.gravity), scene.drive.omega());
+    let mut frames = 0;
+    let mut sink = |_: &TrajectoryHeader, f: &Frame| {
+        frames += 1;
+        let z_plate = a * (w * f.time).sin();
+        for (i, p) in f.positions.iter().enumerate() {
+            assert!(
+                (0.0..lx).contains(&p[0]) && (0.0..ly).contains(&p[1]),
+                "{i}: {p:?} not wrapped"
+            );
+            if i < placement.n_lower {
+                let dz = p[2] - placement.positions[i][2] - z_plate;
+                assert!(
+                    dz.abs() < 1e-9,
+                    "frozen sphere {i} off the plate's motion by {dz} m"
+                );
+                assert_eq!(
+                    (p[0], p[1]),
+                    (placement.positions[i][0], placement.positions[i][1])
+                );
+            }
+        }
+        let tracer = f.positions[placement.n_lower];
+        assert!(
+            tracer[2] > 0.003 && tracer[2] < 0.03,
+            "tracer z = {}",
+            tracer[2]
+        );
+    };
+    let run = yade::run_scene(&scene, &placement, &opts, &mut sink).unwrap();
+    let expected = scene.steps_for(0.02) / scene.frame_stride() + 1;
+    assert_eq!((run.frames, frames), (expected, expected as usize));
+    eprintln!("fz: {:.2e} s/step", run.seconds_per_step());
+}
