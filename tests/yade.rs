@@ -651,3 +651,11 @@ fn yade_short_fz_run_moves_the_frozen_layer_with_the_plate() {
     assert_eq!((run.frames, frames), (expected, expected as usize));
     eprintln!("fz: {:.2e} s/step", run.seconds_per_step());
 }
+
+#[test]
+fn impact_without_normal_speed_is_refused_before_yade_starts() {
+    let scene = preset("s46");
+    let setup = ImpactSetup::from_scene(&scene, PairKind::LowerPlate, 0.0, 0.0);
+    let err = yade::run_impact(std::path::Path::new("/nonexistent/yade"), &setup).unwrap_err();
+    assert!(err.to_string().contains("normal speed > 0"), "{err}");
+}

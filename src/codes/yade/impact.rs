@@ -121,6 +121,16 @@ fn run_in(
 
 fn pair_of(setup: &ImpactSetup) -> Result<YadePair, YadeError> {
     check_setting(setup.setting)?;
+    let (vn, vt, dt) = (setup.normal_speed, setup.tangential_speed, setup.dt);
+    if !(vn > 0.0 && vn.is_finite() && vt >= 0.0 && vt.is_finite() && dt > 0.0 && dt.is_finite()) {
+        return Err(YadeError::Pair {
+            pair: setup.kind.field(),
+            message: format!(
+                "an impact needs a normal speed > 0, a tangential speed >= 0 and dt > 0, all \
+                 finite; got v_n = {vn} m/s, v_t = {vt} m/s, dt = {dt} s"
+            ),
+        });
+    }
     yade_pair(
         setup.kind,
         &setup.params,

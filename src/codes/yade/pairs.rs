@@ -29,10 +29,15 @@ const TANGENTIAL_TOLERANCE: f64 = 1e-9;
 /// The YADE materials of a scene, one per kind of body.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Material {
+    /// Lower-layer spheres.
     Lower,
+    /// The tracer.
     Tracer,
+    /// The vibrated plate.
     Plate,
+    /// The side wall of a circular cell.
     Wall,
+    /// The virtual floor.
     Floor,
 }
 

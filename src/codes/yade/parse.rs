@@ -27,32 +27,59 @@ pub struct ParseError {
 /// What is wrong with a line of a frame file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Problem {
+    /// No header line.
     #[error("the file is empty: no header line")]
     Empty,
+    /// The header does not name this column.
     #[error("the header lacks column `{0}` (expected step,time,id,x,y,z,vx,vy,vz)")]
     MissingColumn(&'static str),
+    /// A row has a different number of fields than the header.
     #[error("{found} fields where the header has {expected}")]
-    FieldCount { found: usize, expected: usize },
+    FieldCount {
+        /// Fields in the row.
+        found: usize,
+        /// Fields in the header.
+        expected: usize,
+    },
+    /// A field does not parse as a number (an integer for step and id).
     #[error("column `{column}` holds {value:?}, not a number")]
-    NotNumeric { column: &'static str, value: String },
+    NotNumeric {
+        /// The column.
+        column: &'static str,
+        /// The text found.
+        value: String,
+    },
+    /// Rows of a frame are not in particle order.
     #[error("particle id {found} where {expected} was expected (a frame lists particles 0..{particles} in order)")]
     UnexpectedId {
+        /// The id found.
         found: u64,
+        /// The id due.
         expected: u64,
+        /// Particles per frame.
         particles: usize,
     },
+    /// A frame ended (a new step began) before all particles were listed.
     #[error("the frame at step {step} has {found} particles, expected {expected}")]
     WrongCount {
+        /// Step of the short frame.
         step: u64,
+        /// Particles it has.
         found: usize,
+        /// Particles per frame.
         expected: usize,
     },
+    /// The file ends in the middle of a frame.
     #[error("the file ends inside the frame at step {step}: {found} of {expected} particles (truncated output)")]
     Truncated {
+        /// Step of the last, incomplete frame.
         step: u64,
+        /// Particles it has.
         found: usize,
+        /// Particles per frame.
         expected: usize,
     },
+    /// The system could not read the file.
     #[error("read error: {0}")]
     Io(String),
 }
