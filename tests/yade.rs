@@ -80,6 +80,15 @@ fn placement_of_another_scene_is_refused() {
 }
 
 #[test]
+fn sphere_starting_above_the_side_wall_is_refused() {
+    let scene = preset("s46");
+    let mut p = placement::place(&scene, 0);
+    p.positions[0][2] = 0.05;
+    let err = emit(&scene, &p).unwrap_err().to_string();
+    assert!(err.contains("above the side wall"), "{err}");
+}
+
+#[test]
 fn periodic_script_uses_a_facet_plate_and_shifts_z_into_the_cell() {
     let text = script_of(&preset("ph")).main_text().to_string();
     assert!(

@@ -14,7 +14,8 @@
 //! * Walls carry [`WALL_MASS`]; `NewtonIntegrator(damping=0)`; `O.dt` = the scene's dt.
 //! * Frames: `frames.csv`, one row per particle per frame, `step,time,id,x,y,z,vx,vy,vz`
 //!   (SI), the first at the start of the sample phase and then every `frame_stride()` steps.
-//!   x, y are not wrapped into a periodic cell (the parser does that).
+//!   x, y are not wrapped into a periodic cell (the parser does that). Velocities are YADE's
+//!   leapfrog velocities, v(t - dt/2) at a frame of time t; positions are at t.
 
 use super::pairs::{scene_pairs, Material, YadePair, WALL_MASS};
 use super::YadeError;
@@ -104,6 +105,15 @@ fn script_name(scene_name: &str) -> String {
 }
 
 fn check_placement(scene: &Scene, placement: &Placement) -> Result<(), YadeError> {
+    let band_top = WALL_HEIGHT_DIAMETERS * scene.species.lower.diameter;
+    if let Some(top) = placement.positions.iter().map(|p| p[2]).reduce(f64::max) {
+        if scene.cell_radius().is_some() && top > band_top {
+            return Err(YadeError::Unsupported(format!(
+                "a sphere starts at z = {top} m, above the side wall's full-width band \
+                 ({band_top} m above the plate)"
+            )));
+        }
+    }
     let expected = scene.lower_count() + 1;
     if placement.n_lower != scene.lower_count() || placement.positions.len() != expected {
         return Err(YadeError::Unsupported(format!(

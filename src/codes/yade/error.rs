@@ -50,9 +50,9 @@ pub enum YadeError {
         /// Particles per frame.
         particles: usize,
     },
-    /// The script's own timing line is missing or malformed.
+    /// A report line of the script (timing, completion) is missing or malformed.
     #[error("no valid `{marker}` line in YADE's output; its log is {log}")]
-    NoTiming {
+    BadMarker {
         /// The marker looked for.
         marker: &'static str,
         /// Path of the kept log.

@@ -108,11 +108,11 @@ fn execute(
     let out = YADE.run(binary, &args, dir, opts.time_limit, LOG_FILE)?;
     check_completed(&out)?;
     let log = out.log_path.display().to_string();
-    let timing = marker_fields(&out.stdout, TIMING_MARKER).ok_or(YadeError::NoTiming {
+    let timing = marker_fields(&out.stdout, TIMING_MARKER).ok_or(YadeError::BadMarker {
         marker: TIMING_MARKER,
         log: log.clone(),
     })?;
-    let done = marker_fields(&out.stdout, DONE_MARKER).ok_or(YadeError::NoTiming {
+    let done = marker_fields(&out.stdout, DONE_MARKER).ok_or(YadeError::BadMarker {
         marker: DONE_MARKER,
         log: log.clone(),
     })?;
@@ -121,7 +121,7 @@ fn execute(
             .iter()
             .find(|(k, _)| k == name)
             .map(|&(_, v)| v)
-            .ok_or(YadeError::NoTiming {
+            .ok_or(YadeError::BadMarker {
                 marker,
                 log: log.clone(),
             })
