@@ -668,3 +668,64 @@ fn impact_without_normal_speed_is_refused_before_yade_starts() {
     let err = yade::run_impact(std::path::Path::new("/nonexistent/yade"), &setup).unwrap_err();
     assert!(err.to_string().contains("normal speed > 0"), "{err}");
 }
+
+#[test]
+fn yade_plate_frame_run_is_the_lab_run_seen_from_the_plate() {
+    let Some(_) = support::require(&YADE) else {
+        return;
+    };
+    let _one = yade_lock();
+    let mut lab = preset("s46");
+    (lab.time.settle, lab.time.transient, lab.time.sample) = (0.0, 0.0, 0.005);
+    // Phase pi/2: the plate is at rest at t = 0, so both frames start from the same lab state.
+    lab.drive.phase = std::f64::consts::FRAC_PI_2;
+    let mut plate = lab.clone();
+    plate.drive.frame = bilayer::scene::Frame::Plate;
+    let placement = placement::place(&lab, 0);
+    let opts = RunOptions {
+        binary: None,
+        time_limit: Duration::from_secs(120),
+        keep_dir: false,
+    };
+    let mut runs = [Vec::new(), Vec::new()];
+    for (scene, frames) in [&lab, &plate].into_iter().zip(runs.iter_mut()) {
+        let mut sink = |_: &TrajectoryHeader, f: &Frame| frames.push(f.clone());
+        yade::run_scene(scene, &placement, &opts, &mut sink).unwrap();
+    }
+    let (a, w, phase) = (
+        lab.drive.amplitude(lab.gravity),
+        lab.drive.omega(),
+        lab.drive.phase,
+    );
+    for (l, p) in runs[0].iter().zip(&runs[1]) {
+        let z_plate = a * (w * l.time + phase).sin();
+        // The plate's velocity is YADE's mid-step value, like the spheres'.
+        let v_plate = a * w * (w * (l.time - 0.5 * lab.dt()) + phase).cos();
+        for (i, ((pl, vl), (pp, vp))) in l
+            .positions
+            .iter()
+            .zip(&l.velocities)
+            .zip(p.positions.iter().zip(&p.velocities))
+            .enumerate()
+        {
+            assert!(
+                (pp[2] - (pl[2] - z_plate)).abs() < 1e-9,
+                "t {} particle {i}: z {} vs {}",
+                l.time,
+                pp[2],
+                pl[2]
+            );
+            assert!(
+                (vp[2] - (vl[2] - v_plate)).abs() < 1e-6,
+                "t {} particle {i}: vz {} vs {}",
+                l.time,
+                vp[2],
+                vl[2]
+            );
+            assert!(
+                (pp[0] - pl[0]).abs() < 1e-9 && (vp[0] - vl[0]).abs() < 1e-6,
+                "particle {i}: x differs"
+            );
+        }
+    }
+}

@@ -221,12 +221,13 @@ def build():
     return plate[0]
 
 
-def record(out, plate):
-    """One camera frame: a row per particle, positions (m) and velocities (m/s)."""
+def record(out):
+    """One camera frame: a row per particle, positions (m) and velocities (m/s). In the plate
+    frame z and vz are relative to the plate: z_p(t), and the mid-step velocity the drive gives
+    it (the same leapfrog time as the spheres' velocities)."""
     z_ref, vz_ref = Z_OFFSET, 0.0
     if PLATE_FRAME:
-        state = O.bodies[plate].state
-        z_ref, vz_ref = state.pos[2], state.vel[2]
+        z_ref, vz_ref = Z_OFFSET + plate_z(O.time), plate_vz(O.time - DT / 2)
     rows = []
     for i in range(len(POSITIONS)):
         state = O.bodies[i].state
@@ -244,10 +245,10 @@ def main():
     with open(FRAMES_FILE, "w") as out:
         out.write("step,time,id,x,y,z,vx,vy,vz\n")
         sample_started, sample_first = time.time(), O.iter
-        record(out, plate)
+        record(out)
         for _ in range(SAMPLE_INTERVALS):
             O.run(FRAME_STRIDE, True)
-            record(out, plate)
+            record(out)
         sample_wall = time.time() - sample_started
     plate_error = O.bodies[plate].state.pos[2] - Z_OFFSET - plate_z(O.time)
     print("BILAYER_TIMING sample_wall_s=%.6f sample_steps=%d total_wall_s=%.6f total_steps=%d"
