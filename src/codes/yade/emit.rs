@@ -254,16 +254,6 @@ fn species(s: &mut String, scene: &Scene, placement: &Placement) {
     let _ = writeln!(s, "]");
 }
 
-fn material_name(m: Material) -> &'static str {
-    match m {
-        Material::Lower => "lower",
-        Material::Tracer => "tracer",
-        Material::Plate => "plate",
-        Material::Wall => "wall",
-        Material::Floor => "floor",
-    }
-}
-
 fn contacts(s: &mut String, pairs: &[YadePair]) {
     let _ = writeln!(
         s,
@@ -276,8 +266,8 @@ fn contacts(s: &mut String, pairs: &[YadePair]) {
         let _ = writeln!(
             s,
             "    (\"{}\", \"{}\", {}, {}, {}, {}),  # {}: kn {:.6e} N/m, cn {:.6e} N s/m",
-            material_name(a),
-            material_name(b),
+            a.key(),
+            b.key(),
             py(p.tc),
             py(p.en),
             py(p.et),

@@ -42,23 +42,14 @@ pub enum Material {
 }
 
 impl Material {
-    /// All materials, in the order the script appends them.
-    pub const ALL: [Material; 5] = [
-        Material::Lower,
-        Material::Tracer,
-        Material::Plate,
-        Material::Wall,
-        Material::Floor,
-    ];
-
-    /// The Python variable holding the material's id in the script.
-    pub fn py_name(self) -> &'static str {
+    /// The material's key in the script (`mats["lower"]`, ...).
+    pub fn key(self) -> &'static str {
         match self {
-            Material::Lower => "MAT_LOWER",
-            Material::Tracer => "MAT_TRACER",
-            Material::Plate => "MAT_PLATE",
-            Material::Wall => "MAT_WALL",
-            Material::Floor => "MAT_FLOOR",
+            Material::Lower => "lower",
+            Material::Tracer => "tracer",
+            Material::Plate => "plate",
+            Material::Wall => "wall",
+            Material::Floor => "floor",
         }
     }
 
