@@ -7,3 +7,4 @@ mod native_runs;
 mod scene_files;
 mod stats;
 mod support;
+mod yade;
