@@ -1,0 +1,93 @@
+//! The emitted scripts: committed copies, snapshot, refusals, periodic and plate-frame data.
+
+use super::{preset, script_of};
+use bilayer::codes::yade::{self, emit};
+use bilayer::scene::{placement, presets, NormalForceSetting};
+use std::path::PathBuf;
+
+/// Set to regenerate `yade_scripts/` from the generator.
+const REGENERATE: &str = "BILAYER_REGENERATE_YADE_SCRIPTS";
+
+#[test]
+fn committed_yade_scripts_match_the_generator() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("yade_scripts");
+    for name in presets::NAMES {
+        let script = script_of(&preset(name));
+        if std::env::var_os(REGENERATE).is_some() {
+            yade::write_script(&dir, &script).unwrap();
+        }
+        let path = dir.join(script.main_file());
+        let committed = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            committed == script.main_text(),
+            "{} differs from what the generator emits for preset {name}; regenerate with \
+             `{REGENERATE}=1 cargo test committed_yade_scripts`",
+            path.display()
+        );
+    }
+}
+
+#[test]
+fn s46_script_snapshot() {
+    // Kept with the suite's other snapshots in tests/snapshots/.
+    insta::with_settings!({ snapshot_path => "../snapshots" }, {
+        insta::assert_snapshot!(script_of(&preset("s46")).main_text());
+    });
+}
+
+#[test]
+fn attractive_normal_force_is_refused() {
+    let mut scene = preset("s46");
+    scene.contact.normal_force = NormalForceSetting::Attractive;
+    let err = emit(&scene, &placement::place(&scene, 0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("always clips") && err.contains("clipped"),
+        "{err}"
+    );
+}
+
+#[test]
+fn placement_of_another_scene_is_refused() {
+    let (s46, s52) = (preset("s46"), preset("s52"));
+    let err = emit(&s46, &placement::place(&s52, 0))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("52 lower spheres"), "{err}");
+}
+
+#[test]
+fn sphere_starting_above_the_side_wall_is_refused() {
+    let scene = preset("s46");
+    let mut p = placement::place(&scene, 0);
+    p.positions[0][2] = 0.05;
+    let err = emit(&scene, &p).unwrap_err().to_string();
+    assert!(err.contains("above the side wall"), "{err}");
+}
+
+#[test]
+fn periodic_script_uses_a_facet_plate_and_shifts_z_into_the_cell() {
+    let text = script_of(&preset("ph")).main_text().to_string();
+    assert!(
+        text.contains("PERIODIC = (0.0256, 0.02217025033688163)"),
+        "periods"
+    );
+    assert!(text.contains("Z_OFFSET = 0.1"), "z offset");
+    assert!(text.contains("CELL_RADIUS = None"), "no side wall");
+    let fz = script_of(&preset("fz")).main_text().to_string();
+    assert!(fz.contains("FROZEN = True"), "frozen layer");
+}
+
+#[test]
+fn plate_frame_scene_records_plate_relative_z_and_starts_at_rest_on_the_plate() {
+    let mut scene = preset("s46");
+    scene.drive.frame = bilayer::scene::Frame::Plate;
+    let text = script_of(&scene).main_text().to_string();
+    let v0 = scene.drive.amplitude(scene.gravity) * scene.drive.omega();
+    assert!(text.contains("PLATE_FRAME = True"), "plate frame flag");
+    assert!(
+        text.contains(&format!("INITIAL_VZ = {v0:?}")),
+        "initial vz {v0:?}"
+    );
+}
