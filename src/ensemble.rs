@@ -2,7 +2,7 @@
 //! 0..runs), in parallel, and merging their statistics in run order, so the result does not
 //! depend on the number of threads.
 
-use crate::codes::liggghts;
+use crate::codes::{liggghts, yade};
 use crate::dem::{self, NativeRun, SimError};
 use crate::scene::{placement, Scene};
 use crate::stats::{Recorder, Summary};
@@ -18,6 +18,8 @@ pub enum Code {
     Native,
     /// LIGGGHTS 3.8.0 (Debian package `liggghts`).
     Liggghts,
+    /// YADE 2023.02a (Debian package `yade`).
+    Yade,
 }
 
 impl Code {
@@ -26,6 +28,7 @@ impl Code {
         match self {
             Code::Native => "native",
             Code::Liggghts => "liggghts",
+            Code::Yade => "yade",
         }
     }
 }
@@ -40,6 +43,8 @@ pub enum EnsembleError {
         run: u64,
         source: liggghts::LiggghtsError,
     },
+    #[error("YADE run {run}: {source}")]
+    Yade { run: u64, source: yade::YadeError },
 }
 
 /// What one run of the ensemble reports about itself.
@@ -145,7 +150,10 @@ fn run_one(
         }
         Code::Liggghts => {
             let placement = placement::place(scene, k);
-            let opts = liggghts::RunOptions::default();
+            let opts = liggghts::RunOptions {
+                time_limit: time_limit(scene, 1e-4),
+                ..liggghts::RunOptions::default()
+            };
             let mut sink = SinkRef(sink);
             let r = liggghts::run_scene(scene, &placement, &opts, &mut sink)
                 .map_err(|source| EnsembleError::Liggghts { run: k, source })?;
@@ -159,7 +167,35 @@ fn run_one(
                 max_overlap_ratio: None,
             })
         }
+        Code::Yade => {
+            let placement = placement::place(scene, k);
+            let opts = yade::RunOptions {
+                binary: None,
+                time_limit: time_limit(scene, 1e-3),
+                keep_dir: false,
+            };
+            let mut sink = SinkRef(sink);
+            let r = yade::run_scene(scene, &placement, &opts, &mut sink)
+                .map_err(|source| EnsembleError::Yade { run: k, source })?;
+            report(r.total_steps);
+            Ok(RunRecord {
+                run: k,
+                detail: format!("YADE {}", r.version.clone().unwrap_or_default()),
+                steps: r.total_steps,
+                frames: r.frames,
+                wall_seconds: r.total_wall_seconds,
+                max_overlap_ratio: None,
+            })
+        }
     }
+}
+
+/// A wall-clock limit for an external run: an hour, or `seconds_per_step` (s, some 30 times
+/// the code's measured cost here) times the run's steps if that is longer.
+fn time_limit(scene: &Scene, seconds_per_step: f64) -> std::time::Duration {
+    std::time::Duration::from_secs_f64(
+        (dem::total_steps(scene) as f64 * seconds_per_step).max(3600.0),
+    )
 }
 
 /// Feeds every frame to two sinks.

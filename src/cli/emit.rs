@@ -1,6 +1,6 @@
 //! `bilayer liggghts emit` / `bilayer yade emit`: the input files of a scene for another code.
 
-use bilayer::codes::liggghts;
+use bilayer::codes::{liggghts, yade};
 use bilayer::scene::{placement, Scene};
 use std::path::Path;
 
@@ -16,6 +16,22 @@ pub fn liggghts_deck(scene: &str, run: u64, out: &Path) -> anyhow::Result<()> {
         "run it with: cd {} && liggghts -in {}",
         out.display(),
         liggghts::DECK_INPUT
+    );
+    Ok(())
+}
+
+/// Writes the YADE script of `scene` (ensemble member `run`) into `out`.
+pub fn yade_script(scene: &str, run: u64, out: &Path) -> anyhow::Result<()> {
+    let scene = Scene::load(scene)?;
+    let script = yade::emit(&scene, &placement::place(&scene, run))?;
+    yade::write_script(out, &script)?;
+    for (name, _) in &script.files {
+        eprintln!("wrote {}", out.join(name).display());
+    }
+    eprintln!(
+        "run it with: cd {} && yade -n -j1 -x {}",
+        out.display(),
+        script.main_file()
     );
     Ok(())
 }

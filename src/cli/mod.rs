@@ -30,7 +30,12 @@ enum Command {
     /// LIGGGHTS input decks.
     Liggghts {
         #[command(subcommand)]
-        action: LiggghtsAction,
+        action: EmitAction,
+    },
+    /// YADE scripts.
+    Yade {
+        #[command(subcommand)]
+        action: EmitAction,
     },
     /// Time the native engine (and LIGGGHTS/YADE) on a scene: ns per particle-step and wall
     /// seconds per simulated second, with the saving of each specialisation.
@@ -57,8 +62,8 @@ enum Command {
 }
 
 #[derive(Debug, Subcommand)]
-enum LiggghtsAction {
-    /// Write the deck (in.bilayer, atoms.data) of a scene.
+enum EmitAction {
+    /// Write the input files of a scene (LIGGGHTS: in.bilayer, atoms.data; YADE: a script).
     Emit {
         /// Preset name or scene file.
         scene: String,
@@ -77,8 +82,11 @@ pub fn main() -> anyhow::Result<()> {
         Command::Run(args) => run::run(args),
         Command::Scene { action } => scene::run(action),
         Command::Liggghts {
-            action: LiggghtsAction::Emit { scene, out, run },
+            action: EmitAction::Emit { scene, out, run },
         } => emit::liggghts_deck(&scene, run, &out),
+        Command::Yade {
+            action: EmitAction::Emit { scene, out, run },
+        } => emit::yade_script(&scene, run, &out),
         Command::Bench {
             scene,
             codes,
