@@ -113,7 +113,7 @@ impl Level {
 }
 
 /// Standard errors at one block length.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LevelError {
     /// Block length (frames), 2^level.
     pub block_frames: u64,

@@ -1,10 +1,10 @@
 //! What is sampled: velocity kinds, species and radial cuts, and the geometry they need.
 
 use crate::scene::{Geometry, Scene};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How a velocity sample is obtained.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum VelocityKind {
     /// Displacement between consecutive frames over their time difference (m/s), as the 955 fps
@@ -15,7 +15,7 @@ pub enum VelocityKind {
 }
 
 /// Which particles a sample comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Species {
     /// Lower-layer spheres, particles 0..n_lower.
@@ -25,7 +25,7 @@ pub enum Species {
 }
 
 /// A spatial selection of samples.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Cut {
     /// Every sample.

@@ -1,7 +1,7 @@
 //! Velocity histogram in fixed-width bins (growing as needed) and its rebinning to a normalised
 //! pdf of v/sigma.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// Output pdf bins: width in units of sigma, and the half-range covered (in sigma).
@@ -25,7 +25,7 @@ pub struct Histogram {
 }
 
 /// One point of a pdf P(v/sigma) with the standard Gaussian at the same abscissa.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PdfPoint {
     /// Bin centre v/sigma (dimensionless).
     pub v_over_sigma: f64,

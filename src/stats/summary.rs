@@ -6,7 +6,7 @@ use super::groups::{Cut, Species, VelocityKind};
 use super::histogram::PdfPoint;
 use super::moments::Moments;
 use super::recorder::Recorder;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The quoted block length is the shortest with at least this many tau_int: blocks ten
 /// correlation times long are independent to within a few percent of the variance
@@ -17,9 +17,10 @@ pub const BLOCK_OVER_TAU: f64 = 10.0;
 pub const MIN_BLOCKS: u64 = 16;
 
 /// Statistics of every group of a run or of an ensemble of independent runs.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// Interval between camera frames (s); NaN (null) before the first frame.
+    #[serde(deserialize_with = "null_as_nan")]
     pub frame_interval: f64,
     /// Frames received, summed over runs.
     pub frames: u64,
@@ -30,7 +31,7 @@ pub struct Summary {
 }
 
 /// Statistics of one group. Moments are NaN (null in JSON) without samples.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GroupSummary {
     /// How the velocities were obtained.
     pub kind: VelocityKind,
@@ -43,12 +44,16 @@ pub struct GroupSummary {
     /// Samples refused because they were NaN or infinite.
     pub non_finite: u64,
     /// <v> (m/s), about 0 for a symmetric drive.
+    #[serde(deserialize_with = "null_as_nan")]
     pub mean_v: f64,
     /// <v^2> (m^2/s^2).
+    #[serde(deserialize_with = "null_as_nan")]
     pub mean_v2: f64,
     /// <v^4> (m^4/s^4).
+    #[serde(deserialize_with = "null_as_nan")]
     pub mean_v4: f64,
     /// Flatness F = <v^4> / <v^2>^2 (3 for a Gaussian).
+    #[serde(deserialize_with = "null_as_nan")]
     pub flatness: f64,
     /// Error bars at the chosen block length.
     pub errors: ErrorBars,
@@ -57,13 +62,14 @@ pub struct GroupSummary {
     /// Scatter of independent runs.
     pub seeds: SeedScatter,
     /// sigma = sqrt(<v^2>) (m/s), the unit of the pdf's abscissa.
+    #[serde(deserialize_with = "null_as_nan")]
     pub sigma: f64,
     /// Normalised pdf P(v/sigma) with the Gaussian for comparison.
     pub pdf: Vec<PdfPoint>,
 }
 
 /// Whether the quoted errors can be trusted.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ErrorStatus {
     /// A block length of at least [`BLOCK_OVER_TAU`] tau_int with [`MIN_BLOCKS`] blocks exists.
@@ -78,7 +84,7 @@ pub enum ErrorStatus {
 
 /// Error bars of <v^2> and F from the chosen blocking level; errors are given only when
 /// `status` is `Reliable`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ErrorBars {
     /// Whether the errors are quoted.
     pub status: ErrorStatus,
@@ -100,7 +106,7 @@ pub struct ErrorBars {
 }
 
 /// The per-run values and their standard error std / sqrt(K), a check on the blocking errors.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SeedScatter {
     /// Standard error of <v^2> from the scatter of runs (m^2/s^2); needs two runs with samples.
     pub mean_v2: Option<f64>,
@@ -111,13 +117,15 @@ pub struct SeedScatter {
 }
 
 /// One run's values of a group.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RunValues {
     /// Samples in the run.
     pub samples: u64,
     /// <v^2> (m^2/s^2).
+    #[serde(deserialize_with = "null_as_nan")]
     pub mean_v2: f64,
     /// Flatness.
+    #[serde(deserialize_with = "null_as_nan")]
     pub flatness: f64,
 }
 
@@ -130,6 +138,11 @@ pub(crate) struct GroupLabels {
     pub species: Species,
     /// Cut.
     pub cut: Cut,
+}
+
+/// Reads a float written by serde_json, which writes NaN as `null`, back as NaN.
+fn null_as_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 impl Summary {
