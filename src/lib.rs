@@ -10,6 +10,7 @@ pub mod contact;
 pub mod dem;
 pub mod ensemble;
 pub mod output;
+pub mod report;
 pub mod scene;
 pub mod stats;
 pub mod trajectory;

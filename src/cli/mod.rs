@@ -2,6 +2,7 @@
 
 mod bench;
 mod emit;
+mod report;
 mod run;
 mod scene;
 
@@ -22,6 +23,9 @@ enum Command {
     /// Simulate a scene (default: the s46 preset) and measure the tracer's and the lower
     /// layer's velocity statistics as the 955 fps camera sees them.
     Run(run::RunArgs),
+    /// Tables, SVG figures and provenance of result directories: report.html, report.md and
+    /// figures/*.svg.
+    Report(report::ReportArgs),
     /// Inspect the built-in scenes or check a scene file.
     Scene {
         #[command(subcommand)]
@@ -80,6 +84,7 @@ enum EmitAction {
 pub fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Run(args) => run::run(args),
+        Command::Report(args) => report::run(args),
         Command::Scene { action } => scene::run(action),
         Command::Liggghts {
             action: EmitAction::Emit { scene, out, run },

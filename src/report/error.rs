@@ -1,0 +1,47 @@
+//! Why a report could not be made: every message names the file and what to do.
+
+use std::path::PathBuf;
+
+/// The hint for a directory that lacks what `bilayer run` writes.
+const NOT_A_RUN: &str = "is it an output directory of `bilayer run`? \
+Make one with `bilayer run SCENE --out DIR`";
+/// The hint for a file that does not parse.
+const REWRITE: &str = "it was edited or written by another bilayer version: \
+run `bilayer run` into the directory again";
+
+/// A failure to read the result directories or to write the report.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A result directory lacks one of its files.
+    #[error("{}: missing; {NOT_A_RUN}", path.display())]
+    Missing {
+        /// The file that is not there.
+        path: PathBuf,
+    },
+    /// A file exists but cannot be read.
+    #[error("{}: cannot be read ({source}); check its permissions", path.display())]
+    Unreadable {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// A file does not parse as what `bilayer run` writes.
+    #[error("{}: malformed {what} ({message}); {REWRITE}", path.display())]
+    Malformed {
+        /// The file.
+        path: PathBuf,
+        /// What the file should hold ("statistics summary", "provenance record", "scene").
+        what: &'static str,
+        /// The parser's message.
+        message: String,
+    },
+    /// A report file could not be written.
+    #[error("{}: cannot be written ({source}); check that the --out directory is writable", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+}

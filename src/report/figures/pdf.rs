@@ -1,0 +1,212 @@
+//! Velocity pdfs P(v/sigma) on a log scale, one curve per radial cut in the paper's colours,
+//! with the Gaussian dashed: one figure per scene and species, one panel per code (as the
+//! paper's Figures 3 and 4).
+
+use super::style::{cut_colour, non_paper_cuts, species_title, FULL_CELL, GAUSSIAN};
+use super::Figure;
+use crate::report::comparison::camera_groups;
+use crate::report::group::SceneGroup;
+use crate::report::svg::legend::{self, Entry, Symbol};
+use crate::report::svg::series::line_data;
+use crate::report::svg::{Anchor, Frame, Label, Panel, Scale, Stroke, Svg};
+use crate::stats::{Cut, GroupSummary, Species, Summary};
+
+/// Plot area of one panel (px).
+const PANEL_W: f64 = 340.0;
+const PANEL_H: f64 = 270.0;
+/// Margins around a plot area for ticks, labels and the title (px).
+const LEFT: f64 = 80.0;
+const RIGHT: f64 = 18.0;
+const TOP: f64 = 36.0;
+const BOTTOM: f64 = 60.0;
+/// Most decades shown below the pdf's maximum.
+const MAX_DECADES: i32 = 6;
+/// The horizontal axis spans at least and at most this many sigma either side of zero.
+const MIN_HALF_RANGE: f64 = 3.0;
+const MAX_HALF_RANGE: f64 = 8.0;
+/// Points of the Gaussian curve per unit v/sigma.
+const GAUSSIAN_DENSITY: f64 = 20.0;
+
+/// One curve: a cut's pdf points (v/sigma, P) and its colour and legend label.
+struct Curve<'a> {
+    label: String,
+    colour: &'static str,
+    group: &'a GroupSummary,
+}
+
+/// The pdf figure of `species` in `group`: one panel per result, sharing both axes.
+pub fn pdf_figure(group: &SceneGroup, species: Species) -> Figure {
+    let curves: Vec<Vec<Curve>> = group
+        .results
+        .iter()
+        .map(|r| curves(&r.result.summary, species))
+        .collect();
+    let all = curves.iter().flatten();
+    let half_range = half_range(all.clone());
+    let y = Scale::log_covering(all.flat_map(|c| visible(c.group, half_range)), MAX_DECADES)
+        .unwrap_or(Scale::Log {
+            lo_decade: -4,
+            hi_decade: 0,
+        });
+    let x = Scale::Linear {
+        lo: -half_range,
+        hi: half_range,
+    };
+    let entries = legend_entries(curves.iter().find(|c| !c.is_empty()).map(Vec::as_slice));
+    let n = group.results.len() as f64;
+    let legend_x = n * (LEFT + PANEL_W + RIGHT) + 4.0;
+    let mut svg = Svg::new(
+        legend_x + legend::width(&entries) + 12.0,
+        TOP + PANEL_H + BOTTOM,
+    );
+    for (k, (r, cs)) in group.results.iter().zip(&curves).enumerate() {
+        let panel = Panel {
+            frame: Frame {
+                x: LEFT + k as f64 * (LEFT + PANEL_W + RIGHT),
+                y: TOP,
+                w: PANEL_W,
+                h: PANEL_H,
+            },
+            x,
+            y,
+            x_label: "v/σ  (camera vx, vy; σ = √<v²> of the cut)".to_string(),
+            y_label: "P(v/σ)  (per unit v/σ)".to_string(),
+            title: format!("{}: {}", r.label, species_title(species)),
+        };
+        draw_panel(&mut svg, &panel, cs);
+    }
+    legend::draw(&mut svg, (legend_x, TOP), &entries);
+    Figure {
+        file_name: format!("{}-pdf-{}.svg", group.id, species.name()),
+        caption: format!(
+            "Scene {}, {}: pdfs of the camera velocity per radial cut (log scale), \
+             Gaussian dashed; one panel per code.",
+            group.scene_name,
+            species_title(species)
+        ),
+        svg: svg.finish(),
+    }
+}
+
+/// The curves of a summary: its radial cuts, or the full cell when it has none.
+fn curves(summary: &Summary, species: Species) -> Vec<Curve<'_>> {
+    let groups: Vec<&GroupSummary> = camera_groups(summary)
+        .filter(|g| g.species == species)
+        .collect();
+    let cuts: Vec<f64> = groups
+        .iter()
+        .filter_map(|g| g.cut.r_over_radius())
+        .collect();
+    let others = non_paper_cuts(&cuts);
+    let radial: Vec<Curve> = groups
+        .iter()
+        .filter_map(|g| {
+            let r = g.cut.r_over_radius()?;
+            Some(Curve {
+                label: format!("r/R = {r}"),
+                colour: cut_colour(r, &others),
+                group: g,
+            })
+        })
+        .collect();
+    if !radial.is_empty() {
+        return radial;
+    }
+    groups
+        .into_iter()
+        .filter(|g| g.cut == Cut::All)
+        .map(|g| Curve {
+            label: "full cell".to_string(),
+            colour: FULL_CELL,
+            group: g,
+        })
+        .collect()
+}
+
+/// Half-range of v/sigma: the widest |v/sigma| with a non-zero pdf, rounded up to a whole
+/// sigma, within [MIN_HALF_RANGE, MAX_HALF_RANGE].
+fn half_range<'a>(curves: impl Iterator<Item = &'a Curve<'a>>) -> f64 {
+    curves
+        .flat_map(|c| c.group.pdf.iter())
+        .filter(|p| p.pdf > 0.0)
+        .map(|p| p.v_over_sigma.abs().ceil())
+        .fold(MIN_HALF_RANGE, f64::max)
+        .min(MAX_HALF_RANGE)
+}
+
+/// The pdf values within +-half_range.
+fn visible(group: &GroupSummary, half_range: f64) -> impl Iterator<Item = f64> + '_ {
+    group
+        .pdf
+        .iter()
+        .filter(move |p| p.v_over_sigma.abs() <= half_range)
+        .map(|p| p.pdf)
+}
+
+fn draw_panel(svg: &mut Svg, panel: &Panel, curves: &[Curve]) {
+    panel.draw_axes(svg);
+    draw_gaussian(svg, panel);
+    for c in curves {
+        let points: Vec<(f64, f64)> = c
+            .group
+            .pdf
+            .iter()
+            .map(|p| (p.v_over_sigma, p.pdf))
+            .collect();
+        let stroke = Stroke {
+            colour: c.colour,
+            width: 1.8,
+            dashed: false,
+        };
+        svg.path(&line_data(panel, &points), &stroke, "pdf");
+    }
+    if curves.iter().all(|c| c.group.samples == 0) {
+        let f = panel.frame;
+        svg.text(
+            (f.x + f.w / 2.0, f.y + f.h / 2.0),
+            15.0,
+            Anchor::Middle,
+            &Label::new("no samples", "note"),
+        );
+    }
+}
+
+fn draw_gaussian(svg: &mut Svg, panel: &Panel) {
+    let Scale::Linear { lo, hi } = panel.x else {
+        return;
+    };
+    let n = ((hi - lo) * GAUSSIAN_DENSITY).round() as usize;
+    let points: Vec<(f64, f64)> = (0..=n)
+        .map(|i| {
+            let x = lo + (hi - lo) * i as f64 / n as f64;
+            (
+                x,
+                (-0.5 * x * x).exp() / (2.0 * std::f64::consts::PI).sqrt(),
+            )
+        })
+        .collect();
+    let stroke = Stroke {
+        colour: GAUSSIAN,
+        width: 1.5,
+        dashed: true,
+    };
+    svg.path(&line_data(panel, &points), &stroke, "gaussian");
+}
+
+fn legend_entries(curves: Option<&[Curve]>) -> Vec<Entry> {
+    let mut entries: Vec<Entry> = curves
+        .unwrap_or_default()
+        .iter()
+        .map(|c| Entry {
+            label: c.label.clone(),
+            colour: c.colour.to_string(),
+            symbol: Symbol::Line { dashed: false },
+        })
+        .collect();
+    entries.push(Entry {
+        label: "Gaussian".to_string(),
+        colour: GAUSSIAN.to_string(),
+        symbol: Symbol::Line { dashed: true },
+    });
+    entries
+}

@@ -1,0 +1,274 @@
+//! Flatness F and <v^2> against the radius of the cut r/R, with error bars: one series per
+//! code and species (the paper's Figure 5: triangles lower layer, circles tracer). The full
+//! cell is plotted at r/R = 1.
+
+use super::style::{result_colours, species_shape, species_title, GAUSSIAN};
+use super::Figure;
+use crate::report::comparison::camera_groups;
+use crate::report::group::SceneGroup;
+use crate::report::svg::legend::{self, Entry, Symbol};
+use crate::report::svg::series::{error_bar, marker};
+use crate::report::svg::{Frame, Panel, Scale, Shape, Stroke, Svg};
+use crate::stats::{GroupSummary, Species};
+
+/// Plot area of one panel (px).
+const PANEL_W: f64 = 380.0;
+const PANEL_H: f64 = 280.0;
+/// Margins around a plot area for ticks, labels and the title (px).
+const LEFT: f64 = 84.0;
+const RIGHT: f64 = 18.0;
+const TOP: f64 = 36.0;
+const BOTTOM: f64 = 60.0;
+/// Horizontal spacing of the series at one cut, so error bars do not overlap (r/R).
+const DODGE: f64 = 0.008;
+/// Space left of the smallest cut and right of the full cell (r/R).
+const X_PAD: f64 = 0.05;
+/// m^2/s^2 -> mm^2/s^2.
+const MM2_PER_M2: f64 = 1e6;
+
+/// What is plotted against r/R.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// Flatness F = <v^4>/<v^2>^2 (dimensionless), both species in one panel, F = 3 marked.
+    Flatness,
+    /// <v^2> (mm^2/s^2), one panel per species (their scales differ by about 20).
+    MeanV2,
+}
+
+/// One point: r/R, the value and its error (plot units).
+struct Point {
+    r: f64,
+    value: f64,
+    err: Option<f64>,
+}
+
+/// One series: a result's species.
+struct Series {
+    label: String,
+    colour: &'static str,
+    species: Species,
+    points: Vec<Point>,
+}
+
+impl Quantity {
+    fn name(self) -> &'static str {
+        match self {
+            Quantity::Flatness => "flatness",
+            Quantity::MeanV2 => "v2",
+        }
+    }
+
+    fn axis_label(self) -> &'static str {
+        match self {
+            Quantity::Flatness => "flatness F = <v⁴>/<v²>²  (dimensionless)",
+            Quantity::MeanV2 => "<v²>  (mm²/s²)",
+        }
+    }
+
+    fn point(self, g: &GroupSummary, r: f64) -> Point {
+        match self {
+            Quantity::Flatness => Point {
+                r,
+                value: g.flatness,
+                err: g.errors.flatness_err,
+            },
+            Quantity::MeanV2 => Point {
+                r,
+                value: g.mean_v2 * MM2_PER_M2,
+                err: g.errors.mean_v2_err.map(|e| e * MM2_PER_M2),
+            },
+        }
+    }
+
+    /// The species of each panel.
+    fn panels(self) -> Vec<Vec<Species>> {
+        match self {
+            Quantity::Flatness => vec![vec![Species::Lower, Species::Tracer]],
+            Quantity::MeanV2 => vec![vec![Species::Lower], vec![Species::Tracer]],
+        }
+    }
+}
+
+/// The figure of `quantity` against r/R for every result of `group`; None for a scene
+/// without radial cuts (a periodic box).
+pub fn radial_figure(group: &SceneGroup, quantity: Quantity) -> Option<Figure> {
+    let series = all_series(group, quantity);
+    let min_r = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.r))
+        .filter(|&r| r < 1.0)
+        .reduce(f64::min)?;
+    let x = Scale::Linear {
+        lo: ((min_r - X_PAD) * 20.0).floor() / 20.0,
+        hi: 1.0 + X_PAD,
+    };
+    let panels = quantity.panels();
+    let entries = legend_entries(&series, quantity);
+    let legend_x = panels.len() as f64 * (LEFT + PANEL_W + RIGHT) + 4.0;
+    let width = legend_x + legend::width(&entries) + 12.0;
+    let mut svg = Svg::new(width, TOP + PANEL_H + BOTTOM);
+    for (k, species) in panels.iter().enumerate() {
+        let shown: Vec<&Series> = series
+            .iter()
+            .filter(|s| species.contains(&s.species))
+            .collect();
+        let panel = Panel {
+            frame: Frame {
+                x: LEFT + k as f64 * (LEFT + PANEL_W + RIGHT),
+                y: TOP,
+                w: PANEL_W,
+                h: PANEL_H,
+            },
+            x,
+            y: y_scale(&shown, quantity),
+            x_label: "r/R  (cut radius / cell radius; 1 = full cell)".to_string(),
+            y_label: quantity.axis_label().to_string(),
+            title: panel_title(group, species),
+        };
+        draw_panel(&mut svg, &panel, &shown, quantity);
+    }
+    legend::draw(&mut svg, (legend_x, TOP), &entries);
+    Some(Figure {
+        file_name: format!("{}-{}-vs-r.svg", group.id, quantity.name()),
+        caption: caption(group, quantity),
+        svg: svg.finish(),
+    })
+}
+
+fn caption(group: &SceneGroup, quantity: Quantity) -> String {
+    let what = match quantity {
+        Quantity::Flatness => "Flatness F of the camera velocity pdfs",
+        Quantity::MeanV2 => "<v²> of the camera velocities",
+    };
+    format!(
+        "Scene {}: {what} against r/R, +- one standard error (blocking); \
+         open symbols have no reliable error bar.",
+        group.scene_name
+    )
+}
+
+fn panel_title(group: &SceneGroup, species: &[Species]) -> String {
+    match species {
+        [one] => format!("{}: {}", group.scene_name, species_title(*one)),
+        _ => format!("{}: lower layer and tracer", group.scene_name),
+    }
+}
+
+fn all_series(group: &SceneGroup, quantity: Quantity) -> Vec<Series> {
+    let codes: Vec<&str> = group
+        .results
+        .iter()
+        .map(|r| r.result.run.code.as_str())
+        .collect();
+    let colours = result_colours(&codes);
+    let mut out = Vec::new();
+    for species in Species::ALL {
+        for (r, colour) in group.results.iter().zip(&colours) {
+            let points = camera_groups(&r.result.summary)
+                .filter(|g| g.species == species && g.samples > 0)
+                .map(|g| quantity.point(g, g.cut.r_over_radius().unwrap_or(1.0)))
+                .collect();
+            out.push(Series {
+                label: format!("{}, {}", r.label, species_title(species)),
+                colour,
+                species,
+                points,
+            });
+        }
+    }
+    out
+}
+
+/// A linear scale over every value +- its error (and F = 3 for the flatness).
+fn y_scale(series: &[&Series], quantity: Quantity) -> Scale {
+    let bounds = series.iter().flat_map(|s| s.points.iter()).flat_map(|p| {
+        let e = p.err.unwrap_or(0.0);
+        [p.value - e, p.value + e]
+    });
+    let reference = (quantity == Quantity::Flatness).then_some(3.0);
+    let (lo, hi) = bounds
+        .chain(reference)
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return Scale::Linear { lo: 0.0, hi: 1.0 };
+    }
+    Scale::linear_covering(lo, hi)
+}
+
+fn draw_panel(svg: &mut Svg, panel: &Panel, series: &[&Series], quantity: Quantity) {
+    panel.draw_axes(svg);
+    if quantity == Quantity::Flatness {
+        draw_gaussian_flatness(svg, panel);
+    }
+    let n = series.len() as f64;
+    for (k, s) in series.iter().enumerate() {
+        let dx = (k as f64 - (n - 1.0) / 2.0) * DODGE;
+        for p in &s.points {
+            if let Some(err) = p.err {
+                error_bar(svg, panel, p.r + dx, p.value, err, s.colour);
+            }
+            if let Some(at) = panel.to_px(p.r + dx, p.value).filter(|&q| panel.inside(q)) {
+                svg.raw(marker(
+                    species_shape(s.species),
+                    at,
+                    s.colour,
+                    p.err.is_some(),
+                ));
+            }
+        }
+    }
+}
+
+fn draw_gaussian_flatness(svg: &mut Svg, panel: &Panel) {
+    let Scale::Linear { lo, hi } = panel.x else {
+        return;
+    };
+    if let (Some(a), Some(b)) = (panel.to_px(lo, 3.0), panel.to_px(hi, 3.0)) {
+        let stroke = Stroke {
+            colour: GAUSSIAN,
+            width: 1.5,
+            dashed: true,
+        };
+        svg.line(a, b, &stroke);
+    }
+}
+
+fn legend_entries(series: &[Series], quantity: Quantity) -> Vec<Entry> {
+    let mut entries: Vec<Entry> = series
+        .iter()
+        .filter(|s| !s.points.is_empty())
+        .map(|s| Entry {
+            label: s.label.clone(),
+            colour: s.colour.to_string(),
+            symbol: Symbol::Marker {
+                shape: species_shape(s.species),
+                filled: true,
+            },
+        })
+        .collect();
+    if quantity == Quantity::Flatness {
+        entries.push(Entry {
+            label: "Gaussian, F = 3".to_string(),
+            colour: GAUSSIAN.to_string(),
+            symbol: Symbol::Line { dashed: true },
+        });
+    }
+    if series
+        .iter()
+        .flat_map(|s| &s.points)
+        .any(|p| p.err.is_none())
+    {
+        entries.push(Entry {
+            label: "open: no reliable error".to_string(),
+            colour: "#444444".to_string(),
+            symbol: Symbol::Marker {
+                shape: Shape::Square,
+                filled: false,
+            },
+        });
+    }
+    entries
+}

@@ -1,0 +1,101 @@
+//! The committed inputs of a scene for the external codes (`liggghts_inputs/<scene>/`,
+//! `yade_scripts/<scene>.py`) and whether they were made from the scene a result ran.
+
+use std::path::{Path, PathBuf};
+
+/// A committed input file and how it relates to a result's scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CommittedInput {
+    /// Path relative to the checkout.
+    pub path: PathBuf,
+    /// What was found.
+    pub status: InputStatus,
+}
+
+/// What is known of a committed input.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum InputStatus {
+    /// Not in the checkout.
+    Missing,
+    /// Present; the file records no scene hash (a data file).
+    Present,
+    /// Generated from exactly the result's scene (same SHA-256).
+    SameScene,
+    /// Generated from another scene (usually the preset's full sample duration).
+    OtherScene {
+        /// The scene SHA-256 the file records.
+        sha256: String,
+    },
+}
+
+/// The committed inputs of scene `name` under `root`, checked against the SHA-256 `scene_sha`.
+pub fn committed_inputs(root: &Path, name: &str, scene_sha: &str) -> Vec<CommittedInput> {
+    let deck = Path::new("liggghts_inputs").join(name);
+    [
+        deck.join("in.bilayer"),
+        deck.join("atoms.data"),
+        Path::new("yade_scripts").join(format!("{name}.py")),
+    ]
+    .into_iter()
+    .map(|path| CommittedInput {
+        status: status(&root.join(&path), scene_sha),
+        path,
+    })
+    .collect()
+}
+
+fn status(path: &Path, scene_sha: &str) -> InputStatus {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return InputStatus::Missing;
+    };
+    match recorded_sha(&text) {
+        None => InputStatus::Present,
+        Some(sha) if sha == scene_sha => InputStatus::SameScene,
+        Some(sha) => InputStatus::OtherScene { sha256: sha },
+    }
+}
+
+/// The first 64-digit hexadecimal word after "sha256" in the file's header lines.
+fn recorded_sha(text: &str) -> Option<String> {
+    text.lines().take(5).find_map(|line| {
+        let (_, after) = line.split_once("sha256")?;
+        after
+            .split(|c: char| !c.is_ascii_hexdigit())
+            .find(|w| w.len() == 64)
+            .map(str::to_string)
+    })
+}
+
+impl CommittedInput {
+    /// One line for the report: the path in backticks and what it is.
+    pub fn describe(&self) -> String {
+        let path = self.path.display();
+        match &self.status {
+            InputStatus::Missing => format!("`{path}`: not in this checkout"),
+            InputStatus::Present => format!("`{path}`: present"),
+            InputStatus::SameScene => {
+                format!("`{path}`: generated from this scene (same sha256)")
+            }
+            InputStatus::OtherScene { sha256 } => format!(
+                "`{path}`: generated from scene sha256 {}…, not this run's scene; \
+                 this run's input is `bilayer liggghts emit` / `bilayer yade emit` of its scene.toml",
+                &sha256[..12]
+            ),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_recorded_hash_is_found_in_either_header_style() {
+        let sha = "2237c0aaca5c49f1dab1807833508ec9af16d4fefa444e96965dd53bc213ee24";
+        let deck = format!("# LIGGGHTS deck\n# scene sha256 {sha}\n");
+        let script = format!("# YADE script for scene \"s46\" (sha256 {sha}).\n");
+        assert_eq!(recorded_sha(&deck).as_deref(), Some(sha));
+        assert_eq!(recorded_sha(&script).as_deref(), Some(sha));
+        assert_eq!(recorded_sha("47 atoms\n"), None);
+    }
+}
