@@ -134,7 +134,7 @@ fn scene_line(g: &SceneGroup) -> String {
     };
     let codes: Vec<&str> = g.results.iter().map(|r| r.label).collect();
     format!(
-        "{}. {cell}. Results: {}.",
+        "{}. Geometry: {cell}. Results: {}.",
         scene.description,
         codes.join(", ")
     )

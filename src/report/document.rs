@@ -56,23 +56,35 @@ impl From<&str> for Cell {
     }
 }
 
-/// A header row and body rows of equal length; the first column is left-aligned, the others
-/// right-aligned (numbers).
+/// A header row and body rows of equal length; text columns are left-aligned, numbers
+/// right-aligned.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
     /// Column headings (with units).
     pub header: Vec<String>,
+    /// Whether each column is left-aligned (text) rather than right-aligned (numbers).
+    pub left: Vec<bool>,
     /// Body rows.
     pub rows: Vec<Vec<Cell>>,
 }
 
 impl Table {
-    /// A table with these column headings and no rows.
+    /// A table with these column headings and no rows; the first column is text, the others
+    /// numbers.
     pub fn new(header: &[&str]) -> Table {
         Table {
             header: header.iter().map(|h| h.to_string()).collect(),
+            left: (0..header.len()).map(|i| i == 0).collect(),
             rows: Vec::new(),
         }
+    }
+
+    /// The same table with the columns `text` (indices) left-aligned as well.
+    pub fn with_text_columns(mut self, text: &[usize]) -> Table {
+        for &i in text {
+            self.left[i] = true;
+        }
+        self
     }
 
     /// Appends a row of as many cells as there are headings.

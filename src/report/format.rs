@@ -36,6 +36,11 @@ pub fn significant(value: f64, digits: i32) -> String {
     fixed(value, decimals(value.abs(), digits))
 }
 
+/// `value` in exponent notation with `digits` significant digits ("8.000e-7").
+pub fn scientific(value: f64, digits: usize) -> String {
+    minus(format!("{:.*e}", digits.saturating_sub(1), value))
+}
+
 /// A signed z-score to two decimals.
 pub fn z_score(z: f64) -> String {
     minus(format!("{z:+.2}"))

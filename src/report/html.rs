@@ -9,7 +9,7 @@ const STYLE: &str = "body{font-family:sans-serif;max-width:1280px;margin:2em aut
 color:#222;line-height:1.45}\
 table{border-collapse:collapse;margin:0.6em 0 1.2em;font-size:0.92em}\
 th,td{border:1px solid #ccc;padding:0.25em 0.6em;text-align:right;white-space:nowrap}\
-th:first-child,td:first-child{text-align:left}\
+.text{text-align:left}\
 thead th{background:#f2f2f2}\
 tbody tr:nth-child(even){background:#fafafa}\
 figure{margin:1em 0 1.6em}figure svg{max-width:100%;height:auto}\
@@ -68,17 +68,25 @@ fn inline(text: &str) -> String {
 
 /// An HTML `<table>`; emphasised cells are `<strong>`.
 pub fn table_html(table: &Table) -> String {
+    let class = |i: usize| {
+        if table.left[i] {
+            r#" class="text""#
+        } else {
+            ""
+        }
+    };
     let mut out = String::from("<table>\n<thead><tr>");
-    for h in &table.header {
-        out.push_str(&format!("<th>{}</th>", escape(h)));
+    for (i, h) in table.header.iter().enumerate() {
+        out.push_str(&format!("<th{}>{}</th>", class(i), escape(h)));
     }
     out.push_str("</tr></thead>\n<tbody>\n");
     for row in &table.rows {
         out.push_str("<tr>");
-        for c in row {
+        for (i, c) in row.iter().enumerate() {
+            let text = escape(&c.text);
             match c.strong {
-                true => out.push_str(&format!("<td><strong>{}</strong></td>", escape(&c.text))),
-                false => out.push_str(&format!("<td>{}</td>", escape(&c.text))),
+                true => out.push_str(&format!("<td{}><strong>{text}</strong></td>", class(i))),
+                false => out.push_str(&format!("<td{}>{text}</td>", class(i))),
             }
         }
         out.push_str("</tr>\n");

@@ -39,8 +39,10 @@ fn render_block(block: &Block) -> String {
 pub fn table_markdown(table: &Table) -> String {
     let line = |cells: Vec<String>| format!("| {} |\n", cells.join(" | "));
     let mut out = line(table.header.iter().map(|h| escape_pipes(h)).collect());
-    let rule = (0..table.header.len())
-        .map(|i| if i == 0 { "---" } else { "---:" }.to_string())
+    let rule = table
+        .left
+        .iter()
+        .map(|&left| if left { "---" } else { "---:" }.to_string())
         .collect();
     out.push_str(&line(rule));
     for row in &table.rows {

@@ -2,7 +2,7 @@
 
 use super::comparison::{camera_groups, CutComparison, Difference, Z_FLAG};
 use super::document::{Cell, Table};
-use super::format::{significant, to_decimals_of, value_pm, z_score};
+use super::format::{scientific, significant, to_decimals_of, value_pm, z_score};
 use super::load::ResultDir;
 use crate::stats::{Cut, ErrorStatus, GroupSummary, Species};
 
@@ -19,7 +19,8 @@ pub fn statistics_table(result: &ResultDir) -> Table {
         "<v²> (mm²/s²)",
         "F",
         "error bars",
-    ]);
+    ])
+    .with_text_columns(&[5]);
     for g in camera_groups(&result.summary) {
         table.push(vec![
             species_cell(g.species),
@@ -81,7 +82,8 @@ pub fn comparison_verdict(rows: &[CutComparison]) -> String {
     let flagged = zs.iter().filter(|z| z.abs() > Z_FLAG).count();
     format!(
         "{flagged} of {} z-scores exceed {Z_FLAG} in magnitude (bold); the largest |z| is {}. \
-         Expected by chance for independent Gaussian errors: {:.2} of them.{missing_note}",
+         Independent Gaussian errors would give {:.2} by chance (the cuts are nested, so \
+         their differences are correlated).{missing_note}",
         zs.len(),
         significant(worst, 3),
         zs.len() as f64 * 0.0027
@@ -147,7 +149,7 @@ fn error_note(g: &GroupSummary) -> String {
 /// time step, durations, frames and samples, wall time.
 pub fn provenance_table(result: &ResultDir) -> Table {
     let r = &result.run;
-    let mut table = Table::new(&["field", "value"]);
+    let mut table = Table::new(&["field", "value"]).with_text_columns(&[1]);
     let versions: Vec<&str> = r.runs.iter().map(|e| e.detail.as_str()).collect();
     let seeds: Vec<String> = r.runs.iter().map(|e| e.run.to_string()).collect();
     let frames: u64 = r.runs.iter().map(|e| e.frames).sum();
@@ -173,7 +175,7 @@ pub fn provenance_table(result: &ResultDir) -> Table {
             "runs (seed streams)",
             format!("{} ({})", r.runs.len(), seeds.join(", ")),
         ),
-        ("dt (s)", significant(r.dt_s, 4)),
+        ("dt (s)", scientific(r.dt_s, 4)),
         ("frame interval (s)", significant(r.frame_interval_s, 5)),
         (
             "settle + transient + sample (s)",

@@ -20,7 +20,7 @@ const RIGHT: f64 = 18.0;
 const TOP: f64 = 36.0;
 const BOTTOM: f64 = 60.0;
 /// Horizontal spacing of the series at one cut, so error bars do not overlap (r/R).
-const DODGE: f64 = 0.008;
+const DODGE: f64 = 0.014;
 /// Space left of the smallest cut and right of the full cell (r/R).
 const X_PAD: f64 = 0.05;
 /// m^2/s^2 -> mm^2/s^2.
@@ -44,6 +44,8 @@ struct Point {
 
 /// One series: a result's species.
 struct Series {
+    /// Index of the result in its scene, which sets the horizontal offset.
+    result: usize,
     label: String,
     colour: &'static str,
     species: Species,
@@ -125,7 +127,7 @@ pub fn radial_figure(group: &SceneGroup, quantity: Quantity) -> Option<Figure> {
             y_label: quantity.axis_label().to_string(),
             title: panel_title(group, species),
         };
-        draw_panel(&mut svg, &panel, &shown, quantity);
+        draw_panel(&mut svg, &panel, &shown, quantity, group.results.len());
     }
     legend::draw(&mut svg, (legend_x, TOP), &entries);
     Some(Figure {
@@ -141,7 +143,7 @@ fn caption(group: &SceneGroup, quantity: Quantity) -> String {
         Quantity::MeanV2 => "<v²> of the camera velocities",
     };
     format!(
-        "Scene {}: {what} against r/R, +- one standard error (blocking); \
+        "Scene {}: {what} against r/R, ± one standard error (blocking); \
          open symbols have no reliable error bar.",
         group.scene_name
     )
@@ -163,12 +165,13 @@ fn all_series(group: &SceneGroup, quantity: Quantity) -> Vec<Series> {
     let colours = result_colours(&codes);
     let mut out = Vec::new();
     for species in Species::ALL {
-        for (r, colour) in group.results.iter().zip(&colours) {
+        for (i, (r, colour)) in group.results.iter().zip(&colours).enumerate() {
             let points = camera_groups(&r.result.summary)
                 .filter(|g| g.species == species && g.samples > 0)
                 .map(|g| quantity.point(g, g.cut.r_over_radius().unwrap_or(1.0)))
                 .collect();
             out.push(Series {
+                result: i,
                 label: format!("{}, {}", r.label, species_title(species)),
                 colour,
                 species,
@@ -198,14 +201,21 @@ fn y_scale(series: &[&Series], quantity: Quantity) -> Scale {
     Scale::linear_covering(lo, hi)
 }
 
-fn draw_panel(svg: &mut Svg, panel: &Panel, series: &[&Series], quantity: Quantity) {
+/// Draws the series; the `results` results of the scene are set side by side at each cut.
+fn draw_panel(
+    svg: &mut Svg,
+    panel: &Panel,
+    series: &[&Series],
+    quantity: Quantity,
+    results: usize,
+) {
     panel.draw_axes(svg);
     if quantity == Quantity::Flatness {
         draw_gaussian_flatness(svg, panel);
     }
-    let n = series.len() as f64;
-    for (k, s) in series.iter().enumerate() {
-        let dx = (k as f64 - (n - 1.0) / 2.0) * DODGE;
+    let n = results as f64;
+    for s in series {
+        let dx = (s.result as f64 - (n - 1.0) / 2.0) * DODGE;
         for p in &s.points {
             if let Some(err) = p.err {
                 error_bar(svg, panel, p.r + dx, p.value, err, s.colour);

@@ -64,8 +64,8 @@ impl Panel {
     /// Draws grid, frame, ticks, tick labels, axis labels and title.
     pub fn draw_axes(&self, svg: &mut Svg) {
         let f = self.frame;
-        let x_ticks = self.x.ticks(6);
-        let y_ticks = self.y.ticks(5);
+        let x_ticks = self.x.ticks(8);
+        let y_ticks = self.y.ticks(6);
         self.draw_grid(svg, &x_ticks, &y_ticks);
         svg.rect(f.x, f.y, f.w, f.h, "none", Some(INK));
         self.draw_x_ticks(svg, &x_ticks);
