@@ -4,6 +4,7 @@ mod liggghts;
 mod native_impacts;
 mod native_physics;
 mod native_runs;
+mod report;
 mod scene_files;
 mod stats;
 mod support;

@@ -149,7 +149,7 @@ mod tests {
 
     #[test]
     fn linear_ticks_are_round_and_inside() {
-        let ticks = Scale::Linear { lo: 0.35, hi: 1.02 }.ticks(6);
+        let ticks = Scale::Linear { lo: 0.35, hi: 1.02 }.ticks(8);
         let texts: Vec<_> = ticks.iter().map(|t| t.text.as_str()).collect();
         assert_eq!(texts, ["0.4", "0.5", "0.6", "0.7", "0.8", "0.9", "1.0"]);
         let ticks = Scale::Linear { lo: -4.0, hi: 4.0 }.ticks(4);

@@ -1,0 +1,485 @@
+//! `bilayer report`: files, well-formed SVG with the right content, tables and comparisons,
+//! provenance, error messages; snapshots of one figure and of the tables.
+
+mod fixtures;
+mod xml;
+
+use bilayer::report::figures::pdf::pdf_figure;
+use bilayer::report::figures::radial::{radial_figure, Quantity};
+use bilayer::report::group::{group_by_scene, labels};
+use bilayer::report::{build, write_report, ReportError, ResultDir};
+use bilayer::scene::Scene;
+use fixtures::{scene, summary, write_result, CUTS};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Writes synthetic results (code, F shift, with errors) of `scene` under `root` and loads them.
+fn results(root: &Path, scene: &Scene, runs: &[(&str, f64, bool)]) -> Vec<ResultDir> {
+    runs.iter()
+        .map(|&(code, shift, errors)| {
+            let dir = root.join(format!("{}-{code}", scene.name));
+            write_result(
+                &dir,
+                scene,
+                code,
+                &summary(&scene.sampling.radial_cuts, shift, errors),
+            );
+            ResultDir::load(&dir).unwrap()
+        })
+        .collect()
+}
+
+/// The native and LIGGGHTS results of the fixed synthetic input; LIGGGHTS's F is 0.3 higher.
+fn two_codes(root: &Path) -> Vec<ResultDir> {
+    results(
+        root,
+        &scene(),
+        &[("native", 0.0, true), ("liggghts", 0.3, true)],
+    )
+}
+
+fn count(haystack: &str, needle: &str) -> usize {
+    haystack.matches(needle).count()
+}
+
+fn bilayer(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_bilayer"))
+        .args(args)
+        .output()
+        .expect("bilayer binary")
+}
+
+#[test]
+fn a_tiny_native_run_gives_a_report_with_html_markdown_and_figures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut tiny = Scene::load("s46").unwrap();
+    tiny.time.settle = 0.05;
+    tiny.time.transient = 0.02;
+    let scene_file = tmp.path().join("tiny.toml");
+    std::fs::write(&scene_file, tiny.to_toml_string()).unwrap();
+    let run_dir = tmp.path().join("run");
+    let out = tmp.path().join("report");
+    let run = bilayer(&[
+        "run",
+        scene_file.to_str().unwrap(),
+        "--duration",
+        "0.1",
+        "--threads",
+        "1",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report = bilayer(&[
+        "report",
+        run_dir.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        report.status.success(),
+        "{}",
+        String::from_utf8_lossy(&report.stderr)
+    );
+    for file in [
+        "report.html",
+        "report.md",
+        "figures/s46-pdf-lower.svg",
+        "figures/s46-pdf-tracer.svg",
+        "figures/s46-flatness-vs-r.svg",
+        "figures/s46-v2-vs-r.svg",
+    ] {
+        assert!(
+            out.join(file).is_file(),
+            "{file} missing in {}",
+            out.display()
+        );
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("clipped/velocity_verlet"),
+        "the native engine's specialisation:\n{md}"
+    );
+    assert!(md.contains("matches scene.toml"), "{md}");
+}
+
+#[test]
+fn the_html_is_self_contained_and_inlines_every_figure() {
+    let tmp = tempfile::tempdir().unwrap();
+    let report = build(
+        &two_codes(tmp.path()),
+        Path::new(env!("CARGO_MANIFEST_DIR")),
+    );
+    let out = tmp.path().join("out");
+    let written = write_report(&report, &out).unwrap();
+    assert_eq!(written.len(), 2 + 4, "{written:?}");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    for forbidden in ["<script", " src=", "href=", "<link", "@import", "url("] {
+        assert!(
+            !html.contains(forbidden),
+            "report.html contains {forbidden}"
+        );
+    }
+    assert_eq!(count(&html, "<svg "), 4, "one inline SVG per figure");
+    assert_eq!(
+        count(&html, "<details>"),
+        2,
+        "one collapsed scene.toml per result"
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for f in report.figures() {
+        assert!(
+            md.contains(&format!("](figures/{})", f.file_name)),
+            "{} not linked",
+            f.file_name
+        );
+        let on_disk = std::fs::read_to_string(out.join("figures").join(&f.file_name)).unwrap();
+        assert_eq!(on_disk, f.svg);
+    }
+}
+
+#[test]
+fn every_figure_is_well_formed_xml() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut all = two_codes(tmp.path());
+    let fz = Scene::load("fz").unwrap();
+    all.extend(results(
+        &tmp.path().join("fz"),
+        &fz,
+        &[("yade", 0.0, false)],
+    ));
+    let report = build(&all, tmp.path());
+    let figures: Vec<_> = report.figures().collect();
+    assert_eq!(
+        figures.len(),
+        4 + 2,
+        "s46: 2 pdfs + 2 radial; fz (no cuts): 2 pdfs"
+    );
+    for f in figures {
+        xml::check(&f.svg).unwrap_or_else(|e| panic!("{}: {e}", f.file_name));
+    }
+}
+
+#[test]
+fn the_xml_check_rejects_malformed_markup() {
+    assert!(xml::check(r#"<svg a="1"><g></g></svg>"#).is_ok());
+    for bad in [
+        r#"<svg><g></svg>"#,
+        r#"<svg a=1></svg>"#,
+        "<svg>&</svg>",
+        "<svg></svg><svg></svg>",
+        "<svg>",
+    ] {
+        assert!(xml::check(bad).is_err(), "accepted {bad}");
+    }
+}
+
+#[test]
+fn a_pdf_figure_has_one_path_per_cut_and_a_dashed_gaussian_per_panel() {
+    let tmp = tempfile::tempdir().unwrap();
+    let all = two_codes(tmp.path());
+    let labels = labels(&all);
+    let groups = group_by_scene(&all, &labels);
+    let svg = pdf_figure(&groups[0], bilayer::stats::Species::Tracer).svg;
+    assert_eq!(
+        count(&svg, r#"<path class="pdf""#),
+        2 * CUTS.len(),
+        "two panels x five cuts"
+    );
+    assert_eq!(count(&svg, r#"<path class="gaussian""#), 2);
+    assert_eq!(
+        count(&svg, r#"class="gaussian" d="M"#),
+        2,
+        "the Gaussian is drawn"
+    );
+    assert_eq!(
+        count(&svg, r#"class="pdf" d="M"#),
+        10,
+        "every curve is drawn"
+    );
+    for colour in ["#f28e1c", "#2ca02c", "#d62728", "#1f4fd6", "#000000"] {
+        let curves = svg.lines().filter(|l| {
+            l.contains(r#"class="pdf""#) && l.contains(&format!(r#"stroke="{colour}""#))
+        });
+        assert_eq!(
+            curves.count(),
+            2,
+            "one curve of paper colour {colour} per panel"
+        );
+    }
+    assert!(svg.contains("stroke-dasharray"), "the Gaussian is dashed");
+    let pieces = svg
+        .lines()
+        .filter(|l| l.contains(r#"class="pdf""#))
+        .map(|l| count(l, " M") + 1)
+        .min()
+        .unwrap();
+    assert_eq!(
+        pieces, 2,
+        "the empty bin at v/sigma = -4.1 breaks each curve once"
+    );
+}
+
+/// The exponents of the vertical tick labels of an SVG.
+fn y_tick_exponents(svg: &str) -> Vec<String> {
+    svg.lines()
+        .filter(|l| l.contains(r#"class="tick-y""#))
+        .map(|l| {
+            let text = &l[l.find('>').unwrap() + 1..];
+            assert!(
+                text.starts_with("10<tspan"),
+                "tick label not a power of ten: {l}"
+            );
+            let exp = &text[text.find('>').unwrap() + 1..text.find("</tspan>").unwrap()];
+            exp.replace('\u{2212}', "-")
+        })
+        .collect()
+}
+
+#[test]
+fn log_scale_ticks_are_consecutive_powers_of_ten_covering_the_pdf() {
+    let tmp = tempfile::tempdir().unwrap();
+    let all = two_codes(tmp.path());
+    let labels = labels(&all);
+    let groups = group_by_scene(&all, &labels);
+    let svg = pdf_figure(&groups[0], bilayer::stats::Species::Lower).svg;
+    let exps: Vec<i32> = y_tick_exponents(&svg)
+        .iter()
+        .map(|e| e.parse().unwrap())
+        .collect();
+    // Two panels with the same axis; the pdf spans 0.45 down to 0.45 exp(-5.5^1.5/1.5) = 8.6e-5.
+    let one_panel: Vec<i32> = (-5..=0).collect();
+    assert_eq!(exps, [one_panel.clone(), one_panel].concat(), "{exps:?}");
+}
+
+#[test]
+fn flatness_figure_has_an_error_bar_per_point_with_an_error_and_open_symbols_without() {
+    let tmp = tempfile::tempdir().unwrap();
+    let all = results(
+        tmp.path(),
+        &scene(),
+        &[("native", 0.0, true), ("yade", 0.0, false)],
+    );
+    let labels = labels(&all);
+    let groups = group_by_scene(&all, &labels);
+    let svg = radial_figure(&groups[0], Quantity::Flatness).unwrap().svg;
+    let points = 2 * (CUTS.len() + 1);
+    assert_eq!(
+        count(&svg, r#"class="error-bar""#),
+        points,
+        "native's points only"
+    );
+    let open = svg
+        .lines()
+        .filter(|l| l.contains(r#"class="marker""#) && l.contains(r#"fill="white""#));
+    assert_eq!(
+        open.count(),
+        points + 1,
+        "yade's points and the legend's open symbol"
+    );
+    assert!(
+        svg.contains("Gaussian, F = 3"),
+        "the F = 3 line is in the legend"
+    );
+    let v2 = radial_figure(&groups[0], Quantity::MeanV2).unwrap().svg;
+    assert!(v2.contains("mm²/s²"), "<v^2> axis has its unit");
+}
+
+#[test]
+fn a_periodic_scene_has_no_radial_figures_and_plots_the_full_cell() {
+    let tmp = tempfile::tempdir().unwrap();
+    let fz = Scene::load("fz").unwrap();
+    let all = results(tmp.path(), &fz, &[("native", 0.0, true)]);
+    let labels = labels(&all);
+    let groups = group_by_scene(&all, &labels);
+    assert!(radial_figure(&groups[0], Quantity::Flatness).is_none());
+    let svg = pdf_figure(&groups[0], bilayer::stats::Species::Tracer).svg;
+    assert_eq!(
+        count(&svg, r#"<path class="pdf""#),
+        1,
+        "one curve: the full cell"
+    );
+    assert!(svg.contains("full cell"));
+}
+
+#[test]
+fn codes_of_one_scene_are_compared_with_combined_errors_and_flagged_z() {
+    let tmp = tempfile::tempdir().unwrap();
+    let report = build(&two_codes(tmp.path()), tmp.path());
+    let md = bilayer::report::markdown::render(&report.blocks);
+    // Lower layer: dF = -0.3, combined error 0.05 sqrt 2 = 0.0707, z = -4.24 (flagged);
+    // tracer: combined error 0.2 sqrt 2 = 0.28, z = -1.06.
+    assert!(
+        md.contains("| lower | 0.409 | 0.0 | 2.1 | +0.00 | −0.300 | 0.071 | **−4.24** |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| tracer | 0.409 | 0 | 170 | +0.00 | −0.30 | 0.28 | −1.06 |"),
+        "{md}"
+    );
+    assert!(md.contains("6 of 24 z-scores exceed 3"), "{md}");
+}
+
+#[test]
+fn runs_of_one_scene_with_other_durations_are_compared_and_other_scenes_are_not() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut longer = scene();
+    longer.time.sample = 5.0;
+    let mut all = results(&tmp.path().join("a"), &scene(), &[("native", 0.0, true)]);
+    all.extend(results(
+        &tmp.path().join("b"),
+        &longer,
+        &[("native", 0.0, true)],
+    ));
+    all.extend(results(
+        &tmp.path().join("c"),
+        &Scene::load("fz").unwrap(),
+        &[("native", 0.0, true)],
+    ));
+    let labels = labels(&all);
+    assert_eq!(
+        labels,
+        ["native (s46-native)", "native (s46-native)", "native"]
+    );
+    let groups = group_by_scene(&all, &labels);
+    let sizes: Vec<usize> = groups.iter().map(|g| g.results.len()).collect();
+    assert_eq!(sizes, [2, 1]);
+}
+
+#[test]
+fn provenance_lists_versions_durations_scene_and_committed_inputs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let checkout = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let report = build(&two_codes(tmp.path()), checkout);
+    let md = bilayer::report::markdown::render(&report.blocks);
+    for expected in [
+        "| code version / engine | liggghts engine |",
+        "| settle + transient + sample (s) | 2 + 1 + 2 |",
+        "| dt (s) | 8.000e-7 |",
+        "| runs (seed streams) | 1 (0) |",
+        "`liggghts_inputs/s46/in.bilayer`: generated from scene sha256",
+        "`yade_scripts/s46.py`: generated from scene sha256",
+        "`liggghts_inputs/s46/atoms.data`: present",
+        "<details><summary>scene.toml of",
+        "sample = 2.0",
+    ] {
+        assert!(md.contains(expected), "missing {expected:?}:\n{md}");
+    }
+    let elsewhere =
+        bilayer::report::markdown::render(&build(&two_codes(tmp.path()), tmp.path()).blocks);
+    assert!(
+        elsewhere.contains("`yade_scripts/s46.py`: not in this checkout"),
+        "{elsewhere}"
+    );
+}
+
+#[test]
+fn the_committed_inputs_of_the_preset_are_recognised_as_its_scene() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut preset = Scene::load("s46").unwrap();
+    preset.sampling.radial_cuts = Scene::load("s46").unwrap().sampling.radial_cuts;
+    let all = results(tmp.path(), &preset, &[("liggghts", 0.0, true)]);
+    let report = build(&all, Path::new(env!("CARGO_MANIFEST_DIR")));
+    let md = bilayer::report::markdown::render(&report.blocks);
+    assert!(
+        md.contains("`liggghts_inputs/s46/in.bilayer`: generated from this scene"),
+        "{md}"
+    );
+}
+
+#[test]
+fn a_summary_round_trips_through_summary_json_with_nan_as_null() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut s = summary(&CUTS, 0.0, true);
+    s.groups[0].samples = 0;
+    s.groups[0].flatness = f64::NAN;
+    s.groups[0].mean_v2 = f64::NAN;
+    write_result(tmp.path(), &scene(), "native", &s);
+    let loaded = ResultDir::load(tmp.path()).unwrap().summary;
+    assert!(loaded.groups[0].flatness.is_nan() && loaded.groups[0].mean_v2.is_nan());
+    assert_eq!(
+        (loaded.frames, loaded.runs, loaded.groups.len()),
+        (s.frames, s.runs, s.groups.len())
+    );
+    for (a, b) in loaded.groups.iter().zip(&s.groups).skip(1) {
+        assert_eq!(
+            (a.kind, a.species, a.samples, a.errors.status),
+            (b.kind, b.species, b.samples, b.errors.status)
+        );
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-14 * y.abs();
+        assert!(
+            close(a.mean_v2, b.mean_v2) && close(a.flatness, b.flatness),
+            "{} {}",
+            a.mean_v2,
+            a.flatness
+        );
+        let (ea, eb) = (a.errors.flatness_err, b.errors.flatness_err);
+        assert_eq!(ea.is_some(), eb.is_some());
+        assert!(ea.zip(eb).is_none_or(|(x, y)| close(x, y)), "{ea:?} {eb:?}");
+        assert_eq!(a.pdf.len(), b.pdf.len());
+    }
+}
+
+#[test]
+fn a_directory_without_summary_json_is_named_with_what_to_do() {
+    let tmp = tempfile::tempdir().unwrap();
+    let err = ResultDir::load(tmp.path()).unwrap_err();
+    assert!(matches!(err, ReportError::Missing { .. }), "{err:?}");
+    let msg = err.to_string();
+    assert!(
+        msg.contains(&tmp.path().join("summary.json").display().to_string()),
+        "{msg}"
+    );
+    assert!(msg.contains("bilayer run"), "{msg}");
+    let cli = bilayer(&[
+        "report",
+        tmp.path().to_str().unwrap(),
+        "--out",
+        tmp.path().join("r").to_str().unwrap(),
+    ]);
+    assert!(!cli.status.success());
+    assert!(String::from_utf8_lossy(&cli.stderr).contains("summary.json: missing"));
+}
+
+#[test]
+fn a_malformed_run_json_is_named_with_what_to_do() {
+    let tmp = tempfile::tempdir().unwrap();
+    write_result(tmp.path(), &scene(), "native", &summary(&CUTS, 0.0, true));
+    std::fs::write(tmp.path().join("run.json"), r#"{"code": "native"}"#).unwrap();
+    let msg = ResultDir::load(tmp.path()).unwrap_err().to_string();
+    let path: PathBuf = tmp.path().join("run.json");
+    assert!(
+        msg.starts_with(&format!("{}: malformed provenance record", path.display())),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("bilayer_version") && msg.contains("run `bilayer run`"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn snapshot_of_a_flatness_figure() {
+    let tmp = tempfile::tempdir().unwrap();
+    let all = results(tmp.path(), &scene(), &[("native", 0.0, true)]);
+    let labels = labels(&all);
+    let groups = group_by_scene(&all, &labels);
+    let svg = radial_figure(&groups[0], Quantity::Flatness).unwrap().svg;
+    insta::assert_snapshot!("report_flatness_svg", svg);
+}
+
+#[test]
+fn snapshot_of_the_markdown_tables() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut all = two_codes(tmp.path());
+    for (r, name) in all.iter_mut().zip(["runs/s46-native", "runs/s46-liggghts"]) {
+        r.path = PathBuf::from(name);
+    }
+    let md = bilayer::report::markdown::render(&build(&all, tmp.path()).blocks);
+    let tables = &md[md.find("### Statistics per code").unwrap()..md.find("### Figures").unwrap()];
+    insta::assert_snapshot!("report_tables_md", tables);
+}
