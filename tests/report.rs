@@ -363,6 +363,7 @@ fn provenance_lists_versions_durations_scene_and_committed_inputs() {
         "| runs (seed streams) | 1 (0) |",
         "`liggghts_inputs/s46/in.bilayer`: generated from scene sha256",
         "`yade_scripts/s46.py`: generated from scene sha256",
+        "(`bilayer yade emit scene.toml` writes this run's)",
         "`liggghts_inputs/s46/atoms.data`: present",
         "<details><summary>scene.toml of",
         "sample = 2.0",

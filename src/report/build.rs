@@ -180,7 +180,9 @@ fn provenance(r: &Labelled, inputs_root: &Path) -> Vec<Block> {
         Block::Paragraph(format!(
             "Committed inputs of scene {} (in `{}`):",
             result.run.scene,
-            inputs_root.display()
+            std::fs::canonicalize(inputs_root)
+                .unwrap_or_else(|_| inputs_root.to_path_buf())
+                .display()
         )),
         Block::List(inputs.iter().map(|i| i.describe()).collect()),
     ]

@@ -67,6 +67,15 @@ fn recorded_sha(text: &str) -> Option<String> {
 }
 
 impl CommittedInput {
+    /// The code the input is for, as its `bilayer` subcommand is named.
+    fn code(&self) -> &'static str {
+        if self.path.starts_with("yade_scripts") {
+            "yade"
+        } else {
+            "liggghts"
+        }
+    }
+
     /// One line for the report: the path in backticks and what it is.
     pub fn describe(&self) -> String {
         let path = self.path.display();
@@ -77,9 +86,10 @@ impl CommittedInput {
                 format!("`{path}`: generated from this scene (same sha256)")
             }
             InputStatus::OtherScene { sha256 } => format!(
-                "`{path}`: generated from scene sha256 {}…, not this run's scene; \
-                 this run's input is `bilayer liggghts emit` / `bilayer yade emit` of its scene.toml",
-                &sha256[..12]
+                "`{path}`: generated from scene sha256 {}…, not this run's scene \
+                 (`bilayer {} emit scene.toml` writes this run's)",
+                &sha256[..12],
+                self.code()
             ),
         }
     }

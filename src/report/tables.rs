@@ -45,11 +45,11 @@ pub fn comparison_table(rows: &[CutComparison]) -> Table {
         "species",
         "r/R",
         "Δ<v²> (mm²/s²)",
-        "combined error (mm²/s²)",
-        "z",
+        "± combined (mm²/s²)",
+        "z of <v²>",
         "ΔF",
-        "combined error",
-        "z",
+        "± combined",
+        "z of F",
     ]);
     for c in rows {
         let v2 = scaled(c.mean_v2, MM2_PER_M2);

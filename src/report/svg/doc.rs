@@ -115,7 +115,7 @@ impl Svg {
         ));
     }
 
-    /// A marker shape given as raw SVG element text (see `marker.rs`).
+    /// An element given as SVG text (a marker from [`super::series::marker`]).
     pub fn raw(&mut self, element: String) {
         self.push(element);
     }
