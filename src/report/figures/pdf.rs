@@ -7,6 +7,7 @@ use super::Figure;
 use crate::report::comparison::camera_groups;
 use crate::report::group::SceneGroup;
 use crate::report::svg::legend::{self, Entry, Symbol};
+use crate::report::svg::panel::LABEL_FONT;
 use crate::report::svg::series::line_data;
 use crate::report::svg::{Anchor, Frame, Label, Panel, Scale, Stroke, Svg};
 use crate::stats::{Cut, GroupSummary, Species, Summary};
@@ -164,7 +165,7 @@ fn draw_panel(svg: &mut Svg, panel: &Panel, curves: &[Curve]) {
         let f = panel.frame;
         svg.text(
             (f.x + f.w / 2.0, f.y + f.h / 2.0),
-            15.0,
+            LABEL_FONT,
             Anchor::Middle,
             &Label::new("no samples", "note"),
         );

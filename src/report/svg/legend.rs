@@ -5,7 +5,7 @@ use super::panel::TICK_FONT;
 use super::series::{marker, Shape};
 
 /// Height of one legend row (px).
-pub const ROW: f64 = 19.0;
+const ROW: f64 = 19.0;
 /// Width of a legend's symbol column (px).
 const SYMBOL_W: f64 = 26.0;
 

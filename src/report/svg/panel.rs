@@ -11,7 +11,7 @@ pub const LABEL_FONT: f64 = 15.0;
 /// Length of a tick mark (px).
 const TICK_LEN: f64 = 6.0;
 /// Colour of the frame, ticks and labels.
-pub const INK: &str = "#222222";
+const INK: &str = "#222222";
 /// Colour of the light grid at the major ticks.
 const GRID: &str = "#e4e4e4";
 
@@ -169,7 +169,7 @@ fn tick_label(t: &Tick, class: &'static str) -> Label {
 }
 
 /// The stroke of frame and ticks.
-pub fn ink() -> Stroke<'static> {
+fn ink() -> Stroke<'static> {
     Stroke {
         colour: INK,
         width: 1.0,
