@@ -102,7 +102,7 @@ impl Svg {
     pub fn path(&mut self, d: &str, stroke: &Stroke, class: &str) {
         let attrs = stroke_attrs(stroke);
         self.push(format!(
-            r#"<path class="{class}" d="{d}" fill="none" {attrs} stroke-linejoin="round"/>"#
+            r#"<path class="{class}" d="{d}" fill="none" {attrs} stroke-linejoin="round" stroke-linecap="round"/>"#
         ));
     }
 

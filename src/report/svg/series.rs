@@ -21,24 +21,23 @@ pub enum Shape {
 }
 
 /// The path data of a line through `points` (data units). A point that cannot be placed or
-/// lies outside the panel ends the current piece, so gaps show as gaps, never as a jump.
+/// lies outside the panel ends the current piece, so gaps show as gaps, never as a jump; a
+/// piece of one point is a zero-length segment, which round caps draw as a dot.
 pub fn line_data(panel: &Panel, points: &[(f64, f64)]) -> String {
-    let mut d = String::new();
-    let mut pen_down = false;
-    for &(x, y) in points {
-        match panel.to_px(x, y).filter(|&p| panel.inside(p)) {
-            Some((px_x, px_y)) => {
-                let op = if pen_down { 'L' } else { 'M' };
-                if !d.is_empty() {
-                    d.push(' ');
-                }
-                d.push_str(&format!("{op}{} {}", px(px_x), px(px_y)));
-                pen_down = true;
-            }
-            None => pen_down = false,
-        }
+    let pieces = points
+        .split(|&(x, y)| panel.to_px(x, y).filter(|&p| panel.inside(p)).is_none())
+        .filter(|piece| !piece.is_empty());
+    let mut d: Vec<String> = Vec::new();
+    for piece in pieces {
+        let at: Vec<String> = piece
+            .iter()
+            .filter_map(|&(x, y)| panel.to_px(x, y))
+            .map(|(x, y)| format!("{} {}", px(x), px(y)))
+            .collect();
+        let tail = if at.len() == 1 { &at[..] } else { &at[1..] };
+        d.push(format!("M{} L{}", at[0], tail.join(" L")));
     }
-    d
+    d.join(" ")
 }
 
 /// The SVG element of a marker centred at (x, y) (px); `filled` or open (white inside).
@@ -99,4 +98,32 @@ pub fn error_bar(svg: &mut Svg, panel: &Panel, x: f64, y: f64, err: f64, colour:
         dashed: false,
     };
     svg.path(&d, &stroke, "error-bar");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::svg::{Frame, Scale};
+
+    #[test]
+    fn a_gap_splits_the_line_and_a_lone_point_is_a_dot() {
+        let panel = Panel {
+            frame: Frame {
+                x: 0.0,
+                y: 0.0,
+                w: 100.0,
+                h: 100.0,
+            },
+            x: Scale::Linear { lo: 0.0, hi: 10.0 },
+            y: Scale::Log {
+                lo_decade: -2,
+                hi_decade: 0,
+            },
+            x_label: String::new(),
+            y_label: String::new(),
+            title: String::new(),
+        };
+        let points = [(1.0, 0.1), (2.0, 0.0), (3.0, 0.1), (4.0, 1.0), (5.0, 1e-3)];
+        assert_eq!(line_data(&panel, &points), "M10 50 L10 50 M30 50 L40 0");
+    }
 }
