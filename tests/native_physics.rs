@@ -2,14 +2,14 @@
 
 use bilayer::contact::impact::ImpactSetup;
 use bilayer::contact::normal::{AtStep, Clipped};
-use bilayer::contact::tangential::{CoulombHistory, Frictionless};
+use bilayer::contact::tangential::{CoulombHistory, ElasticPart, Frictionless};
 use bilayer::contact::PairKind;
 use bilayer::dem::boundary::{Boundary, Periodic};
 use bilayer::dem::impact::run_impact;
 use bilayer::dem::vec3::{dot, norm2};
 use bilayer::dem::Engine;
 use bilayer::scene::{
-    placement::Placement, presets, Geometry, Integrator, NormalForceSetting, Scene,
+    placement::Placement, presets, CoulombTest, Geometry, Integrator, NormalForceSetting, Scene,
 };
 use proptest::prelude::*;
 
@@ -128,7 +128,7 @@ proptest! {
     fn periodic_wrap_keeps_particles_in_the_box(v in [velocity(), velocity(), velocity(), velocity()]) {
         let scene = quiet_box(0.5, 0.3);
         let (placement, v) = four_spheres(0.004, &v);
-        let mut engine = periodic_engine::<CoulombHistory>(&scene, &placement);
+        let mut engine = periodic_engine::<CoulombHistory<ElasticPart>>(&scene, &placement);
         for (i, vi) in v.iter().enumerate() {
             engine.particles.vel[i] = [vi[0] * 10.0, vi[1] * 10.0, vi[2]];
         }
@@ -146,7 +146,7 @@ proptest! {
     fn pair_collision_conserves_momentum(e in 0.2f64..1.0, mu in 0.0f64..1.0, vt in 0.0f64..0.5) {
         let scene = quiet_box(e, mu);
         let positions = vec![[0.010, 0.011, 0.01], [0.0134, 0.0115, 0.01]];
-        let mut engine = periodic_engine::<CoulombHistory>(&scene, &Placement { positions, n_lower: 2 });
+        let mut engine = periodic_engine::<CoulombHistory<ElasticPart>>(&scene, &Placement { positions, n_lower: 2 });
         engine.particles.vel[0] = [0.2, vt, 0.0];
         let p0: Vec<f64> = (0..3).map(|k| engine.particles.vel.iter().map(|v| v[k]).sum()).collect();
         for _ in 0..3_000 {
@@ -177,19 +177,37 @@ proptest! {
         prop_assert!((out.contact_time / 2e-5 - 1.0).abs() < 0.01, "{kind:?}: t_c {}", out.contact_time);
     }
 
-    /// Oblique impact on the plate with friction: the tangential force never exceeds mu F_n,
-    /// so the tangential speed lost is at most mu (1 + e) v_n, and a sliding sphere spins up.
+    /// Oblique impact on the plate, sliding throughout (v_t well above 7/2 mu (1 + e) v_n),
+    /// strict Coulomb test: the tangential impulse is exactly mu times the normal one, so the
+    /// contact point loses 7/2 mu (1 + e) v_n of tangential speed (solid sphere: 1 from
+    /// translation, 5/2 from the spin the impulse gives).
     #[test]
-    fn friction_is_coulomb_limited(mu in 0.05f64..1.0, vt in 0.01f64..0.5) {
+    fn sliding_impact_obeys_coulomb(mu in 0.05f64..0.5, vt in 1.0f64..3.0) {
         let mut scene = presets::load("s46").unwrap();
-        set_pair(&mut scene, PairKind::LowerPlate, 0.5, mu);
+        scene.contact.coulomb_test = CoulombTest::TotalForce;
+        scene.contact.pair_mut(PairKind::LowerPlate).friction = mu;
         scene.time.steps_per_collision = Some(100.0);
-        let (vn, e) = (0.1, 0.5);
+        let vn = 0.1;
         let out = run_impact(&scene, &ImpactSetup::from_scene(&scene, PairKind::LowerPlate, vn, vt)).unwrap();
         let lost = vt * (1.0 - out.tangential_ratio);
-        // Contact-point tangential speed changes by 7/2 of the centre's (solid sphere).
-        let bound = 3.5 * mu * (1.0 + out.restitution.max(e)) * vn * 1.02;
-        prop_assert!(lost <= bound, "lost {lost} m/s > {bound} m/s (mu {mu})");
+        let coulomb = 3.5 * mu * (1.0 + out.restitution) * vn;
+        prop_assert!((lost / coulomb - 1.0).abs() < 0.01, "lost {lost} m/s, Coulomb {coulomb} m/s (mu {mu})");
         prop_assert!(out.spin.abs() > 0.0);
+    }
+
+    /// The same impact with the external codes' test (elastic part only): the contact sticks
+    /// for its first ~0.4 us (the spring is still short) while the dashpot pulls with
+    /// gamma_t v_t, adding tangential impulse beyond Coulomb's once dt resolves that phase
+    /// (at dt = t_c/25 = 0.8 us the first step already slides and the excess vanishes).
+    #[test]
+    fn elastic_part_test_exceeds_coulomb_in_a_fast_oblique_impact(n in 100.0f64..400.0) {
+        let mut scene = presets::load("s46").unwrap();
+        scene.contact.pair_mut(PairKind::LowerPlate).friction = 0.3;
+        scene.time.steps_per_collision = Some(n);
+        let (vn, vt) = (0.1, 1.0);
+        let out = run_impact(&scene, &ImpactSetup::from_scene(&scene, PairKind::LowerPlate, vn, vt)).unwrap();
+        let lost = vt * (1.0 - out.tangential_ratio);
+        let coulomb = 3.5 * 0.3 * (1.0 + out.restitution) * vn;
+        prop_assert!(lost > 1.05 * coulomb, "lost {lost} m/s vs Coulomb {coulomb} m/s at dt = t_c/{n}");
     }
 }

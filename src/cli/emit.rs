@@ -7,6 +7,7 @@ use std::path::Path;
 /// Writes the LIGGGHTS deck of `scene` (ensemble member `run`) into `out`.
 pub fn liggghts_deck(scene: &str, run: u64, out: &Path) -> anyhow::Result<()> {
     let scene = Scene::load(scene)?;
+    liggghts::check_supported(&scene)?;
     let deck = liggghts::emit(&scene, &placement::place(&scene, run));
     liggghts::write_deck(out, &deck)?;
     for (name, _) in &deck.files {

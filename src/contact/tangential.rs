@@ -1,15 +1,30 @@
-//! Tangential force laws: a spring with history plus a dashpot, capped by Coulomb friction.
+//! Tangential force laws: a spring with history plus a dashpot, with Coulomb friction.
 //!
 //! With history xi (m), the tangential displacement accumulated over the contact, and v_t the
 //! tangential velocity of the contact point of body 1 relative to body 2 (m/s):
-//!   xi <- R(xi) + v_t dt         (R: projection onto the current tangent plane, length kept)
-//!   F_t = -k_t xi - gamma_t v_t
-//!   if |F_t| > mu F_n: F_t <- mu F_n F_t / |F_t| and xi <- -(F_t + gamma_t v_t) / k_t
-//! (the history is rewound so the spring alone carries the Coulomb force minus the dashpot,
-//! the "history" model of LIGGGHTS `tangential_model_history.h` and Cundall & Strack 1979).
-//! With mu = 0 everywhere the engine uses [`Frictionless`]: no history, no torque, no rotation.
+//!   xi <- R(xi) + v_t dt         (R: onto the current tangent plane, length kept)
+//!   F_s = -k_t xi                (the elastic part)
+//! and the Coulomb test in one of two forms ([`crate::scene::CoulombTest`]):
+//!
+//! * [`ElasticPart`], the test both external codes make (LIGGGHTS 3.8
+//!   `tangential_model_history.h`, YADE `Law2_ScGeom_ViscElPhys_Basic`): the elastic part alone
+//!   is compared with mu |F_n|.
+//!     sliding, |F_s| > mu |F_n|:  F_t = mu |F_n| F_s / |F_s|,  xi <- -F_t / k_t  (no dashpot)
+//!     sticking:                   F_t = F_s - gamma_t v_t   (the dashpot may exceed mu |F_n|)
+//!   At the start of a fast oblique impact the spring is still short while the dashpot
+//!   already pulls with gamma_t v_t, so the tangential impulse exceeds Coulomb's mu times the
+//!   normal one (by ~20% for s46's plate at v_t = 1 m/s, v_n = 0.1 m/s, mu = 0.3), in every
+//!   code using this test, once dt resolves that sticking phase (~0.4 us there; at a coarser
+//!   dt the first step already slides): the excess converges to a finite value as dt -> 0.
+//! * [`TotalForce`], strict Coulomb: the whole force is capped,
+//!     F = F_s - gamma_t v_t;  if |F| > mu |F_n|: F <- mu |F_n| F / |F|,
+//!     xi <- -(F + gamma_t v_t) / k_t  (the history rewound so spring + dashpot give F).
+//!
+//! LIGGGHTS projects the history onto the tangent plane (it shrinks as the normal turns), YADE
+//! rotates it; bilayer rotates, keeping its length. With mu = 0 everywhere the engine uses
+//! [`Frictionless`]: no history, no torque, no rotation.
 
-use crate::dem::vec3::{axpy, dot, norm2, scale, sub, V3};
+use crate::dem::vec3::{add, axpy, dot, norm2, scale, sub, V3};
 
 /// A tangential law, a type parameter of the engine.
 pub trait TangentialLaw: Copy + Send + Sync + 'static {
@@ -27,9 +42,59 @@ pub trait TangentialLaw: Copy + Send + Sync + 'static {
 #[derive(Debug, Clone, Copy)]
 pub struct Frictionless;
 
-/// Spring with history, dashpot, Coulomb cap (module documentation).
+/// Which force the Coulomb test compares with mu |F_n| (module documentation).
+pub trait CoulombTest: Copy + Send + Sync + 'static {
+    /// The tangential force from the elastic part `spring` (N), the dashpot `damping`
+    /// (N, -gamma_t v_t) and the cap mu |F_n| (N); rewinds the history `xi` (m) when sliding.
+    fn apply(spring: V3, damping: V3, cap: f64, kt: f64, xi: &mut V3) -> V3;
+}
+
+/// The elastic part alone is tested; the dashpot is dropped when sliding (LIGGGHTS, YADE).
 #[derive(Debug, Clone, Copy)]
-pub struct CoulombHistory;
+pub struct ElasticPart;
+
+/// The whole tangential force is capped at mu |F_n| (strict Coulomb).
+#[derive(Debug, Clone, Copy)]
+pub struct TotalForce;
+
+impl CoulombTest for ElasticPart {
+    #[inline(always)]
+    fn apply(spring: V3, damping: V3, cap: f64, kt: f64, xi: &mut V3) -> V3 {
+        let s2 = norm2(spring);
+        if s2 > cap * cap {
+            let sliding = scale(spring, cap / s2.sqrt());
+            *xi = if kt > 0.0 {
+                scale(sliding, -1.0 / kt)
+            } else {
+                [0.0; 3]
+            };
+            return sliding;
+        }
+        add(spring, damping)
+    }
+}
+
+impl CoulombTest for TotalForce {
+    #[inline(always)]
+    fn apply(spring: V3, damping: V3, cap: f64, kt: f64, xi: &mut V3) -> V3 {
+        let f = add(spring, damping);
+        let f2 = norm2(f);
+        if f2 > cap * cap {
+            let sliding = if f2 > 0.0 {
+                scale(f, cap / f2.sqrt())
+            } else {
+                [0.0; 3]
+            };
+            *xi = if kt > 0.0 {
+                scale(sub(sliding, damping), -1.0 / kt)
+            } else {
+                [0.0; 3]
+            };
+            return sliding;
+        }
+        f
+    }
+}
 
 impl TangentialLaw for Frictionless {
     const ACTIVE: bool = false;
@@ -39,31 +104,23 @@ impl TangentialLaw for Frictionless {
     }
 }
 
-impl TangentialLaw for CoulombHistory {
+/// Spring with history and dashpot under the Coulomb test `C` (module documentation).
+#[derive(Debug, Clone, Copy)]
+pub struct CoulombHistory<C: CoulombTest>(C);
+
+impl<C: CoulombTest> TangentialLaw for CoulombHistory<C> {
     const ACTIVE: bool = true;
     #[inline(always)]
     fn force(kt: f64, gamma_t: f64, mu: f64, f_n: f64, n: V3, v_t: V3, xi: &mut V3, dt: f64) -> V3 {
         rotate_onto_plane(xi, n);
         axpy(xi, dt, v_t);
-        let mut f = [0.0; 3];
-        axpy(&mut f, -kt, *xi);
-        axpy(&mut f, -gamma_t, v_t);
-        let f2 = norm2(f);
-        let cap = mu * f_n.max(0.0);
-        if f2 > cap * cap {
-            let f_cap = if f2 > 0.0 {
-                scale(f, cap / f2.sqrt())
-            } else {
-                [0.0; 3]
-            };
-            if kt > 0.0 {
-                let mut rewound = scale(f_cap, -1.0 / kt);
-                axpy(&mut rewound, -gamma_t / kt, v_t);
-                *xi = rewound;
-            }
-            return f_cap;
-        }
-        f
+        C::apply(
+            scale(*xi, -kt),
+            scale(v_t, -gamma_t),
+            mu * f_n.abs(),
+            kt,
+            xi,
+        )
     }
 }
 
@@ -81,4 +138,42 @@ fn rotate_onto_plane(xi: &mut V3, n: V3) {
     } else {
         [0.0; 3]
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn unit(v: V3) -> V3 {
+        scale(v, 1.0 / norm2(v).sqrt())
+    }
+
+    proptest! {
+        /// After every call the spring carries at most mu |F_n|, the history lies in the
+        /// tangent plane, and the force exceeds mu |F_n| only by the sticking dashpot; the
+        /// strict law never exceeds mu |F_n|.
+        #[test]
+        fn coulomb_test_on_the_spring(
+            kt in 1e3f64..1e7, gamma_t in 0.0f64..10.0, mu in 0.0f64..10.0, f_n in 0.0f64..10.0,
+            n in [-1.0f64..1.0, -1.0f64..1.0, 0.1f64..1.0],
+            v in [-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0],
+            xi0 in [-1e-5f64..1e-5, -1e-5f64..1e-5, -1e-5f64..1e-5],
+        ) {
+            let n = unit(n);
+            let v_t = sub(v, scale(n, dot(v, n)));
+            let mut xi = xi0;
+            let f = CoulombHistory::<ElasticPart>::force(kt, gamma_t, mu, f_n, n, v_t, &mut xi, 1e-6);
+            let cap = mu * f_n;
+            prop_assert!(kt * norm2(xi).sqrt() <= cap * (1.0 + 1e-9),
+                "spring {} > mu F_n {cap}", kt * norm2(xi).sqrt());
+            let mut xi_strict = xi0;
+            let strict = CoulombHistory::<TotalForce>::force(kt, gamma_t, mu, f_n, n, v_t, &mut xi_strict, 1e-6);
+            prop_assert!(norm2(strict).sqrt() <= cap * (1.0 + 1e-9) + 1e-12, "strict |F_t| {} > {cap}", norm2(strict).sqrt());
+            prop_assert!(dot(xi_strict, n).abs() <= 1e-9 * norm2(xi_strict).sqrt() + 1e-18);
+            prop_assert!(dot(xi, n).abs() <= 1e-9 * norm2(xi).sqrt() + 1e-18, "history leaves the plane");
+            prop_assert!(norm2(f).sqrt() <= cap * (1.0 + 1e-9) + gamma_t * norm2(v_t).sqrt() + 1e-12,
+                "|F_t| = {} beyond mu F_n + gamma_t |v_t|", norm2(f).sqrt());
+        }
+    }
 }

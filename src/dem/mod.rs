@@ -17,9 +17,11 @@ pub mod walls;
 pub use engine::{Engine, SimError};
 
 use crate::contact::normal::{AtStep, Attractive, Clipped, NormalLaw, OnsetResolved};
-use crate::contact::tangential::{CoulombHistory, Frictionless, TangentialLaw};
+use crate::contact::tangential::{
+    CoulombHistory, ElasticPart, Frictionless, TangentialLaw, TotalForce,
+};
 use crate::contact::PairKind;
-use crate::scene::{placement, Geometry, Integrator, NormalForceSetting, Scene};
+use crate::scene::{placement, CoulombTest, Geometry, Integrator, NormalForceSetting, Scene};
 use crate::trajectory::{FrameSink, TrajectoryHeader};
 use boundary::{Boundary, Circular, Periodic};
 
@@ -114,7 +116,18 @@ fn with_tangential<N: NormalLaw, V: EngineVisitor>(
     name: String,
 ) -> V::Output {
     if has_friction(scene) {
-        with_boundary::<N, CoulombHistory, V>(scene, visitor, format!("{name}/coulomb"))
+        match scene.contact.coulomb_test {
+            CoulombTest::ElasticPart => with_boundary::<N, CoulombHistory<ElasticPart>, V>(
+                scene,
+                visitor,
+                format!("{name}/coulomb_elastic_part"),
+            ),
+            CoulombTest::TotalForce => with_boundary::<N, CoulombHistory<TotalForce>, V>(
+                scene,
+                visitor,
+                format!("{name}/coulomb_total_force"),
+            ),
+        }
     } else {
         with_boundary::<N, Frictionless, V>(scene, visitor, format!("{name}/frictionless"))
     }

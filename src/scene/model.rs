@@ -164,6 +164,11 @@ pub struct ContactSpec {
     pub tangential_stiffness_ratio: f64,
     /// Tangential damping ratio gamma_t / gamma_n (dimensionless).
     pub tangential_damping_ratio: f64,
+    /// What the Coulomb test compares with mu |F_n| (default: the elastic part, as LIGGGHTS and
+    /// YADE do). Omitted from the canonical TOML at its default, so scenes written before the
+    /// field existed keep their hash.
+    #[serde(default, skip_serializing_if = "CoulombTest::is_default")]
+    pub coulomb_test: CoulombTest,
     /// Lower sphere with lower sphere.
     pub lower_lower: PairSpec,
     /// Lower sphere with the tracer.
@@ -178,6 +183,25 @@ pub struct ContactSpec {
     pub tracer_wall: PairSpec,
     /// Tracer with the virtual floor.
     pub tracer_floor: PairSpec,
+}
+
+/// The force the Coulomb friction test caps: [`crate::contact::tangential`] has the formulas.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CoulombTest {
+    /// The elastic shear force alone (LIGGGHTS 3.8 and YADE): the dashpot is added uncapped
+    /// while sticking and dropped while sliding.
+    #[default]
+    ElasticPart,
+    /// The whole tangential force, spring plus dashpot (strict Coulomb); native engine only.
+    TotalForce,
+}
+
+impl CoulombTest {
+    /// True for the default, [`CoulombTest::ElasticPart`].
+    pub fn is_default(&self) -> bool {
+        *self == CoulombTest::default()
+    }
 }
 
 /// Material parameters of one pair.

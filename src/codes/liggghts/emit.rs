@@ -50,6 +50,19 @@ pub fn write_deck(dir: &Path, deck: &Deck) -> Result<(), LiggghtsError> {
     Ok(())
 }
 
+/// Refuses scenes whose physics LIGGGHTS 3.8 cannot express: a strict Coulomb test on the
+/// total tangential force (`tangential history` tests the elastic part only).
+pub fn check_supported(scene: &Scene) -> Result<(), LiggghtsError> {
+    if scene.contact.coulomb_test != crate::scene::CoulombTest::ElasticPart {
+        return Err(LiggghtsError::Unsupported(
+            "contact.coulomb_test = \"total_force\": LIGGGHTS's tangential history model tests \
+             Coulomb on the elastic shear force only; use \"elastic_part\""
+                .to_string(),
+        ));
+    }
+    Ok(())
+}
+
 /// The deck of `scene` started from `placement` (lab frame at t = 0, plate mean at z = 0).
 pub fn emit(scene: &Scene, placement: &Placement) -> Deck {
     Deck {

@@ -9,6 +9,9 @@ pub enum LiggghtsError {
     /// The binary is missing, could not start, or hit the time limit.
     #[error(transparent)]
     External(#[from] ExternalError),
+    /// The scene asks for physics the deck cannot express.
+    #[error("LIGGGHTS cannot run this scene: {0}")]
+    Unsupported(String),
     /// A file of the run directory could not be written or read.
     #[error("{path}: {message}")]
     Io {

@@ -14,7 +14,9 @@ pub mod materials;
 mod parse;
 mod run;
 
-pub use emit::{emit, plate_motion, write_deck, Deck, DATA_FILE, DECK_INPUT, DUMP_FILE};
+pub use emit::{
+    check_supported, emit, plate_motion, write_deck, Deck, DATA_FILE, DECK_INPUT, DUMP_FILE,
+};
 pub use error::LiggghtsError;
 pub use impact::run_impact;
 pub use log::{deck_line_of_error, loop_times, LoopTime};

@@ -77,6 +77,7 @@ pub fn run_scene(
     opts: &RunOptions,
     sink: &mut impl FrameSink,
 ) -> Result<LiggghtsRun, LiggghtsError> {
+    super::emit::check_supported(scene)?;
     let binary = LIGGGHTS.locate()?;
     let (dir, temp) = match &opts.keep_dir {
         Some(dir) => (dir.clone(), None),

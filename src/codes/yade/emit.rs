@@ -72,10 +72,17 @@ pub fn write_script(dir: &Path, script: &Script) -> Result<(), YadeError> {
 }
 
 /// The YADE script of `scene` started from `placement`. Refused: an attractive normal force
-/// (YADE always clips), tangential constants YADE cannot express, a placement that does not
-/// belong to the scene.
+/// (YADE always clips), a strict Coulomb test on the total force, tangential constants YADE
+/// cannot express, a placement that does not belong to the scene.
 pub fn emit(scene: &Scene, placement: &Placement) -> Result<Script, YadeError> {
     check_placement(scene, placement)?;
+    if scene.contact.coulomb_test != crate::scene::CoulombTest::ElasticPart {
+        return Err(YadeError::Unsupported(
+            "contact.coulomb_test = \"total_force\": YADE's ViscEl law tests Coulomb on the \
+             elastic shear force only; use \"elastic_part\""
+                .to_string(),
+        ));
+    }
     let pairs = scene_pairs(scene)?;
     let mut text = String::new();
     header(&mut text, scene);
