@@ -37,14 +37,29 @@ impl Code {
 #[derive(Debug, thiserror::Error)]
 pub enum EnsembleError {
     #[error("native run {run}: {source}")]
-    Native { run: u64, source: SimError },
-    #[error("LIGGGHTS run {run}: {source}")]
-    Liggghts {
+    /// The native engine stopped.
+    Native {
+        /// Seed stream of the run.
         run: u64,
+        /// Why.
+        source: SimError,
+    },
+    #[error("LIGGGHTS run {run}: {source}")]
+    /// LIGGGHTS gave no usable output.
+    Liggghts {
+        /// Seed stream of the run.
+        run: u64,
+        /// Why.
         source: liggghts::LiggghtsError,
     },
     #[error("YADE run {run}: {source}")]
-    Yade { run: u64, source: yade::YadeError },
+    /// YADE gave no usable output.
+    Yade {
+        /// Seed stream of the run.
+        run: u64,
+        /// Why.
+        source: yade::YadeError,
+    },
 }
 
 /// What one run of the ensemble reports about itself.

@@ -4,6 +4,8 @@
 //! The pipeline: [`scene`] (one validated description) -> a code ([`dem`] native,
 //! [`codes::liggghts`], [`codes::yade`]) -> [`trajectory`] frames -> [`stats`].
 
+#![warn(missing_docs)]
+
 pub mod bench;
 pub mod codes;
 pub mod contact;

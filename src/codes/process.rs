@@ -24,33 +24,53 @@ pub enum ExternalError {
         "{name} not found: no `{executable}` on PATH and {override_var} is not set; install it \
          with `sudo apt-get install {package}` (Debian/Ubuntu) or set {override_var} to the binary"
     )]
+    /// The binary is neither on PATH nor given by the override variable.
     Missing {
+        /// Human name of the code.
         name: &'static str,
+        /// Executable looked for on PATH.
         executable: &'static str,
+        /// Environment variable that could name the binary.
         override_var: &'static str,
+        /// Debian package that provides it.
         package: &'static str,
     },
     #[error("{override_var} = {path} is not an executable file")]
+    /// The override variable names something that is not a file.
     BadOverride {
+        /// The variable.
         override_var: &'static str,
+        /// Its value.
         path: String,
     },
     #[error("could not start {name} ({path}): {message}")]
+    /// The process could not be started or waited for.
     Spawn {
+        /// Human name of the code.
         name: &'static str,
+        /// The binary.
         path: String,
+        /// The operating system's message.
         message: String,
     },
     #[error("{name} was killed after the time limit of {limit_s} s; its log is {log}")]
+    /// The process ran past its wall-clock limit and was killed.
     TimedOut {
+        /// Human name of the code.
         name: &'static str,
+        /// The limit (s).
         limit_s: f64,
+        /// Where its output was kept.
         log: String,
     },
     #[error("{name} failed: {detail}; its log is {log}")]
+    /// The process ended without the output a run must leave.
     Failed {
+        /// Human name of the code.
         name: &'static str,
+        /// What went wrong, in the code's words where possible.
         detail: String,
+        /// Where its output was kept.
         log: String,
     },
 }

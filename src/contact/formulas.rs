@@ -38,16 +38,20 @@ pub struct NormalCoefficients {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FormulaError {
     #[error("restitution {0} is outside (0, 1]")]
+    /// e is not in (0, 1].
     RestitutionOutOfRange(f64),
     #[error(
         "restitution {0} is below {CLIPPED_MIN_RESTITUTION:.4} = exp(-2), the least a linear \
          spring-dashpot clipped at zero force can give (Schwager & Poeschel 2007); use \
          normal_force = \"attractive\" or a larger restitution"
     )]
+    /// A clipped spring-dashpot cannot dissipate that much.
     BelowClippedMinimum(f64),
     #[error("collision time {0} s must be positive and finite")]
+    /// t_c is not positive and finite.
     BadCollisionTime(f64),
     #[error("effective mass {0} kg must be positive and finite")]
+    /// m_eff is not positive and finite.
     BadMass(f64),
 }
 

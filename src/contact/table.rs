@@ -6,12 +6,19 @@ use crate::scene::{ContactSpec, NormalForceSetting, PairSpec, Scene};
 /// The kinds of contact a scene can contain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum PairKind {
+    /// Two lower spheres.
     LowerLower,
+    /// A lower sphere and the tracer.
     LowerTracer,
+    /// A lower sphere and the plate.
     LowerPlate,
+    /// The tracer and the plate.
     TracerPlate,
+    /// A lower sphere and the side wall.
     LowerWall,
+    /// The tracer and the side wall.
     TracerWall,
+    /// The tracer and the virtual floor.
     TracerFloor,
 }
 
@@ -64,6 +71,7 @@ pub struct PairParams {
 /// Contact parameters for every pair kind of a scene.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactTable {
+    /// Normal-force setting the coefficients were derived for.
     pub setting: NormalForceSetting,
     /// Collision time t_c (s).
     pub collision_time: f64,

@@ -26,11 +26,17 @@ pub enum SimError {
          or check the contact parameters"
     )]
     Runaway {
+        /// Step at which it was seen.
         step: u64,
+        /// Time of that step (s).
         time: f64,
+        /// Particle index (scene order).
         particle: usize,
+        /// "lower" or "tracer".
         species: &'static str,
+        /// Its speed (m/s).
         speed: f64,
+        /// The bound it broke (m/s).
         limit: f64,
     },
     /// Two bodies overlap by more than the physical bound.
@@ -40,12 +46,19 @@ pub enum SimError {
          or the time step too large"
     )]
     Overlap {
+        /// Step at which it was seen.
         step: u64,
+        /// Time of that step (s).
         time: f64,
+        /// Particle index (scene order).
         particle: usize,
+        /// "lower" or "tracer".
         species: &'static str,
+        /// What it overlaps.
         with: String,
+        /// Overlap / its radius.
         ratio: f64,
+        /// The bound it broke.
         limit: f64,
     },
 }

@@ -16,13 +16,21 @@ pub struct Scene {
     pub seed: u64,
     /// Gravitational acceleration g along -z (m/s^2).
     pub gravity: f64,
+    /// The cell.
     pub geometry: Geometry,
+    /// The plate's motion.
     pub drive: Drive,
+    /// Sizes and densities.
     pub species: SpeciesTable,
+    /// The lower layer's start and mobility.
     pub lower_layer: LowerLayer,
+    /// The contact model and per-pair parameters.
     pub contact: ContactSpec,
+    /// The tracer-only floor.
     pub virtual_floor: VirtualFloor,
+    /// Time step and phases.
     pub time: TimeSpec,
+    /// The camera.
     pub sampling: Sampling,
 }
 
@@ -68,8 +76,10 @@ pub struct Drive {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Frame {
+    /// The lab's rest frame: plate, wall and floor move.
     #[default]
     Lab,
+    /// The plate's rest frame: walls static, gravity modulated.
     Plate,
 }
 
@@ -112,6 +122,7 @@ impl Species {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LowerLayer {
+    /// The initial arrangement.
     pub arrangement: Arrangement,
     /// A frozen layer moves rigidly with the plate (kinematic) and is never integrated.
     #[serde(default)]
@@ -218,6 +229,7 @@ pub struct PairSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VirtualFloor {
+    /// Whether the floor exists.
     pub enabled: bool,
     /// The tracer touches the floor when its centre is less than `height_factor` d_tracer above
     /// the plate: the plane sits at z_p + (height_factor - 1/2) d_tracer. Paper: 0.93.
@@ -253,8 +265,10 @@ pub struct TimeSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Integrator {
+    /// Plain velocity Verlet, the force evaluated at the step.
     #[default]
     VelocityVerlet,
+    /// Discrete-exact coefficients, contact ends resolved within the step.
     OnsetResolved,
 }
 

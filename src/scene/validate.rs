@@ -7,17 +7,41 @@ use crate::contact::ContactTable;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SceneError {
     #[error("cannot read scene file {path}: {message}")]
-    Io { path: String, message: String },
+    /// The file could not be read.
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
     #[error("{origin}: {message}")]
-    Parse { origin: String, message: String },
+    /// The TOML is malformed or has unknown or missing keys.
+    Parse {
+        /// File or preset name.
+        origin: String,
+        /// The parser's message, with line and column.
+        message: String,
+    },
     #[error(
         "no preset or file named '{name}'; presets are: {}; or give the path of a TOML scene \
          file (`bilayer scene show s46 > my.toml` writes one to start from)",
         presets.join(", ")
     )]
-    UnknownScene { name: String, presets: Vec<String> },
+    /// Neither a preset nor an existing file.
+    UnknownScene {
+        /// What was asked for.
+        name: String,
+        /// The presets that exist.
+        presets: Vec<String>,
+    },
     #[error("scene field `{field}`: {message}")]
-    Invalid { field: String, message: String },
+    /// A field's value is impossible or unsupported.
+    Invalid {
+        /// The field's path, e.g. `contact.lower_lower.restitution`.
+        field: String,
+        /// What is wrong and what to do.
+        message: String,
+    },
 }
 
 fn invalid(field: &str, message: impl Into<String>) -> SceneError {
