@@ -15,16 +15,7 @@ fn scene_with(
     let mut scene = presets::load("s46").unwrap();
     scene.contact.normal_force = setting;
     for kind in PairKind::ALL {
-        let pair = match kind {
-            PairKind::LowerLower => &mut scene.contact.lower_lower,
-            PairKind::LowerTracer => &mut scene.contact.lower_tracer,
-            PairKind::LowerPlate => &mut scene.contact.lower_plate,
-            PairKind::TracerPlate => &mut scene.contact.tracer_plate,
-            PairKind::LowerWall => &mut scene.contact.lower_wall,
-            PairKind::TracerWall => &mut scene.contact.tracer_wall,
-            PairKind::TracerFloor => &mut scene.contact.tracer_floor,
-        };
-        pair.restitution = e;
+        scene.contact.pair_mut(kind).restitution = e;
     }
     scene.time.steps_per_collision = Some(steps_per_collision);
     scene.time.integrator = integrator;

@@ -26,16 +26,7 @@ fn quiet_box(e: f64, mu: f64) -> Scene {
 }
 
 fn set_pair(scene: &mut Scene, kind: PairKind, e: f64, mu: f64) {
-    let c = &mut scene.contact;
-    let pair = match kind {
-        PairKind::LowerLower => &mut c.lower_lower,
-        PairKind::LowerTracer => &mut c.lower_tracer,
-        PairKind::LowerPlate => &mut c.lower_plate,
-        PairKind::TracerPlate => &mut c.tracer_plate,
-        PairKind::LowerWall => &mut c.lower_wall,
-        PairKind::TracerWall => &mut c.tracer_wall,
-        PairKind::TracerFloor => &mut c.tracer_floor,
-    };
+    let pair = scene.contact.pair_mut(kind);
     pair.restitution = e;
     pair.friction = mu;
 }

@@ -154,6 +154,19 @@ pub fn compute<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     wall_contacts::<N, T, B>(p, walls, params, boundary, plate, dt, diag);
 }
 
+/// Unit normal (from j to i) and overlap (m) of spheres at separation `d` (m) whose radii sum
+/// to `contact` (m), if they are within `lookahead` (m) of touching.
+#[inline(always)]
+fn sphere_overlap(d: V3, contact: f64, lookahead: f64) -> Option<(V3, f64)> {
+    let dist2 = dot(d, d);
+    let reach = contact + lookahead;
+    if dist2 >= reach * reach {
+        return None;
+    }
+    let dist = dist2.sqrt();
+    Some((scale(d, 1.0 / dist), contact - dist))
+}
+
 #[inline(always)]
 fn check_overlap(diag: &mut Diagnostics, delta: f64, radius: f64, i: usize, other: Option<usize>) {
     if delta <= 0.0 {
@@ -183,15 +196,10 @@ fn mobile_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary>(
         let (i, j) = (i as usize, j as usize);
         let d = boundary.separation(sub(p.pos[i], p.pos[j]));
         let (ri, rj) = (p.radius[i], p.radius[j]);
-        let dist2 = dot(d, d);
-        let reach = ri + rj + lookahead;
-        if dist2 >= reach * reach {
+        let Some((n, delta)) = sphere_overlap(d, ri + rj, lookahead) else {
             *xi = [0.0; 3];
             continue;
-        }
-        let dist = dist2.sqrt();
-        let n = scale(d, 1.0 / dist);
-        let delta = ri + rj - dist;
+        };
         check_overlap(diag, delta, ri.min(rj), i, Some(j));
         let mut v_rel = sub(p.vel[i], p.vel[j]);
         let (ai, aj) = (ri - 0.5 * delta, rj - 0.5 * delta);
@@ -228,15 +236,10 @@ fn frozen_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary>(
         d[2] -= plate.z;
         let d = boundary.separation(d);
         let (ri, rj) = (p.radius[i], p.radius[j]);
-        let dist2 = dot(d, d);
-        let reach = ri + rj + lookahead;
-        if dist2 >= reach * reach {
+        let Some((n, delta)) = sphere_overlap(d, ri + rj, lookahead) else {
             *xi = [0.0; 3];
             continue;
-        }
-        let dist = dist2.sqrt();
-        let n = scale(d, 1.0 / dist);
-        let delta = ri + rj - dist;
+        };
         check_overlap(diag, delta, ri.min(rj), i, Some(j));
         let ai = ri - 0.5 * delta;
         let mut v_rel = sub(p.vel[i], [0.0, 0.0, plate.vz]);
