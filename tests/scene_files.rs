@@ -1,6 +1,6 @@
 //! Presets load, validate and place their spheres; bad scenes are refused naming the field.
 
-use bilayer::scene::{placement, presets};
+use bilayer::scene::{placement, presets, Scene};
 
 #[test]
 fn every_preset_loads_and_places_without_overlap() {
@@ -21,4 +21,104 @@ fn every_preset_loads_and_places_without_overlap() {
             }
         }
     }
+}
+
+/// The s46 preset's TOML with one line replaced.
+fn s46_with(from: &str, to: &str) -> String {
+    let text = presets::text("s46").unwrap();
+    assert!(text.contains(from), "preset has no line {from}");
+    text.replacen(from, to, 1)
+}
+
+/// The error message of a scene text that must be refused.
+fn refusal(text: &str) -> String {
+    match Scene::from_toml_str(text, "test.toml") {
+        Ok(_) => panic!("scene was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn bad_scenes_are_refused_naming_the_field() {
+    let cases = [
+        (
+            "lower_lower = { restitution = 0.3",
+            "lower_lower = { restitution = 1.3",
+            "contact.lower_lower.restitution",
+        ),
+        (
+            "lower_lower = { restitution = 0.3",
+            "lower_lower = { restitution = 0.0",
+            "(0, 1]",
+        ),
+        (
+            "diameter = 0.0032",
+            "diameter = -0.0032",
+            "species.lower.diameter",
+        ),
+        (
+            "density = 1410.0",
+            "density = 0.0",
+            "species.tracer.density",
+        ),
+        ("count = 46", "count = 60", "at most 57 fit by area"),
+        (
+            "diameter = 0.00476",
+            "diameter = 0.03",
+            "does not fit in a cell",
+        ),
+        (
+            "steps_per_collision = 25.0",
+            "steps_per_collision = 1.0",
+            "largest allowed dt",
+        ),
+        (
+            "lower_lower = { restitution = 0.3",
+            "lower_lower = { restitution = 0.1",
+            "exp(-2)",
+        ),
+        (
+            "fps = 955.0",
+            "fps = 955.0\nframerate = 1000.0",
+            "unknown field `framerate`",
+        ),
+        ("radius = 0.0127", "radius = \"big\"", "geometry"),
+        ("sample = 30.0", "sample = 0.0", "time.sample"),
+    ];
+    for (from, to, expected) in cases {
+        let message = refusal(&s46_with(from, to));
+        assert!(
+            message.contains(expected),
+            "{to}: message {message:?} lacks {expected:?}"
+        );
+    }
+}
+
+#[test]
+fn a_time_step_beyond_the_stability_limit_names_the_largest_allowed() {
+    let message = refusal(&s46_with(
+        "steps_per_collision = 25.0",
+        "steps_per_collision = 1.5",
+    ));
+    assert!(
+        message.contains("stability limit") && message.contains("steps_per_collision >="),
+        "{message}"
+    );
+}
+
+#[test]
+fn an_unknown_scene_lists_the_presets() {
+    let message = Scene::load("s64").unwrap_err().to_string();
+    for name in presets::NAMES {
+        assert!(message.contains(name), "{message}");
+    }
+}
+
+#[test]
+fn a_malformed_file_names_the_line() {
+    let message = refusal("name = \"x\"\nseed = [\n");
+    assert!(
+        message.contains("test.toml") && message.contains("line"),
+        "{message}"
+    );
 }

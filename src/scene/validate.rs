@@ -123,7 +123,8 @@ impl Scene {
                         "lower_layer.arrangement.count",
                         format!(
                             "{count} spheres of diameter {d_lower} m cover {:.3} of the cell, more \
-                             than a hexagonal monolayer can ({HEX_PACKING:.3}); at most {max} fit",
+                             than a hexagonal monolayer can ({HEX_PACKING:.3}); at most {max} fit by area \
+                             (the wall allows fewer in one layer)",
                             lower_area / cell_area
                         ),
                     ));
