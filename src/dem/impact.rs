@@ -4,7 +4,7 @@
 
 use super::boundary::Boundary;
 use super::engine::{Engine, SimError};
-use super::vec3::{add, cross, dot, norm2, scale, sub, V3};
+use super::vec3::{add, axpy, cross, dot, norm2, scale, sub, V3};
 use super::{dispatch, Domain, EngineVisitor};
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::contact::normal::NormalLaw;
@@ -53,9 +53,12 @@ struct Layout {
     placement: Placement,
 }
 
+/// Gap between the bodies at the start, as a fraction of sphere 1's radius.
+const APPROACH_GAP: f64 = 0.02;
+
 /// Places the two bodies a small gap apart along the normal of the pair's contact.
 fn layout(scene: &Scene, setup: &ImpactSetup, radius: f64) -> Layout {
-    let gap = 0.02 * setup.radius1;
+    let gap = APPROACH_GAP * setup.radius1;
     let z_mid = 0.5 * radius; // well clear of plate and floor for sphere pairs
     match setup.kind {
         PairKind::LowerLower | PairKind::LowerTracer => {
@@ -151,6 +154,12 @@ fn impact<N: NormalLaw, T: TangentialLaw, B: Boundary>(
         -vn * n[1] + vt * tangent[1],
         -vn * n[2] + vt * tangent[2],
     ];
+    // Set sphere 1 back by its tangential drift over the approach, so that it touches sphere 2
+    // along n (a flat wall does not care where it is touched).
+    if lay.two.is_some() {
+        let drift = APPROACH_GAP * setup.radius1 / vn * vt;
+        axpy(&mut engine.particles.pos[lay.one], -drift, tangent);
+    }
     let r2 = setup.radius2.unwrap_or(0.0);
     // Contact-point velocity of sphere 1 relative to body 2: v1 - v2 - (r1 w1 + r2 w2) x n.
     let contact_velocity = |e: &Engine<N, T, B>| -> V3 {
