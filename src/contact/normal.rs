@@ -92,13 +92,19 @@ impl<C: Clipping> NormalLaw for AtStep<C> {
 ///    the overlap at the steps is the exact damped oscillation (no O(dt) damping lag, no
 ///    O(dt^2) frequency shift).
 /// 2. The force averaged over the kick window [t - dt/2, t + dt/2] of the step when the
-///    contact starts or ends inside it (below), and, clipped, when the force vanishes inside
-///    it ([`Clipping::clip_in_window`]). Within the window the overlap is taken as
-/// linear in time, delta(t + tau) = delta + delta_dot tau; it is zero at s = delta / |delta_dot|
-/// before (approach) or after (separation) the step, s < 0 when the surfaces are still (or
-/// already) apart at the step. When s < dt/2 the contact fills only u = s + dt/2 of the
-/// window (nothing if u <= 0), and the exact impulses of the linear overlap are
-///   spring:  k_n |delta_dot| u^2 / 2,    dashpot:  gamma_n delta_dot u,
+///    contact starts or ends inside it, and, clipped, when the force vanishes inside it
+///    ([`Clipping::clip_in_window`]).
+///
+/// Within the window the overlap is taken as linear in time, delta(t + tau) = delta +
+/// delta_dot tau; it is zero at s = delta / |delta_dot| before (approach) or after
+/// (separation) the step, s < 0 when the surfaces are still (or already) apart at the step.
+/// When s < dt/2 the contact fills only u = s + dt/2 of the window (nothing if u <= 0), and the
+/// exact impulses of the linear overlap are
+///
+/// ```text
+/// spring:  k_n |delta_dot| u^2 / 2,    dashpot:  gamma_n delta_dot u,
+/// ```
+///
 /// so the force applied for the step is their sum / dt. At s = dt/2 this equals the plain
 /// force, so the law is continuous; away from the contact's ends it *is* the plain force.
 #[derive(Debug, Clone, Copy)]

@@ -2,23 +2,27 @@
 //!
 //! With history xi (m), the tangential displacement accumulated over the contact, and v_t the
 //! tangential velocity of the contact point of body 1 relative to body 2 (m/s):
-//!   xi <- R(xi) + v_t dt         (R: onto the current tangent plane, length kept)
-//!   F_s = -k_t xi                (the elastic part)
+//!
+//! ```text
+//! xi <- R(xi) + v_t dt         (R: onto the current tangent plane, length kept)
+//! F_s = -k_t xi                (the elastic part)
+//! ```
+//!
 //! and the Coulomb test in one of two forms ([`crate::scene::CoulombTest`]):
 //!
 //! * [`ElasticPart`], the test both external codes make (LIGGGHTS 3.8
 //!   `tangential_model_history.h`, YADE `Law2_ScGeom_ViscElPhys_Basic`): the elastic part alone
-//!   is compared with mu |F_n|.
-//!     sliding, |F_s| > mu |F_n|:  F_t = mu |F_n| F_s / |F_s|,  xi <- -F_t / k_t  (no dashpot)
-//!     sticking:                   F_t = F_s - gamma_t v_t   (the dashpot may exceed mu |F_n|)
+//!   is compared with mu |F_n|:
+//!   sliding (|F_s| > mu |F_n|): F_t = mu |F_n| F_s / |F_s| and xi <- -F_t / k_t (no dashpot);
+//!   sticking: F_t = F_s - gamma_t v_t (the dashpot may exceed mu |F_n|).
 //!   At the start of a fast oblique impact the spring is still short while the dashpot
 //!   already pulls with gamma_t v_t, so the tangential impulse exceeds Coulomb's mu times the
 //!   normal one (by ~20% for s46's plate at v_t = 1 m/s, v_n = 0.1 m/s, mu = 0.3), in every
 //!   code using this test, once dt resolves that sticking phase (~0.4 us there; at a coarser
 //!   dt the first step already slides): the excess converges to a finite value as dt -> 0.
-//! * [`TotalForce`], strict Coulomb: the whole force is capped,
-//!     F = F_s - gamma_t v_t;  if |F| > mu |F_n|: F <- mu |F_n| F / |F|,
-//!     xi <- -(F + gamma_t v_t) / k_t  (the history rewound so spring + dashpot give F).
+//! * [`TotalForce`], strict Coulomb: the whole force F = F_s - gamma_t v_t is capped; if
+//!   |F| > mu |F_n|, F <- mu |F_n| F / |F| and xi <- -(F + gamma_t v_t) / k_t (the history
+//!   rewound so spring + dashpot give F).
 //!
 //! LIGGGHTS projects the history onto the tangent plane (it shrinks as the normal turns), YADE
 //! rotates it; bilayer rotates, keeping its length. With mu = 0 everywhere the engine uses

@@ -43,7 +43,10 @@ pub fn kick(
         v[1] += a * f[1];
         v[2] += a * f[2] + g;
         let v2 = norm2(*v);
-        runaway |= !(v2 < limit);
+        // Written so that a NaN speed counts as a runaway.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let outside = !(v2 < limit);
+        runaway |= outside;
         max_speed2 = max_speed2.max(v2);
     }
     if rotate {
@@ -74,5 +77,6 @@ pub fn drift<B: Boundary>(p: &mut Particles, dt: f64, boundary: &B) {
 /// The first mobile particle whose speed is NaN or not below `v_max` (m/s).
 pub fn runaway_particle(p: &Particles, v_max: f64) -> Option<usize> {
     let limit = v_max * v_max;
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN speed is a runaway
     p.mobile().find(|&i| !(norm2(p.vel[i]) < limit))
 }

@@ -188,7 +188,7 @@ impl Scene {
         match self.geometry {
             Geometry::Periodic { lx, ly } => {
                 let (want_x, want_y) = (nx as f64 * spacing, ny as f64 * row);
-                if ny % 2 != 0 {
+                if !ny.is_multiple_of(2) {
                     return Err(invalid(
                         "lower_layer.arrangement.ny",
                         "a periodic hexagonal lattice needs an even number of rows",
