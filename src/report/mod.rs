@@ -4,7 +4,7 @@
 //! The pipeline: [`load`] each directory -> [`group`] results by scene -> per scene the
 //! [`tables`] of each code, the [`comparison`] of codes, the [`figures`] (hand-written [`svg`])
 //! and the provenance with the committed [`inputs`] -> a [`document`] of blocks ->
-//! [`markdown`] and [`html`] -> [`write`].
+//! [`markdown`] and [`html`] -> [`mod@write`].
 
 pub mod build;
 pub mod comparison;
