@@ -447,6 +447,15 @@ fn a_directory_without_summary_json_is_named_with_what_to_do() {
 }
 
 #[test]
+fn a_directory_that_does_not_exist_is_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let missing = tmp.path().join("no-such-run");
+    let msg = ResultDir::load(&missing).unwrap_err().to_string();
+    let expected = format!("{}: no such directory", missing.display());
+    assert!(msg.starts_with(&expected), "{msg}");
+}
+
+#[test]
 fn a_malformed_run_json_is_named_with_what_to_do() {
     let tmp = tempfile::tempdir().unwrap();
     write_result(tmp.path(), &scene(), "native", &summary(&CUTS, 0.0, true));

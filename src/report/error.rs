@@ -12,6 +12,12 @@ run `bilayer run` into the directory again";
 /// A failure to read the result directories or to write the report.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
+    /// A result directory given on the command line does not exist.
+    #[error("{}: no such directory; give the --out directory of a `bilayer run`", path.display())]
+    NoDirectory {
+        /// The path as given.
+        path: PathBuf,
+    },
     /// A result directory lacks one of its files.
     #[error("{}: missing; {NOT_A_RUN}", path.display())]
     Missing {

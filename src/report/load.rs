@@ -66,6 +66,11 @@ pub struct ResultDir {
 impl ResultDir {
     /// Reads `summary.json`, `run.json` and `scene.toml` from `dir`.
     pub fn load(dir: &Path) -> Result<ResultDir, ReportError> {
+        if !dir.is_dir() {
+            return Err(ReportError::NoDirectory {
+                path: dir.to_path_buf(),
+            });
+        }
         let summary_path = dir.join("summary.json");
         let summary = serde_json::from_str(&read(&summary_path)?)
             .map_err(|e| malformed(&summary_path, "statistics summary", e.to_string()))?;
