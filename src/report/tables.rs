@@ -158,7 +158,7 @@ pub fn provenance_table(result: &ResultDir) -> Table {
     let scene_check = if result.scene_matches_record() {
         "matches scene.toml"
     } else {
-        "differs from scene.toml's hash: scene.toml was changed after the run"
+        "differs from scene.toml as read now: the file was edited, or the scene format changed since the run"
     };
     let rows = [
         ("directory", format!("{}", result.path.display())),
