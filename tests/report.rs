@@ -493,3 +493,16 @@ fn snapshot_of_the_markdown_tables() {
     let tables = &md[md.find("### Statistics per code").unwrap()..md.find("### Figures").unwrap()];
     insta::assert_snapshot!("report_tables_md", tables);
 }
+
+#[test]
+fn a_scene_toml_edited_after_the_run_is_flagged_in_the_provenance() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut edited = scene();
+    write_result(tmp.path(), &edited, "native", &summary(&CUTS, 0.0, true));
+    edited.gravity = 9.80;
+    std::fs::write(tmp.path().join("scene.toml"), edited.to_toml_string()).unwrap();
+    let result = ResultDir::load(tmp.path()).unwrap();
+    assert!(!result.scene_matches_record());
+    let md = bilayer::report::markdown::render(&build(&[result], tmp.path()).blocks);
+    assert!(md.contains("differs from scene.toml as read now"), "{md}");
+}
