@@ -122,3 +122,19 @@ fn a_malformed_file_names_the_line() {
         "{message}"
     );
 }
+
+/// Runs of a deterministic lattice still start differently: the tracer's position is drawn
+/// per run (run 0 keeps it above the centre, as the committed decks show).
+#[test]
+fn ensemble_members_of_a_lattice_scene_start_differently() {
+    let scene = presets::load("ph").unwrap();
+    let starts: Vec<_> = (0..4).map(|k| placement::place(&scene, k)).collect();
+    for a in 0..4 {
+        for b in 0..a {
+            assert_ne!(
+                starts[a].positions, starts[b].positions,
+                "runs {a} and {b} start alike"
+            );
+        }
+    }
+}

@@ -37,7 +37,8 @@ pub fn rng_for_run(seed: u64, run: u64) -> ChaCha8Rng {
     rng
 }
 
-/// Places the lower layer and the tracer for ensemble member `run`.
+/// Places the lower layer and the tracer for ensemble member `run` (the tracer above the cell
+/// centre in run 0, above a random point of the cell in the others).
 pub fn place(scene: &Scene, run: u64) -> Placement {
     let mut rng = rng_for_run(scene.seed, run);
     let plate_z0 = scene.drive.amplitude(scene.gravity) * scene.drive.phase.sin();
@@ -51,9 +52,12 @@ pub fn place(scene: &Scene, run: u64) -> Placement {
         .iter()
         .map(|p| p[2] + r_low)
         .fold(plate_z0, f64::max);
-    let (cx, cy) = match scene.geometry {
-        Geometry::Circular { .. } => (0.0, 0.0),
-        Geometry::Periodic { lx, ly } => (0.5 * lx + 0.25 * r_low, 0.5 * ly + 0.25 * r_low),
+    // Run 0 starts the tracer above the cell's centre; every other run above a random point,
+    // so that runs of a deterministic (hexagonal) layer are independent too.
+    let (cx, cy) = match (run, &scene.geometry) {
+        (0, Geometry::Circular { .. }) => (0.0, 0.0),
+        (0, Geometry::Periodic { lx, ly }) => (0.5 * lx + 0.25 * r_low, 0.5 * ly + 0.25 * r_low),
+        _ => random_horizontal(scene, r_tr * (1.0 + GAP), &mut rng),
     };
     let n_lower = positions.len();
     positions.push([cx, cy, top + r_tr * (1.0 + GAP)]);
