@@ -4,8 +4,10 @@
 //! Wall time is measured around the step loop only; the first run of a binary also pays for
 //! page faults, so each figure is the median of `repeats` runs.
 
+use crate::codes::{liggghts, yade};
 use crate::dem;
-use crate::scene::{Frame, Scene};
+use crate::ensemble::{self, Code, EnsembleError};
+use crate::scene::{placement, Frame, Scene};
 use crate::trajectory::{Frame as TrajFrame, TrajectoryHeader};
 use serde::Serialize;
 
@@ -60,17 +62,136 @@ pub fn native(
     walls.sort_by(f64::total_cmp);
     let wall = walls[walls.len() / 2];
     let run = last.expect("at least one repeat");
-    let simulated = run.steps as f64 * timed.dt();
-    Ok(BenchRow {
-        code: "native".into(),
+    debug_assert_eq!(run.mobile, mobile_count(&timed));
+    Ok(row(
+        "native",
+        case,
+        run.specialisation,
+        &timed,
+        run.steps,
+        wall,
+    ))
+}
+
+/// Mobile (integrated) particles of a scene: the lower layer unless frozen, plus the tracer.
+pub fn mobile_count(scene: &Scene) -> usize {
+    1 + if scene.lower_layer.frozen {
+        0
+    } else {
+        scene.lower_count()
+    }
+}
+
+/// A row from a measured wall time `wall` (s) over `steps` steps of `scene`'s dt.
+fn row(code: &str, case: &str, detail: String, scene: &Scene, steps: u64, wall: f64) -> BenchRow {
+    let mobile = mobile_count(scene);
+    BenchRow {
+        code: code.into(),
         case: case.into(),
-        detail: run.specialisation,
-        mobile: run.mobile,
-        steps: run.steps,
-        dt: timed.dt(),
+        detail,
+        mobile,
+        steps,
+        dt: scene.dt(),
         wall_seconds: wall,
-        ns_per_particle_step: wall * 1e9 / (run.steps as f64 * run.mobile as f64),
-        wall_per_simulated_second: wall / simulated,
+        ns_per_particle_step: wall * 1e9 / (steps as f64 * mobile as f64),
+        wall_per_simulated_second: wall / (steps as f64 * scene.dt()),
+    }
+}
+
+/// Times LIGGGHTS on `scene` for `seconds` simulated seconds (its own loop time, start-up
+/// excluded), single process.
+pub fn liggghts(
+    scene: &Scene,
+    case: &str,
+    seconds: f64,
+) -> Result<BenchRow, liggghts::LiggghtsError> {
+    let timed = timing_scene(scene, seconds);
+    let mut sink = |_: &TrajectoryHeader, _: &TrajFrame| {};
+    let run = liggghts::run_scene(
+        &timed,
+        &placement::place(&timed, 0),
+        &liggghts::RunOptions::default(),
+        &mut sink,
+    )?;
+    let detail = format!("LIGGGHTS {}", run.version.as_deref().unwrap_or("?"));
+    Ok(row(
+        "liggghts",
+        case,
+        detail,
+        &timed,
+        run.steps(),
+        run.loop_seconds(),
+    ))
+}
+
+/// Times YADE on `scene` for `seconds` simulated seconds (its own wall time from building the
+/// scene to the last frame, interpreter start-up excluded), one thread.
+pub fn yade(scene: &Scene, case: &str, seconds: f64) -> Result<BenchRow, yade::YadeError> {
+    let timed = timing_scene(scene, seconds);
+    let mut sink = |_: &TrajectoryHeader, _: &TrajFrame| {};
+    let opts = yade::RunOptions {
+        binary: None,
+        time_limit: std::time::Duration::from_secs(3600),
+        keep_dir: false,
+    };
+    let run = yade::run_scene(&timed, &placement::place(&timed, 0), &opts, &mut sink)?;
+    let detail = format!("YADE {}", run.version.as_deref().unwrap_or("?"));
+    Ok(row(
+        "yade",
+        case,
+        detail,
+        &timed,
+        run.total_steps,
+        run.total_wall_seconds,
+    ))
+}
+
+/// Cost ratio of the native row to another code's row of the same case: native wall per
+/// simulated second / the other's (below 1: native is faster).
+pub fn ratio(native: &BenchRow, other: &BenchRow) -> f64 {
+    native.wall_per_simulated_second / other.wall_per_simulated_second
+}
+
+/// Ensemble throughput: `runs` native runs of `seconds` simulated seconds each on the global
+/// thread pool, against one run alone.
+#[derive(Debug, Clone, Serialize)]
+pub struct Throughput {
+    /// Worker threads of the pool.
+    pub threads: usize,
+    /// Runs in the ensemble.
+    pub runs: u64,
+    /// Wall time of one run alone (s).
+    pub single_wall_seconds: f64,
+    /// Wall time of the whole ensemble (s).
+    pub ensemble_wall_seconds: f64,
+    /// Simulated seconds per wall second of the ensemble (all runs together).
+    pub simulated_per_wall_second: f64,
+    /// single * runs / ensemble: the speed-up over running the runs one after another.
+    pub speedup: f64,
+}
+
+/// Measures the ensemble throughput of the native engine on `scene`.
+pub fn ensemble_throughput(
+    scene: &Scene,
+    seconds: f64,
+    runs: u64,
+) -> Result<Throughput, EnsembleError> {
+    let timed = timing_scene(scene, seconds);
+    let wall_of = |k: u64| -> Result<f64, EnsembleError> {
+        let start = std::time::Instant::now();
+        ensemble::run(&timed, Code::Native, k, &|_| {}, None)?;
+        Ok(start.elapsed().as_secs_f64())
+    };
+    let single = wall_of(1)?;
+    let all = wall_of(runs)?;
+    let simulated = runs as f64 * dem::total_steps(&timed) as f64 * timed.dt();
+    Ok(Throughput {
+        threads: rayon::current_num_threads(),
+        runs,
+        single_wall_seconds: single,
+        ensemble_wall_seconds: all,
+        simulated_per_wall_second: simulated / all,
+        speedup: single * runs as f64 / all,
     })
 }
 

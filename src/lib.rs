@@ -12,4 +12,5 @@ pub mod ensemble;
 pub mod output;
 pub mod scene;
 pub mod stats;
+pub mod tradeoff;
 pub mod trajectory;

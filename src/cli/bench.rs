@@ -1,40 +1,90 @@
-//! `bilayer bench`: the cost of each code on the same scene and dt.
+//! `bilayer bench`: the cost of each code on the same scene and dt, the native/other ratios,
+//! the saving of each specialisation and the ensemble throughput.
 
 use bilayer::bench::{self, BenchRow};
 use bilayer::scene::Scene;
 use std::path::Path;
 
-pub fn run(
-    scene: &str,
-    codes: &[String],
-    seconds: f64,
-    repeats: usize,
-    variants: bool,
-    out: Option<&Path>,
-) -> anyhow::Result<()> {
-    let scene = Scene::load(scene)?;
-    let cases = if variants {
+/// What `bilayer bench` measures.
+pub struct BenchArgs<'a> {
+    pub scene: &'a str,
+    pub codes: &'a [String],
+    pub seconds: f64,
+    pub repeats: usize,
+    pub variants: bool,
+    pub throughput_runs: u64,
+    pub out: Option<&'a Path>,
+}
+
+pub fn run(args: BenchArgs) -> anyhow::Result<()> {
+    let scene = Scene::load(args.scene)?;
+    let cases = if args.variants {
         bench::specialisation_variants(&scene)
     } else {
         vec![(scene.name.clone(), scene.clone())]
     };
     let mut rows: Vec<BenchRow> = Vec::new();
-    for code in codes {
+    for code in args.codes {
+        let s = args.seconds;
         match code.as_str() {
             "native" => {
-                for (case, s) in &cases {
-                    eprintln!("timing native {case} for {seconds} simulated s x {repeats} ...");
-                    rows.push(bench::native(s, case, seconds, repeats)?);
+                for (case, variant) in &cases {
+                    eprintln!(
+                        "timing native {case} for {s} simulated s x {} ...",
+                        args.repeats
+                    );
+                    rows.push(bench::native(variant, case, s, args.repeats)?);
                 }
+            }
+            "liggghts" => {
+                eprintln!("timing LIGGGHTS {} for {s} simulated s ...", scene.name);
+                rows.push(bench::liggghts(&scene, &scene.name, s)?);
+            }
+            "yade" => {
+                eprintln!("timing YADE {} for {s} simulated s ...", scene.name);
+                rows.push(bench::yade(&scene, &scene.name, s)?);
             }
             other => anyhow::bail!("unknown code '{other}' in --codes; use native, liggghts, yade"),
         }
     }
     print!("{}", bench::table(&rows));
-    if let Some(dir) = out {
+    print_ratios(&rows, &scene.name);
+    if args.throughput_runs > 0 {
+        eprintln!(
+            "timing an ensemble of {} native runs ...",
+            args.throughput_runs
+        );
+        let t = bench::ensemble_throughput(&scene, args.seconds, args.throughput_runs)?;
+        println!(
+            "ensemble: {} runs on {} threads: {:.3} wall s (one run alone {:.3} s), {:.2} simulated s per wall s, speed-up {:.2}",
+            t.runs, t.threads, t.ensemble_wall_seconds, t.single_wall_seconds,
+            t.simulated_per_wall_second, t.speedup
+        );
+        if let Some(dir) = args.out {
+            bilayer::output::write_json(&dir.join("throughput.json"), &t)?;
+        }
+    }
+    if let Some(dir) = args.out {
         bilayer::output::write_json(&dir.join("bench.json"), &rows)?;
         bilayer::output::write_csv(&dir.join("bench.csv"), &rows)?;
-        eprintln!("wrote {}/bench.json and bench.csv", dir.display());
+        eprintln!("wrote bench.json and bench.csv in {}", dir.display());
     }
     Ok(())
+}
+
+/// Prints native / other code cost ratios for the unmodified scene `case`.
+fn print_ratios(rows: &[BenchRow], case: &str) {
+    let find = |code: &str| rows.iter().find(|r| r.code == code && r.case == case);
+    let Some(native) = find("native") else {
+        return;
+    };
+    for other in ["liggghts", "yade"] {
+        if let Some(o) = find(other) {
+            println!(
+                "native/{other} cost ratio (wall s per simulated s): {:.4} ({:.1}x faster)",
+                bench::ratio(native, o),
+                1.0 / bench::ratio(native, o)
+            );
+        }
+    }
 }

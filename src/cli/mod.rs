@@ -4,6 +4,7 @@ mod bench;
 mod emit;
 mod run;
 mod scene;
+mod tradeoff;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -55,10 +56,16 @@ enum Command {
         /// Also time the scene with each specialisation switched off.
         #[arg(long)]
         variants: bool,
+        /// Native runs of an ensemble timed for the throughput line (0: skip).
+        #[arg(long, default_value_t = 2)]
+        throughput_runs: u64,
         /// Directory for bench.csv and bench.json.
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Sweep time step, collision time and scheme; measure error and cost; write
+    /// tradeoff.csv and tradeoff.svg (error against cost, Pareto front marked).
+    Tradeoff(tradeoff::TradeoffArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -93,7 +100,17 @@ pub fn main() -> anyhow::Result<()> {
             seconds,
             repeats,
             variants,
+            throughput_runs,
             out,
-        } => bench::run(&scene, &codes, seconds, repeats, variants, out.as_deref()),
+        } => bench::run(bench::BenchArgs {
+            scene: &scene,
+            codes: &codes,
+            seconds,
+            repeats,
+            variants,
+            throughput_runs,
+            out: out.as_deref(),
+        }),
+        Command::Tradeoff(args) => tradeoff::run(args),
     }
 }

@@ -1,0 +1,133 @@
+//! `bilayer tradeoff`: the speed/accuracy sweep, written as tradeoff.csv and tradeoff.svg.
+
+use bilayer::ensemble::Code;
+use bilayer::scene::{Integrator, Scene};
+use bilayer::tradeoff::{self, plot::PlotPoint, SweepConfig, TradeoffPoint};
+use std::path::PathBuf;
+
+/// Options of `bilayer tradeoff` (durations in simulated seconds).
+#[derive(Debug, clap::Args)]
+pub struct TradeoffArgs {
+    /// Preset name or scene file.
+    #[arg(default_value = "s46")]
+    pub scene: String,
+    /// Output directory (default: out/<scene>-tradeoff).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// n of dt = t_c / n, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "5,10,15,25,50,100")]
+    pub steps_per_collision: Vec<f64>,
+    /// Collision times t_c (s), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1e-4,2e-5,5e-6")]
+    pub collision_times: Vec<f64>,
+    /// Impacts per pair at different onset phases.
+    #[arg(long, default_value_t = 4)]
+    pub phases: usize,
+    /// Simulated seconds of each native cost run.
+    #[arg(long, default_value_t = 0.1)]
+    pub cost_seconds: f64,
+    /// Settling time of each short ensemble (s).
+    #[arg(long, default_value_t = 0.3)]
+    pub ensemble_settle: f64,
+    /// Recorded time per run of each short ensemble (s); 0 skips the ensembles.
+    #[arg(long, default_value_t = 0.7)]
+    pub ensemble_sample: f64,
+    /// Runs per short ensemble.
+    #[arg(long, default_value_t = 2)]
+    pub ensemble_runs: u64,
+    /// External codes to sweep at the scene's t_c, comma-separated (liggghts, yade; "none").
+    #[arg(long, value_delimiter = ',', default_value = "liggghts,yade")]
+    pub codes: Vec<String>,
+    /// Simulated seconds of each external cost run.
+    #[arg(long, default_value_t = 0.05)]
+    pub external_cost_seconds: f64,
+}
+
+fn external_codes(names: &[String]) -> anyhow::Result<Vec<Code>> {
+    names
+        .iter()
+        .filter(|n| n.as_str() != "none")
+        .map(|n| match n.as_str() {
+            "liggghts" => Ok(Code::Liggghts),
+            "yade" => Ok(Code::Yade),
+            other => anyhow::bail!("unknown code '{other}' in --codes; use liggghts, yade or none"),
+        })
+        .collect()
+}
+
+pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
+    let scene = Scene::load(&args.scene)?;
+    let config = SweepConfig {
+        steps_per_collision: args.steps_per_collision.clone(),
+        collision_times: args.collision_times.clone(),
+        integrators: vec![Integrator::VelocityVerlet, Integrator::OnsetResolved],
+        phases: args.phases,
+        cost_seconds: args.cost_seconds,
+        ensemble_settle: args.ensemble_settle,
+        ensemble_sample: args.ensemble_sample,
+        ensemble_runs: args.ensemble_runs,
+        external: external_codes(&args.codes)?,
+        external_cost_seconds: args.external_cost_seconds,
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| format!("out/{}-tradeoff", scene.name).into());
+    std::fs::create_dir_all(&out)?;
+    let start = std::time::Instant::now();
+    let points = tradeoff::run(&scene, &config, &mut |msg| {
+        eprintln!("[{:7.1} s] {msg}", start.elapsed().as_secs_f64())
+    })?;
+    bilayer::output::write_csv(&out.join("tradeoff.csv"), &points)?;
+    let svg = tradeoff::error_cost_svg(
+        &format!("{}: restitution error against cost", scene.name),
+        "worst relative restitution error over pairs and onset phases",
+        &plot_points(&points),
+    );
+    bilayer::output::write_atomic(&out.join("tradeoff.svg"), svg.as_bytes())?;
+    print!("{}", pareto_table(&points));
+    eprintln!(
+        "wrote tradeoff.csv and tradeoff.svg in {} ({:.0} s)",
+        out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn plot_points(points: &[TradeoffPoint]) -> Vec<PlotPoint> {
+    points
+        .iter()
+        .filter_map(|p| {
+            Some(PlotPoint {
+                series: format!("{} {}", p.code, p.scheme),
+                cost: p.cost?,
+                error: p.restitution_worst?,
+                label: format!("n={} tc={:.0e}", p.steps_per_collision, p.collision_time),
+                pareto: p.pareto,
+            })
+        })
+        .collect()
+}
+
+fn pareto_table(points: &[TradeoffPoint]) -> String {
+    let mut out = format!(
+        "{:<9} {:<16} {:>8} {:>5} {:>10} {:>10} {:>10} {:>10} {:>7}\n",
+        "code", "scheme", "t_c s", "n", "dt s", "e worst", "e rms", "wall/sim", "pareto"
+    );
+    let show = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2e}"));
+    for p in points {
+        out.push_str(&format!(
+            "{:<9} {:<16} {:>8.1e} {:>5} {:>10.2e} {:>10} {:>10} {:>10} {:>7}\n",
+            p.code,
+            p.scheme,
+            p.collision_time,
+            p.steps_per_collision,
+            p.dt,
+            show(p.restitution_worst),
+            show(p.restitution_rms),
+            show(p.cost),
+            if p.pareto { "*" } else { "" }
+        ));
+    }
+    out
+}
