@@ -1,5 +1,6 @@
 //! One integration-test binary (links once); each module is one area of the suite.
 
+mod extremes;
 mod liggghts;
 mod native_impacts;
 mod native_physics;
@@ -7,4 +8,5 @@ mod native_runs;
 mod scene_files;
 mod stats;
 mod support;
+mod tradeoff;
 mod yade;

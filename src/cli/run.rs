@@ -80,12 +80,33 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     let ensemble = run_with_progress(&scene, &args, &out)?;
     let wall = start.elapsed().as_secs_f64();
     print!("{}", bilayer::stats::table(&ensemble.summary));
+    warn_of_large_overlaps(&ensemble);
     write_results(&scene, &ensemble, &out, wall)?;
     eprintln!(
         "wrote summary.json, stats.csv, pdf.csv, run.json, scene.toml in {}",
         out.display()
     );
     Ok(())
+}
+
+/// Overlap / radius beyond which `bilayer run` warns that the springs are too soft for a
+/// linear contact law to describe hard spheres (the blow-up bound is `dem::engine::OVERLAP_LIMIT`).
+const OVERLAP_WARNING: f64 = 0.02;
+
+fn warn_of_large_overlaps(ensemble: &Ensemble) {
+    let worst = ensemble
+        .runs
+        .iter()
+        .filter_map(|r| r.max_overlap_ratio.map(|o| (r.run, o)))
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    if let Some((run, ratio)) = worst.filter(|(_, o)| *o > OVERLAP_WARNING) {
+        eprintln!(
+            "warning: largest overlap {:.1}% of a radius (run {run}) exceeds {:.0}%: the springs \
+             are soft enough to change the physics; lower contact.collision_time",
+            100.0 * ratio,
+            100.0 * OVERLAP_WARNING
+        );
+    }
 }
 
 fn run_with_progress(scene: &Scene, args: &RunArgs, out: &Path) -> anyhow::Result<Ensemble> {

@@ -40,7 +40,7 @@ pub struct SweepConfig {
 
 impl Default for SweepConfig {
     /// The default sweep (a few minutes on s46): n in 5, 10, 15, 25, 50, 100; t_c in 1e-4,
-    /// 2e-5, 5e-6 s; both schemes; 4 phases; 0.1 s cost runs; 2 ensembles of 0.3 + 0.7 s;
+    /// 2e-5, 5e-6 s; both schemes; 4 phases; 0.1 s cost runs; 2 ensembles of 0.2 + 0.5 s;
     /// LIGGGHTS and YADE with 0.05 s cost runs.
     fn default() -> Self {
         SweepConfig {
@@ -49,8 +49,8 @@ impl Default for SweepConfig {
             integrators: vec![Integrator::VelocityVerlet, Integrator::OnsetResolved],
             phases: 4,
             cost_seconds: 0.1,
-            ensemble_settle: 0.3,
-            ensemble_sample: 0.7,
+            ensemble_settle: 0.2,
+            ensemble_sample: 0.5,
             ensemble_runs: 2,
             external: vec![Code::Liggghts, Code::Yade],
             external_cost_seconds: 0.05,
@@ -92,7 +92,8 @@ pub struct TradeoffPoint {
     pub cost: Option<f64>,
     /// Tracer flatness F = <v^4>/<v^2>^2 of camera velocities in the short ensemble.
     pub tracer_f: Option<f64>,
-    /// Its standard error (blocking).
+    /// Its standard error: from blocking when the run is long enough to quote it, else from
+    /// the scatter of the ensemble's runs (std / sqrt(K)); all `_err` columns alike.
     pub tracer_f_err: Option<f64>,
     /// Tracer <v^2> of camera velocities (m^2/s^2).
     pub tracer_v2: Option<f64>,
@@ -122,6 +123,9 @@ pub struct TradeoffPoint {
     pub lower_v2_rel_dev: Option<f64>,
     /// Its error.
     pub lower_v2_rel_dev_err: Option<f64>,
+    /// One-minute load average of the machine when the cost was measured (from
+    /// /proc/loadavg; None elsewhere): above the core count, wall times are inflated.
+    pub load_average: Option<f64>,
     /// On the Pareto front of (restitution_worst, cost) over all points.
     pub pareto: bool,
     /// Why a measurement is missing (refused scene, blow-up, code error), empty otherwise.
@@ -187,9 +191,16 @@ fn empty_point(code: &'static str, scheme: &'static str, tc: f64, n: f64) -> Tra
         tracer_v2_rel_dev_err: None,
         lower_v2_rel_dev: None,
         lower_v2_rel_dev_err: None,
+        load_average: None,
         pareto: false,
         note: String::new(),
     }
+}
+
+/// The one-minute load average, where /proc/loadavg exists.
+pub fn load_average() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/loadavg").ok()?;
+    text.split_whitespace().next()?.parse().ok()
 }
 
 fn note(point: &mut TradeoffPoint, what: &str, err: impl std::fmt::Display) {
@@ -279,6 +290,7 @@ fn native_point(
         Ok(e) => point.energy_error = Some(impacts::energy_error(&e)),
         Err(e) => note(&mut point, "elastic impact", e),
     }
+    point.load_average = load_average();
     match bench::native(&s, &s.name, config.cost_seconds, 1) {
         Ok(row) => point.cost = Some(row.wall_per_simulated_second),
         Err(e) => note(&mut point, "cost run", e),
@@ -304,9 +316,9 @@ fn short_ensemble(point: &mut TradeoffPoint, scene: &Scene, config: &SweepConfig
                     .group(VelocityKind::Camera, species, Cut::All)
                     .map(|g| GroupStat {
                         f: Some(g.flatness).filter(|f| f.is_finite()),
-                        f_err: g.errors.flatness_err,
+                        f_err: g.errors.flatness_err.or(g.seeds.flatness),
                         v2: Some(g.mean_v2).filter(|v| v.is_finite()),
-                        v2_err: g.errors.mean_v2_err,
+                        v2_err: g.errors.mean_v2_err.or(g.seeds.mean_v2),
                     })
                     .unwrap_or_default()
             };
@@ -382,6 +394,7 @@ fn external_point(scene: &Scene, config: &SweepConfig, code: Code, n: f64) -> Tr
     };
     point.dt = s.dt();
     let seconds = config.external_cost_seconds;
+    point.load_average = load_average();
     match code {
         Code::Liggghts => {
             // The LIGGGHTS harness always starts the contact mid-step: one phase suffices.

@@ -1,0 +1,465 @@
+//! Stability at the extremes: restitution 0 and 1, friction 0 and 10, dt at and past the
+//! stability limit, very stiff and very soft springs, no shaking and strong shaking, spheres
+//! starting overlapped or against the wall, 1e9 steps, and statistics over 1e10 samples.
+//! Each test either gets the physics right or is refused with an error that says why.
+
+use bilayer::contact::impact::ImpactSetup;
+use bilayer::contact::normal::{AtStep, Clipped, OnsetResolved};
+use bilayer::contact::tangential::CoulombHistory;
+use bilayer::contact::PairKind;
+use bilayer::dem::boundary::Circular;
+use bilayer::dem::impact::run_impact;
+use bilayer::dem::{self, Engine, SimError};
+use bilayer::ensemble::{self, Code};
+use bilayer::scene::placement::{self, Placement};
+use bilayer::scene::{presets, Integrator, NormalForceSetting, Scene};
+use bilayer::stats::moments::Moments;
+use bilayer::stats::NeumaierSum;
+use bilayer::trajectory::{Frame, TrajectoryHeader};
+
+/// s46 cut down to `seconds` of unrecorded running and two recorded frames.
+fn short_s46(seconds: f64) -> Scene {
+    let mut s = presets::load("s46").unwrap();
+    s.time.settle = seconds;
+    s.time.transient = 0.0;
+    s.time.sample = 2.0 * s.frame_interval();
+    s
+}
+
+fn set_all_pairs(scene: &mut Scene, restitution: Option<f64>, friction: Option<f64>) {
+    for kind in PairKind::ALL {
+        let pair = scene.contact.pair_mut(kind);
+        if let Some(e) = restitution {
+            pair.restitution = e;
+        }
+        if let Some(mu) = friction {
+            pair.friction = mu;
+        }
+    }
+}
+
+fn run_quietly(scene: &Scene) -> Result<dem::NativeRun, SimError> {
+    let mut sink = |_: &TrajectoryHeader, _: &Frame| {};
+    dem::run(scene, 0, &mut sink, &mut |_| {})
+}
+
+/// Circular-cell engine of `scene` (must be clipped, velocity Verlet, with friction).
+type S46Engine = Engine<AtStep<Clipped>, CoulombHistory, Circular>;
+
+fn s46_engine(scene: &Scene, placement: &Placement) -> S46Engine {
+    let r = scene.cell_radius().expect("circular cell");
+    Engine::new(
+        scene,
+        placement,
+        Circular { radius: r },
+        [-r, -r],
+        [2.0 * r, 2.0 * r],
+    )
+}
+
+// ---- restitution 0 and 1 ---------------------------------------------------------------
+
+#[test]
+fn restitution_near_zero_works_attractive_and_is_refused_clipped_naming_exp_minus_2() {
+    let mut scene = presets::load("s46").unwrap();
+    set_all_pairs(&mut scene, Some(1e-6), None);
+    let err = scene.validate().unwrap_err().to_string();
+    assert!(err.contains("exp(-2)"), "clipped e = 1e-6: {err}");
+    scene.contact.normal_force = NormalForceSetting::Attractive;
+    scene.time.integrator = Integrator::OnsetResolved;
+    scene.validate().expect("attractive e = 1e-6 is allowed");
+    for kind in [PairKind::LowerLower, PairKind::TracerPlate] {
+        let setup = ImpactSetup::from_scene(&scene, kind, 0.1, 0.0);
+        let out = run_impact(&scene, &setup).unwrap();
+        // A near-perfectly inelastic contact: the bodies must not rebound at any speed that
+        // matters (a rebound of 1e-3 v would be 1000 times the set restitution).
+        assert!(
+            out.restitution.abs() < 1e-3 && out.restitution.is_finite(),
+            "{kind:?}: e = {}",
+            out.restitution
+        );
+    }
+    let mut run = scene.clone();
+    run.time.settle = 0.05;
+    run.time.transient = 0.0;
+    run.time.sample = 2.0 * run.frame_interval();
+    let r = run_quietly(&run).expect("an e = 1e-6 layer runs");
+    assert!(r.max_overlap_ratio < 0.1, "overlap {}", r.max_overlap_ratio);
+}
+
+#[test]
+fn restitution_one_conserves_the_energy_of_an_impact() {
+    for integrator in [Integrator::VelocityVerlet, Integrator::OnsetResolved] {
+        let mut scene = presets::load("s46").unwrap();
+        set_all_pairs(&mut scene, Some(1.0), Some(0.0));
+        scene.time.integrator = integrator;
+        scene.validate().unwrap();
+        for kind in PairKind::ALL {
+            let setup = ImpactSetup::from_scene(&scene, kind, 0.1, 0.0);
+            let e = run_impact(&scene, &setup).unwrap().restitution;
+            // An undamped linear spring is integrated symplectically: the energy of the
+            // relative motion after separation equals that before to the step's truncation.
+            assert!(
+                (1.0 - e * e).abs() < 2e-2,
+                "{integrator:?} {kind:?}: e = {e}, energy change {}",
+                1.0 - e * e
+            );
+        }
+    }
+}
+
+// ---- friction 0 and 10 -----------------------------------------------------------------
+
+#[test]
+fn friction_zero_leaves_the_tangential_velocity_and_spin_untouched() {
+    let mut scene = presets::load("s46").unwrap();
+    set_all_pairs(&mut scene, None, Some(0.0));
+    scene.validate().unwrap();
+    let setup = ImpactSetup::from_scene(&scene, PairKind::TracerPlate, 0.1, 0.05);
+    let out = run_impact(&scene, &setup).unwrap();
+    assert_eq!(out.tangential_ratio, 1.0, "{out:?}");
+    assert_eq!(out.spin, 0.0, "{out:?}");
+}
+
+#[test]
+fn friction_ten_sticks_without_blowing_up() {
+    let mut scene = presets::load("s46").unwrap();
+    set_all_pairs(&mut scene, None, Some(10.0));
+    scene.validate().unwrap();
+    let setup = ImpactSetup::from_scene(&scene, PairKind::TracerPlate, 0.1, 0.05);
+    let out = run_impact(&scene, &setup).unwrap();
+    // Sticking: the contact point's slip is reversed or stopped, never amplified, and the
+    // sphere leaves spinning; the normal restitution is that of the setting.
+    assert!(out.tangential_ratio.abs() <= 1.0, "{out:?}");
+    assert!(out.spin.abs() > 0.0 && out.spin.is_finite(), "{out:?}");
+    assert!((out.restitution - 0.5).abs() < 0.05, "{out:?}");
+    let mut run = short_s46(0.1);
+    set_all_pairs(&mut run, None, Some(10.0));
+    let r = run_quietly(&run).expect("mu = 10 runs");
+    assert!(r.max_overlap_ratio < 0.1, "overlap {}", r.max_overlap_ratio);
+}
+
+// ---- the stability limit -----------------------------------------------------------------
+
+/// The largest dt the scene accepts, read from its own refusal message.
+fn largest_allowed_dt(scene: &Scene) -> f64 {
+    let mut s = scene.clone();
+    s.time.steps_per_collision = None;
+    s.time.dt = Some(1.0); // surely beyond
+    let msg = s.validate().unwrap_err().to_string();
+    let tail = msg
+        .split("the largest allowed dt is ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no largest dt in: {msg}"));
+    tail.split_whitespace().next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn dt_beyond_the_stability_limit_is_refused_with_the_largest_stable_dt() {
+    let scene = presets::load("s46").unwrap();
+    let limit = largest_allowed_dt(&scene);
+    let mut s = scene.clone();
+    s.time.steps_per_collision = None;
+    s.time.dt = Some(limit * 0.999);
+    s.validate().expect("just below the limit is accepted");
+    s.time.dt = Some(limit * 1.01);
+    let msg = s.validate().unwrap_err().to_string();
+    assert!(msg.contains("stability limit"), "{msg}");
+    assert!(msg.contains("time.dt"), "the field is named: {msg}");
+}
+
+#[test]
+fn a_forced_blow_up_is_reported_with_step_and_particle_never_as_nan_statistics() {
+    let mut scene = short_s46(0.2);
+    scene.time.steps_per_collision = None;
+    scene.time.dt = Some(3.0 * largest_allowed_dt(&scene)); // not validated: forced through
+    let err = run_quietly(&scene).expect_err("3x the stability limit must blow up");
+    let n = scene.lower_count() + 1;
+    match &err {
+        SimError::Runaway { step, particle, .. } | SimError::Overlap { step, particle, .. } => {
+            assert!(*step > 0 && *particle < n, "{err}")
+        }
+    }
+    assert!(err.to_string().contains("blow-up at step"), "{err}");
+    let ensemble = ensemble::run(&scene, Code::Native, 1, &|_| {}, None);
+    assert!(
+        ensemble.is_err(),
+        "an ensemble of a blown-up run has no statistics"
+    );
+}
+
+// ---- very stiff and very soft springs -----------------------------------------------------
+
+#[test]
+fn very_stiff_springs_run_with_tiny_overlaps() {
+    let mut scene = short_s46(0.005);
+    scene.contact.collision_time = 1e-7;
+    scene.validate().unwrap();
+    let r = run_quietly(&scene).expect("t_c = 1e-7 s runs");
+    assert!(
+        r.max_overlap_ratio < 1e-3,
+        "overlap {}",
+        r.max_overlap_ratio
+    );
+}
+
+#[test]
+fn very_soft_springs_make_bilayer_run_warn_with_the_measured_overlap() {
+    let mut scene = presets::load("s46").unwrap();
+    scene.contact.collision_time = 1e-3;
+    scene.time.settle = 0.3;
+    scene.time.transient = 0.0;
+    scene.time.sample = 0.05;
+    scene.validate().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("soft.toml");
+    std::fs::write(&file, scene.to_toml_string()).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bilayer"))
+        .args(["run", file.to_str().unwrap(), "--out"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let warning = stderr
+        .lines()
+        .find(|l| l.starts_with("warning: largest overlap"))
+        .unwrap_or_else(|| panic!("no overlap warning in:\n{stderr}"));
+    let measured = run_quietly(&scene).unwrap().max_overlap_ratio;
+    assert!(
+        warning.contains(&format!("{:.1}%", 100.0 * measured)),
+        "{warning} (measured {measured})"
+    );
+}
+
+// ---- no shaking, strong shaking -----------------------------------------------------------
+
+fn kinetic_plus_potential(e: &S46Engine, gravity: f64) -> f64 {
+    let p = &e.particles;
+    p.mobile()
+        .map(|i| {
+            let m = 1.0 / p.inv_mass[i];
+            let v2: f64 = p.vel[i].iter().map(|v| v * v).sum();
+            let w2: f64 = p.omega[i].iter().map(|w| w * w).sum();
+            0.5 * m * v2 + 0.5 * w2 / p.inv_inertia[i] + m * gravity * p.pos[i][2]
+        })
+        .sum()
+}
+
+/// Lower spheres on a square grid with gaps of a fifth of a diameter, each just touching the
+/// plate, and the tracer resting on the virtual floor in the free strip beside them: a layer at
+/// rest with no contact between spheres.
+fn resting_layer(scene: &Scene) -> Placement {
+    let (r, rt) = (scene.species.lower.radius(), scene.species.tracer.radius());
+    let cell = scene.cell_radius().unwrap();
+    let pitch = 2.4 * r;
+    let mut positions = Vec::new();
+    for i in -4..=4 {
+        for j in -4..=4 {
+            let (x, y) = (i as f64 * pitch, j as f64 * pitch);
+            if (x * x + y * y).sqrt() + r < cell - 0.5 * r && x < 2.0 * pitch {
+                positions.push([x, y, r]);
+            }
+        }
+    }
+    let n_lower = positions.len();
+    positions.push([cell - rt - 0.5 * r, 0.0, scene.floor_offset() + rt]);
+    Placement { positions, n_lower }
+}
+
+#[test]
+fn gamma_zero_a_layer_at_rest_stays_at_rest() {
+    let mut scene = presets::load("s46").unwrap();
+    scene.drive.gamma_rms = 0.0;
+    scene.validate().unwrap();
+    let mut engine = s46_engine(&scene, &resting_layer(&scene));
+    let mut energy = kinetic_plus_potential(&engine, scene.gravity);
+    let mut late_speed = 0.0f64;
+    for k in 0..100 {
+        engine.advance_steps(scene.steps_for(0.002)).unwrap();
+        let now = kinetic_plus_potential(&engine, scene.gravity);
+        // Contacts only dissipate: the energy never rises beyond round-off of its size.
+        assert!(
+            now <= energy + 1e-12 * energy.abs(),
+            "energy rose {energy} -> {now}"
+        );
+        energy = now;
+        let p = &engine.particles;
+        if k >= 25 {
+            for i in p.mobile() {
+                late_speed = late_speed.max(p.vel[i].iter().map(|v| v * v).sum::<f64>().sqrt());
+            }
+        }
+    }
+    // Sinking into the equilibrium overlap m g / k_n starts at most at g t_c ~ 2e-4 m/s and
+    // is damped within a few collision times; 0.05 s later nothing may still move.
+    assert!(
+        late_speed < 1e-7,
+        "a resting layer jitters at {late_speed} m/s"
+    );
+}
+
+#[test]
+fn gamma_ten_keeps_every_sphere_in_the_cylinder_and_reports_the_height() {
+    let mut scene = presets::load("s46").unwrap();
+    scene.drive.gamma_rms = 10.0;
+    scene.time.settle = 0.0;
+    scene.time.transient = 0.0;
+    scene.time.sample = 0.5;
+    scene.validate().unwrap();
+    let cell = scene.cell_radius().unwrap();
+    let radii: Vec<f64> = (0..=scene.lower_count())
+        .map(|i| {
+            if i < scene.lower_count() {
+                scene.species.lower.radius()
+            } else {
+                scene.species.tracer.radius()
+            }
+        })
+        .collect();
+    let (mut max_height, mut worst_excess) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    let mut sink = |_: &TrajectoryHeader, f: &Frame| {
+        for (x, r) in f.positions.iter().zip(&radii) {
+            max_height = max_height.max(x[2]);
+            worst_excess = worst_excess.max((x[0] * x[0] + x[1] * x[1]).sqrt() + r - cell);
+        }
+    };
+    dem::run(&scene, 0, &mut sink, &mut |_| {}).expect("Gamma = 10 runs");
+    println!("Gamma = 10: highest centre {max_height:.4e} m above the plate's mean height");
+    assert!(max_height.is_finite());
+    // A sphere may press into the side wall by its contact overlap, never pass through it.
+    assert!(
+        worst_excess < 0.05 * radii[0],
+        "a sphere left the cylinder by {worst_excess} m"
+    );
+}
+
+// ---- awkward starts -----------------------------------------------------------------------
+
+fn two_lower_and_tracer(scene: &Scene, overlap: f64) -> Placement {
+    let r = scene.species.lower.radius();
+    let cell = scene.cell_radius().unwrap();
+    let z = r * 1.001;
+    Placement {
+        positions: vec![
+            [0.0, 0.0, z],
+            [2.0 * r - overlap, 0.0, z],
+            [cell - r, 0.0, z], // touching the side wall
+            [-cell * 0.5, 0.0, z + 2.0 * r],
+        ],
+        n_lower: 3,
+    }
+}
+
+#[test]
+fn spheres_starting_overlapped_or_on_the_wall_are_pushed_apart_without_blowing_up() {
+    let mut scene = presets::load("s46").unwrap();
+    scene.drive.gamma_rms = 0.0;
+    let r = scene.species.lower.radius();
+    let mut engine = s46_engine(&scene, &two_lower_and_tracer(&scene, 0.2 * r));
+    engine.advance_steps(scene.steps_for(0.02)).unwrap();
+    let p = &engine.particles;
+    let d = (0..3)
+        .map(|k| (p.pos[1][k] - p.pos[0][k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(d > 2.0 * r * 0.99, "still overlapping: distance {d}");
+    assert!(p.vel.iter().flatten().all(|v| v.is_finite()));
+}
+
+#[test]
+fn spheres_starting_deeply_overlapped_are_refused_with_the_particle_named() {
+    let mut scene = presets::load("s46").unwrap();
+    scene.drive.gamma_rms = 0.0;
+    let r = scene.species.lower.radius();
+    let mut engine = s46_engine(&scene, &two_lower_and_tracer(&scene, 1.2 * r));
+    let err = engine
+        .advance()
+        .expect_err("60% overlap is beyond the physical bound");
+    match &err {
+        SimError::Overlap { particle, .. } => assert!(*particle < 2, "{err}"),
+        other => panic!("expected an overlap error, got {other}"),
+    }
+}
+
+// ---- long runs and large samples ------------------------------------------------------------
+
+#[test]
+fn after_1e9_steps_the_time_is_n_dt_and_the_plate_phase_is_exact() {
+    let mut scene = presets::load("fz").unwrap();
+    scene.time.integrator = Integrator::OnsetResolved;
+    let p = placement::place(&scene, 0);
+    let (lx, ly) = scene.periods().unwrap();
+    let mut engine: Engine<OnsetResolved<Clipped>, CoulombHistory, dem::boundary::Periodic> =
+        Engine::new(
+            &scene,
+            &p,
+            dem::boundary::Periodic { lx, ly },
+            [0.0; 2],
+            [lx, ly],
+        );
+    let dt = scene.dt();
+    let n: u64 = 1_000_000_000;
+    engine.step = n - 1;
+    engine.advance().unwrap();
+    assert_eq!(
+        engine.time(),
+        n as f64 * dt,
+        "time must be n dt, not a sum of dt"
+    );
+    let mut frame = Frame {
+        step: 0,
+        time: 0.0,
+        positions: Vec::new(),
+        velocities: Vec::new(),
+    };
+    engine.fill_frame(&mut frame);
+    let drive = &scene.drive;
+    let a = drive.amplitude(scene.gravity);
+    let expected = p.positions[0][2] - a * drive.phase.sin()
+        + a * (drive.omega() * n as f64 * dt + drive.phase).sin();
+    assert!(
+        (frame.positions[0][2] - expected).abs() < 1e-12,
+        "frozen sphere at {} m, plate says {expected} m",
+        frame.positions[0][2]
+    );
+}
+
+#[test]
+fn neumaier_sum_of_1e10_samples_keeps_full_precision() {
+    // 1e10 samples of 0.1: the first 1e10 - 1e6 are represented by their exact partial sum
+    // (the state a sum reaches when nothing was lost), the last 1e6 are added one by one at
+    // the scale where each term is below one ulp's worth of significance of a naive sum.
+    let x = 0.1f64;
+    let (n, tail) = (10_000_000_000u64, 1_000_000u64);
+    let head = (n - tail) as f64 * x; // exact to one rounding
+    let mut sum = NeumaierSum::default();
+    let mut naive = head;
+    sum.add(head);
+    for _ in 0..tail {
+        sum.add(x);
+        naive += x;
+    }
+    let exact = n as f64 * x;
+    let ulp = exact * f64::EPSILON;
+    assert!(
+        (sum.value() - exact).abs() <= 2.0 * ulp,
+        "compensated {} vs {exact} (naive {naive})",
+        sum.value()
+    );
+    assert!(
+        (naive - exact).abs() > 1e3 * ulp,
+        "the naive sum should lose precision here: {naive}"
+    );
+    let mut moments = Moments {
+        count: n,
+        sum_v: sum,
+        sum_v2: sum,
+        sum_v4: sum,
+    };
+    assert!((moments.mean_v() - x).abs() <= 4.0 * x * f64::EPSILON);
+    let other = moments.clone();
+    moments.merge(&other);
+    assert_eq!(moments.count, 2 * n);
+    assert!((moments.mean_v() - x).abs() <= 4.0 * x * f64::EPSILON);
+}
