@@ -104,13 +104,15 @@ pub fn error_cost_svg(title: &str, y_label: &str, points: &[PlotPoint]) -> Strin
                 p.cost
             );
         }
+        // Legend in the lower left corner: cheap and accurate at once is what no point reaches.
+        let row = t + ph - 16.0 * (series.len() - k) as f64 - 14.0;
         let _ = writeln!(
             svg,
             "<circle cx=\"{}\" cy=\"{}\" r=\"4\" fill=\"{colour}\"/><text x=\"{}\" y=\"{}\">{}</text>",
             l + 14.0,
-            t + 14.0 + 16.0 * k as f64,
+            row - 4.0,
             l + 24.0,
-            t + 18.0 + 16.0 * k as f64,
+            row,
             escape(name)
         );
     }
@@ -118,7 +120,7 @@ pub fn error_cost_svg(title: &str, y_label: &str, points: &[PlotPoint]) -> Strin
         svg,
         "<text x=\"{}\" y=\"{}\">ringed, joined: Pareto front</text>\n</svg>",
         l + 14.0,
-        t + 18.0 + 16.0 * series.len() as f64
+        t + ph - 14.0
     );
     svg
 }
