@@ -32,7 +32,11 @@ fn main() -> anyhow::Result<()> {
     let native = rows.iter().find(|r| r.code == "native" && r.case == "s46");
     for other in rows.iter().filter(|r| r.code != "native") {
         if let Some(n) = native {
-            println!("native/{} cost ratio: {:.4}", other.code, bench::ratio(n, other));
+            println!(
+                "native/{} cost ratio: {:.4}",
+                other.code,
+                bench::ratio(n, other)
+            );
         }
     }
     let t = bench::ensemble_throughput(&s46, seconds, 2)?;

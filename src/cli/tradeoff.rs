@@ -27,10 +27,10 @@ pub struct TradeoffArgs {
     #[arg(long, default_value_t = 0.1)]
     pub cost_seconds: f64,
     /// Settling time of each short ensemble (s).
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = 0.2)]
     pub ensemble_settle: f64,
     /// Recorded time per run of each short ensemble (s); 0 skips the ensembles.
-    #[arg(long, default_value_t = 0.7)]
+    #[arg(long, default_value_t = 0.5)]
     pub ensemble_sample: f64,
     /// Runs per short ensemble.
     #[arg(long, default_value_t = 2)]
