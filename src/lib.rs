@@ -4,12 +4,15 @@
 //! The pipeline: [`scene`] (one validated description) -> a code ([`dem`] native,
 //! [`codes::liggghts`], [`codes::yade`]) -> [`trajectory`] frames -> [`stats`].
 
+#![warn(missing_docs)]
+
 pub mod bench;
 pub mod codes;
 pub mod contact;
 pub mod dem;
 pub mod ensemble;
 pub mod output;
+pub mod report;
 pub mod scene;
 pub mod stats;
 pub mod tradeoff;

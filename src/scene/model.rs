@@ -16,13 +16,21 @@ pub struct Scene {
     pub seed: u64,
     /// Gravitational acceleration g along -z (m/s^2).
     pub gravity: f64,
+    /// The cell.
     pub geometry: Geometry,
+    /// The plate's motion.
     pub drive: Drive,
+    /// Sizes and densities.
     pub species: SpeciesTable,
+    /// The lower layer's start and mobility.
     pub lower_layer: LowerLayer,
+    /// The contact model and per-pair parameters.
     pub contact: ContactSpec,
+    /// The tracer-only floor.
     pub virtual_floor: VirtualFloor,
+    /// Time step and phases.
     pub time: TimeSpec,
+    /// The camera.
     pub sampling: Sampling,
 }
 
@@ -68,8 +76,10 @@ pub struct Drive {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Frame {
+    /// The lab's rest frame: plate, wall and floor move.
     #[default]
     Lab,
+    /// The plate's rest frame: walls static, gravity modulated.
     Plate,
 }
 
@@ -112,6 +122,7 @@ impl Species {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LowerLayer {
+    /// The initial arrangement.
     pub arrangement: Arrangement,
     /// A frozen layer moves rigidly with the plate (kinematic) and is never integrated.
     #[serde(default)]
@@ -164,6 +175,11 @@ pub struct ContactSpec {
     pub tangential_stiffness_ratio: f64,
     /// Tangential damping ratio gamma_t / gamma_n (dimensionless).
     pub tangential_damping_ratio: f64,
+    /// What the Coulomb test compares with mu |F_n| (default: the elastic part, as LIGGGHTS and
+    /// YADE do). Omitted from the canonical TOML at its default, so scenes written before the
+    /// field existed keep their hash.
+    #[serde(default, skip_serializing_if = "CoulombTest::is_default")]
+    pub coulomb_test: CoulombTest,
     /// Lower sphere with lower sphere.
     pub lower_lower: PairSpec,
     /// Lower sphere with the tracer.
@@ -180,6 +196,25 @@ pub struct ContactSpec {
     pub tracer_floor: PairSpec,
 }
 
+/// The force the Coulomb friction test caps: [`crate::contact::tangential`] has the formulas.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CoulombTest {
+    /// The elastic shear force alone (LIGGGHTS 3.8 and YADE): the dashpot is added uncapped
+    /// while sticking and dropped while sliding.
+    #[default]
+    ElasticPart,
+    /// The whole tangential force, spring plus dashpot (strict Coulomb); native engine only.
+    TotalForce,
+}
+
+impl CoulombTest {
+    /// True for the default, [`CoulombTest::ElasticPart`].
+    pub fn is_default(&self) -> bool {
+        *self == CoulombTest::default()
+    }
+}
+
 /// Material parameters of one pair.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -194,6 +229,7 @@ pub struct PairSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VirtualFloor {
+    /// Whether the floor exists.
     pub enabled: bool,
     /// The tracer touches the floor when its centre is less than `height_factor` d_tracer above
     /// the plate: the plane sits at z_p + (height_factor - 1/2) d_tracer. Paper: 0.93.
@@ -229,8 +265,10 @@ pub struct TimeSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Integrator {
+    /// Plain velocity Verlet, the force evaluated at the step.
     #[default]
     VelocityVerlet,
+    /// Discrete-exact coefficients, contact ends resolved within the step.
     OnsetResolved,
 }
 
