@@ -5,7 +5,7 @@
 
 use bilayer::contact::impact::ImpactSetup;
 use bilayer::contact::normal::{AtStep, Clipped, OnsetResolved};
-use bilayer::contact::tangential::CoulombHistory;
+use bilayer::contact::tangential::{CoulombHistory, ElasticPart};
 use bilayer::contact::PairKind;
 use bilayer::dem::boundary::Circular;
 use bilayer::dem::impact::run_impact;
@@ -43,8 +43,9 @@ fn run_quietly(scene: &Scene) -> Result<dem::NativeRun, SimError> {
     dem::run(scene, 0, &mut sink, &mut |_| {})
 }
 
-/// Circular-cell engine of `scene` (must be clipped, velocity Verlet, with friction).
-type S46Engine = Engine<AtStep<Clipped>, CoulombHistory, Circular>;
+/// Circular-cell engine of `scene` (must be clipped, velocity Verlet, with friction and the
+/// default Coulomb test on the elastic part).
+type S46Engine = Engine<AtStep<Clipped>, CoulombHistory<ElasticPart>, Circular>;
 
 fn s46_engine(scene: &Scene, placement: &Placement) -> S46Engine {
     let r = scene.cell_radius().expect("circular cell");
@@ -390,14 +391,17 @@ fn after_1e9_steps_the_time_is_n_dt_and_the_plate_phase_is_exact() {
     scene.time.integrator = Integrator::OnsetResolved;
     let p = placement::place(&scene, 0);
     let (lx, ly) = scene.periods().unwrap();
-    let mut engine: Engine<OnsetResolved<Clipped>, CoulombHistory, dem::boundary::Periodic> =
-        Engine::new(
-            &scene,
-            &p,
-            dem::boundary::Periodic { lx, ly },
-            [0.0; 2],
-            [lx, ly],
-        );
+    let mut engine: Engine<
+        OnsetResolved<Clipped>,
+        CoulombHistory<ElasticPart>,
+        dem::boundary::Periodic,
+    > = Engine::new(
+        &scene,
+        &p,
+        dem::boundary::Periodic { lx, ly },
+        [0.0; 2],
+        [lx, ly],
+    );
     let dt = scene.dt();
     let n: u64 = 1_000_000_000;
     engine.step = n - 1;
