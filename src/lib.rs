@@ -15,4 +15,5 @@ pub mod output;
 pub mod report;
 pub mod scene;
 pub mod stats;
+pub mod tradeoff;
 pub mod trajectory;

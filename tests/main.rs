@@ -1,5 +1,6 @@
 //! One integration-test binary (links once); each module is one area of the suite.
 
+mod extremes;
 mod liggghts;
 mod native_impacts;
 mod native_physics;
@@ -8,4 +9,5 @@ mod report;
 mod scene_files;
 mod stats;
 mod support;
+mod tradeoff;
 mod yade;
