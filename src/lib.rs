@@ -6,10 +6,12 @@
 
 pub mod bench;
 pub mod codes;
+pub mod compare;
 pub mod contact;
 pub mod dem;
 pub mod ensemble;
 pub mod output;
+pub mod reference;
 pub mod scene;
 pub mod stats;
 pub mod trajectory;

@@ -2,6 +2,7 @@
 
 mod bench;
 mod emit;
+mod reference;
 mod run;
 mod scene;
 
@@ -36,6 +37,11 @@ enum Command {
     Yade {
         #[command(subcommand)]
         action: EmitAction,
+    },
+    /// Stored reference statistics (reference/<scene>/<code>/).
+    Reference {
+        #[command(subcommand)]
+        action: reference::ReferenceAction,
     },
     /// Time the native engine (and LIGGGHTS/YADE) on a scene: ns per particle-step and wall
     /// seconds per simulated second, with the saving of each specialisation.
@@ -87,6 +93,7 @@ pub fn main() -> anyhow::Result<()> {
         Command::Yade {
             action: EmitAction::Emit { scene, out, run },
         } => emit::yade_script(&scene, run, &out),
+        Command::Reference { action } => reference::run(action),
         Command::Bench {
             scene,
             codes,

@@ -1,0 +1,88 @@
+//! Whether a stored reference still describes the current scene and the current generator.
+
+use super::{inputs_sha256, scene_for, ReferenceError, Stored};
+use crate::ensemble::Code;
+
+/// How a stored reference differs from what the current code would make.
+#[derive(Debug, thiserror::Error)]
+pub enum Drift {
+    /// The scene (preset with the reference's recorded time) no longer hashes the same.
+    #[error("{dir}: the {scene} scene changed (stored sha256 {stored}, now {current}); regenerate with `{command}`")]
+    Scene {
+        /// Reference directory.
+        dir: String,
+        /// Scene name.
+        scene: String,
+        /// Hash in provenance.json.
+        stored: String,
+        /// Hash now.
+        current: String,
+        /// The command that regenerates the reference.
+        command: String,
+    },
+    /// The emitted deck or script changed.
+    #[error("{dir}: the {code} input generated for {scene} changed (stored sha256 {stored}, now {current}); regenerate with `{command}`")]
+    Inputs {
+        /// Reference directory.
+        dir: String,
+        /// Scene name.
+        scene: String,
+        /// Code name.
+        code: String,
+        /// Hash in provenance.json (or "none").
+        stored: String,
+        /// Hash now (or "none").
+        current: String,
+        /// The command that regenerates the reference.
+        command: String,
+    },
+    /// The scene or the inputs could not be made at all.
+    #[error("{dir}: {source}")]
+    Unusable {
+        /// Reference directory.
+        dir: String,
+        /// What failed.
+        source: ReferenceError,
+    },
+}
+
+/// Checks `stored` (made from the preset or scene file `name` with `code`) against the
+/// current scene and generator.
+pub fn check(stored: &Stored, name: &str, code: Code) -> Result<(), Drift> {
+    let p = &stored.provenance;
+    let dir = stored.dir.display().to_string();
+    let command = format!(
+        "cargo run --release -- reference regenerate --scene {name} --code {} --duration {} --runs {} --force",
+        code.name(),
+        p.sample_s,
+        p.runs
+    );
+    let unusable = |source| Drift::Unusable {
+        dir: dir.clone(),
+        source,
+    };
+    let scene = scene_for(name, p.sample_s).map_err(unusable)?;
+    let current = scene.hash_hex();
+    if current != p.scene_sha256 {
+        return Err(Drift::Scene {
+            dir,
+            scene: name.to_string(),
+            stored: p.scene_sha256.clone(),
+            current,
+            command,
+        });
+    }
+    let inputs = inputs_sha256(&scene, code, p.runs).map_err(unusable)?;
+    if inputs != p.inputs_sha256 {
+        let show = |h: &Option<String>| h.clone().unwrap_or_else(|| "none".to_string());
+        return Err(Drift::Inputs {
+            dir,
+            scene: name.to_string(),
+            code: code.name().to_string(),
+            stored: show(&p.inputs_sha256),
+            current: show(&inputs),
+            command,
+        });
+    }
+    Ok(())
+}

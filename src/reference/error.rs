@@ -1,0 +1,51 @@
+//! What can go wrong with a stored reference.
+
+use std::path::PathBuf;
+
+/// Why a reference could not be made, written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReferenceError {
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// A stored JSON file does not have the expected fields.
+    #[error("{path}: not a bilayer reference file ({message}); regenerate it with `bilayer reference regenerate`")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// serde's description of the problem.
+        message: String,
+    },
+    /// The reference on disk was made from a different scene.
+    #[error("{dir}: the stored reference was made from scene sha256 {stored}, the scene now hashes to {current}; pass --force to replace it")]
+    SceneChanged {
+        /// The reference directory.
+        dir: PathBuf,
+        /// Hash recorded in provenance.json.
+        stored: String,
+        /// Hash of the scene being stored.
+        current: String,
+    },
+    /// The scene could not be loaded or the changed durations are invalid.
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
+    /// The ensemble failed.
+    #[error(transparent)]
+    Ensemble(#[from] crate::ensemble::EnsembleError),
+    /// The YADE script could not be emitted (for the input hash).
+    #[error(transparent)]
+    Yade(#[from] crate::codes::yade::YadeError),
+}
+
+impl ReferenceError {
+    /// Wraps an I/O error with the path it concerns.
+    pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> ReferenceError {
+        let path = path.to_path_buf();
+        move |source| ReferenceError::Io { path, source }
+    }
+}

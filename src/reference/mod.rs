@@ -1,0 +1,22 @@
+//! Stored reference statistics: `reference/<scene>/<code>/` holds `stats.csv`,
+//! `summary.json` and `provenance.json` of one ensemble run, made by
+//! `bilayer reference regenerate`, so that `cargo test` can compare a short native run with
+//! LIGGGHTS and YADE without running them.
+//!
+//! A reference is tied to the scene it was made from (sha256 of the scene TOML, durations
+//! included) and to the generator's output (sha256 of the emitted deck or script); [`check`]
+//! reports any drift with the command that regenerates it.
+
+mod check;
+mod error;
+mod generate;
+mod plan;
+mod provenance;
+mod store;
+
+pub use check::{check, Drift};
+pub use error::ReferenceError;
+pub use generate::{generate, scene_for, Generated};
+pub use plan::{default_plan, Plan, PRESETS};
+pub use provenance::{inputs_sha256, Provenance};
+pub use store::{ensure_replaceable, load, reference_dir, store, Stored};

@@ -1,0 +1,45 @@
+//! How long, and over how many runs, each stored reference is simulated.
+//!
+//! The budget is about 45 minutes of wall time on one core for all twelve references, at the
+//! measured costs on the development machine: native ~0.75 wall-s per simulated second (s46),
+//! LIGGGHTS ~4, YADE ~40 (s46) to ~100 (ph). The blocking error needs 16 blocks of 10
+//! tau_int, and tau_int is about 40 camera frames (0.04 s) for the tracer on s46, so a
+//! reliable error bar needs some 9 s of recorded time in total; YADE gets about that on s46
+//! and less elsewhere (its groups may then report "no error bar", which the comparison says).
+
+use crate::ensemble::Code;
+
+/// The presets that have stored references.
+pub const PRESETS: [&str; 4] = ["s46", "s52", "ph", "fz"];
+
+/// Recorded duration and number of runs of one reference.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plan {
+    /// Recorded (sample) time per run (s, simulated); settle and transient are the scene's.
+    pub sample_s: f64,
+    /// Independent runs (seed streams 0..runs).
+    pub runs: u64,
+}
+
+/// The plan used for the committed reference of `scene` (a preset name) with `code`.
+pub fn default_plan(scene: &str, code: Code) -> Plan {
+    let periodic = matches!(scene, "ph" | "fz");
+    match (code, periodic) {
+        (Code::Native, _) => Plan {
+            sample_s: 12.0,
+            runs: 2,
+        },
+        (Code::Liggghts, _) => Plan {
+            sample_s: 12.0,
+            runs: 2,
+        },
+        (Code::Yade, false) if scene == "s46" => Plan {
+            sample_s: 9.0,
+            runs: 1,
+        },
+        (Code::Yade, _) => Plan {
+            sample_s: 4.0,
+            runs: 1,
+        },
+    }
+}
