@@ -5,6 +5,7 @@ mod emit;
 mod reference;
 mod run;
 mod scene;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -38,6 +39,9 @@ enum Command {
         #[command(subcommand)]
         action: EmitAction,
     },
+    /// The cross-code ladder for a scene: impacts against closed forms, then short scene
+    /// statistics through each code compared by z-score (exit status 1 on disagreement).
+    Validate(validate::ValidateArgs),
     /// Stored reference statistics (reference/<scene>/<code>/).
     Reference {
         #[command(subcommand)]
@@ -93,6 +97,7 @@ pub fn main() -> anyhow::Result<()> {
         Command::Yade {
             action: EmitAction::Emit { scene, out, run },
         } => emit::yade_script(&scene, run, &out),
+        Command::Validate(args) => validate::run(args),
         Command::Reference { action } => reference::run(action),
         Command::Bench {
             scene,

@@ -1,0 +1,161 @@
+//! What an impact should give, in closed form.
+//!
+//! **Normal.** The overlap obeys m delta'' + gamma_n delta' + k_n delta = 0 from delta = 0,
+//! delta' = v0; with beta = gamma_n / (2 m), w = sqrt(k_n/m - beta^2), x = beta / w:
+//! delta(t) = (v0 / w) exp(-beta t) sin(w t). Restitution and duration are those of
+//! [`collision_of`] for the setting; the overlap peaks where delta' = 0, at w t* = atan(1/x),
+//! delta_max = (v0 / w) exp(-x atan(1/x)) / sqrt(1 + x^2), the same in both settings (clipping
+//! acts only at the end).
+//!
+//! **Oblique on the plate** (sphere of mass m, radius R, moment of inertia 2/5 m R^2; normal
+//! speed v0, tangential speed u0 of the contact point, no initial spin). The contact point's
+//! tangential motion has effective mass m_t = m I / (I + m R^2) = 2/7 m. When the tangential
+//! spring and dashpot are the normal ones times 2/7 (k_t/k_n = gamma_t/gamma_n = 2/7, the
+//! presets), the sticking tangential oscillator is the normal one scaled, xi(t) = (u0/v0)
+//! delta(t), so F_t / F_n = (2/7) u0 / v0 at every instant:
+//! * u0/v0 <= 7/2 mu: the contact sticks throughout (Coulomb tested on the total force, as the
+//!   native engine does) and the contact point leaves with u' / u0 = -e, the normal
+//!   restitution ("sticking" regime, Maw, Barnes & Fawcett 1976's reversal).
+//! * u0/v0 >= 7/2 mu (1 + e): it slides throughout, F_t = mu F_n, the tangential impulse is
+//!   mu m (1 + e) v0 and u' / u0 = 1 - 7/2 mu (1 + e) v0 / u0 (the simple Coulomb impulse
+//!   model, exact here).
+//! * in between it slides and then sticks; this simple theory gives no closed form and the
+//!   ladder reports measured values only.
+//!
+//! In both closed regimes the spin after is w' = 5/7 u0 (1 - r) / R and the sphere's
+//! tangential velocity v_t' = r u0 + w' R, the rebound angle atan(v_t' / (e v0)) from the
+//! normal.
+
+use crate::contact::formulas::{collision_of, NormalCoefficients};
+use crate::contact::impact::ImpactSetup;
+
+/// Closed-form outcome of one impact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Expected {
+    /// Normal restitution.
+    pub restitution: f64,
+    /// Contact duration (s).
+    pub contact_time: f64,
+    /// Peak overlap (m).
+    pub max_overlap: f64,
+    /// Oblique-impact expectations (None for a head-on impact).
+    pub oblique: Option<Oblique>,
+}
+
+/// Which part of the oblique-impact theory applies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Regime {
+    /// Sticks throughout: u'/u0 = -e.
+    Sticking,
+    /// Slides, then sticks: no closed form here.
+    Transitional,
+    /// Slides throughout: Coulomb impulse.
+    Sliding,
+    /// Tangential ratios other than 2/7: no closed form here.
+    Unmatched,
+}
+
+/// Closed-form outcome of an oblique impact, where one exists.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Oblique {
+    /// Regime of the impact.
+    pub regime: Regime,
+    /// Contact-point tangential velocity after / before.
+    pub tangential_ratio: Option<f64>,
+    /// Spin after (rad/s), about n x t.
+    pub spin: Option<f64>,
+    /// Rebound angle from the normal (degrees).
+    pub rebound_angle_deg: Option<f64>,
+}
+
+/// The closed-form outcome of `setup` (oblique part only against a wall with tangential
+/// speed > 0).
+pub fn expected(setup: &ImpactSetup, tangential_damping_matches: bool) -> Option<Expected> {
+    let p = &setup.params;
+    let coeff = NormalCoefficients {
+        kn: p.kn,
+        gamma_n: p.gamma_n,
+    };
+    let (restitution, contact_time) = collision_of(coeff, p.m_eff, setup.setting)?;
+    let beta = p.gamma_n / (2.0 * p.m_eff);
+    let w = (p.kn / p.m_eff - beta * beta).sqrt();
+    let x = beta / w;
+    let peak_phase = (1.0 / x).atan();
+    let max_overlap = setup.normal_speed / w * (-x * peak_phase).exp() / (1.0 + x * x).sqrt();
+    let oblique = (setup.tangential_speed > 0.0 && setup.radius2.is_none())
+        .then(|| oblique(setup, restitution, tangential_damping_matches));
+    Some(Expected {
+        restitution,
+        contact_time,
+        max_overlap,
+        oblique,
+    })
+}
+
+/// The oblique-impact theory of the module documentation for restitution `e`.
+/// `ratios_match`: k_t/k_n = gamma_t/gamma_n = 2/7.
+pub fn oblique(setup: &ImpactSetup, e: f64, ratios_match: bool) -> Oblique {
+    let (v0, u0, mu) = (setup.normal_speed, setup.tangential_speed, setup.params.mu);
+    let ratio = u0 / v0;
+    let (regime, r) = if !ratios_match {
+        (Regime::Unmatched, None)
+    } else if ratio <= 3.5 * mu {
+        (Regime::Sticking, Some(-e))
+    } else if ratio >= 3.5 * mu * (1.0 + e) {
+        (Regime::Sliding, Some(1.0 - 3.5 * mu * (1.0 + e) / ratio))
+    } else {
+        (Regime::Transitional, None)
+    };
+    let spin = r.map(|r| 5.0 / 7.0 * u0 * (1.0 - r) / setup.radius1);
+    Oblique {
+        regime,
+        tangential_ratio: r,
+        spin,
+        rebound_angle_deg: r
+            .zip(spin)
+            .map(|(r, w)| rebound_angle_deg(r, w, u0, e * v0, setup.radius1)),
+    }
+}
+
+/// Rebound angle from the normal (degrees) of a sphere whose contact point leaves at
+/// tangential ratio `r` of `u0` (m/s) with spin `w` (rad/s), normal speed `vn_after` (m/s).
+pub fn rebound_angle_deg(r: f64, w: f64, u0: f64, vn_after: f64, radius: f64) -> f64 {
+    (r * u0 + w * radius).atan2(vn_after).to_degrees()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::PairKind;
+    use crate::scene::presets;
+
+    #[test]
+    fn peak_overlap_of_an_undamped_contact_is_v0_over_w() {
+        let scene = presets::load("s46").unwrap();
+        let mut setup = ImpactSetup::from_scene(&scene, PairKind::LowerPlate, 0.1, 0.0);
+        setup.params.gamma_n = 0.0;
+        let ex = expected(&setup, true).unwrap();
+        let w = (setup.params.kn / setup.params.m_eff).sqrt();
+        assert!((ex.max_overlap - 0.1 / w).abs() < 1e-12 * ex.max_overlap);
+        assert!((ex.restitution - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sliding_impulse_conserves_angular_momentum_about_the_contact_point() {
+        let scene = presets::load("s46").unwrap();
+        let setup = ImpactSetup::from_scene(&scene, PairKind::LowerPlate, 0.05, 0.2);
+        let ex = expected(&setup, true).unwrap();
+        let ob = ex.oblique.unwrap();
+        assert_eq!(ob.regime, Regime::Sliding);
+        // L about the contact point: m v_t R - I w is conserved with friction at that point.
+        let (r, w) = (ob.tangential_ratio.unwrap(), ob.spin.unwrap());
+        let radius = setup.radius1;
+        let vt_after = r * 0.2 + w * radius;
+        let l_before = 0.2 * radius;
+        let l_after = vt_after * radius + 0.4 * radius * radius * w;
+        assert!(
+            (l_after - l_before).abs() < 1e-12,
+            "{l_before} vs {l_after}"
+        );
+    }
+}

@@ -1,0 +1,261 @@
+//! Running the ladder through one code and measuring the errors against the closed forms.
+
+use super::closed_form::rebound_angle_deg;
+use super::Benchmark;
+use crate::codes::{liggghts, yade};
+use crate::contact::impact::ImpactOutcome;
+use crate::dem::SimError;
+use crate::ensemble::Code;
+use crate::scene::NormalForceSetting;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Why a code's impacts could not be run.
+#[derive(Debug, thiserror::Error)]
+pub enum LadderError {
+    /// The native engine failed.
+    #[error("native impact {name}: {source}")]
+    Native {
+        /// Benchmark name.
+        name: String,
+        /// What failed.
+        source: SimError,
+    },
+    /// LIGGGHTS failed.
+    #[error("LIGGGHTS impact {name}: {source}")]
+    Liggghts {
+        /// Benchmark name.
+        name: String,
+        /// What failed.
+        source: liggghts::LiggghtsError,
+    },
+    /// YADE failed.
+    #[error("YADE impacts: {0}")]
+    Yade(#[from] yade::YadeError),
+    /// An external code was asked for without its binary.
+    #[error("{0} impacts need the code's binary")]
+    NoBinary(&'static str),
+}
+
+/// The errors of one impact against its closed form.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measured {
+    /// What the code produced.
+    pub outcome: ImpactOutcome,
+    /// Restitution, measured / expected - 1.
+    pub restitution_err: f64,
+    /// Contact duration, measured / expected - 1.
+    pub contact_time_err: f64,
+    /// Peak overlap, measured / expected - 1.
+    pub overlap_err: f64,
+    /// Tangential ratio, measured - expected (absolute), where a closed form exists.
+    pub tangential_err: Option<f64>,
+    /// Spin, measured / expected - 1.
+    pub spin_err: Option<f64>,
+    /// Rebound angle from the normal, measured - expected (degrees).
+    pub rebound_err_deg: Option<f64>,
+    /// The measured rebound angle (degrees), from the measured restitution, ratio and spin.
+    pub rebound_deg: Option<f64>,
+}
+
+/// One benchmark through one code.
+#[derive(Debug, Clone)]
+pub struct LadderRow {
+    /// Which code.
+    pub code: Code,
+    /// The benchmark.
+    pub benchmark: Benchmark,
+    /// The errors, or why the code cannot express the benchmark.
+    pub result: Result<Measured, &'static str>,
+}
+
+/// The first-order error bound C dt / t_c with C = 2.5, for restitution, contact time and peak
+/// overlap (relative) and the tangential ratio (absolute).
+///
+/// Velocity Verlet integrates a contact that starts between two steps: the force switches on
+/// up to one step late, and the clipped force switches off at a step, so the impulse is off by
+/// up to about one step's worth of the peak force, an error of order dt / t_c whose sign and
+/// size depend on the onset phase. The native sweep over onset phases and pairs
+/// (`tests/native_impacts.rs`) measured at most ~8 % at dt = t_c/25 and ~2 % at t_c/100,
+/// i.e. 2 dt / t_c; C = 2.5 leaves 25 % for phases the sweep did not hit, and the same bound
+/// holds a scheme of the same order in LIGGGHTS and YADE (both velocity Verlet).
+pub fn tolerance(dt: f64, t_c: f64) -> f64 {
+    2.5 * dt / t_c
+}
+
+/// Runs `benchmarks` through `code` (`binary` for LIGGGHTS and YADE).
+pub fn run_ladder(
+    code: Code,
+    binary: Option<&Path>,
+    benchmarks: &[Benchmark],
+) -> Result<Vec<LadderRow>, LadderError> {
+    let outcomes: Vec<Result<ImpactOutcome, &'static str>> = match code {
+        Code::Native => benchmarks
+            .iter()
+            .map(|b| {
+                crate::dem::impact::run_impact(&b.scene, &b.setup)
+                    .map(Ok)
+                    .map_err(|source| LadderError::Native {
+                        name: b.name.clone(),
+                        source,
+                    })
+            })
+            .collect::<Result<_, _>>()?,
+        Code::Liggghts => {
+            let bin = binary.ok_or(LadderError::NoBinary("LIGGGHTS"))?;
+            benchmarks
+                .iter()
+                .map(|b| {
+                    liggghts::run_impact(bin, &b.setup)
+                        .map(Ok)
+                        .map_err(|source| LadderError::Liggghts {
+                            name: b.name.clone(),
+                            source,
+                        })
+                })
+                .collect::<Result<_, _>>()?
+        }
+        Code::Yade => yade_outcomes(binary.ok_or(LadderError::NoBinary("YADE"))?, benchmarks)?,
+    };
+    Ok(benchmarks
+        .iter()
+        .zip(outcomes)
+        .map(|(b, o)| LadderRow {
+            code,
+            benchmark: b.clone(),
+            result: o.map(|outcome| measure(b, outcome)),
+        })
+        .collect())
+}
+
+/// YADE's law always clips the normal force: attractive-setting benchmarks are not run.
+fn yade_outcomes(
+    bin: &Path,
+    benchmarks: &[Benchmark],
+) -> Result<Vec<Result<ImpactOutcome, &'static str>>, LadderError> {
+    let runnable: Vec<_> = benchmarks
+        .iter()
+        .filter(|b| b.setup.setting == NormalForceSetting::Clipped)
+        .map(|b| b.setup)
+        .collect();
+    let mut done = yade::run_impacts(bin, &runnable)?.into_iter();
+    Ok(benchmarks
+        .iter()
+        .map(|b| match b.setup.setting {
+            NormalForceSetting::Clipped => Ok(done.next().expect("one result per setup").outcome),
+            NormalForceSetting::Attractive => {
+                Err("YADE's ViscElPhys law always clips the normal force")
+            }
+        })
+        .collect())
+}
+
+fn measure(b: &Benchmark, o: ImpactOutcome) -> Measured {
+    let ex = &b.expected;
+    let ob = ex.oblique;
+    let (u0, radius) = (b.setup.tangential_speed, b.setup.radius1);
+    let rebound_deg = b.incidence_deg.map(|_| {
+        rebound_angle_deg(
+            o.tangential_ratio,
+            o.spin,
+            u0,
+            o.restitution * b.setup.normal_speed,
+            radius,
+        )
+    });
+    Measured {
+        outcome: o,
+        restitution_err: o.restitution / ex.restitution - 1.0,
+        contact_time_err: o.contact_time / ex.contact_time - 1.0,
+        overlap_err: o.max_overlap / ex.max_overlap - 1.0,
+        tangential_err: ob
+            .and_then(|x| x.tangential_ratio)
+            .map(|r| o.tangential_ratio - r),
+        spin_err: ob.and_then(|x| x.spin).map(|w| o.spin / w - 1.0),
+        rebound_err_deg: ob
+            .and_then(|x| x.rebound_angle_deg)
+            .zip(rebound_deg)
+            .map(|(e, m)| m - e),
+        rebound_deg,
+    }
+}
+
+/// The ladder as a table: code, benchmark, measured values and errors (percent, or absolute
+/// for the tangential ratio and degrees for the rebound angle).
+pub fn ladder_table(rows: &[LadderRow]) -> String {
+    let mut out = format!(
+        "{:<9} {:<24} {:>7} {:>7} {:>7} {:>7} | {:>7} {:>7} {:>8} {:>6} {:>7} {:>7}\n",
+        "code",
+        "benchmark",
+        "e",
+        "de %",
+        "dtc %",
+        "dov %",
+        "u'/u0",
+        "du'",
+        "spin",
+        "dw %",
+        "angle",
+        "dang"
+    );
+    for row in rows {
+        match &row.result {
+            Err(reason) => {
+                writeln!(
+                    out,
+                    "{:<9} {:<24} not run: {reason}",
+                    row.code.name(),
+                    row.benchmark.name
+                )
+                .expect("String write");
+            }
+            Ok(m) => {
+                let opt = |x: Option<f64>, scale: f64, prec: usize| {
+                    x.map_or("-".to_string(), |v| format!("{:+.*}", prec, v * scale))
+                };
+                let oblique = row.benchmark.incidence_deg.is_some();
+                writeln!(
+                    out,
+                    "{:<9} {:<24} {:>7.4} {:>+7.2} {:>+7.2} {:>+7.2} | {:>7} {:>7} {:>8} {:>6} {:>7} {:>7}",
+                    row.code.name(),
+                    row.benchmark.name,
+                    m.outcome.restitution,
+                    100.0 * m.restitution_err,
+                    100.0 * m.contact_time_err,
+                    100.0 * m.overlap_err,
+                    if oblique { format!("{:+.3}", m.outcome.tangential_ratio) } else { "-".into() },
+                    opt(m.tangential_err, 1.0, 3),
+                    if oblique { format!("{:.1}", m.outcome.spin) } else { "-".into() },
+                    opt(m.spin_err, 100.0, 1),
+                    m.rebound_deg.map_or("-".into(), |a| format!("{a:.1}")),
+                    opt(m.rebound_err_deg, 1.0, 1),
+                )
+                .expect("String write");
+            }
+        }
+    }
+    out
+}
+
+/// The checks of `row` that exceed [`tolerance`]: relative errors of restitution, contact
+/// time, peak overlap and spin, and the absolute error of the tangential ratio.
+pub fn outside_tolerance(row: &LadderRow) -> Vec<String> {
+    let Ok(m) = &row.result else {
+        return Vec::new();
+    };
+    let tol = tolerance(row.benchmark.setup.dt, row.benchmark.expected.contact_time);
+    let checks = [
+        ("restitution", Some(m.restitution_err)),
+        ("contact time", Some(m.contact_time_err)),
+        ("peak overlap", Some(m.overlap_err)),
+        ("tangential ratio", m.tangential_err),
+        ("spin", m.spin_err),
+    ];
+    checks
+        .iter()
+        .filter_map(|(what, err)| {
+            err.filter(|e| !(e.abs() <= tol))
+                .map(|e| format!("{what} error {e:+.4} beyond {tol:.3}"))
+        })
+        .collect()
+}
