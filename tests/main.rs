@@ -1,9 +1,11 @@
 //! One integration-test binary (links once); each module is one area of the suite.
 
+mod compare;
 mod liggghts;
 mod native_impacts;
 mod native_physics;
 mod native_runs;
+mod reference;
 mod scene_files;
 mod stats;
 mod support;

@@ -46,12 +46,19 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
     }
     print!("{}", ladder_table(&rows));
     for row in &rows {
-        for problem in impacts::outside_tolerance(row) {
-            failures.push(format!(
-                "{} {}: {problem}",
+        for miss in impacts::outside_tolerance(row) {
+            let what = format!(
+                "{} {}: {} error {:+.4} beyond {:.3}",
                 row.code.name(),
-                row.benchmark.name
-            ));
+                row.benchmark.name,
+                miss.check,
+                miss.error,
+                miss.tolerance
+            );
+            match miss.known {
+                Some(reason) => println!("KNOWN {what} ({reason})"),
+                None => failures.push(what),
+            }
         }
     }
     if !args.impacts_only {

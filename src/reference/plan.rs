@@ -1,11 +1,15 @@
 //! How long, and over how many runs, each stored reference is simulated.
 //!
 //! The budget is about 45 minutes of wall time on one core for all twelve references, at the
-//! measured costs on the development machine: native ~0.75 wall-s per simulated second (s46),
-//! LIGGGHTS ~4, YADE ~40 (s46) to ~100 (ph). The blocking error needs 16 blocks of 10
-//! tau_int, and tau_int is about 40 camera frames (0.04 s) for the tracer on s46, so a
-//! reliable error bar needs some 9 s of recorded time in total; YADE gets about that on s46
-//! and less elsewhere (its groups may then report "no error bar", which the comparison says).
+//! measured costs on the development machine: native ~0.75 wall-s per simulated second (s46,
+//! ~1.8 for ph), LIGGGHTS ~4, YADE ~40 (s46) to ~100 (ph). The blocking error needs 16 blocks
+//! of 10 tau_int, and tau_int is about 40 camera frames (0.04 s) for the tracer on s46, so a
+//! reliable error bar needs some 9 s of recorded time in total. Native and LIGGGHTS get 24 s.
+//! YADE gets a few seconds (the machine was shared by four developers while the references
+//! were made, a quarter of a core each): its groups report "no error bar", which every
+//! comparison with them then says, until someone regenerates them longer
+//! (`bilayer reference regenerate --code yade --duration 10`, about 8 minutes per scene on
+//! a free core).
 
 use crate::ensemble::Code;
 
@@ -23,22 +27,21 @@ pub struct Plan {
 
 /// The plan used for the committed reference of `scene` (a preset name) with `code`.
 pub fn default_plan(scene: &str, code: Code) -> Plan {
-    let periodic = matches!(scene, "ph" | "fz");
-    match (code, periodic) {
-        (Code::Native, _) => Plan {
+    match (code, scene) {
+        (Code::Native | Code::Liggghts, _) => Plan {
             sample_s: 12.0,
             runs: 2,
         },
-        (Code::Liggghts, _) => Plan {
-            sample_s: 12.0,
-            runs: 2,
+        (Code::Yade, "s46") => Plan {
+            sample_s: 3.0,
+            runs: 1,
         },
-        (Code::Yade, false) if scene == "s46" => Plan {
-            sample_s: 9.0,
+        (Code::Yade, "ph") => Plan {
+            sample_s: 1.0,
             runs: 1,
         },
         (Code::Yade, _) => Plan {
-            sample_s: 4.0,
+            sample_s: 2.0,
             runs: 1,
         },
     }

@@ -237,9 +237,22 @@ pub fn ladder_table(rows: &[LadderRow]) -> String {
     out
 }
 
+/// One check of a ladder row that exceeds [`tolerance`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Miss {
+    /// Which quantity: "restitution", "contact time", "peak overlap", "tangential ratio", "spin".
+    pub check: &'static str,
+    /// The error (relative, absolute for the tangential ratio).
+    pub error: f64,
+    /// The bound it exceeds.
+    pub tolerance: f64,
+    /// The code's documented model difference that explains it, if any.
+    pub known: Option<&'static str>,
+}
+
 /// The checks of `row` that exceed [`tolerance`]: relative errors of restitution, contact
 /// time, peak overlap and spin, and the absolute error of the tangential ratio.
-pub fn outside_tolerance(row: &LadderRow) -> Vec<String> {
+pub fn outside_tolerance(row: &LadderRow) -> Vec<Miss> {
     let Ok(m) = &row.result else {
         return Vec::new();
     };
@@ -252,10 +265,30 @@ pub fn outside_tolerance(row: &LadderRow) -> Vec<String> {
         ("spin", m.spin_err),
     ];
     checks
-        .iter()
-        .filter_map(|(what, err)| {
-            err.filter(|e| !(e.abs() <= tol))
-                .map(|e| format!("{what} error {e:+.4} beyond {tol:.3}"))
+        .into_iter()
+        .filter_map(|(check, err)| {
+            err.filter(|e| !(e.abs() <= tol)).map(|error| Miss {
+                check,
+                error,
+                tolerance: tol,
+                known: known_model_difference(row, check),
+            })
         })
         .collect()
+}
+
+/// Why a check of `row` is expected to miss the closed form, where the code's model differs
+/// on purpose: LIGGGHTS (`tangential history`) and YADE (`Law2_ScGeom_ViscElPhys_Basic`) test
+/// Coulomb's limit on the elastic shear force only, so the tangential dashpot is uncapped while
+/// the spring is below the limit. At the onset of an oblique impact the dashpot force
+/// (2/7) gamma_n u0 then exceeds mu F_n = mu gamma_n v0 whenever u0 / v0 > 7/2 mu, and the
+/// extra tangential impulse shows as more spin and a lower tangential ratio than the Coulomb
+/// impulse model (measured: +16 % spin at 65 degrees). The closed form assumes
+/// |F_t| <= mu |F_n| on the total force, as the scene defines it.
+pub fn known_model_difference(row: &LadderRow, check: &str) -> Option<&'static str> {
+    let tangential = matches!(check, "tangential ratio" | "spin");
+    let external = matches!(row.code, Code::Liggghts | Code::Yade);
+    (tangential && external && row.benchmark.incidence_deg.is_some()).then_some(
+        "Coulomb tested on the elastic shear force only (uncapped dashpot while sticking)",
+    )
 }

@@ -1,0 +1,5 @@
+//! The comparison of statistics (synthetic summaries) and the contact ladder (native, and live
+//! LIGGGHTS and YADE).
+
+mod ladder;
+mod synthetic;

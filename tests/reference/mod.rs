@@ -1,0 +1,17 @@
+//! The stored references in `reference/`: their provenance against the current scenes and
+//! generators, a short native run against them, and the atomic store.
+
+mod native_vs_stored;
+mod provenance;
+mod store;
+
+use bilayer::ensemble::Code;
+use std::path::PathBuf;
+
+/// The committed `reference/` directory.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("reference")
+}
+
+/// Every code with stored references.
+pub const CODES: [Code; 3] = [Code::Native, Code::Liggghts, Code::Yade];

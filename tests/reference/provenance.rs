@@ -1,0 +1,61 @@
+//! A changed scene or generator without regenerated references fails here, with the command
+//! that regenerates them.
+
+use super::{root, CODES};
+use bilayer::reference::{check, default_plan, load, reference_dir, PRESETS};
+
+#[test]
+fn stored_references_match_current_scenes_and_generators() {
+    let mut problems = Vec::new();
+    for scene in PRESETS {
+        for code in CODES {
+            let dir = reference_dir(&root(), scene, code);
+            match load(&dir) {
+                Ok(stored) => {
+                    if let Err(drift) = check(&stored, scene, code) {
+                        problems.push(drift.to_string());
+                    }
+                }
+                Err(e) => {
+                    let plan = default_plan(scene, code);
+                    problems.push(format!(
+                        "{e}; make it with `cargo run --release -- reference regenerate --scene {scene} --code {} --duration {} --runs {}`",
+                        code.name(),
+                        plan.sample_s,
+                        plan.runs
+                    ));
+                }
+            }
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "stale or missing references:\n{}",
+        problems.join("\n")
+    );
+}
+
+#[test]
+fn stored_provenance_records_code_version_and_durations() {
+    for scene in PRESETS {
+        for code in CODES {
+            let Ok(stored) = load(&reference_dir(&root(), scene, code)) else {
+                continue;
+            };
+            let p = &stored.provenance;
+            assert_eq!(p.code, code.name());
+            assert!(
+                p.code_version.is_some(),
+                "{}: no code version",
+                stored.dir.display()
+            );
+            assert!(p.sample_s > 0.0 && p.runs as usize == p.run_wall_seconds.len());
+            assert_eq!(p.inputs_sha256.is_some(), code.name() != "native");
+            assert!(
+                !stored.estimates.is_empty(),
+                "{}: no camera groups",
+                stored.dir.display()
+            );
+        }
+    }
+}
