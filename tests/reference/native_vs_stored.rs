@@ -29,6 +29,12 @@ struct Known {
 /// Disagreements measured between the native engine and the stored references.
 const KNOWN: &[Known] = &[];
 
+/// Stored references too short for a reliable blocking error in any group (YADE: a few
+/// simulated seconds, see `bilayer::reference::default_plan`): every comparison with them is
+/// "no error bar", said here rather than passed. An entry that gains error bars fails, so the
+/// list is kept true; the full-cell groups of every other reference must be judged.
+const WITHOUT_ERROR_BARS: &[(&str, Code)] = &[("s46", Code::Yade), ("ph", Code::Yade)];
+
 fn native_against_stored(scene_name: &str) {
     let scene = scene_for(scene_name, NATIVE_SAMPLE_S).unwrap();
     let native = ensemble::run(&scene, Code::Native, NATIVE_RUNS, &|_| {}, None).unwrap();
@@ -46,6 +52,29 @@ fn native_against_stored(scene_name: &str) {
             &stored.estimates,
         );
         println!("{scene_name}:\n{}", comparison_table(&c));
+        let judged = c
+            .rows
+            .iter()
+            .filter(|r| r.verdict != Verdict::NoErrorBar)
+            .count();
+        let full_cell_judged = [Species::Lower, Species::Tracer].iter().all(|&s| {
+            [Quantity::MeanV2, Quantity::Flatness].iter().all(|&q| {
+                c.row(s, None, q)
+                    .is_some_and(|r| r.verdict != Verdict::NoErrorBar)
+            })
+        });
+        match (WITHOUT_ERROR_BARS.contains(&(scene_name, code)), judged) {
+            (true, 0) => println!("{scene_name} {}: no error bars, as listed", code.name()),
+            (true, n) => problems.push(format!(
+                "{scene_name} {}: {n} rows now have error bars; remove it from WITHOUT_ERROR_BARS",
+                code.name()
+            )),
+            (false, _) if !full_cell_judged => problems.push(format!(
+                "{scene_name} {}: a full-cell group has no error bar; run longer",
+                code.name()
+            )),
+            (false, _) => {}
+        }
         for row in c.disagreements() {
             let listed = KNOWN.iter().any(|k| {
                 k.scene == scene_name

@@ -24,11 +24,26 @@ fn store_writes_a_complete_set_and_load_reads_it_back() {
         assert!(dir.join(file).is_file(), "{file} missing");
     }
     let stored = load(&dir).unwrap();
-    assert_eq!(stored.provenance, g.provenance);
+    // serde_json parses floats to within an ulp (no float_roundtrip feature): compare the
+    // exact fields exactly and the numbers to 1e-12.
+    let (p, q) = (&stored.provenance, &g.provenance);
     assert_eq!(
-        stored.estimates,
-        bilayer::compare::camera_estimates(&g.ensemble.summary)
+        (&p.scene_sha256, &p.scene_toml, &p.date_utc, p.runs),
+        (&q.scene_sha256, &q.scene_toml, &q.date_utc, q.runs)
     );
+    assert!((p.sample_s - q.sample_s).abs() < 1e-12 && (p.dt_s - q.dt_s).abs() < 1e-18);
+    let ours = bilayer::compare::camera_estimates(&g.ensemble.summary);
+    assert_eq!(stored.estimates.len(), ours.len());
+    for (a, b) in stored.estimates.iter().zip(&ours) {
+        assert_eq!(
+            (a.species, a.samples, &a.status),
+            (b.species, b.samples, &b.status)
+        );
+        assert!(
+            (a.flatness - b.flatness).abs() <= 1e-12 * b.flatness.abs(),
+            "{a:?} vs {b:?}"
+        );
+    }
     let leftovers: Vec<_> = std::fs::read_dir(dir.parent().unwrap())
         .unwrap()
         .map(|e| e.unwrap().file_name())
@@ -54,9 +69,9 @@ fn a_crash_between_the_renames_keeps_the_old_set_and_the_next_store_recovers_it(
     let other = tiny(0.06);
     let refused = store(root.path(), &other, false).unwrap_err().to_string();
     assert!(refused.contains("--force"), "{refused}");
+    let recovered = load(&dir).unwrap().provenance;
     assert_eq!(
-        load(&dir).unwrap().provenance,
-        first.provenance,
+        recovered.scene_sha256, first.provenance.scene_sha256,
         "old set not recovered"
     );
     assert!(
