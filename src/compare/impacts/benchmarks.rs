@@ -92,13 +92,16 @@ fn benchmark(
     }
 }
 
-/// `base` with `setting` and `change` applied to every pair, validated.
+/// `base` with `setting` and `change` applied to every pair, validated. A frozen lower layer
+/// is made mobile: its spheres are kinematic in the scene, but the ladder impacts a free lower
+/// sphere to test the contact law itself (a frozen sphere would ignore its initial velocity).
 fn with_pairs(
     base: &Scene,
     setting: NormalForceSetting,
     change: impl Fn(&mut PairSpec),
 ) -> Result<Scene, SceneError> {
     let mut scene = base.clone();
+    scene.lower_layer.frozen = false;
     scene.contact.normal_force = setting;
     let c = &mut scene.contact;
     for pair in [
