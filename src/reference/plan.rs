@@ -28,6 +28,13 @@ pub struct Plan {
 /// The plan used for the committed reference of `scene` (a preset name) with `code`.
 pub fn default_plan(scene: &str, code: Code) -> Plan {
     match (code, scene) {
+        // The hexagonal presets place every run identically (`placement::place` uses the run's
+        // random stream only for random arrangements), so a second run would duplicate the
+        // first: one run, twice as long.
+        (Code::Native | Code::Liggghts, "ph" | "fz") => Plan {
+            sample_s: 24.0,
+            runs: 1,
+        },
         (Code::Native | Code::Liggghts, _) => Plan {
             sample_s: 12.0,
             runs: 2,

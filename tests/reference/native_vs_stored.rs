@@ -29,15 +29,40 @@ struct Known {
 /// Disagreements measured between the native engine and the stored references.
 const KNOWN: &[Known] = &[];
 
-/// Stored references too short for a reliable blocking error in any group (YADE: a few
-/// simulated seconds, see `bilayer::reference::default_plan`): every comparison with them is
-/// "no error bar", said here rather than passed. An entry that gains error bars fails, so the
-/// list is kept true; the full-cell groups of every other reference must be judged.
-const WITHOUT_ERROR_BARS: &[(&str, Code)] = &[("s46", Code::Yade), ("ph", Code::Yade)];
+/// Comparisons in which no group has a reliable error bar on both sides, with the reason:
+/// said here rather than passed. An entry that gains error bars fails, so the list is kept
+/// true; the full-cell groups of every other comparison must be judged.
+const WITHOUT_ERROR_BARS: &[(&str, Code, &str)] = &[
+    (
+        "s46",
+        Code::Yade,
+        "the stored YADE run is 3 s long, under 16 blocks of 10 tau_int",
+    ),
+    (
+        "ph",
+        Code::Liggghts,
+        "ph: tau_int exceeds the 256-frame autocorrelation window (every code)",
+    ),
+    (
+        "ph",
+        Code::Yade,
+        "ph: tau_int exceeds the 256-frame autocorrelation window (every code)",
+    ),
+];
+
+/// Recorded time and runs of the native run per scene: the hexagonal ph places every run
+/// identically, so it gets one run of twice the length.
+fn native_plan(scene: &str) -> (f64, u64) {
+    match scene {
+        "ph" | "fz" => (2.0 * NATIVE_SAMPLE_S, 1),
+        _ => (NATIVE_SAMPLE_S, NATIVE_RUNS),
+    }
+}
 
 fn native_against_stored(scene_name: &str) {
-    let scene = scene_for(scene_name, NATIVE_SAMPLE_S).unwrap();
-    let native = ensemble::run(&scene, Code::Native, NATIVE_RUNS, &|_| {}, None).unwrap();
+    let (sample_s, runs) = native_plan(scene_name);
+    let scene = scene_for(scene_name, sample_s).unwrap();
+    let native = ensemble::run(&scene, Code::Native, runs, &|_| {}, None).unwrap();
     let ours = camera_estimates(&native.summary);
     let mut problems = Vec::new();
     for code in [Code::Liggghts, Code::Yade] {
@@ -46,7 +71,7 @@ fn native_against_stored(scene_name: &str) {
         let p = &stored.provenance;
         let name = format!("{} ({} x {} s stored)", code.name(), p.runs, p.sample_s);
         let c = compare(
-            &format!("native ({NATIVE_RUNS} x {NATIVE_SAMPLE_S} s)"),
+            &format!("native ({runs} x {sample_s} s)"),
             &ours,
             &name,
             &stored.estimates,
@@ -63,17 +88,22 @@ fn native_against_stored(scene_name: &str) {
                     .is_some_and(|r| r.verdict != Verdict::NoErrorBar)
             })
         });
-        match (WITHOUT_ERROR_BARS.contains(&(scene_name, code)), judged) {
-            (true, 0) => println!("{scene_name} {}: no error bars, as listed", code.name()),
-            (true, n) => problems.push(format!(
+        let listed = WITHOUT_ERROR_BARS
+            .iter()
+            .find(|(s, c, _)| *s == scene_name && *c == code);
+        match (listed, judged) {
+            (Some((_, _, why)), 0) => {
+                println!("{scene_name} {}: no error bars ({why})", code.name())
+            }
+            (Some(_), n) => problems.push(format!(
                 "{scene_name} {}: {n} rows now have error bars; remove it from WITHOUT_ERROR_BARS",
                 code.name()
             )),
-            (false, _) if !full_cell_judged => problems.push(format!(
+            (None, _) if !full_cell_judged => problems.push(format!(
                 "{scene_name} {}: a full-cell group has no error bar; run longer",
                 code.name()
             )),
-            (false, _) => {}
+            (None, _) => {}
         }
         for row in c.disagreements() {
             let listed = KNOWN.iter().any(|k| {
