@@ -42,7 +42,7 @@ pub enum Drift {
         /// Reference directory.
         dir: String,
         /// What failed.
-        source: ReferenceError,
+        source: Box<ReferenceError>,
     },
 }
 
@@ -59,7 +59,7 @@ pub fn check(stored: &Stored, name: &str, code: Code) -> Result<(), Drift> {
     );
     let unusable = |source| Drift::Unusable {
         dir: dir.clone(),
-        source,
+        source: Box::new(source),
     };
     let scene = scene_for(name, p.sample_s).map_err(unusable)?;
     let current = scene.hash_hex();

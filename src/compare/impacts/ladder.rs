@@ -19,7 +19,7 @@ pub enum LadderError {
         /// Benchmark name.
         name: String,
         /// What failed.
-        source: SimError,
+        source: Box<SimError>,
     },
     /// LIGGGHTS failed.
     #[error("LIGGGHTS impact {name}: {source}")]
@@ -27,11 +27,11 @@ pub enum LadderError {
         /// Benchmark name.
         name: String,
         /// What failed.
-        source: liggghts::LiggghtsError,
+        source: Box<liggghts::LiggghtsError>,
     },
     /// YADE failed.
     #[error("YADE impacts: {0}")]
-    Yade(#[from] yade::YadeError),
+    Yade(Box<yade::YadeError>),
     /// An external code was asked for without its binary.
     #[error("{0} impacts need the code's binary")]
     NoBinary(&'static str),
@@ -96,8 +96,8 @@ pub fn run_ladder(
                 crate::dem::impact::run_impact(&b.scene, &b.setup)
                     .map(Ok)
                     .map_err(|source| LadderError::Native {
+                        source: Box::new(source),
                         name: b.name.clone(),
-                        source,
                     })
             })
             .collect::<Result<_, _>>()?,
@@ -109,8 +109,8 @@ pub fn run_ladder(
                     liggghts::run_impact(bin, &b.setup)
                         .map(Ok)
                         .map_err(|source| LadderError::Liggghts {
+                            source: Box::new(source),
                             name: b.name.clone(),
-                            source,
                         })
                 })
                 .collect::<Result<_, _>>()?
@@ -138,7 +138,9 @@ fn yade_outcomes(
         .filter(|b| b.setup.setting == NormalForceSetting::Clipped)
         .map(|b| b.setup)
         .collect();
-    let mut done = yade::run_impacts(bin, &runnable)?.into_iter();
+    let mut done = yade::run_impacts(bin, &runnable)
+        .map_err(|e| LadderError::Yade(Box::new(e)))?
+        .into_iter();
     Ok(benchmarks
         .iter()
         .map(|b| match b.setup.setting {
@@ -267,12 +269,13 @@ pub fn outside_tolerance(row: &LadderRow) -> Vec<Miss> {
     checks
         .into_iter()
         .filter_map(|(check, err)| {
-            err.filter(|e| !(e.abs() <= tol)).map(|error| Miss {
-                check,
-                error,
-                tolerance: tol,
-                known: known_model_difference(row, check),
-            })
+            err.filter(|e| e.is_nan() || e.abs() > tol)
+                .map(|error| Miss {
+                    check,
+                    error,
+                    tolerance: tol,
+                    known: known_model_difference(row, check),
+                })
         })
         .collect()
 }
