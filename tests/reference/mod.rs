@@ -4,6 +4,7 @@
 mod native_vs_stored;
 mod provenance;
 mod store;
+mod stored_pairs;
 
 use bilayer::ensemble::Code;
 use std::path::PathBuf;
