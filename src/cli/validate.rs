@@ -23,8 +23,9 @@ pub struct ValidateArgs {
         default_value = "native,liggghts,yade"
     )]
     pub codes: Vec<Code>,
-    /// Recorded time per run for the scene statistics (s, simulated).
-    #[arg(long, default_value_t = 3.0)]
+    /// Recorded time per run for the scene statistics (s, simulated). Reliable error bars need
+    /// about 9 s (16 blocks of 10 correlation times); shorter runs are reported as "no error bar".
+    #[arg(long, default_value_t = 10.0)]
     pub duration: f64,
     /// Independent runs per code for the scene statistics.
     #[arg(long, default_value_t = 1)]
@@ -61,11 +62,18 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
             }
         }
     }
+    let mut unjudged = 0;
     if !args.impacts_only {
-        failures.extend(scene_statistics(&args)?);
+        let (disagreements, without_error_bar) = scene_statistics(&args)?;
+        failures.extend(disagreements);
+        unjudged = without_error_bar;
     }
     if failures.is_empty() {
-        println!("validate {}: every comparison agrees", args.scene);
+        println!(
+            "validate {}: no disagreement; {unjudged} statistics comparison(s) had no error bar and were not judged{}",
+            args.scene,
+            if unjudged > 0 { " (run longer: --duration)" } else { "" }
+        );
         return Ok(());
     }
     for f in &failures {
@@ -86,8 +94,9 @@ fn binary_of(code: Code) -> anyhow::Result<Option<PathBuf>> {
     })
 }
 
-/// Runs the scene through each code and compares every pair; returns the disagreements.
-fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<Vec<String>> {
+/// Runs the scene through each code and compares every pair; returns the disagreements and
+/// the number of rows without an error bar.
+fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<(Vec<String>, usize)> {
     let mut scene = Scene::load(&args.scene)?;
     scene.time.sample = args.duration;
     scene.validate()?;
@@ -104,10 +113,12 @@ fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<Vec<String>> {
         estimates.push((code, camera_estimates(&e.summary)));
     }
     let mut failures = Vec::new();
+    let mut unjudged = 0;
     for (i, (ca, a)) in estimates.iter().enumerate() {
         for (cb, b) in &estimates[i + 1..] {
             let c = compare(ca.name(), a, cb.name(), b);
             print!("{}", comparison_table(&c));
+            unjudged += c.without_error_bar().count();
             failures.extend(c.disagreements().map(|r| {
                 format!(
                     "{} vs {}: {} {} {} z = {:+.2}",
@@ -121,5 +132,5 @@ fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<Vec<String>> {
             }));
         }
     }
-    Ok(failures)
+    Ok((failures, unjudged))
 }
