@@ -34,6 +34,46 @@ const KNOWN: &[Known] = &[
         Quantity::MeanV2,
         -4.19,
     ),
+    // s52: the native lower layer is hotter over the full cell (+4.8 %) but colder inside
+    // r < 0.682 R (-6.9 %) and less intermittent (F -10 %) than LIGGGHTS': the difference sits
+    // near the side wall (LIGGGHTS: primitive zcylinder wall/gran). Not yet isolated; the
+    // Coulomb law on the elastic force only is the first suspect (see the contact ladder).
+    (
+        "s52",
+        Code::Native,
+        Code::Liggghts,
+        Species::Lower,
+        None,
+        Quantity::MeanV2,
+        3.93,
+    ),
+    (
+        "s52",
+        Code::Native,
+        Code::Liggghts,
+        Species::Lower,
+        None,
+        Quantity::Flatness,
+        -4.05,
+    ),
+    (
+        "s52",
+        Code::Native,
+        Code::Liggghts,
+        Species::Lower,
+        Some(0.682),
+        Quantity::MeanV2,
+        -4.24,
+    ),
+    (
+        "s52",
+        Code::Native,
+        Code::Liggghts,
+        Species::Lower,
+        Some(0.682),
+        Quantity::Flatness,
+        -3.71,
+    ),
 ];
 
 #[test]
