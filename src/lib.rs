@@ -4,6 +4,8 @@
 //! The pipeline: [`scene`] (one validated description) -> a code ([`dem`] native,
 //! [`codes::liggghts`], [`codes::yade`]) -> [`trajectory`] frames -> [`stats`].
 
+#![warn(missing_docs)]
+
 pub mod bench;
 pub mod codes;
 pub mod compare;
@@ -12,6 +14,8 @@ pub mod dem;
 pub mod ensemble;
 pub mod output;
 pub mod reference;
+pub mod report;
 pub mod scene;
 pub mod stats;
+pub mod tradeoff;
 pub mod trajectory;

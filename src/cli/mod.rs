@@ -3,8 +3,10 @@
 mod bench;
 mod emit;
 mod reference;
+mod report;
 mod run;
 mod scene;
+mod tradeoff;
 mod validate;
 
 use clap::{Parser, Subcommand};
@@ -24,6 +26,9 @@ enum Command {
     /// Simulate a scene (default: the s46 preset) and measure the tracer's and the lower
     /// layer's velocity statistics as the 955 fps camera sees them.
     Run(run::RunArgs),
+    /// Tables, SVG figures and provenance of result directories: report.html, report.md and
+    /// figures/*.svg.
+    Report(report::ReportArgs),
     /// Inspect the built-in scenes or check a scene file.
     Scene {
         #[command(subcommand)]
@@ -65,10 +70,16 @@ enum Command {
         /// Also time the scene with each specialisation switched off.
         #[arg(long)]
         variants: bool,
+        /// Native runs of an ensemble timed for the throughput line (0: skip).
+        #[arg(long, default_value_t = 2)]
+        throughput_runs: u64,
         /// Directory for bench.csv and bench.json.
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Sweep time step, collision time and scheme; measure error and cost; write
+    /// tradeoff.csv and tradeoff.svg (error against cost, Pareto front marked).
+    Tradeoff(tradeoff::TradeoffArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -90,6 +101,7 @@ enum EmitAction {
 pub fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Run(args) => run::run(args),
+        Command::Report(args) => report::run(args),
         Command::Scene { action } => scene::run(action),
         Command::Liggghts {
             action: EmitAction::Emit { scene, out, run },
@@ -105,7 +117,17 @@ pub fn main() -> anyhow::Result<()> {
             seconds,
             repeats,
             variants,
+            throughput_runs,
             out,
-        } => bench::run(&scene, &codes, seconds, repeats, variants, out.as_deref()),
+        } => bench::run(bench::BenchArgs {
+            scene: &scene,
+            codes: &codes,
+            seconds,
+            repeats,
+            variants,
+            throughput_runs,
+            out: out.as_deref(),
+        }),
+        Command::Tradeoff(args) => tradeoff::run(args),
     }
 }
