@@ -9,10 +9,15 @@ use bilayer::compare::impacts::{
     Benchmark, LadderRow, Regime,
 };
 use bilayer::ensemble::Code;
-use bilayer::scene::{presets, NormalForceSetting};
+use bilayer::scene::{presets, CoulombTest, NormalForceSetting};
 
 fn benchmarks() -> Vec<Benchmark> {
-    let scene = presets::load("s46").unwrap();
+    benchmarks_with(CoulombTest::ElasticPart)
+}
+
+fn benchmarks_with(coulomb_test: CoulombTest) -> Vec<Benchmark> {
+    let mut scene = presets::load("s46").unwrap();
+    scene.contact.coulomb_test = coulomb_test;
     let mut all = normal_benchmarks(&scene).unwrap();
     all.extend(oblique_benchmarks(&scene).unwrap());
     all
@@ -59,9 +64,15 @@ fn ladder_has_both_settings_and_every_oblique_regime() {
     }
 }
 
+/// With Coulomb on the total tangential force the closed forms hold for every impact.
 #[test]
-fn native_contact_ladder_within_first_order_tolerance() {
-    let rows = run_ladder(Code::Native, None, &benchmarks()).unwrap();
+fn native_total_force_contact_ladder_within_first_order_tolerance() {
+    let rows = run_ladder(
+        Code::Native,
+        None,
+        &benchmarks_with(CoulombTest::TotalForce),
+    )
+    .unwrap();
     print!("{}", ladder_table(&rows));
     let tol = tolerance(
         rows[0].benchmark.setup.dt,
@@ -71,11 +82,22 @@ fn native_contact_ladder_within_first_order_tolerance() {
         (tol - 0.1).abs() < 1e-9,
         "dt = t_c/25 gives a 10 % bound, got {tol}"
     );
-    let misses = unexplained(&rows);
-    assert!(misses.is_empty(), "beyond {tol}: {misses:#?}");
+    let all: Vec<_> = rows.iter().flat_map(outside_tolerance).collect();
+    assert!(all.is_empty(), "beyond {tol}: {all:#?}");
 }
 
-/// LIGGGHTS and YADE test Coulomb on the elastic shear force only; on the sliding side of the
+/// The default elastic-part Coulomb test: head-on impacts as above, oblique ones show the
+/// same known difference as LIGGGHTS and YADE.
+#[test]
+fn native_elastic_part_contact_ladder_within_tolerance_but_known_difference() {
+    let rows = run_ladder(Code::Native, None, &benchmarks()).unwrap();
+    print!("{}", ladder_table(&rows));
+    let misses = unexplained(&rows);
+    assert!(misses.is_empty(), "{misses:#?}");
+    assert_known_tangential_difference(&rows);
+}
+
+/// LIGGGHTS, YADE and the native default test Coulomb on the elastic shear force only; on the sliding side of the
 /// oblique impacts that gives more spin than the Coulomb impulse model (measured +16 % at 65
 /// degrees on 2026-12-13). The list of such misses must not be empty: if it is, the codes'
 /// law changed and `known_model_difference` is out of date.

@@ -6,7 +6,7 @@ use crate::codes::{liggghts, yade};
 use crate::contact::impact::ImpactOutcome;
 use crate::dem::SimError;
 use crate::ensemble::Code;
-use crate::scene::NormalForceSetting;
+use crate::scene::{CoulombTest, NormalForceSetting};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -281,17 +281,21 @@ pub fn outside_tolerance(row: &LadderRow) -> Vec<Miss> {
 }
 
 /// Why a check of `row` is expected to miss the closed form, where the code's model differs
-/// on purpose: LIGGGHTS (`tangential history`) and YADE (`Law2_ScGeom_ViscElPhys_Basic`) test
-/// Coulomb's limit on the elastic shear force only, so the tangential dashpot is uncapped while
-/// the spring is below the limit. At the onset of an oblique impact the dashpot force
-/// (2/7) gamma_n u0 then exceeds mu F_n = mu gamma_n v0 whenever u0 / v0 > 7/2 mu, and the
-/// extra tangential impulse shows as more spin and a lower tangential ratio than the Coulomb
-/// impulse model (measured: +16 % spin at 65 degrees). The closed form assumes
-/// |F_t| <= mu |F_n| on the total force, as the scene defines it.
+/// on purpose: LIGGGHTS (`tangential history`), YADE (`Law2_ScGeom_ViscElPhys_Basic`) and the
+/// native engine with `coulomb_test = "elastic_part"` (the default) test Coulomb's limit on
+/// the elastic shear force only, so the tangential dashpot is uncapped while the spring is
+/// below the limit. At the onset of an oblique impact the dashpot force (2/7) gamma_n u0 then
+/// exceeds mu F_n = mu gamma_n v0 whenever u0 / v0 > 7/2 mu, and the extra tangential impulse
+/// shows as more spin and a lower tangential ratio than the Coulomb impulse model (measured:
+/// +16 % spin at 65 degrees). The closed form caps the total force, |F_t| <= mu |F_n|, which
+/// only the native engine's `coulomb_test = "total_force"` does.
 pub fn known_model_difference(row: &LadderRow, check: &str) -> Option<&'static str> {
     let tangential = matches!(check, "tangential ratio" | "spin");
-    let external = matches!(row.code, Code::Liggghts | Code::Yade);
-    (tangential && external && row.benchmark.incidence_deg.is_some()).then_some(
+    let elastic_only = match row.code {
+        Code::Liggghts | Code::Yade => true,
+        Code::Native => row.benchmark.scene.contact.coulomb_test == CoulombTest::ElasticPart,
+    };
+    (tangential && elastic_only && row.benchmark.incidence_deg.is_some()).then_some(
         "Coulomb tested on the elastic shear force only (uncapped dashpot while sticking)",
     )
 }
