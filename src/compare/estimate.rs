@@ -1,5 +1,11 @@
 //! The numbers a comparison needs from one group, taken from a live [`Summary`] or from a
 //! stored `summary.json` (where NaN was written as null).
+//!
+//! The quoted error of <v^2> and F is the blocking error (which assumes one ergodic
+//! trajectory), raised to the scatter of independent runs (std / sqrt(K)) where that is
+//! larger: a layer that settles into run-dependent structures (s52's dense lower layer: two
+//! LIGGGHTS runs 28 % apart in <v^2> against a 1 % blocking error) shows it only there. No
+//! error is quoted unless the blocking error is reliable.
 
 use crate::stats::{ErrorStatus, Species, Summary, VelocityKind};
 use serde::Deserialize;
@@ -15,11 +21,12 @@ pub struct GroupEstimate {
     pub samples: u64,
     /// <v^2> (m^2/s^2); NaN without samples.
     pub mean_v2: f64,
-    /// Standard error of <v^2> (m^2/s^2), None unless the blocking error is reliable.
+    /// Standard error of <v^2> (m^2/s^2): the larger of the blocking error and the runs'
+    /// scatter; None unless the blocking error is reliable.
     pub mean_v2_err: Option<f64>,
     /// Flatness F (dimensionless); NaN without samples.
     pub flatness: f64,
-    /// Standard error of F, None unless the blocking error is reliable.
+    /// Standard error of F, as for `mean_v2_err`.
     pub flatness_err: Option<f64>,
     /// Why the errors are or are not quoted (snake_case name of [`ErrorStatus`]).
     pub status: String,
@@ -36,9 +43,15 @@ pub fn camera_estimates(summary: &Summary) -> Vec<GroupEstimate> {
             cut: g.cut.r_over_radius(),
             samples: g.samples,
             mean_v2: g.mean_v2,
-            mean_v2_err: reliable(g.errors.status, g.errors.mean_v2_err),
+            mean_v2_err: raised(
+                reliable(g.errors.status, g.errors.mean_v2_err),
+                g.seeds.mean_v2,
+            ),
             flatness: g.flatness,
-            flatness_err: reliable(g.errors.status, g.errors.flatness_err),
+            flatness_err: raised(
+                reliable(g.errors.status, g.errors.flatness_err),
+                g.seeds.flatness,
+            ),
             status: status_name(g.errors.status),
         })
         .collect()
@@ -57,6 +70,11 @@ pub fn camera_estimates_from_json(text: &str) -> Result<Vec<GroupEstimate>, serd
 
 fn reliable(status: ErrorStatus, err: Option<f64>) -> Option<f64> {
     err.filter(|e| status == ErrorStatus::Reliable && e.is_finite())
+}
+
+/// The blocking error raised to the runs' scatter where that is larger.
+fn raised(blocking: Option<f64>, scatter: Option<f64>) -> Option<f64> {
+    blocking.map(|b| scatter.filter(|s| s.is_finite()).map_or(b, |s| b.max(s)))
 }
 
 fn status_name(status: ErrorStatus) -> String {
@@ -81,6 +99,13 @@ struct StoredGroup {
     mean_v2: Option<f64>,
     flatness: Option<f64>,
     errors: StoredErrors,
+    seeds: StoredSeeds,
+}
+
+#[derive(Deserialize)]
+struct StoredSeeds {
+    mean_v2: Option<f64>,
+    flatness: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -113,9 +138,15 @@ impl StoredGroup {
             },
             samples: self.samples,
             mean_v2: self.mean_v2.unwrap_or(f64::NAN),
-            mean_v2_err: self.errors.mean_v2_err.filter(|_| trusted),
+            mean_v2_err: raised(
+                self.errors.mean_v2_err.filter(|_| trusted),
+                self.seeds.mean_v2,
+            ),
             flatness: self.flatness.unwrap_or(f64::NAN),
-            flatness_err: self.errors.flatness_err.filter(|_| trusted),
+            flatness_err: raised(
+                self.errors.flatness_err.filter(|_| trusted),
+                self.seeds.flatness,
+            ),
             status: self.errors.status,
         })
     }

@@ -160,3 +160,26 @@ fn csv_rows_carry_every_column() {
     );
     assert!(text.contains("no_error_bar"), "{text}");
 }
+
+/// A stored group whose runs scatter more than the blocking error says quotes the scatter;
+/// an unreliable blocking error is not rescued by the scatter.
+#[test]
+fn run_scatter_raises_the_blocking_error_but_never_replaces_a_missing_one() {
+    let group = |status: &str, seed_v2: f64| {
+        format!(
+            r#"{{"kind": "camera", "species": "lower", "cut": "all", "samples": 100,
+                "mean_v2": 1.0, "flatness": 3.0,
+                "errors": {{"status": "{status}", "mean_v2_err": 0.01, "flatness_err": 0.5}},
+                "seeds": {{"mean_v2": {seed_v2}, "flatness": 0.1}}}}"#
+        )
+    };
+    let text = format!(
+        r#"{{"groups": [{}, {}]}}"#,
+        group("reliable", 0.2),
+        group("too_few_blocks", 0.2)
+    );
+    let groups = bilayer::compare::camera_estimates_from_json(&text).unwrap();
+    assert_eq!(groups[0].mean_v2_err, Some(0.2), "scatter larger: quoted");
+    assert_eq!(groups[0].flatness_err, Some(0.5), "blocking larger: kept");
+    assert_eq!(groups[1].mean_v2_err, None);
+}
