@@ -20,59 +20,31 @@ type Known = (
     f64,
 );
 
-/// Disagreements between stored references beyond the statistics.
+/// Disagreements between stored references beyond the statistics. (Before main's switch of
+/// the native engine to the elastic-part Coulomb test, s46 and s52 native-vs-LIGGGHTS lower-layer
+/// rows disagreed at |z| ~ 4; with the shared law they agree, |z| < 1.3.)
 const KNOWN: &[Known] = &[
-    // Lower-layer <v^2> 5.2 % lower in the native engine than in LIGGGHTS on s46 (native
-    // reference made before the native engine switched to LIGGGHTS' and YADE's Coulomb law on
-    // the elastic shear force only; the ladder shows that law adds tangential impulse).
-    (
-        "s46",
-        Code::Native,
-        Code::Liggghts,
-        Species::Lower,
-        None,
-        Quantity::MeanV2,
-        -4.19,
-    ),
-    // s52: the native lower layer is hotter over the full cell (+4.8 %) but colder inside
-    // r < 0.682 R (-6.9 %) and less intermittent (F -10 %) than LIGGGHTS': the difference sits
-    // near the side wall (LIGGGHTS: primitive zcylinder wall/gran). Not yet isolated; the
-    // Coulomb law on the elastic force only is the first suspect (see the contact ladder).
+    // s52 lower-layer flatness: YADE's single 2 s run is 23 % more intermittent than native's
+    // 2 x 12 s (LIGGGHTS' runs scatter too much to tell). Not isolated: YADE's side wall is a
+    // polygon of facets with double contacts at its corners (a known code difference), and one
+    // 2 s run has no run-scatter check.
     (
         "s52",
         Code::Native,
-        Code::Liggghts,
-        Species::Lower,
-        None,
-        Quantity::MeanV2,
-        3.93,
-    ),
-    (
-        "s52",
-        Code::Native,
-        Code::Liggghts,
+        Code::Yade,
         Species::Lower,
         None,
         Quantity::Flatness,
-        -4.05,
+        -3.59,
     ),
     (
         "s52",
         Code::Native,
-        Code::Liggghts,
+        Code::Yade,
         Species::Lower,
-        Some(0.682),
-        Quantity::MeanV2,
-        -4.24,
-    ),
-    (
-        "s52",
-        Code::Native,
-        Code::Liggghts,
-        Species::Lower,
-        Some(0.682),
+        Some(0.864),
         Quantity::Flatness,
-        -3.71,
+        -3.32,
     ),
 ];
 
