@@ -1,10 +1,12 @@
 //! One integration-test binary (links once); each module is one area of the suite.
 
+mod compare;
 mod extremes;
 mod liggghts;
 mod native_impacts;
 mod native_physics;
 mod native_runs;
+mod reference;
 mod report;
 mod scene_files;
 mod stats;

@@ -2,10 +2,12 @@
 
 mod bench;
 mod emit;
+mod reference;
 mod report;
 mod run;
 mod scene;
 mod tradeoff;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -41,6 +43,14 @@ enum Command {
     Yade {
         #[command(subcommand)]
         action: EmitAction,
+    },
+    /// The cross-code ladder for a scene: impacts against closed forms, then short scene
+    /// statistics through each code compared by z-score (exit status 1 on disagreement).
+    Validate(validate::ValidateArgs),
+    /// Stored reference statistics (reference/<scene>/<code>/).
+    Reference {
+        #[command(subcommand)]
+        action: reference::ReferenceAction,
     },
     /// Time the native engine (and LIGGGHTS/YADE) on a scene: ns per particle-step and wall
     /// seconds per simulated second, with the saving of each specialisation.
@@ -99,6 +109,8 @@ pub fn main() -> anyhow::Result<()> {
         Command::Yade {
             action: EmitAction::Emit { scene, out, run },
         } => emit::yade_script(&scene, run, &out),
+        Command::Validate(args) => validate::run(args),
+        Command::Reference { action } => reference::run(action),
         Command::Bench {
             scene,
             codes,
