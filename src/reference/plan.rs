@@ -28,9 +28,9 @@ pub struct Plan {
 /// The plan used for the committed reference of `scene` (a preset name) with `code`.
 pub fn default_plan(scene: &str, code: Code) -> Plan {
     match (code, scene) {
-        // The hexagonal presets place every run identically (`placement::place` uses the run's
-        // random stream only for random arrangements), so a second run would duplicate the
-        // first: one run, twice as long.
+        // One run, twice as long: when these were stored, runs of a hexagonal preset started
+        // identically (fixed since: runs >= 1 start the tracer at a random point), so a second
+        // run would have duplicated the first. The next regeneration may use 2 x 12 s.
         (Code::Native | Code::Liggghts, "ph" | "fz") => Plan {
             sample_s: 24.0,
             runs: 1,
@@ -39,9 +39,10 @@ pub fn default_plan(scene: &str, code: Code) -> Plan {
             sample_s: 12.0,
             runs: 2,
         },
-        (Code::Yade, "s46") => Plan {
-            sample_s: 3.0,
-            runs: 1,
+        // YADE costs ~18 wall s per simulated s on s46 (one free core): 2 x 12 s take ~9 min.
+        (Code::Yade, "s46" | "s52") => Plan {
+            sample_s: 12.0,
+            runs: 2,
         },
         (Code::Yade, "ph") => Plan {
             sample_s: 1.0,

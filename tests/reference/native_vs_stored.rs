@@ -50,17 +50,9 @@ const WITHOUT_ERROR_BARS: &[(&str, Code, &str)] = &[
     ),
 ];
 
-/// Recorded time and runs of the native run per scene: the hexagonal ph places every run
-/// identically, so it gets one run of twice the length.
-fn native_plan(scene: &str) -> (f64, u64) {
-    match scene {
-        "ph" | "fz" => (2.0 * NATIVE_SAMPLE_S, 1),
-        _ => (NATIVE_SAMPLE_S, NATIVE_RUNS),
-    }
-}
 
 fn native_against_stored(scene_name: &str) {
-    let (sample_s, runs) = native_plan(scene_name);
+    let (sample_s, runs) = (NATIVE_SAMPLE_S, NATIVE_RUNS);
     let scene = scene_for(scene_name, sample_s).unwrap();
     let native = ensemble::run(&scene, Code::Native, runs, &|_| {}, None).unwrap();
     let ours = camera_estimates(&native.summary);
