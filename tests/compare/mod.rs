@@ -3,3 +3,4 @@
 
 mod ladder;
 mod synthetic;
+mod trajectories;
