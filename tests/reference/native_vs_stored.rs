@@ -34,11 +34,6 @@ const KNOWN: &[Known] = &[];
 /// true; the full-cell groups of every other comparison must be judged.
 const WITHOUT_ERROR_BARS: &[(&str, Code, &str)] = &[
     (
-        "s46",
-        Code::Yade,
-        "the stored YADE run is 3 s long, under 16 blocks of 10 tau_int",
-    ),
-    (
         "ph",
         Code::Liggghts,
         "ph: tau_int exceeds the 256-frame autocorrelation window (every code)",
@@ -49,7 +44,6 @@ const WITHOUT_ERROR_BARS: &[(&str, Code, &str)] = &[
         "ph: tau_int exceeds the 256-frame autocorrelation window (every code)",
     ),
 ];
-
 
 fn native_against_stored(scene_name: &str) {
     let (sample_s, runs) = (NATIVE_SAMPLE_S, NATIVE_RUNS);

@@ -24,18 +24,29 @@ type Known = (
 /// the native engine to the elastic-part Coulomb test, s46 and s52 native-vs-LIGGGHTS lower-layer
 /// rows disagreed at |z| ~ 4; with the shared law they agree, |z| < 1.3.)
 const KNOWN: &[Known] = &[
-    // s52 lower-layer flatness: YADE's single 2 s run is 23 % more intermittent than native's
-    // 2 x 12 s (LIGGGHTS' runs scatter too much to tell). Not isolated: YADE's side wall is a
-    // polygon of facets with double contacts at its corners (a known code difference), and one
-    // 2 s run has no run-scatter check.
+    // s52 lower-layer <v^2>, native 5.92e-5 +- 6.0e-7 vs YADE 4.98e-5 +- 8.1e-7 m^2/s^2 (both
+    // 2 x 12 s); LIGGGHTS, 5.64e-5 +- 4.3e-6, agrees with both. s52's slow defect dynamics
+    // make runs scatter far beyond their blocking errors (two LIGGGHTS runs differ by 28%), and
+    // two runs estimate that scatter poorly, so the native and YADE errors are probably too
+    // small; YADE's faceted side wall (double contacts at its corners) is the candidate model
+    // difference. Not isolated. (YADE's earlier 1 x 2 s reference disagreed on F instead.)
     (
         "s52",
         Code::Native,
         Code::Yade,
         Species::Lower,
         None,
-        Quantity::Flatness,
-        -3.59,
+        Quantity::MeanV2,
+        9.31,
+    ),
+    (
+        "s52",
+        Code::Native,
+        Code::Yade,
+        Species::Lower,
+        Some(0.773),
+        Quantity::MeanV2,
+        7.20,
     ),
     (
         "s52",
@@ -43,8 +54,8 @@ const KNOWN: &[Known] = &[
         Code::Yade,
         Species::Lower,
         Some(0.864),
-        Quantity::Flatness,
-        -3.32,
+        Quantity::MeanV2,
+        7.12,
     ),
 ];
 
