@@ -428,6 +428,13 @@ fn a_summary_round_trips_through_summary_json_with_nan_as_null() {
 #[test]
 fn a_directory_without_summary_json_is_named_with_what_to_do() {
     let tmp = tempfile::tempdir().unwrap();
+    let empty = ResultDir::load(tmp.path()).unwrap_err().to_string();
+    assert!(
+        empty.contains(&tmp.path().join("run.json").display().to_string()),
+        "{empty}"
+    );
+    write_result(tmp.path(), &scene(), "native", &summary(&CUTS, 0.0, true));
+    std::fs::remove_file(tmp.path().join("summary.json")).unwrap();
     let err = ResultDir::load(tmp.path()).unwrap_err();
     assert!(matches!(err, ReportError::Missing { .. }), "{err:?}");
     let msg = err.to_string();
@@ -459,7 +466,11 @@ fn a_directory_that_does_not_exist_is_named() {
 fn a_malformed_run_json_is_named_with_what_to_do() {
     let tmp = tempfile::tempdir().unwrap();
     write_result(tmp.path(), &scene(), "native", &summary(&CUTS, 0.0, true));
-    std::fs::write(tmp.path().join("run.json"), r#"{"code": "native"}"#).unwrap();
+    std::fs::write(
+        tmp.path().join("run.json"),
+        r#"{"status": "complete", "code": "native"}"#,
+    )
+    .unwrap();
     let msg = ResultDir::load(tmp.path()).unwrap_err().to_string();
     let path: PathBuf = tmp.path().join("run.json");
     assert!(
@@ -505,4 +516,85 @@ fn a_scene_toml_edited_after_the_run_is_flagged_in_the_provenance() {
     assert!(!result.scene_matches_record());
     let md = bilayer::report::markdown::render(&build(&[result], tmp.path()).blocks);
     assert!(md.contains("differs from scene.toml as read now"), "{md}");
+}
+
+/// Rewrites run.json of the result in `dir` with `edit` applied.
+fn edit_run_json(dir: &Path, edit: impl FnOnce(&mut serde_json::Map<String, serde_json::Value>)) {
+    let path = dir.join("run.json");
+    let mut run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    edit(run.as_object_mut().unwrap());
+    std::fs::write(&path, serde_json::to_string_pretty(&run).unwrap()).unwrap();
+}
+
+#[test]
+fn a_partial_or_unmarked_result_is_refused_with_what_to_do() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    write_result(&dir, &scene(), "native", &summary(&CUTS, 0.0, true));
+    assert!(ResultDir::load(&dir).is_ok());
+    edit_run_json(&dir, |run| {
+        run.insert("status".into(), "partial".into());
+        run.insert("reason".into(), "killed after 19 of 20 frames".into());
+    });
+    let err = ResultDir::load(&dir).unwrap_err();
+    assert!(matches!(err, ReportError::Incomplete { .. }), "{err:?}");
+    let msg = err.to_string();
+    assert!(
+        msg.starts_with(&format!("{}: not a complete result", dir.display()))
+            && msg.contains("killed after 19 of 20 frames")
+            && msg.contains("bilayer run SCENE --out DIR"),
+        "{msg}"
+    );
+    edit_run_json(&dir, |run| {
+        run.remove("status");
+        run.remove("reason");
+    });
+    let msg = ResultDir::load(&dir).unwrap_err().to_string();
+    assert!(msg.contains("no completeness marker"), "{msg}");
+    let cli = bilayer(&[
+        "report",
+        dir.to_str().unwrap(),
+        "--out",
+        tmp.path().join("r").to_str().unwrap(),
+    ]);
+    assert!(!cli.status.success());
+    let stderr = String::from_utf8_lossy(&cli.stderr);
+    assert!(stderr.contains("not a complete result"), "{stderr}");
+    assert!(!tmp.path().join("r").exists(), "a report was written");
+}
+
+#[test]
+fn a_scene_name_that_is_a_path_is_refused_on_loading() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    write_result(&dir, &scene(), "native", &summary(&CUTS, 0.0, true));
+    edit_run_json(&dir, |run| {
+        run.insert("scene".into(), "../../escape".into());
+    });
+    let msg = ResultDir::load(&dir).unwrap_err().to_string();
+    assert!(
+        msg.contains("../../escape") && msg.contains("separator"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_figure_name_that_is_a_path_is_refused_before_anything_is_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut report = build(&two_codes(tmp.path()), tmp.path());
+    let figure = report
+        .blocks
+        .iter_mut()
+        .find_map(|b| match b {
+            bilayer::report::document::Block::Figure(f) => Some(f),
+            _ => None,
+        })
+        .unwrap();
+    figure.file_name = "../../outside.svg".to_string();
+    let out = tmp.path().join("deep/out");
+    let err = write_report(&report, &out).unwrap_err();
+    assert!(matches!(err, ReportError::Name(_)), "{err:?}");
+    assert!(err.to_string().contains("outside.svg"), "{err}");
+    assert!(!out.exists() && !tmp.path().join("outside.svg").exists());
 }

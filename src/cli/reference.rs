@@ -9,6 +9,8 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Subcommand)]
 pub enum ReferenceAction {
     /// Rerun scenes through codes and rewrite `reference/<scene>/<code>/` (one run at a time).
+    /// Each reference is locked while it is regenerated: a second regeneration of it refuses,
+    /// naming the first one's process id.
     Regenerate(RegenerateArgs),
 }
 
@@ -27,10 +29,11 @@ pub struct RegenerateArgs {
     /// Independent runs; default: the committed plan.
     #[arg(long)]
     pub runs: Option<u64>,
-    /// Replace a reference made from a different scene (hash).
+    /// Replace a reference made from a different scene (hash), or a directory that is not a
+    /// bilayer reference.
     #[arg(long)]
     pub force: bool,
-    /// Directory holding the references.
+    /// Directory holding the references (`<root>/<scene>/<code>/`).
     #[arg(long, default_value = "reference")]
     pub root: PathBuf,
 }
@@ -69,8 +72,21 @@ fn regenerate(args: &RegenerateArgs) -> anyhow::Result<()> {
 
 fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> anyhow::Result<()> {
     let scene = reference::scene_for(name, plan.sample_s)?;
-    let target = reference::reference_dir(&args.root, &scene.name, code);
-    reference::ensure_replaceable(&target, &scene.hash_hex(), args.force)?;
+    // Locked and checked before the long run; a concurrent regeneration of the same
+    // reference refuses with our process id.
+    let regeneration = reference::Regeneration::begin(
+        &args.root,
+        &scene.name,
+        &scene.hash_hex(),
+        code,
+        args.force,
+    )?;
+    if let Some(pid) = regeneration.took_over_from() {
+        eprintln!(
+            "{}: took over the lock of pid {pid}, which is no longer running",
+            regeneration.dir().display()
+        );
+    }
     let total = bilayer::dem::total_steps(&scene) * plan.runs;
     let bar = ProgressBar::new(total);
     bar.set_style(
@@ -82,7 +98,7 @@ fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> 
     );
     let generated = reference::generate(&scene, code, plan.runs, &|steps| bar.inc(steps))?;
     bar.finish_and_clear();
-    let dir = reference::store(&args.root, &generated, args.force)?;
+    let dir = regeneration.store(&generated)?;
     eprintln!(
         "{name} {}: {} run(s) x {} s recorded in {:.0} s wall -> {}",
         code.name(),

@@ -1,7 +1,9 @@
 //! `bilayer run`: one scene, one code, an ensemble of runs -> statistics files and a table.
 
 use bilayer::ensemble::{self, Code, Ensemble};
-use bilayer::output::{write_atomic, write_json, TrajectoryCsv};
+use bilayer::output::{
+    join_name, write_atomic, write_json, Completeness, RunOutput, TrajectoryCsv,
+};
 use bilayer::scene::Scene;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
@@ -22,7 +24,9 @@ pub struct RunArgs {
     /// Which code simulates the scene.
     #[arg(long, value_enum, default_value_t = Code::Native)]
     pub code: Code,
-    /// Output directory (default: out/<scene>-<code>).
+    /// Output directory (default: out/<scene>-<code>), replaced as a whole when the run is
+    /// complete; never a stored reference or a directory with files `bilayer run` did not
+    /// write.
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
     /// Also write run 0's frames to trajectory.csv.
@@ -36,6 +40,9 @@ pub struct RunArgs {
 /// What `run.json` records next to the statistics.
 #[derive(Serialize)]
 struct Provenance<'a> {
+    /// `"status": "complete"` (the directory is swapped in only when every file is written).
+    #[serde(flatten)]
+    completeness: Completeness,
     bilayer_version: &'static str,
     code: &'static str,
     scene: &'a str,
@@ -55,11 +62,21 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         scene.time.sample = d;
         scene.validate()?;
     }
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| format!("out/{}-{}", scene.name, args.code.name()).into());
-    std::fs::create_dir_all(&out)?;
+    let out = match &args.out {
+        Some(out) => out.clone(),
+        None => join_name(
+            Path::new("out"),
+            &format!("{}-{}", scene.name, args.code.name()),
+        )?,
+    };
+    // Checked and locked before the long run; written beside the target and swapped in.
+    let staged = RunOutput::begin(&out)?;
+    if let Some(pid) = staged.took_over_from() {
+        eprintln!(
+            "{}: took over the lock of pid {pid}, which is no longer running",
+            out.display()
+        );
+    }
     if let Some(n) = args.threads {
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
@@ -77,13 +94,19 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         args.runs
     );
     let start = std::time::Instant::now();
-    let ensemble = run_with_progress(&scene, &args, &out)?;
+    let ensemble = run_with_progress(&scene, &args, staged.path())?;
     let wall = start.elapsed().as_secs_f64();
     print!("{}", bilayer::stats::table(&ensemble.summary));
     warn_of_large_overlaps(&ensemble);
-    write_results(&scene, &ensemble, &out, wall)?;
+    write_results(&scene, &ensemble, staged.path(), wall)?;
+    let out = staged.commit()?;
     eprintln!(
-        "wrote summary.json, stats.csv, pdf.csv, run.json, scene.toml in {}",
+        "wrote summary.json, stats.csv, pdf.csv, run.json, scene.toml{} in {}",
+        if args.trajectory {
+            ", trajectory.csv"
+        } else {
+            ""
+        },
         out.display()
     );
     Ok(())
@@ -145,6 +168,7 @@ fn write_results(scene: &Scene, ensemble: &Ensemble, out: &Path, wall: f64) -> a
     write_json(
         &out.join("run.json"),
         &Provenance {
+            completeness: Completeness::Complete,
             bilayer_version: env!("CARGO_PKG_VERSION"),
             code: ensemble.code.name(),
             scene: &scene.name,

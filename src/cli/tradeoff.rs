@@ -69,10 +69,13 @@ pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
         external: external_codes(&args.codes)?,
         external_cost_seconds: args.external_cost_seconds,
     };
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| format!("out/{}-tradeoff", scene.name).into());
+    let out = match &args.out {
+        Some(out) => out.clone(),
+        None => bilayer::output::join_name(
+            std::path::Path::new("out"),
+            &format!("{}-tradeoff", scene.name),
+        )?,
+    };
     std::fs::create_dir_all(&out)?;
     let start = std::time::Instant::now();
     let points = tradeoff::run(&scene, &config, &mut |msg| {

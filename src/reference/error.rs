@@ -31,6 +31,20 @@ pub enum ReferenceError {
         /// Hash of the scene being stored.
         current: String,
     },
+    /// The directory to be replaced is not a bilayer reference of this code.
+    #[error("{dir}: not a bilayer reference of this code ({reason}); refusing to replace it: move it away, or pass --force")]
+    NotAReference {
+        /// The directory.
+        dir: PathBuf,
+        /// What it is instead.
+        reason: String,
+    },
+    /// The reference directory could not be locked, named or swapped.
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
+    /// A derived name is not a plain path component.
+    #[error(transparent)]
+    Name(#[from] crate::output::UnsafeName),
     /// The scene could not be loaded or the changed durations are invalid.
     #[error(transparent)]
     Scene(#[from] crate::scene::SceneError),

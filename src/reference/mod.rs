@@ -19,4 +19,4 @@ pub use error::ReferenceError;
 pub use generate::{generate, scene_for, Generated};
 pub use plan::{default_plan, Plan, PRESETS};
 pub use provenance::{inputs_sha256, Provenance};
-pub use store::{ensure_replaceable, load, reference_dir, store, Stored};
+pub use store::{ensure_replaceable, load, reference_dir, store, Regeneration, Stored};

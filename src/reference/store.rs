@@ -1,15 +1,19 @@
-//! Writing a reference so that an interrupted regeneration loses nothing, and reading it back.
+//! Writing a reference so that an interrupted or concurrent regeneration loses nothing, and
+//! reading it back.
 //!
-//! All files of one reference are written to `<scene>/.<code>.new-<pid>` beside the target,
-//! then the old directory is renamed to `.<code>.old-<pid>`, the new one into place, and the
-//! old one removed. A crash leaves either the complete old set (at `<code>` or, between the two
-//! renames, at `.<code>.old-<pid>`, which the next [`store`] moves back before it starts) or
-//! the complete new set.
+//! A regeneration locks `<scene>/<code>` (`<scene>/.<code>.lock`, with the owner's process id)
+//! from before its long run until the new set is in place, so a second regeneration of the same
+//! reference refuses, naming the first one's process id. All files are written to
+//! `<scene>/.<code>.new-<pid>` beside the target, then swapped in as a whole
+//! ([`crate::output::StagedDir`]): a crash leaves the complete old set (at `<code>` or, between
+//! the two renames, at `.<code>.old-<pid>`, which the next regeneration moves back) or the
+//! complete new set. Temporaries are cleaned up only when their owner is no longer running.
+//! `provenance.json`, written with the set, marks a reference complete.
 
 use super::{Generated, Provenance, ReferenceError};
 use crate::compare::{camera_estimates_from_json, GroupEstimate};
 use crate::ensemble::Code;
-use crate::output::write_json;
+use crate::output::{join_name, write_json, StagedDir};
 use std::path::{Path, PathBuf};
 
 /// A reference read from disk.
@@ -23,51 +27,123 @@ pub struct Stored {
     pub estimates: Vec<GroupEstimate>,
 }
 
-/// `root/<scene>/<code>`.
-pub fn reference_dir(root: &Path, scene: &str, code: Code) -> PathBuf {
-    root.join(scene).join(code.name())
+/// `root/<scene>/<code>`; refuses a scene name that is not one plain path component.
+pub fn reference_dir(root: &Path, scene: &str, code: Code) -> Result<PathBuf, ReferenceError> {
+    Ok(join_name(&join_name(root, scene)?, code.name())?)
 }
 
-/// Stores `generated` under `root`, replacing an existing reference of the same scene hash
-/// (or of any scene with `force`).
+/// A locked reference directory, checked replaceable, waiting for its new set.
+#[derive(Debug)]
+pub struct Regeneration {
+    staged: StagedDir,
+    scene_sha256: String,
+    code: Code,
+}
+
+impl Regeneration {
+    /// Locks `root/<scene>/<code>` and checks (unless `force`) that what is there may be
+    /// replaced by a reference of the scene hashing to `scene_sha256` (see
+    /// [`ensure_replaceable`]); call it before the long run. A second regeneration of the
+    /// same reference meanwhile refuses with this process's id.
+    pub fn begin(
+        root: &Path,
+        scene: &str,
+        scene_sha256: &str,
+        code: Code,
+        force: bool,
+    ) -> Result<Regeneration, ReferenceError> {
+        let dir = reference_dir(root, scene, code)?;
+        let staged = StagedDir::begin(&dir)?;
+        ensure_replaceable(&dir, code, scene_sha256, force)?;
+        Ok(Regeneration {
+            staged,
+            scene_sha256: scene_sha256.to_string(),
+            code,
+        })
+    }
+
+    /// The reference directory.
+    pub fn dir(&self) -> &Path {
+        self.staged.target()
+    }
+
+    /// The process id of a dead regeneration whose stale lock was taken over, if any.
+    pub fn took_over_from(&self) -> Option<u32> {
+        self.staged.took_over_from()
+    }
+
+    /// Writes `generated` (of the scene and code this regeneration was begun for) and swaps
+    /// it in; returns the reference directory.
+    pub fn store(self, generated: &Generated) -> Result<PathBuf, ReferenceError> {
+        assert!(
+            generated.provenance.scene_sha256 == self.scene_sha256
+                && generated.ensemble.code == self.code,
+            "a regeneration begun for scene {} with {} was given scene {} with {}",
+            self.scene_sha256,
+            self.code.name(),
+            generated.provenance.scene_sha256,
+            generated.ensemble.code.name()
+        );
+        write_all(self.staged.path(), generated)?;
+        Ok(self.staged.commit()?)
+    }
+}
+
+/// Stores `generated` under `root`, replacing an existing reference of the same code and scene
+/// hash (or anything with `force`): [`Regeneration::begin`] then [`Regeneration::store`].
 pub fn store(root: &Path, generated: &Generated, force: bool) -> Result<PathBuf, ReferenceError> {
     let p = &generated.provenance;
-    let code = generated.ensemble.code;
-    let dir = reference_dir(root, &p.scene, code);
-    let parent = dir
-        .parent()
-        .expect("reference_dir has a parent")
-        .to_path_buf();
-    std::fs::create_dir_all(&parent).map_err(ReferenceError::io(&parent))?;
-    recover_interrupted(&parent, code.name(), &dir)?;
-    ensure_replaceable(&dir, &p.scene_sha256, force)?;
-    let pid = std::process::id();
-    let fresh = parent.join(format!(".{}.new-{pid}", code.name()));
-    write_all(&fresh, generated)?;
-    swap_in(
-        &fresh,
-        &dir,
-        &parent.join(format!(".{}.old-{pid}", code.name())),
-    )?;
-    Ok(dir)
+    Regeneration::begin(
+        root,
+        &p.scene,
+        &p.scene_sha256,
+        generated.ensemble.code,
+        force,
+    )?
+    .store(generated)
 }
 
-/// Refuses (unless `force`) when `dir` holds a reference made from a scene other than the one
-/// hashing to `scene_sha256`; call it before a long regeneration as well as when storing.
+/// Refuses (unless `force`) to replace `dir` by a reference of `code` made from the scene
+/// hashing to `scene_sha256` when it holds a reference of another scene or code, or is not
+/// a bilayer reference at all (anything but an empty directory without `provenance.json`).
 pub fn ensure_replaceable(
     dir: &Path,
+    code: Code,
     scene_sha256: &str,
     force: bool,
 ) -> Result<(), ReferenceError> {
+    if force {
+        return Ok(());
+    }
+    let not_a_reference = |reason: String| ReferenceError::NotAReference {
+        dir: dir.to_path_buf(),
+        reason,
+    };
+    match std::fs::symlink_metadata(dir) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(ReferenceError::io(dir)(e)),
+        Ok(m) if !m.is_dir() => return Err(not_a_reference("it is not a directory".into())),
+        Ok(_) => {}
+    }
     match read_provenance(dir)? {
-        Some(old) if old.scene_sha256 != scene_sha256 && !force => {
-            Err(ReferenceError::SceneChanged {
-                dir: dir.to_path_buf(),
-                stored: old.scene_sha256,
-                current: scene_sha256.to_string(),
-            })
+        None => {
+            let mut entries = std::fs::read_dir(dir).map_err(ReferenceError::io(dir))?;
+            match entries.next() {
+                None => Ok(()),
+                Some(_) => Err(not_a_reference("it has no provenance.json".into())),
+            }
         }
-        _ => Ok(()),
+        Some(old) if old.code != code.name() => Err(not_a_reference(format!(
+            "its provenance.json is of code {}, not {}",
+            old.code,
+            code.name()
+        ))),
+        Some(old) if old.scene_sha256 != scene_sha256 => Err(ReferenceError::SceneChanged {
+            dir: dir.to_path_buf(),
+            stored: old.scene_sha256,
+            current: scene_sha256.to_string(),
+        }),
+        Some(_) => Ok(()),
     }
 }
 
@@ -106,10 +182,6 @@ fn read_provenance(dir: &Path) -> Result<Option<Provenance>, ReferenceError> {
 }
 
 fn write_all(fresh: &Path, generated: &Generated) -> Result<(), ReferenceError> {
-    if fresh.exists() {
-        std::fs::remove_dir_all(fresh).map_err(ReferenceError::io(fresh))?;
-    }
-    std::fs::create_dir_all(fresh).map_err(ReferenceError::io(fresh))?;
     crate::stats::write_outputs(&generated.ensemble.summary, fresh)
         .map_err(ReferenceError::io(fresh))?;
     let path = fresh.join("provenance.json");
@@ -117,35 +189,4 @@ fn write_all(fresh: &Path, generated: &Generated) -> Result<(), ReferenceError> 
         path,
         source: std::io::Error::other(e.to_string()),
     })
-}
-
-fn swap_in(fresh: &Path, dir: &Path, old: &Path) -> Result<(), ReferenceError> {
-    let had_old = dir.exists();
-    if had_old {
-        std::fs::rename(dir, old).map_err(ReferenceError::io(dir))?;
-    }
-    std::fs::rename(fresh, dir).map_err(ReferenceError::io(dir))?;
-    if had_old {
-        std::fs::remove_dir_all(old).map_err(ReferenceError::io(old))?;
-    }
-    Ok(())
-}
-
-/// After a crash between the two renames of [`swap_in`] the target is missing and the
-/// complete old set is at `.<code>.old-*`: move it back. Leftover `.new-*` and `.old-*`
-/// directories beside a present target are incomplete or superseded, and are removed.
-fn recover_interrupted(parent: &Path, code: &str, dir: &Path) -> Result<(), ReferenceError> {
-    let entries = std::fs::read_dir(parent).map_err(ReferenceError::io(parent))?;
-    for entry in entries.flatten() {
-        let name = entry.file_name().to_string_lossy().to_string();
-        let path = entry.path();
-        if name.starts_with(&format!(".{code}.old-")) && !dir.exists() {
-            std::fs::rename(&path, dir).map_err(ReferenceError::io(&path))?;
-        } else if name.starts_with(&format!(".{code}.new-"))
-            || name.starts_with(&format!(".{code}.old-"))
-        {
-            std::fs::remove_dir_all(&path).map_err(ReferenceError::io(&path))?;
-        }
-    }
-    Ok(())
 }

@@ -42,6 +42,23 @@ pub enum ReportError {
         /// The parser's message.
         message: String,
     },
+    /// A result directory is not marked complete in its run.json.
+    #[error(
+        "{}: not a complete result of `bilayer run` ({reason}); its files may be cut short or \
+         from different runs, so it is not reported: run `bilayer run SCENE --out DIR` into it \
+         again",
+        dir.display()
+    )]
+    Incomplete {
+        /// The result directory.
+        dir: PathBuf,
+        /// What run.json says, or that it says nothing.
+        reason: String,
+    },
+    /// A name from a result directory (its scene name) or a figure name is not one plain
+    /// path component.
+    #[error(transparent)]
+    Name(#[from] crate::output::UnsafeName),
     /// A report file could not be written.
     #[error("{}: cannot be written ({source}); check that the --out directory is writable", path.display())]
     Write {

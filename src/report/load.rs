@@ -1,6 +1,11 @@
 //! Reading one result directory of `bilayer run`: `summary.json`, `run.json` and `scene.toml`.
+//! Only a directory whose run.json is marked `"status": "complete"` is read: `bilayer run`
+//! swaps its directory in as a whole when every file is written, so a directory without the
+//! marker (an older bilayer, a hand-made or killed run) may hold files cut short or from
+//! different runs.
 
 use super::error::ReportError;
+use crate::output::{join_name, Completeness};
 use crate::scene::Scene;
 use crate::stats::Summary;
 use serde::Deserialize;
@@ -71,16 +76,22 @@ impl ResultDir {
                 path: dir.to_path_buf(),
             });
         }
+        let run_path = dir.join("run.json");
+        let run_json: serde_json::Value = serde_json::from_str(&read(&run_path)?)
+            .map_err(|e| malformed(&run_path, "provenance record", e.to_string()))?;
+        ensure_complete(dir, &run_json)?;
+        let run: RunInfo = serde_json::from_value(run_json)
+            .map_err(|e| malformed(&run_path, "provenance record", e.to_string()))?;
         let summary_path = dir.join("summary.json");
         let summary = serde_json::from_str(&read(&summary_path)?)
             .map_err(|e| malformed(&summary_path, "statistics summary", e.to_string()))?;
-        let run_path = dir.join("run.json");
-        let run = serde_json::from_str(&read(&run_path)?)
-            .map_err(|e| malformed(&run_path, "provenance record", e.to_string()))?;
         let scene_path = dir.join("scene.toml");
         let scene_toml = read(&scene_path)?;
         let scene = Scene::from_toml_str(&scene_toml, &scene_path.display().to_string())
             .map_err(|e| malformed(&scene_path, "scene", e.to_string()))?;
+        // The scene names become file names (figures) and paths (committed inputs).
+        join_name(dir, &run.scene)?;
+        join_name(dir, &scene.name)?;
         Ok(ResultDir {
             path: dir.to_path_buf(),
             summary,
@@ -93,6 +104,30 @@ impl ResultDir {
     /// Whether scene.toml is the scene run.json names (same SHA-256).
     pub fn scene_matches_record(&self) -> bool {
         self.scene.hash_hex() == self.run.scene_sha256
+    }
+}
+
+/// Refuses `run_json` unless it carries `"status": "complete"`.
+fn ensure_complete(dir: &Path, run_json: &serde_json::Value) -> Result<(), ReportError> {
+    let incomplete = |reason: String| ReportError::Incomplete {
+        dir: dir.to_path_buf(),
+        reason,
+    };
+    if run_json.get("status").is_none() {
+        return Err(incomplete(
+            "run.json has no completeness marker \"status\": written by a bilayer older than \
+             the marker, or not by `bilayer run`"
+                .to_string(),
+        ));
+    }
+    match Completeness::deserialize(run_json) {
+        Ok(Completeness::Complete) => Ok(()),
+        Ok(Completeness::Partial { reason }) => Err(incomplete(format!(
+            "run.json says \"status\": \"partial\": {reason}"
+        ))),
+        Err(e) => Err(incomplete(format!(
+            "run.json has an unknown completeness marker: {e}"
+        ))),
     }
 }
 

@@ -3,11 +3,17 @@
 use super::build::Report;
 use super::error::ReportError;
 use super::{html, markdown};
-use crate::output::write_atomic;
+use crate::output::{join_name, write_atomic};
 use std::path::{Path, PathBuf};
 
 /// Writes the report into `out` (created if needed); returns the paths written.
 pub fn write_report(report: &Report, out: &Path) -> Result<Vec<PathBuf>, ReportError> {
+    // Every figure's name is checked before anything is written.
+    let figures_dir = out.join("figures");
+    let figures = report
+        .figures()
+        .map(|f| Ok((join_name(&figures_dir, &f.file_name)?, &f.svg)))
+        .collect::<Result<Vec<_>, ReportError>>()?;
     let mut written = Vec::new();
     let mut put = |path: PathBuf, text: &str| -> Result<(), ReportError> {
         write_atomic(&path, text.as_bytes()).map_err(|source| ReportError::Write {
@@ -22,8 +28,8 @@ pub fn write_report(report: &Report, out: &Path) -> Result<Vec<PathBuf>, ReportE
         &html::render(&report.title, &report.blocks),
     )?;
     put(out.join("report.md"), &markdown::render(&report.blocks))?;
-    for f in report.figures() {
-        put(out.join("figures").join(&f.file_name), &f.svg)?;
+    for (path, svg) in figures {
+        put(path, svg)?;
     }
     Ok(written)
 }

@@ -1,8 +1,10 @@
 //! The stored references in `reference/`: their provenance against the current scenes and
-//! generators, a short native run against them, and the atomic store.
+//! generators, a short native run against them, the atomic store and the lock against
+//! concurrent regeneration.
 
 mod native_vs_stored;
 mod provenance;
+mod race;
 mod store;
 mod stored_pairs;
 

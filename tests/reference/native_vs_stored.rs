@@ -52,7 +52,7 @@ fn native_against_stored(scene_name: &str) {
     let ours = camera_estimates(&native.summary);
     let mut problems = Vec::new();
     for code in [Code::Liggghts, Code::Yade] {
-        let dir = reference_dir(&root(), scene_name, code);
+        let dir = reference_dir(&root(), scene_name, code).unwrap();
         let stored = load(&dir).unwrap_or_else(|e| panic!("{e}"));
         let p = &stored.provenance;
         let name = format!("{} ({} x {} s stored)", code.name(), p.runs, p.sample_s);

@@ -9,7 +9,7 @@ fn stored_references_match_current_scenes_and_generators() {
     let mut problems = Vec::new();
     for scene in PRESETS {
         for code in CODES {
-            let dir = reference_dir(&root(), scene, code);
+            let dir = reference_dir(&root(), scene, code).unwrap();
             match load(&dir) {
                 Ok(stored) => {
                     if let Err(drift) = check(&stored, scene, code) {
@@ -39,7 +39,7 @@ fn stored_references_match_current_scenes_and_generators() {
 fn stored_provenance_records_code_version_and_durations() {
     for scene in PRESETS {
         for code in CODES {
-            let Ok(stored) = load(&reference_dir(&root(), scene, code)) else {
+            let Ok(stored) = load(&reference_dir(&root(), scene, code).unwrap()) else {
                 continue;
             };
             let p = &stored.provenance;
@@ -62,7 +62,7 @@ fn stored_provenance_records_code_version_and_durations() {
 
 #[test]
 fn a_changed_generator_or_scene_is_reported_with_the_regeneration_command() {
-    let dir = reference_dir(&root(), "s46", bilayer::ensemble::Code::Liggghts);
+    let dir = reference_dir(&root(), "s46", bilayer::ensemble::Code::Liggghts).unwrap();
     let stored = load(&dir).unwrap_or_else(|e| panic!("{e}"));
     let mut changed_deck = stored.clone();
     changed_deck.provenance.inputs_sha256 = Some("0".repeat(64));

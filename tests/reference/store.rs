@@ -1,8 +1,12 @@
-//! Storing a reference: complete sets only, a crash between the renames recovered, and no
-//! silent replacement of a reference made from another scene.
+//! Storing a reference: complete sets only, a crash between the renames recovered, only dead
+//! writers' temporaries removed, no silent replacement of a reference made from another scene
+//! or of a directory that is not a reference, and no scene name leading out of the root.
 
+use crate::outputs::{dead_pid, names, Live};
 use bilayer::ensemble::Code;
-use bilayer::reference::{generate, load, reference_dir, scene_for, store, Generated};
+use bilayer::reference::{
+    generate, load, reference_dir, scene_for, store, Generated, ReferenceError,
+};
 
 /// A native "reference" of s46 cut down to a fraction of a second (runs in well under a
 /// second): enough to exercise the files.
@@ -19,7 +23,10 @@ fn store_writes_a_complete_set_and_load_reads_it_back() {
     let root = tempfile::tempdir().unwrap();
     let g = tiny(0.05);
     let dir = store(root.path(), &g, false).unwrap();
-    assert_eq!(dir, reference_dir(root.path(), "s46", Code::Native));
+    assert_eq!(
+        dir,
+        reference_dir(root.path(), "s46", Code::Native).unwrap()
+    );
     for file in ["stats.csv", "summary.json", "provenance.json"] {
         assert!(dir.join(file).is_file(), "{file} missing");
     }
@@ -62,9 +69,11 @@ fn a_crash_between_the_renames_keeps_the_old_set_and_the_next_store_recovers_it(
     let dir = store(root.path(), &first, false).unwrap();
     // What a crash after "old -> .old-PID" and before "new -> target" leaves behind.
     let parent = dir.parent().unwrap().to_path_buf();
-    std::fs::rename(&dir, parent.join(".native.old-999")).unwrap();
-    std::fs::create_dir(parent.join(".native.new-999")).unwrap();
-    std::fs::write(parent.join(".native.new-999/stats.csv"), "partial").unwrap();
+    let dead = dead_pid();
+    let (old, new) = (format!(".native.old-{dead}"), format!(".native.new-{dead}"));
+    std::fs::rename(&dir, parent.join(&old)).unwrap();
+    std::fs::create_dir(parent.join(&new)).unwrap();
+    std::fs::write(parent.join(&new).join("stats.csv"), "partial").unwrap();
     // The next store of a different scene must see the recovered old reference and refuse.
     let other = tiny(0.06);
     let refused = store(root.path(), &other, false).unwrap_err().to_string();
@@ -74,10 +83,75 @@ fn a_crash_between_the_renames_keeps_the_old_set_and_the_next_store_recovers_it(
         recovered.scene_sha256, first.provenance.scene_sha256,
         "old set not recovered"
     );
-    assert!(
-        !parent.join(".native.new-999").exists(),
-        "partial set not removed"
+    assert!(!parent.join(&new).exists(), "partial set not removed");
+    assert_eq!(names(&parent), ["native"]);
+}
+
+#[test]
+fn a_live_regenerations_temporary_is_left_alone_and_a_dead_ones_removed() {
+    let root = tempfile::tempdir().unwrap();
+    let parent = root.path().join("s46");
+    let (live, dead) = (Live::start(), dead_pid());
+    for pid in [live.pid(), dead] {
+        let temp = parent.join(format!(".native.new-{pid}"));
+        std::fs::create_dir_all(&temp).unwrap();
+        std::fs::write(temp.join("stats.csv"), "being written").unwrap();
+    }
+    let g = tiny(0.05);
+    store(root.path(), &g, false).unwrap();
+    let live_temp = format!(".native.new-{}", live.pid());
+    assert_eq!(names(&parent), [live_temp.as_str(), "native"]);
+    assert_eq!(
+        std::fs::read(parent.join(&live_temp).join("stats.csv")).unwrap(),
+        b"being written"
     );
+}
+
+#[test]
+fn a_directory_that_is_not_a_reference_is_replaced_only_with_force() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = reference_dir(root.path(), "s46", Code::Native).unwrap();
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    let g = tiny(0.05);
+    let err = store(root.path(), &g, false).unwrap_err();
+    assert!(
+        matches!(err, ReferenceError::NotAReference { .. }),
+        "{err:?}"
+    );
+    let msg = err.to_string();
+    assert!(
+        msg.contains(&dir.display().to_string()) && msg.contains("provenance.json"),
+        "{msg}"
+    );
+    assert_eq!(names(&dir), ["notes.txt"]);
+    assert_eq!(
+        names(dir.parent().unwrap()),
+        ["native"],
+        "lock or temporary left"
+    );
+    // A reference of another code in this directory is not this code's reference either.
+    let mut other_code = g.clone();
+    other_code.provenance.code = "yade".to_string();
+    std::fs::remove_file(dir.join("notes.txt")).unwrap();
+    bilayer::output::write_json(&dir.join("provenance.json"), &other_code.provenance).unwrap();
+    let msg = store(root.path(), &g, false).unwrap_err().to_string();
+    assert!(msg.contains("of code yade"), "{msg}");
+    store(root.path(), &g, true).unwrap();
+    assert_eq!(load(&dir).unwrap().provenance.code, "native");
+}
+
+#[test]
+fn a_scene_named_like_a_path_is_not_stored_outside_the_root() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path().join("reference");
+    let mut g = tiny(0.05);
+    for name in ["../../escape", "/tmp/escape", "a/b", ".."] {
+        g.provenance.scene = name.to_string();
+        let err = store(&root, &g, true).unwrap_err().to_string();
+        assert!(err.contains("refusing the name"), "{err}");
+    }
+    assert_eq!(names(tmp.path()), Vec::<String>::new());
 }
 
 #[test]

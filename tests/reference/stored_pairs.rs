@@ -70,8 +70,8 @@ fn stored_references_compared_pairwise() {
     for scene in PRESETS {
         for (a, b) in pairs {
             let (Ok(sa), Ok(sb)) = (
-                load(&reference_dir(&root(), scene, a)),
-                load(&reference_dir(&root(), scene, b)),
+                load(&reference_dir(&root(), scene, a).unwrap()),
+                load(&reference_dir(&root(), scene, b).unwrap()),
             ) else {
                 problems.push(format!(
                     "{scene}: {} or {} reference missing",

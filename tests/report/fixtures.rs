@@ -132,12 +132,14 @@ pub fn summary(cuts: &[f64], f_shift: f64, with_errors: bool) -> Summary {
     }
 }
 
-/// Writes summary.json, run.json and scene.toml of `scene` run by `code` into `dir`.
+/// Writes summary.json, run.json (marked complete) and scene.toml of `scene` run by `code`
+/// into `dir`.
 pub fn write_result(dir: &Path, scene: &Scene, code: &str, summary: &Summary) {
     std::fs::create_dir_all(dir).unwrap();
     write_outputs(summary, dir).unwrap();
     std::fs::write(dir.join("scene.toml"), scene.to_toml_string()).unwrap();
     let run = serde_json::json!({
+        "status": "complete",
         "bilayer_version": "0.1.0",
         "code": code,
         "scene": scene.name,

@@ -1,5 +1,19 @@
-//! Writing result files atomically (temp file in the same directory, then rename), so an
-//! interrupted run never leaves a half-written file in place of a good one.
+//! Writing results so that nothing is lost and nothing incomplete looks complete: files
+//! atomically (temp file in the same directory, then rename); whole result directories through
+//! a locked temporary directory swapped in when complete ([`StagedDir`], [`RunOutput`]); names
+//! derived from data joined only as one plain path component ([`join_name`]).
+
+mod error;
+mod lock;
+mod name;
+mod result;
+mod staged;
+
+pub use error::OutputError;
+pub use lock::{process_alive, DirLock};
+pub use name::{join_name, name_problem, UnsafeName};
+pub use result::{ensure_result_target, Completeness, RunOutput, RESULT_FILES};
+pub use staged::{recover_interrupted, Recovery, StagedDir};
 
 use serde::Serialize;
 use std::io::Write;

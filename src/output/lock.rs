@@ -1,0 +1,146 @@
+//! One writer per result directory: an advisory lock (`flock`) on `.<name>.lock` beside the
+//! directory, holding the owner's process id for the message another writer gets.
+//!
+//! The operating system releases the lock when its owner dies, however it dies; a lock file
+//! left by a killed owner is taken over (and [`DirLock::took_over_from`] says from whom). The
+//! owner removes the file before it unlocks; a writer that locked a file which is no longer
+//! the one at the path (removed or replaced meanwhile) drops it and tries again.
+
+use super::OutputError;
+use std::fs::{File, OpenOptions, TryLockError};
+use std::io::{Read, Seek, Write};
+use std::path::{Path, PathBuf};
+
+/// `parent/.<name>.<suffix>` for the target `parent/<name>`: the siblings bilayer keeps
+/// beside a directory it writes (lock, temporaries).
+pub(crate) fn sibling(target: &Path, suffix: &str) -> Result<PathBuf, OutputError> {
+    let name = target
+        .file_name()
+        .ok_or_else(|| OutputError::NoName {
+            path: target.to_path_buf(),
+        })?
+        .to_string_lossy();
+    Ok(parent_of(target).join(format!(".{name}.{suffix}")))
+}
+
+/// The directory holding `target` (`.` for a bare name).
+pub(crate) fn parent_of(target: &Path) -> PathBuf {
+    target
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+        .to_path_buf()
+}
+
+/// The lock of one target directory, held until dropped.
+#[derive(Debug)]
+pub struct DirLock {
+    path: PathBuf,
+    file: File,
+    took_over_from: Option<u32>,
+}
+
+impl DirLock {
+    /// Locks `target` (which need not exist; its parent is created), or says which process
+    /// holds it.
+    pub fn acquire(target: &Path) -> Result<DirLock, OutputError> {
+        let path = sibling(target, "lock")?;
+        let parent = parent_of(target);
+        std::fs::create_dir_all(&parent).map_err(OutputError::io(&parent))?;
+        loop {
+            let mut file = OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(&path)
+                .map_err(OutputError::io(&path))?;
+            match file.try_lock() {
+                Ok(()) => {}
+                Err(TryLockError::WouldBlock) => {
+                    return Err(OutputError::Locked {
+                        dir: target.to_path_buf(),
+                        owner: read_pid(&mut file),
+                        lock: path,
+                    })
+                }
+                Err(TryLockError::Error(e)) => return Err(OutputError::io(&path)(e)),
+            }
+            if !still_at(&file, &path) {
+                continue;
+            }
+            let took_over_from = read_pid(&mut file);
+            let write = file
+                .set_len(0)
+                .and_then(|()| file.rewind())
+                .and_then(|()| writeln!(file, "{}", std::process::id()))
+                .and_then(|()| file.flush());
+            write.map_err(OutputError::io(&path))?;
+            return Ok(DirLock {
+                path,
+                file,
+                took_over_from,
+            });
+        }
+    }
+
+    /// The process id in a lock file left by an owner that died holding it, if there was one.
+    pub fn took_over_from(&self) -> Option<u32> {
+        self.took_over_from
+    }
+
+    /// The lock file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Drop for DirLock {
+    fn drop(&mut self) {
+        // Remove while still locked, so that nobody locks a file that is about to vanish
+        // without noticing (see `still_at`); closing the file then releases the lock.
+        let _ = std::fs::remove_file(&self.path);
+        let _ = self.file.unlock();
+    }
+}
+
+/// Whether `file` is still the file at `path` (same device and inode).
+fn still_at(file: &File, path: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        match (file.metadata(), std::fs::metadata(path)) {
+            (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (file, path);
+        true
+    }
+}
+
+fn read_pid(file: &mut File) -> Option<u32> {
+    let mut text = String::new();
+    file.rewind().ok()?;
+    file.read_to_string(&mut text).ok()?;
+    text.trim().parse().ok()
+}
+
+/// Whether the process `pid` is running (a zombie, which has exited, is not). Where this
+/// cannot be known (no `/proc`), every process counts as running, so nothing of a live
+/// process is ever removed.
+pub fn process_alive(pid: u32) -> bool {
+    if !Path::new("/proc/self/stat").exists() {
+        return true;
+    }
+    let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else {
+        return false;
+    };
+    // "pid (comm) S ...": the state follows the last ')' (comm may contain anything).
+    let state = stat
+        .rsplit_once(')')
+        .and_then(|(_, rest)| rest.split_whitespace().next());
+    !matches!(state, Some("Z" | "X"))
+}

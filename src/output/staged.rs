@@ -1,0 +1,212 @@
+//! Writing a whole directory of results so that it appears complete or not at all.
+//!
+//! The files go into `.<name>.new-<pid>` beside the target `<name>`, under the target's
+//! [`DirLock`]; [`StagedDir::commit`] renames the old directory to `.<name>.old-<pid>`, the
+//! new one into place, and removes the old one. A writer that dies leaves the old directory
+//! complete (at `<name>` or, between the two renames, at `.<name>.old-<pid>`) and an incomplete
+//! `.<name>.new-<pid>`; the next writer of the same target moves the old one back if the
+//! target is missing and removes the rest, but only what belongs to processes that are no
+//! longer running.
+
+use super::lock::{parent_of, process_alive, sibling, DirLock};
+use super::OutputError;
+use std::path::{Path, PathBuf};
+
+/// A directory being written beside its target, locked; removed if dropped uncommitted.
+#[derive(Debug)]
+pub struct StagedDir {
+    target: PathBuf,
+    temp: PathBuf,
+    lock: DirLock,
+    finished: bool,
+}
+
+impl StagedDir {
+    /// Locks `target`, cleans up after dead writers of it, and creates the temporary
+    /// directory. The caller checks, under the lock, that the target may be replaced.
+    pub fn begin(target: &Path) -> Result<StagedDir, OutputError> {
+        let lock = DirLock::acquire(target)?;
+        recover_interrupted(target)?;
+        let temp = temporary(target, Kind::New, std::process::id())?;
+        if temp.exists() {
+            std::fs::remove_dir_all(&temp).map_err(OutputError::io(&temp))?;
+        }
+        std::fs::create_dir(&temp).map_err(OutputError::io(&temp))?;
+        Ok(StagedDir {
+            target: target.to_path_buf(),
+            temp,
+            lock,
+            finished: false,
+        })
+    }
+
+    /// The temporary directory to write into.
+    pub fn path(&self) -> &Path {
+        &self.temp
+    }
+
+    /// The directory the result will replace.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// The process id of a dead writer whose stale lock was taken over, if any.
+    pub fn took_over_from(&self) -> Option<u32> {
+        self.lock.took_over_from()
+    }
+
+    /// Replaces the target (if any) by the temporary directory, as a whole.
+    pub fn commit(mut self) -> Result<PathBuf, OutputError> {
+        let old = temporary(&self.target, Kind::Old, std::process::id())?;
+        let had_old = self.target.symlink_metadata().is_ok();
+        if had_old {
+            std::fs::rename(&self.target, &old).map_err(OutputError::io(&self.target))?;
+        }
+        if let Err(e) = std::fs::rename(&self.temp, &self.target) {
+            if had_old {
+                let _ = std::fs::rename(&old, &self.target);
+            }
+            return Err(OutputError::io(&self.target)(e));
+        }
+        self.finished = true;
+        if had_old {
+            std::fs::remove_dir_all(&old).map_err(OutputError::io(&old))?;
+        }
+        Ok(self.target.clone())
+    }
+
+    /// Gives up the target without touching it and keeps the complete new result at
+    /// `<target>.unsaved-<pid>` (a name no writer cleans up); returns that path.
+    pub fn keep_aside(mut self) -> Result<PathBuf, OutputError> {
+        let name = self
+            .target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let kept = parent_of(&self.target).join(format!("{name}.unsaved-{}", std::process::id()));
+        std::fs::rename(&self.temp, &kept).map_err(OutputError::io(&kept))?;
+        self.finished = true;
+        Ok(kept)
+    }
+}
+
+impl Drop for StagedDir {
+    fn drop(&mut self) {
+        if !self.finished {
+            let _ = std::fs::remove_dir_all(&self.temp);
+        }
+    }
+}
+
+/// The two kinds of temporaries beside a target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    /// A new set being written.
+    New,
+    /// The previous set, between the two renames of a swap.
+    Old,
+}
+
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::New => "new",
+            Kind::Old => "old",
+        }
+    }
+}
+
+fn temporary(target: &Path, kind: Kind, pid: u32) -> Result<PathBuf, OutputError> {
+    sibling(target, &format!("{}-{pid}", kind.name()))
+}
+
+/// The kind and owner of `entry` if it is one of `target`'s temporaries.
+fn parse_temporary(target_name: &str, entry: &str) -> Option<(Kind, u32)> {
+    let rest = entry.strip_prefix('.')?.strip_prefix(target_name)?;
+    let rest = rest.strip_prefix('.')?;
+    let (kind, pid) = rest.split_once('-')?;
+    let kind = [Kind::New, Kind::Old]
+        .into_iter()
+        .find(|k| k.name() == kind)?;
+    if pid.is_empty() || !pid.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    Some((kind, pid.parse().ok()?))
+}
+
+/// What [`recover_interrupted`] did with a temporary.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Recovery {
+    /// A dead writer's old set was moved back to the missing target.
+    Restored(PathBuf),
+    /// A dead writer's incomplete or superseded set was removed.
+    Removed(PathBuf),
+    /// A running process's temporary was left alone.
+    LeftToLiveOwner(PathBuf, u32),
+}
+
+/// Cleans up after writers of `target` that died: moves a dead writer's old set back if the
+/// target is missing, removes dead writers' other temporaries, and leaves those of running
+/// processes alone. Returns what it did, in directory order.
+pub fn recover_interrupted(target: &Path) -> Result<Vec<Recovery>, OutputError> {
+    let parent = parent_of(target);
+    let target_name = target
+        .file_name()
+        .ok_or_else(|| OutputError::NoName {
+            path: target.to_path_buf(),
+        })?
+        .to_string_lossy()
+        .into_owned();
+    let entries = match std::fs::read_dir(&parent) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(OutputError::io(&parent)(e)),
+    };
+    let mut done = Vec::new();
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some((kind, pid)) = parse_temporary(&target_name, &name) else {
+            continue;
+        };
+        let path = entry.path();
+        if process_alive(pid) {
+            done.push(Recovery::LeftToLiveOwner(path, pid));
+        } else if kind == Kind::Old && target.symlink_metadata().is_err() {
+            std::fs::rename(&path, target).map_err(OutputError::io(&path))?;
+            done.push(Recovery::Restored(path));
+        } else {
+            std::fs::remove_dir_all(&path).map_err(OutputError::io(&path))?;
+            done.push(Recovery::Removed(path));
+        }
+    }
+    Ok(done)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{parse_temporary, Kind};
+
+    #[test]
+    fn only_this_targets_temporaries_with_a_numeric_pid_are_recognised() {
+        assert_eq!(
+            parse_temporary("native", ".native.new-12"),
+            Some((Kind::New, 12))
+        );
+        assert_eq!(
+            parse_temporary("native", ".native.old-7"),
+            Some((Kind::Old, 7))
+        );
+        for other in [
+            ".native.new-",
+            ".native.new-12x",
+            ".native.new--1",
+            ".native.lock",
+            ".natives.new-12",
+            ".native.x.new-12",
+            "native",
+            ".yade.new-12",
+        ] {
+            assert_eq!(parse_temporary("native", other), None, "{other}");
+        }
+    }
+}
