@@ -98,6 +98,14 @@ fn write_complete(target: &Path, tag: &str, trajectory: bool) {
     staged.commit().unwrap();
 }
 
+/// A directory laid out as a stored reference (provenance.json beside statistics).
+fn fake_reference(dir: &Path) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(dir.join("provenance.json"), "{\"scene\": \"s46\"}").unwrap();
+    std::fs::write(dir.join("stats.csv"), "old").unwrap();
+    dir.to_path_buf()
+}
+
 #[test]
 fn a_name_with_a_path_is_refused_for_every_derived_path() {
     let root = tempfile::tempdir().unwrap();
@@ -166,10 +174,7 @@ fn a_commit_replaces_the_previous_result_as_a_whole() {
 #[test]
 fn a_stored_reference_or_a_directory_with_other_files_is_not_replaced() {
     let tmp = tempfile::tempdir().unwrap();
-    let reference = tmp.path().join("native");
-    std::fs::create_dir(&reference).unwrap();
-    std::fs::write(reference.join("provenance.json"), "{}").unwrap();
-    std::fs::write(reference.join("stats.csv"), "old").unwrap();
+    let reference = fake_reference(&tmp.path().join("native"));
     let err = RunOutput::begin(&reference).unwrap_err();
     assert!(
         matches!(err, OutputError::StoredReference { .. }),
@@ -272,10 +277,7 @@ fn recovery_removes_only_temporaries_of_dead_owners_and_restores_a_dead_swap() {
 #[test]
 fn bilayer_run_refuses_to_write_into_a_stored_reference() {
     let tmp = tempfile::tempdir().unwrap();
-    let reference = tmp.path().join("reference/s46/native");
-    std::fs::create_dir_all(&reference).unwrap();
-    std::fs::write(reference.join("provenance.json"), "{\"scene\": \"s46\"}").unwrap();
-    std::fs::write(reference.join("summary.json"), "{}").unwrap();
+    let reference = fake_reference(&tmp.path().join("reference/s46/native"));
     let before = contents(&reference);
     let scene = tiny_scene_file(tmp.path());
     let out = bilayer_in(
@@ -312,12 +314,17 @@ fn a_scene_named_like_a_path_writes_nothing_outside_out() {
     scene.time.transient = 0.02;
     let file = work.join("escape.toml");
     std::fs::write(&file, scene.to_toml_string()).unwrap();
-    let out = bilayer_in(&work, &["run", "escape.toml", "--duration", "0.01"]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{stderr}");
-    assert!(stderr.contains("escape"), "{stderr}");
-    assert_eq!(names(tmp.path()), ["a"], "{stderr}");
-    assert_eq!(names(&work), ["escape.toml"], "{stderr}");
+    for command in [
+        &["run", "escape.toml", "--duration", "0.01"][..],
+        &["tradeoff", "escape.toml"][..],
+    ] {
+        let out = bilayer_in(&work, command);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{command:?}: {stderr}");
+        assert!(stderr.contains("escape"), "{command:?}: {stderr}");
+        assert_eq!(names(tmp.path()), ["a"], "{command:?}: {stderr}");
+        assert_eq!(names(&work), ["escape.toml"], "{command:?}: {stderr}");
+    }
 }
 
 /// Waits (up to two minutes) until `path` is a non-empty file.
