@@ -32,6 +32,16 @@ pub(crate) fn parent_of(target: &Path) -> PathBuf {
         .to_path_buf()
 }
 
+/// What [`DirLock::acquire`] does when another process holds the lock.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WhenLocked {
+    /// Return [`OutputError::Locked`] with the owner's process id.
+    #[default]
+    Refuse,
+    /// Block until the owner releases it (finishes or dies).
+    Wait,
+}
+
 /// The lock of one target directory, held until dropped.
 #[derive(Debug)]
 pub struct DirLock {
@@ -41,9 +51,9 @@ pub struct DirLock {
 }
 
 impl DirLock {
-    /// Locks `target` (which need not exist; its parent is created), or says which process
-    /// holds it.
-    pub fn acquire(target: &Path) -> Result<DirLock, OutputError> {
+    /// Locks `target` (which need not exist; its parent is created); if another process holds
+    /// the lock, says which or waits for it, as `when_locked` asks.
+    pub fn acquire(target: &Path, when_locked: WhenLocked) -> Result<DirLock, OutputError> {
         let path = sibling(target, "lock")?;
         let parent = parent_of(target);
         std::fs::create_dir_all(&parent).map_err(OutputError::io(&parent))?;
@@ -57,6 +67,9 @@ impl DirLock {
                 .map_err(OutputError::io(&path))?;
             match file.try_lock() {
                 Ok(()) => {}
+                Err(TryLockError::WouldBlock) if when_locked == WhenLocked::Wait => {
+                    file.lock().map_err(OutputError::io(&path))?;
+                }
                 Err(TryLockError::WouldBlock) => {
                     return Err(OutputError::Locked {
                         dir: target.to_path_buf(),

@@ -2,7 +2,7 @@
 //! complete in `run.json`, never written into a stored reference or over files it did not
 //! write.
 
-use super::{write_json, OutputError, StagedDir};
+use super::{write_json, OutputError, StagedDir, WhenLocked};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -93,7 +93,7 @@ impl RunOutput {
     /// says what it is).
     pub fn begin(target: &Path) -> Result<RunOutput, OutputError> {
         ensure_result_target(target)?;
-        let staged = StagedDir::begin(target)?;
+        let staged = StagedDir::begin(target, WhenLocked::Refuse)?;
         // Again under the lock: another writer may have finished in between.
         ensure_result_target(target)?;
         let marker = Completeness::Partial {

@@ -8,7 +8,7 @@
 //! target is missing and removes the rest, but only what belongs to processes that are no
 //! longer running.
 
-use super::lock::{parent_of, process_alive, sibling, DirLock};
+use super::lock::{parent_of, process_alive, sibling, DirLock, WhenLocked};
 use super::OutputError;
 use std::path::{Path, PathBuf};
 
@@ -22,10 +22,11 @@ pub struct StagedDir {
 }
 
 impl StagedDir {
-    /// Locks `target`, cleans up after dead writers of it, and creates the temporary
-    /// directory. The caller checks, under the lock, that the target may be replaced.
-    pub fn begin(target: &Path) -> Result<StagedDir, OutputError> {
-        let lock = DirLock::acquire(target)?;
+    /// Locks `target` (refusing or waiting if another process holds the lock), cleans up after
+    /// dead writers of it, and creates the temporary directory. The caller checks, under the
+    /// lock, that the target may be replaced.
+    pub fn begin(target: &Path, when_locked: WhenLocked) -> Result<StagedDir, OutputError> {
+        let lock = DirLock::acquire(target, when_locked)?;
         recover_interrupted(target)?;
         let temp = temporary(target, Kind::New, std::process::id())?;
         if temp.exists() {

@@ -13,7 +13,7 @@
 use super::{Generated, Provenance, ReferenceError};
 use crate::compare::{camera_estimates_from_json, GroupEstimate};
 use crate::ensemble::Code;
-use crate::output::{join_name, write_json, StagedDir};
+use crate::output::{join_name, write_json, StagedDir, WhenLocked};
 use std::path::{Path, PathBuf};
 
 /// A reference read from disk.
@@ -41,19 +41,20 @@ pub struct Regeneration {
 }
 
 impl Regeneration {
-    /// Locks `root/<scene>/<code>` and checks (unless `force`) that what is there may be
+    /// Locks `root/<scene>/<code>` (refusing with the owner's process id, or waiting, if
+    /// another regeneration holds it) and checks (unless `force`) that what is there may be
     /// replaced by a reference of the scene hashing to `scene_sha256` (see
-    /// [`ensure_replaceable`]); call it before the long run. A second regeneration of the
-    /// same reference meanwhile refuses with this process's id.
+    /// [`ensure_replaceable`]); call it before the long run.
     pub fn begin(
         root: &Path,
         scene: &str,
         scene_sha256: &str,
         code: Code,
         force: bool,
+        when_locked: WhenLocked,
     ) -> Result<Regeneration, ReferenceError> {
         let dir = reference_dir(root, scene, code)?;
-        let staged = StagedDir::begin(&dir)?;
+        let staged = StagedDir::begin(&dir, when_locked)?;
         ensure_replaceable(&dir, code, scene_sha256, force)?;
         Ok(Regeneration {
             staged,
@@ -99,6 +100,7 @@ pub fn store(root: &Path, generated: &Generated, force: bool) -> Result<PathBuf,
         &p.scene_sha256,
         generated.ensemble.code,
         force,
+        WhenLocked::Refuse,
     )?
     .store(generated)
 }

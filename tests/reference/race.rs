@@ -1,18 +1,20 @@
 //! Two `bilayer reference regenerate` of the same reference at once: the second refuses, naming
-//! the first one's process id, and the reference left is complete and consistent.
+//! the first one's process id (or, with --wait, waits for it), and the reference left is
+//! complete and consistent.
 
 use crate::outputs::names;
 use bilayer::ensemble::Code;
 use bilayer::reference::{load, reference_dir, scene_for};
-use std::process::{Command, Stdio};
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
 
 /// Recorded seconds per run: the whole regeneration (2 s settle, 1 s transient of s46 first)
 /// takes seconds, far longer than the two processes take to start.
 const DURATION: &str = "0.2";
 
-#[test]
-fn a_second_regeneration_of_the_same_reference_refuses_naming_the_first() {
-    let root = tempfile::tempdir().unwrap();
+/// Starts two regenerations of s46 native under `root` at once (with `extra` arguments);
+/// returns their process ids, exit statuses (success) and standard errors.
+fn race(root: &Path, extra: &[&str]) -> ([u32; 2], [bool; 2], [String; 2]) {
     let spawn = || {
         Command::new(env!("CARGO_BIN_EXE_bilayer"))
             .args([
@@ -24,7 +26,8 @@ fn a_second_regeneration_of_the_same_reference_refuses_naming_the_first() {
                 "native",
             ])
             .args(["--duration", DURATION, "--runs", "1", "--root"])
-            .arg(root.path())
+            .arg(root)
+            .args(extra)
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
@@ -32,26 +35,18 @@ fn a_second_regeneration_of_the_same_reference_refuses_naming_the_first() {
     };
     let (a, b) = (spawn(), spawn());
     let pids = [a.id(), b.id()];
-    let outputs = [a.wait_with_output().unwrap(), b.wait_with_output().unwrap()];
-    let stderr: Vec<String> = outputs
-        .iter()
-        .map(|o| String::from_utf8_lossy(&o.stderr).into_owned())
-        .collect();
-    let ok: Vec<bool> = outputs.iter().map(|o| o.status.success()).collect();
-    assert_eq!(
-        ok.iter().filter(|&&s| s).count(),
-        1,
-        "exactly one regeneration must succeed: {ok:?}\n{stderr:#?}"
-    );
-    let (winner, loser) = if ok[0] { (0, 1) } else { (1, 0) };
-    assert!(
-        stderr[loser].contains(&format!("pid {}", pids[winner]))
-            && stderr[loser].contains("another bilayer process"),
-        "the refusal must name the running regeneration (pid {}): {}",
-        pids[winner],
-        stderr[loser]
-    );
-    let dir = reference_dir(root.path(), "s46", Code::Native).unwrap();
+    let outputs: [Output; 2] = [a.wait_with_output().unwrap(), b.wait_with_output().unwrap()];
+    let ok = outputs.each_ref().map(|o| o.status.success());
+    let stderr = outputs
+        .each_ref()
+        .map(|o| String::from_utf8_lossy(&o.stderr).into_owned());
+    (pids, ok, stderr)
+}
+
+/// The reference under `root` holds every file, nothing is left beside it, and its provenance
+/// is that of the regenerated scene.
+fn assert_complete(root: &Path) {
+    let dir = reference_dir(root, "s46", Code::Native).unwrap();
     assert_eq!(
         names(&dir),
         ["pdf.csv", "provenance.json", "stats.csv", "summary.json"]
@@ -69,4 +64,40 @@ fn a_second_regeneration_of_the_same_reference_refuses_naming_the_first() {
         (scene.hash_hex().as_str(), "native", 1)
     );
     assert!(p.frames > 0 && !stored.estimates.is_empty());
+}
+
+#[test]
+fn a_second_regeneration_of_the_same_reference_refuses_naming_the_first() {
+    let root = tempfile::tempdir().unwrap();
+    let (pids, ok, stderr) = race(root.path(), &[]);
+    assert_eq!(
+        ok.iter().filter(|&&s| s).count(),
+        1,
+        "exactly one regeneration must succeed: {ok:?}\n{stderr:#?}"
+    );
+    let (winner, loser) = if ok[0] { (0, 1) } else { (1, 0) };
+    assert!(
+        stderr[loser].contains(&format!("pid {}", pids[winner]))
+            && stderr[loser].contains("another bilayer process"),
+        "the refusal must name the running regeneration (pid {}): {}",
+        pids[winner],
+        stderr[loser]
+    );
+    assert_complete(root.path());
+}
+
+#[test]
+fn with_wait_the_second_regeneration_waits_for_the_first_and_both_succeed() {
+    let root = tempfile::tempdir().unwrap();
+    let (pids, ok, stderr) = race(root.path(), &["--wait"]);
+    assert_eq!(ok, [true, true], "{stderr:#?}");
+    let waited: Vec<usize> = (0..2).filter(|&k| stderr[k].contains("waiting")).collect();
+    assert_eq!(waited.len(), 1, "exactly one waits: {stderr:#?}");
+    let (second, first) = (waited[0], 1 - waited[0]);
+    assert!(
+        stderr[second].contains(&format!("pid {}", pids[first])),
+        "{}",
+        stderr[second]
+    );
+    assert_complete(root.path());
 }
