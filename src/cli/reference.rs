@@ -98,6 +98,9 @@ fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> 
             );
             begin(WhenLocked::Wait)?
         }
+        Err(e @ ReferenceError::Output(OutputError::Locked { .. })) => {
+            anyhow::bail!("{e}; or pass --wait to wait for it")
+        }
         other => other?,
     };
     if let Some(pid) = regeneration.took_over_from() {
