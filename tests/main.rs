@@ -6,6 +6,7 @@ mod liggghts;
 mod native_impacts;
 mod native_physics;
 mod native_runs;
+mod processes;
 mod reference;
 mod report;
 mod scene_files;

@@ -14,9 +14,11 @@ pub struct BenchArgs<'a> {
     pub variants: bool,
     pub throughput_runs: u64,
     pub out: Option<&'a Path>,
+    pub external: super::ExternalArgs,
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
+    args.external.apply();
     let scene = Scene::load(args.scene)?;
     let cases = if args.variants {
         bench::specialisation_variants(&scene)

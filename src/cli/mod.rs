@@ -76,6 +76,8 @@ enum Command {
         /// Directory for bench.csv and bench.json.
         #[arg(long)]
         out: Option<PathBuf>,
+        #[command(flatten)]
+        external: ExternalArgs,
     },
     /// Sweep time step, collision time and scheme; measure error and cost; write
     /// tradeoff.csv and tradeoff.svg (error against cost, Pareto front marked).
@@ -95,6 +97,31 @@ enum EmitAction {
         #[arg(long, default_value_t = 0)]
         run: u64,
     },
+}
+
+/// Options of the commands that run external codes (LIGGGHTS, YADE).
+#[derive(Debug, Clone, clap::Args)]
+pub struct ExternalArgs {
+    /// Wall-clock limit per external run (s): LIGGGHTS or YADE, with everything it started, is
+    /// killed after it and the command fails. Default: 1 hour, or more for long runs.
+    #[arg(long, value_name = "SECONDS", value_parser = positive_seconds)]
+    pub time_limit: Option<std::time::Duration>,
+}
+
+impl ExternalArgs {
+    /// Makes the limit the one of every external run of this process.
+    pub fn apply(&self) {
+        bilayer::codes::process::set_time_limit(self.time_limit);
+    }
+}
+
+fn positive_seconds(text: &str) -> Result<std::time::Duration, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s > 0.0 && s.is_finite() => {
+            std::time::Duration::try_from_secs_f64(s).map_err(|e| format!("{text} s: {e}"))
+        }
+        _ => Err(format!("`{text}` is not a positive number of seconds")),
+    }
 }
 
 /// Runs the parsed command line.
@@ -119,6 +146,7 @@ pub fn main() -> anyhow::Result<()> {
             variants,
             throughput_runs,
             out,
+            external,
         } => bench::run(bench::BenchArgs {
             scene: &scene,
             codes: &codes,
@@ -127,6 +155,7 @@ pub fn main() -> anyhow::Result<()> {
             variants,
             throughput_runs,
             out: out.as_deref(),
+            external,
         }),
         Command::Tradeoff(args) => tradeoff::run(args),
     }

@@ -33,6 +33,8 @@ pub struct RegenerateArgs {
     /// Directory holding the references.
     #[arg(long, default_value = "reference")]
     pub root: PathBuf,
+    #[command(flatten)]
+    pub external: super::ExternalArgs,
 }
 
 pub fn run(action: ReferenceAction) -> anyhow::Result<()> {
@@ -42,6 +44,7 @@ pub fn run(action: ReferenceAction) -> anyhow::Result<()> {
 }
 
 fn regenerate(args: &RegenerateArgs) -> anyhow::Result<()> {
+    args.external.apply();
     // One simulation process at a time: external codes are one process per run.
     rayon::ThreadPoolBuilder::new()
         .num_threads(1)

@@ -31,6 +31,8 @@ pub struct RunArgs {
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
+    #[command(flatten)]
+    pub external: super::ExternalArgs,
 }
 
 /// What `run.json` records next to the statistics.
@@ -50,6 +52,7 @@ struct Provenance<'a> {
 }
 
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
+    args.external.apply();
     let mut scene = Scene::load(&args.scene)?;
     if let Some(d) = args.duration {
         scene.time.sample = d;

@@ -41,6 +41,8 @@ pub struct TradeoffArgs {
     /// Simulated seconds of each external cost run.
     #[arg(long, default_value_t = 0.05)]
     pub external_cost_seconds: f64,
+    #[command(flatten)]
+    pub external: super::ExternalArgs,
 }
 
 fn external_codes(names: &[String]) -> anyhow::Result<Vec<Code>> {
@@ -56,6 +58,7 @@ fn external_codes(names: &[String]) -> anyhow::Result<Vec<Code>> {
 }
 
 pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
+    args.external.apply();
     let scene = Scene::load(&args.scene)?;
     let config = SweepConfig {
         steps_per_collision: args.steps_per_collision.clone(),

@@ -33,9 +33,12 @@ pub struct ValidateArgs {
     /// Run only the contact ladder.
     #[arg(long)]
     pub impacts_only: bool,
+    #[command(flatten)]
+    pub external: super::ExternalArgs,
 }
 
 pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
+    args.external.apply();
     let base = Scene::load(&args.scene)?;
     let mut failures = Vec::new();
     let mut benchmarks = impacts::normal_benchmarks(&base)?;

@@ -1,7 +1,11 @@
-//! Finding and running an external code's binary, with a wall-clock limit and its output kept.
+//! Finding and running an external code's binary, with a wall-clock limit and its output kept;
+//! the run is a session of its own ([`group`]), ended whole.
 
+use super::group;
+use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// An external code as the user's machine provides it.
@@ -116,9 +120,13 @@ impl ExternalCode {
             })
     }
 
-    /// Runs `binary args` in `dir` with no stdin, killing it after `limit`. The combined output
-    /// is written to `dir/<log_name>`. A non-zero exit is *not* an error here: the caller reads
-    /// the log to say what went wrong in the code's own words.
+    /// Runs `binary args` in `dir` with no stdin, in a session of its own, killing the whole
+    /// session (its children too) after `limit`, or after the limit set by [`set_time_limit`]
+    /// if one was. stdout goes to `dir/<log_name>` and stderr to `dir/<log_name>.stderr`
+    /// (files, not pipes: nothing here waits for a stray child to close them); afterwards the
+    /// log holds stdout then stderr. Processes of the session still alive when the code exits
+    /// are ended too. A non-zero exit is *not* an error here: the caller reads the log to say
+    /// what went wrong in the code's own words.
     pub fn run(
         &self,
         binary: &Path,
@@ -127,69 +135,77 @@ impl ExternalCode {
         limit: Duration,
         log_name: &str,
     ) -> Result<RunOutput, ExternalError> {
-        let start = Instant::now();
-        let mut child = Command::new(binary)
+        let limit = time_limit_override().unwrap_or(limit);
+        let spawn_error = |e: std::io::Error| ExternalError::Spawn {
+            name: self.name,
+            path: binary.display().to_string(),
+            message: e.to_string(),
+        };
+        let log_path = dir.join(log_name);
+        let stderr_path = dir.join(format!("{log_name}.stderr"));
+        let stdout = File::create(&log_path).map_err(spawn_error)?;
+        let stderr = File::create(&stderr_path).map_err(spawn_error)?;
+        let mut command = Command::new(binary);
+        command
             .args(args)
             .current_dir(dir)
             .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .map_err(|e| ExternalError::Spawn {
-                name: self.name,
-                path: binary.display().to_string(),
-                message: e.to_string(),
-            })?;
-        let stdout_reader = spawn_reader(child.stdout.take());
-        let stderr_reader = spawn_reader(child.stderr.take());
-        let log_path = dir.join(log_name);
+            .stdout(stdout)
+            .stderr(stderr);
+        let start = Instant::now();
+        let (mut child, session) = group::spawn(&mut command).map_err(spawn_error)?;
         let status = loop {
-            if let Some(status) = child.try_wait().map_err(|e| ExternalError::Spawn {
-                name: self.name,
-                path: binary.display().to_string(),
-                message: e.to_string(),
-            })? {
-                break status;
+            match child.try_wait() {
+                Ok(Some(status)) => break Ok(status),
+                Ok(None) if start.elapsed() > limit => break Err(None),
+                Ok(None) => std::thread::sleep(Duration::from_millis(20)),
+                Err(e) => break Err(Some(e)),
             }
-            if start.elapsed() > limit {
-                let _ = child.kill();
-                let _ = child.wait();
-                let (out, err) = (join_reader(stdout_reader), join_reader(stderr_reader));
-                let _ = std::fs::write(&log_path, format!("{out}\n--- stderr ---\n{err}"));
-                return Err(ExternalError::TimedOut {
-                    name: self.name,
-                    limit_s: limit.as_secs_f64(),
-                    log: log_path.display().to_string(),
-                });
-            }
-            std::thread::sleep(Duration::from_millis(20));
         };
-        let (stdout, stderr) = (join_reader(stdout_reader), join_reader(stderr_reader));
+        // Ends what is left: everything after the time limit, stray children after an exit.
+        drop(session);
+        group::park_if_stopping();
+        let stdout = read_lossy(&log_path);
+        let stderr = read_lossy(&stderr_path);
+        let _ = std::fs::remove_file(&stderr_path);
         let _ = std::fs::write(&log_path, format!("{stdout}\n--- stderr ---\n{stderr}"));
-        Ok(RunOutput {
-            status: status.code(),
-            stdout,
-            stderr,
-            wall_seconds: start.elapsed().as_secs_f64(),
-            log_path,
-        })
+        match status {
+            Ok(status) => Ok(RunOutput {
+                status: status.code(),
+                stdout,
+                stderr,
+                wall_seconds: start.elapsed().as_secs_f64(),
+                log_path,
+            }),
+            Err(Some(e)) => Err(spawn_error(e)),
+            Err(None) => Err(ExternalError::TimedOut {
+                name: self.name,
+                limit_s: limit.as_secs_f64(),
+                log: log_path.display().to_string(),
+            }),
+        }
     }
 }
 
-type Reader = Option<std::thread::JoinHandle<String>>;
-
-fn spawn_reader<R: std::io::Read + Send + 'static>(stream: Option<R>) -> Reader {
-    stream.map(|mut s| {
-        std::thread::spawn(move || {
-            let mut bytes = Vec::new();
-            let _ = s.read_to_end(&mut bytes);
-            String::from_utf8_lossy(&bytes).into_owned()
-        })
-    })
+/// The file's text, invalid UTF-8 replaced; empty if it cannot be read.
+fn read_lossy(path: &Path) -> String {
+    std::fs::read(path)
+        .map(|bytes| String::from_utf8_lossy(&bytes).into_owned())
+        .unwrap_or_default()
 }
 
-fn join_reader(reader: Reader) -> String {
-    reader.and_then(|h| h.join().ok()).unwrap_or_default()
+/// The wall-clock limit per external run that `--time-limit` sets; None: each caller's own.
+static TIME_LIMIT: Mutex<Option<Duration>> = Mutex::new(None);
+
+/// Sets the wall-clock limit of every later external run (None: each caller's own default),
+/// for the whole process: the `--time-limit` option of the commands that run external codes.
+pub fn set_time_limit(limit: Option<Duration>) {
+    *TIME_LIMIT.lock().unwrap_or_else(|p| p.into_inner()) = limit;
+}
+
+/// The limit set by [`set_time_limit`], if any.
+pub fn time_limit_override() -> Option<Duration> {
+    *TIME_LIMIT.lock().unwrap_or_else(|p| p.into_inner())
 }
 
 /// The installed Debian package version, e.g. "3.8.0+repack1-9+b2", if dpkg knows it.

@@ -17,7 +17,11 @@ pub const SCREEN_LOG: &str = "screen.log";
 /// How to run LIGGGHTS.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
-    /// Wall-clock limit after which LIGGGHTS is killed (default: 1 hour).
+    /// The LIGGGHTS executable; None: `$BILAYER_LIGGGHTS`, else `liggghts` on PATH.
+    pub binary: Option<PathBuf>,
+    /// Wall-clock limit after which LIGGGHTS (with everything it started) is killed
+    /// (default: 1 hour; `--time-limit`, i.e. [`crate::codes::process::set_time_limit`],
+    /// overrides it).
     pub time_limit: Duration,
     /// MPI processes; more than 1 runs through `mpirun -np N` (default: 1).
     pub np: usize,
@@ -30,6 +34,7 @@ pub struct RunOptions {
 impl Default for RunOptions {
     fn default() -> Self {
         RunOptions {
+            binary: None,
             time_limit: Duration::from_secs(3600),
             np: 1,
             keep_dir: None,
@@ -78,7 +83,10 @@ pub fn run_scene(
     sink: &mut impl FrameSink,
 ) -> Result<LiggghtsRun, LiggghtsError> {
     super::emit::check_supported(scene)?;
-    let binary = LIGGGHTS.locate()?;
+    let binary = match &opts.binary {
+        Some(path) => path.clone(),
+        None => LIGGGHTS.locate()?,
+    };
     let (dir, temp) = match &opts.keep_dir {
         Some(dir) => (dir.clone(), None),
         None => {

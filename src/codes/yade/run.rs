@@ -24,7 +24,8 @@ pub const LOG_FILE: &str = "yade.log";
 pub struct RunOptions {
     /// The YADE executable; None: `$BILAYER_YADE`, else `yade` on PATH.
     pub binary: Option<PathBuf>,
-    /// Wall-clock limit of the YADE process; it is killed after this.
+    /// Wall-clock limit of the YADE process; it is killed, with everything it started, after
+    /// this (`--time-limit`, i.e. [`crate::codes::process::set_time_limit`], overrides it).
     pub time_limit: Duration,
     /// Keep the run directory after a successful run (it is always kept after a failure).
     pub keep_dir: bool,

@@ -1,0 +1,211 @@
+//! External runs as sessions of their own, so that a time limit, Ctrl-C (SIGINT) or SIGTERM
+//! ends every process of a run: the code, a wrapper's children, `mpirun`'s ranks.
+//!
+//! Each external process starts a new session (`setsid`, which also makes it the leader of a
+//! new process group). Open MPI puts each rank in a process group of its own, so a process group
+//! alone would miss them; they stay in the session. Ending a run sends SIGTERM to its process
+//! group and to every process of its session, waits up to [`GRACE`], then sends SIGKILL. A
+//! process that starts a session of its own (`setsid`) escapes this; codes do not do that.
+//!
+//! Live runs are recorded in a registry. On SIGINT or SIGTERM a handler thread (installed with
+//! the first external run) ends every recorded run and exits with the conventional status
+//! (130 for SIGINT, 143 for SIGTERM) and a message on stderr.
+
+use std::io;
+use std::os::unix::process::CommandExt;
+use std::process::{Child, Command};
+use std::sync::{Mutex, MutexGuard, Once};
+use std::time::{Duration, Instant};
+
+/// How long a run is given to end after SIGTERM before it is sent SIGKILL.
+pub const GRACE: Duration = Duration::from_secs(2);
+
+/// Sessions (= leader pids) of the live external runs, and whether bilayer is stopping.
+struct Registry {
+    sessions: Vec<i32>,
+    stopping: bool,
+}
+
+static LIVE: Mutex<Registry> = Mutex::new(Registry {
+    sessions: Vec::new(),
+    stopping: false,
+});
+
+fn live() -> MutexGuard<'static, Registry> {
+    LIVE.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// A live external run. Dropping it ends whatever is left of the run's session (nothing,
+/// normally, once the code has exited; everything, after a time limit).
+#[derive(Debug)]
+pub struct Session {
+    sid: i32,
+}
+
+impl Session {
+    /// The session id, which is the pid of the process started.
+    pub fn id(&self) -> i32 {
+        self.sid
+    }
+}
+
+/// Starts `command` as the leader of a new session and records it as live. Refused once
+/// bilayer has received SIGINT or SIGTERM.
+pub fn spawn(command: &mut Command) -> io::Result<(Child, Session)> {
+    install_signal_handler();
+    // SAFETY: setsid is async-signal-safe and touches no memory of the parent.
+    unsafe {
+        command.pre_exec(|| {
+            if libc::setsid() == -1 {
+                return Err(io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let mut registry = live();
+    if registry.stopping {
+        return Err(io::Error::other("bilayer is stopping (SIGINT or SIGTERM)"));
+    }
+    let child = command.spawn()?;
+    let sid = i32::try_from(child.id()).map_err(io::Error::other)?;
+    registry.sessions.push(sid);
+    Ok((child, Session { sid }))
+}
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        let mut registry = live();
+        let Some(at) = registry.sessions.iter().position(|&s| s == self.sid) else {
+            // The signal handler took it and is ending it.
+            return;
+        };
+        registry.sessions.swap_remove(at);
+        drop(registry);
+        terminate(&[self.sid]);
+    }
+}
+
+/// True once SIGINT or SIGTERM was received: the process is about to exit.
+pub fn stopping() -> bool {
+    live().stopping
+}
+
+/// Blocks the calling thread for good if bilayer is stopping, so that a run killed by the
+/// signal handler is never reported as a failure (the handler exits the process).
+pub fn park_if_stopping() {
+    while stopping() {
+        std::thread::park_timeout(Duration::from_secs(1));
+    }
+}
+
+/// Pids of the live (not zombie) processes of session `sid`, from /proc.
+pub fn members(sid: i32) -> Vec<i32> {
+    let Ok(entries) = std::fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    entries
+        .filter_map(|e| e.ok()?.file_name().to_str()?.parse::<i32>().ok())
+        .filter(|&pid| {
+            let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else {
+                return false;
+            };
+            // pid (comm) state ppid pgrp session ...; comm may hold spaces and parentheses.
+            let Some(after) = stat.rfind(')').map(|at| &stat[at + 1..]) else {
+                return false;
+            };
+            let fields: Vec<&str> = after.split_whitespace().collect();
+            fields.first() != Some(&"Z") && fields.get(3) == Some(&sid.to_string().as_str())
+        })
+        .collect()
+}
+
+fn signal(sid: i32, sig: i32) {
+    // SAFETY: plain system calls on pids; no memory is shared.
+    unsafe {
+        libc::killpg(sid, sig);
+        for pid in members(sid) {
+            libc::kill(pid, sig);
+        }
+    }
+}
+
+/// Reaps the session leader if it is an exited child of ours (so it does not linger as a
+/// zombie); harmless if it was reaped already.
+fn reap(sid: i32) {
+    let mut status = 0;
+    // SAFETY: waitpid on one pid with WNOHANG writes only `status`.
+    unsafe {
+        libc::waitpid(sid, &mut status, libc::WNOHANG);
+    }
+}
+
+fn wait_until_gone(sessions: &[i32], within: Duration) -> bool {
+    let deadline = Instant::now() + within;
+    loop {
+        sessions.iter().for_each(|&s| reap(s));
+        if sessions.iter().all(|&s| members(s).is_empty()) {
+            return true;
+        }
+        if Instant::now() >= deadline {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Ends every process of these sessions: SIGTERM, up to [`GRACE`] to go, then SIGKILL.
+pub fn terminate(sessions: &[i32]) {
+    sessions.iter().for_each(|&s| reap(s));
+    if sessions.iter().all(|&s| members(s).is_empty()) {
+        return;
+    }
+    sessions.iter().for_each(|&s| signal(s, libc::SIGTERM));
+    if !wait_until_gone(sessions, GRACE) {
+        sessions.iter().for_each(|&s| signal(s, libc::SIGKILL));
+        wait_until_gone(sessions, GRACE);
+    }
+}
+
+/// Installs (once) the SIGINT/SIGTERM handler that ends every live run and exits.
+pub fn install_signal_handler() {
+    static INSTALL: Once = Once::new();
+    INSTALL.call_once(|| {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        let mut signals = match signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) {
+            Ok(signals) => signals,
+            Err(e) => {
+                eprintln!("warning: no SIGINT/SIGTERM handler ({e}); an interrupted run may leave external processes behind");
+                return;
+            }
+        };
+        let started = std::thread::Builder::new()
+            .name("bilayer-signals".into())
+            .spawn(move || {
+                if let Some(sig) = signals.forever().next() {
+                    stop_everything(sig);
+                }
+            });
+        if let Err(e) = started {
+            eprintln!("warning: no SIGINT/SIGTERM handler thread ({e})");
+        }
+    });
+}
+
+fn stop_everything(sig: i32) -> ! {
+    let sessions = {
+        let mut registry = live();
+        registry.stopping = true;
+        std::mem::take(&mut registry.sessions)
+    };
+    let name = if sig == libc::SIGINT {
+        "SIGINT"
+    } else {
+        "SIGTERM"
+    };
+    eprintln!(
+        "bilayer: {name} received; ending {} external run(s) and exiting without results",
+        sessions.len()
+    );
+    terminate(&sessions);
+    std::process::exit(128 + sig)
+}

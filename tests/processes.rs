@@ -1,0 +1,300 @@
+//! External processes end whole: a time limit, SIGTERM or SIGINT kills the code with every
+//! process it started, and bilayer never waits on a stray child. Shell scripts stand in for
+//! LIGGGHTS and YADE (each test has its own script and passes it by path, never through this
+//! process's environment, so the tests can run in parallel).
+
+use bilayer::codes::process::{ExternalCode, ExternalError};
+use bilayer::codes::{liggghts, yade};
+use bilayer::scene::{placement, presets, Scene};
+use bilayer::trajectory::{Frame, TrajectoryHeader};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+const FAKE: ExternalCode = ExternalCode {
+    name: "fake code",
+    executable: "bilayer-fake-code",
+    override_var: "BILAYER_FAKE_CODE_UNUSED",
+    debian_package: "none",
+};
+
+/// A directory holding an executable shell script `name` with `body`; `PIDS` in the body is
+/// replaced by the absolute path of a file the script can write pids to.
+struct Fake {
+    dir: tempfile::TempDir,
+    script: PathBuf,
+}
+
+impl Fake {
+    fn new(name: &str, body: &str) -> Fake {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let script = dir.path().join(name);
+        let pids = dir.path().join("pids");
+        let body = body.replace("PIDS", &pids.display().to_string());
+        std::fs::write(&script, format!("#!/bin/sh\n{body}\n")).unwrap();
+        std::fs::set_permissions(&script, std::fs::Permissions::from_mode(0o755)).unwrap();
+        Fake { dir, script }
+    }
+
+    /// The pids the script wrote, waiting up to `within` for the file.
+    fn pids(&self, within: Duration) -> Vec<i32> {
+        let path = self.dir.path().join("pids");
+        let deadline = Instant::now() + within;
+        loop {
+            let text = std::fs::read_to_string(&path).unwrap_or_default();
+            if text.ends_with('\n') {
+                return text
+                    .split_whitespace()
+                    .map(|p| p.parse().unwrap())
+                    .collect();
+            }
+            assert!(Instant::now() < deadline, "the script never wrote {path:?}");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    fn work_dir(&self) -> PathBuf {
+        let dir = self.dir.path().join("work");
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+}
+
+/// A sleeping grandchild in the script's process group.
+const SLEEPING_CHILD: &str = "sleep 1000 &\necho $$ $! > PIDS\nwait";
+
+/// True if no live process has this pid (gone, or a zombie about to be reaped).
+fn dead(pid: i32) -> bool {
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        Err(_) => true,
+        Ok(stat) => stat
+            .rfind(')')
+            .is_some_and(|at| stat[at + 1..].trim_start().starts_with('Z')),
+    }
+}
+
+fn assert_all_dead(pids: &[i32]) {
+    assert!(!pids.is_empty());
+    for &pid in pids {
+        assert!(dead(pid), "process {pid} of the run is still alive");
+    }
+}
+
+#[test]
+fn process_time_limit_kills_the_grandchildren() {
+    let fake = Fake::new("code", SLEEPING_CHILD);
+    let start = Instant::now();
+    let err = FAKE
+        .run(
+            &fake.script,
+            &[],
+            &fake.work_dir(),
+            Duration::from_secs(1),
+            "log",
+        )
+        .unwrap_err();
+    let took = start.elapsed();
+    assert!(matches!(err, ExternalError::TimedOut { .. }), "{err}");
+    assert!(err.to_string().contains("time limit of 1 s"), "{err}");
+    assert!(took < Duration::from_secs(5), "returned after {took:?}");
+    assert_all_dead(&fake.pids(Duration::ZERO));
+}
+
+#[test]
+fn process_time_limit_kills_a_child_in_a_process_group_of_its_own() {
+    // As Open MPI's mpirun does with its ranks.
+    let fake = Fake::new(
+        "code",
+        "python3 -c 'import os, time; os.setpgid(0, 0); time.sleep(1000)' &\n\
+         sleep 0.3\necho $$ $! > PIDS\nwait",
+    );
+    let start = Instant::now();
+    let err = FAKE
+        .run(
+            &fake.script,
+            &[],
+            &fake.work_dir(),
+            Duration::from_secs(1),
+            "log",
+        )
+        .unwrap_err();
+    assert!(matches!(err, ExternalError::TimedOut { .. }), "{err}");
+    assert!(start.elapsed() < Duration::from_secs(5));
+    assert_all_dead(&fake.pids(Duration::ZERO));
+}
+
+#[test]
+fn process_that_exits_while_a_child_holds_its_output_returns_at_once() {
+    let fake = Fake::new(
+        "code",
+        "sleep 1000 &\necho $$ $! > PIDS\necho finished\necho warned >&2",
+    );
+    let dir = fake.work_dir();
+    let start = Instant::now();
+    let out = FAKE
+        .run(&fake.script, &[], &dir, Duration::from_secs(600), "log")
+        .unwrap();
+    assert!(
+        start.elapsed() < Duration::from_secs(5),
+        "{:?}",
+        start.elapsed()
+    );
+    assert_eq!(out.status, Some(0));
+    assert_eq!(out.stdout, "finished\n");
+    assert_eq!(out.stderr, "warned\n");
+    let log = std::fs::read_to_string(dir.join("log")).unwrap();
+    assert_eq!(log, "finished\n\n--- stderr ---\nwarned\n");
+    assert!(!dir.join("log.stderr").exists());
+    assert_all_dead(&fake.pids(Duration::ZERO));
+}
+
+fn short_scene() -> Scene {
+    let mut scene = presets::load("s46").unwrap();
+    (scene.time.settle, scene.time.transient, scene.time.sample) = (0.0, 0.0, 0.01);
+    scene
+}
+
+fn no_frames() -> impl FnMut(&TrajectoryHeader, &Frame) {
+    |_: &TrajectoryHeader, _: &Frame| panic!("no frame may reach the sink")
+}
+
+#[test]
+fn process_liggghts_time_limit_kills_the_wrapper_and_its_child() {
+    let fake = Fake::new("liggghts", SLEEPING_CHILD);
+    let scene = short_scene();
+    let opts = liggghts::RunOptions {
+        binary: Some(fake.script.clone()),
+        time_limit: Duration::from_secs(1),
+        ..liggghts::RunOptions::default()
+    };
+    let start = Instant::now();
+    let err = liggghts::run_scene(
+        &scene,
+        &placement::place(&scene, 0),
+        &opts,
+        &mut no_frames(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            liggghts::LiggghtsError::External(ExternalError::TimedOut { .. })
+        ),
+        "{err}"
+    );
+    assert!(start.elapsed() < Duration::from_secs(5));
+    assert_all_dead(&fake.pids(Duration::ZERO));
+}
+
+#[test]
+fn process_yade_time_limit_kills_the_wrapper_and_its_child() {
+    let fake = Fake::new("yade", SLEEPING_CHILD);
+    let scene = short_scene();
+    let opts = yade::RunOptions {
+        binary: Some(fake.script.clone()),
+        time_limit: Duration::from_secs(1),
+        keep_dir: false,
+    };
+    let start = Instant::now();
+    let err = yade::run_scene(
+        &scene,
+        &placement::place(&scene, 0),
+        &opts,
+        &mut no_frames(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            yade::YadeError::External(ExternalError::TimedOut { .. })
+        ),
+        "{err}"
+    );
+    assert!(start.elapsed() < Duration::from_secs(5));
+    assert_all_dead(&fake.pids(Duration::ZERO));
+}
+
+/// `bilayer run s46 --code liggghts` with the fake as LIGGGHTS, in its own environment.
+fn bilayer_run(fake: &Fake, extra: &[&str]) -> std::process::Child {
+    let out = fake.dir.path().join("out");
+    std::process::Command::new(env!("CARGO_BIN_EXE_bilayer"))
+        .args(["run", "s46", "--code", "liggghts", "--duration", "0.01"])
+        .arg("--out")
+        .arg(&out)
+        .args(extra)
+        .env("BILAYER_LIGGGHTS", &fake.script)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits up to `within` for `child` to exit; kills it and fails if it does not.
+fn exit_within(mut child: std::process::Child, within: Duration) -> (Option<i32>, String) {
+    let deadline = Instant::now() + within;
+    while child.try_wait().unwrap().is_none() {
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("bilayer did not exit within {within:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn signal_ends_the_run(signal: i32, name: &str, status: i32) {
+    let fake = Fake::new("liggghts", SLEEPING_CHILD);
+    let bilayer = bilayer_run(&fake, &[]);
+    let pids = fake.pids(Duration::from_secs(120));
+    // SAFETY: a signal to the child this test started.
+    assert_eq!(unsafe { libc::kill(bilayer.id() as i32, signal) }, 0);
+    let start = Instant::now();
+    let (code, stderr) = exit_within(bilayer, Duration::from_secs(10));
+    assert_eq!(code, Some(status), "{stderr}");
+    assert!(stderr.contains(&format!("{name} received")), "{stderr}");
+    assert!(start.elapsed() < Duration::from_secs(5));
+    assert_all_dead(&pids);
+}
+
+#[test]
+fn process_sigterm_to_bilayer_ends_the_liggghts_run_with_143() {
+    signal_ends_the_run(libc::SIGTERM, "SIGTERM", 143);
+}
+
+#[test]
+fn process_sigint_to_bilayer_ends_the_liggghts_run_with_130() {
+    signal_ends_the_run(libc::SIGINT, "SIGINT", 130);
+}
+
+#[test]
+fn process_time_limit_option_reaches_the_liggghts_run() {
+    let fake = Fake::new("liggghts", SLEEPING_CHILD);
+    let start = Instant::now();
+    let bilayer = bilayer_run(&fake, &["--time-limit", "1.5"]);
+    let (code, stderr) = exit_within(bilayer, Duration::from_secs(60));
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("time limit of 1.5 s"), "{stderr}");
+    assert!(start.elapsed() < Duration::from_secs(30));
+    assert_all_dead(&fake.pids(Duration::ZERO));
+}
+
+#[test]
+fn process_time_limit_option_refuses_a_non_positive_limit() {
+    for bad in ["0", "-1", "nan", "inf", "soon"] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_bilayer"))
+            .args(["run", "--code", "liggghts", &format!("--time-limit={bad}")])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {stderr}");
+        assert!(
+            stderr.contains("not a positive number of seconds"),
+            "{stderr}"
+        );
+    }
+}
