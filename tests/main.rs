@@ -13,4 +13,5 @@ mod scene_files;
 mod stats;
 mod support;
 mod tradeoff;
+mod untrusted_output;
 mod yade;

@@ -2,5 +2,5 @@
 //! (tests with `liggghts` in their name; skipped with a reason where it is not installed).
 
 mod decks;
-mod dump_parser;
+pub(crate) mod dump_parser;
 mod live;

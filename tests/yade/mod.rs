@@ -5,7 +5,7 @@
 mod emit;
 mod impacts;
 mod live;
-mod parse;
+pub(crate) mod parse;
 mod runner;
 
 use bilayer::codes::yade;

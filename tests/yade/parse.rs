@@ -7,7 +7,7 @@ use bilayer::trajectory::{Frame, TrajectoryHeader};
 use proptest::prelude::*;
 
 /// A frame file in the script's format.
-fn frames_csv(frames: &[Frame]) -> String {
+pub(crate) fn frames_csv(frames: &[Frame]) -> String {
     let mut s = String::from("step,time,id,x,y,z,vx,vy,vz\n");
     for f in frames {
         for (id, (p, v)) in f.positions.iter().zip(&f.velocities).enumerate() {
@@ -20,7 +20,7 @@ fn frames_csv(frames: &[Frame]) -> String {
     s
 }
 
-fn header(n_lower: usize, geometry: Geometry) -> TrajectoryHeader {
+pub(crate) fn header(n_lower: usize, geometry: Geometry) -> TrajectoryHeader {
     TrajectoryHeader {
         n_lower,
         frame_interval: 1e-3,
@@ -28,10 +28,12 @@ fn header(n_lower: usize, geometry: Geometry) -> TrajectoryHeader {
     }
 }
 
-fn parse(text: &str, header: &TrajectoryHeader) -> Result<Vec<Frame>, ParseError> {
+pub(crate) fn parse(text: &str, header: &TrajectoryHeader) -> Result<Vec<Frame>, ParseError> {
     let mut frames = Vec::new();
     let mut sink = |_: &TrajectoryHeader, f: &Frame| frames.push(f.clone());
-    parse_frames(text.as_bytes(), "frames.csv", header, &mut sink)?;
+    let bounds =
+        crate::untrusted_output::lenient_bounds(header.n_lower + 1, header.geometry.clone());
+    parse_frames(text.as_bytes(), "frames.csv", &bounds, header, &mut sink)?;
     Ok(frames)
 }
 
@@ -60,10 +62,11 @@ fn trajectory_strategy() -> impl Strategy<Value = (TrajectoryHeader, Vec<Frame>)
                 Geometry::Circular { radius: lx }
             };
             let frames = prop::collection::vec(frame_strategy(n_lower + 1, lx, ly), 0..5)
-                // Consecutive frames have distinct steps, as the script writes them.
+                // Steps and times increase from frame to frame, as the script writes them.
                 .prop_map(|mut frames| {
                     for (k, f) in frames.iter_mut().enumerate() {
                         f.step = k as u64 * 1309;
+                        f.time += k as f64 * 1e3;
                     }
                     frames
                 });
@@ -80,7 +83,7 @@ proptest! {
     }
 }
 
-fn two_particle_frames() -> Vec<Frame> {
+pub(crate) fn two_particle_frames() -> Vec<Frame> {
     (0..2)
         .map(|k| Frame {
             step: 10 * k,

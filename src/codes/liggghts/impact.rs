@@ -75,7 +75,8 @@ fn run_in(
     let output = LIGGGHTS.run(binary, &args, dir, Duration::from_secs(60), "screen.log")?;
     check_output(&output, &deck, dir)?;
     let log = output.log_path.display().to_string();
-    let frames = read_frames(&dir.join(DUMP))?;
+    let atoms = if setup.radius2.is_some() { 2 } else { 1 };
+    let frames = read_frames(&dir.join(DUMP), atoms, steps)?;
     measure(setup, &frames).map_err(|detail| LiggghtsError::Impact {
         pair: setup.kind.field(),
         detail,
@@ -191,11 +192,13 @@ fn data(setup: &ImpactSetup, steps: u64) -> String {
     s
 }
 
-fn read_frames(path: &Path) -> Result<Vec<DumpFrame>, LiggghtsError> {
+fn read_frames(path: &Path, atoms: usize, steps: u64) -> Result<Vec<DumpFrame>, LiggghtsError> {
     let file = std::fs::File::open(path).map_err(|e| LiggghtsError::io(path, e))?;
     let name = path.display().to_string();
-    let mut reader =
-        DumpReader::new(std::io::BufReader::new(file), &name).with_extra_columns(&EXTRA);
+    // One frame per step, the first at step 0.
+    let mut reader = DumpReader::new(std::io::BufReader::new(file), &name, atoms)
+        .with_max_frames(steps + 1)
+        .with_extra_columns(&EXTRA);
     let mut frames = Vec::new();
     let mut frame = DumpFrame::default();
     while reader.read_frame(&mut frame)? {

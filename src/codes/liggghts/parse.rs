@@ -6,7 +6,13 @@
 //! are ignored, a trailing space is allowed. Atoms are put in id order (id k -> particle k - 1).
 //! Positions are taken as written (wrapped in a periodic box); unwrapping is the statistics'
 //! job. Every error names the file and line.
+//!
+//! The dump is untrusted: the atom count must be the one the caller expects (checked before
+//! anything is allocated), lines are of bounded length, time steps must increase, values must
+//! be finite numbers, and [`read_dump`] also bounds the frame count and every position and
+//! velocity by what the scene allows ([`OutputBounds`]).
 
+use crate::codes::bounds::{self, LineError, OutputBounds};
 use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
 use std::io::BufRead;
 use std::path::Path;
@@ -67,24 +73,34 @@ pub enum DumpErrorKind {
         /// Fields of the line.
         found: usize,
     },
-    /// A frame holds another number of atoms than the first frame.
-    #[error(
-        "frame has {found} atoms, the first frame had {expected}; atoms may not be lost or added"
-    )]
-    AtomCountChanged {
-        /// Atoms of the first frame.
-        expected: usize,
-        /// Atoms of this frame.
-        found: usize,
-    },
-    /// A frame holds another number of atoms than the scene.
-    #[error("frame has {found} atoms, the scene has {expected}")]
+    /// A frame holds another number of atoms than the run has (refused before reading them).
+    #[error("frame has {found} atoms, the run has {expected}")]
     WrongAtomCount {
-        /// Particles of the scene.
+        /// Atoms of the run.
         expected: usize,
-        /// Atoms of the frame.
-        found: usize,
+        /// Atoms the frame claims (as written).
+        found: String,
     },
+    /// A time step not after the previous frame's.
+    #[error("time step {found} does not follow step {previous}: time must increase")]
+    StepNotIncreasing {
+        /// The previous frame's step.
+        previous: u64,
+        /// This frame's step.
+        found: u64,
+    },
+    /// More frames than the run can write.
+    #[error("more than {max} frames, more than the run writes")]
+    TooManyFrames {
+        /// Most frames read.
+        max: u64,
+    },
+    /// A value no run of the scene can produce.
+    #[error("{0}")]
+    Impossible(String),
+    /// A line that is not text, or too long to be a dump line.
+    #[error("{0}")]
+    BadLine(LineError),
     /// An atom id outside 1..=N.
     #[error("atom id {id} is outside 1..={n}")]
     IdOutOfRange {
@@ -125,23 +141,41 @@ pub struct DumpReader<R: BufRead> {
     path: String,
     line_no: usize,
     buf: String,
-    first_count: Option<usize>,
-    seen: Vec<bool>,
+    atoms: usize,
+    max_frames: u64,
+    frames: u64,
+    previous_step: Option<u64>,
+    /// Line of each atom in the current frame (0: not seen yet), index id - 1.
+    atom_lines: Vec<usize>,
     extra_columns: Vec<String>,
 }
 
 impl<R: BufRead> DumpReader<R> {
-    /// A reader of `input`; `path` names it in errors.
-    pub fn new(input: R, path: &str) -> Self {
+    /// A reader of `input` whose every frame holds `atoms` atoms; `path` names it in errors.
+    pub fn new(input: R, path: &str, atoms: usize) -> Self {
         DumpReader {
             input,
             path: path.to_string(),
             line_no: 0,
             buf: String::new(),
-            first_count: None,
-            seen: Vec::new(),
+            atoms,
+            max_frames: u64::MAX,
+            frames: 0,
+            previous_step: None,
+            atom_lines: Vec::new(),
             extra_columns: Vec::new(),
         }
+    }
+
+    /// Refuses a frame beyond the first `max` (before reading it).
+    pub fn with_max_frames(mut self, max: u64) -> Self {
+        self.max_frames = max;
+        self
+    }
+
+    /// The 1-based line of atom `index` (id - 1) in the frame last read (0 if none).
+    pub fn line_of_atom(&self, index: usize) -> usize {
+        self.atom_lines.get(index).copied().unwrap_or(0)
     }
 
     /// Also reads these columns (e.g. `fx`, `omegax`) into [`DumpFrame::extra`]; a frame
@@ -156,12 +190,30 @@ impl<R: BufRead> DumpReader<R> {
         if !self.next_line()? {
             return Ok(false);
         }
+        if self.frames >= self.max_frames {
+            return Err(self.error(DumpErrorKind::TooManyFrames {
+                max: self.max_frames,
+            }));
+        }
         self.expect_item("ITEM: TIMESTEP")?;
         frame.step = self.number_line("the time step")?;
+        if let Some(previous) = self.previous_step.filter(|&p| frame.step <= p) {
+            return Err(self.error(DumpErrorKind::StepNotIncreasing {
+                previous,
+                found: frame.step,
+            }));
+        }
+        self.previous_step = Some(frame.step);
         self.required_line("ITEM: NUMBER OF ATOMS")?;
         self.expect_item("ITEM: NUMBER OF ATOMS")?;
-        let count: usize = self.number_line("the number of atoms")?;
-        self.check_count(count)?;
+        self.required_line("the number of atoms")?;
+        let count = self.atoms;
+        if self.buf.trim().parse::<usize>() != Ok(count) {
+            return Err(self.error(DumpErrorKind::WrongAtomCount {
+                expected: count,
+                found: self.buf.trim().chars().take(40).collect(),
+            }));
+        }
         self.required_line("ITEM: BOX BOUNDS")?;
         self.expect_item("ITEM: BOX BOUNDS")?;
         for axis in 0..3 {
@@ -176,8 +228,8 @@ impl<R: BufRead> DumpReader<R> {
         frame.velocities.resize(count, [0.0; 3]);
         frame.extra.clear();
         frame.extra.resize(count * self.extra_columns.len(), 0.0);
-        self.seen.clear();
-        self.seen.resize(count, false);
+        self.atom_lines.clear();
+        self.atom_lines.resize(count, 0);
         for read in 0..count {
             let what = format!("atom line {} of {count}", read + 1);
             if !self.next_line()? {
@@ -185,6 +237,7 @@ impl<R: BufRead> DumpReader<R> {
             }
             self.atom_line(&schema, frame)?;
         }
+        self.frames += 1;
         Ok(true)
     }
 
@@ -198,13 +251,11 @@ impl<R: BufRead> DumpReader<R> {
 
     /// Reads a line into the buffer; false at end of file.
     fn next_line(&mut self) -> Result<bool, DumpError> {
-        self.buf.clear();
-        let n = self
-            .input
-            .read_line(&mut self.buf)
-            .map_err(|e| self.error(DumpErrorKind::Io(e.to_string())))?;
         self.line_no += 1;
-        Ok(n > 0)
+        bounds::read_line(&mut self.input, &mut self.buf).map_err(|e| match e {
+            LineError::Io(message) => self.error(DumpErrorKind::Io(message)),
+            other => self.error(DumpErrorKind::BadLine(other)),
+        })
     }
 
     fn required_line(&mut self, expected: &str) -> Result<(), DumpError> {
@@ -223,7 +274,7 @@ impl<R: BufRead> DumpReader<R> {
         } else {
             Err(self.error(DumpErrorKind::UnexpectedLine {
                 expected,
-                found: self.buf.trim_end().to_string(),
+                found: self.buf.trim_end().chars().take(80).collect(),
             }))
         }
     }
@@ -239,20 +290,6 @@ impl<R: BufRead> DumpReader<R> {
         })
     }
 
-    fn check_count(&mut self, count: usize) -> Result<(), DumpError> {
-        match self.first_count {
-            None => {
-                self.first_count = Some(count);
-                Ok(())
-            }
-            Some(first) if first == count => Ok(()),
-            Some(first) => Err(self.error(DumpErrorKind::AtomCountChanged {
-                expected: first,
-                found: count,
-            })),
-        }
-    }
-
     fn bounds_line(&mut self) -> Result<[f64; 2], DumpError> {
         self.required_line("a box bounds line")?;
         let mut fields = self.buf.split_whitespace();
@@ -266,8 +303,12 @@ impl<R: BufRead> DumpReader<R> {
 
     /// Where the columns are in the `ITEM: ATOMS` line.
     fn schema(&self) -> Result<Schema, DumpError> {
-        let header = self.buf.trim_end();
-        let names: Vec<&str> = header["ITEM: ATOMS".len()..].split_whitespace().collect();
+        let header = self.buf.trim();
+        let names: Vec<&str> = header
+            .strip_prefix("ITEM: ATOMS")
+            .unwrap_or_default()
+            .split_whitespace()
+            .collect();
         let find = |column: &str| {
             names.iter().position(|n| *n == column).ok_or_else(|| {
                 self.error(DumpErrorKind::MissingColumn {
@@ -312,7 +353,7 @@ impl<R: BufRead> DumpReader<R> {
             Ok(k) if (1..=n).contains(&k) => k - 1,
             _ => return Err(self.error(DumpErrorKind::IdOutOfRange { id, n })),
         };
-        if std::mem::replace(&mut self.seen[slot], true) {
+        if std::mem::replace(&mut self.atom_lines[slot], self.line_no) != 0 {
             return Err(self.error(DumpErrorKind::DuplicateId { id }));
         }
         let mut values = [0.0; 6];
@@ -353,9 +394,12 @@ fn parse_field(text: &str, column: &str) -> Result<f64, DumpErrorKind> {
 
 /// Streams the dump at `path` into `sink` as trajectory frames (time = step * dt, dt in s),
 /// applying `adjust` to each frame first (e.g. plate frame -> lab frame). Every frame must hold
-/// `header.n_lower + 1` atoms. Returns the number of frames delivered.
+/// `bounds.particles` atoms, there may be at most `bounds.max_frames` frames, and every
+/// position and velocity (after `adjust`) must be within `bounds`. Returns the number of frames
+/// delivered.
 pub fn read_dump(
     path: &Path,
+    bounds: &OutputBounds,
     header: &TrajectoryHeader,
     dt: f64,
     mut adjust: impl FnMut(&mut Frame),
@@ -367,7 +411,8 @@ pub fn read_dump(
         line: 0,
         kind: DumpErrorKind::Io(e.to_string()),
     })?;
-    let mut reader = DumpReader::new(std::io::BufReader::new(file), &name);
+    let mut reader = DumpReader::new(std::io::BufReader::new(file), &name, bounds.particles)
+        .with_max_frames(bounds.max_frames);
     let mut parsed = DumpFrame::default();
     let mut frame = Frame {
         step: 0,
@@ -377,18 +422,21 @@ pub fn read_dump(
     };
     let mut count = 0;
     while reader.read_frame(&mut parsed)? {
-        let expected = header.n_lower + 1;
-        if parsed.positions.len() != expected {
-            return Err(reader.error(DumpErrorKind::WrongAtomCount {
-                expected,
-                found: parsed.positions.len(),
-            }));
-        }
         frame.step = parsed.step;
         frame.time = parsed.step as f64 * dt;
         std::mem::swap(&mut frame.positions, &mut parsed.positions);
         std::mem::swap(&mut frame.velocities, &mut parsed.velocities);
         adjust(&mut frame);
+        let particles = frame.positions.iter().zip(&frame.velocities).enumerate();
+        for (i, (&p, &v)) in particles {
+            if let Some(problem) = bounds.check(i, p, v) {
+                return Err(DumpError {
+                    path: name,
+                    line: reader.line_of_atom(i),
+                    kind: DumpErrorKind::Impossible(problem),
+                });
+            }
+        }
         sink.frame(header, &frame);
         count += 1;
     }

@@ -4,6 +4,7 @@ use super::emit::{emit, plate_motion, write_deck, DECK_INPUT, DUMP_FILE};
 use super::log::{deck_line_of_error, loop_times, LoopTime};
 use super::parse::read_dump;
 use super::{LiggghtsError, LIGGGHTS, MPIRUN};
+use crate::codes::bounds::OutputBounds;
 use crate::codes::process::{debian_version, RunOutput};
 use crate::scene::placement::Placement;
 use crate::scene::{Frame as SceneFrame, Scene};
@@ -192,7 +193,7 @@ pub(super) fn check_output(
 
 /// Number of frames the sample phase writes: one at its start, then one every stride.
 pub fn expected_frames(scene: &Scene) -> u64 {
-    scene.steps_for(scene.time.sample) / scene.frame_stride() + 1
+    OutputBounds::for_scene(scene).frames
 }
 
 fn stream_frames(
@@ -214,12 +215,13 @@ fn stream_frames(
             frame.velocities.iter_mut().for_each(|v| v[2] += v_p);
         }
     };
+    let bounds = OutputBounds::for_scene(scene);
     let got = if dump.exists() {
-        read_dump(dump, &header, scene.dt(), adjust, sink)?
+        read_dump(dump, &bounds, &header, scene.dt(), adjust, sink)?
     } else {
         0
     };
-    let expected = expected_frames(scene);
+    let expected = bounds.frames;
     if got != expected {
         return Err(LiggghtsError::ShortDump {
             path: dump.display().to_string(),

@@ -4,7 +4,12 @@
 //! row per particle per frame, the rows of a frame in particle order (lower spheres 0..n_lower,
 //! then the tracer). In a periodic cell x and y are wrapped into [0, L) here, since YADE does
 //! not wrap positions; unwrapping across frames is the statistics' job.
+//!
+//! The file is untrusted: lines are of bounded length, at most the frames the scene implies
+//! are read, values must be finite, steps and times must increase from frame to frame, and
+//! every position and velocity must be one a run of the scene can produce ([`OutputBounds`]).
 
+use crate::codes::bounds::{self, LineError, OutputBounds};
 use crate::scene::Geometry;
 use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
 use std::io::BufRead;
@@ -41,8 +46,8 @@ pub enum Problem {
         /// Fields in the header.
         expected: usize,
     },
-    /// A field does not parse as a number (an integer for step and id).
-    #[error("column `{column}` holds {value:?}, not a number")]
+    /// A field does not parse as a finite number (an integer for step and id).
+    #[error("column `{column}` holds {value:?}, not a finite number")]
     NotNumeric {
         /// The column.
         column: &'static str,
@@ -79,9 +84,54 @@ pub enum Problem {
         /// Particles per frame.
         expected: usize,
     },
+    /// A frame's step or time is not after the previous frame's.
+    #[error("step {step} at t = {time} s does not follow step {previous_step} at t = {previous_time} s: time must increase")]
+    NotIncreasing {
+        /// Step of the new frame.
+        step: u64,
+        /// Its time (s).
+        time: f64,
+        /// Step of the previous frame.
+        previous_step: u64,
+        /// Its time (s).
+        previous_time: f64,
+    },
+    /// Rows of one frame disagree on its time.
+    #[error("time {found} s in the frame at step {step}, whose first row says {expected} s")]
+    TimeChanged {
+        /// Step of the frame.
+        step: u64,
+        /// Time of its first row (s).
+        expected: f64,
+        /// Time of this row (s).
+        found: f64,
+    },
+    /// More frames than the run writes.
+    #[error("more than {max} frames: the run writes {expected}")]
+    TooManyFrames {
+        /// Frames the run writes.
+        expected: u64,
+        /// Most frames read.
+        max: u64,
+    },
+    /// A value no run of the scene can produce.
+    #[error("{0}")]
+    Impossible(String),
+    /// A line that is not text, or too long to be a row.
+    #[error("{0}")]
+    BadLine(LineError),
     /// The system could not read the file.
     #[error("read error: {0}")]
     Io(String),
+}
+
+impl From<LineError> for Problem {
+    fn from(e: LineError) -> Problem {
+        match e {
+            LineError::Io(message) => Problem::Io(message),
+            other => Problem::BadLine(other),
+        }
+    }
 }
 
 /// Column positions found in the header.
@@ -100,44 +150,60 @@ struct Row {
 }
 
 /// Reads every frame of `reader` (named `file` in errors) and hands each, complete, to `sink`.
-/// Returns the number of frames. On an error the sink may already have received the frames
-/// before it; the caller must discard them.
+/// Every frame holds `bounds.particles` rows, there are at most `bounds.max_frames` frames, and
+/// every value is within `bounds`. Returns the number of frames. On an error the sink may
+/// already have received the frames before it; the caller must discard them.
 pub fn parse_frames<R: BufRead>(
-    reader: R,
+    mut reader: R,
     file: &str,
+    bounds: &OutputBounds,
     header: &TrajectoryHeader,
     sink: &mut dyn FrameSink,
 ) -> Result<u64, ParseError> {
-    let particles = header.n_lower + 1;
+    let particles = bounds.particles;
     let fail = |line: u64, problem: Problem| ParseError {
         file: file.to_string(),
         line,
         problem,
     };
-    let mut lines = reader.lines();
-    let first = lines
-        .next()
-        .ok_or_else(|| fail(1, Problem::Empty))?
-        .map_err(|e| fail(1, Problem::Io(e.to_string())))?;
-    let layout = layout(&first).map_err(|p| fail(1, p))?;
+    let mut line = String::new();
+    if !bounds::read_line(&mut reader, &mut line).map_err(|e| fail(1, e.into()))? {
+        return Err(fail(1, Problem::Empty));
+    }
+    let layout = layout(&line).map_err(|p| fail(1, p))?;
     let mut frame = empty_frame(particles);
+    let mut previous: Option<(u64, f64)> = None;
     let mut frames = 0u64;
     let mut line_no = 1u64;
-    for line in lines {
-        line_no += 1;
-        let line = line.map_err(|e| fail(line_no, Problem::Io(e.to_string())))?;
+    loop {
+        let at = line_no + 1;
+        if !bounds::read_line(&mut reader, &mut line).map_err(|e| fail(at, e.into()))? {
+            break;
+        }
+        line_no = at;
         if line.trim().is_empty() {
             continue;
         }
         let row = parse_row(&line, &layout).map_err(|p| fail(line_no, p))?;
         let filled = frame.positions.len();
-        if filled > 0 && row.step != frame.step {
+        if filled == 0 {
+            check_new_frame(&row, previous, frames, bounds).map_err(|p| fail(line_no, p))?;
+        } else if row.step != frame.step {
             return Err(fail(
                 line_no,
                 Problem::WrongCount {
                     step: frame.step,
                     found: filled,
                     expected: particles,
+                },
+            ));
+        } else if row.time != frame.time {
+            return Err(fail(
+                line_no,
+                Problem::TimeChanged {
+                    step: frame.step,
+                    expected: frame.time,
+                    found: row.time,
                 },
             ));
         }
@@ -151,13 +217,19 @@ pub fn parse_frames<R: BufRead>(
                 },
             ));
         }
+        // YADE does not wrap: a periodic position is checked once wrapped into the cell.
+        let position = wrap(row.position, &header.geometry);
+        if let Some(problem) = bounds.check(filled, position, row.velocity) {
+            return Err(fail(line_no, Problem::Impossible(problem)));
+        }
         frame.step = row.step;
         frame.time = row.time;
-        frame.positions.push(wrap(row.position, &header.geometry));
+        frame.positions.push(position);
         frame.velocities.push(row.velocity);
         if frame.positions.len() == particles {
             sink.frame(header, &frame);
             frames += 1;
+            previous = Some((frame.step, frame.time));
             frame.positions.clear();
             frame.velocities.clear();
         }
@@ -173,6 +245,30 @@ pub fn parse_frames<R: BufRead>(
         ));
     }
     Ok(frames)
+}
+
+/// The first row of a frame must come after the previous frame, and within the frame count.
+fn check_new_frame(
+    row: &Row,
+    previous: Option<(u64, f64)>,
+    frames: u64,
+    bounds: &OutputBounds,
+) -> Result<(), Problem> {
+    if frames >= bounds.max_frames {
+        return Err(Problem::TooManyFrames {
+            expected: bounds.frames,
+            max: bounds.max_frames,
+        });
+    }
+    match previous {
+        Some((step, time)) if row.step <= step || row.time <= time => Err(Problem::NotIncreasing {
+            step: row.step,
+            time: row.time,
+            previous_step: step,
+            previous_time: time,
+        }),
+        _ => Ok(()),
+    }
 }
 
 fn empty_frame(particles: usize) -> Frame {
@@ -209,16 +305,19 @@ fn parse_row(line: &str, layout: &Layout) -> Result<Row, Problem> {
     }
     let number = |k: usize| -> Result<f64, Problem> {
         let value = fields[layout.index[k]];
-        value.parse::<f64>().map_err(|_| Problem::NotNumeric {
-            column: COLUMNS[k],
-            value: value.to_string(),
-        })
+        match value.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(Problem::NotNumeric {
+                column: COLUMNS[k],
+                value: value.chars().take(40).collect(),
+            }),
+        }
     };
     let integer = |k: usize| -> Result<u64, Problem> {
         let value = fields[layout.index[k]];
         value.parse::<u64>().map_err(|_| Problem::NotNumeric {
             column: COLUMNS[k],
-            value: value.to_string(),
+            value: value.chars().take(40).collect(),
         })
     };
     Ok(Row {

@@ -6,13 +6,14 @@
 //! directory (script, log, frames) is kept when asked, and always when the run failed.
 
 use super::emit::{emit, write_script, DONE_MARKER, FRAMES_FILE, TIMING_MARKER};
-use super::parse::parse_frames;
+use super::parse::{parse_frames, ParseError};
 use super::{YadeError, YADE};
+use crate::codes::bounds::{self, OutputBounds};
 use crate::codes::process::{debian_version, RunOutput};
 use crate::scene::placement::Placement;
 use crate::scene::Scene;
 use crate::trajectory::{FrameSink, TrajectoryHeader};
-use std::io::{BufRead, BufReader};
+use std::io::BufReader;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -128,12 +129,12 @@ fn execute(
             })
     };
     let frames_path = dir.join(FRAMES_FILE);
-    let expected_frames = scene.steps_for(scene.time.sample) / scene.frame_stride() + 1;
-    check_length(&frames_path, expected_frames, scene.lower_count() + 1)?;
+    let bounds = OutputBounds::for_scene(scene);
+    check_length(&frames_path, bounds.frames, bounds.particles)?;
     let file = std::fs::File::open(&frames_path).map_err(|e| YadeError::io(&frames_path, e))?;
     let header = trajectory_header(scene);
     let name = frames_path.display().to_string();
-    let frames = parse_frames(BufReader::new(file), &name, &header, sink)?;
+    let frames = parse_frames(BufReader::new(file), &name, &bounds, &header, sink)?;
     Ok(YadeRun {
         frames,
         sample_wall_seconds: field(&timing, "sample_wall_s", TIMING_MARKER)?,
@@ -175,20 +176,35 @@ pub(crate) fn marker_fields(stdout: &str, marker: &str) -> Option<Vec<(String, f
         .split_whitespace()
         .map(|kv| {
             let (k, v) = kv.split_once('=')?;
-            Some((k.to_string(), v.parse().ok()?))
+            Some((
+                k.to_string(),
+                v.parse().ok().filter(|v: &f64| v.is_finite())?,
+            ))
         })
         .collect()
 }
 
 /// Refuses a frame file whose row count is not `frames * particles` before any frame is used.
+/// Reads lines of bounded length, so memory stays bounded whatever the file holds.
 fn check_length(path: &Path, frames: u64, particles: usize) -> Result<(), YadeError> {
     let file = std::fs::File::open(path).map_err(|e| YadeError::io(path, e))?;
-    let mut rows = 0u64;
-    for line in BufReader::new(file).lines().skip(1) {
-        let line = line.map_err(|e| YadeError::io(path, e))?;
-        rows += u64::from(!line.trim().is_empty());
-    }
+    let mut reader = BufReader::new(file);
     let expected = frames * particles as u64;
+    let mut line = String::new();
+    let mut line_no = 0u64;
+    let mut rows = 0u64;
+    loop {
+        line_no += 1;
+        let more = bounds::read_line(&mut reader, &mut line).map_err(|e| ParseError {
+            file: path.display().to_string(),
+            line: line_no,
+            problem: e.into(),
+        })?;
+        if !more {
+            break;
+        }
+        rows += u64::from(line_no > 1 && !line.trim().is_empty());
+    }
     if rows != expected {
         return Err(YadeError::WrongLength {
             file: path.display().to_string(),
