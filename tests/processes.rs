@@ -7,7 +7,7 @@ use bilayer::codes::process::{ExternalCode, ExternalError};
 use bilayer::codes::{liggghts, yade};
 use bilayer::scene::{placement, presets, Scene};
 use bilayer::trajectory::{Frame, TrajectoryHeader};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 const FAKE: ExternalCode = ExternalCode {
@@ -80,24 +80,38 @@ fn assert_all_dead(pids: &[i32]) {
     }
 }
 
-#[test]
-fn process_time_limit_kills_the_grandchildren() {
-    let fake = Fake::new("code", SLEEPING_CHILD);
+/// Runs `binary args` as `code` under a limit of `limit_s` and asserts that it timed out
+/// within a few seconds of the limit, with every process whose pid `fake` recorded gone.
+fn assert_killed_at_limit(
+    code: &ExternalCode,
+    binary: &Path,
+    args: &[&str],
+    fake: &Fake,
+    limit_s: u64,
+) {
+    let limit = Duration::from_secs(limit_s);
     let start = Instant::now();
-    let err = FAKE
-        .run(
-            &fake.script,
-            &[],
-            &fake.work_dir(),
-            Duration::from_secs(1),
-            "log",
-        )
+    let err = code
+        .run(binary, args, &fake.work_dir(), limit, "log")
         .unwrap_err();
     let took = start.elapsed();
     assert!(matches!(err, ExternalError::TimedOut { .. }), "{err}");
-    assert!(err.to_string().contains("time limit of 1 s"), "{err}");
-    assert!(took < Duration::from_secs(5), "returned after {took:?}");
+    assert!(
+        err.to_string()
+            .contains(&format!("time limit of {limit_s} s")),
+        "{err}"
+    );
+    assert!(
+        took < limit + Duration::from_secs(4),
+        "returned after {took:?}"
+    );
     assert_all_dead(&fake.pids(Duration::ZERO));
+}
+
+#[test]
+fn process_time_limit_kills_the_grandchildren() {
+    let fake = Fake::new("code", SLEEPING_CHILD);
+    assert_killed_at_limit(&FAKE, &fake.script, &[], &fake, 1);
 }
 
 #[test]
@@ -108,19 +122,7 @@ fn process_time_limit_kills_a_child_in_a_process_group_of_its_own() {
         "python3 -c 'import os, time; os.setpgid(0, 0); time.sleep(1000)' &\n\
          sleep 0.3\necho $$ $! > PIDS\nwait",
     );
-    let start = Instant::now();
-    let err = FAKE
-        .run(
-            &fake.script,
-            &[],
-            &fake.work_dir(),
-            Duration::from_secs(1),
-            "log",
-        )
-        .unwrap_err();
-    assert!(matches!(err, ExternalError::TimedOut { .. }), "{err}");
-    assert!(start.elapsed() < Duration::from_secs(5));
-    assert_all_dead(&fake.pids(Duration::ZERO));
+    assert_killed_at_limit(&FAKE, &fake.script, &[], &fake, 1);
 }
 
 #[test]
@@ -158,60 +160,60 @@ fn no_frames() -> impl FnMut(&TrajectoryHeader, &Frame) {
     |_: &TrajectoryHeader, _: &Frame| panic!("no frame may reach the sink")
 }
 
-#[test]
-fn process_liggghts_time_limit_kills_the_wrapper_and_its_child() {
-    let fake = Fake::new("liggghts", SLEEPING_CHILD);
-    let scene = short_scene();
-    let opts = liggghts::RunOptions {
-        binary: Some(fake.script.clone()),
-        time_limit: Duration::from_secs(1),
-        ..liggghts::RunOptions::default()
-    };
+/// Runs a short scene through `run` with a fake code `name` that sleeps with a child, under a
+/// 1 s limit: the error must be the time limit (`timed_out`), soon, with both processes gone.
+fn wrapper_and_child_die_at_the_limit<E: std::fmt::Display>(
+    name: &str,
+    run: impl FnOnce(PathBuf, &Scene, Duration) -> Result<(), E>,
+    timed_out: impl Fn(&E) -> bool,
+) {
+    let fake = Fake::new(name, SLEEPING_CHILD);
     let start = Instant::now();
-    let err = liggghts::run_scene(
-        &scene,
-        &placement::place(&scene, 0),
-        &opts,
-        &mut no_frames(),
-    )
-    .unwrap_err();
-    assert!(
-        matches!(
-            err,
-            liggghts::LiggghtsError::External(ExternalError::TimedOut { .. })
-        ),
-        "{err}"
-    );
+    let Err(err) = run(fake.script.clone(), &short_scene(), Duration::from_secs(1)) else {
+        panic!("the run succeeded");
+    };
+    assert!(timed_out(&err), "{err}");
     assert!(start.elapsed() < Duration::from_secs(5));
     assert_all_dead(&fake.pids(Duration::ZERO));
 }
 
 #[test]
-fn process_yade_time_limit_kills_the_wrapper_and_its_child() {
-    let fake = Fake::new("yade", SLEEPING_CHILD);
-    let scene = short_scene();
-    let opts = yade::RunOptions {
-        binary: Some(fake.script.clone()),
-        time_limit: Duration::from_secs(1),
-        keep_dir: false,
-    };
-    let start = Instant::now();
-    let err = yade::run_scene(
-        &scene,
-        &placement::place(&scene, 0),
-        &opts,
-        &mut no_frames(),
-    )
-    .unwrap_err();
-    assert!(
-        matches!(
-            err,
-            yade::YadeError::External(ExternalError::TimedOut { .. })
-        ),
-        "{err}"
+fn process_liggghts_time_limit_kills_the_wrapper_and_its_child() {
+    wrapper_and_child_die_at_the_limit(
+        "liggghts",
+        |binary, scene, time_limit| {
+            let opts = liggghts::RunOptions {
+                binary: Some(binary),
+                time_limit,
+                ..liggghts::RunOptions::default()
+            };
+            let placed = placement::place(scene, 0);
+            liggghts::run_scene(scene, &placed, &opts, &mut no_frames()).map(drop)
+        },
+        |e| {
+            matches!(
+                e,
+                liggghts::LiggghtsError::External(ExternalError::TimedOut { .. })
+            )
+        },
     );
-    assert!(start.elapsed() < Duration::from_secs(5));
-    assert_all_dead(&fake.pids(Duration::ZERO));
+}
+
+#[test]
+fn process_yade_time_limit_kills_the_wrapper_and_its_child() {
+    wrapper_and_child_die_at_the_limit(
+        "yade",
+        |binary, scene, time_limit| {
+            let opts = yade::RunOptions {
+                binary: Some(binary),
+                time_limit,
+                keep_dir: false,
+            };
+            let placed = placement::place(scene, 0);
+            yade::run_scene(scene, &placed, &opts, &mut no_frames()).map(drop)
+        },
+        |e| matches!(e, yade::YadeError::External(ExternalError::TimedOut { .. })),
+    );
 }
 
 /// `bilayer run s46 --code liggghts` with the fake as LIGGGHTS, in its own environment.
@@ -297,4 +299,20 @@ fn process_time_limit_option_refuses_a_non_positive_limit() {
             "{stderr}"
         );
     }
+}
+
+#[test]
+fn process_time_limit_kills_mpirun_ranks() {
+    let Some(mpirun) = crate::support::require(&liggghts::MPIRUN) else {
+        return;
+    };
+    let fake = Fake::new("rank", "echo $$ >> PIDS\nexec sleep 1000");
+    let script = fake.script.display().to_string();
+    let args = ["--allow-run-as-root", "-np", "2", &script];
+    assert_killed_at_limit(&liggghts::MPIRUN, &mpirun, &args, &fake, 3);
+    assert_eq!(
+        fake.pids(Duration::ZERO).len(),
+        2,
+        "both ranks started within the limit"
+    );
 }

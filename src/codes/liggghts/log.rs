@@ -24,7 +24,10 @@ fn loop_time_of_line(line: &str) -> Option<LoopTime> {
     // T on P procs for N steps with M atoms
     match words.as_slice() {
         [t, "on", p, "procs", "for", n, "steps", "with", m, ..] => Some(LoopTime {
-            seconds: t.parse().ok()?,
+            seconds: t
+                .parse()
+                .ok()
+                .filter(|s: &f64| s.is_finite() && *s >= 0.0)?,
             procs: p.parse().ok()?,
             steps: n.parse().ok()?,
             atoms: m.trim_end_matches(',').parse().ok()?,
