@@ -36,7 +36,8 @@ fn live() -> MutexGuard<'static, Registry> {
 }
 
 /// A live external run. Dropping it ends whatever is left of the run's session (nothing,
-/// normally, once the code has exited; everything, after a time limit).
+/// normally, once the code has exited; everything, after a time limit). Drop it before
+/// waiting for the child (see [`has_exited`]).
 #[derive(Debug)]
 pub struct Session {
     sid: i32,
@@ -129,20 +130,26 @@ fn signal(sid: i32, sig: i32) {
     }
 }
 
-/// Reaps the session leader if it is an exited child of ours (so it does not linger as a
-/// zombie); harmless if it was reaped already.
-fn reap(sid: i32) {
-    let mut status = 0;
-    // SAFETY: waitpid on one pid with WNOHANG writes only `status`.
+/// True once `child` has exited, without reaping it: until the caller waits for it, its pid
+/// (the session id) cannot be taken by another process, so ending the session after the
+/// leader's exit can never hit an unrelated process.
+pub fn has_exited(child: &Child) -> io::Result<bool> {
+    // SAFETY: waitid with WNOWAIT | WNOHANG on one pid writes only `info`.
     unsafe {
-        libc::waitpid(sid, &mut status, libc::WNOHANG);
+        let mut info: libc::siginfo_t = std::mem::zeroed();
+        let flags = libc::WEXITED | libc::WNOHANG | libc::WNOWAIT;
+        if libc::waitid(libc::P_PID, child.id(), &mut info, flags) == -1 {
+            return Err(io::Error::last_os_error());
+        }
+        Ok(info.si_pid() != 0)
     }
 }
 
+/// Waits until no process of the sessions is alive (zombies count as gone: the leader stays
+/// one until its owner waits for it).
 fn wait_until_gone(sessions: &[i32], within: Duration) -> bool {
     let deadline = Instant::now() + within;
     loop {
-        sessions.iter().for_each(|&s| reap(s));
         if sessions.iter().all(|&s| members(s).is_empty()) {
             return true;
         }
@@ -155,7 +162,6 @@ fn wait_until_gone(sessions: &[i32], within: Duration) -> bool {
 
 /// Ends every process of these sessions: SIGTERM, up to [`GRACE`] to go, then SIGKILL.
 pub fn terminate(sessions: &[i32]) {
-    sessions.iter().for_each(|&s| reap(s));
     if sessions.iter().all(|&s| members(s).is_empty()) {
         return;
     }

@@ -154,22 +154,23 @@ impl ExternalCode {
             .stderr(stderr);
         let start = Instant::now();
         let (mut child, session) = group::spawn(&mut command).map_err(spawn_error)?;
-        let status = loop {
-            match child.try_wait() {
-                Ok(Some(status)) => break Ok(status),
-                Ok(None) if start.elapsed() > limit => break Err(None),
-                Ok(None) => std::thread::sleep(Duration::from_millis(20)),
+        let finished = loop {
+            match group::has_exited(&child) {
+                Ok(true) => break Ok(()),
+                Ok(false) if start.elapsed() > limit => break Err(None),
+                Ok(false) => std::thread::sleep(Duration::from_millis(20)),
                 Err(e) => break Err(Some(e)),
             }
         };
         // Ends what is left: everything after the time limit, stray children after an exit.
         drop(session);
         group::park_if_stopping();
+        let status = child.wait();
         let stdout = read_lossy(&log_path);
         let stderr = read_lossy(&stderr_path);
         let _ = std::fs::remove_file(&stderr_path);
         let _ = std::fs::write(&log_path, format!("{stdout}\n--- stderr ---\n{stderr}"));
-        match status {
+        match finished.and(status.map_err(Some)) {
             Ok(status) => Ok(RunOutput {
                 status: status.code(),
                 stdout,
