@@ -213,5 +213,11 @@ fn stop_everything(sig: i32) -> ! {
         sessions.len()
     );
     terminate(&sessions);
+    for &sid in &sessions {
+        // The leaders are our unreaped children: reap them rather than leave zombies to init.
+        let mut status = 0;
+        // SAFETY: waitpid on one pid with WNOHANG writes only `status`.
+        unsafe { libc::waitpid(sid, &mut status, libc::WNOHANG) };
+    }
     std::process::exit(128 + sig)
 }
