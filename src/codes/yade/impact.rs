@@ -194,8 +194,11 @@ fn impact_script(setups: &[ImpactSetup], pairs: &[YadePair]) -> Script {
     }
 }
 
+/// The finite numbers of `rest`; None if any field is not one (the line is then ignored).
 fn numbers(rest: &str) -> Option<Vec<f64>> {
-    rest.split_whitespace().map(|v| v.parse().ok()).collect()
+    rest.split_whitespace()
+        .map(|v| v.parse().ok().filter(|x: &f64| x.is_finite()))
+        .collect()
 }
 
 /// The lines `<marker> k ...` of impact k, as numbers after k.
