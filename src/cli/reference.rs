@@ -41,6 +41,8 @@ pub struct RegenerateArgs {
     /// Directory holding the references (`<root>/<scene>/<code>/`).
     #[arg(long, default_value = "reference")]
     pub root: PathBuf,
+    #[command(flatten)]
+    pub external: super::ExternalArgs,
 }
 
 pub fn run(action: ReferenceAction) -> anyhow::Result<()> {
@@ -50,6 +52,7 @@ pub fn run(action: ReferenceAction) -> anyhow::Result<()> {
 }
 
 fn regenerate(args: &RegenerateArgs) -> anyhow::Result<()> {
+    args.external.apply();
     // One simulation process at a time: external codes are one process per run.
     rayon::ThreadPoolBuilder::new()
         .num_threads(1)

@@ -4,6 +4,7 @@ use super::emit::{emit, plate_motion, write_deck, DECK_INPUT, DUMP_FILE};
 use super::log::{deck_line_of_error, loop_times, LoopTime};
 use super::parse::read_dump;
 use super::{LiggghtsError, LIGGGHTS, MPIRUN};
+use crate::codes::bounds::OutputBounds;
 use crate::codes::process::{debian_version, RunOutput};
 use crate::scene::placement::Placement;
 use crate::scene::{Frame as SceneFrame, Scene};
@@ -17,7 +18,11 @@ pub const SCREEN_LOG: &str = "screen.log";
 /// How to run LIGGGHTS.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
-    /// Wall-clock limit after which LIGGGHTS is killed (default: 1 hour).
+    /// The LIGGGHTS executable; None: `$BILAYER_LIGGGHTS`, else `liggghts` on PATH.
+    pub binary: Option<PathBuf>,
+    /// Wall-clock limit after which LIGGGHTS (with everything it started) is killed
+    /// (default: 1 hour; `--time-limit`, i.e. [`crate::codes::process::set_time_limit`],
+    /// overrides it).
     pub time_limit: Duration,
     /// MPI processes; more than 1 runs through `mpirun -np N` (default: 1).
     pub np: usize,
@@ -30,6 +35,7 @@ pub struct RunOptions {
 impl Default for RunOptions {
     fn default() -> Self {
         RunOptions {
+            binary: None,
             time_limit: Duration::from_secs(3600),
             np: 1,
             keep_dir: None,
@@ -78,7 +84,10 @@ pub fn run_scene(
     sink: &mut impl FrameSink,
 ) -> Result<LiggghtsRun, LiggghtsError> {
     super::emit::check_supported(scene)?;
-    let binary = LIGGGHTS.locate()?;
+    let binary = match &opts.binary {
+        Some(path) => path.clone(),
+        None => LIGGGHTS.locate()?,
+    };
     let (dir, temp) = match &opts.keep_dir {
         Some(dir) => (dir.clone(), None),
         None => {
@@ -184,7 +193,7 @@ pub(super) fn check_output(
 
 /// Number of frames the sample phase writes: one at its start, then one every stride.
 pub fn expected_frames(scene: &Scene) -> u64 {
-    scene.steps_for(scene.time.sample) / scene.frame_stride() + 1
+    OutputBounds::for_scene(scene).frames
 }
 
 fn stream_frames(
@@ -206,12 +215,13 @@ fn stream_frames(
             frame.velocities.iter_mut().for_each(|v| v[2] += v_p);
         }
     };
+    let bounds = OutputBounds::for_scene(scene);
     let got = if dump.exists() {
-        read_dump(dump, &header, scene.dt(), adjust, sink)?
+        read_dump(dump, &bounds, &header, scene.dt(), adjust, sink)?
     } else {
         0
     };
-    let expected = expected_frames(scene);
+    let expected = bounds.frames;
     if got != expected {
         return Err(LiggghtsError::ShortDump {
             path: dump.display().to_string(),
