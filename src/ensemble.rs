@@ -7,8 +7,9 @@ use crate::dem::{self, NativeRun, SimError};
 use crate::scene::{placement, Scene};
 use crate::stats::{Recorder, Summary};
 use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
-use rayon::prelude::*;
 use serde::Serialize;
+use std::collections::BTreeMap;
+use std::sync::{Condvar, Mutex, MutexGuard, PoisonError};
 
 /// The codes a scene can be run with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
@@ -52,6 +53,31 @@ pub enum EnsembleError {
         /// Why.
         source: liggghts::LiggghtsError,
     },
+    #[error(
+        "native run {run}: the largest overlap, {:.1} % of the smaller radius, exceeds the \
+         limit of {:.1} % (contact.max_overlap_ratio{}): the springs are too soft for the hard \
+         spheres the scene describes. Lower contact.collision_time (the overlap falls in \
+         proportion), or accept the overlap by setting contact.max_overlap_ratio (overlap / \
+         smaller radius, below 0.5) above {:.3}",
+        100.0 * ratio, 100.0 * limit, if *opted_in { "" } else { ", default" }, ratio
+    )]
+    /// A native run overlapped beyond the scene's limit ([`crate::scene::ContactSpec::overlap_limit`]).
+    Overlap {
+        /// Seed stream of the run.
+        run: u64,
+        /// The largest overlap / smaller radius measured.
+        ratio: f64,
+        /// The limit.
+        limit: f64,
+        /// Whether the scene set the limit itself.
+        opted_in: bool,
+    },
+    #[error("an ensemble of {runs} runs was asked for (--runs); it needs 1 to {MAX_RUNS}")]
+    /// Zero runs, or more than [`MAX_RUNS`].
+    Runs {
+        /// The number asked for.
+        runs: u64,
+    },
     #[error("YADE run {run}: {source}")]
     /// YADE gave no usable output.
     Yade {
@@ -90,8 +116,21 @@ pub struct Ensemble {
     pub runs: Vec<RunRecord>,
 }
 
+/// Most runs of one ensemble: 10000. Runs are merged as they finish, so memory no longer
+/// grows by a recorder (~3 MB) per run; what does grow is the per-run record and the moments
+/// each run keeps for the seed scatter (~2 kB per run, 20 MB at the bound). Beyond it an
+/// ensemble is a mistake rather than a measurement: 10000 runs of s46 are a week of one core.
+pub const MAX_RUNS: u64 = 10_000;
+
 /// Runs `runs` independent runs of `scene` with `code`; `progress` is told how many more
 /// steps have been done (from any thread). `trajectory`, if given, receives run 0's frames.
+///
+/// The runs go to `rayon::current_num_threads()` worker threads and are merged into one
+/// recorder as soon as every earlier run is merged, in run order, so the statistics are
+/// bit-identical whatever the thread count. At most two runs per worker are claimed beyond
+/// the oldest unmerged one, which bounds the recorders in memory at any time. A failed run
+/// stops further claims; the error of the earliest failed run is returned (the one a
+/// sequential loop would have met first).
 pub fn run(
     scene: &Scene,
     code: Code,
@@ -99,38 +138,166 @@ pub fn run(
     progress: &(dyn Fn(u64) + Sync),
     trajectory: Option<&mut (dyn FrameSink + Send)>,
 ) -> Result<Ensemble, EnsembleError> {
-    let trajectory = std::sync::Mutex::new(trajectory);
-    let results: Vec<Result<(Recorder, RunRecord), EnsembleError>> = (0..runs)
-        .into_par_iter()
-        .map(|k| {
-            let mut recorder = Recorder::new(scene);
-            let record = if k == 0 {
-                let mut guard = trajectory.lock().expect("trajectory sink");
-                match guard.as_deref_mut() {
-                    Some(extra) => {
-                        run_one(scene, code, k, &mut Tee(&mut recorder, extra), progress)
-                    }
-                    None => run_one(scene, code, k, &mut recorder, progress),
-                }
-            } else {
-                run_one(scene, code, k, &mut recorder, progress)
-            }?;
-            Ok((recorder, record))
-        })
-        .collect();
-    let mut recorders = Vec::with_capacity(results.len());
-    let mut records = Vec::with_capacity(results.len());
-    for result in results {
-        let (recorder, record) = result?;
-        recorders.push(recorder);
-        records.push(record);
+    if !(1..=MAX_RUNS).contains(&runs) {
+        return Err(EnsembleError::Runs { runs });
     }
-    let summary = Summary::of_runs(&recorders).expect("at least one run");
+    let workers = rayon::current_num_threads().clamp(1, runs.min(1024) as usize);
+    let shared = Shared {
+        scene,
+        code,
+        progress,
+        trajectory: Mutex::new(trajectory),
+        state: Mutex::new(Merge {
+            runs,
+            window: 2 * workers as u64,
+            next_claim: 0,
+            next_merge: 0,
+            pending: BTreeMap::new(),
+            merged: None,
+            records: Vec::new(),
+            failed: None,
+            aborted: false,
+        }),
+        changed: Condvar::new(),
+    };
+    std::thread::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|| shared.work());
+        }
+    });
+    let state = shared
+        .state
+        .into_inner()
+        .unwrap_or_else(PoisonError::into_inner);
+    if let Some((_, error)) = state.failed {
+        return Err(error);
+    }
+    let merged = state.merged.expect("every run merged");
     Ok(Ensemble {
         code,
-        summary,
-        runs: records,
+        summary: merged.finish(),
+        runs: state.records,
     })
+}
+
+/// What the workers of one ensemble share.
+struct Shared<'a, 't> {
+    scene: &'a Scene,
+    code: Code,
+    progress: &'a (dyn Fn(u64) + Sync),
+    trajectory: Mutex<Option<&'t mut (dyn FrameSink + Send)>>,
+    state: Mutex<Merge>,
+    changed: Condvar,
+}
+
+/// The merge in progress: which runs are claimed, which finished ahead of their turn, and the
+/// merged recorder of runs 0..next_merge.
+struct Merge {
+    runs: u64,
+    window: u64,
+    next_claim: u64,
+    next_merge: u64,
+    pending: BTreeMap<u64, (Recorder, RunRecord)>,
+    merged: Option<Recorder>,
+    records: Vec<RunRecord>,
+    failed: Option<(u64, EnsembleError)>,
+    aborted: bool,
+}
+
+impl Merge {
+    fn finished_claiming(&self) -> bool {
+        self.next_claim >= self.runs || self.failed.is_some() || self.aborted
+    }
+
+    /// Takes in run `k`'s outcome and merges every run whose turn has come.
+    fn deliver(&mut self, k: u64, outcome: Result<(Recorder, RunRecord), EnsembleError>) {
+        match outcome {
+            Ok(done) => {
+                self.pending.insert(k, done);
+            }
+            Err(error) => {
+                if self.failed.as_ref().is_none_or(|(first, _)| k < *first) {
+                    self.failed = Some((k, error));
+                }
+            }
+        }
+        while let Some((recorder, record)) = self.pending.remove(&self.next_merge) {
+            match &mut self.merged {
+                None => self.merged = Some(recorder),
+                Some(merged) => merged.merge(&recorder),
+            }
+            self.records.push(record);
+            self.next_merge += 1;
+        }
+    }
+}
+
+/// Wakes the other workers if this one unwinds, so none waits for a run that will never be
+/// merged; the panic then propagates out of the scope.
+struct AbortOnPanic<'s>(&'s Mutex<Merge>, &'s Condvar);
+
+impl Drop for AbortOnPanic<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .aborted = true;
+            self.1.notify_all();
+        }
+    }
+}
+
+impl Shared<'_, '_> {
+    fn lock(&self) -> MutexGuard<'_, Merge> {
+        self.state.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// Claims runs in order and delivers them until none is left (or one failed).
+    fn work(&self) {
+        let _wake_others = AbortOnPanic(&self.state, &self.changed);
+        loop {
+            let k = {
+                let mut state = self.lock();
+                loop {
+                    if state.finished_claiming() {
+                        return;
+                    }
+                    if state.next_claim < state.next_merge + state.window {
+                        break;
+                    }
+                    state = self
+                        .changed
+                        .wait(state)
+                        .unwrap_or_else(PoisonError::into_inner);
+                }
+                state.next_claim += 1;
+                state.next_claim - 1
+            };
+            let outcome = self.member(k);
+            self.lock().deliver(k, outcome);
+            self.changed.notify_all();
+        }
+    }
+
+    /// Runs ensemble member `k` into a fresh recorder (run 0 also into the trajectory sink).
+    fn member(&self, k: u64) -> Result<(Recorder, RunRecord), EnsembleError> {
+        let (scene, code, progress) = (self.scene, self.code, self.progress);
+        let mut recorder = Recorder::new(scene);
+        let record = if k == 0 {
+            let mut guard = self
+                .trajectory
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner);
+            match guard.as_deref_mut() {
+                Some(extra) => run_one(scene, code, k, &mut Tee(&mut recorder, extra), progress),
+                None => run_one(scene, code, k, &mut recorder, progress),
+            }
+        } else {
+            run_one(scene, code, k, &mut recorder, progress)
+        }?;
+        Ok((recorder, record))
+    }
 }
 
 fn run_one(
@@ -154,6 +321,15 @@ fn run_one(
             };
             let r: NativeRun = dem::run(scene, k, &mut counted, &mut report)
                 .map_err(|source| EnsembleError::Native { run: k, source })?;
+            let limit = scene.contact.overlap_limit();
+            if r.max_overlap_ratio.is_nan() || r.max_overlap_ratio > limit {
+                return Err(EnsembleError::Overlap {
+                    run: k,
+                    ratio: r.max_overlap_ratio,
+                    limit,
+                    opted_in: scene.contact.max_overlap_ratio.is_some(),
+                });
+            }
             Ok(RunRecord {
                 run: k,
                 detail: r.specialisation,

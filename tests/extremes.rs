@@ -204,14 +204,8 @@ fn very_stiff_springs_run_with_tiny_overlaps() {
     );
 }
 
-#[test]
-fn very_soft_springs_make_bilayer_run_warn_with_the_measured_overlap() {
-    let mut scene = presets::load("s46").unwrap();
-    scene.contact.collision_time = 1e-3;
-    scene.time.settle = 0.3;
-    scene.time.transient = 0.0;
-    scene.time.sample = 0.05;
-    scene.validate().unwrap();
+/// `bilayer run` of a scene file, with its stderr.
+fn bilayer_run(scene: &Scene) -> (bool, String) {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("soft.toml");
     std::fs::write(&file, scene.to_toml_string()).unwrap();
@@ -220,15 +214,56 @@ fn very_soft_springs_make_bilayer_run_warn_with_the_measured_overlap() {
         .arg(dir.path().join("out"))
         .output()
         .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    )
+}
+
+/// t_c = 1e-3 s, fifty times the preset's: overlaps of ~6 % of a radius, three times the
+/// default limit of 2 %. Without the scene's opt-in that is an error naming the measured
+/// overlap and the field; with `contact.max_overlap_ratio` raised the run goes through and
+/// still warns with the measured overlap.
+#[test]
+fn very_soft_springs_are_refused_with_the_measured_overlap_unless_the_scene_opts_in() {
+    let mut scene = presets::load("s46").unwrap();
+    scene.contact.collision_time = 1e-3;
+    scene.time.settle = 0.3;
+    scene.time.transient = 0.0;
+    scene.time.sample = 0.05;
+    scene.validate().unwrap();
+    let measured = run_quietly(&scene).unwrap().max_overlap_ratio;
+    assert!(
+        measured > 2.0 * bilayer::scene::DEFAULT_MAX_OVERLAP_RATIO,
+        "t_c = 1e-3 s overlaps {measured}"
+    );
+    let shown = format!("{:.1} %", 100.0 * measured);
+
+    let (ok, stderr) = bilayer_run(&scene);
+    assert!(
+        !ok,
+        "an overlap of {measured} ran without the opt-in:\n{stderr}"
+    );
+    let error = stderr
+        .lines()
+        .find(|l| l.starts_with("error:"))
+        .unwrap_or_else(|| panic!("no error in:\n{stderr}"));
+    assert!(
+        error.contains(&shown) && error.contains("contact.max_overlap_ratio"),
+        "{error} (measured {measured})"
+    );
+
+    scene.contact.max_overlap_ratio = Some(0.1);
+    scene.validate().unwrap();
+    let (ok, stderr) = bilayer_run(&scene);
+    assert!(ok, "{stderr}");
     let warning = stderr
         .lines()
         .find(|l| l.starts_with("warning: largest overlap"))
         .unwrap_or_else(|| panic!("no overlap warning in:\n{stderr}"));
-    let measured = run_quietly(&scene).unwrap().max_overlap_ratio;
     assert!(
-        warning.contains(&format!("{:.1}%", 100.0 * measured)),
+        warning.contains(&format!("{:.1}%", 100.0 * measured))
+            && warning.contains("contact.max_overlap_ratio = 0.1"),
         "{warning} (measured {measured})"
     );
 }

@@ -12,4 +12,5 @@ mod scene_files;
 mod stats;
 mod support;
 mod tradeoff;
+mod untrusted;
 mod yade;

@@ -1,6 +1,7 @@
 //! `bilayer bench`: the cost of each code on the same scene and dt, the native/other ratios,
 //! the saving of each specialisation and the ensemble throughput.
 
+use super::{note, out, outln};
 use bilayer::bench::{self, BenchRow};
 use bilayer::scene::Scene;
 use std::path::Path;
@@ -18,6 +19,8 @@ pub struct BenchArgs<'a> {
 
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     let scene = Scene::load(args.scene)?;
+    // The timed scene (settle = --seconds) must itself be a valid scene: bounded steps.
+    bench::timing_scene(&scene, args.seconds).validate()?;
     let cases = if args.variants {
         bench::specialisation_variants(&scene)
     } else {
@@ -29,7 +32,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         match code.as_str() {
             "native" => {
                 for (case, variant) in &cases {
-                    eprintln!(
+                    note!(
                         "timing native {case} for {s} simulated s x {} ...",
                         args.repeats
                     );
@@ -37,29 +40,29 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 }
             }
             "liggghts" => {
-                eprintln!("timing LIGGGHTS {} for {s} simulated s ...", scene.name);
+                note!("timing LIGGGHTS {} for {s} simulated s ...", scene.name);
                 rows.push(bench::liggghts(&scene, &scene.name, s)?);
             }
             "yade" => {
-                eprintln!("timing YADE {} for {s} simulated s ...", scene.name);
+                note!("timing YADE {} for {s} simulated s ...", scene.name);
                 rows.push(bench::yade(&scene, &scene.name, s)?);
             }
             other => anyhow::bail!("unknown code '{other}' in --codes; use native, liggghts, yade"),
         }
     }
-    print!("{}", bench::table(&rows));
-    print_ratios(&rows, &scene.name);
+    out!("{}", bench::table(&rows))?;
+    print_ratios(&rows, &scene.name)?;
     if args.throughput_runs > 0 {
-        eprintln!(
+        note!(
             "timing an ensemble of {} native runs ...",
             args.throughput_runs
         );
         let t = bench::ensemble_throughput(&scene, args.seconds, args.throughput_runs)?;
-        println!(
+        outln!(
             "ensemble: {} runs on {} threads: {:.3} wall s (one run alone {:.3} s), {:.2} simulated s per wall s, speed-up {:.2}",
             t.runs, t.threads, t.ensemble_wall_seconds, t.single_wall_seconds,
             t.simulated_per_wall_second, t.speedup
-        );
+        )?;
         if let Some(dir) = args.out {
             bilayer::output::write_json(&dir.join("throughput.json"), &t)?;
         }
@@ -67,24 +70,25 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     if let Some(dir) = args.out {
         bilayer::output::write_json(&dir.join("bench.json"), &rows)?;
         bilayer::output::write_csv(&dir.join("bench.csv"), &rows)?;
-        eprintln!("wrote bench.json and bench.csv in {}", dir.display());
+        note!("wrote bench.json and bench.csv in {}", dir.display());
     }
     Ok(())
 }
 
 /// Prints native / other code cost ratios for the unmodified scene `case`.
-fn print_ratios(rows: &[BenchRow], case: &str) {
+fn print_ratios(rows: &[BenchRow], case: &str) -> anyhow::Result<()> {
     let find = |code: &str| rows.iter().find(|r| r.code == code && r.case == case);
     let Some(native) = find("native") else {
-        return;
+        return Ok(());
     };
     for other in ["liggghts", "yade"] {
         if let Some(o) = find(other) {
-            println!(
+            outln!(
                 "native/{other} cost ratio (wall s per simulated s): {:.4} ({:.1}x faster)",
                 bench::ratio(native, o),
                 1.0 / bench::ratio(native, o)
-            );
+            )?;
         }
     }
+    Ok(())
 }

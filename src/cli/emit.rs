@@ -1,5 +1,6 @@
 //! `bilayer liggghts emit` / `bilayer yade emit`: the input files of a scene for another code.
 
+use super::note;
 use bilayer::codes::{liggghts, yade};
 use bilayer::scene::{placement, Scene};
 use std::path::Path;
@@ -11,9 +12,9 @@ pub fn liggghts_deck(scene: &str, run: u64, out: &Path) -> anyhow::Result<()> {
     let deck = liggghts::emit(&scene, &placement::place(&scene, run));
     liggghts::write_deck(out, &deck)?;
     for (name, _) in &deck.files {
-        eprintln!("wrote {}", out.join(name).display());
+        note!("wrote {}", out.join(name).display());
     }
-    eprintln!(
+    note!(
         "run it with: cd {} && liggghts -in {}",
         out.display(),
         liggghts::DECK_INPUT
@@ -27,9 +28,9 @@ pub fn yade_script(scene: &str, run: u64, out: &Path) -> anyhow::Result<()> {
     let script = yade::emit(&scene, &placement::place(&scene, run))?;
     yade::write_script(out, &script)?;
     for (name, _) in &script.files {
-        eprintln!("wrote {}", out.join(name).display());
+        note!("wrote {}", out.join(name).display());
     }
-    eprintln!(
+    note!(
         "run it with: cd {} && yade -n -j1 -x {}",
         out.display(),
         script.main_file()

@@ -10,7 +10,106 @@ mod tradeoff;
 mod validate;
 
 use clap::{Parser, Subcommand};
+use std::io::Write as _;
 use std::path::PathBuf;
+
+/// Writes to stdout like `print!`, but returns the error instead of panicking; a closed
+/// reader (`bilayer scene list | head -1`) gives [`StdoutClosed`], which `main` turns into a
+/// quiet exit.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!($($arg)*))
+    };
+}
+
+/// `out!` with a line break.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// Writes a progress or diagnostic line to stderr like `eprintln!`, ignoring a failed write
+/// (a closed stderr must not stop a run whose results go to files and whose exit status
+/// says how it went).
+macro_rules! note {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+pub(crate) use {note, out, outln};
+
+/// Stdout was closed by its reader before everything was written.
+#[derive(Debug, thiserror::Error)]
+#[error("stdout closed by its reader")]
+pub struct StdoutClosed;
+
+/// Writes and flushes `args` to stdout; a broken pipe becomes [`StdoutClosed`].
+pub fn write_stdout(args: std::fmt::Arguments) -> anyhow::Result<()> {
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_fmt(args).and_then(|()| stdout.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(StdoutClosed.into()),
+        Err(e) => Err(anyhow::Error::new(e).context("writing to stdout")),
+    }
+}
+
+/// Whether `error` is (or wraps) [`StdoutClosed`].
+pub fn is_stdout_closed(error: &anyhow::Error) -> bool {
+    error.chain().any(|e| e.is::<StdoutClosed>())
+}
+
+/// Parses a duration in simulated seconds: finite and > 0. (Upper bounds depend on the
+/// scene's dt: scene validation refuses more than `bilayer::scene::MAX_STEPS` steps.)
+pub fn seconds(text: &str) -> Result<f64, String> {
+    let value: f64 = text
+        .parse()
+        .map_err(|e| format!("'{text}' is not a number of seconds: {e}"))?;
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(format!(
+            "must be a finite number of seconds > 0, got {text}"
+        ))
+    }
+}
+
+/// Parses a duration in simulated seconds that may be 0: finite and >= 0.
+pub fn seconds_or_zero(text: &str) -> Result<f64, String> {
+    let value: f64 = text
+        .parse()
+        .map_err(|e| format!("'{text}' is not a number of seconds: {e}"))?;
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(format!(
+            "must be a finite number of seconds >= 0, got {text}"
+        ))
+    }
+}
+
+/// Largest duration (simulated s) of the short measurements of `bench` and `tradeoff`
+/// (defaults 0.05 to 2 s): a bound on steps whatever dt the sweep chooses.
+pub const MAX_SHORT_SECONDS: f64 = 1000.0;
+
+/// Parses a short measurement's duration: as [`seconds`], and at most [`MAX_SHORT_SECONDS`].
+pub fn short_seconds(text: &str) -> Result<f64, String> {
+    let value = seconds(text)?;
+    if value <= MAX_SHORT_SECONDS {
+        Ok(value)
+    } else {
+        Err(format!(
+            "at most {MAX_SHORT_SECONDS} simulated seconds for a timing run, got {text}"
+        ))
+    }
+}
+
+/// `--runs`: 1 to `bilayer::ensemble::MAX_RUNS`.
+fn runs_parser() -> clap::builder::RangedU64ValueParser<u64> {
+    clap::builder::RangedU64ValueParser::<u64>::new().range(1..=bilayer::ensemble::MAX_RUNS)
+}
 
 /// bilayer: a DEM of one tracer on a vibrated granular monolayer, cross-checked against
 /// LIGGGHTS and YADE.
@@ -62,16 +161,19 @@ enum Command {
         #[arg(long, default_value = "native", value_delimiter = ',')]
         codes: Vec<String>,
         /// Simulated seconds per timing run.
-        #[arg(long, default_value_t = 2.0)]
+        #[arg(long, default_value_t = 2.0, value_parser = short_seconds)]
         seconds: f64,
-        /// Timing runs per case (the median is reported).
-        #[arg(long, default_value_t = 3)]
+        /// Timing runs per case (the median is reported), 1 to 1000.
+        #[arg(long, default_value_t = 3,
+              value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
         repeats: usize,
         /// Also time the scene with each specialisation switched off.
         #[arg(long)]
         variants: bool,
         /// Native runs of an ensemble timed for the throughput line (0: skip).
-        #[arg(long, default_value_t = 2)]
+        #[arg(long, default_value_t = 2,
+              value_parser = clap::builder::RangedU64ValueParser::<u64>::new()
+                  .range(0..=bilayer::ensemble::MAX_RUNS))]
         throughput_runs: u64,
         /// Directory for bench.csv and bench.json.
         #[arg(long)]

@@ -1,5 +1,6 @@
 //! `bilayer reference regenerate`: rerun and rewrite the stored references.
 
+use super::note;
 use bilayer::ensemble::Code;
 use bilayer::reference::{self, default_plan, Plan, PRESETS};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -22,10 +23,10 @@ pub struct RegenerateArgs {
     #[arg(long, value_enum)]
     pub code: Option<Code>,
     /// Recorded time per run (s, simulated); default: the committed plan for the scene and code.
-    #[arg(long)]
+    #[arg(long, value_parser = super::seconds)]
     pub duration: Option<f64>,
-    /// Independent runs; default: the committed plan.
-    #[arg(long)]
+    /// Independent runs (1 to 10000); default: the committed plan.
+    #[arg(long, value_parser = super::runs_parser())]
     pub runs: Option<u64>,
     /// Replace a reference made from a different scene (hash).
     #[arg(long)]
@@ -83,7 +84,7 @@ fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> 
     let generated = reference::generate(&scene, code, plan.runs, &|steps| bar.inc(steps))?;
     bar.finish_and_clear();
     let dir = reference::store(&args.root, &generated, args.force)?;
-    eprintln!(
+    note!(
         "{name} {}: {} run(s) x {} s recorded in {:.0} s wall -> {}",
         code.name(),
         plan.runs,

@@ -1,5 +1,6 @@
 //! `bilayer report`: result directories -> report.html, report.md, figures/*.svg.
 
+use super::note;
 use bilayer::report::{self, ResultDir};
 use std::path::PathBuf;
 
@@ -25,7 +26,7 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
         .collect::<Result<Vec<_>, _>>()?;
     let report = report::build(&results, &args.inputs);
     let written = report::write_report(&report, &args.out)?;
-    eprintln!(
+    note!(
         "wrote {} files in {} (open {})",
         written.len(),
         args.out.display(),

@@ -1,5 +1,6 @@
 //! `bilayer run`: one scene, one code, an ensemble of runs -> statistics files and a table.
 
+use super::{note, out};
 use bilayer::ensemble::{self, Code, Ensemble};
 use bilayer::output::{write_atomic, write_json, TrajectoryCsv};
 use bilayer::scene::Scene;
@@ -14,10 +15,10 @@ pub struct RunArgs {
     #[arg(default_value = "s46")]
     pub scene: String,
     /// Recorded (sample) duration in simulated seconds, overriding the scene's time.sample.
-    #[arg(long)]
+    #[arg(long, value_parser = super::seconds)]
     pub duration: Option<f64>,
-    /// Independent runs (seed streams 0..K), run in parallel and merged.
-    #[arg(long, default_value_t = 1)]
+    /// Independent runs (seed streams 0..K), run in parallel and merged; 1 to 10000.
+    #[arg(long, default_value_t = 1, value_parser = super::runs_parser())]
     pub runs: u64,
     /// Which code simulates the scene.
     #[arg(long, value_enum, default_value_t = Code::Native)]
@@ -65,7 +66,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             .num_threads(n)
             .build_global()?;
     }
-    eprintln!(
+    note!(
         "{}: {} | code {} | dt = {:.3e} s | {} + {} + {} s (settle, transient, sample) | {} run(s)",
         scene.name,
         scene.description,
@@ -79,33 +80,36 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     let start = std::time::Instant::now();
     let ensemble = run_with_progress(&scene, &args, &out)?;
     let wall = start.elapsed().as_secs_f64();
-    print!("{}", bilayer::stats::table(&ensemble.summary));
-    warn_of_large_overlaps(&ensemble);
+    // Files first: a closed stdout (`| head`) must not lose the run.
     write_results(&scene, &ensemble, &out, wall)?;
-    eprintln!(
+    note_accepted_overlap(&scene, &ensemble);
+    note!(
         "wrote summary.json, stats.csv, pdf.csv, run.json, scene.toml in {}",
         out.display()
     );
+    out!("{}", bilayer::stats::table(&ensemble.summary))?;
     Ok(())
 }
 
-/// Overlap / radius beyond which `bilayer run` warns that the springs are too soft for a
-/// linear contact law to describe hard spheres (the blow-up bound is `dem::engine::OVERLAP_LIMIT`).
-const OVERLAP_WARNING: f64 = 0.02;
-
-fn warn_of_large_overlaps(ensemble: &Ensemble) {
+/// Says so when a native run overlapped beyond the default limit and the scene's
+/// `contact.max_overlap_ratio` accepted it (without that opt-in the ensemble is an error).
+fn note_accepted_overlap(scene: &Scene, ensemble: &Ensemble) {
     let worst = ensemble
         .runs
         .iter()
         .filter_map(|r| r.max_overlap_ratio.map(|o| (r.run, o)))
         .max_by(|a, b| a.1.total_cmp(&b.1));
-    if let Some((run, ratio)) = worst.filter(|(_, o)| *o > OVERLAP_WARNING) {
-        eprintln!(
-            "warning: largest overlap {:.1}% of a radius (run {run}) exceeds {:.0}%: the springs \
-             are soft enough to change the physics; lower contact.collision_time",
-            100.0 * ratio,
-            100.0 * OVERLAP_WARNING
-        );
+    let default = bilayer::scene::DEFAULT_MAX_OVERLAP_RATIO;
+    if let (Some((run, ratio)), Some(limit)) = (worst, scene.contact.max_overlap_ratio) {
+        if ratio > default {
+            note!(
+                "warning: largest overlap {:.1}% of a radius (run {run}) is beyond the default \
+                 limit {:.0}%, accepted by contact.max_overlap_ratio = {limit}: the springs are \
+                 soft enough to change the physics",
+                100.0 * ratio,
+                100.0 * default
+            );
+        }
     }
 }
 

@@ -1,5 +1,6 @@
 //! `bilayer scene`: list, show and check scenes.
 
+use super::{out, outln};
 use bilayer::contact::{ContactTable, PairKind};
 use bilayer::scene::{presets, Scene};
 use clap::Subcommand;
@@ -25,16 +26,16 @@ pub fn run(action: SceneAction) -> anyhow::Result<()> {
         SceneAction::List => {
             for name in presets::NAMES {
                 let scene = presets::load(name).expect("preset");
-                println!("{name:<5} {}", scene.description);
+                outln!("{name:<5} {}", scene.description)?;
             }
         }
         SceneAction::Show { name } => match presets::text(&name) {
-            Some(text) => print!("{text}"),
-            None => print!("{}", Scene::load(&name)?.to_toml_string()),
+            Some(text) => out!("{text}")?,
+            None => out!("{}", Scene::load(&name)?.to_toml_string())?,
         },
         SceneAction::Check { name } => {
             let scene = Scene::load(&name)?;
-            print!("{}", contact_table_text(&scene));
+            out!("{}", contact_table_text(&scene))?;
         }
     }
     Ok(())

@@ -1,5 +1,6 @@
 //! `bilayer tradeoff`: the speed/accuracy sweep, written as tradeoff.csv and tradeoff.svg.
 
+use super::{note, out};
 use bilayer::ensemble::Code;
 use bilayer::scene::{Integrator, Scene};
 use bilayer::tradeoff::{self, plot::PlotPoint, SweepConfig, TradeoffPoint};
@@ -24,22 +25,24 @@ pub struct TradeoffArgs {
     #[arg(long, default_value_t = 4)]
     pub phases: usize,
     /// Simulated seconds of each native cost run.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, value_parser = super::short_seconds)]
     pub cost_seconds: f64,
     /// Settling time of each short ensemble (s).
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = 0.2, value_parser = super::seconds_or_zero)]
     pub ensemble_settle: f64,
     /// Recorded time per run of each short ensemble (s); 0 skips the ensembles.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, value_parser = super::seconds_or_zero)]
     pub ensemble_sample: f64,
-    /// Runs per short ensemble.
-    #[arg(long, default_value_t = 2)]
+    /// Runs per short ensemble, up to 10000 (0 skips the ensembles).
+    #[arg(long, default_value_t = 2,
+          value_parser = clap::builder::RangedU64ValueParser::<u64>::new()
+              .range(0..=bilayer::ensemble::MAX_RUNS))]
     pub ensemble_runs: u64,
     /// External codes to sweep at the scene's t_c, comma-separated (liggghts, yade; "none").
     #[arg(long, value_delimiter = ',', default_value = "liggghts,yade")]
     pub codes: Vec<String>,
     /// Simulated seconds of each external cost run.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, value_parser = super::short_seconds)]
     pub external_cost_seconds: f64,
 }
 
@@ -76,7 +79,7 @@ pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&out)?;
     let start = std::time::Instant::now();
     let points = tradeoff::run(&scene, &config, &mut |msg| {
-        eprintln!("[{:7.1} s] {msg}", start.elapsed().as_secs_f64())
+        note!("[{:7.1} s] {msg}", start.elapsed().as_secs_f64())
     })?;
     bilayer::output::write_csv(&out.join("tradeoff.csv"), &points)?;
     let svg = tradeoff::error_cost_svg(
@@ -85,8 +88,8 @@ pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
         &plot_points(&points),
     );
     bilayer::output::write_atomic(&out.join("tradeoff.svg"), svg.as_bytes())?;
-    print!("{}", pareto_table(&points));
-    eprintln!(
+    out!("{}", pareto_table(&points))?;
+    note!(
         "wrote tradeoff.csv and tradeoff.svg in {} ({:.0} s)",
         out.display(),
         start.elapsed().as_secs_f64()

@@ -1,6 +1,7 @@
 //! `bilayer validate`: the contact ladder, then short scene statistics through each code,
 //! compared pairwise; a non-zero exit status on disagreement.
 
+use super::{note, out, outln};
 use anyhow::Context;
 use bilayer::codes::{liggghts::LIGGGHTS, yade::YADE};
 use bilayer::compare::impacts::{self, ladder_table, run_ladder, LadderRow};
@@ -25,10 +26,10 @@ pub struct ValidateArgs {
     pub codes: Vec<Code>,
     /// Recorded time per run for the scene statistics (s, simulated). Reliable error bars need
     /// about 9 s (16 blocks of 10 correlation times); shorter runs are reported as "no error bar".
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, value_parser = super::seconds)]
     pub duration: f64,
-    /// Independent runs per code for the scene statistics.
-    #[arg(long, default_value_t = 1)]
+    /// Independent runs per code for the scene statistics; 1 to 10000.
+    #[arg(long, default_value_t = 1, value_parser = super::runs_parser())]
     pub runs: u64,
     /// Run only the contact ladder.
     #[arg(long)]
@@ -45,7 +46,7 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
         let binary = binary_of(code)?;
         rows.extend(run_ladder(code, binary.as_deref(), &benchmarks)?);
     }
-    print!("{}", ladder_table(&rows));
+    out!("{}", ladder_table(&rows))?;
     for row in &rows {
         for miss in impacts::outside_tolerance(row) {
             let what = format!(
@@ -57,7 +58,7 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
                 miss.tolerance
             );
             match miss.known {
-                Some(reason) => println!("KNOWN {what} ({reason})"),
+                Some(reason) => outln!("KNOWN {what} ({reason})")?,
                 None => failures.push(what),
             }
         }
@@ -69,15 +70,15 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
         unjudged = without_error_bar;
     }
     if failures.is_empty() {
-        println!(
+        outln!(
             "validate {}: no disagreement; {unjudged} statistics comparison(s) had no error bar and were not judged{}",
             args.scene,
             if unjudged > 0 { " (run longer: --duration)" } else { "" }
-        );
+        )?;
         return Ok(());
     }
     for f in &failures {
-        eprintln!("DISAGREE {f}");
+        note!("DISAGREE {f}");
     }
     anyhow::bail!("{} disagreement(s) on {}", failures.len(), args.scene)
 }
@@ -102,7 +103,7 @@ fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<(Vec<String>, usize)>
     scene.validate()?;
     let mut estimates = Vec::new();
     for &code in &args.codes {
-        eprintln!(
+        note!(
             "{}: running {} x {} s with {}",
             scene.name,
             args.runs,
@@ -117,7 +118,7 @@ fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<(Vec<String>, usize)>
     for (i, (ca, a)) in estimates.iter().enumerate() {
         for (cb, b) in &estimates[i + 1..] {
             let c = compare(ca.name(), a, cb.name(), b);
-            print!("{}", comparison_table(&c));
+            out!("{}", comparison_table(&c))?;
             unjudged += c.without_error_bar().count();
             failures.extend(c.disagreements().map(|r| {
                 format!(

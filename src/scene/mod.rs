@@ -10,7 +10,11 @@ pub mod presets;
 mod validate;
 
 pub use model::*;
-pub use validate::SceneError;
+pub use validate::{
+    check_description, check_name, drive_amplitude_error, SceneError, MAX_CELL_DIAMETERS,
+    MAX_DESCRIPTION_LEN, MAX_NAME_LEN, MAX_PDF_BIN_WIDTH, MAX_STEPS, MIN_PDF_BIN_WIDTH,
+    MIN_STEPS_PER_DRIVE_PERIOD,
+};
 
 use std::path::Path;
 

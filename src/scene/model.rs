@@ -6,9 +6,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
-    /// Short name used in file names and tables.
+    /// Short name used in file names, directory names and tables: 1 to 64 characters from
+    /// `A-Z a-z 0-9 _ -`, the first a letter or digit ([`crate::scene::check_name`]).
     pub name: String,
-    /// One line saying what the case is.
+    /// One line saying what the case is: at most 200 characters, no control characters (no
+    /// line break, tab or escape) and no Unicode line separators or bidirectional controls.
     #[serde(default)]
     pub description: String,
     /// Seed of the portable RNG (ChaCha8) used for the initial placement; run k of an ensemble
@@ -194,6 +196,40 @@ pub struct ContactSpec {
     pub tracer_wall: PairSpec,
     /// Tracer with the virtual floor.
     pub tracer_floor: PairSpec,
+    /// Largest overlap a native run may reach, as a fraction of the smaller radius of the
+    /// touching pair (dimensionless: overlap / radius; a wall counts as infinitely large).
+    /// Omitted (the default): [`DEFAULT_MAX_OVERLAP_RATIO`]. A run that goes beyond it is an
+    /// error, not a result: setting a larger value, below the blow-up bound 0.5, is the
+    /// explicit opt-in to softer springs. Checked on the native engine's measured overlap;
+    /// LIGGGHTS and YADE do not report theirs. Omitted from the canonical TOML when absent,
+    /// so scenes written before the field existed keep their hash.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_overlap_ratio: Option<f64>,
+}
+
+/// Default limit of the largest overlap / smaller radius in a native run: 2 % (1 % of the
+/// diameter, the usual soft-sphere rule of thumb).
+///
+/// Why 2 %: the linear spring-dashpot stands for hard steel and Delrin spheres, whose
+/// Hertzian overlaps at the drive's impact speeds (~0.1 m/s) are ~1e-3 of a radius; the
+/// presets' springs (t_c = 2e-5 s) reproduce that (0.07-0.11 % measured). The contact law
+/// fixes restitution and contact time whatever the stiffness, but the geometry assumes the
+/// overlap is negligible: centre distances, the heights of spheres on each other and on the
+/// virtual floor, the lever arm r - delta/2 of friction torques are all off by delta/2r to
+/// delta/r. The statistics notice early: s46 with t_c = 1e-4 s (overlap 0.5 %) moves the
+/// lower layer's flatness from 4.52 +- 0.02 to 4.60 +- 0.03 (reference/paper_ordering), while
+/// the stored references resolve ~1 %; extrapolated linearly, 2 % overlap shifts it by ~7 %.
+/// So the limit marks where a run is plainly no longer the scene it claims to be, not where
+/// softness stops mattering (for that, rerun with a smaller t_c and compare). For scale:
+/// t_c = 1e-4 s gives 0.5 %, t_c = 1e-3 s about 6 %, Gamma_rms = 1000 about 17 %.
+pub const DEFAULT_MAX_OVERLAP_RATIO: f64 = 0.02;
+
+impl ContactSpec {
+    /// The largest overlap / smaller radius a native run may reach: `max_overlap_ratio` or
+    /// [`DEFAULT_MAX_OVERLAP_RATIO`].
+    pub fn overlap_limit(&self) -> f64 {
+        self.max_overlap_ratio.unwrap_or(DEFAULT_MAX_OVERLAP_RATIO)
+    }
 }
 
 /// The force the Coulomb friction test caps: [`crate::contact::tangential`] has the formulas.
@@ -317,17 +353,19 @@ impl Scene {
         self.frame_stride() as f64 * self.dt()
     }
 
-    /// Number of steps of a phase of duration `seconds`, rounded to whole frames.
+    /// Number of steps of a phase of duration `seconds`, rounded to whole frames. Validation
+    /// bounds every phase by [`crate::scene::MAX_STEPS`]; outside it the count saturates
+    /// instead of wrapping.
     pub fn steps_for(&self, seconds: f64) -> u64 {
         let stride = self.frame_stride();
-        ((seconds / self.dt() / stride as f64).round() as u64) * stride
+        ((seconds / self.dt() / stride as f64).round() as u64).saturating_mul(stride)
     }
 
-    /// Number of lower-layer spheres.
+    /// Number of lower-layer spheres (saturating; validation bounds nx and ny).
     pub fn lower_count(&self) -> usize {
         match self.lower_layer.arrangement {
             Arrangement::Random { count } => count,
-            Arrangement::Hexagonal { nx, ny, .. } => nx * ny,
+            Arrangement::Hexagonal { nx, ny, .. } => nx.saturating_mul(ny),
         }
     }
 

@@ -70,15 +70,150 @@ fn non_negative(field: &str, value: f64, unit: &str) -> Result<(), SceneError> {
     }
 }
 
+fn finite(field: &str, value: f64, unit: &str) -> Result<(), SceneError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("must be a finite number of {unit}, got {value}"),
+        ))
+    }
+}
+
 /// Densest packing fraction of equal discs in the plane, pi / (2 sqrt 3).
 const HEX_PACKING: f64 = 0.906_899_682_117_108_9;
+
+/// Finest velocity histogram bin (m/s): 65536 dense bins then span +-0.33 m/s, every speed
+/// of a vibrated layer, so the histogram stays one fixed array per group.
+pub const MIN_PDF_BIN_WIDTH: f64 = 1e-5;
+/// Coarsest velocity histogram bin (m/s), about ten times a lower sphere's rms velocity.
+pub const MAX_PDF_BIN_WIDTH: f64 = 0.1;
+
+/// Longest scene name (characters).
+pub const MAX_NAME_LEN: usize = 64;
+/// Longest description (characters).
+pub const MAX_DESCRIPTION_LEN: usize = 200;
+
+/// Most time steps of a run (settle + transient + sample) and of a frame stride: 1e11. A run
+/// of s46 at its dt takes ~1 us per step natively, so this is over a day of wall time per
+/// run, four orders beyond the longest run the project makes (12 s recorded, 1.5e7 steps);
+/// it keeps every step count and time n dt exact in f64 (n < 2^53) and far from u64
+/// overflow.
+pub const MAX_STEPS: u64 = 100_000_000_000;
+
+/// Fewest time steps per drive period 1/f. Velocity Verlet follows a sinusoidal force (the
+/// plate-frame gravity LIGGGHTS is given) with an amplitude error (w dt)^2 / 12: 0.13 % at 50
+/// steps, 0.8 % at 20 (see [`drive_amplitude_error`]).
+pub const MIN_STEPS_PER_DRIVE_PERIOD: f64 = 50.0;
+
+/// Most lattice sites along one axis, and most largest diameters across the cell: 1000. The
+/// native neighbour grid has about one column per diameter, so the bound keeps it under 1e6
+/// columns; the paper's cells are 5 to 8 diameters across.
+pub const MAX_CELL_DIAMETERS: f64 = 1000.0;
+
+/// Relative amplitude error (w dt)^2 / 12 of velocity Verlet driven by a sinusoid sampled
+/// `steps_per_period` times per period.
+pub fn drive_amplitude_error(steps_per_period: f64) -> f64 {
+    (2.0 * std::f64::consts::PI / steps_per_period).powi(2) / 12.0
+}
+
+/// Checks a scene name: 1 to [`MAX_NAME_LEN`] characters from `A-Z a-z 0-9 _ -`, the first
+/// a letter or digit. The name becomes file and directory names (`out/<name>-<code>/`,
+/// `reference/<name>/`, `<name>.py`) and is written into LIGGGHTS decks and YADE scripts, so
+/// nothing else is allowed: no path separator or `..`, no space, no line break.
+pub fn check_name(name: &str) -> Result<(), SceneError> {
+    let rule = format!(
+        "must be 1 to {MAX_NAME_LEN} characters from A-Z a-z 0-9 _ -, the first a letter or \
+         digit (it names files and directories)"
+    );
+    let len = name.chars().count();
+    let first_ok = name
+        .chars()
+        .next()
+        .is_some_and(|c| c.is_ascii_alphanumeric());
+    if len == 0 {
+        return Err(invalid("name", format!("{rule}; got an empty name")));
+    }
+    if len > MAX_NAME_LEN {
+        return Err(invalid("name", format!("{rule}; got {len} characters")));
+    }
+    if let Some(bad) = name
+        .chars()
+        .find(|&c| !(c.is_ascii_alphanumeric() || c == '_' || c == '-'))
+    {
+        return Err(invalid(
+            "name",
+            format!("{rule}; got {name:?}, which has {bad:?}"),
+        ));
+    }
+    if !first_ok {
+        return Err(invalid("name", format!("{rule}; got {name:?}")));
+    }
+    Ok(())
+}
+
+/// Whether `c` may appear in a description: anything printable, not a control character (line
+/// break, carriage return, tab, escape, ...), a Unicode line or paragraph separator, or an
+/// invisible direction or zero-width control (which can make a line read differently from
+/// what it is).
+fn description_char_ok(c: char) -> bool {
+    !(c.is_control()
+        || matches!(
+            c,
+            '\u{2028}' | '\u{2029}' | '\u{200B}'..='\u{200F}' | '\u{202A}'..='\u{202E}'
+                | '\u{2066}'..='\u{2069}' | '\u{FEFF}'
+        ))
+}
+
+/// Checks a description: one line of at most [`MAX_DESCRIPTION_LEN`] characters, none of them
+/// refused by [`description_char_ok`].
+pub fn check_description(text: &str) -> Result<(), SceneError> {
+    let len = text.chars().count();
+    if len > MAX_DESCRIPTION_LEN {
+        return Err(invalid(
+            "description",
+            format!("must be one line of at most {MAX_DESCRIPTION_LEN} characters, got {len}"),
+        ));
+    }
+    if let Some((i, c)) = text
+        .chars()
+        .enumerate()
+        .find(|&(_, c)| !description_char_ok(c))
+    {
+        return Err(invalid(
+            "description",
+            format!(
+                "must be one line without control characters (line break, carriage return, \
+                 tab, escape), Unicode line separators or direction controls; character {} is \
+                 {:?} (U+{:04X})",
+                i + 1,
+                c,
+                c as u32
+            ),
+        ));
+    }
+    Ok(())
+}
 
 impl Scene {
     /// Checks every field; the first problem found is returned.
     pub fn validate(&self) -> Result<(), SceneError> {
+        check_name(&self.name)?;
+        check_description(&self.description)?;
         non_negative("gravity", self.gravity, "m/s^2")?;
         positive("drive.frequency", self.drive.frequency, "Hz")?;
         non_negative("drive.gamma_rms", self.drive.gamma_rms, "(dimensionless)")?;
+        finite("drive.phase", self.drive.phase, "rad")?;
+        if self.drive.phase.abs() > 2.0 * std::f64::consts::PI {
+            return Err(invalid(
+                "drive.phase",
+                format!(
+                    "must lie in [-2 pi, 2 pi] rad, got {} (reduce it modulo 2 pi)",
+                    self.drive.phase
+                ),
+            ));
+        }
         positive("species.lower.diameter", self.species.lower.diameter, "m")?;
         positive(
             "species.lower.density",
@@ -99,6 +234,41 @@ impl Scene {
 
     fn validate_geometry(&self) -> Result<(), SceneError> {
         let d_lower = self.species.lower.diameter;
+        let d_max = d_lower.max(self.species.tracer.diameter);
+        let (field, across) = match self.geometry {
+            Geometry::Circular { radius } => {
+                positive("geometry.radius", radius, "m")?;
+                ("geometry.radius", 2.0 * radius)
+            }
+            Geometry::Periodic { lx, ly } => {
+                positive("geometry.lx", lx, "m")?;
+                positive("geometry.ly", ly, "m")?;
+                if lx >= ly {
+                    ("geometry.lx", lx)
+                } else {
+                    ("geometry.ly", ly)
+                }
+            }
+        };
+        if across / d_max > MAX_CELL_DIAMETERS {
+            return Err(invalid(
+                field,
+                format!(
+                    "the cell is {:.0} sphere diameters across; at most {MAX_CELL_DIAMETERS} are \
+                     supported (the neighbour grid has a column per diameter)",
+                    across / d_max
+                ),
+            ));
+        }
+        if let Arrangement::Hexagonal { nx, ny, spacing } = self.lower_layer.arrangement {
+            positive("lower_layer.arrangement.spacing", spacing, "m")?;
+            if nx as f64 > MAX_CELL_DIAMETERS || ny as f64 > MAX_CELL_DIAMETERS {
+                return Err(invalid(
+                    "lower_layer.arrangement",
+                    format!("nx = {nx} and ny = {ny} must each be at most {MAX_CELL_DIAMETERS}"),
+                ));
+            }
+        }
         let count = self.lower_count();
         let lower_area = count as f64 * std::f64::consts::PI * 0.25 * d_lower * d_lower;
         match self.geometry {
@@ -245,6 +415,25 @@ impl Scene {
             non_negative(&format!("{field}.friction"), spec.friction, "")?;
         }
         ContactTable::from_scene(self).map_err(|(field, e)| invalid(&field, e.to_string()))?;
+        if let Some(limit) = c.max_overlap_ratio {
+            let bound = crate::dem::engine::OVERLAP_LIMIT;
+            if !(limit > 0.0 && limit < bound) {
+                return Err(invalid(
+                    "contact.max_overlap_ratio",
+                    format!(
+                        "must lie in (0, {bound}) (overlap / smaller radius; {bound} is where \
+                         the engine reports a blow-up), got {limit}; omit it for the default \
+                         {}",
+                        super::DEFAULT_MAX_OVERLAP_RATIO
+                    ),
+                ));
+            }
+        }
+        finite(
+            "virtual_floor.height_factor",
+            self.virtual_floor.height_factor,
+            "tracer diameters",
+        )?;
         if self.virtual_floor.enabled
             && !(self.virtual_floor.height_factor > 0.5 && self.virtual_floor.height_factor < 10.0)
         {
@@ -300,6 +489,33 @@ impl Scene {
         non_negative("time.settle", t.settle, "s")?;
         non_negative("time.transient", t.transient, "s")?;
         positive("time.sample", t.sample, "s")?;
+        let total = t.settle + t.transient + t.sample;
+        let steps = total / dt;
+        if steps.is_nan() || steps > MAX_STEPS as f64 {
+            return Err(invalid(
+                "time",
+                format!(
+                    "settle + transient + sample = {total:e} s is {steps:.3e} steps of dt = \
+                     {dt:.4e} s; at most {MAX_STEPS:.0e} steps are run ({:.4e} s at this dt): \
+                     shorten the phases (or --duration)",
+                    MAX_STEPS as f64 * dt
+                ),
+            ));
+        }
+        let per_period = 1.0 / (self.drive.frequency * dt);
+        if per_period.is_nan() || per_period < MIN_STEPS_PER_DRIVE_PERIOD {
+            return Err(invalid(
+                "drive.frequency",
+                format!(
+                    "the drive period 1/f = {:.4e} s is {per_period:.3} steps of dt = {dt:.4e} s; \
+                     at least {MIN_STEPS_PER_DRIVE_PERIOD} are needed (velocity Verlet's drive \
+                     amplitude error (w dt)^2/12 is then {:.2} % or less): lower the frequency \
+                     or dt",
+                    1.0 / self.drive.frequency,
+                    100.0 * drive_amplitude_error(MIN_STEPS_PER_DRIVE_PERIOD)
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -307,6 +523,27 @@ impl Scene {
         let s = &self.sampling;
         positive("sampling.fps", s.fps, "1/s")?;
         positive("sampling.pdf_bin_width", s.pdf_bin_width, "m/s")?;
+        if !(s.pdf_bin_width >= MIN_PDF_BIN_WIDTH && s.pdf_bin_width <= MAX_PDF_BIN_WIDTH) {
+            return Err(invalid(
+                "sampling.pdf_bin_width",
+                format!(
+                    "must lie in [{MIN_PDF_BIN_WIDTH:e}, {MAX_PDF_BIN_WIDTH:e}] m/s, got {} m/s \
+                     (pdfs are rebinned to 0.2 sigma; finer bins only cost memory, coarser ones \
+                     cannot resolve a layer's velocities)",
+                    s.pdf_bin_width
+                ),
+            ));
+        }
+        let stride = 1.0 / (s.fps * self.dt());
+        if stride.is_nan() || stride > MAX_STEPS as f64 {
+            return Err(invalid(
+                "sampling.fps",
+                format!(
+                    "{} frames/s is one frame every {stride:.3e} steps; at most {MAX_STEPS:.0e}",
+                    s.fps
+                ),
+            ));
+        }
         if 1.0 / s.fps < self.dt() {
             return Err(invalid(
                 "sampling.fps",

@@ -15,7 +15,7 @@ use std::sync::{Mutex, MutexGuard};
 /// Held by every test that starts YADE: the machine is shared, one YADE at a time.
 static ONE_YADE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
-fn yade_lock() -> MutexGuard<'static, ()> {
+pub(crate) fn yade_lock() -> MutexGuard<'static, ()> {
     ONE_YADE_AT_A_TIME
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner())

@@ -50,8 +50,14 @@ pub fn write_deck(dir: &Path, deck: &Deck) -> Result<(), LiggghtsError> {
     Ok(())
 }
 
+/// Largest N LIGGGHTS 3.8 accepts in `run N` and as a dump or thermo interval, 2^31 - 1
+/// (beyond it: "ERROR: Invalid run command N value"). Longer phases are written as several
+/// `run` commands of whole frames; the dump then writes every frame exactly once.
+pub const MAX_RUN_STEPS: u64 = i32::MAX as u64;
+
 /// Refuses scenes whose physics LIGGGHTS 3.8 cannot express: a strict Coulomb test on the
-/// total tangential force (`tangential history` tests the elastic part only).
+/// total tangential force (`tangential history` tests the elastic part only), or a frame
+/// interval beyond [`MAX_RUN_STEPS`] steps.
 pub fn check_supported(scene: &Scene) -> Result<(), LiggghtsError> {
     if scene.contact.coulomb_test != crate::scene::CoulombTest::ElasticPart {
         return Err(LiggghtsError::Unsupported(
@@ -59,6 +65,13 @@ pub fn check_supported(scene: &Scene) -> Result<(), LiggghtsError> {
              Coulomb on the elastic shear force only; use \"elastic_part\""
                 .to_string(),
         ));
+    }
+    if scene.frame_stride() > MAX_RUN_STEPS {
+        return Err(LiggghtsError::Unsupported(format!(
+            "sampling.fps: a frame every {} steps; LIGGGHTS's dump interval is at most {} steps",
+            scene.frame_stride(),
+            MAX_RUN_STEPS
+        )));
     }
     Ok(())
 }
@@ -107,7 +120,7 @@ fn header(s: &mut String, scene: &Scene) {
          # g_eff(t) = g - A w^2 sin(w t + phase). x, y, vx, vy are those of the lab frame;\n\
          # z and vz are relative to the plate. The scene's frame is {frame}.\n\
          # SI units throughout.\n",
-        name = scene.name,
+        name = crate::codes::comment_safe(&scene.name),
         hash = scene.hash_hex(),
     );
 }
@@ -210,10 +223,14 @@ fn phases(s: &mut String, scene: &Scene, n_atoms: usize) {
     let unrecorded = scene.steps_for(scene.time.settle) + scene.steps_for(scene.time.transient);
     let sample = scene.steps_for(scene.time.sample);
     let stride = scene.frame_stride();
-    let _ = writeln!(s, "\nthermo {}", 100 * stride);
+    let _ = writeln!(
+        s,
+        "\nthermo {}",
+        stride.saturating_mul(100).min(MAX_RUN_STEPS)
+    );
     if unrecorded > 0 {
         let _ = writeln!(s, "# settle + transient, not recorded");
-        let _ = writeln!(s, "run {unrecorded}");
+        run_commands(s, unrecorded, stride);
     }
     let _ = writeln!(
         s,
@@ -229,7 +246,19 @@ fn phases(s: &mut String, scene: &Scene, n_atoms: usize) {
         s,
         "dump_modify frames sort id format \"%d %d %.17g %.17g %.17g %.17g %.17g %.17g\""
     );
-    let _ = writeln!(s, "run {sample}");
+    run_commands(s, sample, stride);
+}
+
+/// `run` commands for `steps` steps (a multiple of `stride`), each at most
+/// [`MAX_RUN_STEPS`] and a whole number of frames.
+fn run_commands(s: &mut String, steps: u64, stride: u64) {
+    let chunk = (MAX_RUN_STEPS / stride.max(1)) * stride.max(1);
+    let mut left = steps;
+    while chunk > 0 && left > chunk {
+        let _ = writeln!(s, "run {chunk}");
+        left -= chunk;
+    }
+    let _ = writeln!(s, "run {left}");
 }
 
 fn data_file(scene: &Scene, placement: &Placement) -> String {
@@ -240,9 +269,11 @@ fn data_file(scene: &Scene, placement: &Placement) -> String {
         Frame::Plate => 0.0,
     };
     let (lo, hi) = box_bounds(scene, placement, z_p);
+    // The first line is the data file's title (read_data skips it); a line break in it would
+    // start header lines of its own, so the name is written comment-safe here too.
     let mut s = format!(
         "LIGGGHTS data file of scene {}, written by bilayer\n\n",
-        scene.name
+        crate::codes::comment_safe(&scene.name)
     );
     let _ = writeln!(
         s,

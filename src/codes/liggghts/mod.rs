@@ -16,6 +16,7 @@ mod run;
 
 pub use emit::{
     check_supported, emit, plate_motion, write_deck, Deck, DATA_FILE, DECK_INPUT, DUMP_FILE,
+    MAX_RUN_STEPS,
 };
 pub use error::LiggghtsError;
 pub use impact::run_impact;

@@ -96,18 +96,23 @@ pub fn emit(scene: &Scene, placement: &Placement) -> Result<Script, YadeError> {
     })
 }
 
-/// `<name>.py`, with characters other than letters, digits, '-' and '_' replaced by '_'.
+/// `<name>.py`, with characters other than letters, digits, '-' and '_' replaced by '_' (and
+/// a leading '-', which YADE would read as an option, by '_').
 fn script_name(scene_name: &str) -> String {
     let safe: String = scene_name
         .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+        .enumerate()
+        .map(|(i, c)| {
+            if c.is_ascii_alphanumeric() || (c == '-' && i > 0) || c == '_' {
                 c
             } else {
                 '_'
             }
         })
         .collect();
+    if safe.is_empty() {
+        return "scene.py".to_string();
+    }
     format!("{safe}.py")
 }
 
@@ -142,11 +147,14 @@ fn py_option(x: Option<f64>) -> String {
     x.map_or_else(|| "None".to_string(), py)
 }
 
+/// The script's opening comments and constants. Scene text reaches the script only here, in
+/// comments, through [`crate::codes::comment_safe`] (no line break can end the comment, no
+/// `coding:` can set the encoding on line 1); never as Python code or a string literal.
 fn header(s: &mut String, scene: &Scene) {
     let _ = writeln!(
         s,
         "# YADE 2023.02a script for scene \"{}\" (sha256 {}).",
-        scene.name,
+        crate::codes::comment_safe(&scene.name),
         scene.hash_hex()
     );
     let _ = writeln!(
