@@ -14,5 +14,6 @@ mod scene_files;
 mod stats;
 mod support;
 mod tradeoff;
+mod untrusted;
 mod untrusted_output;
 mod yade;
