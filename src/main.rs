@@ -5,6 +5,10 @@ mod cli;
 fn main() {
     if let Err(error) = cli::main() {
         eprintln!("error: {error:#}");
-        std::process::exit(1);
+        let status = match error.downcast_ref::<cli::CouldNotJudge>() {
+            Some(_) => cli::NOT_JUDGED_EXIT,
+            None => 1,
+        };
+        std::process::exit(status);
     }
 }

@@ -9,6 +9,8 @@ mod scene;
 mod tradeoff;
 mod validate;
 
+pub use validate::{CouldNotJudge, NOT_JUDGED_EXIT};
+
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -44,8 +46,9 @@ enum Command {
         #[command(subcommand)]
         action: EmitAction,
     },
-    /// The cross-code ladder for a scene: impacts against closed forms, then short scene
-    /// statistics through each code compared by z-score (exit status 1 on disagreement).
+    /// The cross-code ladder for a scene: impacts against closed forms, then scene statistics
+    /// through each code compared by z-score (exit status 0: everything judged and agrees;
+    /// 1: a disagreement; 2: nothing disagrees but something could not be judged).
     Validate(validate::ValidateArgs),
     /// Stored reference statistics (reference/<scene>/<code>/).
     Reference {

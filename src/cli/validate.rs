@@ -1,13 +1,25 @@
-//! `bilayer validate`: the contact ladder, then short scene statistics through each code,
-//! compared pairwise; a non-zero exit status on disagreement.
+//! `bilayer validate`: the contact ladder, then scene statistics through each code, compared
+//! pairwise. Exit status 0 only when every requested comparison was judged and agrees; 1 on
+//! a disagreement (ladder or statistics); [`NOT_JUDGED_EXIT`] when nothing disagrees but some
+//! groups could not be judged (which, and how long to run instead, is printed).
 
 use anyhow::Context;
 use bilayer::codes::{liggghts::LIGGGHTS, yade::YADE};
-use bilayer::compare::impacts::{self, ladder_table, run_ladder, LadderRow};
-use bilayer::compare::{camera_estimates, compare, comparison_table};
+use bilayer::compare::impacts::{self, ladder_table, run_ladder, LadderRow, DEFAULT_TOLERANCE};
+use bilayer::compare::{camera_estimates, compare, comparison_table, GroupEstimate, Verdict};
 use bilayer::ensemble::{self, Code};
 use bilayer::scene::Scene;
+use bilayer::stats::MIN_RUNS;
 use std::path::PathBuf;
+
+/// Exit status when nothing disagrees but some requested groups could not be judged.
+pub const NOT_JUDGED_EXIT: i32 = 2;
+
+/// The error `bilayer validate` returns when it could not judge everything it was asked to;
+/// `main` exits with [`NOT_JUDGED_EXIT`] on it.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct CouldNotJudge(pub String);
 
 /// Options of `bilayer validate`.
 #[derive(Debug, clap::Args)]
@@ -23,19 +35,28 @@ pub struct ValidateArgs {
         default_value = "native,liggghts,yade"
     )]
     pub codes: Vec<Code>,
-    /// Recorded time per run for the scene statistics (s, simulated). Reliable error bars need
-    /// about 9 s (16 blocks of 10 correlation times); shorter runs are reported as "no error bar".
+    /// Recorded time per run for the scene statistics (s, simulated).
     #[arg(long, default_value_t = 10.0)]
     pub duration: f64,
-    /// Independent runs per code for the scene statistics.
-    #[arg(long, default_value_t = 1)]
+    /// Independent runs per code for the scene statistics: with at least 4 the error is the
+    /// runs' scatter (K - 1 degrees of freedom); fewer rely on a blocking plateau.
+    #[arg(long, default_value_t = 8)]
     pub runs: u64,
+    /// Accuracy target of the contact ladder: largest relative error of restitution, contact
+    /// time, peak overlap and spin (and absolute error of the tangential ratio) that passes.
+    #[arg(long, default_value_t = DEFAULT_TOLERANCE)]
+    pub tolerance: f64,
     /// Run only the contact ladder.
     #[arg(long)]
     pub impacts_only: bool,
 }
 
 pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.tolerance > 0.0 && args.tolerance.is_finite(),
+        "--tolerance must be a positive number, got {}",
+        args.tolerance
+    );
     let base = Scene::load(&args.scene)?;
     let mut failures = Vec::new();
     let mut benchmarks = impacts::normal_benchmarks(&base)?;
@@ -45,11 +66,11 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
         let binary = binary_of(code)?;
         rows.extend(run_ladder(code, binary.as_deref(), &benchmarks)?);
     }
-    print!("{}", ladder_table(&rows));
+    print!("{}", ladder_table(&rows, args.tolerance));
     for row in &rows {
-        for miss in impacts::outside_tolerance(row) {
+        for miss in impacts::outside_tolerance(row, args.tolerance) {
             let what = format!(
-                "{} {}: {} error {:+.4} beyond {:.3}",
+                "{} {}: {} error {:+.4} beyond {:.4}",
                 row.code.name(),
                 row.benchmark.name,
                 miss.check,
@@ -62,24 +83,34 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
             }
         }
     }
-    let mut unjudged = 0;
+    let mut unjudged = Vec::new();
     if !args.impacts_only {
-        let (disagreements, without_error_bar) = scene_statistics(&args)?;
+        let (disagreements, not_judged) = scene_statistics(&args)?;
         failures.extend(disagreements);
-        unjudged = without_error_bar;
-    }
-    if failures.is_empty() {
-        println!(
-            "validate {}: no disagreement; {unjudged} statistics comparison(s) had no error bar and were not judged{}",
-            args.scene,
-            if unjudged > 0 { " (run longer: --duration)" } else { "" }
-        );
-        return Ok(());
+        unjudged = not_judged;
     }
     for f in &failures {
         eprintln!("DISAGREE {f}");
     }
-    anyhow::bail!("{} disagreement(s) on {}", failures.len(), args.scene)
+    for u in &unjudged {
+        eprintln!("NOT JUDGED {u}");
+    }
+    if !failures.is_empty() {
+        anyhow::bail!("{} disagreement(s) on {}", failures.len(), args.scene);
+    }
+    if !unjudged.is_empty() {
+        return Err(CouldNotJudge(format!(
+            "{} comparison(s) on {} could not be judged (see NOT JUDGED above); nothing disagreed",
+            unjudged.len(),
+            args.scene
+        ))
+        .into());
+    }
+    println!(
+        "validate {}: every requested comparison was judged and agrees",
+        args.scene
+    );
+    Ok(())
 }
 
 fn binary_of(code: Code) -> anyhow::Result<Option<PathBuf>> {
@@ -94,12 +125,29 @@ fn binary_of(code: Code) -> anyhow::Result<Option<PathBuf>> {
     })
 }
 
+/// Why a group of one side has no usable error, and what would give it one.
+fn advice(side: &str, g: &GroupEstimate, frame_interval: f64, args: &ValidateArgs) -> String {
+    let longer = g.frames_needed.map_or(String::new(), |f| {
+        format!(
+            ", or --duration {:.0} with --runs {}",
+            (f * frame_interval).ceil().max(args.duration),
+            args.runs
+        )
+    });
+    format!(
+        "{side}: {}; run --runs {} (independent runs){longer}",
+        g.reason,
+        MIN_RUNS.max(args.runs as usize)
+    )
+}
+
 /// Runs the scene through each code and compares every pair; returns the disagreements and
-/// the number of rows without an error bar.
-fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<(Vec<String>, usize)> {
+/// the rows that could not be judged, each with why and how long to run instead.
+fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<(Vec<String>, Vec<String>)> {
     let mut scene = Scene::load(&args.scene)?;
     scene.time.sample = args.duration;
     scene.validate()?;
+    let dt = scene.frame_interval();
     let mut estimates = Vec::new();
     for &code in &args.codes {
         eprintln!(
@@ -113,23 +161,50 @@ fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<(Vec<String>, usize)>
         estimates.push((code, camera_estimates(&e.summary)));
     }
     let mut failures = Vec::new();
-    let mut unjudged = 0;
+    let mut unjudged = Vec::new();
     for (i, (ca, a)) in estimates.iter().enumerate() {
         for (cb, b) in &estimates[i + 1..] {
             let c = compare(ca.name(), a, cb.name(), b);
             print!("{}", comparison_table(&c));
-            unjudged += c.without_error_bar().count();
-            failures.extend(c.disagreements().map(|r| {
-                format!(
-                    "{} vs {}: {} {} {} z = {:+.2}",
+            for r in &c.rows {
+                let label = format!(
+                    "{} vs {}: {} {} {}",
                     ca.name(),
                     cb.name(),
                     r.species.name(),
                     r.cut.map_or("all".to_string(), |f| f.to_string()),
                     r.quantity.name(),
-                    r.z.unwrap_or(f64::NAN)
-                )
-            }));
+                );
+                let find = |side: &[GroupEstimate]| {
+                    side.iter()
+                        .find(|g| g.species == r.species && g.cut == r.cut)
+                        .cloned()
+                };
+                match r.verdict {
+                    Verdict::Agree => {}
+                    Verdict::Disagree => failures.push(format!(
+                        "{label} z = {:+.2} beyond {:.2}",
+                        r.z.unwrap_or(f64::NAN),
+                        r.critical.unwrap_or(f64::NAN)
+                    )),
+                    Verdict::NotJudged => {
+                        let mut why = Vec::new();
+                        for (name, side, err) in [(ca, find(a), r.err_a), (cb, find(b), r.err_b)] {
+                            if let (Some(g), None) = (side, err) {
+                                why.push(advice(name.name(), &g, dt, args));
+                            }
+                        }
+                        if why.is_empty() {
+                            why.push(format!(
+                                "combined error has {:.1} degrees of freedom (fewer than 3): run --runs {}",
+                                r.dof.unwrap_or(f64::NAN),
+                                MIN_RUNS
+                            ));
+                        }
+                        unjudged.push(format!("{label}: {}", why.join("; ")));
+                    }
+                }
+            }
         }
     }
     Ok((failures, unjudged))

@@ -1,6 +1,9 @@
 //! Group-by-group comparison of two sets of camera statistics.
 
-use super::threshold::{effective_tests, sidak_z, FAMILY_FALSE_ALARM};
+use super::threshold::{
+    critical_value, effective_tests, per_test_tail, sidak_z, welch_dof, FAMILY_FALSE_ALARM,
+    MIN_JUDGED_DOF,
+};
 use super::GroupEstimate;
 use crate::stats::Species;
 use serde::Serialize;
@@ -29,12 +32,13 @@ impl Quantity {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Verdict {
-    /// |z| at most the threshold.
+    /// |z| at most the row's critical value.
     Agree,
-    /// |z| above the threshold.
+    /// |z| above the row's critical value.
     Disagree,
-    /// At least one side has no reliable error bar: nothing is concluded.
-    NoErrorBar,
+    /// At least one side has no reliable error bar, or the combined error has fewer than
+    /// [`MIN_JUDGED_DOF`] degrees of freedom: nothing is concluded.
+    NotJudged,
 }
 
 /// One species x cut x quantity.
@@ -62,7 +66,12 @@ pub struct Row {
     pub combined_err: Option<f64>,
     /// diff / combined_err.
     pub z: Option<f64>,
-    /// The verdict at the comparison's threshold.
+    /// Welch-Satterthwaite degrees of freedom of the combined error (None: infinite).
+    pub dof: Option<f64>,
+    /// |z| above which this row disagrees: the Student-t quantile at `dof` for the
+    /// comparison's per-test tail; None when not judged.
+    pub critical: Option<f64>,
+    /// The verdict.
     pub verdict: Verdict,
 }
 
@@ -73,10 +82,13 @@ pub struct Comparison {
     pub a: String,
     /// Name of side b (e.g. "liggghts (reference)").
     pub b: String,
-    /// |z| above which a row disagrees.
+    /// |z| above which a row with exactly known errors would disagree (Gaussian); each row's
+    /// own `critical` value is larger for finite degrees of freedom.
     pub z_threshold: f64,
-    /// Effective independent tests the threshold was corrected for.
+    /// Independent tests the threshold was corrected for: every judged row.
     pub effective_tests: usize,
+    /// Two-sided tail per test (Sidak) at the family-wise [`FAMILY_FALSE_ALARM`].
+    pub per_test_tail: f64,
     /// Rows, in side a's group order; groups missing on side b are left out.
     pub rows: Vec<Row>,
 }
@@ -87,11 +99,14 @@ impl Comparison {
         self.rows.iter().filter(|r| r.verdict == Verdict::Disagree)
     }
 
-    /// Rows without an error bar.
-    pub fn without_error_bar(&self) -> impl Iterator<Item = &Row> {
-        self.rows
-            .iter()
-            .filter(|r| r.verdict == Verdict::NoErrorBar)
+    /// Rows that were not judged.
+    pub fn not_judged(&self) -> impl Iterator<Item = &Row> {
+        self.rows.iter().filter(|r| r.verdict == Verdict::NotJudged)
+    }
+
+    /// Rows that were judged (agree or disagree).
+    pub fn judged(&self) -> impl Iterator<Item = &Row> {
+        self.rows.iter().filter(|r| r.verdict != Verdict::NotJudged)
     }
 
     /// The row of `species`, `cut` (None: full cell) and `quantity`.
@@ -102,48 +117,45 @@ impl Comparison {
     }
 }
 
-/// Compares the groups of `a` with the matching groups (species and cut) of `b`, at the
-/// Sidak threshold for their effective number of independent tests (see
-/// [`super::threshold`]).
+/// Compares the groups of `a` with the matching groups (species and cut) of `b`: every row
+/// both sides can judge is a test, at a per-test tail corrected (Sidak) for their number and
+/// a Student-t critical value for each row's degrees of freedom (see [`super::threshold`]).
 pub fn compare(a_name: &str, a: &[GroupEstimate], b_name: &str, b: &[GroupEstimate]) -> Comparison {
-    let pairs: Vec<(&GroupEstimate, &GroupEstimate)> = a
+    let mut rows: Vec<Row> = a
         .iter()
         .filter_map(|ga| {
             b.iter()
                 .find(|gb| gb.species == ga.species && same_cut(gb.cut, ga.cut))
                 .map(|gb| (ga, gb))
         })
+        .flat_map(|(ga, gb)| [Quantity::MeanV2, Quantity::Flatness].map(|q| row(ga, gb, q)))
         .collect();
-    let tests = effective_tests_of(&pairs);
-    let z_threshold = sidak_z(FAMILY_FALSE_ALARM, tests);
-    let rows = pairs
-        .iter()
-        .flat_map(|(ga, gb)| {
-            [Quantity::MeanV2, Quantity::Flatness].map(|q| row(ga, gb, q, z_threshold))
-        })
-        .collect();
+    let tests = effective_tests(rows.iter().filter(|r| r.z.is_some()).count());
+    let tail = per_test_tail(FAMILY_FALSE_ALARM, tests);
+    for r in &mut rows {
+        if let Some(z) = r.z {
+            let critical = critical_value(tail, r.dof);
+            r.critical = Some(critical);
+            r.verdict = if z.abs() <= critical {
+                Verdict::Agree
+            } else {
+                Verdict::Disagree
+            };
+        }
+    }
     Comparison {
         a: a_name.to_string(),
         b: b_name.to_string(),
-        z_threshold,
+        z_threshold: sidak_z(FAMILY_FALSE_ALARM, tests),
         effective_tests: tests,
+        per_test_tail: tail,
         rows,
     }
 }
 
-fn effective_tests_of(pairs: &[(&GroupEstimate, &GroupEstimate)]) -> usize {
-    let species = [Species::Lower, Species::Tracer]
-        .iter()
-        .filter(|s| pairs.iter().any(|(g, _)| g.species == **s))
-        .count();
-    let cuts = pairs
-        .iter()
-        .filter(|(g, _)| g.species == pairs[0].0.species && g.cut.is_some())
-        .count();
-    effective_tests(species, 2, cuts)
-}
-
-fn row(a: &GroupEstimate, b: &GroupEstimate, quantity: Quantity, z_threshold: f64) -> Row {
+/// One row, not yet judged: z is given only when both errors exist and the combined error
+/// has at least [`MIN_JUDGED_DOF`] degrees of freedom.
+fn row(a: &GroupEstimate, b: &GroupEstimate, quantity: Quantity) -> Row {
     let (va, ea, vb, eb) = match quantity {
         Quantity::MeanV2 => (a.mean_v2, a.mean_v2_err, b.mean_v2, b.mean_v2_err),
         Quantity::Flatness => (a.flatness, a.flatness_err, b.flatness, b.flatness_err),
@@ -153,12 +165,9 @@ fn row(a: &GroupEstimate, b: &GroupEstimate, quantity: Quantity, z_threshold: f6
         .zip(eb)
         .map(|(x, y)| x.hypot(y))
         .filter(|e| *e > 0.0 && diff.is_finite());
-    let z = combined_err.map(|e| diff / e);
-    let verdict = match z {
-        None => Verdict::NoErrorBar,
-        Some(z) if z.abs() <= z_threshold => Verdict::Agree,
-        Some(_) => Verdict::Disagree,
-    };
+    let dof = ea.zip(eb).and_then(|(x, y)| welch_dof(x, a.dof, y, b.dof));
+    let enough_dof = dof.is_none_or(|d| d >= MIN_JUDGED_DOF);
+    let z = combined_err.filter(|_| enough_dof).map(|e| diff / e);
     Row {
         species: a.species,
         cut: a.cut,
@@ -171,7 +180,9 @@ fn row(a: &GroupEstimate, b: &GroupEstimate, quantity: Quantity, z_threshold: f6
         relative_diff: diff / vb,
         combined_err,
         z,
-        verdict,
+        dof,
+        critical: None,
+        verdict: Verdict::NotJudged,
     }
 }
 

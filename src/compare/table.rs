@@ -33,9 +33,11 @@ pub struct CsvRow {
     pub combined_err: Option<f64>,
     /// diff / combined_err.
     pub z: Option<f64>,
-    /// |z| threshold.
-    pub z_threshold: f64,
-    /// agree, disagree or no_error_bar.
+    /// Degrees of freedom of the combined error (empty: infinite or not judged).
+    pub dof: Option<f64>,
+    /// |z| above which the row disagrees (empty when not judged).
+    pub critical: Option<f64>,
+    /// agree, disagree or not_judged.
     pub verdict: Verdict,
 }
 
@@ -57,7 +59,8 @@ pub fn csv_rows(c: &Comparison) -> Vec<CsvRow> {
             relative_diff: r.relative_diff,
             combined_err: r.combined_err,
             z: r.z,
-            z_threshold: c.z_threshold,
+            dof: r.dof,
+            critical: r.critical,
             verdict: r.verdict,
         })
         .collect()
@@ -66,8 +69,24 @@ pub fn csv_rows(c: &Comparison) -> Vec<CsvRow> {
 /// A human-readable table of `c`, one line per row, with a closing count of verdicts.
 pub fn comparison_table(c: &Comparison) -> String {
     let mut out = format!(
-        "{} vs {} (|z| threshold {:.2} for {} effective tests)\n{:<7} {:>6} {:>6} {:>24} {:>24} {:>8} {:>7}  {}\n",
-        c.a, c.b, c.z_threshold, c.effective_tests, "species", "r/R", "stat", &c.a, &c.b, "rel diff", "z", "verdict"
+        "{} vs {}: {} judged rows are the tests, per-test two-sided tail {:.2e} (Sidak, 1 % \
+         family-wise); |z| critical = Student t at the row's dof ({:.2} for exact errors)\n\
+         {:<7} {:>6} {:>6} {:>24} {:>24} {:>8} {:>7} {:>6} {:>6}  {}\n",
+        c.a,
+        c.b,
+        c.effective_tests,
+        c.per_test_tail,
+        c.z_threshold,
+        "species",
+        "r/R",
+        "stat",
+        &c.a,
+        &c.b,
+        "rel diff",
+        "z",
+        "dof",
+        "crit",
+        "verdict"
     );
     for r in &c.rows {
         line(&mut out, r);
@@ -75,10 +94,10 @@ pub fn comparison_table(c: &Comparison) -> String {
     let count = |v| c.rows.iter().filter(|r| r.verdict == v).count();
     writeln!(
         out,
-        "{} agree, {} disagree, {} without error bar",
+        "{} agree, {} disagree, {} not judged",
         count(Verdict::Agree),
         count(Verdict::Disagree),
-        count(Verdict::NoErrorBar)
+        count(Verdict::NotJudged)
     )
     .expect("String write");
     out
@@ -87,14 +106,16 @@ pub fn comparison_table(c: &Comparison) -> String {
 fn line(out: &mut String, r: &Row) {
     let cut = r.cut.map_or("all".to_string(), |f| f.to_string());
     let z = r.z.map_or("-".to_string(), |z| format!("{z:+.2}"));
+    let dof = r.dof.map_or("inf".to_string(), |d| format!("{d:.0}"));
+    let critical = r.critical.map_or("-".to_string(), |t| format!("{t:.2}"));
     let verdict = match r.verdict {
         Verdict::Agree => "agree",
         Verdict::Disagree => "DISAGREE",
-        Verdict::NoErrorBar => "no error bar",
+        Verdict::NotJudged => "not judged",
     };
     writeln!(
         out,
-        "{:<7} {:>6} {:>6} {:>24} {:>24} {:>+7.1}% {:>7}  {}",
+        "{:<7} {:>6} {:>6} {:>24} {:>24} {:>+7.1}% {:>7} {:>6} {:>6}  {}",
         r.species.name(),
         cut,
         r.quantity.name(),
@@ -102,6 +123,8 @@ fn line(out: &mut String, r: &Row) {
         value(r.quantity, r.b, r.err_b),
         100.0 * r.relative_diff,
         z,
+        dof,
+        critical,
         verdict
     )
     .expect("String write");

@@ -147,7 +147,7 @@ fn comparisons(g: &SceneGroup) -> Vec<Block> {
     let mut blocks = vec![heading(3, "Comparison between codes")];
     for (i, a) in g.results.iter().enumerate() {
         for b in &g.results[i + 1..] {
-            let rows = compare(&a.result.summary, &b.result.summary);
+            let rows = compare(a.label, &a.result.summary, b.label, &b.result.summary);
             blocks.push(heading(4, &format!("{} − {}", a.label, b.label)));
             blocks.push(Block::Paragraph(comparison_verdict(&rows)));
             blocks.push(Block::Table(comparison_table(&rows)));

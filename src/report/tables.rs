@@ -1,118 +1,132 @@
 //! The report's tables: statistics per code, differences between codes, provenance.
 
-use super::comparison::{camera_groups, CutComparison, Difference, Z_FLAG};
+use super::comparison::camera_groups;
 use super::document::{Cell, Table};
 use super::format::{scientific, significant, to_decimals_of, value_pm, z_score};
 use super::load::ResultDir;
-use crate::stats::{Cut, ErrorStatus, GroupSummary, Species};
+use crate::compare::{Comparison, Quantity, Verdict};
+use crate::stats::{Cut, ErrorSource, ErrorStatus, GroupSummary, Species};
 
 /// m^2/s^2 -> mm^2/s^2.
 const MM2_PER_M2: f64 = 1e6;
 
 /// Camera-velocity statistics of one result: per species and cut, samples, <v^2> and F with
-/// their errors, and what limits the errors.
+/// their quoted errors, the effective number of samples, and what the errors rest on.
 pub fn statistics_table(result: &ResultDir) -> Table {
     let mut table = Table::new(&[
         "species",
         "r/R",
         "samples",
+        "N_eff",
         "<v²> (mm²/s²)",
         "F",
         "error bars",
     ])
-    .with_text_columns(&[5]);
+    .with_text_columns(&[6]);
     for g in camera_groups(&result.summary) {
         table.push(vec![
             species_cell(g.species),
             cut_cell(&g.cut),
             g.samples.to_string().into(),
+            g.quoted
+                .n_eff
+                .map_or("—".to_string(), |n| significant(n, 2))
+                .into(),
             value_pm(
                 g.mean_v2 * MM2_PER_M2,
-                g.errors.mean_v2_err.map(|e| e * MM2_PER_M2),
+                g.quoted.mean_v2_err.map(|e| e * MM2_PER_M2),
             )
             .into(),
-            value_pm(g.flatness, g.errors.flatness_err).into(),
+            value_pm(g.flatness, g.quoted.flatness_err).into(),
             error_note(g).into(),
         ]);
     }
     table
 }
 
-/// Differences a - b of <v^2> and F per species and cut, with the combined error and z;
-/// |z| > [`Z_FLAG`] is emphasised.
-pub fn comparison_table(rows: &[CutComparison]) -> Table {
+/// The rows of a comparison: per species, cut and quantity the difference a - b, its combined
+/// error, z, the degrees of freedom, the critical |z| and the verdict; disagreements are
+/// emphasised.
+pub fn comparison_table(c: &Comparison) -> Table {
     let mut table = Table::new(&[
         "species",
         "r/R",
-        "Δ<v²> (mm²/s²)",
-        "± combined (mm²/s²)",
-        "z of <v²>",
-        "ΔF",
+        "quantity",
+        "a − b",
         "± combined",
-        "z of F",
-    ]);
-    for c in rows {
-        let v2 = scaled(c.mean_v2, MM2_PER_M2);
-        let mut row = vec![species_cell(c.species), cut_cell(&c.cut)];
-        row.extend(difference_cells(&v2));
-        row.extend(difference_cells(&c.flatness));
-        table.push(row);
+        "z",
+        "dof",
+        "critical |z|",
+        "verdict",
+    ])
+    .with_text_columns(&[2, 8]);
+    for r in &c.rows {
+        let scale = match r.quantity {
+            Quantity::MeanV2 => MM2_PER_M2,
+            Quantity::Flatness => 1.0,
+        };
+        let (diff, err) = (r.diff * scale, r.combined_err.map(|e| e * scale));
+        let value = match err.filter(|e| *e > 0.0) {
+            Some(e) => to_decimals_of(diff, e),
+            None => significant(diff, 4),
+        };
+        let disagree = r.verdict == Verdict::Disagree;
+        table.push(vec![
+            species_cell(r.species),
+            cut_cell_of(r.cut),
+            match r.quantity {
+                Quantity::MeanV2 => "<v²> (mm²/s²)",
+                Quantity::Flatness => "F",
+            }
+            .into(),
+            value.into(),
+            err.map_or("—".to_string(), |e| significant(e, 2)).into(),
+            r.z.map_or(Cell::from("—"), |z| Cell {
+                text: z_score(z),
+                strong: disagree,
+            }),
+            r.dof.map_or("∞".to_string(), |d| format!("{d:.0}")).into(),
+            r.critical
+                .map_or("—".to_string(), |t| significant(t, 3))
+                .into(),
+            Cell {
+                text: match r.verdict {
+                    Verdict::Agree => "agree",
+                    Verdict::Disagree => "disagree",
+                    Verdict::NotJudged => "not judged",
+                }
+                .to_string(),
+                strong: disagree,
+            },
+        ]);
     }
     table
 }
 
-/// One sentence on a comparison: how many z-scores exist and how many exceed the flag.
-pub fn comparison_verdict(rows: &[CutComparison]) -> String {
-    let zs: Vec<f64> = rows
-        .iter()
-        .flat_map(|c| [c.mean_v2.z, c.flatness.z])
-        .flatten()
-        .collect();
-    let missing = 2 * rows.len() - zs.len();
-    let missing_note = match missing {
-        0 => String::new(),
-        n => format!(
-            " {n} of {} differences have no z-score (an error bar is missing).",
-            2 * rows.len()
-        ),
-    };
-    let Some(worst) = zs.iter().copied().map(f64::abs).reduce(f64::max) else {
-        return format!("No z-scores: no pair of values has two error bars.{missing_note}");
-    };
-    let flagged = zs.iter().filter(|z| z.abs() > Z_FLAG).count();
-    format!(
-        "{flagged} of {} z-scores exceed {Z_FLAG} in magnitude (bold); the largest |z| is {}. \
-         Independent Gaussian errors would give {:.2} by chance (the cuts are nested, so \
-         their differences are correlated).{missing_note}",
-        zs.len(),
-        significant(worst, 3),
-        zs.len() as f64 * 0.0027
-    )
-}
-
-fn scaled(d: Difference, factor: f64) -> Difference {
-    Difference {
-        value: d.value * factor,
-        combined_err: d.combined_err.map(|e| e * factor),
-        z: d.z,
+/// One sentence on a comparison: how many rows were judged, how many disagree, at which
+/// family-wise false-alarm rate.
+pub fn comparison_verdict(c: &Comparison) -> String {
+    let count = |v| c.rows.iter().filter(|r| r.verdict == v).count();
+    let (agree, disagree, unjudged) = (
+        count(Verdict::Agree),
+        count(Verdict::Disagree),
+        count(Verdict::NotJudged),
+    );
+    let judged = agree + disagree;
+    if judged == 0 {
+        return format!(
+            "Nothing judged: none of the {} differences has a reliable error on both sides.",
+            c.rows.len()
+        );
     }
-}
-
-fn difference_cells(d: &Difference) -> [Cell; 3] {
-    let err = d.combined_err.filter(|e| *e > 0.0);
-    let value = match err {
-        Some(e) => to_decimals_of(d.value, e),
-        None => significant(d.value, 4),
-    };
-    let err_text = err.map_or("—".to_string(), |e| significant(e, 2));
-    let z = match d.z {
-        Some(z) => Cell {
-            text: z_score(z),
-            strong: z.abs() > Z_FLAG,
-        },
-        None => Cell::from("—"),
-    };
-    [value.into(), err_text.into(), z]
+    format!(
+        "{disagree} of {judged} judged differences disagree (bold), {agree} agree; {unjudged} not \
+         judged (no reliable error on one side). Every judged row is a test: per-test two-sided \
+         tail {} (Sidak, 1 % family-wise), critical |z| from Student t at the row's degrees of \
+         freedom ({} for exact errors).",
+        significant(c.per_test_tail, 2),
+        significant(c.z_threshold, 3)
+    )
 }
 
 fn species_cell(species: Species) -> Cell {
@@ -120,29 +134,49 @@ fn species_cell(species: Species) -> Cell {
 }
 
 fn cut_cell(cut: &Cut) -> Cell {
-    cut.r_over_radius()
+    cut_cell_of(cut.r_over_radius())
+}
+
+fn cut_cell_of(r_over_radius: Option<f64>) -> Cell {
+    r_over_radius
         .map_or("full cell".to_string(), |r| r.to_string())
         .into()
 }
 
-/// What the error bars rest on, or why there are none.
+/// What the quoted error rests on, or why there is none; the blocking plateau and tau_int;
+/// a flag where F's finite-sample bias is not negligible against its error.
 fn error_note(g: &GroupSummary) -> String {
     let e = &g.errors;
     let tau = e.tau_int_s.map_or(String::new(), |t| {
-        format!("τ_int = {} s", significant(t, 2))
+        let bound = if e.status == ErrorStatus::Reliable {
+            ""
+        } else {
+            " or more"
+        };
+        format!("; τ_int = {} s{bound}", significant(t, 2))
     });
-    match e.status {
+    let plateau = match e.status {
         ErrorStatus::Reliable => format!(
-            "{} blocks of {} s; {tau}",
+            "plateau at {} blocks of {} s",
             e.blocks.unwrap_or(0),
             significant(e.block_s.unwrap_or(f64::NAN), 2)
         ),
-        ErrorStatus::TooFewBlocks => format!("none: too few blocks; {tau}"),
-        ErrorStatus::CorrelationBeyondWindow => {
-            format!("none: correlation beyond window; {tau} or more")
-        }
-        ErrorStatus::NoCorrelationTime => "none: no variance".to_string(),
-    }
+        ErrorStatus::TooFewBlocks => "blocking: too few blocks".to_string(),
+        ErrorStatus::NoPlateau => "blocking: no plateau".to_string(),
+        ErrorStatus::CorrelationBeyondWindow => "blocking: correlation beyond window".to_string(),
+        ErrorStatus::NoCorrelationTime => "no variance".to_string(),
+    };
+    let q = &g.quoted;
+    let source = match q.source {
+        ErrorSource::Runs => format!("runs' scatter ({} dof)", q.dof.unwrap_or(0.0)),
+        ErrorSource::Blocking => format!("blocking ({} dof)", q.dof.unwrap_or(0.0)),
+        ErrorSource::None => format!("none: {}", q.reason),
+    };
+    let bias = match (q.bias_flagged, q.flatness_bias) {
+        (true, Some(b)) => format!("; F bias ≈ {} not negligible", significant(b, 2)),
+        _ => String::new(),
+    };
+    format!("{source}; {plateau}{tau}{bias}")
 }
 
 /// The provenance of one result: code and version, bilayer version, scene and hash, runs,

@@ -1,6 +1,5 @@
 //! The accumulators of one group (velocity kind x species x cut).
 
-use super::autocorr::{AutoCorrelation, TauEstimate};
 use super::blocking::Blocking;
 use super::histogram::Histogram;
 use super::moments::{FrameTotals, Moments};
@@ -14,10 +13,6 @@ pub struct GroupAccumulator {
     pub non_finite: u64,
     /// Blocking of the per-frame totals.
     pub blocking: Blocking,
-    /// Autocorrelation of the per-frame mean of v (m/s).
-    pub corr_v: AutoCorrelation,
-    /// Autocorrelation of the per-frame mean of v^2 (m^2/s^2).
-    pub corr_v2: AutoCorrelation,
     /// Histogram of v.
     pub histogram: Histogram,
     open_frame: FrameTotals,
@@ -30,8 +25,6 @@ impl GroupAccumulator {
             moments: Moments::default(),
             non_finite: 0,
             blocking: Blocking::default(),
-            corr_v: AutoCorrelation::default(),
-            corr_v2: AutoCorrelation::default(),
             histogram: Histogram::new(bin_width),
             open_frame: FrameTotals::default(),
         }
@@ -48,15 +41,11 @@ impl GroupAccumulator {
         }
     }
 
-    /// Ends the current frame: its totals enter the moments, the blocking and the
-    /// autocorrelations (a frame without samples is a gap in the latter).
+    /// Ends the current frame: its totals enter the moments and the blocking.
     pub fn close_frame(&mut self) {
         let t = std::mem::take(&mut self.open_frame);
         self.moments.add_frame(&t);
         self.blocking.push_frame(&t);
-        let n = t.count as f64;
-        self.corr_v.push((t.count > 0).then(|| t.sum_v / n));
-        self.corr_v2.push((t.count > 0).then(|| t.sum_v2 / n));
     }
 
     /// Adds an independent run of the same group.
@@ -64,20 +53,6 @@ impl GroupAccumulator {
         self.moments.merge(&other.moments);
         self.non_finite += other.non_finite;
         self.blocking.merge(&other.blocking);
-        self.corr_v.merge(&other.corr_v);
-        self.corr_v2.merge(&other.corr_v2);
         self.histogram.merge(&other.histogram);
-    }
-
-    /// The larger tau_int of the mean-v and mean-v^2 series; flagged if either ran past the
-    /// correlation window.
-    pub fn tau(&self) -> Option<TauEstimate> {
-        let estimates = [self.corr_v.tau(), self.corr_v2.tau()];
-        let known = estimates.iter().flatten();
-        let frames = known.clone().map(|t| t.frames).reduce(f64::max)?;
-        Some(TauEstimate {
-            frames,
-            window_exceeded: known.clone().any(|t| t.window_exceeded),
-        })
     }
 }

@@ -3,26 +3,27 @@
 //!
 //! Frames enter a [`Recorder`] (a [`crate::trajectory::FrameSink`]); each sample goes to the
 //! groups velocity kind x species x cut it belongs to. Per group: compensated [`moments`],
-//! [`blocking`] of per-frame totals (delta-method errors of <v^2> and F), the autocorrelation
-//! time ([`autocorr`]) that picks the block length, and a [`histogram`] rebinned to P(v/sigma).
+//! [`blocking`] of per-frame totals (delta-method errors of <v^2> and F), the block length and
+//! correlation time from the blocking curve's plateau and the quoted error (independent runs
+//! first) in [`plateau`], and a [`histogram`] rebinned to P(v/sigma).
 //! [`Recorder::finish`] gives a [`Summary`]; [`output`] writes it for pandas and gnuplot.
 
-pub mod autocorr;
 pub mod blocking;
 mod group;
 mod groups;
 pub mod histogram;
 pub mod moments;
 pub mod output;
+pub mod plateau;
 mod recorder;
 mod sum;
 mod summary;
 
 pub use groups::{minimum_image, Cut, Species, StatsConfig, VelocityKind};
 pub use output::{table, write_outputs};
+pub use plateau::{ErrorSource, MergedMoments, Quoted, BLOCK_OVER_TAU, MIN_BLOCKS, MIN_RUNS};
 pub use recorder::Recorder;
 pub use sum::NeumaierSum;
 pub use summary::{
-    ErrorBars, ErrorStatus, GroupSummary, RunValues, SeedScatter, Summary, BLOCK_OVER_TAU,
-    MIN_BLOCKS,
+    errors_and_quote, ErrorBars, ErrorStatus, GroupSummary, RunValues, SeedScatter, Summary,
 };

@@ -2,8 +2,7 @@
 
 use super::group::GroupAccumulator;
 use super::groups::{minimum_image, Cut, Species, StatsConfig, VelocityKind};
-use super::moments::Moments;
-use super::summary::Summary;
+use super::summary::{RunRecord, Summary};
 use crate::scene::Scene;
 use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
 
@@ -14,7 +13,7 @@ struct PreviousFrame {
     xy: Vec<[f64; 2]>,
 }
 
-/// Streams frames into per-group moments, blocking sums, autocorrelations and histograms.
+/// Streams frames into per-group moments, blocking sums and histograms.
 ///
 /// Groups are velocity kind x species x cut, in the order of [`VelocityKind::ALL`],
 /// [`Species::ALL`] and [`StatsConfig::cuts`]. A recorder holds one run; [`Recorder::merge`]
@@ -27,8 +26,9 @@ pub struct Recorder {
     previous: Option<PreviousFrame>,
     frames: u64,
     frame_interval: f64,
-    /// Moments of each run per group, filled by merges; empty for a single run.
-    runs: Vec<Vec<Moments>>,
+    /// Moments and own plateau errors of each run per group, filled by merges; empty for a
+    /// single run.
+    runs: Vec<Vec<RunRecord>>,
 }
 
 impl Recorder {
@@ -133,10 +133,10 @@ impl Recorder {
         self.runs = runs;
     }
 
-    /// The moments of each run, per group.
-    fn run_moments(&self) -> Vec<Vec<Moments>> {
+    /// The moments and own errors of each run, per group.
+    fn run_moments(&self) -> Vec<Vec<RunRecord>> {
         if self.runs.is_empty() {
-            vec![self.groups.iter().map(|g| g.moments.clone()).collect()]
+            vec![self.groups.iter().map(RunRecord::of).collect()]
         } else {
             self.runs.clone()
         }
@@ -150,7 +150,7 @@ impl Recorder {
             for species in Species::ALL {
                 for (c, &cut) in self.cuts.iter().enumerate() {
                     let g = self.group_index(kind, species, c);
-                    let per_run: Vec<&Moments> = runs.iter().map(|r| &r[g]).collect();
+                    let per_run: Vec<&RunRecord> = runs.iter().map(|r| &r[g]).collect();
                     let labels = super::summary::GroupLabels { kind, species, cut };
                     groups.push(super::summary::summarise(
                         labels,

@@ -5,16 +5,12 @@ use super::group::GroupAccumulator;
 use super::groups::{Cut, Species, VelocityKind};
 use super::histogram::PdfPoint;
 use super::moments::Moments;
+use super::plateau::standard_error;
+use super::plateau::{plateau, quote, MergedMoments, Quoted, RunPoint};
+#[allow(unused_imports)] // named in doc links
+use super::plateau::{BLOCK_OVER_TAU, MIN_BLOCKS};
 use super::recorder::Recorder;
 use serde::{Deserialize, Serialize};
-
-/// The quoted block length is the shortest with at least this many tau_int: blocks ten
-/// correlation times long are independent to within a few percent of the variance
-/// (the bias of the blocked variance is about tau_int / block length).
-pub const BLOCK_OVER_TAU: f64 = 10.0;
-/// ... and at least this many blocks, so that the error itself is known to about
-/// sqrt(1 / (2 (B - 1))) ~ 18 %.
-pub const MIN_BLOCKS: u64 = 16;
 
 /// Statistics of every group of a run or of an ensemble of independent runs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -55,8 +51,11 @@ pub struct GroupSummary {
     /// Flatness F = <v^4> / <v^2>^2 (3 for a Gaussian).
     #[serde(deserialize_with = "null_as_nan")]
     pub flatness: f64,
-    /// Error bars at the chosen block length.
+    /// Blocking error bars at the plateau of the blocking curve.
     pub errors: ErrorBars,
+    /// The error the group quotes (runs' scatter or plateau) and why; every comparison uses it.
+    #[serde(default)]
+    pub quoted: Quoted,
     /// Blocking errors at every block length (Flyvbjerg-Petersen plateau plot).
     pub levels: Vec<LevelError>,
     /// Scatter of independent runs.
@@ -72,24 +71,31 @@ pub struct GroupSummary {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ErrorStatus {
-    /// A block length of at least [`BLOCK_OVER_TAU`] tau_int with [`MIN_BLOCKS`] blocks exists.
+    /// The blocking curve has a plateau (see [`super::plateau`]): a block length of at least
+    /// [`BLOCK_OVER_TAU`] tau_int with [`MIN_BLOCKS`] blocks whose error the errors at twice and
+    /// four times that length confirm.
     Reliable,
     /// No sample variance, so no correlation time (no samples, or a constant series).
     NoCorrelationTime,
-    /// The autocorrelation stayed positive over the whole window: tau_int is only a lower bound.
+    /// Written by earlier versions, whose 256-frame autocorrelation window capped tau_int;
+    /// never produced now (read from stored summaries only).
     CorrelationBeyondWindow,
-    /// The run is shorter than [`MIN_BLOCKS`] x [`BLOCK_OVER_TAU`] tau_int.
+    /// No level has the [`MIN_BLOCKS`] blocks and the two longer levels the plateau test needs.
     TooFewBlocks,
+    /// The blocking curve is still rising at every testable block length: the error is larger
+    /// than any level shows, so none is quoted.
+    NoPlateau,
 }
 
-/// Error bars of <v^2> and F from the chosen blocking level; errors are given only when
-/// `status` is `Reliable`.
+/// Error bars of <v^2> and F from the plateau of the blocking curve; errors are given only
+/// when `status` is `Reliable`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ErrorBars {
     /// Whether the errors are quoted.
     pub status: ErrorStatus,
-    /// Integrated autocorrelation time (frames), the larger of those of the per-frame means of
-    /// v and of v^2.
+    /// Integrated autocorrelation time (frames) of the per-frame totals, from the blocking
+    /// curve: (err(L) / err(1))^2 / 2 at the plateau (the larger of <v^2>'s and F's); without a
+    /// plateau, a lower bound from the longest level with [`MIN_BLOCKS`] blocks.
     pub tau_int_frames: Option<f64>,
     /// The same in seconds.
     pub tau_int_s: Option<f64>,
@@ -127,6 +133,40 @@ pub struct RunValues {
     /// Flatness.
     #[serde(deserialize_with = "null_as_nan")]
     pub flatness: f64,
+    /// The run's own plateau error of <v^2> (m^2/s^2), if its blocking curve has one.
+    #[serde(default)]
+    pub mean_v2_err: Option<f64>,
+    /// The run's own plateau error of F.
+    #[serde(default)]
+    pub flatness_err: Option<f64>,
+}
+
+impl RunValues {
+    fn point(&self) -> RunPoint {
+        RunPoint {
+            mean_v2: self.mean_v2,
+            flatness: self.flatness,
+            errs: self.mean_v2_err.zip(self.flatness_err),
+        }
+    }
+}
+
+/// One run's moments of a group and its own plateau errors of <v^2> and F.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct RunRecord {
+    pub moments: Moments,
+    pub errs: Option<(f64, f64)>,
+}
+
+impl RunRecord {
+    /// The record of a group of a single run.
+    pub fn of(group: &GroupAccumulator) -> RunRecord {
+        let p = plateau(&group.blocking.level_errors());
+        RunRecord {
+            moments: group.moments.clone(),
+            errs: p.level.and_then(|l| l.mean_v2_err.zip(l.flatness_err)),
+        }
+    }
 }
 
 /// The labels of a group.
@@ -162,16 +202,27 @@ impl Summary {
     }
 }
 
-/// Summarises one group from its accumulators and its per-run moments.
+/// Summarises one group from its accumulators and its per-run records.
 pub(crate) fn summarise(
     labels: GroupLabels,
     group: &GroupAccumulator,
-    per_run: &[&Moments],
+    per_run: &[&RunRecord],
     frame_interval: f64,
 ) -> GroupSummary {
     let m = &group.moments;
     let levels = group.blocking.level_errors();
     let sigma = m.mean_v2().sqrt();
+    let seeds = seed_scatter(per_run);
+    let (errors, quoted) = errors_and_quote(
+        &levels,
+        &seeds.per_run,
+        MergedMoments {
+            mean_v2: m.mean_v2(),
+            mean_v4: m.mean_v4(),
+            flatness: m.flatness(),
+        },
+        frame_interval,
+    );
     GroupSummary {
         kind: labels.kind,
         species: labels.species,
@@ -182,58 +233,52 @@ pub(crate) fn summarise(
         mean_v2: m.mean_v2(),
         mean_v4: m.mean_v4(),
         flatness: m.flatness(),
-        errors: choose_errors(group, &levels, frame_interval),
+        errors,
+        quoted,
         levels,
-        seeds: seed_scatter(per_run),
+        seeds,
         sigma,
         pdf: group.histogram.pdf(sigma),
     }
 }
 
-/// The errors at the shortest block of at least [`BLOCK_OVER_TAU`] tau_int, if it has at
-/// least [`MIN_BLOCKS`] blocks (longer blocks only have fewer).
-fn choose_errors(group: &GroupAccumulator, levels: &[LevelError], dt: f64) -> ErrorBars {
-    let tau = group.tau();
-    let mut bars = ErrorBars {
-        status: ErrorStatus::NoCorrelationTime,
-        tau_int_frames: tau.map(|t| t.frames),
-        tau_int_s: tau.map(|t| t.frames * dt),
-        block_frames: None,
-        block_s: None,
-        blocks: None,
-        mean_v2_err: None,
-        flatness_err: None,
+/// The plateau errors and the quoted error of a group from its blocking curve `levels`, its
+/// runs and its merged moments; `dt` is the frame interval (s). Live summaries and stored
+/// `summary.json` files (which hold all of these) go through this one function.
+pub fn errors_and_quote(
+    levels: &[LevelError],
+    runs: &[RunValues],
+    moments: MergedMoments,
+    dt: f64,
+) -> (ErrorBars, Quoted) {
+    let p = plateau(levels);
+    let level = p.level;
+    let bars = ErrorBars {
+        status: p.status,
+        tau_int_frames: p.tau_frames,
+        tau_int_s: p.tau_frames.map(|t| t * dt),
+        block_frames: level.map(|l| l.block_frames),
+        block_s: level.map(|l| l.block_frames as f64 * dt),
+        blocks: level.map(|l| l.blocks),
+        mean_v2_err: level.and_then(|l| l.mean_v2_err),
+        flatness_err: level.and_then(|l| l.flatness_err),
     };
-    let Some(tau) = tau else { return bars };
-    if tau.window_exceeded {
-        bars.status = ErrorStatus::CorrelationBeyondWindow;
-        return bars;
-    }
-    let chosen = levels
-        .iter()
-        .find(|l| l.block_frames as f64 >= BLOCK_OVER_TAU * tau.frames)
-        .filter(|l| l.blocks >= MIN_BLOCKS && l.flatness_err.is_some());
-    bars.status = match chosen {
-        Some(level) => {
-            bars.block_frames = Some(level.block_frames);
-            bars.block_s = Some(level.block_frames as f64 * dt);
-            bars.blocks = Some(level.blocks);
-            bars.mean_v2_err = level.mean_v2_err;
-            bars.flatness_err = level.flatness_err;
-            ErrorStatus::Reliable
-        }
-        None => ErrorStatus::TooFewBlocks,
-    };
-    bars
+    let points: Vec<RunPoint> = runs.iter().map(RunValues::point).collect();
+    let mut quoted = quote(&p, &points, moments);
+    // Frames needed per run: the merged curve's need shared over the runs.
+    quoted.frames_needed = quoted.frames_needed.map(|f| f / runs.len().max(1) as f64);
+    (bars, quoted)
 }
 
-fn seed_scatter(per_run: &[&Moments]) -> SeedScatter {
+fn seed_scatter(per_run: &[&RunRecord]) -> SeedScatter {
     let values: Vec<RunValues> = per_run
         .iter()
-        .map(|m| RunValues {
-            samples: m.count,
-            mean_v2: m.mean_v2(),
-            flatness: m.flatness(),
+        .map(|r| RunValues {
+            samples: r.moments.count,
+            mean_v2: r.moments.mean_v2(),
+            flatness: r.moments.flatness(),
+            mean_v2_err: r.errs.map(|e| e.0),
+            flatness_err: r.errs.map(|e| e.1),
         })
         .collect();
     SeedScatter {
@@ -241,16 +286,4 @@ fn seed_scatter(per_run: &[&Moments]) -> SeedScatter {
         flatness: standard_error(values.iter().map(|r| r.flatness)),
         per_run: values,
     }
-}
-
-/// Sample standard deviation / sqrt(K) of the finite values, None for fewer than two.
-fn standard_error(values: impl Iterator<Item = f64>) -> Option<f64> {
-    let xs: Vec<f64> = values.filter(|x| x.is_finite()).collect();
-    let k = xs.len() as f64;
-    if xs.len() < 2 {
-        return None;
-    }
-    let mean = xs.iter().sum::<f64>() / k;
-    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k - 1.0);
-    Some((var / k).sqrt())
 }

@@ -316,9 +316,9 @@ fn short_ensemble(point: &mut TradeoffPoint, scene: &Scene, config: &SweepConfig
                     .group(VelocityKind::Camera, species, Cut::All)
                     .map(|g| GroupStat {
                         f: Some(g.flatness).filter(|f| f.is_finite()),
-                        f_err: g.errors.flatness_err.or(g.seeds.flatness),
+                        f_err: g.quoted.flatness_err,
                         v2: Some(g.mean_v2).filter(|v| v.is_finite()),
-                        v2_err: g.errors.mean_v2_err.or(g.seeds.mean_v2),
+                        v2_err: g.quoted.mean_v2_err,
                     })
                     .unwrap_or_default()
             };

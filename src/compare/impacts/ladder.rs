@@ -69,19 +69,16 @@ pub struct LadderRow {
     pub result: Result<Measured, &'static str>,
 }
 
-/// The first-order error bound C dt / t_c with C = 2.5, for restitution, contact time and peak
-/// overlap (relative) and the tangential ratio (absolute).
+/// The ladder's default accuracy target: every check within 1 % (relative errors of
+/// restitution, contact time, peak overlap and spin; absolute error of the tangential ratio).
 ///
-/// Velocity Verlet integrates a contact that starts between two steps: the force switches on
-/// up to one step late, and the clipped force switches off at a step, so the impulse is off by
-/// up to about one step's worth of the peak force, an error of order dt / t_c whose sign and
-/// size depend on the onset phase. The native sweep over onset phases and pairs
-/// (`tests/native_impacts.rs`) measured at most ~8 % at dt = t_c/25 and ~2 % at t_c/100,
-/// i.e. 2 dt / t_c; C = 2.5 leaves 25 % for phases the sweep did not hit, and the same bound
-/// holds a scheme of the same order in LIGGGHTS and YADE (both velocity Verlet).
-pub fn tolerance(dt: f64, t_c: f64) -> f64 {
-    2.5 * dt / t_c
-}
+/// The target does not depend on dt: the ladder answers "is this time step accurate enough
+/// for the contact law?", so a coarse step fails it. Velocity Verlet errs by up to about
+/// 2 dt / t_c on impacts (a contact starts and, clipped, ends between steps; the native sweep
+/// over onset phases in `tests/native_impacts.rs` measured ~8 % at t_c/25 and ~2 % at
+/// t_c/100), so the presets' dt = t_c/25 misses 1 % on restitution and contact time; about
+/// t_c/200 is needed. `bilayer validate --tolerance` changes the target.
+pub const DEFAULT_TOLERANCE: f64 = 0.01;
 
 /// Runs `benchmarks` through `code` (`binary` for LIGGGHTS and YADE).
 pub fn run_ladder(
@@ -182,11 +179,33 @@ fn measure(b: &Benchmark, o: ImpactOutcome) -> Measured {
     }
 }
 
+/// What a row of the ladder concludes at a tolerance.
+fn row_verdict(row: &LadderRow, tolerance: f64) -> &'static str {
+    if row.result.is_err() {
+        return "not run";
+    }
+    let misses = outside_tolerance(row, tolerance);
+    if misses.is_empty() {
+        "pass"
+    } else if misses.iter().all(|m| m.known.is_some()) {
+        "KNOWN"
+    } else {
+        "FAIL"
+    }
+}
+
 /// The ladder as a table: code, benchmark, measured values and errors (percent, or absolute
-/// for the tangential ratio and degrees for the rebound angle).
-pub fn ladder_table(rows: &[LadderRow]) -> String {
+/// for the tangential ratio and degrees for the rebound angle), the verdict at `tolerance`,
+/// then the target and a legend of the columns.
+pub fn ladder_table(rows: &[LadderRow], tolerance: f64) -> String {
     let mut out = format!(
-        "{:<9} {:<24} {:>7} {:>7} {:>7} {:>7} | {:>7} {:>7} {:>8} {:>6} {:>7} {:>7}\n",
+        "contact ladder: every check within {:.2} % of the closed form (restitution, contact time, \
+         overlap, spin relative; tangential ratio absolute {:.4})\n",
+        100.0 * tolerance,
+        tolerance
+    );
+    out += &format!(
+        "{:<9} {:<24} {:>7} {:>7} {:>7} {:>7} | {:>7} {:>7} {:>8} {:>6} {:>7} {:>7}  {}\n",
         "code",
         "benchmark",
         "e",
@@ -198,7 +217,8 @@ pub fn ladder_table(rows: &[LadderRow]) -> String {
         "spin",
         "dw %",
         "angle",
-        "dang"
+        "dang",
+        "verdict"
     );
     for row in rows {
         match &row.result {
@@ -218,7 +238,7 @@ pub fn ladder_table(rows: &[LadderRow]) -> String {
                 let oblique = row.benchmark.incidence_deg.is_some();
                 writeln!(
                     out,
-                    "{:<9} {:<24} {:>7.4} {:>+7.2} {:>+7.2} {:>+7.2} | {:>7} {:>7} {:>8} {:>6} {:>7} {:>7}",
+                    "{:<9} {:<24} {:>7.4} {:>+7.2} {:>+7.2} {:>+7.2} | {:>7} {:>7} {:>8} {:>6} {:>7} {:>7}  {}",
                     row.code.name(),
                     row.benchmark.name,
                     m.outcome.restitution,
@@ -231,15 +251,26 @@ pub fn ladder_table(rows: &[LadderRow]) -> String {
                     opt(m.spin_err, 100.0, 1),
                     m.rebound_deg.map_or("-".into(), |a| format!("{a:.1}")),
                     opt(m.rebound_err_deg, 1.0, 1),
+                    row_verdict(row, tolerance),
                 )
                 .expect("String write");
             }
         }
     }
+    out.push_str(LEGEND);
     out
 }
 
-/// One check of a ladder row that exceeds [`tolerance`].
+/// The columns of [`ladder_table`].
+const LEGEND: &str =
+    "legend: e measured restitution; de, dtc, dov: relative error of restitution, \
+contact time, peak overlap (%); u'/u0 measured tangential ratio, du' its absolute error; spin \
+measured (rad/s), dw its relative error (%); angle measured rebound angle from the normal (deg), \
+dang its error (deg); verdict: pass (every check within the target), FAIL (a check beyond it), \
+KNOWN (beyond it only where a documented model difference explains it), not run (the code \
+cannot express the impact)\n";
+
+/// One check of a ladder row beyond the accuracy target.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Miss {
     /// Which quantity: "restitution", "contact time", "peak overlap", "tangential ratio", "spin".
@@ -252,13 +283,14 @@ pub struct Miss {
     pub known: Option<&'static str>,
 }
 
-/// The checks of `row` that exceed [`tolerance`]: relative errors of restitution, contact
-/// time, peak overlap and spin, and the absolute error of the tangential ratio.
-pub fn outside_tolerance(row: &LadderRow) -> Vec<Miss> {
+/// The checks of `row` beyond `tolerance` (e.g. [`DEFAULT_TOLERANCE`]): relative errors of
+/// restitution, contact time, peak overlap and spin, and the absolute error of the tangential
+/// ratio.
+pub fn outside_tolerance(row: &LadderRow, tolerance: f64) -> Vec<Miss> {
     let Ok(m) = &row.result else {
         return Vec::new();
     };
-    let tol = tolerance(row.benchmark.setup.dt, row.benchmark.expected.contact_time);
+    let tol = tolerance;
     let checks = [
         ("restitution", Some(m.restitution_err)),
         ("contact time", Some(m.contact_time_err)),
