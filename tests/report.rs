@@ -311,17 +311,23 @@ fn codes_of_one_scene_are_compared_with_combined_errors_and_flagged_z() {
     let tmp = tempfile::tempdir().unwrap();
     let report = build(&two_codes(tmp.path()), tmp.path());
     let md = bilayer::report::markdown::render(&report.blocks);
-    // Lower layer: dF = -0.3, combined error 0.05 sqrt 2 = 0.0707, z = -4.24 (flagged);
-    // tracer: combined error 0.2 sqrt 2 = 0.28, z = -1.06.
+    // The report's verdicts are `bilayer::compare`'s: 24 judged rows, per-test tail 4.2e-4,
+    // 23 + 23 dof (Welch 46): critical |t| 3.80. Lower layer: dF = -0.3, combined error
+    // 0.05 sqrt 2 = 0.0707, z = -4.24 (disagree); tracer: 0.2 sqrt 2 = 0.28, z = -1.06.
     assert!(
-        md.contains("| lower | 0.409 | 0.0 | 2.1 | +0.00 | −0.300 | 0.071 | **−4.24** |"),
+        md.contains(
+            "| lower | 0.409 | F | −0.300 | 0.071 | **−4.24** | 46 | 3.80 | **disagree** |"
+        ),
         "{md}"
     );
     assert!(
-        md.contains("| tracer | 0.409 | 0 | 170 | +0.00 | −0.30 | 0.28 | −1.06 |"),
+        md.contains("| tracer | 0.409 | F | −0.30 | 0.28 | −1.06 | 46 | 3.80 | agree |"),
         "{md}"
     );
-    assert!(md.contains("6 of 24 z-scores exceed 3"), "{md}");
+    assert!(
+        md.contains("6 of 24 judged differences disagree (bold), 18 agree; 0 not judged"),
+        "{md}"
+    );
 }
 
 #[test]

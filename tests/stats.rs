@@ -148,12 +148,12 @@ fn ar1_velocities_give_the_known_correlation_time() {
     let phi: f64 = 0.9;
     let frames = 200_000;
     let summary = ar1_run(3, phi, 0.1, 5, frames).finish();
-    // tau_int of the mean-v series is (1 + phi) / (2 (1 - phi)) = 9.5 frames (that of v^2,
-    // (1 + phi^2) / (2 (1 - phi^2)) = 4.76, is smaller). Stopping at the first negative rho
-    // drops the tail phi^W / (1 - phi), about 0.4 frames (4 %) for W ~ 30 lags, and Sokal's
-    // statistical error tau sqrt(2 (2W + 1) / N) is about 2.5 %: 12 % is the bias plus three
-    // statistical errors.
-    let expected = (1.0 + phi) / (2.0 * (1.0 - phi));
+    // The errors are of <v^2> and F, so tau_int is read off their blocking curve: v^2 of a
+    // Gaussian AR(1) is correlated as phi^(2l), tau_int = (1 + phi^2) / (2 (1 - phi^2)) = 4.76
+    // frames (that of v itself, 9.5, does not enter). tau = (err(L)/err(1))^2 / 2 at the
+    // plateau, with err(L) known to 1/sqrt(2 (B - 1)) ~ 1.3 % at B ~ 3000 blocks (2.5 % in tau),
+    // and F's own tau (the larger is quoted) a little above: 12 %.
+    let expected = (1.0 + phi * phi) / (2.0 * (1.0 - phi * phi));
     for kind in VelocityKind::ALL {
         let e = &group(&summary, kind, Species::Lower).errors;
         let tau = e.tau_int_frames.unwrap();
@@ -256,6 +256,10 @@ fn ar1_error_bars_match_the_scatter_over_seeds() {
         "ensemble F error {blocking} vs seed scatter {seeds}"
     );
     assert_eq!(g.seeds.per_run.len(), SEEDS);
+    assert_eq!(g.quoted.source, bilayer::stats::ErrorSource::Runs);
+    assert_eq!(g.quoted.dof, Some((SEEDS - 1) as f64));
+    assert_eq!(g.quoted.flatness_err, g.seeds.flatness);
+    assert!(g.quoted.consistency.unwrap().consistent(), "{:?}", g.quoted);
 }
 
 /// A frame as (time in s, positions in m, velocities in m/s).
@@ -433,12 +437,19 @@ fn compensated_sum_keeps_1e8_tiny_terms_next_to_a_large_one() {
 #[test]
 fn a_short_run_says_its_error_is_unknown_rather_than_quoting_one() {
     let summary = ar1_run(9, 0.9, 0.1, 3, 1000).finish();
-    let e = group(&summary, VelocityKind::Instantaneous, Species::Lower).errors;
-    assert_eq!(e.status, ErrorStatus::TooFewBlocks, "{e:?}");
+    let g = group(&summary, VelocityKind::Instantaneous, Species::Lower);
+    let e = g.errors;
+    assert!(
+        matches!(e.status, ErrorStatus::TooFewBlocks | ErrorStatus::NoPlateau),
+        "{e:?}"
+    );
     assert_eq!(
         (e.flatness_err, e.mean_v2_err, e.blocks),
         (None, None, None)
     );
+    assert_eq!(g.quoted.source, bilayer::stats::ErrorSource::None);
+    assert_eq!((g.quoted.mean_v2_err, g.quoted.flatness_err), (None, None));
+    assert!(g.quoted.frames_needed.unwrap() > 1000.0, "{:?}", g.quoted);
 }
 
 #[test]

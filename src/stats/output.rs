@@ -12,8 +12,9 @@ use std::path::Path;
 
 /// Header of `stats.csv`.
 pub const STATS_HEADER: &str = "kind,species,cut_r_over_R,samples,non_finite,mean_v,mean_v2,\
-mean_v2_err,mean_v4,flatness,flatness_err,error_status,tau_int_s,block_frames,block_s,blocks,\
-runs,seed_scatter_mean_v2,seed_scatter_flatness";
+mean_v2_err,mean_v4,flatness,flatness_err,error_source,error_dof,n_eff,flatness_bias,\
+flatness_bias_flagged,error_status,tau_int_s,block_frames,block_s,blocks,block_mean_v2_err,\
+block_flatness_err,runs,seed_scatter_mean_v2,seed_scatter_flatness";
 
 /// Header of `pdf.csv`.
 pub const PDF_HEADER: &str = "kind,species,cut_r_over_R,v_over_sigma,pdf,gaussian";
@@ -47,6 +48,13 @@ fn status_name(g: &GroupSummary) -> String {
         .unwrap_or_default()
 }
 
+fn source_name(g: &GroupSummary) -> String {
+    serde_json::to_value(g.quoted.source)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
 /// `stats.csv`: one row per velocity kind x species x cut.
 pub fn stats_csv(summary: &Summary) -> String {
     let mut out = format!("{STATS_HEADER}\n");
@@ -60,15 +68,22 @@ pub fn stats_csv(summary: &Summary) -> String {
             g.non_finite.to_string(),
             num(g.mean_v),
             num(g.mean_v2),
-            opt(e.mean_v2_err),
+            opt(g.quoted.mean_v2_err),
             num(g.mean_v4),
             num(g.flatness),
-            opt(e.flatness_err),
+            opt(g.quoted.flatness_err),
+            source_name(g),
+            opt(g.quoted.dof),
+            opt(g.quoted.n_eff),
+            opt(g.quoted.flatness_bias),
+            g.quoted.bias_flagged.to_string(),
             status_name(g),
             opt(e.tau_int_s),
             opt_count(e.block_frames),
             opt(e.block_s),
             opt_count(e.blocks),
+            opt(e.mean_v2_err),
+            opt(e.flatness_err),
             g.seeds.per_run.len().to_string(),
             opt(g.seeds.mean_v2),
             opt(g.seeds.flatness),
@@ -92,33 +107,93 @@ pub fn pdf_csv(summary: &Summary) -> String {
     out
 }
 
-/// A human-readable table: kind, species, cut, samples, <v^2>, F +- error.
+/// A human-readable table: kind, species, cut, samples, effective samples, <v^2> +- error,
+/// F +- error, where the error comes from (runs' scatter or blocking plateau, with degrees of
+/// freedom), tau_int and the plateau's block length; then the reasons for groups without an
+/// error and a legend.
 pub fn table(summary: &Summary) -> String {
     let mut out = format!(
-        "{:<13} {:<7} {:>6} {:>12} {:>13}  {}\n",
-        "kind", "species", "r/R", "samples", "<v^2> m2/s2", "F +- err"
+        "{:<13} {:<7} {:>6} {:>10} {:>8} {:>23} {:>17} {:>12} {:>9} {:>7}\n",
+        "kind",
+        "species",
+        "r/R",
+        "samples",
+        "N_eff",
+        "<v^2> +- err m2/s2",
+        "F +- err",
+        "error from",
+        "tau fr",
+        "block"
     );
+    let mut notes = Vec::new();
     for g in &summary.groups {
         let cut = g
             .cut
             .r_over_radius()
             .map_or("all".to_string(), |f| f.to_string());
-        let flatness = match g.errors.flatness_err {
-            Some(err) => format!("{:.4} +- {:.4}", g.flatness, err),
-            None => format!("{:.4} ({})", g.flatness, status_name(g)),
+        let q = &g.quoted;
+        let v2 = match q.mean_v2_err {
+            Some(err) => format!("{:.4e} +- {:.1e}", g.mean_v2, err),
+            None => format!("{:.4e}", g.mean_v2),
         };
+        let mut flatness = match q.flatness_err {
+            Some(err) => format!("{:.4} +- {:.4}", g.flatness, err),
+            None => format!("{:.4}", g.flatness),
+        };
+        if q.bias_flagged {
+            flatness.push('*');
+        }
+        let source = match (q.source, q.dof) {
+            (super::ErrorSource::None, _) | (_, None) => "none".to_string(),
+            (_, Some(d)) => format!("{} {d:.0}", source_name(g)),
+        };
+        let tau = g.errors.tau_int_frames.map_or("-".to_string(), |t| {
+            let bound = if g.errors.block_frames.is_some() {
+                ""
+            } else {
+                ">"
+            };
+            format!("{bound}{t:.1}")
+        });
+        let block = opt_count(g.errors.block_frames);
+        let label = format!("{} {} {cut}", g.kind.name(), g.species.name());
+        if q.source == super::ErrorSource::None && g.samples > 0 {
+            notes.push(format!("{label}: no error: {}", q.reason));
+        }
+        if q.bias_flagged {
+            notes.push(format!(
+                "{label}: F's finite-sample bias ~ {:.2e} (-2F/N_eff) is not negligible against its error",
+                q.flatness_bias.unwrap_or(f64::NAN)
+            ));
+        }
         writeln!(
             out,
-            "{:<13} {:<7} {:>6} {:>12} {:>13.4e}  {}",
+            "{:<13} {:<7} {:>6} {:>10} {:>8} {:>23} {:>17} {:>12} {:>9} {:>7}",
             g.kind.name(),
             g.species.name(),
             cut,
             g.samples,
-            g.mean_v2,
-            flatness
+            q.n_eff.map_or("-".to_string(), |n| format!("{n:.0}")),
+            v2,
+            flatness,
+            source,
+            tau,
+            if block.is_empty() {
+                "-".to_string()
+            } else {
+                block
+            },
         )
         .expect("String write");
     }
+    for n in notes {
+        writeln!(out, "{n}").expect("String write");
+    }
+    out.push_str(
+        "errors: 'runs K-1' = scatter of K independent runs (K-1 dof), 'blocking B-1' = plateau of \
+         the blocking curve (B blocks); tau fr = tau_int in frames from the blocking curve (> a \
+         lower bound without plateau); block = plateau block length (frames); * = F bias flagged\n",
+    );
     out
 }
 

@@ -23,8 +23,11 @@
 //! scatter std / sqrt(K) with K - 1 degrees of freedom: it holds whatever the correlations
 //! within a run, including a layer that settles into run-dependent structures. With fewer runs
 //! the plateau error is quoted with B - 1 degrees of freedom, unless the runs' own values
-//! contradict it: chi^2 = sum_k (x_k - xbar)^2 / err_k^2 over the runs with their own plateau
-//! errors, K - 1 degrees of freedom, rejected below [`CONSISTENCY_P`].
+//! contradict it: chi^2 = sum_k (x_k - xbar)^2 / err_k^2 over the runs (weighted mean xbar),
+//! K - 1 degrees of freedom, rejected below [`CONSISTENCY_P`]. err_k is the run's own plateau
+//! error; a run without one (too short, or stored before runs kept theirs) gets the merged
+//! plateau error scaled by sqrt(N / N_k) with N_k its samples, which is what independent
+//! blocks of equal statistics give.
 
 use super::blocking::LevelError;
 use serde::{Deserialize, Serialize};
@@ -218,6 +221,8 @@ impl Default for Quoted {
 /// What the quoted error needs to know about one run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunPoint {
+    /// Samples of the run.
+    pub samples: u64,
     /// <v^2> (m^2/s^2), NaN without samples.
     pub mean_v2: f64,
     /// F.
@@ -255,17 +260,25 @@ fn chi2(values: &[(f64, f64)]) -> f64 {
     values.iter().map(|(x, e)| ((x - mean) / e).powi(2)).sum()
 }
 
-fn consistency(runs: &[RunPoint]) -> Option<Consistency> {
+fn consistency(runs: &[RunPoint], merged: Option<(f64, f64)>) -> Option<Consistency> {
+    let total: f64 = runs.iter().map(|r| r.samples as f64).sum();
+    let scaled = |r: &RunPoint| {
+        merged.filter(|_| r.samples > 0).map(|(v2, f)| {
+            let k = (total / r.samples as f64).sqrt();
+            (v2 * k, f * k)
+        })
+    };
     let with_errs: Vec<(RunPoint, (f64, f64))> = runs
         .iter()
         .filter(|r| r.mean_v2.is_finite() && r.flatness.is_finite())
         .filter_map(|r| {
             r.errs
+                .or_else(|| scaled(r))
                 .filter(|(a, b)| *a > 0.0 && *b > 0.0)
                 .map(|e| (*r, e))
         })
         .collect();
-    if with_errs.len() < 2 || with_errs.len() < runs.len() {
+    if with_errs.len() < 2 {
         return None;
     }
     let v2: Vec<(f64, f64)> = with_errs.iter().map(|(r, e)| (r.mean_v2, e.0)).collect();
@@ -284,7 +297,10 @@ fn consistency(runs: &[RunPoint]) -> Option<Consistency> {
 /// The quoted error of a merged group from its plateau and its runs.
 pub fn quote(plateau: &Plateau, runs: &[RunPoint], m: MergedMoments) -> Quoted {
     let with_samples = runs.iter().filter(|r| r.mean_v2.is_finite()).count();
-    let check = consistency(runs);
+    let merged = plateau
+        .level
+        .and_then(|l| l.mean_v2_err.zip(l.flatness_err));
+    let check = consistency(runs, merged);
     let mut q = Quoted {
         consistency: check,
         ..Quoted::default()
@@ -401,12 +417,13 @@ mod tests {
         let runs: Vec<RunPoint> = [1.0, 1.5, 0.5, 1.2]
             .iter()
             .map(|&x| RunPoint {
+                samples: 100,
                 mean_v2: x,
                 flatness: 3.0,
                 errs: Some((0.01, 0.1)),
             })
             .collect();
-        let c = consistency(&runs).unwrap();
+        let c = consistency(&runs, None).unwrap();
         assert!(
             !c.consistent() && c.p_mean_v2 < 1e-6 && c.p_flatness == 1.0,
             "{c:?}"

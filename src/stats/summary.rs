@@ -144,6 +144,7 @@ pub struct RunValues {
 impl RunValues {
     fn point(&self) -> RunPoint {
         RunPoint {
+            samples: self.samples,
             mean_v2: self.mean_v2,
             flatness: self.flatness,
             errs: self.mean_v2_err.zip(self.flatness_err),

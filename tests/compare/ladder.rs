@@ -1,23 +1,33 @@
-//! The contact ladder against the closed forms, at the presets' dt = t_c / 25, where the
-//! velocity-Verlet schemes of all three codes err by up to ~2 dt / t_c (bound:
-//! [`tolerance`] = 2.5 dt / t_c = 10 %).
+//! The contact ladder against the closed forms at its fixed accuracy target
+//! ([`DEFAULT_TOLERANCE`] = 1 %, independent of dt). The velocity-Verlet schemes of all three
+//! codes err by up to ~2 dt / t_c, so the contact laws are checked at dt = t_c / [`FINE`]
+//! (~0.5 %), and the presets' dt = t_c / 25 must fail the target on restitution: the ladder
+//! is what says a time step is too coarse.
 
 use crate::support::require;
 use bilayer::codes::{liggghts::LIGGGHTS, yade::YADE};
 use bilayer::compare::impacts::{
-    ladder_table, normal_benchmarks, oblique_benchmarks, outside_tolerance, run_ladder, tolerance,
-    Benchmark, LadderRow, Regime,
+    ladder_table, normal_benchmarks, oblique_benchmarks, outside_tolerance, run_ladder, Benchmark,
+    LadderRow, Regime, DEFAULT_TOLERANCE,
 };
 use bilayer::ensemble::Code;
 use bilayer::scene::{presets, CoulombTest, NormalForceSetting};
 
+/// Steps per collision of the contact-law checks: first-order errors ~2 / FINE = 0.5 %.
+const FINE: f64 = 400.0;
+
 fn benchmarks() -> Vec<Benchmark> {
-    benchmarks_with(CoulombTest::ElasticPart)
+    benchmarks_with(CoulombTest::ElasticPart, Some(FINE))
 }
 
-fn benchmarks_with(coulomb_test: CoulombTest) -> Vec<Benchmark> {
+/// The ladder of s46 with `coulomb_test`, at dt = t_c / `steps` (None: the preset's t_c / 25).
+fn benchmarks_with(coulomb_test: CoulombTest, steps: Option<f64>) -> Vec<Benchmark> {
     let mut scene = presets::load("s46").unwrap();
     scene.contact.coulomb_test = coulomb_test;
+    if let Some(n) = steps {
+        scene.time.dt = None;
+        scene.time.steps_per_collision = Some(n);
+    }
     let mut all = normal_benchmarks(&scene).unwrap();
     all.extend(oblique_benchmarks(&scene).unwrap());
     all
@@ -27,7 +37,7 @@ fn benchmarks_with(coulomb_test: CoulombTest) -> Vec<Benchmark> {
 fn unexplained(rows: &[LadderRow]) -> Vec<String> {
     rows.iter()
         .flat_map(|row| {
-            outside_tolerance(row)
+            outside_tolerance(row, DEFAULT_TOLERANCE)
                 .into_iter()
                 .filter(|m| m.known.is_none())
                 .map(|m| {
@@ -66,32 +76,50 @@ fn ladder_has_both_settings_and_every_oblique_regime() {
 
 /// With Coulomb on the total tangential force the closed forms hold for every impact.
 #[test]
-fn native_total_force_contact_ladder_within_first_order_tolerance() {
+fn native_total_force_contact_ladder_within_one_percent_at_a_fine_step() {
     let rows = run_ladder(
         Code::Native,
         None,
-        &benchmarks_with(CoulombTest::TotalForce),
+        &benchmarks_with(CoulombTest::TotalForce, Some(FINE)),
     )
     .unwrap();
-    print!("{}", ladder_table(&rows));
-    let tol = tolerance(
-        rows[0].benchmark.setup.dt,
-        rows[0].benchmark.expected.contact_time,
-    );
-    assert!(
-        (tol - 0.1).abs() < 1e-9,
-        "dt = t_c/25 gives a 10 % bound, got {tol}"
-    );
-    let all: Vec<_> = rows.iter().flat_map(outside_tolerance).collect();
-    assert!(all.is_empty(), "beyond {tol}: {all:#?}");
+    let table = ladder_table(&rows, DEFAULT_TOLERANCE);
+    print!("{table}");
+    assert!(table.contains("within 1.00 %") && table.contains("legend:"));
+    let all: Vec<_> = rows
+        .iter()
+        .flat_map(|r| outside_tolerance(r, DEFAULT_TOLERANCE))
+        .collect();
+    assert!(all.is_empty(), "beyond {DEFAULT_TOLERANCE}: {all:#?}");
+}
+
+/// The presets' dt = t_c / 25 is too coarse for 1 % restitution: the ladder says so, with a
+/// FAIL verdict, whatever the tolerance used to be.
+#[test]
+fn the_presets_coarse_step_fails_the_one_percent_restitution_target() {
+    let rows = run_ladder(
+        Code::Native,
+        None,
+        &benchmarks_with(CoulombTest::TotalForce, None),
+    )
+    .unwrap();
+    let table = ladder_table(&rows, DEFAULT_TOLERANCE);
+    print!("{table}");
+    let restitution_misses = rows
+        .iter()
+        .flat_map(|r| outside_tolerance(r, DEFAULT_TOLERANCE))
+        .filter(|m| m.check == "restitution" && m.known.is_none())
+        .count();
+    assert!(restitution_misses > 0, "t_c/25 met 1 % everywhere?");
+    assert!(table.contains("FAIL"), "{table}");
 }
 
 /// The default elastic-part Coulomb test: head-on impacts as above, oblique ones show the
 /// same known difference as LIGGGHTS and YADE.
 #[test]
-fn native_elastic_part_contact_ladder_within_tolerance_but_known_difference() {
+fn native_elastic_part_contact_ladder_within_one_percent_but_known_difference() {
     let rows = run_ladder(Code::Native, None, &benchmarks()).unwrap();
-    print!("{}", ladder_table(&rows));
+    print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
     let misses = unexplained(&rows);
     assert!(misses.is_empty(), "{misses:#?}");
     assert_known_tangential_difference(&rows);
@@ -105,7 +133,7 @@ fn assert_known_tangential_difference(rows: &[LadderRow]) {
     let known: Vec<String> = rows
         .iter()
         .flat_map(|row| {
-            outside_tolerance(row)
+            outside_tolerance(row, DEFAULT_TOLERANCE)
                 .into_iter()
                 .filter(|m| m.known.is_some())
                 .map(|m| format!("{} {} {:+.3}", row.benchmark.name, m.check, m.error))
@@ -119,22 +147,22 @@ fn assert_known_tangential_difference(rows: &[LadderRow]) {
 }
 
 #[test]
-fn liggghts_contact_ladder_within_first_order_tolerance() {
+fn liggghts_contact_ladder_within_one_percent_at_a_fine_step() {
     let Some(binary) = require(&LIGGGHTS) else {
         return;
     };
     let rows = run_ladder(Code::Liggghts, Some(&binary), &benchmarks()).unwrap();
-    print!("{}", ladder_table(&rows));
+    print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
     let misses = unexplained(&rows);
     assert!(misses.is_empty(), "{misses:#?}");
     assert_known_tangential_difference(&rows);
 }
 
 #[test]
-fn yade_contact_ladder_within_first_order_tolerance_clipped_only() {
+fn yade_contact_ladder_within_one_percent_at_a_fine_step_clipped_only() {
     let Some(binary) = require(&YADE) else { return };
     let rows = run_ladder(Code::Yade, Some(&binary), &benchmarks()).unwrap();
-    print!("{}", ladder_table(&rows));
+    print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
     let not_run = rows.iter().filter(|r| r.result.is_err()).count();
     assert_eq!(not_run, 8, "YADE runs exactly the clipped benchmarks");
     let misses = unexplained(&rows);

@@ -1,9 +1,11 @@
 //! `compare` on hand-made estimates: the z-score arithmetic, the verdicts and the threshold.
 
-use bilayer::compare::threshold::{effective_tests, sidak_z, FAMILY_FALSE_ALARM};
+use bilayer::compare::threshold::{
+    critical_value, effective_tests, per_test_tail, sidak_z, FAMILY_FALSE_ALARM,
+};
 use bilayer::compare::{compare, comparison_table, csv_rows, GroupEstimate, Quantity, Verdict};
 use bilayer::output::csv_text;
-use bilayer::stats::Species;
+use bilayer::stats::{ErrorSource, Species};
 
 fn group(
     species: Species,
@@ -19,12 +21,14 @@ fn group(
         mean_v2_err: v2.1,
         flatness: f.0,
         flatness_err: f.1,
-        status: if v2.1.is_some() {
-            "reliable"
+        dof: None,
+        source: if v2.1.is_some() {
+            ErrorSource::Blocking
         } else {
-            "too_few_blocks"
-        }
-        .to_string(),
+            ErrorSource::None
+        },
+        reason: "synthetic".to_string(),
+        frames_needed: None,
     }
 }
 
@@ -67,13 +71,14 @@ fn a_missing_error_bar_on_either_side_is_reported_not_passed() {
     assert!(c
         .rows
         .iter()
-        .all(|r| r.verdict == Verdict::NoErrorBar && r.z.is_none()));
-    assert_eq!(c.without_error_bar().count(), 2);
+        .all(|r| r.verdict == Verdict::NotJudged && r.z.is_none()));
+    assert_eq!(c.not_judged().count(), 2);
     assert_eq!(c.disagreements().count(), 0);
+    assert_eq!(c.judged().count(), 0);
     let table = comparison_table(&c);
-    assert!(table.contains("no error bar"), "{table}");
+    assert!(table.contains("not judged"), "{table}");
     assert!(
-        table.contains("0 agree, 0 disagree, 2 without error bar"),
+        table.contains("0 agree, 0 disagree, 2 not judged"),
         "{table}"
     );
 }
@@ -117,9 +122,9 @@ fn groups_are_matched_by_species_and_cut_and_unmatched_ones_left_out() {
 }
 
 #[test]
-fn threshold_counts_nested_cuts_as_two_tests_per_species_and_quantity() {
-    assert_eq!(effective_tests(2, 2, 6), 8);
-    assert_eq!(effective_tests(2, 2, 0), 4);
+fn every_judged_row_is_a_test_and_few_degrees_of_freedom_raise_the_critical_value() {
+    assert_eq!(effective_tests(12), 12);
+    assert_eq!(effective_tests(0), 1);
     let cuts: Vec<GroupEstimate> = [None, Some(0.409), Some(0.5)]
         .iter()
         .flat_map(|&cut| {
@@ -128,12 +133,63 @@ fn threshold_counts_nested_cuts_as_two_tests_per_species_and_quantity() {
         })
         .collect();
     let c = compare("a", &cuts, "b", &cuts);
-    assert_eq!(c.effective_tests, 8);
-    assert!((c.z_threshold - sidak_z(FAMILY_FALSE_ALARM, 8)).abs() < 1e-12);
-    assert!(
-        (c.z_threshold - 3.22).abs() < 0.01,
-        "threshold {}",
-        c.z_threshold
+    assert_eq!(c.effective_tests, 12, "2 species x 3 cuts x 2 quantities");
+    assert!((c.z_threshold - sidak_z(FAMILY_FALSE_ALARM, 12)).abs() < 1e-12);
+    assert!((c.z_threshold - 3.34).abs() < 0.01, "{}", c.z_threshold);
+    // Eight runs a side: 7 dof each, 14 combined: the t quantile, larger than the Gaussian.
+    let runs: Vec<GroupEstimate> = cuts
+        .iter()
+        .map(|g| GroupEstimate {
+            dof: Some(7.0),
+            ..g.clone()
+        })
+        .collect();
+    let c = compare("a", &runs, "b", &runs);
+    let row = &c.rows[0];
+    assert!((row.dof.unwrap() - 14.0).abs() < 1e-9);
+    let t14 = critical_value(per_test_tail(FAMILY_FALSE_ALARM, 12), Some(14.0));
+    assert!((row.critical.unwrap() - t14).abs() < 1e-12 && t14 > c.z_threshold + 0.5);
+    // One degree of freedom a side (two runs' scatter): not judged at all.
+    let two: Vec<GroupEstimate> = cuts
+        .iter()
+        .map(|g| GroupEstimate {
+            dof: Some(1.0),
+            ..g.clone()
+        })
+        .collect();
+    let c = compare("a", &two, "b", &two);
+    assert_eq!(c.not_judged().count(), 12);
+}
+
+/// A difference of 4 combined errors with 14 degrees of freedom is no disagreement at the
+/// 1 % family-wise rate over 12 tests (t quantile 4.23), while with exact errors (3.34) it is.
+#[test]
+fn student_t_decides_where_the_gaussian_would_cry_wolf() {
+    let side = |v2: f64, dof: Option<f64>| {
+        [None, Some(0.409), Some(0.5)]
+            .iter()
+            .flat_map(|&cut| {
+                [Species::Lower, Species::Tracer].map(|s| GroupEstimate {
+                    dof,
+                    ..group(s, cut, (v2, Some(0.1)), (3.0, Some(0.1)))
+                })
+            })
+            .collect::<Vec<_>>()
+    };
+    let shift = 4.0 * 0.1 * 2f64.sqrt();
+    let exact = compare("a", &side(1.0 + shift, None), "b", &side(1.0, None));
+    assert_eq!(exact.disagreements().count(), 6);
+    let runs = compare(
+        "a",
+        &side(1.0 + shift, Some(7.0)),
+        "b",
+        &side(1.0, Some(7.0)),
+    );
+    assert_eq!(
+        runs.disagreements().count(),
+        0,
+        "{}",
+        comparison_table(&runs)
     );
 }
 
@@ -158,28 +214,74 @@ fn csv_rows_carry_every_column() {
         first.starts_with("native,liggghts,tracer,0.5,mean_v2,"),
         "{first}"
     );
-    assert!(text.contains("no_error_bar"), "{text}");
+    assert!(text.contains("not_judged"), "{text}");
 }
 
-/// A stored group whose runs scatter more than the blocking error says quotes the scatter;
-/// an unreliable blocking error is not rescued by the scatter.
+/// A stored summary is re-quoted from its blocking curve and per-run values, whatever status
+/// and errors it stored: eight runs quote their scatter (7 dof), two runs with a flat curve the
+/// plateau, a curve that keeps rising nothing.
 #[test]
-fn run_scatter_raises_the_blocking_error_but_never_replaces_a_missing_one() {
-    let group = |status: &str, seed_v2: f64| {
+fn stored_groups_are_requoted_by_todays_rules() {
+    let levels = |growth: f64| {
+        (0..12)
+            .map(|k| {
+                let err = 0.001 * growth.powi(k.min(if growth > 1.3 { 12 } else { 4 }));
+                format!(
+                    r#"{{"block_frames": {}, "blocks": {}, "mean_v2_err": {err}, "flatness_err": {}}}"#,
+                    1u64 << k,
+                    1u64 << (16 - k),
+                    3.0 * err
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let runs = |values: &[f64]| {
+        values
+            .iter()
+            .map(|v| {
+                format!(
+                    r#"{{"samples": 100, "mean_v2": {v}, "flatness": {}}}"#,
+                    3.0 + v
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let group = |levels: String, runs: String| {
         format!(
             r#"{{"kind": "camera", "species": "lower", "cut": "all", "samples": 100,
-                "mean_v2": 1.0, "flatness": 3.0,
-                "errors": {{"status": "{status}", "mean_v2_err": 0.01, "flatness_err": 0.5}},
-                "seeds": {{"mean_v2": {seed_v2}, "flatness": 0.1}}}}"#
+                "mean_v2": 1.0, "mean_v4": 3.0, "flatness": 3.0,
+                "errors": {{"status": "reliable", "mean_v2_err": 1e-9, "flatness_err": 1e-9}},
+                "levels": [{levels}],
+                "seeds": {{"mean_v2": null, "flatness": null, "per_run": [{runs}]}}}}"#
         )
     };
+    let eight = [0.9, 1.1, 1.0, 0.95, 1.05, 1.0, 0.98, 1.02];
     let text = format!(
-        r#"{{"groups": [{}, {}]}}"#,
-        group("reliable", 0.2),
-        group("too_few_blocks", 0.2)
+        r#"{{"frame_interval": 0.001, "groups": [{}, {}, {}]}}"#,
+        group(levels(1.2), runs(&eight)),
+        group(levels(1.2), runs(&[1.0, 1.0])),
+        group(levels(1.5), runs(&[1.0])),
     );
     let groups = bilayer::compare::camera_estimates_from_json(&text).unwrap();
-    assert_eq!(groups[0].mean_v2_err, Some(0.2), "scatter larger: quoted");
-    assert_eq!(groups[0].flatness_err, Some(0.5), "blocking larger: kept");
-    assert_eq!(groups[1].mean_v2_err, None);
+    let mean = eight.iter().sum::<f64>() / 8.0;
+    let sd = (eight.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 7.0).sqrt();
+    assert_eq!(groups[0].source, ErrorSource::Runs);
+    assert!((groups[0].mean_v2_err.unwrap() - sd / 8f64.sqrt()).abs() < 1e-12);
+    assert_eq!(groups[0].dof, Some(7.0));
+    assert_eq!(
+        groups[1].source,
+        ErrorSource::Blocking,
+        "{}",
+        groups[1].reason
+    );
+    assert!((groups[1].mean_v2_err.unwrap() - 0.001 * 1.2f64.powi(4)).abs() < 1e-12);
+    assert_eq!(groups[2].source, ErrorSource::None);
+    assert_eq!(groups[2].mean_v2_err, None);
+    assert!(
+        groups[2].reason.contains("no_plateau"),
+        "{}",
+        groups[2].reason
+    );
 }

@@ -9,11 +9,11 @@ use bilayer::ensemble::{self, Code};
 use bilayer::reference::{load, reference_dir, scene_for};
 use bilayer::stats::Species;
 
-/// Recorded time per native run (s) and runs: 2 x 8 s gives about 15,000 camera frames, 30
-/// blocks of 512 frames (> 10 tau_int of the tracer), so the blocking errors are reliable; it
-/// costs some 15-35 CPU-s per scene.
-const NATIVE_SAMPLE_S: f64 = 8.0;
-const NATIVE_RUNS: u64 = 2;
+/// Recorded time per native run (s) and runs: eight independent runs, so the native error is
+/// their scatter with 7 degrees of freedom (`bilayer::stats::plateau`), whatever the
+/// correlation times; 8 x 3 s cost some 40-80 CPU-s per scene.
+const NATIVE_SAMPLE_S: f64 = 3.0;
+const NATIVE_RUNS: u64 = 8;
 
 /// A measured disagreement: scene, code of the stored reference, species, cut (None: full
 /// cell), quantity, and the z-score measured when it was listed.
@@ -29,21 +29,12 @@ struct Known {
 /// Disagreements measured between the native engine and the stored references.
 const KNOWN: &[Known] = &[];
 
-/// Comparisons in which no group has a reliable error bar on both sides, with the reason:
-/// said here rather than passed. An entry that gains error bars fails, so the list is kept
-/// true; the full-cell groups of every other comparison must be judged.
-const WITHOUT_ERROR_BARS: &[(&str, Code, &str)] = &[
-    (
-        "ph",
-        Code::Liggghts,
-        "ph: tau_int exceeds the 256-frame autocorrelation window (every code)",
-    ),
-    (
-        "ph",
-        Code::Yade,
-        "ph: tau_int exceeds the 256-frame autocorrelation window (every code)",
-    ),
-];
+/// Stored references whose full-cell groups cannot be judged under the plateau and
+/// independent-run rules, with the reason and what regenerating them needs: said here (and
+/// printed) rather than passed. An entry whose full cell becomes judged fails, so the list is
+/// kept true; every other comparison must judge its full-cell groups, and every judged row
+/// must agree.
+const NOT_JUDGED: &[(&str, Code, &str)] = &[];
 
 fn native_against_stored(scene_name: &str) {
     let (sample_s, runs) = (NATIVE_SAMPLE_S, NATIVE_RUNS);
@@ -63,33 +54,43 @@ fn native_against_stored(scene_name: &str) {
             &stored.estimates,
         );
         println!("{scene_name}:\n{}", comparison_table(&c));
-        let judged = c
-            .rows
-            .iter()
-            .filter(|r| r.verdict != Verdict::NoErrorBar)
-            .count();
+        let judged = c.judged().count();
         let full_cell_judged = [Species::Lower, Species::Tracer].iter().all(|&s| {
             [Quantity::MeanV2, Quantity::Flatness].iter().all(|&q| {
                 c.row(s, None, q)
-                    .is_some_and(|r| r.verdict != Verdict::NoErrorBar)
+                    .is_some_and(|r| r.verdict != Verdict::NotJudged)
             })
         });
-        let listed = WITHOUT_ERROR_BARS
+        let stored_reason = |species| {
+            stored
+                .estimates
+                .iter()
+                .find(|g| g.species == species && g.cut.is_none())
+                .map_or("missing".to_string(), |g| g.reason.clone())
+        };
+        println!(
+            "{scene_name} {}: {judged} of {} rows judged; stored full cell: lower: {}; tracer: {}",
+            code.name(),
+            c.rows.len(),
+            stored_reason(Species::Lower),
+            stored_reason(Species::Tracer)
+        );
+        let listed = NOT_JUDGED
             .iter()
             .find(|(s, c, _)| *s == scene_name && *c == code);
-        match (listed, judged) {
-            (Some((_, _, why)), 0) => {
-                println!("{scene_name} {}: no error bars ({why})", code.name())
+        match (listed, full_cell_judged) {
+            (Some((_, _, why)), false) => {
+                println!("NOT JUDGED {scene_name} {} full cell: {why}", code.name())
             }
-            (Some(_), n) => problems.push(format!(
-                "{scene_name} {}: {n} rows now have error bars; remove it from WITHOUT_ERROR_BARS",
+            (Some(_), true) => problems.push(format!(
+                "{scene_name} {}: the full cell is judged now; remove it from NOT_JUDGED",
                 code.name()
             )),
-            (None, _) if !full_cell_judged => problems.push(format!(
-                "{scene_name} {}: a full-cell group has no error bar; run longer",
+            (None, false) => problems.push(format!(
+                "{scene_name} {}: a full-cell group could not be judged",
                 code.name()
             )),
-            (None, _) => {}
+            (None, true) => {}
         }
         for row in c.disagreements() {
             let listed = KNOWN.iter().any(|k| {
@@ -101,13 +102,13 @@ fn native_against_stored(scene_name: &str) {
             });
             if !listed {
                 problems.push(format!(
-                    "{scene_name} native vs {}: {} {:?} {} z = {:+.2} (threshold {:.2})",
+                    "{scene_name} native vs {}: {} {:?} {} z = {:+.2} (critical {:.2})",
                     code.name(),
                     row.species.name(),
                     row.cut,
                     row.quantity.name(),
                     row.z.unwrap_or(f64::NAN),
-                    c.z_threshold
+                    row.critical.unwrap_or(f64::NAN)
                 ));
             }
         }

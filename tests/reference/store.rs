@@ -36,8 +36,8 @@ fn store_writes_a_complete_set_and_load_reads_it_back() {
     assert_eq!(stored.estimates.len(), ours.len());
     for (a, b) in stored.estimates.iter().zip(&ours) {
         assert_eq!(
-            (a.species, a.samples, &a.status),
-            (b.species, b.samples, &b.status)
+            (a.species, a.samples, a.source, a.dof),
+            (b.species, b.samples, b.source, b.dof)
         );
         assert!(
             (a.flatness - b.flatness).abs() <= 1e-12 * b.flatness.abs(),

@@ -23,22 +23,17 @@ type Known = (
 /// Disagreements between stored references beyond the statistics. (Before main's switch of
 /// the native engine to the elastic-part Coulomb test, s46 and s52 native-vs-LIGGGHTS lower-layer
 /// rows disagreed at |z| ~ 4; with the shared law they agree, |z| < 1.3.)
+///
+/// Under the plateau and chi^2 rules (`bilayer::stats::plateau`) the s52 native-vs-YADE
+/// lower-layer <v^2> rows of the full cell and the 0.864 cut listed here before (z = 9.3 and
+/// 7.1 with the errors of that time) are not judged: the two runs of a 2 x 12 s reference
+/// scatter beyond their blocking errors there, so no error is quoted. They need references of
+/// at least 8 runs (see the closing note of issue 10).
 const KNOWN: &[Known] = &[
-    // s52 lower-layer <v^2>, native 5.92e-5 +- 6.0e-7 vs YADE 4.98e-5 +- 8.1e-7 m^2/s^2 (both
-    // 2 x 12 s); LIGGGHTS, 5.64e-5 +- 4.3e-6, agrees with both. s52's slow defect dynamics
-    // make runs scatter far beyond their blocking errors (two LIGGGHTS runs differ by 28%), and
-    // two runs estimate that scatter poorly, so the native and YADE errors are probably too
-    // small; YADE's faceted side wall (double contacts at its corners) is the candidate model
-    // difference. Not isolated. (YADE's earlier 1 x 2 s reference disagreed on F instead.)
-    (
-        "s52",
-        Code::Native,
-        Code::Yade,
-        Species::Lower,
-        None,
-        Quantity::MeanV2,
-        9.31,
-    ),
+    // s52 lower-layer <v^2> in the 0.773 cut, native vs YADE (both 2 x 12 s): z = 5.61
+    // (critical 3.66); was 7.20 with the older errors. LIGGGHTS agrees with both. YADE's
+    // faceted side wall (double contacts at its corners) is the candidate model difference;
+    // the runs' scatter of 8-run references would settle whether the blocking errors hold.
     (
         "s52",
         Code::Native,
@@ -46,22 +41,28 @@ const KNOWN: &[Known] = &[
         Species::Lower,
         Some(0.773),
         Quantity::MeanV2,
-        7.20,
+        5.61,
     ),
+    // s46 tracer <v^2>: native 1.95e-3 +- 8.6e-5 vs YADE 1.54e-3 +- 6.7e-5 m^2/s^2 in the
+    // 0.773 cut (z = 3.78, critical 3.60 at 164 dof); every cut has native 16-29 % higher
+    // (z 1.2-3.5), the full cell +23 % at z = 3.52. Both are 2 x 12 s references with blocking
+    // errors (the runs' chi^2 has 1 dof): regenerating both with 8 runs would give the scatter
+    // error and decide whether the tracer runs hotter in the native engine than in YADE.
     (
-        "s52",
+        "s46",
         Code::Native,
         Code::Yade,
-        Species::Lower,
-        Some(0.864),
+        Species::Tracer,
+        Some(0.773),
         Quantity::MeanV2,
-        7.12,
+        3.78,
     ),
 ];
 
 #[test]
 fn stored_references_compared_pairwise() {
     let mut problems = Vec::new();
+    let mut judged_anything = false;
     let pairs = [
         (Code::Native, Code::Liggghts),
         (Code::Native, Code::Yade),
@@ -95,16 +96,29 @@ fn stored_references_compared_pairwise() {
                     (k.0, k.1, k.2, k.3, k.4, k.5) == (scene, a, b, r.species, r.cut, r.quantity)
                 })
             };
+            println!(
+                "{scene} {} vs {}: {} of {} rows judged{}",
+                a.name(),
+                b.name(),
+                c.judged().count(),
+                c.rows.len(),
+                if c.judged().count() == 0 {
+                    " (NOT JUDGED: see the stored groups' reasons)"
+                } else {
+                    ""
+                }
+            );
+            judged_anything |= c.judged().count() > 0;
             for r in c.disagreements().filter(|r| !known(r)) {
                 problems.push(format!(
-                    "{scene} {} vs {}: {} {:?} {} z = {:+.2} (threshold {:.2})",
+                    "{scene} {} vs {}: {} {:?} {} z = {:+.2} (critical {:.2})",
                     a.name(),
                     b.name(),
                     r.species.name(),
                     r.cut,
                     r.quantity.name(),
                     r.z.unwrap_or(f64::NAN),
-                    c.z_threshold
+                    r.critical.unwrap_or(f64::NAN)
                 ));
             }
             for k in KNOWN.iter().filter(|k| (k.0, k.1, k.2) == (scene, a, b)) {
@@ -118,5 +132,9 @@ fn stored_references_compared_pairwise() {
             }
         }
     }
+    assert!(
+        judged_anything,
+        "no pair of stored references could be judged: a comparison that judged nothing is not a pass"
+    );
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }

@@ -3,8 +3,8 @@
 use bilayer::scene::Scene;
 use bilayer::stats::histogram::PdfPoint;
 use bilayer::stats::{
-    write_outputs, Cut, ErrorBars, ErrorStatus, GroupSummary, SeedScatter, Species, Summary,
-    VelocityKind,
+    write_outputs, Cut, ErrorBars, ErrorSource, ErrorStatus, GroupSummary, Quoted, SeedScatter,
+    Species, Summary, VelocityKind,
 };
 use std::path::Path;
 
@@ -57,6 +57,21 @@ fn errors(errs: Option<(f64, f64)>) -> ErrorBars {
     }
 }
 
+/// The quote of a group with plateau errors `errs` (24 blocks: 23 degrees of freedom).
+fn quoted(errs: Option<(f64, f64)>) -> Quoted {
+    Quoted {
+        source: match errs {
+            Some(_) => ErrorSource::Blocking,
+            None => ErrorSource::None,
+        },
+        reason: "fixture".to_string(),
+        mean_v2_err: errs.map(|e| e.0),
+        flatness_err: errs.map(|e| e.1),
+        dof: errs.map(|_| 23.0),
+        ..Quoted::default()
+    }
+}
+
 /// One group: <v^2> (m^2/s^2), F, and errors (of <v^2>, of F) if known.
 fn group(
     kind: VelocityKind,
@@ -77,6 +92,7 @@ fn group(
         mean_v4: f * v2 * v2,
         flatness: f,
         errors: errors(errs),
+        quoted: quoted(errs),
         levels: Vec::new(),
         seeds: SeedScatter {
             mean_v2: None,
