@@ -10,6 +10,7 @@ mod reference;
 mod report;
 mod scene_files;
 mod stats;
+mod stats_coverage;
 mod support;
 mod tradeoff;
 mod yade;

@@ -20,7 +20,8 @@
 //!
 //! # Quoted error
 //! With at least [`MIN_RUNS`] independent runs the error of the ensemble value is the runs'
-//! scatter std / sqrt(K) with K - 1 degrees of freedom: it holds whatever the correlations
+//! scatter ([`runs_delta_errors`]: std / sqrt(K) for <v^2>, each run one block of the delta
+//! method for F) with K - 1 degrees of freedom: it holds whatever the correlations
 //! within a run, including a layer that settles into run-dependent structures. With fewer runs
 //! the plateau error is quoted with B - 1 degrees of freedom, unless the runs' own values
 //! contradict it: chi^2 = sum_k (x_k - xbar)^2 / err_k^2 over the runs (weighted mean xbar),
@@ -33,13 +34,19 @@ use super::blocking::LevelError;
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
-/// The quoted block length needs at least this many blocks, so err(4L) has at least 4.
-pub const MIN_BLOCKS: u64 = 16;
+/// The quoted block length needs at least this many blocks, so that err(4L) rests on 16 and
+/// the plateau test has the power to see a rise of ~20 % (a slow mode carrying a small part of
+/// the variance: with 16 blocks at L, err(4L) from 4 blocks is known only to 41 %, and the
+/// synthetic two-time-scale test quoted errors half the truth).
+pub const MIN_BLOCKS: u64 = 64;
 /// ... and at least this many tau_int(L): blocks ten correlation times long are independent
 /// to within a few percent of the variance (bias about tau_int / L).
 pub const BLOCK_OVER_TAU: f64 = 10.0;
-/// err(2L) and err(4L) must lie within this many of their own standard errors of err(L).
-pub const PLATEAU_SIGMAS: f64 = 2.0;
+/// err(2L) and err(4L) must not exceed err(L) by more than this many of their own standard
+/// errors. One sigma, one-sided: a true plateau passes each level about 84 % of the time
+/// (and is then accepted one level later), while a curve still rising by 1 sigma per
+/// doubling is refused.
+pub const PLATEAU_SIGMAS: f64 = 1.0;
 /// Independent runs from which the runs' scatter is the quoted error.
 pub const MIN_RUNS: usize = 4;
 /// p-value of the chi^2 consistency check below which blocking errors are contradicted.
@@ -57,8 +64,9 @@ pub struct Plateau {
     /// tau_int (frames) from the accepted level; otherwise a lower bound from the longest
     /// level with [`MIN_BLOCKS`] blocks.
     pub tau_frames: Option<f64>,
-    /// Frames the data would need for the test to have a chance (160 tau_int, at least twice
-    /// what there is when the curve is still rising); None once accepted.
+    /// Frames the data would need for the test to have a chance ([`MIN_BLOCKS`] blocks of
+    /// [`BLOCK_OVER_TAU`] tau_int, at least twice what there is when the curve is still
+    /// rising); None once accepted.
     pub frames_needed: Option<f64>,
 }
 
@@ -66,8 +74,10 @@ fn err_of_err(err: f64, blocks: u64) -> f64 {
     err / (2.0 * (blocks as f64 - 1.0)).sqrt()
 }
 
+/// err(L') does not rise above err(L) by more than [`PLATEAU_SIGMAS`] of its own
+/// uncertainty (a lower err(L') is noise, never evidence of correlations missed).
 fn agrees(base: f64, other: Option<f64>, blocks: u64) -> bool {
-    other.is_some_and(|e| (e - base).abs() <= PLATEAU_SIGMAS * err_of_err(e, blocks))
+    other.is_some_and(|e| e - base <= PLATEAU_SIGMAS * err_of_err(e, blocks))
 }
 
 /// tau_int(L) (frames) from the error at L and the naive error at L = 1, for <v^2> and F,
@@ -242,16 +252,39 @@ pub struct MergedMoments {
     pub flatness: f64,
 }
 
-/// Sample standard deviation / sqrt(K) of the finite values, None for fewer than two.
-pub fn standard_error(values: impl Iterator<Item = f64>) -> Option<f64> {
-    let xs: Vec<f64> = values.filter(|x| x.is_finite()).collect();
-    let k = xs.len() as f64;
-    if xs.len() < 2 {
+/// Errors of the merged <v^2> and F from the scatter of K runs, each run one block of the
+/// delta method (as in [`super::blocking`]): Var(R) = R^2 K/(K-1) sum_k u_k^2 with
+/// u_k = s2_k/S2 - n_k/N for <v^2> and u_k = s4_k/S4 + n_k/N - 2 s2_k/S2 for F, where n_k,
+/// s2_k = n_k <v^2>_k and s4_k = n_k F_k <v^2>_k^2 are run k's totals. For runs of equal
+/// length the <v^2> error is std / sqrt(K) of the runs' values; for F it linearises about the
+/// merged value, which a plain std of the runs' F (skewed for short runs) does not.
+/// None for fewer than two runs with samples.
+pub fn runs_delta_errors(runs: &[RunPoint]) -> Option<(f64, f64)> {
+    let totals: Vec<(f64, f64, f64)> = runs
+        .iter()
+        .filter(|r| r.samples > 0 && r.mean_v2.is_finite() && r.flatness.is_finite())
+        .map(|r| {
+            let n = r.samples as f64;
+            (n, n * r.mean_v2, n * r.flatness * r.mean_v2 * r.mean_v2)
+        })
+        .collect();
+    let k = totals.len() as f64;
+    if totals.len() < 2 {
         return None;
     }
-    let mean = xs.iter().sum::<f64>() / k;
-    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k - 1.0);
-    Some((var / k).sqrt())
+    let (n, s2, s4) = totals
+        .iter()
+        .fold((0.0, 0.0, 0.0), |a, t| (a.0 + t.0, a.1 + t.1, a.2 + t.2));
+    let (v2, f) = (s2 / n, s4 * n / (s2 * s2));
+    let sum_sq =
+        |u: &dyn Fn(&(f64, f64, f64)) -> f64| totals.iter().map(|t| u(t).powi(2)).sum::<f64>();
+    let u_v2 = sum_sq(&|t| t.1 / s2 - t.0 / n);
+    let u_f = sum_sq(&|t| t.2 / s4 + t.0 / n - 2.0 * t.1 / s2);
+    let bessel = k / (k - 1.0);
+    Some((
+        (v2 * v2 * bessel * u_v2).sqrt(),
+        (f * f * bessel * u_f).sqrt(),
+    ))
 }
 
 fn chi2(values: &[(f64, f64)]) -> f64 {
@@ -305,8 +338,7 @@ pub fn quote(plateau: &Plateau, runs: &[RunPoint], m: MergedMoments) -> Quoted {
         consistency: check,
         ..Quoted::default()
     };
-    let scatter_v2 = standard_error(runs.iter().map(|r| r.mean_v2));
-    let scatter_f = standard_error(runs.iter().map(|r| r.flatness));
+    let (scatter_v2, scatter_f) = runs_delta_errors(runs).unzip();
     let blocking = plateau.level.and_then(|l| {
         l.mean_v2_err
             .zip(l.flatness_err)

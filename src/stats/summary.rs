@@ -5,7 +5,7 @@ use super::group::GroupAccumulator;
 use super::groups::{Cut, Species, VelocityKind};
 use super::histogram::PdfPoint;
 use super::moments::Moments;
-use super::plateau::standard_error;
+use super::plateau::runs_delta_errors;
 use super::plateau::{plateau, quote, MergedMoments, Quoted, RunPoint};
 #[allow(unused_imports)] // named in doc links
 use super::plateau::{BLOCK_OVER_TAU, MIN_BLOCKS};
@@ -111,7 +111,8 @@ pub struct ErrorBars {
     pub flatness_err: Option<f64>,
 }
 
-/// The per-run values and their standard error std / sqrt(K), a check on the blocking errors.
+/// The per-run values and the errors of the merged values from their scatter
+/// ([`super::plateau::runs_delta_errors`]: std / sqrt(K) for <v^2> with equal runs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SeedScatter {
     /// Standard error of <v^2> from the scatter of runs (m^2/s^2); needs two runs with samples.
@@ -282,9 +283,11 @@ fn seed_scatter(per_run: &[&RunRecord]) -> SeedScatter {
             flatness_err: r.errs.map(|e| e.1),
         })
         .collect();
+    let points: Vec<RunPoint> = values.iter().map(RunValues::point).collect();
+    let errors = runs_delta_errors(&points);
     SeedScatter {
-        mean_v2: standard_error(values.iter().map(|r| r.mean_v2)),
-        flatness: standard_error(values.iter().map(|r| r.flatness)),
+        mean_v2: errors.map(|e| e.0),
+        flatness: errors.map(|e| e.1),
         per_run: values,
     }
 }
