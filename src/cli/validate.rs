@@ -84,7 +84,12 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
         }
     }
     let mut unjudged = Vec::new();
-    if !args.impacts_only {
+    if !args.impacts_only && args.codes.len() < 2 {
+        unjudged.push(format!(
+            "scene statistics: {} code(s) requested, a comparison needs two (--codes a,b)",
+            args.codes.len()
+        ));
+    } else if !args.impacts_only {
         let (disagreements, not_judged) = scene_statistics(&args)?;
         failures.extend(disagreements);
         unjudged = not_judged;
@@ -135,7 +140,7 @@ fn advice(side: &str, g: &GroupEstimate, frame_interval: f64, args: &ValidateArg
         )
     });
     format!(
-        "{side}: {}; run --runs {} (independent runs){longer}",
+        "{side}: {}; run --runs {}{longer}",
         g.reason,
         MIN_RUNS.max(args.runs as usize)
     )
@@ -194,6 +199,7 @@ fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<(Vec<String>, Vec<Str
                                 why.push(advice(name.name(), &g, dt, args));
                             }
                         }
+                        why.dedup();
                         if why.is_empty() {
                             why.push(format!(
                                 "combined error has {:.1} degrees of freedom (fewer than 3): run --runs {}",

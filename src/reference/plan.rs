@@ -1,15 +1,18 @@
 //! How long, and over how many runs, each stored reference is simulated.
 //!
-//! The budget is about 45 minutes of wall time on one core for all twelve references, at the
-//! measured costs on the development machine: native ~0.75 wall-s per simulated second (s46,
-//! ~1.8 for ph), LIGGGHTS ~4, YADE ~40 (s46) to ~100 (ph). The blocking error needs 16 blocks
-//! of 10 tau_int, and tau_int is about 40 camera frames (0.04 s) for the tracer on s46, so a
-//! reliable error bar needs some 9 s of recorded time in total. Native and LIGGGHTS get 24 s.
-//! YADE gets a few seconds (the machine was shared by four developers while the references
-//! were made, a quarter of a core each): its groups report "no error bar", which every
-//! comparison with them then says, until someone regenerates them longer
-//! (`bilayer reference regenerate --code yade --duration 10`, about 8 minutes per scene on
-//! a free core).
+//! Every reference is an ensemble of [`REFERENCE_RUNS`] = 8 independent runs: its error bars are
+//! then the runs' scatter with 7 degrees of freedom (`crate::stats::plateau`), which holds
+//! whatever the correlation times (s52's and ph's lower layers settle into run-dependent
+//! structures that a blocking curve of one or two runs does not resolve). Measured costs on the
+//! development machine, wall seconds per simulated second on one free core: native ~0.75 (s46,
+//! ~1.8 for ph), LIGGGHTS ~4, YADE ~18 (s46) to ~100 (ph); each run adds the scene's settle and
+//! transient time (3 s for s46/s52, 1.5 s for ph/fz). So native 8 x 12 s costs ~2-5 min per
+//! scene, LIGGGHTS 8 x 12 s ~8 min, YADE 8 x 6 s ~22 min (s46) to ~100 min (ph).
+//!
+//! The committed LIGGGHTS and YADE references were made before this plan (2 x 12 s, 1 x 24 s,
+//! 1 x 1-2 s): `cargo test` re-quotes them by today's rules and reports which of their groups
+//! it cannot judge; `bilayer reference regenerate --code liggghts` / `--code yade` with these
+//! plans replaces them.
 
 use crate::ensemble::Code;
 
@@ -25,32 +28,16 @@ pub struct Plan {
     pub runs: u64,
 }
 
-/// The plan used for the committed reference of `scene` (a preset name) with `code`.
-pub fn default_plan(scene: &str, code: Code) -> Plan {
-    match (code, scene) {
-        // One run, twice as long: when these were stored, runs of a hexagonal preset started
-        // identically (fixed since: runs >= 1 start the tracer at a random point), so a second
-        // run would have duplicated the first. The next regeneration may use 2 x 12 s.
-        (Code::Native | Code::Liggghts, "ph" | "fz") => Plan {
-            sample_s: 24.0,
-            runs: 1,
+/// Independent runs of every reference.
+pub const REFERENCE_RUNS: u64 = 8;
+
+/// The plan for the reference of `scene` (a preset name) with `code`.
+pub fn default_plan(_scene: &str, code: Code) -> Plan {
+    Plan {
+        sample_s: match code {
+            Code::Native | Code::Liggghts => 12.0,
+            Code::Yade => 6.0,
         },
-        (Code::Native | Code::Liggghts, _) => Plan {
-            sample_s: 12.0,
-            runs: 2,
-        },
-        // YADE costs ~18 wall s per simulated s on s46 (one free core): 2 x 12 s take ~9 min.
-        (Code::Yade, "s46" | "s52") => Plan {
-            sample_s: 12.0,
-            runs: 2,
-        },
-        (Code::Yade, "ph") => Plan {
-            sample_s: 1.0,
-            runs: 1,
-        },
-        (Code::Yade, _) => Plan {
-            sample_s: 2.0,
-            runs: 1,
-        },
+        runs: REFERENCE_RUNS,
     }
 }

@@ -378,7 +378,8 @@ pub fn quote(plateau: &Plateau, runs: &[RunPoint], m: MergedMoments) -> Quoted {
             .unwrap_or_default();
         q.frames_needed = plateau.frames_needed;
         q.reason = format!(
-            "{} run(s) and {status}: run at least {MIN_RUNS} runs, or longer runs{}",
+            "{with_samples} of {} run(s) with samples, blocking {status}: needs {MIN_RUNS} runs \
+             with samples, or longer runs{}",
             runs.len(),
             plateau
                 .frames_needed

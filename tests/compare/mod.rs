@@ -4,3 +4,4 @@
 mod ladder;
 mod synthetic;
 mod trajectories;
+mod validate_exit;
