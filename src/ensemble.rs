@@ -231,3 +231,21 @@ impl FrameSink for SinkRef<'_> {
         self.0.frame(header, frame);
     }
 }
+
+/// Runs the independent runs `runs` (seed streams) of `scene` with `code` in parallel and
+/// returns their recorders and records in run order, unmerged: `bilayer run --target-error`
+/// adds batches of runs to an ensemble until its errors are small enough.
+pub fn run_batch(
+    scene: &Scene,
+    code: Code,
+    runs: std::ops::Range<u64>,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<(Recorder, RunRecord)>, EnsembleError> {
+    runs.into_par_iter()
+        .map(|k| {
+            let mut recorder = Recorder::new(scene);
+            let record = run_one(scene, code, k, &mut recorder, progress)?;
+            Ok((recorder, record))
+        })
+        .collect()
+}

@@ -626,9 +626,14 @@ fn merged_and_per_run_statistics_of_a_real_short_ensemble_agree() {
     scene.time.settle = 0.2;
     scene.time.transient = 0.05;
     scene.time.sample = 1.0;
-    let e = bilayer::ensemble::run(&scene, bilayer::ensemble::Code::Native, 4, &|_| {}, None)
-        .unwrap();
-    for g in e.summary.groups.iter().filter(|g| g.kind == VelocityKind::Camera) {
+    let e =
+        bilayer::ensemble::run(&scene, bilayer::ensemble::Code::Native, 4, &|_| {}, None).unwrap();
+    for g in e
+        .summary
+        .groups
+        .iter()
+        .filter(|g| g.kind == VelocityKind::Camera)
+    {
         let runs = &g.seeds.per_run;
         assert_eq!(runs.len(), 4);
         let samples: u64 = runs.iter().map(|r| r.samples).sum();
@@ -641,16 +646,29 @@ fn merged_and_per_run_statistics_of_a_real_short_ensemble_agree() {
             / samples as f64;
         assert!((weighted / g.mean_v2 - 1.0).abs() < 1e-12);
         if with.len() == 4 {
-            assert_eq!(g.quoted.source, bilayer::stats::ErrorSource::Runs, "{:?}", g.quoted);
+            assert_eq!(
+                g.quoted.source,
+                bilayer::stats::ErrorSource::Runs,
+                "{:?}",
+                g.quoted
+            );
             assert_eq!(g.quoted.dof, Some(3.0));
             assert_eq!(g.quoted.mean_v2_err, g.seeds.mean_v2);
             if g.species == Species::Lower && g.cut == Cut::All {
                 let m = with.iter().map(|r| r.mean_v2).sum::<f64>() / 4.0;
                 let sd = (with.iter().map(|r| (r.mean_v2 - m).powi(2)).sum::<f64>() / 3.0).sqrt();
                 let err = g.quoted.mean_v2_err.unwrap();
-                assert!((err / (sd / 2.0) - 1.0).abs() < 1e-9, "{err} vs {}", sd / 2.0);
+                assert!(
+                    (err / (sd / 2.0) - 1.0).abs() < 1e-9,
+                    "{err} vs {}",
+                    sd / 2.0
+                );
             }
-            assert!(g.quoted.reason.contains("4 independent runs"), "{}", g.quoted.reason);
+            assert!(
+                g.quoted.reason.contains("4 independent runs"),
+                "{}",
+                g.quoted.reason
+            );
             assert!(g.quoted.n_eff.unwrap() > 0.0);
         } else {
             assert_ne!(g.quoted.source, bilayer::stats::ErrorSource::Runs);

@@ -3,6 +3,7 @@
 use bilayer::ensemble::{self, Code, Ensemble};
 use bilayer::output::{write_atomic, write_json, TrajectoryCsv};
 use bilayer::scene::Scene;
+use bilayer::stats::{Cut, Recorder, Species, Summary, VelocityKind};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::path::Path;
@@ -31,6 +32,135 @@ pub struct RunArgs {
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Add independent runs (a batch of one per worker thread at a time) until every target
+    /// is met: a number is the standard error of the tracer's full-cell F; or a list such as
+    /// `tracer.F=0.03,lower.v2=1%` (species tracer|lower, quantity F|v2, full cell; a value
+    /// with % is relative to the value itself). --runs is ignored.
+    #[arg(long, value_parser = parse_targets)]
+    pub target_error: Option<Targets>,
+    /// With --target-error: stop adding runs once this much wall time (s) has passed.
+    #[arg(long, default_value_t = 3600.0)]
+    pub max_duration: f64,
+}
+
+/// The targets of `--target-error`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Targets(pub Vec<Target>);
+
+/// One error target of `--target-error`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target {
+    /// Which particles (full cell).
+    pub species: Species,
+    /// Flatness (true) or <v^2> (false).
+    pub flatness: bool,
+    /// The largest acceptable standard error: absolute (F dimensionless, <v^2> in m^2/s^2)
+    /// or, if `relative`, a fraction of the value.
+    pub value: f64,
+    /// Whether `value` is a fraction of the measured value.
+    pub relative: bool,
+}
+
+impl Target {
+    fn label(&self) -> String {
+        let q = if self.flatness { "F" } else { "v2" };
+        let v = if self.relative {
+            format!("{}%", 100.0 * self.value)
+        } else {
+            self.value.to_string()
+        };
+        format!("{}.{q}={v}", self.species.name())
+    }
+
+    /// The group's current quoted error and whether it meets the target.
+    fn status(&self, summary: &Summary) -> (Option<f64>, bool) {
+        let Some(g) = summary.group(VelocityKind::Camera, self.species, Cut::All) else {
+            return (None, false);
+        };
+        let (value, err) = if self.flatness {
+            (g.flatness, g.quoted.flatness_err)
+        } else {
+            (g.mean_v2, g.quoted.mean_v2_err)
+        };
+        let limit = if self.relative {
+            self.value * value.abs()
+        } else {
+            self.value
+        };
+        (err, err.is_some_and(|e| e <= limit))
+    }
+}
+
+/// Parses `0.03` or `tracer.F=0.03,lower.v2=1%`.
+fn parse_targets(text: &str) -> Result<Targets, String> {
+    parse_target_list(text).map(Targets)
+}
+
+fn parse_target_list(text: &str) -> Result<Vec<Target>, String> {
+    let number = |v: &str| -> Result<(f64, bool), String> {
+        let (digits, relative) = match v.strip_suffix('%') {
+            Some(d) => (d, true),
+            None => (v, false),
+        };
+        let x: f64 = digits
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{v}` is not a number"))?;
+        if !(x > 0.0 && x.is_finite()) {
+            return Err(format!("target `{v}` must be positive"));
+        }
+        Ok((if relative { x / 100.0 } else { x }, relative))
+    };
+    if !text.contains('=') {
+        let (value, relative) = number(text)?;
+        return Ok(vec![Target {
+            species: Species::Tracer,
+            flatness: true,
+            value,
+            relative,
+        }]);
+    }
+    text.split(',')
+        .map(|item| {
+            let (key, v) = item
+                .split_once('=')
+                .ok_or_else(|| format!("`{item}`: expected species.quantity=value"))?;
+            let (species, quantity) = key
+                .trim()
+                .split_once('.')
+                .ok_or_else(|| format!("`{key}`: expected species.quantity"))?;
+            let species = match species {
+                "tracer" => Species::Tracer,
+                "lower" => Species::Lower,
+                other => return Err(format!("unknown species `{other}` (tracer, lower)")),
+            };
+            let flatness = match quantity {
+                "F" => true,
+                "v2" => false,
+                other => return Err(format!("unknown quantity `{other}` (F, v2)")),
+            };
+            let (value, relative) = number(v)?;
+            Ok(Target {
+                species,
+                flatness,
+                value,
+                relative,
+            })
+        })
+        .collect()
+}
+
+/// How a `--target-error` run ended, for `run.json`.
+#[derive(Debug, Clone, Serialize)]
+struct TargetOutcome {
+    /// "targets met" or "max duration reached".
+    stopped: &'static str,
+    /// Per target: its text, the final quoted error and whether it was met.
+    targets: Vec<(String, Option<f64>, bool)>,
+    /// Runs made.
+    runs: usize,
+    /// The wall-time limit (s).
+    max_duration_s: f64,
 }
 
 /// What `run.json` records next to the statistics.
@@ -47,6 +177,8 @@ struct Provenance<'a> {
     transient_s: f64,
     sample_s: f64,
     wall_seconds: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    target_error: Option<TargetOutcome>,
 }
 
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
@@ -77,11 +209,20 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         args.runs
     );
     let start = std::time::Instant::now();
-    let ensemble = run_with_progress(&scene, &args, &out)?;
+    let (ensemble, outcome) = match &args.target_error {
+        Some(targets) => {
+            let (e, o) = run_to_target(&scene, &args, &targets.0)?;
+            (e, Some(o))
+        }
+        None => (run_with_progress(&scene, &args, &out)?, None),
+    };
     let wall = start.elapsed().as_secs_f64();
     print!("{}", bilayer::stats::table(&ensemble.summary));
+    if let Some(o) = &outcome {
+        eprintln!("{} after {} runs and {wall:.0} s", o.stopped, o.runs);
+    }
     warn_of_large_overlaps(&ensemble);
-    write_results(&scene, &ensemble, &out, wall)?;
+    write_results(&scene, &ensemble, &out, wall, outcome)?;
     eprintln!(
         "wrote summary.json, stats.csv, pdf.csv, run.json, scene.toml in {}",
         out.display()
@@ -139,7 +280,123 @@ fn run_with_progress(scene: &Scene, args: &RunArgs, out: &Path) -> anyhow::Resul
     Ok(result?)
 }
 
-fn write_results(scene: &Scene, ensemble: &Ensemble, out: &Path, wall: f64) -> anyhow::Result<()> {
+/// Batches of one run per worker thread, merged as they finish, until every target is met or
+/// `--max-duration` has passed; the bar shows each target's current error and an ETA from
+/// err ~ 1 / sqrt(runs).
+fn run_to_target(
+    scene: &Scene,
+    args: &RunArgs,
+    targets: &[Target],
+) -> anyhow::Result<(Ensemble, TargetOutcome)> {
+    anyhow::ensure!(
+        !args.trajectory,
+        "--trajectory is not available with --target-error"
+    );
+    let batch = rayon::current_num_threads().max(1) as u64;
+    let bar = ProgressBar::new_spinner();
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {msg} | elapsed {elapsed}").expect("template"),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(500));
+    let started = std::time::Instant::now();
+    let mut merged: Option<Recorder> = None;
+    let mut records = Vec::new();
+    let mut next = 0u64;
+    let (summary, stopped) = loop {
+        bar.set_message(format!(
+            "runs {next}..{}: simulating{}",
+            next + batch,
+            merged.as_ref().map_or(String::new(), |m| target_message(
+                targets,
+                &m.finish(),
+                next,
+                started
+            ))
+        ));
+        for (recorder, record) in
+            ensemble::run_batch(scene, args.code, next..next + batch, &|_| {})?
+        {
+            match &mut merged {
+                Some(m) => m.merge(&recorder),
+                None => merged = Some(recorder),
+            }
+            records.push(record);
+        }
+        next += batch;
+        let summary = merged.as_ref().expect("a batch ran").finish();
+        if targets.iter().all(|t| t.status(&summary).1) {
+            break (summary, "targets met");
+        }
+        if started.elapsed().as_secs_f64() >= args.max_duration {
+            break (summary, "max duration reached");
+        }
+    };
+    bar.finish_and_clear();
+    let outcome = TargetOutcome {
+        stopped,
+        targets: targets
+            .iter()
+            .map(|t| {
+                let (err, met) = t.status(&summary);
+                (t.label(), err, met)
+            })
+            .collect(),
+        runs: records.len(),
+        max_duration_s: args.max_duration,
+    };
+    let ensemble = Ensemble {
+        code: args.code,
+        summary,
+        runs: records,
+    };
+    Ok((ensemble, outcome))
+}
+
+/// "; tracer.F=0.03: err 0.041 | ETA 3m" for the bar.
+fn target_message(
+    targets: &[Target],
+    summary: &Summary,
+    runs: u64,
+    started: std::time::Instant,
+) -> String {
+    let mut worst_ratio: f64 = 0.0;
+    let parts: Vec<String> = targets
+        .iter()
+        .map(|t| {
+            let (err, met) = t.status(summary);
+            let limit = match (
+                t.relative,
+                summary.group(VelocityKind::Camera, t.species, Cut::All),
+            ) {
+                (true, Some(g)) => t.value * if t.flatness { g.flatness } else { g.mean_v2 }.abs(),
+                _ => t.value,
+            };
+            if let Some(e) = err.filter(|_| !met) {
+                worst_ratio = worst_ratio.max((e / limit).powi(2));
+            }
+            format!(
+                "{}: err {}",
+                t.label(),
+                err.map_or("none yet".to_string(), |e| format!("{e:.3e}"))
+            )
+        })
+        .collect();
+    let elapsed = started.elapsed().as_secs_f64();
+    let eta = if worst_ratio > 1.0 {
+        format!("ETA {:.0} s", elapsed * (worst_ratio - 1.0))
+    } else {
+        "ETA unknown".to_string()
+    };
+    format!(" after {runs} runs; {} | {eta}", parts.join(", "))
+}
+
+fn write_results(
+    scene: &Scene,
+    ensemble: &Ensemble,
+    out: &Path,
+    wall: f64,
+    target_error: Option<TargetOutcome>,
+) -> anyhow::Result<()> {
     bilayer::stats::write_outputs(&ensemble.summary, out)?;
     write_atomic(&out.join("scene.toml"), scene.to_toml_string().as_bytes())?;
     write_json(
@@ -156,6 +413,7 @@ fn write_results(scene: &Scene, ensemble: &Ensemble, out: &Path, wall: f64) -> a
             transient_s: scene.time.transient,
             sample_s: scene.time.sample,
             wall_seconds: wall,
+            target_error,
         },
     )
 }
