@@ -34,7 +34,28 @@ const KNOWN: &[Known] = &[];
 /// printed) rather than passed. An entry whose full cell becomes judged fails, so the list is
 /// kept true; every other comparison must judge its full-cell groups, and every judged row
 /// must agree.
-const NOT_JUDGED: &[(&str, Code, &str)] = &[];
+const NOT_JUDGED: &[(&str, Code, &str)] = &[
+    (
+        "s46",
+        Code::Liggghts,
+        "2 x 12 s reference: full-cell blocking curves have no plateau at 64 blocks; regenerate with 8 runs (`reference regenerate --scene s46 --code liggghts --runs 8 --duration 12`)",
+    ),
+    (
+        "s46",
+        Code::Yade,
+        "2 x 12 s reference: the tracer's full-cell blocking curve has no plateau; regenerate with 8 runs (`--code yade --runs 8 --duration 6`, ~22 min on a free core)",
+    ),
+    (
+        "ph",
+        Code::Liggghts,
+        "1 x 24 s reference: the tracer's blocking curve has no plateau (tau_int of hundreds of frames); regenerate with 8 runs",
+    ),
+    (
+        "ph",
+        Code::Yade,
+        "1 x 1 s reference: no plateau anywhere; regenerate with 8 runs (`--code yade --runs 8 --duration 6`, ~100 min on a free core)",
+    ),
+];
 
 fn native_against_stored(scene_name: &str) {
     let (sample_s, runs) = (NATIVE_SAMPLE_S, NATIVE_RUNS);

@@ -24,40 +24,14 @@ type Known = (
 /// the native engine to the elastic-part Coulomb test, s46 and s52 native-vs-LIGGGHTS lower-layer
 /// rows disagreed at |z| ~ 4; with the shared law they agree, |z| < 1.3.)
 ///
-/// Under the plateau and chi^2 rules (`bilayer::stats::plateau`) the s52 native-vs-YADE
-/// lower-layer <v^2> rows of the full cell and the 0.864 cut listed here before (z = 9.3 and
-/// 7.1 with the errors of that time) are not judged: the two runs of a 2 x 12 s reference
-/// scatter beyond their blocking errors there, so no error is quoted. They need references of
-/// at least 8 runs (see the closing note of issue 10).
-const KNOWN: &[Known] = &[
-    // s52 lower-layer <v^2> in the 0.773 cut, native vs YADE (both 2 x 12 s): z = 5.61
-    // (critical 3.66); was 7.20 with the older errors. LIGGGHTS agrees with both. YADE's
-    // faceted side wall (double contacts at its corners) is the candidate model difference;
-    // the runs' scatter of 8-run references would settle whether the blocking errors hold.
-    (
-        "s52",
-        Code::Native,
-        Code::Yade,
-        Species::Lower,
-        Some(0.773),
-        Quantity::MeanV2,
-        5.61,
-    ),
-    // s46 tracer <v^2>: native 1.95e-3 +- 8.6e-5 vs YADE 1.54e-3 +- 6.7e-5 m^2/s^2 in the
-    // 0.773 cut (z = 3.78, critical 3.60 at 164 dof); every cut has native 16-29 % higher
-    // (z 1.2-3.5), the full cell +23 % at z = 3.52. Both are 2 x 12 s references with blocking
-    // errors (the runs' chi^2 has 1 dof): regenerating both with 8 runs would give the scatter
-    // error and decide whether the tracer runs hotter in the native engine than in YADE.
-    (
-        "s46",
-        Code::Native,
-        Code::Yade,
-        Species::Tracer,
-        Some(0.773),
-        Quantity::MeanV2,
-        3.78,
-    ),
-];
+/// Under the plateau rules (`bilayer::stats::plateau`: 64 blocks whose error the 2L and 4L
+/// levels confirm) the 2 x 12 s and 1 x 24 s references quote errors for only a few groups,
+/// and every pair listed here before is now not judged: s52 native-vs-YADE lower-layer <v^2>
+/// (z = 9.3, 7.2, 7.1 with the errors of that time; 5.6 for the 0.773 cut with 16-block
+/// plateaus) and s46 native-vs-YADE tracer <v^2> in the 0.773 cut (z = 3.8 with 16-block
+/// plateaus; native 16-29 % above YADE in every cut). Deciding them needs references of at
+/// least 8 runs on both sides (see `bilayer::reference::default_plan`).
+const KNOWN: &[Known] = &[];
 
 #[test]
 fn stored_references_compared_pairwise() {
