@@ -61,31 +61,23 @@ fn short_s46_summary_is_stable() {
 /// two trajectories diverge, so only statistics can agree).
 #[test]
 fn lab_and_plate_frames_give_the_same_horizontal_statistics() {
-    let lab = short("s46", 0.5, 5.0);
+    let lab = short("s46", 0.5, 2.5);
     let mut plate = lab.clone();
     plate.drive.frame = DriveFrame::Plate;
+    // Four runs a side: the runs' scatter is the error (3 dof), judged by the one comparison.
     let run = |s: &Scene| {
-        ensemble::run(s, Code::Native, 2, &|_| {}, None)
+        ensemble::run(s, Code::Native, 4, &|_| {}, None)
             .unwrap()
             .summary
     };
     let (a, b) = (run(&lab), run(&plate));
-    use bilayer::stats::{Cut, Species, VelocityKind};
+    use bilayer::compare::{camera_estimates, compare, comparison_table, Quantity, Verdict};
+    use bilayer::stats::Species;
+    let c = compare("lab", &camera_estimates(&a), "plate", &camera_estimates(&b));
+    let table = comparison_table(&c);
+    assert_eq!(c.disagreements().count(), 0, "{table}");
     for species in [Species::Lower, Species::Tracer] {
-        let ga = a.group(VelocityKind::Camera, species, Cut::All).unwrap();
-        let gb = b.group(VelocityKind::Camera, species, Cut::All).unwrap();
-        let err = |g: &bilayer::stats::GroupSummary| {
-            g.errors
-                .mean_v2_err
-                .unwrap_or_else(|| panic!("{species:?}: no error bar: {:?}", g.errors))
-        };
-        let (ea, eb) = (err(ga), err(gb));
-        let z = (ga.mean_v2 - gb.mean_v2) / (ea * ea + eb * eb).sqrt();
-        assert!(
-            z.abs() < 4.0,
-            "{species:?} <v^2>: lab {:.4e} +- {ea:.1e}, plate {:.4e} +- {eb:.1e} (z = {z:.2})",
-            ga.mean_v2,
-            gb.mean_v2
-        );
+        let row = c.row(species, None, Quantity::MeanV2).unwrap();
+        assert_eq!(row.verdict, Verdict::Agree, "{table}");
     }
 }

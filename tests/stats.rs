@@ -201,7 +201,7 @@ fn ar1_error_bars_match_the_scatter_over_seeds() {
     const SEEDS: usize = 64;
     let (phi, sigma) = (0.9, 0.1);
     let runs: Vec<Recorder> = (0..SEEDS as u64)
-        .map(|seed| ar1_run(100 + seed, phi, sigma, 4, 8192))
+        .map(|seed| ar1_run(100 + seed, phi, sigma, 4, 32768))
         .collect();
     let mut flatness = Coverage {
         truth: 3.0,
@@ -215,10 +215,18 @@ fn ar1_error_bars_match_the_scatter_over_seeds() {
         errors: vec![],
         naive_errors: vec![],
     };
+    // The one-sided 1-sigma plateau test refuses a true plateau now and then (each level
+    // passes ~84 % of the time): such a seed says so and is left out; at most one in ten may.
+    let mut refused = 0;
     for run in &runs {
         let summary = run.finish();
         let g = group(&summary, VelocityKind::Instantaneous, Species::Lower);
-        assert_eq!(g.errors.status, ErrorStatus::Reliable, "{:?}", g.errors);
+        if g.errors.status != ErrorStatus::Reliable {
+            assert_eq!(g.errors.status, ErrorStatus::NoPlateau, "{:?}", g.errors);
+            assert!(g.errors.mean_v2_err.is_none());
+            refused += 1;
+            continue;
+        }
         flatness.values.push(g.flatness);
         flatness.errors.push(g.errors.flatness_err.unwrap());
         flatness
@@ -228,6 +236,10 @@ fn ar1_error_bars_match_the_scatter_over_seeds() {
         mean_v2.errors.push(g.errors.mean_v2_err.unwrap());
         mean_v2.naive_errors.push(g.levels[0].mean_v2_err.unwrap());
     }
+    assert!(
+        refused <= SEEDS / 10,
+        "{refused} of {SEEDS} seeds found no plateau"
+    );
     // With K = 64 seeds the scatter variance is known to sqrt(2 / 63) = 18 %, and the fraction
     // inside +-1 error to sqrt(0.68 * 0.32 / 64) = 0.058: the bounds are three of each.
     for (name, c) in [("F", &flatness), ("<v^2>", &mean_v2)] {

@@ -157,9 +157,10 @@ fn assert_covers(name: &str, c: &Coverage, slack: f64) {
     }
 }
 
-/// Single runs long enough for a plateau, tau_int of x from 1 to 2000 frames: 400 replicas
-/// per tau give the coverage to +-2.3 %; the bound is +-7 % (3 sigma) per tau and quantity,
-/// +-4 % pooled over all of them.
+/// Single runs long enough for a plateau (at tau = 2000 frames, 2^20 frames are 64 blocks of
+/// 8 tau_int(v^2): the plateau is found in ~80 % of replicas, the rest say so), tau_int of x
+/// from 1 to 2000 frames: 400 replicas per tau give the coverage to +-2.3 %; the bound is
+/// +-7 % (at least 3 sigma) per tau and quantity, +-4 % pooled over all of them.
 #[test]
 fn plateau_errors_of_single_ar1_runs_cover_the_truth_68_percent_for_tau_1_to_2000() {
     let cases: [(f64, usize, u64); 4] = [
@@ -176,7 +177,7 @@ fn plateau_errors_of_single_ar1_runs_cover_the_truth_68_percent_for_tau_1_to_200
             c.quoted, c.v2, c.f
         );
         assert!(
-            c.quoted > 0.8,
+            c.quoted > 0.7,
             "tau {tau}: a plateau in only {:.2}",
             c.quoted
         );
