@@ -158,7 +158,7 @@ fn assert_covers(name: &str, c: &Coverage, slack: f64) {
 }
 
 /// Single runs long enough for a plateau (at tau = 2000 frames, 2^20 frames are 64 blocks of
-/// 8 tau_int(v^2): the plateau is found in ~80 % of replicas, the rest say so), tau_int of x
+/// 16 tau_int(v^2): the plateau is found in ~80 % of replicas, the rest say so), tau_int of x
 /// from 1 to 2000 frames: 400 replicas per tau give the coverage to +-2.3 %; the bound is
 /// +-7 % (at least 3 sigma) per tau and quantity, +-4 % pooled over all of them.
 #[test]
