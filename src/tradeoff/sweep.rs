@@ -51,7 +51,7 @@ impl Default for SweepConfig {
             cost_seconds: 0.1,
             ensemble_settle: 0.2,
             ensemble_sample: 0.5,
-            ensemble_runs: 2,
+            ensemble_runs: crate::stats::MIN_RUNS as u64,
             external: vec![Code::Liggghts, Code::Yade],
             external_cost_seconds: 0.05,
         }
@@ -92,8 +92,8 @@ pub struct TradeoffPoint {
     pub cost: Option<f64>,
     /// Tracer flatness F = <v^4>/<v^2>^2 of camera velocities in the short ensemble.
     pub tracer_f: Option<f64>,
-    /// Its standard error: from blocking when the run is long enough to quote it, else from
-    /// the scatter of the ensemble's runs (std / sqrt(K)); all `_err` columns alike.
+    /// Its standard error, the ensemble's quoted error (`crate::stats::plateau`: the scatter
+    /// of its K >= 4 runs, else a blocking plateau, else none); all `_err` columns alike.
     pub tracer_f_err: Option<f64>,
     /// Tracer <v^2> of camera velocities (m^2/s^2).
     pub tracer_v2: Option<f64>,
