@@ -13,7 +13,7 @@ use std::path::Path;
 /// Header of `stats.csv`.
 pub const STATS_HEADER: &str = "kind,species,cut_r_over_R,samples,non_finite,mean_v,mean_v2,\
 mean_v2_err,mean_v4,flatness,flatness_err,error_source,error_dof,n_eff,flatness_bias,\
-flatness_bias_flagged,error_status,tau_int_s,block_frames,block_s,blocks,block_mean_v2_err,\
+flatness_bias_flagged,runs_chi2_p_mean_v2,runs_chi2_p_flatness,error_status,tau_int_s,block_frames,block_s,blocks,block_mean_v2_err,\
 block_flatness_err,runs,seed_scatter_mean_v2,seed_scatter_flatness";
 
 /// Header of `pdf.csv`.
@@ -77,6 +77,8 @@ pub fn stats_csv(summary: &Summary) -> String {
             opt(g.quoted.n_eff),
             opt(g.quoted.flatness_bias),
             g.quoted.bias_flagged.to_string(),
+            opt(g.quoted.consistency.map(|c| c.p_mean_v2)),
+            opt(g.quoted.consistency.map(|c| c.p_flatness)),
             status_name(g),
             opt(e.tau_int_s),
             opt_count(e.block_frames),
@@ -159,6 +161,13 @@ pub fn table(summary: &Summary) -> String {
         let label = format!("{} {} {cut}", g.kind.name(), g.species.name());
         if q.source == super::ErrorSource::None && g.samples > 0 {
             notes.push(format!("{label}: no error: {}", q.reason));
+        }
+        if let Some(c) = q.consistency.filter(|c| !c.consistent()) {
+            notes.push(format!(
+                "{label}: the {} runs scatter beyond their own blocking errors (chi^2 p = {:.1e} for \
+                 <v^2>, {:.1e} for F): one run's blocking error would be too small",
+                c.runs, c.p_mean_v2, c.p_flatness
+            ));
         }
         if q.bias_flagged {
             notes.push(format!(
