@@ -23,6 +23,10 @@ fn main() {
             std::process::exit(EXIT_STDOUT_CLOSED);
         }
         let _ = writeln!(std::io::stderr(), "error: {error:#}");
-        std::process::exit(1);
+        let status = match error.downcast_ref::<cli::CouldNotJudge>() {
+            Some(_) => cli::NOT_JUDGED_EXIT,
+            None => 1,
+        };
+        std::process::exit(status);
     }
 }

@@ -148,12 +148,12 @@ fn ar1_velocities_give_the_known_correlation_time() {
     let phi: f64 = 0.9;
     let frames = 200_000;
     let summary = ar1_run(3, phi, 0.1, 5, frames).finish();
-    // tau_int of the mean-v series is (1 + phi) / (2 (1 - phi)) = 9.5 frames (that of v^2,
-    // (1 + phi^2) / (2 (1 - phi^2)) = 4.76, is smaller). Stopping at the first negative rho
-    // drops the tail phi^W / (1 - phi), about 0.4 frames (4 %) for W ~ 30 lags, and Sokal's
-    // statistical error tau sqrt(2 (2W + 1) / N) is about 2.5 %: 12 % is the bias plus three
-    // statistical errors.
-    let expected = (1.0 + phi) / (2.0 * (1.0 - phi));
+    // The errors are of <v^2> and F, so tau_int is read off their blocking curve: v^2 of a
+    // Gaussian AR(1) is correlated as phi^(2l), tau_int = (1 + phi^2) / (2 (1 - phi^2)) = 4.76
+    // frames (that of v itself, 9.5, does not enter). tau = (err(L)/err(1))^2 / 2 at the
+    // plateau, with err(L) known to 1/sqrt(2 (B - 1)) ~ 1.3 % at B ~ 3000 blocks (2.5 % in tau),
+    // and F's own tau (the larger is quoted) a little above: 12 %.
+    let expected = (1.0 + phi * phi) / (2.0 * (1.0 - phi * phi));
     for kind in VelocityKind::ALL {
         let e = &group(&summary, kind, Species::Lower).errors;
         let tau = e.tau_int_frames.unwrap();
@@ -201,7 +201,7 @@ fn ar1_error_bars_match_the_scatter_over_seeds() {
     const SEEDS: usize = 64;
     let (phi, sigma) = (0.9, 0.1);
     let runs: Vec<Recorder> = (0..SEEDS as u64)
-        .map(|seed| ar1_run(100 + seed, phi, sigma, 4, 8192))
+        .map(|seed| ar1_run(100 + seed, phi, sigma, 4, 32768))
         .collect();
     let mut flatness = Coverage {
         truth: 3.0,
@@ -215,10 +215,18 @@ fn ar1_error_bars_match_the_scatter_over_seeds() {
         errors: vec![],
         naive_errors: vec![],
     };
+    // The one-sided 1-sigma plateau test refuses a true plateau now and then (each level
+    // passes ~84 % of the time): such a seed says so and is left out; at most one in ten may.
+    let mut refused = 0;
     for run in &runs {
         let summary = run.finish();
         let g = group(&summary, VelocityKind::Instantaneous, Species::Lower);
-        assert_eq!(g.errors.status, ErrorStatus::Reliable, "{:?}", g.errors);
+        if g.errors.status != ErrorStatus::Reliable {
+            assert_eq!(g.errors.status, ErrorStatus::NoPlateau, "{:?}", g.errors);
+            assert!(g.errors.mean_v2_err.is_none());
+            refused += 1;
+            continue;
+        }
         flatness.values.push(g.flatness);
         flatness.errors.push(g.errors.flatness_err.unwrap());
         flatness
@@ -228,6 +236,10 @@ fn ar1_error_bars_match_the_scatter_over_seeds() {
         mean_v2.errors.push(g.errors.mean_v2_err.unwrap());
         mean_v2.naive_errors.push(g.levels[0].mean_v2_err.unwrap());
     }
+    assert!(
+        refused <= SEEDS / 10,
+        "{refused} of {SEEDS} seeds found no plateau"
+    );
     // With K = 64 seeds the scatter variance is known to sqrt(2 / 63) = 18 %, and the fraction
     // inside +-1 error to sqrt(0.68 * 0.32 / 64) = 0.058: the bounds are three of each.
     for (name, c) in [("F", &flatness), ("<v^2>", &mean_v2)] {
@@ -256,6 +268,10 @@ fn ar1_error_bars_match_the_scatter_over_seeds() {
         "ensemble F error {blocking} vs seed scatter {seeds}"
     );
     assert_eq!(g.seeds.per_run.len(), SEEDS);
+    assert_eq!(g.quoted.source, bilayer::stats::ErrorSource::Runs);
+    assert_eq!(g.quoted.dof, Some((SEEDS - 1) as f64));
+    assert_eq!(g.quoted.flatness_err, g.seeds.flatness);
+    assert!(g.quoted.consistency.unwrap().consistent(), "{:?}", g.quoted);
 }
 
 /// A frame as (time in s, positions in m, velocities in m/s).
@@ -433,12 +449,19 @@ fn compensated_sum_keeps_1e8_tiny_terms_next_to_a_large_one() {
 #[test]
 fn a_short_run_says_its_error_is_unknown_rather_than_quoting_one() {
     let summary = ar1_run(9, 0.9, 0.1, 3, 1000).finish();
-    let e = group(&summary, VelocityKind::Instantaneous, Species::Lower).errors;
-    assert_eq!(e.status, ErrorStatus::TooFewBlocks, "{e:?}");
+    let g = group(&summary, VelocityKind::Instantaneous, Species::Lower);
+    let e = g.errors;
+    assert!(
+        matches!(e.status, ErrorStatus::TooFewBlocks | ErrorStatus::NoPlateau),
+        "{e:?}"
+    );
     assert_eq!(
         (e.flatness_err, e.mean_v2_err, e.blocks),
         (None, None, None)
     );
+    assert_eq!(g.quoted.source, bilayer::stats::ErrorSource::None);
+    assert_eq!((g.quoted.mean_v2_err, g.quoted.flatness_err), (None, None));
+    assert!(g.quoted.frames_needed.unwrap() > 1000.0, "{:?}", g.quoted);
 }
 
 #[test]
@@ -600,6 +623,67 @@ mod properties {
             let want = (ux * ux + uy * uy) / 2.0;
             prop_assert!((g.mean_v2 - want).abs() <= 1e-9 * want.max(1.0), "{} vs {}", g.mean_v2, want);
             prop_assert!((g.mean_v - (ux + uy) / 2.0).abs() < 1e-9);
+        }
+    }
+}
+
+/// A real short native ensemble (s46, 4 runs of 1 s): the merged group is consistent with its
+/// runs (samples add, <v^2> is their sample-weighted mean), its quoted error is the runs'
+/// scatter with 3 degrees of freedom (std / sqrt 4 for the lower layer's full-cell <v^2>, whose
+/// runs have equal samples), the chi^2 check of the runs against their own errors is there,
+/// and a group whose runs do not all have samples says how many did.
+#[test]
+fn merged_and_per_run_statistics_of_a_real_short_ensemble_agree() {
+    let mut scene = bilayer::scene::Scene::load("s46").unwrap();
+    scene.time.settle = 0.2;
+    scene.time.transient = 0.05;
+    scene.time.sample = 1.0;
+    let e =
+        bilayer::ensemble::run(&scene, bilayer::ensemble::Code::Native, 4, &|_| {}, None).unwrap();
+    for g in e
+        .summary
+        .groups
+        .iter()
+        .filter(|g| g.kind == VelocityKind::Camera)
+    {
+        let runs = &g.seeds.per_run;
+        assert_eq!(runs.len(), 4);
+        let samples: u64 = runs.iter().map(|r| r.samples).sum();
+        assert_eq!(samples, g.samples, "{:?} {:?}", g.species, g.cut);
+        let with: Vec<_> = runs.iter().filter(|r| r.samples > 0).collect();
+        let weighted = with
+            .iter()
+            .map(|r| r.samples as f64 * r.mean_v2)
+            .sum::<f64>()
+            / samples as f64;
+        assert!((weighted / g.mean_v2 - 1.0).abs() < 1e-12);
+        if with.len() == 4 {
+            assert_eq!(
+                g.quoted.source,
+                bilayer::stats::ErrorSource::Runs,
+                "{:?}",
+                g.quoted
+            );
+            assert_eq!(g.quoted.dof, Some(3.0));
+            assert_eq!(g.quoted.mean_v2_err, g.seeds.mean_v2);
+            if g.species == Species::Lower && g.cut == Cut::All {
+                let m = with.iter().map(|r| r.mean_v2).sum::<f64>() / 4.0;
+                let sd = (with.iter().map(|r| (r.mean_v2 - m).powi(2)).sum::<f64>() / 3.0).sqrt();
+                let err = g.quoted.mean_v2_err.unwrap();
+                assert!(
+                    (err / (sd / 2.0) - 1.0).abs() < 1e-9,
+                    "{err} vs {}",
+                    sd / 2.0
+                );
+            }
+            assert!(
+                g.quoted.reason.contains("4 independent runs"),
+                "{}",
+                g.quoted.reason
+            );
+            assert!(g.quoted.n_eff.unwrap() > 0.0);
+        } else {
+            assert_ne!(g.quoted.source, bilayer::stats::ErrorSource::Runs);
         }
     }
 }

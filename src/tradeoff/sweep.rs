@@ -51,7 +51,7 @@ impl Default for SweepConfig {
             cost_seconds: 0.1,
             ensemble_settle: 0.2,
             ensemble_sample: 0.5,
-            ensemble_runs: 2,
+            ensemble_runs: crate::stats::MIN_RUNS as u64,
             external: vec![Code::Liggghts, Code::Yade],
             external_cost_seconds: 0.05,
         }
@@ -92,8 +92,8 @@ pub struct TradeoffPoint {
     pub cost: Option<f64>,
     /// Tracer flatness F = <v^4>/<v^2>^2 of camera velocities in the short ensemble.
     pub tracer_f: Option<f64>,
-    /// Its standard error: from blocking when the run is long enough to quote it, else from
-    /// the scatter of the ensemble's runs (std / sqrt(K)); all `_err` columns alike.
+    /// Its standard error, the ensemble's quoted error (`crate::stats::plateau`: the scatter
+    /// of its K >= 4 runs, else a blocking plateau, else none); all `_err` columns alike.
     pub tracer_f_err: Option<f64>,
     /// Tracer <v^2> of camera velocities (m^2/s^2).
     pub tracer_v2: Option<f64>,
@@ -316,9 +316,9 @@ fn short_ensemble(point: &mut TradeoffPoint, scene: &Scene, config: &SweepConfig
                     .group(VelocityKind::Camera, species, Cut::All)
                     .map(|g| GroupStat {
                         f: Some(g.flatness).filter(|f| f.is_finite()),
-                        f_err: g.errors.flatness_err.or(g.seeds.flatness),
+                        f_err: g.quoted.flatness_err,
                         v2: Some(g.mean_v2).filter(|v| v.is_finite()),
-                        v2_err: g.errors.mean_v2_err.or(g.seeds.mean_v2),
+                        v2_err: g.quoted.mean_v2_err,
                     })
                     .unwrap_or_default()
             };
