@@ -7,12 +7,12 @@ use crate::dem::{self, NativeRun, SimError};
 use crate::scene::{placement, Scene};
 use crate::stats::{Recorder, Summary};
 use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::{Condvar, Mutex, MutexGuard, PoisonError};
 
 /// The codes a scene can be run with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Code {
     /// bilayer's own engine.
@@ -24,6 +24,9 @@ pub enum Code {
 }
 
 impl Code {
+    /// Every code, in command-line order.
+    pub const ALL: [Code; 3] = [Code::Native, Code::Liggghts, Code::Yade];
+
     /// Lower-case name, as on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -89,7 +92,7 @@ pub enum EnsembleError {
 }
 
 /// What one run of the ensemble reports about itself.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunRecord {
     /// Seed stream of the run.
     pub run: u64,
@@ -300,7 +303,10 @@ impl Shared<'_, '_> {
     }
 }
 
-fn run_one(
+/// Runs member `k` (seed stream `k`) of `scene`'s ensemble with `code` into `sink`;
+/// `progress` is told how many more steps have been done. Everything the run's result depends
+/// on is the scene, the code (and its version) and `k`.
+pub fn run_one(
     scene: &Scene,
     code: Code,
     k: u64,

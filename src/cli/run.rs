@@ -2,9 +2,7 @@
 
 use super::{note, out};
 use bilayer::ensemble::{self, Code, Ensemble};
-use bilayer::output::{
-    join_name, write_atomic, write_json, Completeness, RunOutput, TrajectoryCsv,
-};
+use bilayer::output::{join_name, RunOutput, TrajectoryCsv};
 use bilayer::scene::Scene;
 use bilayer::stats::{Cut, Recorder, Species, Summary, VelocityKind};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -170,25 +168,10 @@ struct TargetOutcome {
     max_duration_s: f64,
 }
 
-/// What `run.json` records next to the statistics.
+/// `"target_error": {...}` in run.json.
 #[derive(Serialize)]
-struct Provenance<'a> {
-    /// `"status": "complete"` (the directory is swapped in only when every file is written).
-    #[serde(flatten)]
-    completeness: Completeness,
-    bilayer_version: &'static str,
-    code: &'static str,
-    scene: &'a str,
-    scene_sha256: String,
-    runs: &'a [ensemble::RunRecord],
-    dt_s: f64,
-    frame_interval_s: f64,
-    settle_s: f64,
-    transient_s: f64,
-    sample_s: f64,
-    wall_seconds: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    target_error: Option<TargetOutcome>,
+struct TargetRecord {
+    target_error: TargetOutcome,
 }
 
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
@@ -239,7 +222,15 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     };
     let wall = start.elapsed().as_secs_f64();
     // Files first: a closed stdout (`| head`) must not lose the run.
-    write_results(&scene, &ensemble, staged.path(), wall, outcome.clone())?;
+    bilayer::output::write_results(
+        &scene,
+        &ensemble,
+        staged.path(),
+        wall,
+        outcome
+            .clone()
+            .map(|target_error| TargetRecord { target_error }),
+    )?;
     let out = staged.commit()?;
     if let Some(o) = &outcome {
         note!("{} after {} runs and {wall:.0} s", o.stopped, o.runs);
@@ -418,33 +409,4 @@ fn target_message(
         "ETA unknown".to_string()
     };
     format!(" after {runs} runs; {} | {eta}", parts.join(", "))
-}
-
-fn write_results(
-    scene: &Scene,
-    ensemble: &Ensemble,
-    out: &Path,
-    wall: f64,
-    target_error: Option<TargetOutcome>,
-) -> anyhow::Result<()> {
-    bilayer::stats::write_outputs(&ensemble.summary, out)?;
-    write_atomic(&out.join("scene.toml"), scene.to_toml_string().as_bytes())?;
-    write_json(
-        &out.join("run.json"),
-        &Provenance {
-            completeness: Completeness::Complete,
-            bilayer_version: env!("CARGO_PKG_VERSION"),
-            code: ensemble.code.name(),
-            scene: &scene.name,
-            scene_sha256: scene.hash_hex(),
-            runs: &ensemble.runs,
-            dt_s: scene.dt(),
-            frame_interval_s: scene.frame_interval(),
-            settle_s: scene.time.settle,
-            transient_s: scene.time.transient,
-            sample_s: scene.time.sample,
-            wall_seconds: wall,
-            target_error,
-        },
-    )
 }

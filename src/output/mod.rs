@@ -12,7 +12,7 @@ mod staged;
 pub use error::OutputError;
 pub use lock::{process_alive, DirLock, WhenLocked};
 pub use name::{join_name, name_problem, UnsafeName};
-pub use result::{ensure_result_target, Completeness, RunOutput, RESULT_FILES};
+pub use result::{ensure_result_target, write_results, Completeness, RunOutput, RESULT_FILES};
 pub use staged::{recover_interrupted, Recovery, StagedDir};
 
 use serde::Serialize;

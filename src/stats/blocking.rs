@@ -27,10 +27,13 @@ use super::moments::FrameTotals;
 use super::sum::NeumaierSum;
 
 /// Totals of one block (sample count, sum v^2 in m^2/s^2, sum v^4 in m^4/s^4).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct BlockTotals {
+    #[serde(with = "super::exact")]
     n: f64,
+    #[serde(with = "super::exact")]
     s2: f64,
+    #[serde(with = "super::exact")]
     s4: f64,
 }
 
@@ -45,7 +48,7 @@ impl BlockTotals {
 }
 
 /// Running sums of the completed blocks of one level.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Level {
     blocks: u64,
     n: NeumaierSum,
@@ -126,7 +129,7 @@ pub struct LevelError {
 }
 
 /// The blocking hierarchy of one group.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Blocking {
     levels: Vec<Level>,
 }

@@ -5,7 +5,7 @@ use super::histogram::Histogram;
 use super::moments::{FrameTotals, Moments};
 
 /// Everything streamed for one group; memory is independent of the run length.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GroupAccumulator {
     /// Moments of all samples.
     pub moments: Moments,
@@ -46,6 +46,12 @@ impl GroupAccumulator {
         let t = std::mem::take(&mut self.open_frame);
         self.moments.add_frame(&t);
         self.blocking.push_frame(&t);
+    }
+
+    /// Whether an accumulator read from a file has histogram bins of `bin_width` (m/s) and no
+    /// frame left open.
+    pub fn is_consistent(&self, bin_width: f64) -> bool {
+        self.histogram.is_consistent(bin_width) && self.open_frame == FrameTotals::default()
     }
 
     /// Adds an independent run of the same group.

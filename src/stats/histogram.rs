@@ -16,8 +16,9 @@ const DENSE_LIMIT: usize = 1 << 16;
 /// Counts of v in bins [i w, (i + 1) w) of width w (m/s), growing as needed: a dense range of
 /// bins (fast for the bulk of the distribution) and a sparse, ordered map for far outliers, so
 /// any velocity can be recorded and iteration order is deterministic.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Histogram {
+    #[serde(with = "super::exact")]
     bin_width: f64,
     first_bin: i64,
     dense: Vec<u64>,
@@ -44,6 +45,18 @@ impl Histogram {
             dense: Vec::new(),
             outliers: BTreeMap::new(),
         }
+    }
+
+    /// Whether a histogram read from a file is one of bins of `bin_width` (m/s, bit-equal)
+    /// that [`Histogram::add`] could have built: a dense range within its limit whose end
+    /// does not overflow.
+    pub fn is_consistent(&self, bin_width: f64) -> bool {
+        self.bin_width.to_bits() == bin_width.to_bits()
+            && self.dense.len() <= DENSE_LIMIT
+            && self
+                .first_bin
+                .checked_add(self.dense.len() as i64)
+                .is_some()
     }
 
     /// Counts one finite sample v (m/s).

@@ -9,6 +9,7 @@
 //! [`Recorder::finish`] gives a [`Summary`]; [`output`] writes it for pandas and gnuplot.
 
 pub mod blocking;
+pub mod exact;
 mod group;
 mod groups;
 pub mod histogram;
@@ -22,7 +23,7 @@ mod summary;
 pub use groups::{minimum_image, Cut, Species, StatsConfig, VelocityKind};
 pub use output::{table, write_outputs};
 pub use plateau::{ErrorSource, MergedMoments, Quoted, BLOCK_OVER_TAU, MIN_BLOCKS, MIN_RUNS};
-pub use recorder::Recorder;
+pub use recorder::{Recorder, RecorderState};
 pub use sum::NeumaierSum;
 pub use summary::{
     errors_and_quote, ErrorBars, ErrorStatus, GroupSummary, RunValues, SeedScatter, Summary,

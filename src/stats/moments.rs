@@ -3,7 +3,7 @@
 use super::sum::NeumaierSum;
 
 /// Count and compensated power sums of velocity samples v (m/s).
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Moments {
     /// Number of samples.
     pub count: u64,
@@ -17,15 +17,18 @@ pub struct Moments {
 
 /// Plain sums of the samples of one group in one frame; at most a few hundred terms, so a plain
 /// sum is exact enough before it enters the compensated totals.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FrameTotals {
     /// Number of samples in the frame.
     pub count: u64,
     /// Sum of v (m/s).
+    #[serde(with = "super::exact")]
     pub sum_v: f64,
     /// Sum of v^2 (m^2/s^2).
+    #[serde(with = "super::exact")]
     pub sum_v2: f64,
     /// Sum of v^4 (m^4/s^4).
+    #[serde(with = "super::exact")]
     pub sum_v4: f64,
 }
 

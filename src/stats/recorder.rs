@@ -31,7 +31,58 @@ pub struct Recorder {
     runs: Vec<Vec<RunRecord>>,
 }
 
+/// The accumulators of a finished [`Recorder`], every f64 bit for bit
+/// ([`super::exact`]): what a job chunk stores so that merging stored chunks gives the same
+/// statistics as merging the runs in memory. The configuration is not stored: it is the
+/// scene's, given again to [`Recorder::restore`]; nor is the last frame's position, which only
+/// a run that continues would need.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct RecorderState {
+    groups: Vec<GroupAccumulator>,
+    frames: u64,
+    #[serde(with = "super::exact")]
+    frame_interval: f64,
+    runs: Vec<Vec<RunRecord>>,
+}
+
 impl Recorder {
+    /// The accumulators, for storing (see [`RecorderState`]).
+    pub fn state(&self) -> RecorderState {
+        RecorderState {
+            groups: self.groups.clone(),
+            frames: self.frames,
+            frame_interval: self.frame_interval,
+            runs: self.runs.clone(),
+        }
+    }
+
+    /// A finished recorder of `scene` from stored accumulators, for merging (it takes no
+    /// further frames). Refuses accumulators that do not fit the scene's groups and bins.
+    pub fn restore(scene: &Scene, state: RecorderState) -> Result<Recorder, String> {
+        let mut recorder = Recorder::new(scene);
+        let n = recorder.groups.len();
+        if state.groups.len() != n {
+            return Err(format!(
+                "{} groups stored, the scene has {n}",
+                state.groups.len()
+            ));
+        }
+        let width = recorder.config.pdf_bin_width;
+        if let Some(g) = state.groups.iter().position(|g| !g.is_consistent(width)) {
+            return Err(format!(
+                "group {g}: histogram or open frame does not fit the scene (bins of {width} m/s)"
+            ));
+        }
+        if state.runs.iter().any(|r| r.len() != n) {
+            return Err(format!("a run's moments do not have {n} groups"));
+        }
+        recorder.groups = state.groups;
+        recorder.frames = state.frames;
+        recorder.frame_interval = state.frame_interval;
+        recorder.runs = state.runs;
+        Ok(recorder)
+    }
+
     /// A recorder for the scene's geometry, radial cuts and histogram bin width.
     pub fn new(scene: &Scene) -> Recorder {
         Recorder::from_config(StatsConfig::from_scene(scene))

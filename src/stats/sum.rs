@@ -3,9 +3,11 @@
 /// A running sum with Neumaier's compensation (an improved Kahan sum): the rounding error of each
 /// addition is collected in a second term, so the error of the total stays a few ulp of the
 /// largest partial sum, independent of the number of terms. Units are those of the terms.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NeumaierSum {
+    #[serde(with = "super::exact")]
     sum: f64,
+    #[serde(with = "super::exact")]
     compensation: f64,
 }
 

@@ -154,9 +154,10 @@ impl RunValues {
 }
 
 /// One run's moments of a group and its own plateau errors of <v^2> and F.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct RunRecord {
     pub moments: Moments,
+    #[serde(with = "super::exact::pair")]
     pub errs: Option<(f64, f64)>,
 }
 
