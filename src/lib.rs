@@ -12,6 +12,7 @@ pub mod compare;
 pub mod contact;
 pub mod dem;
 pub mod ensemble;
+pub mod jobs;
 pub mod output;
 pub mod reference;
 pub mod report;

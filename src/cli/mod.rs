@@ -2,6 +2,7 @@
 
 mod bench;
 mod emit;
+mod jobs;
 mod reference;
 mod report;
 mod run;
@@ -127,6 +128,12 @@ enum Command {
     /// Simulate a scene (default: the s46 preset) and measure the tracer's and the lower
     /// layer's velocity statistics as the 955 fps camera sees them.
     Run(run::RunArgs),
+    /// Long computations as plans of chunks: run locally or as a Slurm job array, resumed,
+    /// merged exactly into the files `bilayer run` writes.
+    Jobs {
+        #[command(subcommand)]
+        action: jobs::JobsAction,
+    },
     /// Tables, SVG figures and provenance of result directories: report.html, report.md and
     /// figures/*.svg.
     Report(report::ReportArgs),
@@ -234,6 +241,7 @@ pub fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Run(args) => run::run(args),
         Command::Report(args) => report::run(args),
+        Command::Jobs { action } => jobs::run(action),
         Command::Scene { action } => scene::run(action),
         Command::Liggghts {
             action: EmitAction::Emit { scene, out, run },

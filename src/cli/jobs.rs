@@ -1,0 +1,371 @@
+//! `bilayer jobs`: plans of independent chunks, run locally or as a Slurm job array, resumed
+//! and merged exactly (`bilayer::jobs`).
+
+use super::{note, out, outln};
+use bilayer::ensemble::Code;
+use bilayer::jobs::{self, local, slurm, ChunkState, Plan};
+use bilayer::output::RunOutput;
+use bilayer::scene::Scene;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// `bilayer jobs ...`.
+#[derive(Debug, clap::Subcommand)]
+pub enum JobsAction {
+    /// Write a plan: --chunks independent runs (seed streams 0..N) of the scene per code.
+    Plan {
+        /// Preset name (s46, s52, ph, fz) or scene file.
+        scene: String,
+        /// The plan directory to create.
+        #[arg(long)]
+        out: PathBuf,
+        /// Codes, each run --chunks times (repeat or comma-separate).
+        #[arg(long = "code", value_enum, value_delimiter = ',', default_values_t = [Code::Native])]
+        codes: Vec<Code>,
+        /// Chunks (runs) per code, 1 to 10000.
+        #[arg(long, value_parser = super::runs_parser())]
+        chunks: u64,
+        /// Recorded (sample) duration of each chunk in simulated seconds (overrides the
+        /// scene's time.sample).
+        #[arg(long, value_parser = super::seconds)]
+        duration: Option<f64>,
+    },
+    /// Run the chunks that are not done (failed ones up to 3 attempts).
+    Run(RunJobsArgs),
+    /// Each chunk's state (done, running, failed, missing, refused) and a summary line.
+    Status {
+        /// The plan directory.
+        plan: PathBuf,
+    },
+    /// Merge the done chunks into the files `bilayer run` writes (one directory per code).
+    Merge {
+        /// The plan directory.
+        plan: PathBuf,
+        /// Output directory (default: PLAN/merged; with several codes, one subdirectory each).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+/// Where the chunks run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Executor {
+    /// Child processes on this machine.
+    Local,
+    /// A Slurm job array (sbatch).
+    Slurm,
+}
+
+/// Options of `bilayer jobs run`.
+#[derive(Debug, clap::Args)]
+pub struct RunJobsArgs {
+    /// The plan directory.
+    plan: PathBuf,
+    /// Where the chunks run.
+    #[arg(long, value_enum, default_value_t = Executor::Local)]
+    executor: Executor,
+    /// Chunks at once (local: default all cores; Slurm: the array's %N, default 64).
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=4096))]
+    jobs: Option<usize>,
+    /// Run only the chunk with this index, in this process (what a Slurm array task runs).
+    #[arg(long)]
+    chunk: Option<usize>,
+    /// With --chunk: the log this process writes to (recorded with a failure).
+    #[arg(long, hide = true)]
+    log: Option<PathBuf>,
+    /// Slurm: return after submitting instead of waiting for the array.
+    #[arg(long)]
+    no_wait: bool,
+    /// Slurm: --partition.
+    #[arg(long)]
+    partition: Option<String>,
+    /// Slurm: --time (e.g. 1:00:00).
+    #[arg(long)]
+    time: Option<String>,
+    /// Slurm: --mem (e.g. 2G).
+    #[arg(long)]
+    mem: Option<String>,
+    /// Slurm: --account.
+    #[arg(long)]
+    account: Option<String>,
+}
+
+pub fn run(action: JobsAction) -> anyhow::Result<()> {
+    match action {
+        JobsAction::Plan {
+            scene,
+            out,
+            codes,
+            chunks,
+            duration,
+        } => {
+            let mut scene = Scene::load(&scene)?;
+            if let Some(d) = duration {
+                scene.time.sample = d;
+            }
+            let plan = Plan::create(&out, &scene, &codes, chunks)?;
+            note!(
+                "{}: plan {} of {} chunk(s) ({} x {}) of {}, {} + {} + {} s each; run it with \
+                 `bilayer jobs run {}`",
+                plan.dir().display(),
+                plan.id(),
+                plan.chunks().len(),
+                codes.iter().map(|c| c.name()).collect::<Vec<_>>().join(","),
+                chunks,
+                scene.name,
+                scene.time.settle,
+                scene.time.transient,
+                scene.time.sample,
+                plan.dir().display()
+            );
+            Ok(())
+        }
+        JobsAction::Run(args) => run_plan(args),
+        JobsAction::Status { plan } => print_status(&Plan::open(&plan)?),
+        JobsAction::Merge { plan, out } => merge(&Plan::open(&plan)?, out),
+    }
+}
+
+fn run_plan(args: RunJobsArgs) -> anyhow::Result<()> {
+    let plan = Plan::open(&args.plan)?;
+    if let Some(index) = args.chunk {
+        let chunk = plan.chunks().get(index).ok_or_else(|| {
+            anyhow::anyhow!(
+                "--chunk {index}: the plan has chunks 0 to {}",
+                plan.chunks().len() - 1
+            )
+        })?;
+        let started = std::time::Instant::now();
+        let outcome = jobs::run_chunk(&plan, chunk, args.log.as_deref(), &|_| {})?;
+        note!(
+            "chunk {index} ({} run {}, id {}): {} in {:.1} s",
+            chunk.code.name(),
+            chunk.run,
+            chunk.id,
+            match outcome {
+                jobs::ChunkOutcome::Ran => "done",
+                jobs::ChunkOutcome::AlreadyDone => "already done",
+            },
+            started.elapsed().as_secs_f64()
+        );
+        return Ok(());
+    }
+    let todo = local::runnable(&plan);
+    let exe = std::env::current_exe()?;
+    let started = std::time::Instant::now();
+    if todo.is_empty() {
+        note!("nothing to run");
+    } else {
+        match args.executor {
+            Executor::Local => run_locally(&plan, &exe, &todo, args.jobs),
+            Executor::Slurm => {
+                let options = slurm::SlurmOptions {
+                    partition: args.partition.clone(),
+                    time: args.time.clone(),
+                    mem: args.mem.clone(),
+                    account: args.account.clone(),
+                    max_parallel: args.jobs.unwrap_or(64),
+                };
+                let submitted = slurm::submit(&plan, &exe, &todo, &options)?;
+                note!(
+                    "submitted Slurm job {} ({} array task(s), script {})",
+                    submitted.job_id,
+                    submitted.chunks.len(),
+                    submitted.script.display()
+                );
+                if args.no_wait {
+                    outln!("{}", submitted.job_id)?;
+                    return Ok(());
+                }
+                wait_for_slurm(&plan, &submitted)?;
+            }
+        }
+    }
+    note!("{:.1} s", started.elapsed().as_secs_f64());
+    finished_or_failed(&plan)
+}
+
+fn chunk_bar(len: usize) -> ProgressBar {
+    let bar = ProgressBar::new(len as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} chunks {msg} | elapsed {elapsed} | eta {eta}",
+        )
+        .expect("template"),
+    );
+    bar
+}
+
+fn run_locally(plan: &Plan, exe: &Path, todo: &[jobs::ChunkSpec], jobs: Option<usize>) {
+    let workers = jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    let bar = chunk_bar(todo.len());
+    bar.enable_steady_tick(std::time::Duration::from_secs(1));
+    local::run(plan, exe, todo, workers, &|end| {
+        if !end.ok {
+            bar.println(format!(
+                "chunk {} ({} run {}) failed: {}; log {}",
+                end.chunk.index,
+                end.chunk.code.name(),
+                end.chunk.run,
+                end.detail,
+                end.log.display()
+            ));
+        }
+        bar.inc(1);
+    });
+    bar.finish_and_clear();
+}
+
+fn wait_for_slurm(plan: &Plan, submitted: &slurm::Submitted) -> anyhow::Result<()> {
+    let bar = chunk_bar(submitted.chunks.len());
+    bar.set_message(format!("(Slurm job {})", submitted.job_id));
+    loop {
+        let active = slurm::job_active(&submitted.job_id)?;
+        let done = jobs::status(plan)
+            .iter()
+            .filter(|s| submitted.chunks.contains(&s.chunk.index))
+            .filter(|s| !matches!(s.state, ChunkState::Missing | ChunkState::Running(..)))
+            .count();
+        bar.set_position(done as u64);
+        if !active {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(500));
+    }
+    bar.finish_and_clear();
+    Ok(())
+}
+
+/// Prints the status and fails unless every chunk is done.
+fn finished_or_failed(plan: &Plan) -> anyhow::Result<()> {
+    let statuses = jobs::status(plan);
+    let problems: Vec<String> = statuses
+        .iter()
+        .filter(|s| !matches!(s.state, ChunkState::Done))
+        .map(|s| format!("  chunk {}: {}", s.chunk.index, describe(plan, &s.state)))
+        .collect();
+    if problems.is_empty() {
+        note!(
+            "all {} chunks done; merge with `bilayer jobs merge {}`",
+            statuses.len(),
+            plan.dir().display()
+        );
+        Ok(())
+    } else {
+        anyhow::bail!(
+            "{} of {} chunks are not done:\n{}\nre-run `bilayer jobs run {}` to retry (a chunk \
+             is tried {} times)",
+            problems.len(),
+            statuses.len(),
+            problems.join("\n"),
+            plan.dir().display(),
+            jobs::MAX_ATTEMPTS
+        )
+    }
+}
+
+fn describe(plan: &Plan, state: &ChunkState) -> String {
+    match state {
+        ChunkState::Done => "done".to_string(),
+        ChunkState::Running(pid, host) => format!("running (pid {pid} on {host})"),
+        ChunkState::Failed(f) => format!(
+            "failed {} time(s){}: {} (log {})",
+            f.attempts,
+            if f.attempts >= jobs::MAX_ATTEMPTS {
+                ", not retried"
+            } else {
+                ""
+            },
+            f.error,
+            f.log
+                .as_ref()
+                .map_or(plan.dir().join("logs").display().to_string(), |l| l
+                    .display()
+                    .to_string())
+        ),
+        ChunkState::Missing => "missing".to_string(),
+        ChunkState::Refused(why) => format!("refused: {why}"),
+    }
+}
+
+fn print_status(plan: &Plan) -> anyhow::Result<()> {
+    let statuses = jobs::status(plan);
+    outln!("{:>5} {:8} {:>5} {:16} state", "index", "code", "run", "id")?;
+    let mut counts = std::collections::BTreeMap::new();
+    for s in &statuses {
+        *counts.entry(s.state.word()).or_insert(0usize) += 1;
+        outln!(
+            "{:>5} {:8} {:>5} {:16} {}",
+            s.chunk.index,
+            s.chunk.code.name(),
+            s.chunk.run,
+            s.chunk.id,
+            describe(plan, &s.state)
+        )?;
+    }
+    let summary: Vec<String> = ["done", "running", "failed", "missing", "refused"]
+        .iter()
+        .map(|w| format!("{} {w}", counts.get(w).copied().unwrap_or(0)))
+        .collect();
+    outln!("{} chunks: {}", statuses.len(), summary.join(", "))?;
+    Ok(())
+}
+
+/// What `run.json` of a merged result adds: the plan it came from.
+#[derive(Serialize)]
+struct MergedFrom {
+    plan: PlanRecord,
+}
+
+#[derive(Serialize)]
+struct PlanRecord {
+    dir: String,
+    id: String,
+    chunks: Vec<String>,
+}
+
+fn merge(plan: &Plan, out: Option<PathBuf>) -> anyhow::Result<()> {
+    let started = std::time::Instant::now();
+    let root = out.unwrap_or_else(|| plan.dir().join("merged"));
+    let codes = plan.codes();
+    for &code in &codes {
+        let ensemble = jobs::merge(plan, code)?;
+        let target = if codes.len() == 1 {
+            root.clone()
+        } else {
+            root.join(code.name())
+        };
+        let staged = RunOutput::begin(&target)?;
+        let record = MergedFrom {
+            plan: PlanRecord {
+                dir: plan.dir().display().to_string(),
+                id: plan.id().to_string(),
+                chunks: plan
+                    .chunks()
+                    .iter()
+                    .filter(|c| c.code == code)
+                    .map(|c| c.id.clone())
+                    .collect(),
+            },
+        };
+        bilayer::output::write_results(
+            plan.scene(),
+            &ensemble,
+            staged.path(),
+            started.elapsed().as_secs_f64(),
+            Some(record),
+        )?;
+        let written = staged.commit()?;
+        note!(
+            "{}: {} run(s) merged into {}",
+            code.name(),
+            ensemble.runs.len(),
+            written.display()
+        );
+        out!("{}", bilayer::stats::table(&ensemble.summary))?;
+    }
+    Ok(())
+}

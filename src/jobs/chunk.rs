@@ -1,0 +1,357 @@
+//! Running one chunk into `chunks/<id>/` atomically, reading it back with every check, and the
+//! state of every chunk of a plan.
+
+use super::{host_name, sha256_hex, ChunkSpec, JobError, Plan, FORMAT};
+use crate::ensemble::{self, RunRecord};
+use crate::stats::{Recorder, RecorderState};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A chunk that failed this many times is reported and not run again (until its
+/// `state/<id>.failed.json` is removed).
+pub const MAX_ATTEMPTS: u32 = 3;
+
+/// `chunks/<id>/result.json`: which chunk of which plan, its run record, and the hash of
+/// `recorder.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct ChunkResult {
+    format: u32,
+    bilayer_version: String,
+    plan_id: String,
+    chunk: ChunkSpec,
+    record: RunRecord,
+    recorder_sha256: String,
+    host: String,
+    /// Wall time of the chunk (s).
+    wall_seconds: f64,
+}
+
+/// `state/<id>.failed.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Failure {
+    /// Failed attempts so far.
+    pub attempts: u32,
+    /// The last error.
+    pub error: String,
+    /// Where the last attempt's output went, if known.
+    pub log: Option<PathBuf>,
+}
+
+/// What became of a request to run a chunk.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ChunkOutcome {
+    /// It ran and its result is stored.
+    Ran,
+    /// Its result was already stored.
+    AlreadyDone,
+}
+
+/// Where a chunk stands.
+#[derive(Debug, Clone)]
+pub enum ChunkState {
+    /// Its result is stored and checks out.
+    Done,
+    /// A live process (pid, host) is running it.
+    Running(u32, String),
+    /// It failed; attempts and last error.
+    Failed(Failure),
+    /// Not run yet (or its runner died).
+    Missing,
+    /// A stored result that is refused.
+    Refused(String),
+}
+
+impl ChunkState {
+    /// One word for tables.
+    pub fn word(&self) -> &'static str {
+        match self {
+            ChunkState::Done => "done",
+            ChunkState::Running(..) => "running",
+            ChunkState::Failed(_) => "failed",
+            ChunkState::Missing => "missing",
+            ChunkState::Refused(_) => "refused",
+        }
+    }
+
+    /// Whether an executor should (re)run the chunk.
+    pub fn runnable(&self) -> bool {
+        match self {
+            ChunkState::Missing => true,
+            ChunkState::Failed(f) => f.attempts < MAX_ATTEMPTS,
+            _ => false,
+        }
+    }
+}
+
+/// A chunk and where it stands.
+#[derive(Debug, Clone)]
+pub struct ChunkStatus {
+    /// The chunk.
+    pub chunk: ChunkSpec,
+    /// Its state.
+    pub state: ChunkState,
+}
+
+fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Option<T>, String> {
+    match std::fs::read(path) {
+        Ok(bytes) => serde_json::from_slice(&bytes)
+            .map(Some)
+            .map_err(|e| format!("{}: {e}", path.display())),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("{}: {e}", path.display())),
+    }
+}
+
+/// The stored result of `chunk`, checked: None if there is none; refused if it is corrupt,
+/// of another plan or another chunk, or does not fit the scene.
+pub fn load_chunk(
+    plan: &Plan,
+    chunk: &ChunkSpec,
+) -> Result<Option<(Recorder, RunRecord)>, JobError> {
+    let dir = plan.chunk_dir(chunk);
+    if dir.symlink_metadata().is_err() {
+        return Ok(None);
+    }
+    let refuse = |why: String| JobError::BadChunk {
+        path: dir.clone(),
+        why,
+    };
+    let result: ChunkResult = read_json(&dir.join("result.json"))
+        .map_err(|e| refuse(format!("unreadable result.json ({e})")))?
+        .ok_or_else(|| refuse("no result.json".to_string()))?;
+    if result.format != FORMAT {
+        return Err(refuse(format!(
+            "format {} (this bilayer: {FORMAT})",
+            result.format
+        )));
+    }
+    if result.plan_id != plan.id() {
+        return Err(refuse(format!(
+            "it belongs to plan {}, not this plan {}",
+            result.plan_id,
+            plan.id()
+        )));
+    }
+    if result.chunk != *chunk {
+        return Err(refuse(format!(
+            "it is chunk {} ({} run {}, id {}), not chunk {} ({} run {}, id {})",
+            result.chunk.index,
+            result.chunk.code.name(),
+            result.chunk.run,
+            result.chunk.id,
+            chunk.index,
+            chunk.code.name(),
+            chunk.run,
+            chunk.id
+        )));
+    }
+    let recorder_path = dir.join("recorder.json");
+    let bytes = std::fs::read(&recorder_path)
+        .map_err(|e| refuse(format!("{}: {e}", recorder_path.display())))?;
+    let sha = sha256_hex(&bytes);
+    if sha != result.recorder_sha256 {
+        return Err(refuse(format!(
+            "recorder.json has sha256 {sha}, result.json recorded {}: the file is corrupt",
+            result.recorder_sha256
+        )));
+    }
+    let state: RecorderState =
+        serde_json::from_slice(&bytes).map_err(|e| refuse(format!("recorder.json: {e}")))?;
+    let recorder = Recorder::restore(plan.scene(), state)
+        .map_err(|e| refuse(format!("recorder.json does not fit the scene: {e}")))?;
+    if result.record.run != chunk.run {
+        return Err(refuse(format!(
+            "its run record is of run {}",
+            result.record.run
+        )));
+    }
+    Ok(Some((recorder, result.record)))
+}
+
+/// Where every chunk of `plan` stands.
+pub fn status(plan: &Plan) -> Vec<ChunkStatus> {
+    plan.chunks()
+        .iter()
+        .map(|chunk| ChunkStatus {
+            chunk: chunk.clone(),
+            state: state_of(plan, chunk),
+        })
+        .collect()
+}
+
+fn state_of(plan: &Plan, chunk: &ChunkSpec) -> ChunkState {
+    match load_chunk(plan, chunk) {
+        Ok(Some(_)) => return ChunkState::Done,
+        Ok(None) => {}
+        Err(e) => return ChunkState::Refused(e.to_string()),
+    }
+    if let Some((pid, host)) = running(plan, chunk) {
+        return ChunkState::Running(pid, host);
+    }
+    match read_json::<Failure>(&plan.state_file(chunk, "failed.json")) {
+        Ok(Some(f)) => ChunkState::Failed(f),
+        Ok(None) => ChunkState::Missing,
+        Err(e) => ChunkState::Failed(Failure {
+            attempts: 0,
+            error: format!("unreadable failure record: {e}"),
+            log: None,
+        }),
+    }
+}
+
+/// The live runner of a chunk, from `state/<id>.running` ("pid host"): on this host the pid
+/// must be alive; on another host it is believed.
+fn running(plan: &Plan, chunk: &ChunkSpec) -> Option<(u32, String)> {
+    let text = std::fs::read_to_string(plan.state_file(chunk, "running")).ok()?;
+    let (pid, host) = text.trim().split_once(' ')?;
+    let pid: u32 = pid.parse().ok()?;
+    let alive = host != host_name() || crate::output::process_alive(pid);
+    alive.then(|| (pid, host.to_string()))
+}
+
+/// Runs `chunk` of `plan` in this process and stores its result, unless a result is already
+/// stored (a refused one is an error: it is not overwritten). A failure is recorded in
+/// `state/<id>.failed.json` with the attempt count; `log` is where this process's output goes.
+pub fn run_chunk(
+    plan: &Plan,
+    chunk: &ChunkSpec,
+    log: Option<&Path>,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<ChunkOutcome, JobError> {
+    if load_chunk(plan, chunk)?.is_some() {
+        return Ok(ChunkOutcome::AlreadyDone);
+    }
+    let failed = plan.state_file(chunk, "failed.json");
+    let previous: Option<Failure> = read_json(&failed).unwrap_or(None);
+    let attempts = previous.as_ref().map_or(0, |f| f.attempts);
+    if attempts >= MAX_ATTEMPTS {
+        return Err(JobError::Failed {
+            index: chunk.index,
+            why: format!(
+                "failed {attempts} times, last: {} (log {}); not retried: remove {} to try again",
+                previous.map(|f| f.error).unwrap_or_default(),
+                log.map_or("none".into(), |l| l.display().to_string()),
+                failed.display()
+            ),
+        });
+    }
+    if let Some((pid, host)) = running(plan, chunk) {
+        return Err(JobError::Failed {
+            index: chunk.index,
+            why: format!("already running (pid {pid} on {host})"),
+        });
+    }
+    let marker = plan.state_file(chunk, "running");
+    write_file(
+        &marker,
+        format!("{} {}\n", std::process::id(), host_name()).as_bytes(),
+    )?;
+    let started = std::time::Instant::now();
+    let mut recorder = Recorder::new(plan.scene());
+    let outcome = ensemble::run_one(plan.scene(), chunk.code, chunk.run, &mut recorder, progress)
+        .map_err(|e| e.to_string())
+        .and_then(|record| {
+            store(
+                plan,
+                chunk,
+                &recorder,
+                record,
+                started.elapsed().as_secs_f64(),
+            )
+            .map_err(|e| e.to_string())
+        });
+    let _ = std::fs::remove_file(&marker);
+    match outcome {
+        Ok(()) => {
+            let _ = std::fs::remove_file(&failed);
+            Ok(ChunkOutcome::Ran)
+        }
+        Err(why) => {
+            let record = Failure {
+                attempts: attempts + 1,
+                error: why.clone(),
+                log: log.map(Path::to_path_buf),
+            };
+            crate::output::write_json(&failed, &record).map_err(|e| JobError::Io {
+                path: failed.clone(),
+                source: std::io::Error::other(e.to_string()),
+            })?;
+            Err(JobError::Failed {
+                index: chunk.index,
+                why: format!("{why} (attempt {} of {MAX_ATTEMPTS})", attempts + 1),
+            })
+        }
+    }
+}
+
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), JobError> {
+    crate::output::write_atomic(path, bytes).map_err(JobError::io(path))
+}
+
+/// Writes the chunk's files into `chunks/.<id>.tmp-<pid>` and renames it to `chunks/<id>`.
+fn store(
+    plan: &Plan,
+    chunk: &ChunkSpec,
+    recorder: &Recorder,
+    record: RunRecord,
+    wall_seconds: f64,
+) -> Result<(), JobError> {
+    let target = plan.chunk_dir(chunk);
+    let parent = target.parent().expect("chunks/<id> has a parent");
+    clean_dead_temporaries(parent, &chunk.id);
+    let temp = parent.join(format!(".{}.tmp-{}", chunk.id, std::process::id()));
+    if temp.exists() {
+        std::fs::remove_dir_all(&temp).map_err(JobError::io(&temp))?;
+    }
+    std::fs::create_dir_all(&temp).map_err(JobError::io(&temp))?;
+    let bytes = serde_json::to_vec(&recorder.state()).map_err(|e| JobError::Io {
+        path: temp.join("recorder.json"),
+        source: std::io::Error::other(e),
+    })?;
+    write_file(&temp.join("recorder.json"), &bytes)?;
+    let result = ChunkResult {
+        format: FORMAT,
+        bilayer_version: env!("CARGO_PKG_VERSION").to_string(),
+        plan_id: plan.id().to_string(),
+        chunk: chunk.clone(),
+        record,
+        recorder_sha256: sha256_hex(&bytes),
+        host: host_name(),
+        wall_seconds,
+    };
+    let mut text = serde_json::to_string_pretty(&result).expect("a chunk result serialises");
+    text.push('\n');
+    write_file(&temp.join("result.json"), text.as_bytes())?;
+    if let Err(e) = std::fs::rename(&temp, &target) {
+        let _ = std::fs::remove_dir_all(&temp);
+        // Another runner of the same chunk may have finished first.
+        if load_chunk(plan, chunk)?.is_none() {
+            return Err(JobError::io(&target)(e));
+        }
+    }
+    // The rename is durable once the directory entry is.
+    if let Ok(d) = std::fs::File::open(parent) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+/// Removes `chunks/.<id>.tmp-<pid>` directories whose writer is no longer running.
+fn clean_dead_temporaries(chunks: &Path, id: &str) {
+    let prefix = format!(".{id}.tmp-");
+    let Ok(entries) = std::fs::read_dir(chunks) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name
+            .strip_prefix(&prefix)
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if !crate::output::process_alive(pid) {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
+}

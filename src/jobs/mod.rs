@@ -1,0 +1,153 @@
+//! Long computations as jobs: a **plan** is a directory whose `plan.json` lists independent
+//! **chunks** (one run of the scene with one code and one seed stream); each chunk's exact
+//! accumulators are stored atomically in `chunks/<id>/`, so a plan resumes where it stopped,
+//! runs spread over processes or Slurm array tasks, and the merge gives bit for bit the
+//! statistics of `bilayer run --runs K`.
+//!
+//! Layout of a plan directory:
+//! - `plan.json`: format and bilayer version, the scene (TOML text and sha256), the chunks;
+//! - `chunks/<id>/result.json` + `recorder.json`: a finished chunk (the directory appears by
+//!   one rename, complete or not at all);
+//! - `state/<id>.running` (pid and host of the process running it), `state/<id>.failed.json`
+//!   (attempts, last error, log);
+//! - `logs/`: one log per chunk (local executor) or per array task (Slurm);
+//! - `slurm/`: the sbatch scripts submitted.
+
+mod chunk;
+pub mod local;
+mod plan;
+pub mod slurm;
+
+pub use chunk::{
+    load_chunk, run_chunk, status, ChunkOutcome, ChunkState, ChunkStatus, Failure, MAX_ATTEMPTS,
+};
+pub use plan::{ChunkSpec, Plan, FORMAT};
+
+use std::path::PathBuf;
+
+/// Why a plan or chunk was refused or did not run.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The plan directory was written by another plan format.
+    #[error(
+        "{}: plan format {found} (written by bilayer {writer}); this bilayer {} reads format \
+         {FORMAT} only: make the plan again with `bilayer jobs plan`",
+        path.display(), env!("CARGO_PKG_VERSION")
+    )]
+    Format {
+        /// plan.json.
+        path: PathBuf,
+        /// Its format number.
+        found: String,
+        /// Its bilayer version.
+        writer: String,
+    },
+    /// plan.json is malformed, edited or inconsistent.
+    #[error("{}: {why}", path.display())]
+    BadPlan {
+        /// plan.json.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// A stored chunk result is corrupt or belongs to another plan or chunk.
+    #[error("{}: refused chunk result: {why} (remove the directory to run the chunk again)", path.display())]
+    BadChunk {
+        /// The chunk directory.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// A chunk's run failed.
+    #[error("chunk {index}: {why}")]
+    Failed {
+        /// Chunk index.
+        index: usize,
+        /// The error.
+        why: String,
+    },
+}
+
+impl JobError {
+    /// A closure for `map_err` naming `path`.
+    pub fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> JobError + '_ {
+        move |source| JobError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
+/// SHA-256 of `bytes` as 64 hex digits.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// This machine's short host name (for `running` markers), or "unknown".
+pub fn host_name() -> String {
+    let mut buf = [0u8; 256];
+    // SAFETY: the buffer is valid for its length; gethostname NUL-terminates within it or
+    // truncates, and the last byte stays 0.
+    let rc = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len() - 1) };
+    if rc != 0 {
+        return "unknown".to_string();
+    }
+    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
+    let name = String::from_utf8_lossy(&buf[..end]).into_owned();
+    name.split('.').next().unwrap_or("unknown").to_string()
+}
+
+/// Merges the stored chunks of `code` in run order into the ensemble `bilayer run --runs K`
+/// gives for the same runs; every chunk of the code must be done.
+pub fn merge(
+    plan: &Plan,
+    code: crate::ensemble::Code,
+) -> Result<crate::ensemble::Ensemble, JobError> {
+    let mut chunks: Vec<&ChunkSpec> = plan.chunks().iter().filter(|c| c.code == code).collect();
+    chunks.sort_by_key(|c| c.run);
+    let mut merged: Option<crate::stats::Recorder> = None;
+    let mut records = Vec::with_capacity(chunks.len());
+    let mut missing = Vec::new();
+    for chunk in chunks {
+        match load_chunk(plan, chunk)? {
+            Some((recorder, record)) => {
+                match &mut merged {
+                    None => merged = Some(recorder),
+                    Some(m) => m.merge(&recorder),
+                }
+                records.push(record);
+            }
+            None => missing.push(chunk.index.to_string()),
+        }
+    }
+    if !missing.is_empty() {
+        return Err(JobError::BadPlan {
+            path: plan.dir().join("plan.json"),
+            why: format!(
+                "{} chunk(s) of {} not done (index {}): run `bilayer jobs run {}` first",
+                missing.len(),
+                code.name(),
+                missing.join(", "),
+                plan.dir().display()
+            ),
+        });
+    }
+    let merged = merged.expect("a plan has chunks of each of its codes");
+    Ok(crate::ensemble::Ensemble {
+        code,
+        summary: merged.finish(),
+        runs: records,
+    })
+}

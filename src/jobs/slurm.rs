@@ -1,0 +1,308 @@
+//! The Slurm executor: a job array over the runnable chunks of a plan, one chunk per task
+//! (`bilayer jobs run PLAN --chunk $SLURM_ARRAY_TASK_ID`), submitted with `sbatch
+//! --parsable` and followed with `squeue`.
+//!
+//! Nothing reaches a shell unchecked: sbatch's options go as separate arguments (no shell),
+//! the script's only command has its two paths single-quoted, and paths with a newline, NUL
+//! or `%` (sbatch's file-name patterns) are refused, as are option values outside the
+//! characters Slurm uses for them.
+
+use super::{ChunkSpec, Plan};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// What passes through to sbatch.
+#[derive(Debug, Clone, Default)]
+pub struct SlurmOptions {
+    /// `--partition`.
+    pub partition: Option<String>,
+    /// `--time` (Slurm's time format, e.g. `1:00:00`).
+    pub time: Option<String>,
+    /// `--mem` (e.g. `2G`).
+    pub mem: Option<String>,
+    /// `--account`.
+    pub account: Option<String>,
+    /// Most tasks running at once (`%N` of `--array`).
+    pub max_parallel: usize,
+}
+
+/// Why Slurm could not take or run the plan.
+#[derive(Debug, thiserror::Error)]
+pub enum SlurmError {
+    /// A value that would reach sbatch is refused.
+    #[error("{what} `{value}` is refused for Slurm: {why}")]
+    Unsafe {
+        /// Which option or path.
+        what: &'static str,
+        /// The value (lossy).
+        value: String,
+        /// Why.
+        why: &'static str,
+    },
+    /// sbatch or squeue could not be started or failed.
+    #[error("{command} {problem}: {hint}")]
+    Command {
+        /// Which command.
+        command: &'static str,
+        /// What happened, with its message.
+        problem: String,
+        /// What to do.
+        hint: &'static str,
+    },
+    /// The script could not be written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+/// The `--array` value for chunk indices (sorted, distinct): ranges joined by commas, and
+/// `%max_parallel`.
+pub fn array_spec(indices: &[usize], max_parallel: usize) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < indices.len() {
+        let mut j = i;
+        while j + 1 < indices.len() && indices[j + 1] == indices[j] + 1 {
+            j += 1;
+        }
+        parts.push(if i == j {
+            indices[i].to_string()
+        } else {
+            format!("{}-{}", indices[i], indices[j])
+        });
+        i = j + 1;
+    }
+    format!("{}%{}", parts.join(","), max_parallel.max(1))
+}
+
+/// `'text'` for sh, with `'` written as `'\''`.
+fn quote(text: &str) -> String {
+    format!("'{}'", text.replace('\'', r"'\''"))
+}
+
+fn checked_path<'a>(what: &'static str, path: &'a Path) -> Result<&'a str, SlurmError> {
+    let unsafe_ = |why| SlurmError::Unsafe {
+        what,
+        value: path.to_string_lossy().into_owned(),
+        why,
+    };
+    let text = path.to_str().ok_or_else(|| unsafe_("it is not UTF-8"))?;
+    if !path.is_absolute() {
+        return Err(unsafe_("it must be absolute"));
+    }
+    if text.contains(['\n', '\r', '\0']) {
+        return Err(unsafe_("it contains a line break or NUL"));
+    }
+    if text.contains('%') {
+        return Err(unsafe_("sbatch reads % in file names as a pattern"));
+    }
+    Ok(text)
+}
+
+fn checked_option(
+    what: &'static str,
+    value: &str,
+    allowed: fn(char) -> bool,
+) -> Result<(), SlurmError> {
+    if value.is_empty() || value.len() > 128 || !value.chars().all(allowed) {
+        return Err(SlurmError::Unsafe {
+            what,
+            value: value.to_string(),
+            why: "only letters, digits and `_.,:-+` are accepted",
+        });
+    }
+    Ok(())
+}
+
+/// The sbatch arguments (before the script) for `chunks` of `plan`.
+fn sbatch_args(
+    plan_dir: &str,
+    chunks: &[ChunkSpec],
+    o: &SlurmOptions,
+) -> Result<Vec<String>, SlurmError> {
+    let name_char = |c: char| c.is_ascii_alphanumeric() || "_.,-+".contains(c);
+    let time_char = |c: char| c.is_ascii_digit() || ":-".contains(c);
+    let mem_char = |c: char| c.is_ascii_alphanumeric();
+    let mut indices: Vec<usize> = chunks.iter().map(|c| c.index).collect();
+    indices.sort_unstable();
+    indices.dedup();
+    let mut args = vec![
+        "--parsable".to_string(),
+        "--job-name=bilayer-jobs".to_string(),
+        format!("--array={}", array_spec(&indices, o.max_parallel)),
+        format!("--output={plan_dir}/logs/slurm-%A_%a.log"),
+        format!("--chdir={plan_dir}"),
+        "--ntasks=1".to_string(),
+        "--cpus-per-task=1".to_string(),
+    ];
+    for (what, value, allowed) in [
+        ("--partition", &o.partition, name_char as fn(char) -> bool),
+        ("--time", &o.time, time_char),
+        ("--mem", &o.mem, mem_char),
+        ("--account", &o.account, name_char),
+    ] {
+        if let Some(v) = value {
+            checked_option(what, v, allowed)?;
+            args.push(format!("{what}={v}"));
+        }
+    }
+    Ok(args)
+}
+
+/// The job script: one chunk per array task.
+fn script(exe: &str, plan_dir: &str) -> String {
+    format!(
+        "#!/bin/sh\n\
+         # bilayer jobs: one chunk of the plan per Slurm array task (written by bilayer {}).\n\
+         exec {} jobs run {} --chunk \"$SLURM_ARRAY_TASK_ID\"\n",
+        env!("CARGO_PKG_VERSION"),
+        quote(exe),
+        quote(plan_dir)
+    )
+}
+
+/// A submitted array.
+#[derive(Debug, Clone)]
+pub struct Submitted {
+    /// Slurm's job id.
+    pub job_id: String,
+    /// The script.
+    pub script: PathBuf,
+    /// The array tasks (chunk indices).
+    pub chunks: Vec<usize>,
+}
+
+/// Writes `slurm/array-<n>.sh` for `chunks` and submits it with `sbatch --parsable`.
+pub fn submit(
+    plan: &Plan,
+    exe: &Path,
+    chunks: &[ChunkSpec],
+    options: &SlurmOptions,
+) -> Result<Submitted, SlurmError> {
+    let plan_dir = std::path::absolute(plan.dir()).map_err(|source| SlurmError::Io {
+        path: plan.dir().to_path_buf(),
+        source,
+    })?;
+    let plan_text = checked_path("the plan directory", &plan_dir)?;
+    let exe_text = checked_path("the bilayer binary", exe)?;
+    let args = sbatch_args(plan_text, chunks, options)?;
+    let dir = plan_dir.join("slurm");
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| SlurmError::Io { path, source }
+    };
+    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    let n = std::fs::read_dir(&dir).map_err(io(&dir))?.count();
+    let path = dir.join(format!("array-{n}.sh"));
+    crate::output::write_atomic(&path, script(exe_text, plan_text).as_bytes())
+        .map_err(io(&path))?;
+    let output = Command::new("sbatch")
+        .args(&args)
+        .arg(&path)
+        .output()
+        .map_err(|e| SlurmError::Command {
+            command: "sbatch",
+            problem: format!("could not be started ({e})"),
+            hint: "install Slurm's client (Debian: slurm-client) and make sure sbatch is on \
+                   PATH and SLURM_CONF points at the cluster's slurm.conf, or use \
+                   --executor local",
+        })?;
+    if !output.status.success() {
+        return Err(SlurmError::Command {
+            command: "sbatch",
+            problem: format!(
+                "failed ({}): {}",
+                output.status,
+                String::from_utf8_lossy(&output.stderr).trim()
+            ),
+            hint: "check the partition, time, memory and account options against `sinfo` \
+                   and your cluster's limits; the script is in the plan's slurm/ folder",
+        });
+    }
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let job_id = stdout
+        .trim()
+        .split(';')
+        .next()
+        .unwrap_or_default()
+        .to_string();
+    if job_id.is_empty() || !job_id.bytes().all(|b| b.is_ascii_digit()) {
+        return Err(SlurmError::Command {
+            command: "sbatch",
+            problem: format!("printed `{}`, not a job id", stdout.trim()),
+            hint: "is this sbatch Slurm's?",
+        });
+    }
+    Ok(Submitted {
+        job_id,
+        script: path,
+        chunks: chunks.iter().map(|c| c.index).collect(),
+    })
+}
+
+/// Whether any task of job `job_id` is still pending or running (`squeue`).
+pub fn job_active(job_id: &str) -> Result<bool, SlurmError> {
+    let output = Command::new("squeue")
+        .args(["-h", "-o", "%i", "-j", job_id])
+        .output()
+        .map_err(|e| SlurmError::Command {
+            command: "squeue",
+            problem: format!("could not be started ({e})"),
+            hint: "install slurm-client, or use --no-wait and `bilayer jobs status`",
+        })?;
+    if output.status.success() {
+        return Ok(!String::from_utf8_lossy(&output.stdout).trim().is_empty());
+    }
+    let message = String::from_utf8_lossy(&output.stderr);
+    if message.contains("Invalid job id") {
+        // Finished and already purged from the controller's memory.
+        return Ok(false);
+    }
+    Err(SlurmError::Command {
+        command: "squeue",
+        problem: format!("failed ({}): {}", output.status, message.trim()),
+        hint: "is slurmctld reachable? `bilayer jobs status` shows the chunks",
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn array_spec_compresses_runs_of_indices() {
+        assert_eq!(array_spec(&[0, 1, 2], 2), "0-2%2");
+        assert_eq!(array_spec(&[0, 2, 3, 4, 7], 8), "0,2-4,7%8");
+        assert_eq!(array_spec(&[5], 0), "5%1");
+    }
+
+    #[test]
+    fn the_script_quotes_its_paths_and_bad_values_are_refused() {
+        let s = script("/opt/it's/bilayer", "/data/plan $x");
+        assert!(
+            s.contains(r"exec '/opt/it'\''s/bilayer' jobs run '/data/plan $x' --chunk"),
+            "{s}"
+        );
+        assert!(checked_path("p", Path::new("/a\nb")).is_err());
+        assert!(checked_path("p", Path::new("/a%j")).is_err());
+        assert!(checked_path("p", Path::new("relative")).is_err());
+        let o = SlurmOptions {
+            partition: Some("debug;rm -rf /".into()),
+            ..SlurmOptions::default()
+        };
+        assert!(sbatch_args("/p", &[], &o).is_err());
+        let o = SlurmOptions {
+            time: Some("1:00:00".into()),
+            mem: Some("2G".into()),
+            ..SlurmOptions::default()
+        };
+        let args = sbatch_args("/p", &[], &o).unwrap();
+        assert!(
+            args.contains(&"--time=1:00:00".to_string()) && args.contains(&"--mem=2G".to_string())
+        );
+    }
+}
