@@ -2,6 +2,7 @@
 
 mod compare;
 mod extremes;
+mod jobs;
 mod liggghts;
 mod native_impacts;
 mod native_physics;

@@ -205,14 +205,16 @@ fn run_locally(plan: &Plan, exe: &Path, todo: &[jobs::ChunkSpec], jobs: Option<u
     bar.enable_steady_tick(std::time::Duration::from_secs(1));
     local::run(plan, exe, todo, workers, &|end| {
         if !end.ok {
-            bar.println(format!(
-                "chunk {} ({} run {}) failed: {}; log {}",
-                end.chunk.index,
-                end.chunk.code.name(),
-                end.chunk.run,
-                end.detail,
-                end.log.display()
-            ));
+            bar.suspend(|| {
+                note!(
+                    "chunk {} ({} run {}) failed: {}; log {}",
+                    end.chunk.index,
+                    end.chunk.code.name(),
+                    end.chunk.run,
+                    end.detail,
+                    end.log.display()
+                )
+            });
         }
         bar.inc(1);
     });

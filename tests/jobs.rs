@@ -1,0 +1,504 @@
+//! `bilayer jobs`: plans resume, merge exactly whatever the completion order and executor,
+//! and refuse what is not theirs.
+
+use bilayer::ensemble::{self, Code};
+use bilayer::jobs::{self, ChunkState, Plan};
+use bilayer::scene::{presets, Scene};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_bilayer");
+
+/// s46 with a 0.5 s settle, no transient and a 1 s sample: a "1 s chunk".
+fn one_second_s46() -> Scene {
+    let mut scene = presets::load("s46").unwrap();
+    scene.time.settle = 0.5;
+    scene.time.transient = 0.0;
+    scene.time.sample = 1.0;
+    scene
+}
+
+/// s46 reduced to 0.05 s + 0.05 s, for tests that need a chunk but not its statistics.
+fn tiny_s46() -> Scene {
+    let mut scene = presets::load("s46").unwrap();
+    scene.time.settle = 0.05;
+    scene.time.transient = 0.0;
+    scene.time.sample = 0.05;
+    scene
+}
+
+fn bilayer(args: &[&str]) -> Output {
+    Command::new(BIN).args(args).output().unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "status {}\nstdout:\n{}\nstderr:\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn ok(args: &[&str]) -> Output {
+    let o = bilayer(args);
+    assert!(o.status.success(), "bilayer {args:?}: {}", text(&o));
+    o
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Writes `scene` as a file in `dir` and makes a plan of `chunks` native chunks of it.
+fn make_plan(dir: &Path, name: &str, scene: &Scene, chunks: u64) -> PathBuf {
+    let toml = dir.join(format!("{name}.toml"));
+    std::fs::write(&toml, scene.to_toml_string()).unwrap();
+    let plan = dir.join(name);
+    ok(&[
+        "jobs",
+        "plan",
+        s(&toml),
+        "--out",
+        s(&plan),
+        "--chunks",
+        &chunks.to_string(),
+    ]);
+    plan
+}
+
+/// The three files of a result that must be bit-identical.
+fn statistics(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    ["stats.csv", "summary.json", "pdf.csv"]
+        .iter()
+        .map(|f| {
+            let bytes = std::fs::read(dir.join(f))
+                .unwrap_or_else(|e| panic!("{}: {e}", dir.join(f).display()));
+            (f.to_string(), bytes)
+        })
+        .collect()
+}
+
+fn assert_same_statistics(a: &Path, b: &Path) {
+    for ((name, x), (_, y)) in statistics(a).iter().zip(statistics(b)) {
+        assert!(
+            *x == y,
+            "{name} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+/// What `bilayer run --runs K` writes for the scene: the reference of every comparison.
+fn run_ensemble(scene: &Scene, runs: u64, out: &Path) {
+    let e = ensemble::run(scene, Code::Native, runs, &|_| {}, None).unwrap();
+    std::fs::create_dir_all(out).unwrap();
+    bilayer::stats::write_outputs(&e.summary, out).unwrap();
+}
+
+/// Chunks that finish in any order merge to the ensemble of `bilayer run --runs 3`, bit for
+/// bit, through the library and through `bilayer jobs merge`.
+#[test]
+fn jobs_merge_is_bit_identical_to_run_whatever_the_completion_order() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = one_second_s46();
+    let plan_dir = make_plan(tmp.path(), "plan", &scene, 3);
+    let plan = Plan::open(&plan_dir).unwrap();
+    for index in [2, 0, 1] {
+        let outcome = jobs::run_chunk(&plan, &plan.chunks()[index], None, &|_| {}).unwrap();
+        assert_eq!(outcome, jobs::ChunkOutcome::Ran);
+    }
+    // A re-run skips every chunk.
+    for chunk in plan.chunks() {
+        assert_eq!(
+            jobs::run_chunk(&plan, chunk, None, &|_| {}).unwrap(),
+            jobs::ChunkOutcome::AlreadyDone
+        );
+    }
+    let merged = tmp.path().join("merged");
+    ok(&["jobs", "merge", s(&plan_dir), "--out", s(&merged)]);
+    let reference = tmp.path().join("reference");
+    run_ensemble(&scene, 3, &reference);
+    assert_same_statistics(&merged, &reference);
+    // And the CLI's own `bilayer run --runs 3`.
+    let toml = tmp.path().join("plan.toml");
+    let run_out = tmp.path().join("run");
+    ok(&["run", s(&toml), "--runs", "3", "--out", s(&run_out)]);
+    assert_same_statistics(&merged, &run_out);
+    let run_json = std::fs::read_to_string(merged.join("run.json")).unwrap();
+    assert!(
+        run_json.contains("\"status\": \"complete\"") && run_json.contains(plan.id()),
+        "{run_json}"
+    );
+}
+
+/// Killing the local executor after its first chunk is complete keeps that chunk, leaves no
+/// half-written one, and a re-run finishes with the result of an uninterrupted run.
+#[test]
+fn jobs_resume_after_the_local_executor_is_interrupted() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = one_second_s46();
+    let plan_dir = make_plan(tmp.path(), "plan", &scene, 3);
+    let plan = Plan::open(&plan_dir).unwrap();
+    let mut child = Command::new(BIN)
+        .args(["jobs", "run", s(&plan_dir), "--jobs", "1"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let done = |plan: &Plan| {
+        jobs::status(plan)
+            .iter()
+            .filter(|s| matches!(s.state, ChunkState::Done))
+            .count()
+    };
+    let started = std::time::Instant::now();
+    while done(&plan) == 0 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the executor ended before it was killed"
+        );
+        assert!(
+            started.elapsed().as_secs() < 300,
+            "no chunk finished in 300 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    // Its chunk child dies with it; give the kernel a moment to deliver the signal.
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let after_kill = jobs::status(&plan);
+    let finished = done(&plan);
+    assert!(
+        (1..3).contains(&finished),
+        "{finished} chunks done after the kill"
+    );
+    for st in &after_kill {
+        assert!(
+            matches!(st.state, ChunkState::Done | ChunkState::Missing),
+            "chunk {}: {:?}",
+            st.chunk.index,
+            st.state
+        );
+    }
+    for entry in std::fs::read_dir(plan_dir.join("chunks")).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(
+            name.starts_with('.') || plan.chunks().iter().any(|c| c.id == name),
+            "unexpected entry {name}"
+        );
+    }
+    ok(&["jobs", "run", s(&plan_dir)]);
+    assert_eq!(done(&plan), 3);
+    let merged = tmp.path().join("merged");
+    ok(&["jobs", "merge", s(&plan_dir), "--out", s(&merged)]);
+    let reference = tmp.path().join("reference");
+    run_ensemble(&scene, 3, &reference);
+    assert_same_statistics(&merged, &reference);
+}
+
+/// A chunk result whose recorder.json was altered, one copied from another plan, and one of
+/// another chunk of the same plan are refused, each with its path.
+#[test]
+fn jobs_refuse_a_corrupted_chunk_and_a_chunk_of_another_plan() {
+    let tmp = tempfile::tempdir().unwrap();
+    let plan_dir = make_plan(tmp.path(), "a", &tiny_s46(), 3);
+    ok(&["jobs", "run", s(&plan_dir)]);
+    let plan = Plan::open(&plan_dir).unwrap();
+    let chunk_dir = |i: usize| plan.chunk_dir(&plan.chunks()[i]);
+
+    // Corrupt one digit of chunk 0's accumulators.
+    let recorder = chunk_dir(0).join("recorder.json");
+    let mut bytes = std::fs::read(&recorder).unwrap();
+    let at = bytes.iter().rposition(|b| b.is_ascii_digit()).unwrap();
+    bytes[at] = if bytes[at] == b'1' { b'2' } else { b'1' };
+    std::fs::write(&recorder, &bytes).unwrap();
+    let err = jobs::merge(&plan, Code::Native).unwrap_err().to_string();
+    assert!(
+        err.contains(s(&chunk_dir(0))) && err.contains("corrupt"),
+        "{err}"
+    );
+    let o = bilayer(&[
+        "jobs",
+        "merge",
+        s(&plan_dir),
+        "--out",
+        s(&tmp.path().join("m")),
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains(s(&chunk_dir(0))),
+        "{}",
+        text(&o)
+    );
+    let status = text(&ok(&["jobs", "status", s(&plan_dir)]));
+    assert!(status.contains("1 refused"), "{status}");
+    // A refused result is not overwritten by a re-run either.
+    let o = bilayer(&["jobs", "run", s(&plan_dir), "--chunk", "0"]);
+    assert!(
+        !o.status.success() && text(&o).contains("refused"),
+        "{}",
+        text(&o)
+    );
+
+    // Chunk 1's directory replaced by chunk 1 of another plan (same scene, 2 chunks: same
+    // chunk id, another plan id).
+    let other_dir = make_plan(tmp.path(), "b", &tiny_s46(), 2);
+    ok(&["jobs", "run", s(&other_dir), "--chunk", "1"]);
+    let other = Plan::open(&other_dir).unwrap();
+    assert_eq!(other.chunks()[1].id, plan.chunks()[1].id);
+    std::fs::remove_dir_all(chunk_dir(1)).unwrap();
+    copy_dir(&other.chunk_dir(&other.chunks()[1]), &chunk_dir(1));
+    let err = jobs::load_chunk(&plan, &plan.chunks()[1])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains(s(&chunk_dir(1))) && err.contains("belongs to plan"),
+        "{err}"
+    );
+
+    // Chunk 2's directory holding chunk 1's result of this plan.
+    std::fs::remove_dir_all(chunk_dir(2)).unwrap();
+    std::fs::remove_dir_all(chunk_dir(1)).unwrap();
+    ok(&["jobs", "run", s(&plan_dir), "--chunk", "1"]);
+    copy_dir(&chunk_dir(1), &chunk_dir(2));
+    let err = jobs::load_chunk(&plan, &plan.chunks()[2])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains(s(&chunk_dir(2))) && err.contains("not chunk 2"),
+        "{err}"
+    );
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        std::fs::copy(entry.path(), to.join(entry.file_name())).unwrap();
+    }
+}
+
+/// A scene that does not validate is refused by `jobs plan`, and a plan.json whose scene was
+/// edited into an invalid one is refused by `jobs run` before any chunk runs.
+#[test]
+fn jobs_plan_whose_scene_does_not_validate_is_refused_before_anything_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("bad.toml");
+    let text_ = tiny_s46()
+        .to_toml_string()
+        .replace("frequency = 70.0", "frequency = -70.0");
+    assert!(text_.contains("frequency = -70.0"));
+    std::fs::write(&bad, &text_).unwrap();
+    let out = tmp.path().join("p");
+    let o = bilayer(&["jobs", "plan", s(&bad), "--out", s(&out), "--chunks", "2"]);
+    assert!(
+        !o.status.success() && text(&o).contains("drive.frequency"),
+        "{}",
+        text(&o)
+    );
+    assert!(!out.join("plan.json").exists());
+
+    let plan_dir = make_plan(tmp.path(), "good", &tiny_s46(), 2);
+    let manifest = plan_dir.join("plan.json");
+    let edited = std::fs::read_to_string(&manifest)
+        .unwrap()
+        .replace("frequency = 70.0", "frequency = -70.0");
+    std::fs::write(&manifest, edited).unwrap();
+    for args in [
+        vec!["jobs", "run", s(&plan_dir)],
+        vec!["jobs", "run", s(&plan_dir), "--executor", "slurm"],
+        vec!["jobs", "run", s(&plan_dir), "--chunk", "0"],
+    ] {
+        let o = bilayer(&args);
+        assert!(
+            !o.status.success() && text(&o).contains("does not validate"),
+            "{args:?}: {}",
+            text(&o)
+        );
+    }
+    let chunks = std::fs::read_dir(plan_dir.join("chunks")).unwrap().count();
+    let logs = std::fs::read_dir(plan_dir.join("logs")).unwrap().count();
+    assert_eq!((chunks, logs), (0, 0), "something ran");
+    assert!(!plan_dir.join("slurm").exists(), "something was submitted");
+}
+
+/// A plan directory of another plan format is refused, naming the format and the bilayer
+/// that wrote it.
+#[test]
+fn jobs_plan_of_another_format_version_is_refused_with_the_version() {
+    let tmp = tempfile::tempdir().unwrap();
+    let plan_dir = make_plan(tmp.path(), "p", &tiny_s46(), 1);
+    let manifest = plan_dir.join("plan.json");
+    let mut value: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&manifest).unwrap()).unwrap();
+    value["format"] = 0.into();
+    value["bilayer_version"] = "0.0.9".into();
+    std::fs::write(&manifest, value.to_string()).unwrap();
+    for args in [
+        vec!["jobs", "run", s(&plan_dir)],
+        vec!["jobs", "status", s(&plan_dir)],
+        vec!["jobs", "merge", s(&plan_dir)],
+    ] {
+        let o = bilayer(&args);
+        let t = text(&o);
+        assert!(
+            !o.status.success() && t.contains("plan format 0") && t.contains("0.0.9"),
+            "{args:?}: {t}"
+        );
+    }
+}
+
+/// A chunk whose run fails (springs too soft: the overlap check) is recorded with its log at
+/// every attempt, does not stop the other chunks, and after three attempts is reported and
+/// no longer run.
+#[test]
+fn jobs_chunk_that_fails_three_times_is_reported_not_retried() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut soft = tiny_s46();
+    soft.contact.collision_time = 5e-4;
+    soft.time.settle = 0.1;
+    soft.time.sample = 0.1;
+    let plan_dir = make_plan(tmp.path(), "p", &soft, 2);
+    let plan = Plan::open(&plan_dir).unwrap();
+    for attempt in 1..=3 {
+        let o = bilayer(&["jobs", "run", s(&plan_dir)]);
+        let t = text(&o);
+        assert!(!o.status.success(), "attempt {attempt}: {t}");
+        assert!(
+            t.contains(&format!("failed {attempt} time(s)")) && t.contains("overlap"),
+            "attempt {attempt}: {t}"
+        );
+        assert!(t.contains(s(&plan.log_file(&plan.chunks()[0]))), "{t}");
+    }
+    let log = std::fs::read_to_string(plan.log_file(&plan.chunks()[0])).unwrap();
+    assert_eq!(log.matches("(attempt ").count(), 3, "{log}");
+    let o = bilayer(&["jobs", "run", s(&plan_dir)]);
+    let t = text(&o);
+    assert!(
+        !o.status.success() && t.contains("nothing to run") && t.contains("not retried"),
+        "{t}"
+    );
+    let status = text(&ok(&["jobs", "status", s(&plan_dir)]));
+    assert!(status.contains("2 failed"), "{status}");
+}
+
+/// Whether a Slurm test can run: sbatch and a reachable controller. Under CI a missing Slurm
+/// fails the test; elsewhere it is skipped with the reason.
+fn require_slurm() -> bool {
+    let probe = Command::new("sinfo").args(["-h", "-o", "%T"]).output();
+    let problem = match probe {
+        Ok(o) if o.status.success() && !o.stdout.is_empty() => return true,
+        Ok(o) => format!(
+            "sinfo failed: {} (start a cluster with `bash ci/slurm.sh start` and export \
+             SLURM_CONF)",
+            String::from_utf8_lossy(&o.stderr).trim()
+        ),
+        Err(e) => format!("sinfo not found ({e}): apt-get install slurm-client"),
+    };
+    if std::env::var_os("CI").is_some() {
+        panic!("CI is set, so the Slurm tests must run: {problem}");
+    }
+    eprintln!("SKIPPED (no Slurm): {problem}");
+    false
+}
+
+/// Three 1 s native chunks as a Slurm job array merge bit for bit to the same plan run by
+/// the local executor and to `bilayer run --runs 3`; resubmitting a finished plan submits
+/// nothing.
+#[test]
+fn jobs_slurm_array_merges_bit_identically_to_local_and_run() {
+    if !require_slurm() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = one_second_s46();
+    let slurm_plan = make_plan(tmp.path(), "slurm", &scene, 3);
+    let o = ok(&[
+        "jobs",
+        "run",
+        s(&slurm_plan),
+        "--executor",
+        "slurm",
+        "--jobs",
+        "2",
+    ]);
+    let t = text(&o);
+    assert!(t.contains("submitted Slurm job"), "{t}");
+    let script = std::fs::read_to_string(slurm_plan.join("slurm/array-0.sh")).unwrap();
+    assert!(
+        script.contains("--chunk \"$SLURM_ARRAY_TASK_ID\""),
+        "{script}"
+    );
+    let logs: Vec<String> = std::fs::read_dir(slurm_plan.join("logs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        logs.iter().filter(|l| l.starts_with("slurm-")).count(),
+        3,
+        "{logs:?}"
+    );
+    let again = text(&ok(&["jobs", "run", s(&slurm_plan), "--executor", "slurm"]));
+    assert!(again.contains("nothing to run"), "{again}");
+    assert!(!slurm_plan.join("slurm/array-1.sh").exists());
+
+    let local_plan = make_plan(tmp.path(), "local", &scene, 3);
+    ok(&["jobs", "run", s(&local_plan)]);
+    let (from_slurm, from_local) = (tmp.path().join("ms"), tmp.path().join("ml"));
+    ok(&["jobs", "merge", s(&slurm_plan), "--out", s(&from_slurm)]);
+    ok(&["jobs", "merge", s(&local_plan), "--out", s(&from_local)]);
+    assert_same_statistics(&from_slurm, &from_local);
+    let run_out = tmp.path().join("run");
+    ok(&[
+        "run",
+        s(&tmp.path().join("slurm.toml")),
+        "--runs",
+        "3",
+        "--out",
+        s(&run_out),
+    ]);
+    assert_same_statistics(&from_slurm, &run_out);
+}
+
+/// sbatch refusing the job (an unknown partition) gives sbatch's message and what to do, and
+/// leaves the chunks missing.
+#[test]
+fn jobs_slurm_submission_failure_says_what_to_do() {
+    if !require_slurm() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let plan_dir = make_plan(tmp.path(), "p", &tiny_s46(), 1);
+    let o = bilayer(&[
+        "jobs",
+        "run",
+        s(&plan_dir),
+        "--executor",
+        "slurm",
+        "--partition",
+        "no_such_partition",
+    ]);
+    let t = text(&o);
+    assert!(
+        !o.status.success() && t.contains("sbatch failed") && t.contains("partition"),
+        "{t}"
+    );
+    let o = bilayer(&[
+        "jobs",
+        "run",
+        s(&plan_dir),
+        "--executor",
+        "slurm",
+        "--partition",
+        "debug;touch /tmp/x",
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("refused for Slurm"),
+        "{}",
+        text(&o)
+    );
+    let status = text(&ok(&["jobs", "status", s(&plan_dir)]));
+    assert!(status.contains("1 missing"), "{status}");
+}
