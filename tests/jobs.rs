@@ -1,9 +1,10 @@
 //! `bilayer jobs`: plans resume, merge exactly whatever the completion order and executor,
 //! and refuse what is not theirs.
 
+use crate::support;
 use bilayer::ensemble::{self, Code};
 use bilayer::jobs::{self, ChunkState, Plan};
-use bilayer::scene::{presets, Scene};
+use bilayer::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -11,20 +12,12 @@ const BIN: &str = env!("CARGO_BIN_EXE_bilayer");
 
 /// s46 with a 0.5 s settle, no transient and a 1 s sample: a "1 s chunk".
 fn one_second_s46() -> Scene {
-    let mut scene = presets::load("s46").unwrap();
-    scene.time.settle = 0.5;
-    scene.time.transient = 0.0;
-    scene.time.sample = 1.0;
-    scene
+    support::shortened("s46", 0.5, 1.0)
 }
 
 /// s46 reduced to 0.05 s + 0.05 s, for tests that need a chunk but not its statistics.
 fn tiny_s46() -> Scene {
-    let mut scene = presets::load("s46").unwrap();
-    scene.time.settle = 0.05;
-    scene.time.transient = 0.0;
-    scene.time.sample = 0.05;
-    scene
+    support::shortened("s46", 0.05, 0.05)
 }
 
 fn bilayer(args: &[&str]) -> Output {
@@ -91,8 +84,8 @@ fn assert_same_statistics(a: &Path, b: &Path) {
 }
 
 /// What `bilayer run --runs K` writes for the scene: the reference of every comparison.
-fn run_ensemble(scene: &Scene, runs: u64, out: &Path) {
-    let e = ensemble::run(scene, Code::Native, runs, &|_| {}, None).unwrap();
+fn run_ensemble(scene: &Scene, code: Code, runs: u64, out: &Path) {
+    let e = ensemble::run(scene, code, runs, &|_| {}, None).unwrap();
     std::fs::create_dir_all(out).unwrap();
     bilayer::stats::write_outputs(&e.summary, out).unwrap();
 }
@@ -119,7 +112,7 @@ fn jobs_merge_is_bit_identical_to_run_whatever_the_completion_order() {
     let merged = tmp.path().join("merged");
     ok(&["jobs", "merge", s(&plan_dir), "--out", s(&merged)]);
     let reference = tmp.path().join("reference");
-    run_ensemble(&scene, 3, &reference);
+    run_ensemble(&scene, Code::Native, 3, &reference);
     assert_same_statistics(&merged, &reference);
     // And the CLI's own `bilayer run --runs 3`.
     let toml = tmp.path().join("plan.toml");
@@ -195,7 +188,7 @@ fn jobs_resume_after_the_local_executor_is_interrupted() {
     let merged = tmp.path().join("merged");
     ok(&["jobs", "merge", s(&plan_dir), "--out", s(&merged)]);
     let reference = tmp.path().join("reference");
-    run_ensemble(&scene, 3, &reference);
+    run_ensemble(&scene, Code::Native, 3, &reference);
     assert_same_statistics(&merged, &reference);
 }
 
@@ -471,29 +464,17 @@ fn jobs_slurm_submission_failure_says_what_to_do() {
     }
     let tmp = tempfile::tempdir().unwrap();
     let plan_dir = make_plan(tmp.path(), "p", &tiny_s46(), 1);
-    let o = bilayer(&[
-        "jobs",
-        "run",
-        s(&plan_dir),
-        "--executor",
-        "slurm",
-        "--partition",
-        "no_such_partition",
-    ]);
+    let submit = |partition: &str| {
+        let args = ["jobs", "run", s(&plan_dir), "--executor", "slurm"];
+        bilayer(&[&args[..], &["--partition", partition]].concat())
+    };
+    let o = submit("no_such_partition");
     let t = text(&o);
     assert!(
         !o.status.success() && t.contains("sbatch failed") && t.contains("partition"),
         "{t}"
     );
-    let o = bilayer(&[
-        "jobs",
-        "run",
-        s(&plan_dir),
-        "--executor",
-        "slurm",
-        "--partition",
-        "debug;touch /tmp/x",
-    ]);
+    let o = submit("debug;touch /tmp/x");
     assert!(
         !o.status.success() && text(&o).contains("refused for Slurm"),
         "{}",
@@ -501,4 +482,37 @@ fn jobs_slurm_submission_failure_says_what_to_do() {
     );
     let status = text(&ok(&["jobs", "status", s(&plan_dir)]));
     assert!(status.contains("1 missing"), "{status}");
+}
+
+/// A short LIGGGHTS chunk goes through the same chunk runner and merges to what the ensemble
+/// of one LIGGGHTS run gives.
+#[test]
+fn jobs_liggghts_chunk_merges_like_run() {
+    if support::require(&bilayer::codes::liggghts::LIGGGHTS).is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tiny_s46();
+    let toml = tmp.path().join("l.toml");
+    std::fs::write(&toml, scene.to_toml_string()).unwrap();
+    let plan_dir = tmp.path().join("l");
+    ok(&[
+        "jobs",
+        "plan",
+        s(&toml),
+        "--out",
+        s(&plan_dir),
+        "--chunks",
+        "1",
+        "--code",
+        "liggghts",
+    ]);
+    ok(&["jobs", "run", s(&plan_dir)]);
+    let merged = tmp.path().join("merged");
+    ok(&["jobs", "merge", s(&plan_dir), "--out", s(&merged)]);
+    let reference = tmp.path().join("reference");
+    run_ensemble(&scene, Code::Liggghts, 1, &reference);
+    assert_same_statistics(&merged, &reference);
+    let run_json = std::fs::read_to_string(merged.join("run.json")).unwrap();
+    assert!(run_json.contains("\"code\": \"liggghts\""), "{run_json}");
 }

@@ -17,3 +17,13 @@ pub fn require(code: &ExternalCode) -> Option<PathBuf> {
         }
     }
 }
+
+/// The preset `name` with a settle of `settle` s, no transient and a sample of `sample` s
+/// (simulated), for short live runs.
+pub fn shortened(name: &str, settle: f64, sample: f64) -> bilayer::scene::Scene {
+    let mut scene = bilayer::scene::presets::load(name).unwrap();
+    scene.time.settle = settle;
+    scene.time.transient = 0.0;
+    scene.time.sample = sample;
+    scene
+}

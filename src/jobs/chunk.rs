@@ -274,7 +274,7 @@ pub fn run_chunk(
             };
             crate::output::write_json(&failed, &record).map_err(|e| JobError::Io {
                 path: failed.clone(),
-                source: std::io::Error::other(e.to_string()),
+                error: std::io::Error::other(e.to_string()),
             })?;
             Err(JobError::Failed {
                 index: chunk.index,
@@ -306,7 +306,7 @@ fn store(
     std::fs::create_dir_all(&temp).map_err(JobError::io(&temp))?;
     let bytes = serde_json::to_vec(&recorder.state()).map_err(|e| JobError::Io {
         path: temp.join("recorder.json"),
-        source: std::io::Error::other(e),
+        error: std::io::Error::other(e),
     })?;
     write_file(&temp.join("recorder.json"), &bytes)?;
     let result = ChunkResult {

@@ -29,12 +29,12 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum JobError {
     /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The plan directory was written by another plan format.
     #[error(
@@ -79,9 +79,9 @@ pub enum JobError {
 impl JobError {
     /// A closure for `map_err` naming `path`.
     pub fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> JobError + '_ {
-        move |source| JobError::Io {
+        move |error| JobError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         }
     }
 }

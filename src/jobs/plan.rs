@@ -139,7 +139,7 @@ impl Plan {
         }
         crate::output::write_json(&manifest, &stored).map_err(|e| JobError::Io {
             path: manifest.clone(),
-            source: std::io::Error::other(e.to_string()),
+            error: std::io::Error::other(e.to_string()),
         })?;
         Plan::open(dir)
     }

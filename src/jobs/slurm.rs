@@ -50,12 +50,12 @@ pub enum SlurmError {
         hint: &'static str,
     },
     /// The script could not be written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 
@@ -158,10 +158,12 @@ fn script(exe: &str, plan_dir: &str) -> String {
     format!(
         "#!/bin/sh\n\
          # bilayer jobs: one chunk of the plan per Slurm array task (written by bilayer {}).\n\
-         exec {} jobs run {} --chunk \"$SLURM_ARRAY_TASK_ID\"\n",
+         exec {} jobs run {} --chunk \"$SLURM_ARRAY_TASK_ID\" \\\n  \
+         --log {}\"${{SLURM_ARRAY_JOB_ID}}_${{SLURM_ARRAY_TASK_ID}}.log\"\n",
         env!("CARGO_PKG_VERSION"),
         quote(exe),
-        quote(plan_dir)
+        quote(plan_dir),
+        quote(&format!("{plan_dir}/logs/slurm-"))
     )
 }
 
@@ -183,9 +185,9 @@ pub fn submit(
     chunks: &[ChunkSpec],
     options: &SlurmOptions,
 ) -> Result<Submitted, SlurmError> {
-    let plan_dir = std::path::absolute(plan.dir()).map_err(|source| SlurmError::Io {
+    let plan_dir = std::path::absolute(plan.dir()).map_err(|error| SlurmError::Io {
         path: plan.dir().to_path_buf(),
-        source,
+        error,
     })?;
     let plan_text = checked_path("the plan directory", &plan_dir)?;
     let exe_text = checked_path("the bilayer binary", exe)?;
@@ -193,7 +195,7 @@ pub fn submit(
     let dir = plan_dir.join("slurm");
     let io = |path: &Path| {
         let path = path.to_path_buf();
-        move |source| SlurmError::Io { path, source }
+        move |error| SlurmError::Io { path, error }
     };
     std::fs::create_dir_all(&dir).map_err(io(&dir))?;
     let n = std::fs::read_dir(&dir).map_err(io(&dir))?.count();

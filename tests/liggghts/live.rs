@@ -13,11 +13,7 @@ use std::time::Duration;
 
 /// s46 with a 0.05 s settle and a 0.05 s sample.
 fn short_s46() -> Scene {
-    let mut scene = presets::load("s46").unwrap();
-    scene.time.settle = 0.05;
-    scene.time.transient = 0.0;
-    scene.time.sample = 0.05;
-    scene
+    support::shortened("s46", 0.05, 0.05)
 }
 
 /// Head-on impacts of every pair of s46 at v_n = 0.1 m/s give the set restitution and
