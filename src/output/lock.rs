@@ -73,7 +73,7 @@ impl DirLock {
                 Err(TryLockError::WouldBlock) => {
                     return Err(OutputError::Locked {
                         dir: target.to_path_buf(),
-                        owner: read_pid(&mut file),
+                        owner: read_live_owner(&mut file),
                         lock: path,
                     })
                 }
@@ -133,6 +133,23 @@ fn still_at(file: &File, path: &Path) -> bool {
         true
     }
 }
+
+/// The process id of the lock's holder. An owner writes its id just after it takes the lock,
+/// so right then the file is empty or still holds a dead predecessor's id: read again for up
+/// to [`OWNER_WRITE_GRACE`] until the id is that of a running process, then give what is there.
+fn read_live_owner(file: &mut File) -> Option<u32> {
+    let started = std::time::Instant::now();
+    loop {
+        let pid = read_pid(file);
+        if pid.is_some_and(process_alive) || started.elapsed() >= OWNER_WRITE_GRACE {
+            return pid;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// How long a refused writer waits for the lock's new owner to write its process id (s).
+const OWNER_WRITE_GRACE: std::time::Duration = std::time::Duration::from_secs(2);
 
 fn read_pid(file: &mut File) -> Option<u32> {
     let mut text = String::new();
