@@ -37,11 +37,6 @@ const KNOWN: &[Known] = &[];
 const NOT_JUDGED: &[(&str, Code, &str)] = &[
     (
         "s46",
-        Code::Liggghts,
-        "2 x 12 s reference: full-cell blocking curves have no plateau at 64 blocks; regenerate with 8 runs (`reference regenerate --scene s46 --code liggghts --runs 8 --duration 12`)",
-    ),
-    (
-        "s46",
         Code::Yade,
         "2 x 12 s reference: the tracer's full-cell blocking curve has no plateau; regenerate with 8 runs (`--code yade --runs 8 --duration 6`, ~22 min on a free core)",
     ),
