@@ -36,11 +36,6 @@ const KNOWN: &[Known] = &[];
 /// must agree.
 const NOT_JUDGED: &[(&str, Code, &str)] = &[
     (
-        "s46",
-        Code::Yade,
-        "2 x 12 s reference: the tracer's full-cell blocking curve has no plateau; regenerate with 8 runs (`--code yade --runs 8 --duration 6`, ~22 min on a free core)",
-    ),
-    (
         "ph",
         Code::Liggghts,
         "1 x 24 s reference: the tracer's blocking curve has no plateau (tau_int of hundreds of frames); regenerate with 8 runs",
