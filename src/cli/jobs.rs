@@ -77,10 +77,19 @@ pub struct RunJobsArgs {
     /// Slurm: return after submitting instead of waiting for the array.
     #[arg(long)]
     no_wait: bool,
+    #[command(flatten)]
+    slurm: SlurmArgs,
+    #[command(flatten)]
+    external: super::ExternalArgs,
+}
+
+/// sbatch's options that pass through (`--executor slurm`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct SlurmArgs {
     /// Slurm: --partition.
     #[arg(long)]
     partition: Option<String>,
-    /// Slurm: --time (e.g. 1:00:00).
+    /// Slurm: --time of each array task (e.g. 1:00:00).
     #[arg(long)]
     time: Option<String>,
     /// Slurm: --mem (e.g. 2G).
@@ -128,6 +137,7 @@ pub fn run(action: JobsAction) -> anyhow::Result<()> {
 }
 
 fn run_plan(args: RunJobsArgs) -> anyhow::Result<()> {
+    args.external.apply();
     let plan = Plan::open(&args.plan)?;
     if let Some(index) = args.chunk {
         let chunk = plan.chunks().get(index).ok_or_else(|| {
@@ -151,39 +161,70 @@ fn run_plan(args: RunJobsArgs) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let todo = local::runnable(&plan);
-    let exe = std::env::current_exe()?;
     let started = std::time::Instant::now();
+    let waited = execute(
+        &plan,
+        args.executor,
+        args.jobs,
+        &args.slurm,
+        args.no_wait,
+        &args.external,
+    )?;
+    if waited {
+        note!("{:.1} s", started.elapsed().as_secs_f64());
+        finished_or_failed(&plan)?;
+    }
+    Ok(())
+}
+
+/// Runs the chunks of `plan` that are not done with `executor`, `jobs` at a time (local:
+/// default all cores; Slurm: default 64), each child or task with the time limit of
+/// `external`. Returns whether it waited for them (false: submitted with `no_wait`, the job
+/// id printed). Does not check that every chunk is done: [`finished_or_failed`] does.
+pub(crate) fn execute(
+    plan: &Plan,
+    executor: Executor,
+    jobs: Option<usize>,
+    slurm_args: &SlurmArgs,
+    no_wait: bool,
+    external: &super::ExternalArgs,
+) -> anyhow::Result<bool> {
+    let todo = local::runnable(plan);
+    let exe = std::env::current_exe()?;
+    let child_args: Vec<String> = external
+        .time_limit
+        .map(|t| vec!["--time-limit".to_string(), t.as_secs_f64().to_string()])
+        .unwrap_or_default();
     if todo.is_empty() {
         note!("nothing to run");
-    } else {
-        match args.executor {
-            Executor::Local => run_locally(&plan, &exe, &todo, args.jobs),
-            Executor::Slurm => {
-                let options = slurm::SlurmOptions {
-                    partition: args.partition.clone(),
-                    time: args.time.clone(),
-                    mem: args.mem.clone(),
-                    account: args.account.clone(),
-                    max_parallel: args.jobs.unwrap_or(64),
-                };
-                let submitted = slurm::submit(&plan, &exe, &todo, &options)?;
-                note!(
-                    "submitted Slurm job {} ({} array task(s), script {})",
-                    submitted.job_id,
-                    submitted.chunks.len(),
-                    submitted.script.display()
-                );
-                if args.no_wait {
-                    outln!("{}", submitted.job_id)?;
-                    return Ok(());
-                }
-                wait_for_slurm(&plan, &submitted)?;
+        return Ok(true);
+    }
+    match executor {
+        Executor::Local => run_locally(plan, &exe, &todo, jobs, &child_args),
+        Executor::Slurm => {
+            let options = slurm::SlurmOptions {
+                partition: slurm_args.partition.clone(),
+                time: slurm_args.time.clone(),
+                mem: slurm_args.mem.clone(),
+                account: slurm_args.account.clone(),
+                max_parallel: jobs.unwrap_or(64),
+                child_args,
+            };
+            let submitted = slurm::submit(plan, &exe, &todo, &options)?;
+            note!(
+                "submitted Slurm job {} ({} array task(s), script {})",
+                submitted.job_id,
+                submitted.chunks.len(),
+                submitted.script.display()
+            );
+            if no_wait {
+                outln!("{}", submitted.job_id)?;
+                return Ok(false);
             }
+            wait_for_slurm(plan, &submitted)?;
         }
     }
-    note!("{:.1} s", started.elapsed().as_secs_f64());
-    finished_or_failed(&plan)
+    Ok(true)
 }
 
 fn chunk_bar(len: usize) -> ProgressBar {
@@ -197,13 +238,19 @@ fn chunk_bar(len: usize) -> ProgressBar {
     bar
 }
 
-fn run_locally(plan: &Plan, exe: &Path, todo: &[jobs::ChunkSpec], jobs: Option<usize>) {
+fn run_locally(
+    plan: &Plan,
+    exe: &Path,
+    todo: &[jobs::ChunkSpec],
+    jobs: Option<usize>,
+    child_args: &[String],
+) {
     let workers = jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
     let bar = chunk_bar(todo.len());
     bar.enable_steady_tick(std::time::Duration::from_secs(1));
-    local::run(plan, exe, todo, workers, &|end| {
+    local::run(plan, exe, todo, workers, child_args, &|end| {
         if !end.ok {
             bar.suspend(|| {
                 note!(
@@ -241,8 +288,19 @@ fn wait_for_slurm(plan: &Plan, submitted: &slurm::Submitted) -> anyhow::Result<(
     Ok(())
 }
 
-/// Prints the status and fails unless every chunk is done.
+/// Fails unless every chunk is done, or says how to merge them.
 fn finished_or_failed(plan: &Plan) -> anyhow::Result<()> {
+    let n = all_done(plan)?;
+    note!(
+        "all {n} chunks done; merge with `bilayer jobs merge {}`",
+        plan.dir().display()
+    );
+    Ok(())
+}
+
+/// The number of chunks of `plan` if every one is done; else fails listing those that are not,
+/// with what to do.
+pub(crate) fn all_done(plan: &Plan) -> anyhow::Result<usize> {
     let statuses = jobs::status(plan);
     let problems: Vec<String> = statuses
         .iter()
@@ -250,12 +308,7 @@ fn finished_or_failed(plan: &Plan) -> anyhow::Result<()> {
         .map(|s| format!("  chunk {}: {}", s.chunk.index, describe(plan, &s.state)))
         .collect();
     if problems.is_empty() {
-        note!(
-            "all {} chunks done; merge with `bilayer jobs merge {}`",
-            statuses.len(),
-            plan.dir().display()
-        );
-        Ok(())
+        Ok(statuses.len())
     } else {
         anyhow::bail!(
             "{} of {} chunks are not done:\n{}\nre-run `bilayer jobs run {}` to retry (a chunk \

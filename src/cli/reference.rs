@@ -1,18 +1,19 @@
 //! `bilayer reference regenerate`: rerun and rewrite the stored references.
 
+use super::jobs::{all_done, execute, Executor, SlurmArgs};
 use super::note;
 use bilayer::ensemble::Code;
 use bilayer::output::{OutputError, WhenLocked};
-use bilayer::reference::{self, default_plan, Plan, ReferenceError, PRESETS};
-use indicatif::{ProgressBar, ProgressStyle};
+use bilayer::reference::{self, default_plan, Plan, PlanStart, ReferenceError, PRESETS};
 use std::path::PathBuf;
 
 /// What `bilayer reference` can do.
 #[derive(Debug, clap::Subcommand)]
 pub enum ReferenceAction {
-    /// Rerun scenes through codes and rewrite `reference/<scene>/<code>/` (one run at a time).
-    /// Each reference is locked while it is regenerated: a second regeneration of it refuses,
-    /// naming the first one's process id (or waits, with --wait).
+    /// Rerun scenes through codes and rewrite `reference/<scene>/<code>/`, each as a job plan
+    /// of one chunk per run in `<scene>/.<code>.plan/` (an interrupted regeneration resumes
+    /// with the runs it finished). Each reference is locked while it is regenerated: a second
+    /// regeneration of it refuses, naming the first one's process id (or waits, with --wait).
     Regenerate(RegenerateArgs),
 }
 
@@ -42,6 +43,15 @@ pub struct RegenerateArgs {
     /// Directory holding the references (`<root>/<scene>/<code>/`).
     #[arg(long, default_value = "reference")]
     pub root: PathBuf,
+    /// Where the runs go: child processes here, or a Slurm job array (this process waits
+    /// for it, holding the lock).
+    #[arg(long, value_enum, default_value_t = Executor::Local)]
+    pub executor: Executor,
+    /// Runs at once (local: default 1, one run at a time; Slurm: the array's %N, default 64).
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=4096))]
+    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub slurm: SlurmArgs,
     #[command(flatten)]
     pub external: super::ExternalArgs,
 }
@@ -54,10 +64,6 @@ pub fn run(action: ReferenceAction) -> anyhow::Result<()> {
 
 fn regenerate(args: &RegenerateArgs) -> anyhow::Result<()> {
     args.external.apply();
-    // One simulation process at a time: external codes are one process per run.
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build_global()?;
     let scenes: Vec<String> = match &args.scene {
         Some(s) => vec![s.clone()],
         None => PRESETS.iter().map(|s| s.to_string()).collect(),
@@ -113,18 +119,40 @@ fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> 
             regeneration.dir().display()
         );
     }
-    let total = bilayer::dem::total_steps(&scene) * plan.runs;
-    let bar = ProgressBar::new(total);
-    bar.set_style(
-        ProgressStyle::with_template(&format!(
-            "{name:>4} {:<8} {{bar:30}} {{percent:>3}}% | elapsed {{elapsed}} | eta {{eta}}",
-            code.name()
-        ))
-        .expect("template"),
-    );
-    let generated = reference::generate(&scene, code, plan.runs, &|steps| bar.inc(steps))?;
-    bar.finish_and_clear();
-    let dir = regeneration.store(&generated)?;
+    let started = std::time::Instant::now();
+    let (jobs_plan, start) =
+        reference::prepare_plan(&regeneration, &scene, code, plan.runs, args.force)?;
+    let dir = jobs_plan.dir().display().to_string();
+    match &start {
+        PlanStart::Created => note!("{dir}: plan {} of {} run(s)", jobs_plan.id(), plan.runs),
+        PlanStart::Resumed { done } => note!(
+            "{dir}: resuming plan {}: {done} of {} run(s) already done, skipped",
+            jobs_plan.id(),
+            plan.runs
+        ),
+        PlanStart::Replaced { why } => note!(
+            "{dir}: replaced a plan of another regeneration ({why}) by plan {}",
+            jobs_plan.id()
+        ),
+    }
+    // The local default is one run at a time, as before plans: external codes are one
+    // process per run, and the recorded run wall times stay comparable.
+    let jobs = match args.executor {
+        Executor::Local => Some(args.jobs.unwrap_or(1)),
+        Executor::Slurm => args.jobs,
+    };
+    execute(
+        &jobs_plan,
+        args.executor,
+        jobs,
+        &args.slurm,
+        false,
+        &args.external,
+    )?;
+    all_done(&jobs_plan)?;
+    let generated =
+        reference::generated_from_plan(&jobs_plan, code, started.elapsed().as_secs_f64())?;
+    let dir = regeneration.store_then(&generated, || reference::remove_plan(&jobs_plan))?;
     note!(
         "{name} {}: {} run(s) x {} s recorded in {:.0} s wall -> {}",
         code.name(),

@@ -34,12 +34,14 @@ pub fn runnable(plan: &Plan) -> Vec<ChunkSpec> {
 }
 
 /// Runs `chunks` of `plan` with the bilayer binary `exe`, at most `jobs` at a time, calling
-/// `finished` as each ends (from worker threads). Returns every end, in completion order.
+/// `finished` as each ends (from worker threads); `child_args` are added to each child's
+/// command line (e.g. `--time-limit`). Returns every end, in completion order.
 pub fn run(
     plan: &Plan,
     exe: &Path,
     chunks: &[ChunkSpec],
     jobs: usize,
+    child_args: &[String],
     finished: &(dyn Fn(&Finished) + Sync),
 ) -> Vec<Finished> {
     let next = AtomicUsize::new(0);
@@ -51,7 +53,7 @@ pub fn run(
                 let Some(chunk) = chunks.get(i) else {
                     return;
                 };
-                let end = run_child(plan, exe, chunk);
+                let end = run_child(plan, exe, chunk, child_args);
                 finished(&end);
                 ends.lock().unwrap_or_else(|e| e.into_inner()).push(end);
             });
@@ -60,7 +62,7 @@ pub fn run(
     ends.into_inner().unwrap_or_else(|e| e.into_inner())
 }
 
-fn run_child(plan: &Plan, exe: &Path, chunk: &ChunkSpec) -> Finished {
+fn run_child(plan: &Plan, exe: &Path, chunk: &ChunkSpec, child_args: &[String]) -> Finished {
     let log = plan.log_file(chunk);
     let end = |ok: bool, detail: String| Finished {
         chunk: chunk.clone(),
@@ -89,6 +91,7 @@ fn run_child(plan: &Plan, exe: &Path, chunk: &ChunkSpec) -> Finished {
         .arg(chunk.index.to_string())
         .arg("--log")
         .arg(&log)
+        .args(child_args)
         .stdin(Stdio::null())
         .stdout(file)
         .stderr(err_file);

@@ -24,6 +24,9 @@ pub struct SlurmOptions {
     pub account: Option<String>,
     /// Most tasks running at once (`%N` of `--array`).
     pub max_parallel: usize,
+    /// Added to each task's `bilayer jobs run` command line (e.g. `--time-limit 600`); each
+    /// is single-quoted in the script, and one with a line break or NUL is refused.
+    pub child_args: Vec<String>,
 }
 
 /// Why Slurm could not take or run the plan.
@@ -153,13 +156,17 @@ fn sbatch_args(
     Ok(args)
 }
 
-/// The job script: one chunk per array task.
-fn script(exe: &str, plan_dir: &str) -> String {
+/// The job script: one chunk per array task, with `child_args` (checked) added.
+fn script(exe: &str, plan_dir: &str, child_args: &[String]) -> String {
+    let extra: String = child_args
+        .iter()
+        .map(|a| format!(" {}", quote(a)))
+        .collect();
     format!(
         "#!/bin/sh\n\
          # bilayer jobs: one chunk of the plan per Slurm array task (written by bilayer {}).\n\
          exec {} jobs run {} --chunk \"$SLURM_ARRAY_TASK_ID\" \\\n  \
-         --log {}\"${{SLURM_ARRAY_JOB_ID}}_${{SLURM_ARRAY_TASK_ID}}.log\"\n",
+         --log {}\"${{SLURM_ARRAY_JOB_ID}}_${{SLURM_ARRAY_TASK_ID}}.log\"{extra}\n",
         env!("CARGO_PKG_VERSION"),
         quote(exe),
         quote(plan_dir),
@@ -192,6 +199,17 @@ pub fn submit(
     let plan_text = checked_path("the plan directory", &plan_dir)?;
     let exe_text = checked_path("the bilayer binary", exe)?;
     let args = sbatch_args(plan_text, chunks, options)?;
+    if let Some(bad) = options
+        .child_args
+        .iter()
+        .find(|a| a.contains(['\n', '\r', '\0']))
+    {
+        return Err(SlurmError::Unsafe {
+            what: "an argument of the tasks",
+            value: bad.clone(),
+            why: "it contains a line break or NUL",
+        });
+    }
     let dir = plan_dir.join("slurm");
     let io = |path: &Path| {
         let path = path.to_path_buf();
@@ -200,8 +218,11 @@ pub fn submit(
     std::fs::create_dir_all(&dir).map_err(io(&dir))?;
     let n = std::fs::read_dir(&dir).map_err(io(&dir))?.count();
     let path = dir.join(format!("array-{n}.sh"));
-    crate::output::write_atomic(&path, script(exe_text, plan_text).as_bytes())
-        .map_err(io(&path))?;
+    crate::output::write_atomic(
+        &path,
+        script(exe_text, plan_text, &options.child_args).as_bytes(),
+    )
+    .map_err(io(&path))?;
     let output = Command::new("sbatch")
         .args(&args)
         .arg(&path)
@@ -284,11 +305,16 @@ mod tests {
 
     #[test]
     fn the_script_quotes_its_paths_and_bad_values_are_refused() {
-        let s = script("/opt/it's/bilayer", "/data/plan $x");
+        let s = script(
+            "/opt/it's/bilayer",
+            "/data/plan $x",
+            &["--time-limit".into(), "6$0".into()],
+        );
         assert!(
             s.contains(r"exec '/opt/it'\''s/bilayer' jobs run '/data/plan $x' --chunk"),
             "{s}"
         );
+        assert!(s.contains(r#".log" '--time-limit' '6$0'"#), "{s}");
         assert!(checked_path("p", Path::new("/a\nb")).is_err());
         assert!(checked_path("p", Path::new("/a%j")).is_err());
         assert!(checked_path("p", Path::new("relative")).is_err());

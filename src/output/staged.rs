@@ -57,7 +57,16 @@ impl StagedDir {
     }
 
     /// Replaces the target (if any) by the temporary directory, as a whole.
-    pub fn commit(mut self) -> Result<PathBuf, OutputError> {
+    pub fn commit(self) -> Result<PathBuf, OutputError> {
+        self.commit_then(|_| ()).map(|(target, ())| target)
+    }
+
+    /// [`StagedDir::commit`], then `then(target)` while the lock is still held (for cleaning
+    /// up what only the lock's owner may touch); returns the target and what `then` returned.
+    pub fn commit_then<T>(
+        mut self,
+        then: impl FnOnce(&Path) -> T,
+    ) -> Result<(PathBuf, T), OutputError> {
         let old = temporary(&self.target, Kind::Old, std::process::id())?;
         let had_old = self.target.symlink_metadata().is_ok();
         if had_old {
@@ -73,7 +82,8 @@ impl StagedDir {
         if had_old {
             std::fs::remove_dir_all(&old).map_err(OutputError::io(&old))?;
         }
-        Ok(self.target.clone())
+        let after = then(&self.target);
+        Ok((self.target.clone(), after))
     }
 
     /// Gives up the target without touching it and keeps the complete new result at

@@ -39,6 +39,17 @@ pub enum ReferenceError {
         /// What it is instead.
         reason: String,
     },
+    /// The job plan beside the reference is not the plan of this regeneration.
+    #[error("{}: a plan of another regeneration is here ({why}); it is kept so that its regeneration can resume: pass --force to start a fresh plan", dir.display())]
+    PlanMismatch {
+        /// The plan directory.
+        dir: PathBuf,
+        /// What differs.
+        why: String,
+    },
+    /// The plan could not be made, opened, run or merged.
+    #[error(transparent)]
+    Job(#[from] crate::jobs::JobError),
     /// The reference directory could not be locked, named or swapped.
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),

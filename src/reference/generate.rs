@@ -35,12 +35,28 @@ pub fn generate(
     let started = std::time::Instant::now();
     let ensemble = ensemble::run(scene, code, runs, progress, None)?;
     let wall_seconds = started.elapsed().as_secs_f64();
+    let provenance = provenance_of(scene, &ensemble, inputs, wall_seconds);
+    Ok(Generated {
+        ensemble,
+        provenance,
+    })
+}
+
+/// The provenance of `ensemble` (runs 0..n of `scene`), made in `wall_seconds` (s) from the
+/// inputs hashing to `inputs` ([`inputs_sha256`]); not from a plan.
+pub(crate) fn provenance_of(
+    scene: &Scene,
+    ensemble: &Ensemble,
+    inputs: Option<String>,
+    wall_seconds: f64,
+) -> Provenance {
+    let code = ensemble.code;
     let (git_commit, git_dirty) = git_state();
     let tracer_samples = ensemble
         .summary
         .group(VelocityKind::Camera, Species::Tracer, Cut::All)
         .map_or(0, |g| g.samples);
-    let provenance = Provenance {
+    Provenance {
         code: code.name().to_string(),
         code_version: code_version(code),
         bilayer_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -50,7 +66,7 @@ pub fn generate(
         scene_sha256: scene.hash_hex(),
         scene_toml: scene.to_toml_string(),
         inputs_sha256: inputs,
-        runs,
+        runs: ensemble.runs.len() as u64,
         dt_s: scene.dt(),
         frame_interval_s: scene.frame_interval(),
         settle_s: scene.time.settle,
@@ -61,9 +77,7 @@ pub fn generate(
         wall_seconds,
         run_wall_seconds: ensemble.runs.iter().map(|r| r.wall_seconds).collect(),
         date_utc: utc_now(),
-    };
-    Ok(Generated {
-        ensemble,
-        provenance,
-    })
+        plan_id: None,
+        plan_chunks: None,
+    }
 }

@@ -11,6 +11,7 @@ mod check;
 mod error;
 mod generate;
 mod plan;
+mod planned;
 mod provenance;
 mod store;
 
@@ -18,5 +19,6 @@ pub use check::{check, Drift};
 pub use error::ReferenceError;
 pub use generate::{generate, scene_for, Generated};
 pub use plan::{default_plan, Plan, PRESETS};
+pub use planned::{generated_from_plan, plan_dir, prepare_plan, remove_plan, PlanStart};
 pub use provenance::{inputs_sha256, Provenance};
 pub use store::{ensure_replaceable, load, reference_dir, store, Regeneration, Stored};

@@ -52,6 +52,13 @@ pub struct Provenance {
     pub run_wall_seconds: Vec<f64>,
     /// When the reference was finished (UTC, ISO 8601).
     pub date_utc: String,
+    /// The id of the job plan (`crate::jobs::Plan::id`) whose chunks were merged; None for a
+    /// reference run in one process (or made before plans).
+    #[serde(default)]
+    pub plan_id: Option<String>,
+    /// Chunks of that plan merged (one per run).
+    #[serde(default)]
+    pub plan_chunks: Option<u64>,
 }
 
 /// sha256 (hex) of the input files a code is given for runs 0..runs of `scene`: each file's

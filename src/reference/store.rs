@@ -76,6 +76,16 @@ impl Regeneration {
     /// Writes `generated` (of the scene and code this regeneration was begun for) and swaps
     /// it in; returns the reference directory.
     pub fn store(self, generated: &Generated) -> Result<PathBuf, ReferenceError> {
+        self.store_then(generated, || Ok(()))
+    }
+
+    /// [`Regeneration::store`], then `then()` before the lock is released (the plan of the
+    /// regeneration is removed there, so that no other regeneration sees it half removed).
+    pub fn store_then(
+        self,
+        generated: &Generated,
+        then: impl FnOnce() -> Result<(), ReferenceError>,
+    ) -> Result<PathBuf, ReferenceError> {
         assert!(
             generated.provenance.scene_sha256 == self.scene_sha256
                 && generated.ensemble.code == self.code,
@@ -86,7 +96,9 @@ impl Regeneration {
             generated.ensemble.code.name()
         );
         write_all(self.staged.path(), generated)?;
-        Ok(self.staged.commit()?)
+        let (dir, after) = self.staged.commit_then(|_| then())?;
+        after?;
+        Ok(dir)
     }
 }
 

@@ -1,0 +1,206 @@
+//! A regeneration as a job plan: one chunk per run in `<root>/<scene>/.<code>.plan/` (beside
+//! the reference, hidden, never committed), so an interrupted regeneration resumes with the
+//! chunks it finished, and its runs can go to several processes or a Slurm array.
+//!
+//! The plan is made (or reopened) under the reference's lock ([`Regeneration::begin`]) and
+//! removed under it once the merged reference is stored, so a plan on disk is always one that
+//! was interrupted. A plan is reused only if it is exactly the one this regeneration would
+//! make: same scene sha256 (durations included), code, runs, and the same git commit and
+//! generated inputs as recorded in its `reference.json`; anything else is refused, naming
+//! what differs, or replaced with `--force`. The merge is in run order, bit-identical to
+//! [`super::generate`] of the same scene and runs.
+
+use super::generate::provenance_of;
+use super::provenance::git_state;
+use super::{inputs_sha256, Generated, ReferenceError, Regeneration};
+use crate::ensemble::Code;
+use crate::jobs::{self, Plan};
+use crate::scene::Scene;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// `<root>/<scene>/.<code>.plan` for the reference directory `<root>/<scene>/<code>`.
+pub fn plan_dir(reference_dir: &Path) -> PathBuf {
+    let name = reference_dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    reference_dir
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(format!(".{name}.plan"))
+}
+
+/// `reference.json` in the plan directory: what a plan must match beyond its chunks to be
+/// resumed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct PlanOrigin {
+    scene: String,
+    code: Code,
+    runs: u64,
+    git_commit: Option<String>,
+    inputs_sha256: Option<String>,
+}
+
+/// How the plan of a regeneration was found.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanStart {
+    /// There was none; a new plan was written.
+    Created,
+    /// An interrupted regeneration's plan was reopened; `done` of its chunks are finished.
+    Resumed {
+        /// Chunks already done.
+        done: usize,
+    },
+    /// A plan that did not match was removed (`--force`) and a new one written.
+    Replaced {
+        /// What did not match.
+        why: String,
+    },
+}
+
+/// Opens the plan of `regeneration` (runs 0..`runs` of `scene` with `code`) if there is one
+/// that matches exactly, else writes a new one (replacing a mismatching plan only with
+/// `force`). Holding `regeneration` means holding the reference's lock.
+pub fn prepare_plan(
+    regeneration: &Regeneration,
+    scene: &Scene,
+    code: Code,
+    runs: u64,
+    force: bool,
+) -> Result<(Plan, PlanStart), ReferenceError> {
+    let dir = plan_dir(regeneration.dir());
+    let origin = PlanOrigin {
+        scene: scene.name.clone(),
+        code,
+        runs,
+        git_commit: git_state().0,
+        inputs_sha256: inputs_sha256(scene, code, runs)?,
+    };
+    let exists = dir.symlink_metadata().is_ok();
+    let mut replaced = None;
+    if exists {
+        match mismatch(&dir, scene, &origin) {
+            Ok(plan) => {
+                let done = jobs::status(&plan)
+                    .iter()
+                    .filter(|s| matches!(s.state, jobs::ChunkState::Done))
+                    .count();
+                return Ok((plan, PlanStart::Resumed { done }));
+            }
+            Err(why) if force => {
+                std::fs::remove_dir_all(&dir).map_err(ReferenceError::io(&dir))?;
+                replaced = Some(why);
+            }
+            Err(why) => return Err(ReferenceError::PlanMismatch { dir, why }),
+        }
+    }
+    // Written beside and renamed into place, so a plan directory is complete or absent; only
+    // the lock's holder writes here, so a leftover partial one is a dead writer's.
+    let partial = dir.with_file_name(format!(
+        "{}.partial",
+        dir.file_name().unwrap_or_default().to_string_lossy()
+    ));
+    if partial.symlink_metadata().is_ok() {
+        std::fs::remove_dir_all(&partial).map_err(ReferenceError::io(&partial))?;
+    }
+    Plan::create(&partial, scene, &[code], runs)?;
+    let path = partial.join("reference.json");
+    crate::output::write_json(&path, &origin).map_err(|e| ReferenceError::Io {
+        path,
+        source: std::io::Error::other(e.to_string()),
+    })?;
+    std::fs::rename(&partial, &dir).map_err(ReferenceError::io(&dir))?;
+    let plan = Plan::open(&dir)?;
+    Ok((
+        plan,
+        match replaced {
+            None => PlanStart::Created,
+            Some(why) => PlanStart::Replaced { why },
+        },
+    ))
+}
+
+/// The plan in `dir` if it is exactly the one `origin` asks for, else what differs.
+fn mismatch(dir: &Path, scene: &Scene, origin: &PlanOrigin) -> Result<Plan, String> {
+    let plan = Plan::open(dir).map_err(|e| format!("it cannot be resumed: {e}"))?;
+    let path = dir.join("reference.json");
+    let recorded: PlanOrigin = std::fs::read(&path)
+        .map_err(|e| e.to_string())
+        .and_then(|b| serde_json::from_slice(&b).map_err(|e| e.to_string()))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let sha = scene.hash_hex();
+    let theirs = plan.scene();
+    let mut why = Vec::new();
+    if plan.scene().hash_hex() != sha {
+        why.push(format!(
+            "scene {} sha256 {} (settle {} s, transient {} s, sample {} s), not {} sha256 {sha} \
+             (settle {} s, transient {} s, sample {} s)",
+            theirs.name,
+            theirs.hash_hex(),
+            theirs.time.settle,
+            theirs.time.transient,
+            theirs.time.sample,
+            scene.name,
+            scene.time.settle,
+            scene.time.transient,
+            scene.time.sample
+        ));
+    }
+    if plan.codes() != [origin.code] {
+        let codes: Vec<&str> = plan.codes().iter().map(|c| c.name()).collect();
+        why.push(format!(
+            "code {}, not {}",
+            codes.join(","),
+            origin.code.name()
+        ));
+    }
+    if plan.chunks().len() as u64 != origin.runs || recorded.runs != origin.runs {
+        why.push(format!("{} runs, not {}", plan.chunks().len(), origin.runs));
+    }
+    if recorded.git_commit != origin.git_commit {
+        why.push(format!(
+            "made at git commit {}, this is {}",
+            recorded.git_commit.as_deref().unwrap_or("(none)"),
+            origin.git_commit.as_deref().unwrap_or("(none)")
+        ));
+    }
+    if recorded.inputs_sha256 != origin.inputs_sha256 {
+        why.push(format!(
+            "generated inputs sha256 {}, now {}",
+            recorded.inputs_sha256.as_deref().unwrap_or("none"),
+            origin.inputs_sha256.as_deref().unwrap_or("none")
+        ));
+    }
+    if why.is_empty() {
+        Ok(plan)
+    } else {
+        Err(why.join("; "))
+    }
+}
+
+/// Merges the done chunks of `plan` (every one of `code` must be done) into the reference
+/// [`super::generate`] would make of the same runs; `wall_seconds` (s) is this regeneration's
+/// wall time, recorded as such.
+pub fn generated_from_plan(
+    plan: &Plan,
+    code: Code,
+    wall_seconds: f64,
+) -> Result<Generated, ReferenceError> {
+    let ensemble = jobs::merge(plan, code)?;
+    let runs = ensemble.runs.len() as u64;
+    let inputs = inputs_sha256(plan.scene(), code, runs)?;
+    let mut provenance = provenance_of(plan.scene(), &ensemble, inputs, wall_seconds);
+    provenance.plan_id = Some(plan.id().to_string());
+    provenance.plan_chunks = Some(runs);
+    Ok(Generated {
+        ensemble,
+        provenance,
+    })
+}
+
+/// Removes the plan of a stored regeneration (call it under the lock, via
+/// [`Regeneration::store_then`]).
+pub fn remove_plan(plan: &Plan) -> Result<(), ReferenceError> {
+    std::fs::remove_dir_all(plan.dir()).map_err(ReferenceError::io(plan.dir()))
+}
