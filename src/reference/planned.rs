@@ -124,15 +124,10 @@ pub fn prepare_plan(
 /// The plan in `dir` if it is exactly the one `origin` asks for, else what differs.
 fn mismatch(dir: &Path, scene: &Scene, origin: &PlanOrigin) -> Result<Plan, String> {
     let plan = Plan::open(dir).map_err(|e| format!("it cannot be resumed: {e}"))?;
-    let path = dir.join("reference.json");
-    let recorded: PlanOrigin = std::fs::read(&path)
-        .map_err(|e| e.to_string())
-        .and_then(|b| serde_json::from_slice(&b).map_err(|e| e.to_string()))
-        .map_err(|e| format!("{}: {e}", path.display()))?;
     let sha = scene.hash_hex();
     let theirs = plan.scene();
     let mut why = Vec::new();
-    if plan.scene().hash_hex() != sha {
+    if theirs.hash_hex() != sha {
         why.push(format!(
             "scene {} sha256 {} (settle {} s, transient {} s, sample {} s), not {} sha256 {sha} \
              (settle {} s, transient {} s, sample {} s)",
@@ -155,22 +150,39 @@ fn mismatch(dir: &Path, scene: &Scene, origin: &PlanOrigin) -> Result<Plan, Stri
             origin.code.name()
         ));
     }
-    if plan.chunks().len() as u64 != origin.runs || recorded.runs != origin.runs {
+    if plan.chunks().len() as u64 != origin.runs {
         why.push(format!("{} runs, not {}", plan.chunks().len(), origin.runs));
     }
-    if recorded.git_commit != origin.git_commit {
-        why.push(format!(
-            "made at git commit {}, this is {}",
-            recorded.git_commit.as_deref().unwrap_or("(none)"),
-            origin.git_commit.as_deref().unwrap_or("(none)")
-        ));
-    }
-    if recorded.inputs_sha256 != origin.inputs_sha256 {
-        why.push(format!(
-            "generated inputs sha256 {}, now {}",
-            recorded.inputs_sha256.as_deref().unwrap_or("none"),
-            origin.inputs_sha256.as_deref().unwrap_or("none")
-        ));
+    let path = dir.join("reference.json");
+    let recorded: Result<PlanOrigin, String> = std::fs::read(&path)
+        .map_err(|e| e.to_string())
+        .and_then(|b| serde_json::from_slice(&b).map_err(|e| e.to_string()));
+    match recorded {
+        Err(e) => why.push(format!(
+            "{}: {e} (not a plan of `reference regenerate`)",
+            path.display()
+        )),
+        Ok(recorded) => {
+            if recorded.git_commit != origin.git_commit {
+                why.push(format!(
+                    "made at git commit {}, this is {}",
+                    recorded.git_commit.as_deref().unwrap_or("(none)"),
+                    origin.git_commit.as_deref().unwrap_or("(none)")
+                ));
+            }
+            if recorded.inputs_sha256 != origin.inputs_sha256 {
+                why.push(format!(
+                    "generated inputs sha256 {}, now {}",
+                    recorded.inputs_sha256.as_deref().unwrap_or("none"),
+                    origin.inputs_sha256.as_deref().unwrap_or("none")
+                ));
+            }
+            if why.is_empty() && recorded != *origin {
+                why.push(format!(
+                    "its reference.json records {recorded:?}, this regeneration is {origin:?}"
+                ));
+            }
+        }
     }
     if why.is_empty() {
         Ok(plan)

@@ -3,6 +3,7 @@
 //! concurrent regeneration.
 
 mod native_vs_stored;
+mod plans;
 mod provenance;
 mod race;
 mod store;

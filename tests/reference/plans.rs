@@ -1,0 +1,219 @@
+//! `reference regenerate` as a job plan (`<scene>/.<code>.plan/`): bit-identical to the
+//! in-process ensemble, resumed after SIGKILL with the finished runs kept, and a plan of
+//! another regeneration refused (or replaced with --force).
+
+use crate::outputs::names;
+use bilayer::ensemble::Code;
+use bilayer::output::WhenLocked;
+use bilayer::reference::{self, load, plan_dir, reference_dir, scene_for, Regeneration};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const FILES: [&str; 3] = ["stats.csv", "summary.json", "pdf.csv"];
+
+fn command(root: &Path, runs: u64, duration: f64, extra: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_bilayer"));
+    c.args([
+        "reference",
+        "regenerate",
+        "--scene",
+        "s46",
+        "--code",
+        "native",
+    ])
+    .args([
+        "--runs",
+        &runs.to_string(),
+        "--duration",
+        &duration.to_string(),
+    ])
+    .arg("--root")
+    .arg(root)
+    .args(extra)
+    .stdout(Stdio::piped())
+    .stderr(Stdio::piped());
+    c
+}
+
+/// Runs a regeneration to its end; returns its output and wall time (s).
+fn regenerate(root: &Path, runs: u64, duration: f64, extra: &[&str]) -> (Output, f64) {
+    let started = Instant::now();
+    let out = command(root, runs, duration, extra).output().unwrap();
+    (out, started.elapsed().as_secs_f64())
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn native_dir(root: &Path) -> PathBuf {
+    reference_dir(root, "s46", Code::Native).unwrap()
+}
+
+/// The statistics files of the references under `a` and `b` are byte for byte the same.
+fn assert_same_statistics(a: &Path, b: &Path) {
+    for file in FILES {
+        let (x, y) = (
+            std::fs::read(native_dir(a).join(file)).unwrap(),
+            std::fs::read(native_dir(b).join(file)).unwrap(),
+        );
+        assert!(
+            x == y,
+            "{file} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+#[test]
+fn a_planned_regeneration_is_bit_identical_to_the_in_process_ensemble() {
+    let (planned, in_process) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let (out, _) = regenerate(planned.path(), 2, 0.3, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let scene = scene_for("s46", 0.3).unwrap();
+    let generated = reference::generate(&scene, Code::Native, 2, &|_| {}).unwrap();
+    reference::store(in_process.path(), &generated, false).unwrap();
+    assert_same_statistics(planned.path(), in_process.path());
+    let stored = load(&native_dir(planned.path())).unwrap();
+    let p = &stored.provenance;
+    assert_eq!((p.runs, p.plan_chunks), (2, Some(2)));
+    assert_eq!(p.plan_id.as_ref().map(String::len), Some(16));
+    assert_eq!(p.scene_sha256, scene.hash_hex());
+    assert_eq!(generated.provenance.plan_id, None);
+    // The plan is gone once the reference is stored; nothing else is left beside it.
+    assert_eq!(names(&planned.path().join("s46")), ["native"]);
+}
+
+/// The finished chunks of the plan in `dir` (names of `chunks/<id>`).
+fn done_chunks(dir: &Path) -> Vec<String> {
+    match std::fs::read_dir(dir.join("chunks")) {
+        Ok(entries) => entries
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| !n.starts_with('.'))
+            .collect(),
+        Err(_) => Vec::new(),
+    }
+}
+
+#[test]
+fn an_interrupted_regeneration_resumes_with_its_finished_runs() {
+    let (root, whole) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let plan = plan_dir(&native_dir(root.path()));
+    let started = Instant::now();
+    let mut child = command(root.path(), 3, 0.5, &[]).spawn().unwrap();
+    let done = loop {
+        let done = done_chunks(&plan);
+        if !done.is_empty() {
+            child.kill().unwrap(); // SIGKILL
+            break done;
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the regeneration ended ({status}) before it could be interrupted");
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(300),
+            "no chunk finished"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    child.wait().unwrap();
+    let interrupted_wall = started.elapsed().as_secs_f64();
+    assert!(!native_dir(root.path()).exists(), "killed before the store");
+    // What the finished chunk recorded: its run and its run's wall time, bit for bit.
+    let done_now = done_chunks(&plan);
+    assert!(done_now.len() < 3, "every chunk finished before the kill");
+    let result: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(plan.join("chunks").join(&done[0]).join("result.json")).unwrap(),
+    )
+    .unwrap();
+    let run = result["chunk"]["run"].as_u64().unwrap() as usize;
+    let wall = result["record"]["wall_seconds"].as_f64().unwrap();
+
+    let (out, resumed_wall) = regenerate(root.path(), 3, 0.5, &[]);
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains(&format!(
+            "{} of 3 run(s) already done, skipped",
+            done_now.len()
+        )),
+        "{err}"
+    );
+    let p = load(&native_dir(root.path())).unwrap().provenance;
+    assert_eq!(
+        p.run_wall_seconds[run].to_bits(),
+        wall.to_bits(),
+        "run {run} was run again instead of reused: {:?}",
+        p.run_wall_seconds
+    );
+    assert_eq!(
+        names(&root.path().join("s46")),
+        ["native"],
+        "plan, lock or temporaries left"
+    );
+
+    let (out, whole_wall) = regenerate(whole.path(), 3, 0.5, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_same_statistics(root.path(), whole.path());
+    eprintln!(
+        "3 x 0.5 s s46 native: killed after {interrupted_wall:.1} s ({} chunk(s) done), \
+         resumed in {resumed_wall:.1} s; uninterrupted {whole_wall:.1} s",
+        done_now.len()
+    );
+}
+
+#[test]
+fn a_plan_of_another_regeneration_is_refused_and_replaced_with_force() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = native_dir(root.path());
+    let plan = plan_dir(&dir);
+    // A plan of another scene where the s46 native plan goes.
+    let s52 = scene_for("s52", 0.2).unwrap();
+    bilayer::jobs::Plan::create(&plan, &s52, &[Code::Native], 1).unwrap();
+    let manifest = std::fs::read(plan.join("plan.json")).unwrap();
+    let (out, _) = regenerate(root.path(), 1, 0.2, &[]);
+    let err = stderr(&out);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains(&plan.display().to_string())
+            && err.contains("scene s52")
+            && err.contains("--force"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(plan.join("plan.json")).unwrap(), manifest);
+    assert_eq!(names(&root.path().join("s46")), [".native.plan"]);
+
+    let (out, _) = regenerate(root.path(), 1, 0.2, &["--force"]);
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("replaced a plan of another regeneration"),
+        "{err}"
+    );
+    assert_eq!(load(&dir).unwrap().provenance.scene, "s46");
+    assert_eq!(names(&root.path().join("s46")), ["native"]);
+
+    // A plan of this scene with another number of runs (left by an interrupted regeneration).
+    let s46 = scene_for("s46", 0.2).unwrap();
+    let regeneration = Regeneration::begin(
+        root.path(),
+        "s46",
+        &s46.hash_hex(),
+        Code::Native,
+        false,
+        WhenLocked::Refuse,
+    )
+    .unwrap();
+    reference::prepare_plan(&regeneration, &s46, Code::Native, 2, false).unwrap();
+    drop(regeneration);
+    let (out, _) = regenerate(root.path(), 1, 0.2, &[]);
+    let err = stderr(&out);
+    assert!(
+        !out.status.success() && err.contains("2 runs, not 1"),
+        "{err}"
+    );
+    assert!(plan.join("plan.json").is_file());
+}
