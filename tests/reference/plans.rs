@@ -12,7 +12,8 @@ use std::time::{Duration, Instant};
 
 const FILES: [&str; 3] = ["stats.csv", "summary.json", "pdf.csv"];
 
-fn command(root: &Path, runs: u64, duration: f64, extra: &[&str]) -> Command {
+/// `bilayer reference regenerate` of s46 native under `root`, its output piped.
+pub(super) fn command(root: &Path, runs: u64, duration: f64, extra: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_bilayer"));
     c.args([
         "reference",

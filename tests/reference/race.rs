@@ -6,7 +6,7 @@ use crate::outputs::names;
 use bilayer::ensemble::Code;
 use bilayer::reference::{load, reference_dir, scene_for};
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 
 /// Recorded seconds per run: the whole regeneration (2 s settle, 1 s transient of s46 first)
 /// takes seconds, far longer than the two processes take to start.
@@ -15,21 +15,9 @@ const DURATION: &str = "0.2";
 /// Starts two regenerations of s46 native under `root` at once (with `extra` arguments);
 /// returns their process ids, exit statuses (success) and standard errors.
 fn race(root: &Path, extra: &[&str]) -> ([u32; 2], [bool; 2], [String; 2]) {
+    let duration: f64 = DURATION.parse().unwrap();
     let spawn = || {
-        Command::new(env!("CARGO_BIN_EXE_bilayer"))
-            .args([
-                "reference",
-                "regenerate",
-                "--scene",
-                "s46",
-                "--code",
-                "native",
-            ])
-            .args(["--duration", DURATION, "--runs", "1", "--root"])
-            .arg(root)
-            .args(extra)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
+        super::plans::command(root, 1, duration, extra)
             .spawn()
             .unwrap()
     };
