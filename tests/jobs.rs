@@ -379,7 +379,7 @@ fn jobs_chunk_that_fails_three_times_is_reported_not_retried() {
 
 /// Whether a Slurm test can run: sbatch and a reachable controller. Under CI a missing Slurm
 /// fails the test; elsewhere it is skipped with the reason.
-fn require_slurm() -> bool {
+pub(crate) fn require_slurm() -> bool {
     let probe = Command::new("sinfo").args(["-h", "-o", "%T"]).output();
     let problem = match probe {
         Ok(o) if o.status.success() && !o.stdout.is_empty() => return true,

@@ -218,3 +218,26 @@ fn a_plan_of_another_regeneration_is_refused_and_replaced_with_force() {
     );
     assert!(plan.join("plan.json").is_file());
 }
+
+#[test]
+fn a_regeneration_through_slurm_stores_what_the_local_executor_stores() {
+    if !crate::jobs::require_slurm() {
+        return;
+    }
+    let (slurm, local) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let (out, _) = regenerate(
+        slurm.path(),
+        2,
+        0.3,
+        &["--executor", "slurm", "--jobs", "2", "--time", "0:10:00"],
+    );
+    let err = stderr(&out);
+    assert!(
+        out.status.success() && err.contains("submitted Slurm job"),
+        "{err}"
+    );
+    let (out, _) = regenerate(local.path(), 2, 0.3, &["--jobs", "2"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_same_statistics(slurm.path(), local.path());
+    assert_eq!(names(&slurm.path().join("s46")), ["native"]);
+}
