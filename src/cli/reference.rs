@@ -32,8 +32,8 @@ pub struct RegenerateArgs {
     /// Independent runs (1 to 10000); default: the committed plan.
     #[arg(long, value_parser = super::runs_parser())]
     pub runs: Option<u64>,
-    /// Replace a reference made from a different scene (hash), or a directory that is not a
-    /// bilayer reference.
+    /// Replace a reference made from a different scene (hash), a directory that is not a
+    /// bilayer reference, or a plan left by another regeneration (`<scene>/.<code>.plan`).
     #[arg(long)]
     pub force: bool,
     /// Wait for a regeneration of the same reference by another process to finish instead
