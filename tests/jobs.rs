@@ -516,3 +516,90 @@ fn jobs_liggghts_chunk_merges_like_run() {
     let run_json = std::fs::read_to_string(merged.join("run.json")).unwrap();
     assert!(run_json.contains("\"code\": \"liggghts\""), "{run_json}");
 }
+
+/// Processes (other than zombies) whose environment holds `marker` (set on the executor and
+/// inherited by its chunk children and their LIGGGHTS).
+fn processes_marked(marker: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+        let dir = entry.path();
+        let Ok(environ) = std::fs::read(dir.join("environ")) else {
+            continue;
+        };
+        let marked = environ
+            .split(|&b| b == 0)
+            .any(|kv| kv == format!("BILAYER_TEST_MARK={marker}").as_bytes());
+        let status = std::fs::read_to_string(dir.join("status")).unwrap_or_default();
+        if marked && !status.contains("State:\tZ") {
+            let cmdline = std::fs::read(dir.join("cmdline")).unwrap_or_default();
+            found.push(String::from_utf8_lossy(&cmdline).replace('\0', " "));
+        }
+    }
+    found
+}
+
+/// SIGTERM to the local executor while a chunk's LIGGGHTS runs ends LIGGGHTS too: the chunk
+/// child is told by SIGTERM (not SIGKILL) that its executor died, and ends its external run
+/// before exiting. (With SIGKILL, the chunk died at once and its LIGGGHTS, in a session of its
+/// own, ran on as an orphan.)
+#[test]
+fn jobs_interrupt_of_the_local_executor_leaves_no_liggghts_running() {
+    if support::require(&bilayer::codes::liggghts::LIGGGHTS).is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = support::shortened("s46", 1.0, 30.0);
+    let toml = tmp.path().join("l.toml");
+    std::fs::write(&toml, scene.to_toml_string()).unwrap();
+    let plan_dir = tmp.path().join("l");
+    ok(&[
+        "jobs",
+        "plan",
+        s(&toml),
+        "--out",
+        s(&plan_dir),
+        "--chunks",
+        "1",
+        "--code",
+        "liggghts",
+    ]);
+    let marker = format!("{}-{}", std::process::id(), tmp.path().display());
+    let mut executor = Command::new(BIN)
+        .args(["jobs", "run", s(&plan_dir)])
+        .env("BILAYER_TEST_MARK", &marker)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !processes_marked(&marker)
+        .iter()
+        .any(|c| c.starts_with("/usr/bin/liggghts") || c.contains("liggghts -in"))
+    {
+        assert!(
+            started.elapsed().as_secs() < 120,
+            "LIGGGHTS did not start in 120 s: {:?}",
+            processes_marked(&marker)
+        );
+        assert!(executor.try_wait().unwrap().is_none(), "the executor ended");
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    // SAFETY: kill(2) on our own child's pid.
+    unsafe { libc::kill(executor.id() as i32, libc::SIGTERM) };
+    let status = executor.wait().unwrap();
+    assert_eq!(status.code(), Some(143), "{status}");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    let mut left = processes_marked(&marker);
+    while !left.is_empty() && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        left = processes_marked(&marker);
+    }
+    assert!(
+        left.is_empty(),
+        "still running after the executor's SIGTERM: {left:?}"
+    );
+    assert!(matches!(
+        jobs::status(&Plan::open(&plan_dir).unwrap())[0].state,
+        ChunkState::Missing
+    ));
+}

@@ -1,7 +1,8 @@
 //! The local executor: the runnable chunks of a plan, `jobs` at a time, each in a child
 //! process `bilayer jobs run PLAN --chunk INDEX` (the same entry point a Slurm array task
 //! uses) with its output in the chunk's log. A failed chunk does not stop the others; a
-//! child dies with its executor (PR_SET_PDEATHSIG), and since a chunk's result appears by one
+//! child is sent SIGTERM when its executor dies (PR_SET_PDEATHSIG), on which it ends its
+//! external code's processes and exits, and since a chunk's result appears by one
 //! rename, killing the executor keeps every completed chunk and leaves no half-written one.
 
 use super::{status, ChunkSpec, Plan};
@@ -44,6 +45,9 @@ pub fn run(
     child_args: &[String],
     finished: &(dyn Fn(&Finished) + Sync),
 ) -> Vec<Finished> {
+    // SIGINT/SIGTERM then exit with 130/143 (not death by the signal), and the children
+    // learn of it through their parent-death signal.
+    crate::codes::group::install_signal_handler();
     let next = AtomicUsize::new(0);
     let ends = Mutex::new(Vec::new());
     std::thread::scope(|s| {
@@ -101,7 +105,9 @@ fn run_child(plan: &Plan, exe: &Path, chunk: &ChunkSpec, child_args: &[String]) 
         // SAFETY: prctl is async-signal-safe; nothing else runs between fork and exec.
         unsafe {
             command.pre_exec(|| {
-                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) != 0 {
+                // SIGTERM, not SIGKILL: the chunk's handler then ends its LIGGGHTS or YADE
+                // session (their own sessions, which nothing else would end) before exiting.
+                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
                     return Err(std::io::Error::last_os_error());
                 }
                 Ok(())

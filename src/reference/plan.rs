@@ -1,18 +1,21 @@
 //! How long, and over how many runs, each stored reference is simulated.
 //!
-//! Every reference is an ensemble of [`REFERENCE_RUNS`] = 8 independent runs: its error bars are
-//! then the runs' scatter with 7 degrees of freedom (`crate::stats::plateau`), which holds
-//! whatever the correlation times (s52's and ph's lower layers settle into run-dependent
-//! structures that a blocking curve of one or two runs does not resolve). Measured costs on the
-//! development machine, wall seconds per simulated second on one free core: native ~0.75 (s46,
-//! ~1.8 for ph), LIGGGHTS ~4, YADE ~18 (s46) to ~100 (ph); each run adds the scene's settle and
-//! transient time (3 s for s46/s52, 1.5 s for ph/fz). So native 8 x 12 s costs ~2-5 min per
-//! scene, LIGGGHTS 8 x 12 s ~8 min, YADE 8 x 6 s ~22 min (s46) to ~100 min (ph).
+//! Every reference is an ensemble of independent runs: its error bars are then the runs'
+//! scatter with runs - 1 degrees of freedom (`crate::stats::plateau`), which holds whatever the
+//! correlation times (s52's and ph's lower layers settle into run-dependent structures that a
+//! blocking curve of one or two runs does not resolve). The plans are sized for the targets of
+//! paper-grade references (the paper quotes F to +-1 %): standard error of the tracer's
+//! full-cell F <= 0.03 and of the lower layer's <v^2> <= 1 % (s52: 3 %) for native and
+//! LIGGGHTS, tracer F <= 0.06 for YADE. Measured at 8 x 12 s: s46 tracer F +- 0.037 (native),
+//! +- 0.054 (LIGGGHTS); the error falls as 1/sqrt(total sampled time), so 16 x 24 s gives
+//! ~0.019 and ~0.027. YADE s46 at 8 x 6 s gave +- 0.083, so 8 x 12 s gives ~0.059.
 //!
-//! The committed LIGGGHTS and YADE references were made before this plan (2 x 12 s, 1 x 24 s,
-//! 1 x 1-2 s): `cargo test` re-quotes them by today's rules and reports which of their groups
-//! it cannot judge; `bilayer reference regenerate --code liggghts` / `--code yade` with these
-//! plans replaces them.
+//! Costs on the development machine, wall seconds per simulated second on one free core:
+//! native ~0.75 (s46, ~1.8 for ph), LIGGGHTS ~4, YADE ~18 (s46) to ~100 (ph); each run adds
+//! the scene's settle and transient time (3 s for s46/s52, 1.5 s for ph/fz). So, on 2 cores:
+//! native 16 x 24 s ~2.5-6 min per scene, LIGGGHTS 16 x 24 s ~15 min, YADE 8 x 12 s ~20 min
+//! (s46) to ~1.5 h (ph). `bilayer reference index` says which stored references meet their
+//! targets.
 
 use crate::ensemble::Code;
 
@@ -28,16 +31,16 @@ pub struct Plan {
     pub runs: u64,
 }
 
-/// Independent runs of every reference.
-pub const REFERENCE_RUNS: u64 = 8;
-
 /// The plan for the reference of `scene` (a preset name) with `code`.
 pub fn default_plan(_scene: &str, code: Code) -> Plan {
-    Plan {
-        sample_s: match code {
-            Code::Native | Code::Liggghts => 12.0,
-            Code::Yade => 6.0,
+    match code {
+        Code::Native | Code::Liggghts => Plan {
+            sample_s: 24.0,
+            runs: 16,
         },
-        runs: REFERENCE_RUNS,
+        Code::Yade => Plan {
+            sample_s: 12.0,
+            runs: 8,
+        },
     }
 }

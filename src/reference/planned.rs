@@ -5,9 +5,12 @@
 //! The plan is made (or reopened) under the reference's lock ([`Regeneration::begin`]) and
 //! removed under it once the merged reference is stored, so a plan on disk is always one that
 //! was interrupted. A plan is reused only if it is exactly the one this regeneration would
-//! make: same scene sha256 (durations included), code, runs, and the same git commit and
-//! generated inputs as recorded in its `reference.json`; anything else is refused, naming
-//! what differs, or replaced with `--force`. The merge is in run order, bit-identical to
+//! make: same scene sha256 (durations included), code, runs, and the same generated inputs
+//! (LIGGGHTS deck, YADE script) as recorded in its `reference.json`, and for the native engine
+//! the same git commit; anything else is refused, naming what differs, or replaced with
+//! `--force`. An external code's plan resumes across commits of bilayer (what determines its
+//! chunks is the generated input and the code's version), so its finished chunks can be
+//! committed and a long YADE regeneration continued in a later sitting. The merge is in run order, bit-identical to
 //! [`super::generate`] of the same scene and runs.
 
 use super::generate::provenance_of;
@@ -163,7 +166,12 @@ fn mismatch(dir: &Path, scene: &Scene, origin: &PlanOrigin) -> Result<Plan, Stri
             path.display()
         )),
         Ok(recorded) => {
-            if recorded.git_commit != origin.git_commit {
+            // An external code's chunks are determined by its generated inputs (compared
+            // next) and its version, not by the commit of bilayer that drove it, so its plan
+            // resumes across commits (chunks are committed to carry a YADE regeneration over
+            // several sittings); native chunks are made by this commit's engine.
+            let commit_matters = origin.inputs_sha256.is_none();
+            if commit_matters && recorded.git_commit != origin.git_commit {
                 why.push(format!(
                     "made at git commit {}, this is {}",
                     recorded.git_commit.as_deref().unwrap_or("(none)"),
@@ -177,7 +185,15 @@ fn mismatch(dir: &Path, scene: &Scene, origin: &PlanOrigin) -> Result<Plan, Stri
                     origin.inputs_sha256.as_deref().unwrap_or("none")
                 ));
             }
-            if why.is_empty() && recorded != *origin {
+            let comparable = PlanOrigin {
+                git_commit: if commit_matters {
+                    recorded.git_commit.clone()
+                } else {
+                    origin.git_commit.clone()
+                },
+                ..recorded.clone()
+            };
+            if why.is_empty() && comparable != *origin {
                 why.push(format!(
                     "its reference.json records {recorded:?}, this regeneration is {origin:?}"
                 ));

@@ -241,3 +241,50 @@ fn a_regeneration_through_slurm_stores_what_the_local_executor_stores() {
     assert_same_statistics(slurm.path(), local.path());
     assert_eq!(names(&slurm.path().join("s46")), ["native"]);
 }
+
+/// Rewrites one field of the plan's `reference.json` (what a plan of another commit or
+/// another deck records).
+fn record_in_plan(plan: &Path, field: &str, value: &str) {
+    let path = plan.join("reference.json");
+    let mut origin: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    origin[field] = serde_json::Value::String(value.to_string());
+    std::fs::write(&path, serde_json::to_vec(&origin).unwrap()).unwrap();
+}
+
+#[test]
+fn an_external_codes_plan_resumes_across_commits_but_not_across_decks_and_a_native_one_does_not() {
+    let root = tempfile::tempdir().unwrap();
+    let s46 = scene_for("s46", 0.2).unwrap();
+    let prepare = |code: Code| {
+        let regeneration = Regeneration::begin(
+            root.path(),
+            "s46",
+            &s46.hash_hex(),
+            code,
+            false,
+            WhenLocked::Refuse,
+        )
+        .unwrap();
+        reference::prepare_plan(&regeneration, &s46, code, 2, false)
+            .map(|(_, start)| start)
+            .map_err(|e| e.to_string())
+    };
+    for code in [Code::Liggghts, Code::Native] {
+        assert_eq!(prepare(code), Ok(reference::PlanStart::Created));
+        let plan = plan_dir(&reference_dir(root.path(), "s46", code).unwrap());
+        record_in_plan(&plan, "git_commit", "0123456789abcdef");
+        let again = prepare(code);
+        match code {
+            Code::Native => {
+                let err = again.unwrap_err();
+                assert!(err.contains("made at git commit 0123456789abcdef"), "{err}");
+            }
+            _ => assert_eq!(again, Ok(reference::PlanStart::Resumed { done: 0 })),
+        }
+    }
+    let plan = plan_dir(&reference_dir(root.path(), "s46", Code::Liggghts).unwrap());
+    record_in_plan(&plan, "inputs_sha256", "00");
+    let err = prepare(Code::Liggghts).unwrap_err();
+    assert!(err.contains("generated inputs sha256 00"), "{err}");
+}
