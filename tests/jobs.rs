@@ -603,3 +603,63 @@ fn jobs_interrupt_of_the_local_executor_leaves_no_liggghts_running() {
         ChunkState::Missing
     ));
 }
+
+/// A Slurm task cancelled while it runs (as a time limit, the memory limit or a failed node
+/// would end it) stores no result and records no failure itself: the waiting executor says
+/// how Slurm ended it and counts a failed attempt, so the chunk is neither "running" forever
+/// nor retried forever.
+#[test]
+fn jobs_slurm_task_cancelled_while_running_is_reported_with_its_slurm_state() {
+    if !require_slurm() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let plan_dir = make_plan(tmp.path(), "p", &support::shortened("s46", 0.5, 60.0), 1);
+    let plan = Plan::open(&plan_dir).unwrap();
+    let executor = Command::new(BIN)
+        .args(["jobs", "run", s(&plan_dir), "--executor", "slurm"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let marker = plan
+        .dir()
+        .join("state")
+        .join(format!("{}.running", plan.chunks()[0].id));
+    let started = std::time::Instant::now();
+    while !marker.exists() {
+        assert!(
+            started.elapsed().as_secs() < 120,
+            "the task did not start in 120 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let queue = Command::new("squeue")
+        .args(["-h", "-o", "%F|%o"])
+        .output()
+        .unwrap();
+    let queue = String::from_utf8_lossy(&queue.stdout).into_owned();
+    let job = queue
+        .lines()
+        .find(|l| l.contains(s(&plan_dir)))
+        .and_then(|l| l.split('|').next())
+        .unwrap_or_else(|| panic!("the plan's job is not in the queue:\n{queue}"))
+        .to_string();
+    let cancel = Command::new("scancel").arg(&job).status().unwrap();
+    assert!(cancel.success());
+    let o = executor.wait_with_output().unwrap();
+    let t = text(&o);
+    assert!(!o.status.success(), "{t}");
+    assert!(
+        t.contains(&format!("Slurm job {job} task 0 ended CANCELLED"))
+            && t.contains("without storing a result"),
+        "{t}"
+    );
+    match &jobs::status(&plan)[0].state {
+        ChunkState::Failed(f) => {
+            assert_eq!(f.attempts, 1, "{f:?}");
+            assert!(f.error.contains("CANCELLED"), "{f:?}");
+        }
+        other => panic!("chunk state {other:?}"),
+    }
+}

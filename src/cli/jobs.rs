@@ -285,6 +285,53 @@ fn wait_for_slurm(plan: &Plan, submitted: &slurm::Submitted) -> anyhow::Result<(
         std::thread::sleep(std::time::Duration::from_millis(500));
     }
     bar.finish_and_clear();
+    account_for_ended_tasks(plan, submitted)
+}
+
+/// After the array has left the queue: every chunk of it that is not done lost its runner
+/// (a task killed for its time limit or memory, cancelled, or on a failed node writes no
+/// failure of its own), so it is recorded as a failed attempt with how Slurm says the task
+/// ended and what to do, and the task's log.
+fn account_for_ended_tasks(plan: &Plan, submitted: &slurm::Submitted) -> anyhow::Result<()> {
+    let ends = slurm::task_ends(&submitted.job_id);
+    for status in jobs::status(plan) {
+        let chunk = &status.chunk;
+        if !submitted.chunks.contains(&chunk.index) {
+            continue;
+        }
+        let end = ends.iter().find(|e| e.task == chunk.index);
+        let log = plan
+            .dir()
+            .join("logs")
+            .join(format!("slurm-{}_{}.log", submitted.job_id, chunk.index));
+        let how = match end {
+            Some(end) => format!(
+                "Slurm job {} task {} ended {}{}",
+                submitted.job_id,
+                chunk.index,
+                end.state,
+                match end.advice() {
+                    "" => String::new(),
+                    advice => format!(": {advice}"),
+                }
+            ),
+            None => format!(
+                "Slurm job {} task {} ended (Slurm no longer says how)",
+                submitted.job_id, chunk.index
+            ),
+        };
+        match status.state {
+            ChunkState::Done => {}
+            // A live runner on this host is another executor's, not the array's.
+            ChunkState::Running(_, ref host) if *host == jobs::host_name() => {}
+            ChunkState::Running(..) | ChunkState::Missing => {
+                note!("chunk {}: {how}, without storing a result", chunk.index);
+                jobs::record_lost(plan, chunk, &format!("{how} without a result"), Some(&log))?;
+            }
+            // The chunk recorded its own failure; say how its task ended beside it.
+            _ => note!("chunk {}: {how}", chunk.index),
+        }
+    }
     Ok(())
 }
 

@@ -284,6 +284,36 @@ pub fn run_chunk(
     }
 }
 
+/// Records that the runner of `chunk` ended without a result and without recording why
+/// (killed: a Slurm time limit, out of memory, cancelled, a node lost): its `running` marker
+/// is removed (on another host it would otherwise be believed forever) and one failed attempt
+/// is counted with `why` and the runner's `log`, so a chunk lost again and again is reported
+/// after [`MAX_ATTEMPTS`] like any failing chunk. Does nothing to a chunk that is done.
+pub fn record_lost(
+    plan: &Plan,
+    chunk: &ChunkSpec,
+    why: &str,
+    log: Option<&Path>,
+) -> Result<(), JobError> {
+    if load_chunk(plan, chunk)?.is_some() {
+        return Ok(());
+    }
+    let _ = std::fs::remove_file(plan.state_file(chunk, "running"));
+    let failed = plan.state_file(chunk, "failed.json");
+    let attempts = read_json::<Failure>(&failed)
+        .unwrap_or(None)
+        .map_or(0, |f| f.attempts);
+    let record = Failure {
+        attempts: attempts + 1,
+        error: why.to_string(),
+        log: log.map(Path::to_path_buf),
+    };
+    crate::output::write_json(&failed, &record).map_err(|e| JobError::Io {
+        path: failed.clone(),
+        error: std::io::Error::other(e.to_string()),
+    })
+}
+
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), JobError> {
     crate::output::write_atomic(path, bytes).map_err(JobError::io(path))
 }

@@ -19,7 +19,8 @@ mod plan;
 pub mod slurm;
 
 pub use chunk::{
-    load_chunk, run_chunk, status, ChunkOutcome, ChunkState, ChunkStatus, Failure, MAX_ATTEMPTS,
+    load_chunk, record_lost, run_chunk, status, ChunkOutcome, ChunkState, ChunkStatus, Failure,
+    MAX_ATTEMPTS,
 };
 pub use plan::{ChunkSpec, Plan, FORMAT};
 

@@ -1,6 +1,7 @@
 //! The Slurm executor: a job array over the runnable chunks of a plan, one chunk per task
 //! (`bilayer jobs run PLAN --chunk $SLURM_ARRAY_TASK_ID`), submitted with `sbatch
-//! --parsable` and followed with `squeue`.
+//! --parsable` and followed with `squeue`; how its tasks ended comes from `sacct` (or, on a
+//! cluster without accounting, `scontrol show job`).
 //!
 //! Nothing reaches a shell unchecked: sbatch's options go as separate arguments (no shell),
 //! the script's only command has its two paths single-quoted, and paths with a newline, NUL
@@ -292,9 +293,122 @@ pub fn job_active(job_id: &str) -> Result<bool, SlurmError> {
     })
 }
 
+/// How Slurm says one array task ended (sacct, or the controller's memory of finished jobs).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TaskEnd {
+    /// The array task id (= chunk index).
+    pub task: usize,
+    /// Slurm's job state, e.g. `COMPLETED`, `FAILED`, `TIMEOUT`, `OUT_OF_MEMORY`,
+    /// `CANCELLED`, `NODE_FAIL`.
+    pub state: String,
+}
+
+impl TaskEnd {
+    /// What to do about a task that ended in this state, if anything.
+    pub fn advice(&self) -> &'static str {
+        match self.state.split_whitespace().next().unwrap_or_default() {
+            "COMPLETED" => "",
+            "TIMEOUT" => "the task hit its time limit: raise --time",
+            "OUT_OF_MEMORY" => "the task ran out of memory: raise --mem",
+            "NODE_FAIL" | "BOOT_FAIL" => "its node failed: re-run to resubmit it",
+            "PREEMPTED" => "it was preempted: re-run to resubmit it",
+            "CANCELLED" => "it was cancelled (scancel or the cluster)",
+            _ => "see the task's log in the plan's logs/",
+        }
+    }
+}
+
+/// How the tasks of array job `job_id` ended: from `sacct` where accounting is on, else from
+/// `scontrol show job` (the controller keeps finished jobs for MinJobAge, 300 s by default).
+/// Tasks Slurm no longer knows of are absent; an empty list means nothing could be learnt.
+pub fn task_ends(job_id: &str) -> Vec<TaskEnd> {
+    let run = |program: &str, args: &[&str]| {
+        Command::new(program)
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
+    };
+    if let Some(text) = run(
+        "sacct",
+        &["-n", "-P", "-X", "-j", job_id, "-o", "JobID,State"],
+    ) {
+        let ends = parse_sacct(job_id, &text);
+        if !ends.is_empty() {
+            return ends;
+        }
+    }
+    run("scontrol", &["-o", "show", "job", job_id])
+        .map(|text| parse_scontrol(job_id, &text))
+        .unwrap_or_default()
+}
+
+/// `sacct -n -P -X -o JobID,State` lines `<job>_<task>|<STATE>`.
+fn parse_sacct(job_id: &str, text: &str) -> Vec<TaskEnd> {
+    let prefix = format!("{job_id}_");
+    text.lines()
+        .filter_map(|line| {
+            let (id, state) = line.split_once('|')?;
+            let task = id.strip_prefix(&prefix)?.parse().ok()?;
+            Some(TaskEnd {
+                task,
+                state: state.trim().to_string(),
+            })
+        })
+        .collect()
+}
+
+/// `scontrol -o show job` lines, one per task, with `ArrayJobId=`, `ArrayTaskId=` and
+/// `JobState=` fields (a pending remainder has a range as its task id and is skipped).
+fn parse_scontrol(job_id: &str, text: &str) -> Vec<TaskEnd> {
+    text.lines()
+        .filter_map(|line| {
+            let field = |name: &str| {
+                line.split_whitespace()
+                    .find_map(|kv| kv.strip_prefix(name)?.strip_prefix('='))
+            };
+            if field("ArrayJobId")? != job_id {
+                return None;
+            }
+            Some(TaskEnd {
+                task: field("ArrayTaskId")?.parse().ok()?,
+                state: field("JobState")?.to_string(),
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn task_ends_are_read_from_sacct_and_from_scontrol() {
+        let sacct = "41_0|COMPLETED\n41_1|TIMEOUT\n41_2|CANCELLED by 0\n42_0|FAILED\n41|x\n";
+        assert_eq!(
+            parse_sacct("41", sacct),
+            [(0, "COMPLETED"), (1, "TIMEOUT"), (2, "CANCELLED by 0")].map(|(task, state)| {
+                TaskEnd {
+                    task,
+                    state: state.to_string(),
+                }
+            })
+        );
+        let scontrol = "JobId=44 ArrayJobId=43 ArrayTaskId=1 JobName=x JobState=OUT_OF_MEMORY \
+                        Reason=OutOfMemory\nJobId=43 ArrayJobId=43 ArrayTaskId=2-3%1 \
+                        JobState=PENDING\nJobId=50 ArrayJobId=49 ArrayTaskId=0 JobState=FAILED\n";
+        let ends = parse_scontrol("43", scontrol);
+        assert_eq!(
+            ends,
+            [TaskEnd {
+                task: 1,
+                state: "OUT_OF_MEMORY".into()
+            }]
+        );
+        assert!(ends[0].advice().contains("--mem"));
+        assert!(parse_sacct("41", sacct)[1].advice().contains("--time"));
+    }
 
     #[test]
     fn array_spec_compresses_runs_of_indices() {
