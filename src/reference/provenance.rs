@@ -96,22 +96,15 @@ pub(crate) fn code_version(code: Code) -> Option<String> {
     }
 }
 
-/// (commit, dirty) of the git working tree around the current directory, if any.
+/// The git commit this binary was built from and whether its sources (src/, Cargo.toml,
+/// Cargo.lock, build.rs) differed from it, as recorded by build.rs at build time; `None`
+/// for a build outside a git checkout. (Not the checkout a run starts in: a binary run from
+/// another directory, or after later commits, still names the code that runs.)
 pub(crate) fn git_state() -> (Option<String>, Option<bool>) {
-    let run = |args: &[&str]| {
-        std::process::Command::new("git")
-            .args(args)
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-    };
-    let commit = run(&["rev-parse", "HEAD"]);
-    let dirty = commit
-        .as_ref()
-        .and_then(|_| run(&["status", "--porcelain", "--untracked-files=no"]))
-        .map(|s| !s.is_empty());
-    (commit, dirty)
+    (
+        option_env!("BILAYER_GIT_COMMIT").map(str::to_string),
+        option_env!("BILAYER_GIT_DIRTY").map(|d| d == "true"),
+    )
 }
 
 /// The current time, UTC, as `YYYY-MM-DDTHH:MM:SSZ`.
@@ -157,5 +150,29 @@ mod tests {
         assert_eq!(civil_from_days(0), (1970, 1, 1));
         assert_eq!(civil_from_days(11_016), (2000, 2, 29));
         assert_eq!(civil_from_days(20_800), (2026, 12, 13));
+    }
+}
+
+#[cfg(test)]
+mod build_state_tests {
+    /// Built in a git checkout (as the tests are), the binary knows its commit.
+    #[test]
+    fn the_build_records_the_commit_it_was_built_from() {
+        let in_checkout = std::process::Command::new("git")
+            .args(["rev-parse", "HEAD"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .is_ok_and(|o| o.status.success());
+        let (commit, dirty) = super::git_state();
+        if in_checkout {
+            let commit = commit.expect("a commit recorded by build.rs");
+            assert!(
+                commit.len() == 40 && commit.bytes().all(|b| b.is_ascii_hexdigit()),
+                "{commit}"
+            );
+            assert!(dirty.is_some());
+        } else {
+            assert_eq!((commit, dirty), (None, None));
+        }
     }
 }
