@@ -32,7 +32,10 @@ fn main() {
             println!("cargo:rerun-if-changed={path}");
         }
     }
+    // --no-optional-locks: status must not refresh (rewrite) the index, whose change would
+    // rerun this script and rebuild the crate on every build.
     let dirty = git(&[
+        "--no-optional-locks",
         "status",
         "--porcelain",
         "--untracked-files=no",

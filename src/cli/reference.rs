@@ -15,6 +15,21 @@ pub enum ReferenceAction {
     /// with the runs it finished). Each reference is locked while it is regenerated: a second
     /// regeneration of it refuses, naming the first one's process id (or waits, with --wait).
     Regenerate(RegenerateArgs),
+    /// Rewrite the derived files (stats.csv, summary.json, pdf.csv) of stored references
+    /// from their accumulators (recorder.json), without rerunning: after a change of the
+    /// statistics or of the output format. The provenance is kept; each swap is atomic.
+    Rederive(RederiveArgs),
+}
+
+/// Options of `bilayer reference rederive`.
+#[derive(Debug, clap::Args)]
+pub struct RederiveArgs {
+    /// Reference directories (`<root>/<scene>/<code>`); default: every reference under
+    /// --root that has a recorder.json.
+    pub dirs: Vec<PathBuf>,
+    /// Directory holding the references.
+    #[arg(long, default_value = "reference")]
+    pub root: PathBuf,
 }
 
 /// Options of `bilayer reference regenerate`.
@@ -59,7 +74,40 @@ pub struct RegenerateArgs {
 pub fn run(action: ReferenceAction) -> anyhow::Result<()> {
     match action {
         ReferenceAction::Regenerate(args) => regenerate(&args),
+        ReferenceAction::Rederive(args) => rederive(&args),
     }
+}
+
+fn rederive(args: &RederiveArgs) -> anyhow::Result<()> {
+    let dirs = if args.dirs.is_empty() {
+        let mut found = Vec::new();
+        for scene in PRESETS {
+            for code in Code::ALL {
+                let dir = reference::reference_dir(&args.root, scene, code)?;
+                if dir.join(reference::RECORDER_FILE).is_file() {
+                    found.push(dir);
+                }
+            }
+        }
+        if found.is_empty() {
+            anyhow::bail!(
+                "no reference under {} has a {}; regenerate them first",
+                args.root.display(),
+                reference::RECORDER_FILE
+            );
+        }
+        found
+    } else {
+        args.dirs.clone()
+    };
+    for dir in dirs {
+        let dir = reference::rederive(&dir)?;
+        note!(
+            "{}: derived files rewritten from its accumulators",
+            dir.display()
+        );
+    }
+    Ok(())
 }
 
 fn regenerate(args: &RegenerateArgs) -> anyhow::Result<()> {

@@ -116,6 +116,15 @@ pub fn merge(
     plan: &Plan,
     code: crate::ensemble::Code,
 ) -> Result<crate::ensemble::Ensemble, JobError> {
+    merge_exact(plan, code).map(|(_, ensemble)| ensemble)
+}
+
+/// [`merge`], also returning the merged recorder (the exact accumulators the statistics are
+/// finished from, e.g. to store beside a reference).
+pub fn merge_exact(
+    plan: &Plan,
+    code: crate::ensemble::Code,
+) -> Result<(crate::stats::Recorder, crate::ensemble::Ensemble), JobError> {
     let mut chunks: Vec<&ChunkSpec> = plan.chunks().iter().filter(|c| c.code == code).collect();
     chunks.sort_by_key(|c| c.run);
     let mut merged: Option<crate::stats::Recorder> = None;
@@ -146,9 +155,10 @@ pub fn merge(
         });
     }
     let merged = merged.expect("a plan has chunks of each of its codes");
-    Ok(crate::ensemble::Ensemble {
+    let ensemble = crate::ensemble::Ensemble {
         code,
         summary: merged.finish(),
         runs: records,
-    })
+    };
+    Ok((merged, ensemble))
 }

@@ -4,7 +4,7 @@ use super::provenance::{code_version, git_state, inputs_sha256, utc_now, Provena
 use super::ReferenceError;
 use crate::ensemble::{self, Code, Ensemble};
 use crate::scene::Scene;
-use crate::stats::{Cut, Species, VelocityKind};
+use crate::stats::{Cut, RecorderState, Species, VelocityKind};
 
 /// A freshly made reference, not yet stored.
 #[derive(Debug, Clone)]
@@ -13,6 +13,10 @@ pub struct Generated {
     pub ensemble: Ensemble,
     /// How it was made.
     pub provenance: Provenance,
+    /// The merged accumulators the statistics were finished from, stored as `recorder.json`
+    /// so that the derived files can be rewritten ([`super::rederive`]) without rerunning
+    /// (None for an ensemble run in this process, which keeps no merged recorder).
+    pub recorder: Option<RecorderState>,
 }
 
 /// The scene `name` (preset or TOML path) with its recorded time set to `sample_s` (s).
@@ -39,6 +43,7 @@ pub fn generate(
     Ok(Generated {
         ensemble,
         provenance,
+        recorder: None,
     })
 }
 

@@ -13,6 +13,7 @@ mod generate;
 mod plan;
 mod planned;
 mod provenance;
+mod rederive;
 mod store;
 
 pub use check::{check, Drift};
@@ -21,4 +22,7 @@ pub use generate::{generate, scene_for, Generated};
 pub use plan::{default_plan, Plan, PRESETS};
 pub use planned::{generated_from_plan, plan_dir, prepare_plan, remove_plan, PlanStart};
 pub use provenance::{inputs_sha256, Provenance};
-pub use store::{ensure_replaceable, load, reference_dir, store, Regeneration, Stored};
+pub use rederive::rederive;
+pub use store::{
+    ensure_replaceable, load, reference_dir, store, Regeneration, Stored, RECORDER_FILE,
+};

@@ -215,7 +215,7 @@ pub fn generated_from_plan(
     code: Code,
     wall_seconds: f64,
 ) -> Result<Generated, ReferenceError> {
-    let ensemble = jobs::merge(plan, code)?;
+    let (recorder, ensemble) = jobs::merge_exact(plan, code)?;
     let runs = ensemble.runs.len() as u64;
     let inputs = inputs_sha256(plan.scene(), code, runs)?;
     let mut provenance = provenance_of(plan.scene(), &ensemble, inputs, wall_seconds);
@@ -224,6 +224,7 @@ pub fn generated_from_plan(
     Ok(Generated {
         ensemble,
         provenance,
+        recorder: Some(recorder.state()),
     })
 }
 

@@ -16,6 +16,10 @@ use crate::ensemble::Code;
 use crate::output::{join_name, write_json, StagedDir, WhenLocked};
 use std::path::{Path, PathBuf};
 
+/// The merged accumulators of a reference (every f64 as its bit pattern): what its
+/// statistics files are finished from.
+pub const RECORDER_FILE: &str = "recorder.json";
+
 /// A reference read from disk.
 #[derive(Debug, Clone)]
 pub struct Stored {
@@ -180,7 +184,7 @@ pub fn load(dir: &Path) -> Result<Stored, ReferenceError> {
     })
 }
 
-fn read_provenance(dir: &Path) -> Result<Option<Provenance>, ReferenceError> {
+pub(super) fn read_provenance(dir: &Path) -> Result<Option<Provenance>, ReferenceError> {
     let path = dir.join("provenance.json");
     let text = match std::fs::read_to_string(&path) {
         Ok(t) => t,
@@ -198,6 +202,14 @@ fn read_provenance(dir: &Path) -> Result<Option<Provenance>, ReferenceError> {
 fn write_all(fresh: &Path, generated: &Generated) -> Result<(), ReferenceError> {
     crate::stats::write_outputs(&generated.ensemble.summary, fresh)
         .map_err(ReferenceError::io(fresh))?;
+    if let Some(state) = &generated.recorder {
+        let path = fresh.join(RECORDER_FILE);
+        let bytes = serde_json::to_vec(state).map_err(|e| ReferenceError::Io {
+            path: path.clone(),
+            source: std::io::Error::other(e),
+        })?;
+        crate::output::write_atomic(&path, &bytes).map_err(ReferenceError::io(&path))?;
+    }
     let path = fresh.join("provenance.json");
     write_json(&path, &generated.provenance).map_err(|e| ReferenceError::Io {
         path,

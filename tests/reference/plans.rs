@@ -288,3 +288,42 @@ fn an_external_codes_plan_resumes_across_commits_but_not_across_decks_and_a_nati
     let err = prepare(Code::Liggghts).unwrap_err();
     assert!(err.contains("generated inputs sha256 00"), "{err}");
 }
+
+/// A regenerated reference stores its merged accumulators; `reference rederive` rewrites its
+/// derived files from them byte for byte, refuses one without them, and a damaged
+/// stats.csv comes back as it was.
+#[test]
+fn a_reference_is_rederived_from_its_accumulators_byte_for_byte() {
+    let root = tempfile::tempdir().unwrap();
+    let (out, _) = regenerate(root.path(), 2, 0.2, &["--jobs", "2"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let dir = native_dir(root.path());
+    assert!(dir.join(reference::RECORDER_FILE).is_file());
+    let before: Vec<Vec<u8>> = FILES
+        .iter()
+        .map(|f| std::fs::read(dir.join(f)).unwrap())
+        .collect();
+    std::fs::write(dir.join("stats.csv"), "damaged").unwrap();
+    std::fs::remove_file(dir.join("pdf.csv")).unwrap();
+    let rederive = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_bilayer"))
+            .args(["reference", "rederive", "--root"])
+            .arg(root.path())
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let out = rederive(&[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for (file, bytes) in FILES.iter().zip(&before) {
+        assert_eq!(&std::fs::read(dir.join(file)).unwrap(), bytes, "{file}");
+    }
+    assert_eq!(load(&dir).unwrap().provenance.runs, 2);
+    std::fs::remove_file(dir.join(reference::RECORDER_FILE)).unwrap();
+    let out = rederive(&[dir.to_str().unwrap()]);
+    let err = stderr(&out);
+    assert!(
+        !out.status.success() && err.contains("recorder.json") && err.contains("regenerate"),
+        "{err}"
+    );
+}
