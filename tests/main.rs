@@ -1,5 +1,6 @@
 //! One integration-test binary (links once); each module is one area of the suite.
 
+mod cli_flags;
 mod compare;
 mod extremes;
 mod jobs;
@@ -7,6 +8,7 @@ mod liggghts;
 mod native_impacts;
 mod native_physics;
 mod native_runs;
+mod normal_laws;
 mod outputs;
 mod processes;
 mod reference;
@@ -16,6 +18,7 @@ mod stats;
 mod stats_coverage;
 mod support;
 mod tradeoff;
+mod trajectory_files;
 mod untrusted;
 mod untrusted_output;
 mod yade;

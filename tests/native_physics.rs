@@ -6,7 +6,7 @@ use bilayer::contact::tangential::{CoulombHistory, ElasticPart, Frictionless};
 use bilayer::contact::PairKind;
 use bilayer::dem::boundary::{Boundary, Periodic};
 use bilayer::dem::impact::run_impact;
-use bilayer::dem::vec3::{dot, norm2};
+use bilayer::dem::vec3::norm2;
 use bilayer::dem::Engine;
 use bilayer::scene::{
     placement::Placement, presets, CoulombTest, Geometry, Integrator, NormalForceSetting, Scene,
@@ -97,9 +97,10 @@ fn velocity() -> impl Strategy<Value = [f64; 3]> {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, .. ProptestConfig::default() })]
 
-    /// e = 1 and mu = 0: energy (kinetic + elastic) never grows over many collisions.
+    /// e = 1 and mu = 0: energy (kinetic + elastic) is conserved over many collisions within
+    /// 0.1 %, neither growing nor lost.
     #[test]
-    fn elastic_frictionless_energy_does_not_grow(v in [velocity(), velocity(), velocity(), velocity()]) {
+    fn elastic_frictionless_energy_is_conserved(v in [velocity(), velocity(), velocity(), velocity()]) {
         let scene = quiet_box(1.0, 0.0);
         let (placement, v) = four_spheres(0.004, &v);
         let mut engine = periodic_engine::<Frictionless>(&scene, &placement);
@@ -111,7 +112,10 @@ proptest! {
             engine.advance().unwrap();
         }
         let e1 = energy(&engine, &scene);
-        prop_assert!(e1 <= e0 * (1.0 + 1e-3), "energy grew from {e0:e} J to {e1:e} J");
+        prop_assert!(
+            (e1 / e0 - 1.0).abs() <= 1e-3,
+            "energy changed from {e0:e} J to {e1:e} J"
+        );
     }
 
     /// Periodic wrapping keeps every particle in [0, lx) x [0, ly).
@@ -131,24 +135,31 @@ proptest! {
         }
     }
 
-    /// Two spheres alone (no walls touched, no gravity): linear momentum is conserved, with
-    /// friction and rotation, to rounding.
+    /// A lower sphere and the tracer alone (no walls touched, no gravity; masses differ by a
+    /// factor ~5.6): linear momentum sum m v is conserved, with friction and rotation, to
+    /// rounding, and the collision did happen (the tracer was struck).
     #[test]
     fn pair_collision_conserves_momentum(e in 0.2f64..1.0, mu in 0.0f64..1.0, vt in 0.0f64..0.5) {
         let scene = quiet_box(e, mu);
-        let positions = vec![[0.010, 0.011, 0.01], [0.0134, 0.0115, 0.01]];
-        let mut engine = periodic_engine::<CoulombHistory<ElasticPart>>(&scene, &Placement { positions, n_lower: 2 });
+        // Centres 4.21 mm apart, contact at 3.98 mm: the lower sphere closes the gap in ~1.2 ms.
+        let positions = vec![[0.010, 0.011, 0.01], [0.0142, 0.0113, 0.01]];
+        let mut engine = periodic_engine::<CoulombHistory<ElasticPart>>(&scene, &Placement { positions, n_lower: 1 });
         engine.particles.vel[0] = [0.2, vt, 0.0];
-        let p0: Vec<f64> = (0..3).map(|k| engine.particles.vel.iter().map(|v| v[k]).sum()).collect();
+        let p = &engine.particles;
+        prop_assert!(p.inv_mass[0] != p.inv_mass[1], "the two masses should differ");
+        let momentum = |p: &bilayer::dem::state::Particles| -> Vec<f64> {
+            (0..3).map(|k| p.vel.iter().zip(&p.inv_mass).map(|(v, w)| v[k] / w).sum()).collect()
+        };
+        let p0 = momentum(&engine.particles);
+        let scale = 0.2 / engine.particles.inv_mass[0];
         for _ in 0..3_000 {
             engine.advance().unwrap();
         }
-        let p1: Vec<f64> = (0..3).map(|k| engine.particles.vel.iter().map(|v| v[k]).sum()).collect();
+        let p1 = momentum(&engine.particles);
         for k in 0..3 {
-            prop_assert!((p1[k] - p0[k]).abs() < 1e-12, "momentum {k}: {} -> {}", p0[k], p1[k]);
+            prop_assert!((p1[k] - p0[k]).abs() < 5e-12 * scale, "momentum {k}: {} -> {} kg m/s", p0[k], p1[k]);
         }
-        let rel = [engine.particles.pos[0][0] - engine.particles.pos[1][0], 0.0, 0.0];
-        prop_assert!(dot(rel, rel) > 0.0);
+        prop_assert!(engine.particles.vel[1][0] > 0.01, "no collision: tracer at {:?}", engine.particles.vel[1]);
     }
 
     /// The measured restitution of a head-on impact matches the set value, for any pair, speed

@@ -49,11 +49,53 @@ fn same_seed_gives_bit_identical_frames() {
     assert!(a == b, "two runs of the same scene and seed differ");
 }
 
+/// A short s46 run: bit-identical when repeated (checked on the bytes, not a snapshot), and
+/// its snapshot holds only what a legitimate reordering of floating-point sums cannot change
+/// (the chaotic trajectory moves every moment and every radial count): the groups, the frame
+/// count and the full-cell sample counts. The moments are checked to be finite and plausible.
 #[test]
 fn short_s46_summary_is_stable() {
+    use bilayer::stats::{Cut, Species};
     let scene = short("s46", 0.3, 0.5);
-    let e = ensemble::run(&scene, Code::Native, 1, &|_| {}, None).unwrap();
-    insta::assert_snapshot!("s46_short_summary", bilayer::stats::table(&e.summary));
+    let run = || {
+        ensemble::run(&scene, Code::Native, 1, &|_| {}, None)
+            .unwrap()
+            .summary
+    };
+    let (a, b) = (run(), run());
+    assert!(
+        serde_json::to_string(&a).unwrap() == serde_json::to_string(&b).unwrap(),
+        "two runs of the same scene and seed differ"
+    );
+    let mut text = format!("frames {} runs {}\n", a.frames, a.runs);
+    for g in &a.groups {
+        let cut = match g.cut {
+            Cut::All => "all".to_string(),
+            Cut::Within { r_over_radius, .. } => r_over_radius.to_string(),
+        };
+        let samples = match g.cut {
+            Cut::All => g.samples.to_string(),
+            Cut::Within { .. } => "-".to_string(),
+        };
+        text.push_str(&format!(
+            "{:?} {:?} {cut} samples {samples}\n",
+            g.kind, g.species
+        ));
+        let (lo, hi) = match g.species {
+            Species::Lower => (1e-6, 1e-3),
+            Species::Tracer => (1e-4, 1e-2),
+        };
+        assert!(g.samples > 0, "{text}: no samples");
+        assert!(
+            (lo..hi).contains(&g.mean_v2) && (1.5..15.0).contains(&g.flatness),
+            "{:?} {:?} {cut}: <v^2> = {} m2/s2, F = {}",
+            g.kind,
+            g.species,
+            g.mean_v2,
+            g.flatness
+        );
+    }
+    insta::assert_snapshot!("s46_short_summary_groups", text);
 }
 
 /// The rigid cell simulated in the plate's rest frame is the same physics: its horizontal

@@ -2,6 +2,7 @@
 //! `bilayer run` written through a locked temporary directory swapped in as a whole, never
 //! into a stored reference or over foreign files, and a killed run losing nothing.
 
+use crate::support::bilayer_in;
 use bilayer::output::{
     join_name, recover_interrupted, Completeness, OutputError, Recovery, RunOutput,
 };
@@ -64,14 +65,6 @@ pub fn names(dir: &Path) -> Vec<String> {
         .collect();
     names.sort();
     names
-}
-
-fn bilayer_in(cwd: &Path, args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_bilayer"))
-        .current_dir(cwd)
-        .args(args)
-        .output()
-        .expect("bilayer binary")
 }
 
 /// s46 with a settle and transient of a few hundredths of a second, as a scene file.

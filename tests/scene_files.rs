@@ -138,3 +138,61 @@ fn ensemble_members_of_a_lattice_scene_start_differently() {
         }
     }
 }
+
+/// Every preset, and a periodic scene with every optional field set: the self-documenting
+/// TOML of `bilayer scene show` parses back to the same scene (same hash).
+#[test]
+fn documented_toml_parses_back_to_the_same_scene() {
+    let mut scenes: Vec<Scene> = presets::NAMES
+        .iter()
+        .map(|name| presets::load(name).unwrap())
+        .collect();
+    let mut other = presets::load("s46").unwrap();
+    other.contact.max_overlap_ratio = Some(0.05);
+    other.contact.coulomb_test = bilayer::scene::CoulombTest::TotalForce;
+    other.time.integrator = bilayer::scene::Integrator::OnsetResolved;
+    other.time.dt = Some(8e-7);
+    other.time.steps_per_collision = None;
+    other.drive.phase = 0.5;
+    other.drive.frame = bilayer::scene::Frame::Plate;
+    scenes.push(other);
+    for scene in scenes {
+        let text = scene.documented_toml();
+        let back = Scene::from_toml_str(&text, "documented")
+            .unwrap_or_else(|e| panic!("{}: {e}\n{text}", scene.name));
+        assert_eq!(back, scene, "{}:\n{text}", scene.name);
+        assert_eq!(back.hash_hex(), scene.hash_hex(), "{}", scene.name);
+        assert_eq!(scene.undocumented_fields(), Vec::<String>::new());
+    }
+}
+
+/// Defaulted fields are printed with their default, absent optional ones commented out, and
+/// every value line has a comment above it.
+#[test]
+fn documented_toml_states_defaults_and_comments_every_field() {
+    let text = presets::load("s46").unwrap().documented_toml();
+    for line in [
+        "integrator = \"velocity_verlet\"",
+        "coulomb_test = \"elastic_part\"",
+        "# max_overlap_ratio = 0.02",
+        "# dt = 1e-6",
+        "height_factor = 0.93",
+        "phase = 0.0",
+        "frozen = false",
+    ] {
+        assert!(
+            text.lines().any(|l| l == line),
+            "no line {line:?} in\n{text}"
+        );
+    }
+    let lines: Vec<&str> = text.lines().collect();
+    for (k, line) in lines.iter().enumerate() {
+        if !line.starts_with('#') && !line.is_empty() {
+            assert!(
+                k > 0 && lines[k - 1].starts_with('#'),
+                "line {k} `{line}` has no comment above it"
+            );
+        }
+    }
+    insta::assert_snapshot!("s46_scene_show", text);
+}

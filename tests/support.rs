@@ -27,3 +27,37 @@ pub fn shortened(name: &str, settle: f64, sample: f64) -> bilayer::scene::Scene 
     scene.time.sample = sample;
     scene
 }
+
+/// The one variable that regenerates the golden files: the committed LIGGGHTS decks
+/// (`liggghts_inputs/`) and YADE scripts (`yade_scripts/`).
+pub const UPDATE_GOLDEN: &str = "BILAYER_UPDATE_GOLDEN";
+
+/// Runs the built `bilayer` in `cwd` with `args`, capturing its output.
+pub fn bilayer_in(cwd: &std::path::Path, args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_bilayer"))
+        .current_dir(cwd)
+        .args(args)
+        .output()
+        .expect("bilayer binary")
+}
+
+/// Writes `tiny.toml` into `dir` (s46 with 0.02 s of settling, no transient) and runs
+/// `bilayer run tiny.toml --duration 0.01 --threads 1 --out <out>` there with `extra` flags.
+pub fn run_tiny(dir: &std::path::Path, out: &str, extra: &[&str]) -> std::process::Output {
+    let mut tiny = bilayer::scene::presets::load("s46").unwrap();
+    tiny.time.settle = 0.02;
+    tiny.time.transient = 0.0;
+    std::fs::write(dir.join("tiny.toml"), tiny.to_toml_string()).unwrap();
+    let mut args = vec![
+        "run",
+        "tiny.toml",
+        "--duration",
+        "0.01",
+        "--threads",
+        "1",
+        "--out",
+        out,
+    ];
+    args.extend_from_slice(extra);
+    bilayer_in(dir, &args)
+}

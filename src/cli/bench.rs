@@ -16,11 +16,16 @@ pub struct BenchArgs<'a> {
     pub throughput_runs: u64,
     pub out: Option<&'a Path>,
     pub external: super::ExternalArgs,
+    pub flags: super::RunFlags,
+    pub threads: super::ThreadArgs,
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     args.external.apply();
-    let scene = Scene::load(args.scene)?;
+    args.flags.apply();
+    args.threads.apply()?;
+    let mut scene = Scene::load(args.scene)?;
+    args.flags.apply_to(&mut scene);
     // The timed scene (settle = --seconds) must itself be a valid scene: bounded steps.
     bench::timing_scene(&scene, args.seconds).validate()?;
     let cases = if args.variants {
@@ -52,27 +57,48 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             other => anyhow::bail!("unknown code '{other}' in --codes; use native, liggghts, yade"),
         }
     }
-    out!("{}", bench::table(&rows))?;
-    print_ratios(&rows, &scene.name)?;
-    if args.throughput_runs > 0 {
+    let throughput = if args.throughput_runs > 0 {
         note!(
             "timing an ensemble of {} native runs ...",
             args.throughput_runs
         );
-        let t = bench::ensemble_throughput(&scene, args.seconds, args.throughput_runs)?;
+        Some(bench::ensemble_throughput(
+            &scene,
+            args.seconds,
+            args.throughput_runs,
+        )?)
+    } else {
+        None
+    };
+    if let Some(dir) = args.out {
+        if let Some(t) = &throughput {
+            bilayer::output::write_json(&dir.join("throughput.json"), t)?;
+        }
+        bilayer::output::write_json(&dir.join("bench.json"), &rows)?;
+        bilayer::output::write_csv(&dir.join("bench.csv"), &rows)?;
+        note!("wrote bench.json and bench.csv in {}", dir.display());
+    }
+    /// `bilayer bench --json`: the rows of bench.json and the throughput.json record.
+    #[derive(serde::Serialize)]
+    struct BenchJson<'a, T: serde::Serialize> {
+        rows: &'a [BenchRow],
+        throughput: Option<&'a T>,
+    }
+    let summary = BenchJson {
+        rows: &rows,
+        throughput: throughput.as_ref(),
+    };
+    if args.flags.print_json(&summary)? {
+        return Ok(());
+    }
+    out!("{}", bench::table(&rows))?;
+    print_ratios(&rows, &scene.name)?;
+    if let Some(t) = &throughput {
         outln!(
             "ensemble: {} runs on {} threads: {:.3} wall s (one run alone {:.3} s), {:.2} simulated s per wall s, speed-up {:.2}",
             t.runs, t.threads, t.ensemble_wall_seconds, t.single_wall_seconds,
             t.simulated_per_wall_second, t.speedup
         )?;
-        if let Some(dir) = args.out {
-            bilayer::output::write_json(&dir.join("throughput.json"), &t)?;
-        }
-    }
-    if let Some(dir) = args.out {
-        bilayer::output::write_json(&dir.join("bench.json"), &rows)?;
-        bilayer::output::write_csv(&dir.join("bench.csv"), &rows)?;
-        note!("wrote bench.json and bench.csv in {}", dir.display());
     }
     Ok(())
 }

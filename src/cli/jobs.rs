@@ -81,6 +81,8 @@ pub struct RunJobsArgs {
     slurm: SlurmArgs,
     #[command(flatten)]
     external: super::ExternalArgs,
+    #[command(flatten)]
+    quiet: super::QuietArgs,
 }
 
 /// sbatch's options that pass through (`--executor slurm`).
@@ -138,6 +140,7 @@ pub fn run(action: JobsAction) -> anyhow::Result<()> {
 
 fn run_plan(args: RunJobsArgs) -> anyhow::Result<()> {
     args.external.apply();
+    args.quiet.apply();
     let plan = Plan::open(&args.plan)?;
     if let Some(index) = args.chunk {
         let chunk = plan.chunks().get(index).ok_or_else(|| {
@@ -228,7 +231,7 @@ pub(crate) fn execute(
 }
 
 fn chunk_bar(len: usize) -> ProgressBar {
-    let bar = ProgressBar::new(len as u64);
+    let bar = super::progress(ProgressBar::new(len as u64));
     bar.set_style(
         ProgressStyle::with_template(
             "{bar:40} {pos}/{len} chunks {msg} | elapsed {elapsed} | eta {eta}",

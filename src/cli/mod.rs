@@ -34,15 +34,111 @@ macro_rules! outln {
 
 /// Writes a progress or diagnostic line to stderr like `eprintln!`, ignoring a failed write
 /// (a closed stderr must not stop a run whose results go to files and whose exit status
-/// says how it went).
+/// says how it went). Nothing under `--quiet` ([`quiet`]).
 macro_rules! note {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stderr(), $($arg)*);
+        if !$crate::cli::quiet() {
+            let _ = writeln!(std::io::stderr(), $($arg)*);
+        }
     }};
 }
 
 pub(crate) use {note, out, outln};
+
+static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether `--quiet` was given: no notes and no progress bars on stderr (errors still are).
+pub fn quiet() -> bool {
+    QUIET.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// `bar`, hidden under `--quiet`.
+pub fn progress(bar: indicatif::ProgressBar) -> indicatif::ProgressBar {
+    if quiet() {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    bar
+}
+
+/// Options of the commands that run codes: the base seed, the output on stderr and stdout.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct RunFlags {
+    /// Base seed of the seed streams (run k of an ensemble uses stream k of it), in place of
+    /// the scene's `seed`; recorded in scene.toml and run.json.
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+    /// No progress bars and no notes on stderr (errors are still reported there).
+    #[arg(long)]
+    pub quiet: bool,
+    /// Print the machine-readable summary as JSON on stdout, and nothing else there (the
+    /// table goes away; notes stay on stderr unless --quiet).
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl RunFlags {
+    /// Makes `--quiet` the process's setting.
+    pub fn apply(&self) {
+        QUIET.store(self.quiet, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Puts `--seed` into the scene (which stays valid: any u64 is a seed).
+    pub fn apply_to(&self, scene: &mut bilayer::scene::Scene) {
+        if let Some(seed) = self.seed {
+            scene.seed = seed;
+        }
+    }
+
+    /// Prints `value` as pretty JSON on stdout when `--json` was given; returns whether it did.
+    pub fn print_json<T: serde::Serialize>(&self, value: &T) -> anyhow::Result<bool> {
+        if self.json {
+            outln!("{}", serde_json::to_string_pretty(value)?)?;
+        }
+        Ok(self.json)
+    }
+}
+
+/// `--quiet` of the long commands whose results are files (reference regenerate, jobs run).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct QuietArgs {
+    /// No progress bars and no notes on stderr (errors are still reported there).
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl QuietArgs {
+    /// Makes `--quiet` the process's setting.
+    pub fn apply(&self) {
+        QUIET.store(self.quiet, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+/// `--threads` of the commands that run the native engine in parallel.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ThreadArgs {
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=4096))]
+    pub threads: Option<usize>,
+}
+
+impl ThreadArgs {
+    /// Sizes the process's worker pool.
+    pub fn apply(&self) -> anyhow::Result<()> {
+        set_threads(self.threads)
+    }
+}
+
+/// Sizes the process's rayon pool to `threads` (None: all cores).
+pub fn set_threads(threads: Option<usize>) -> anyhow::Result<()> {
+    if let Some(n) = threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| anyhow::anyhow!("--threads {n}: {e}"))?;
+    }
+    Ok(())
+}
 
 /// Stdout was closed by its reader before everything was written.
 #[derive(Debug, thiserror::Error)]
@@ -190,6 +286,10 @@ enum Command {
         out: Option<PathBuf>,
         #[command(flatten)]
         external: ExternalArgs,
+        #[command(flatten)]
+        flags: RunFlags,
+        #[command(flatten)]
+        threads: ThreadArgs,
     },
     /// Sweep time step, collision time and scheme; measure error and cost; write
     /// tradeoff.csv and tradeoff.svg (error against cost, Pareto front marked).
@@ -260,6 +360,8 @@ pub fn main() -> anyhow::Result<()> {
             throughput_runs,
             out,
             external,
+            flags,
+            threads,
         } => bench::run(bench::BenchArgs {
             scene: &scene,
             codes: &codes,
@@ -269,6 +371,8 @@ pub fn main() -> anyhow::Result<()> {
             throughput_runs,
             out: out.as_deref(),
             external,
+            flags,
+            threads,
         }),
         Command::Tradeoff(args) => tradeoff::run(args),
     }

@@ -54,6 +54,8 @@ pub struct RegenerateArgs {
     pub slurm: SlurmArgs,
     #[command(flatten)]
     pub external: super::ExternalArgs,
+    #[command(flatten)]
+    pub quiet: super::QuietArgs,
 }
 
 pub fn run(action: ReferenceAction) -> anyhow::Result<()> {
@@ -64,6 +66,7 @@ pub fn run(action: ReferenceAction) -> anyhow::Result<()> {
 
 fn regenerate(args: &RegenerateArgs) -> anyhow::Result<()> {
     args.external.apply();
+    args.quiet.apply();
     let scenes: Vec<String> = match &args.scene {
         Some(s) => vec![s.clone()],
         None => PRESETS.iter().map(|s| s.to_string()).collect(),

@@ -2,7 +2,7 @@
 
 use super::{note, out};
 use bilayer::ensemble::{self, Code, Ensemble};
-use bilayer::output::{join_name, RunOutput, TrajectoryCsv};
+use bilayer::output::{join_name, Radii, RunOutput, TrajectoryFiles, TrajectoryFormat};
 use bilayer::scene::Scene;
 use bilayer::stats::{Cut, Recorder, Species, Summary, VelocityKind};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -29,9 +29,13 @@ pub struct RunArgs {
     /// write.
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
-    /// Also write run 0's frames to trajectory.csv.
-    #[arg(long)]
-    pub trajectory: bool,
+    /// Also write run 0's frames: `--trajectory` alone is trajectory.csv; or a list of
+    /// csv (trajectory.csv), lammps (trajectory.lammpstrj, a LAMMPS-style dump for OVITO),
+    /// vtk (trajectory.pvd + trajectory_vtu/, a VTK series for ParaView), e.g.
+    /// `--trajectory=lammps,vtk`.
+    #[arg(long, value_enum, num_args = 0..=1, require_equals = true,
+          default_missing_value = "csv", value_delimiter = ',')]
+    pub trajectory: Option<Vec<TrajectoryFormat>>,
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -46,6 +50,8 @@ pub struct RunArgs {
     /// With --target-error: stop adding runs once this much wall time (s) has passed.
     #[arg(long, default_value_t = 3600.0, value_parser = super::seconds)]
     pub max_duration: f64,
+    #[command(flatten)]
+    pub flags: super::RunFlags,
 }
 
 /// The targets of `--target-error`.
@@ -168,15 +174,34 @@ struct TargetOutcome {
     max_duration_s: f64,
 }
 
-/// `"target_error": {...}` in run.json.
+/// What `bilayer run` adds to run.json: the base seed of the runs' seed streams and, with
+/// `--target-error`, `"target_error": {...}`.
 #[derive(Serialize)]
-struct TargetRecord {
-    target_error: TargetOutcome,
+struct RunRecord {
+    /// The scene's seed, or `--seed`.
+    seed: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    target_error: Option<TargetOutcome>,
+}
+
+/// `bilayer run --json`: where the result is and its summary.
+#[derive(Serialize)]
+struct RunJson<'a> {
+    /// The result directory.
+    out: String,
+    scene: &'a str,
+    code: &'static str,
+    seed: u64,
+    runs: usize,
+    wall_seconds: f64,
+    summary: &'a Summary,
 }
 
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
     args.external.apply();
+    args.flags.apply();
     let mut scene = Scene::load(&args.scene)?;
+    args.flags.apply_to(&mut scene);
     if let Some(d) = args.duration {
         scene.time.sample = d;
         scene.validate()?;
@@ -196,11 +221,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             out.display()
         );
     }
-    if let Some(n) = args.threads {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()?;
-    }
+    super::set_threads(args.threads)?;
     note!(
         "{}: {} | code {} | dt = {:.3e} s | {} + {} + {} s (settle, transient, sample) | {} run(s)",
         scene.name,
@@ -227,25 +248,38 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         &ensemble,
         staged.path(),
         wall,
-        outcome
-            .clone()
-            .map(|target_error| TargetRecord { target_error }),
+        Some(RunRecord {
+            seed: scene.seed,
+            target_error: outcome.clone(),
+        }),
     )?;
     let out = staged.commit()?;
     if let Some(o) = &outcome {
         note!("{} after {} runs and {wall:.0} s", o.stopped, o.runs);
     }
     note_accepted_overlap(&scene, &ensemble);
+    let trajectory: String = args
+        .trajectory
+        .iter()
+        .flatten()
+        .map(|f| format!(", {}", f.file_name()))
+        .collect();
     note!(
-        "wrote summary.json, stats.csv, pdf.csv, run.json, scene.toml{} in {}",
-        if args.trajectory {
-            ", trajectory.csv"
-        } else {
-            ""
-        },
+        "wrote summary.json, stats.csv, pdf.csv, run.json, scene.toml{trajectory} in {}",
         out.display()
     );
-    out!("{}", bilayer::stats::table(&ensemble.summary))?;
+    let json = RunJson {
+        out: out.display().to_string(),
+        scene: &scene.name,
+        code: args.code.name(),
+        seed: scene.seed,
+        runs: ensemble.runs.len(),
+        wall_seconds: wall,
+        summary: &ensemble.summary,
+    };
+    if !args.flags.print_json(&json)? {
+        out!("{}", bilayer::stats::table(&ensemble.summary))?;
+    }
     Ok(())
 }
 
@@ -273,7 +307,7 @@ fn note_accepted_overlap(scene: &Scene, ensemble: &Ensemble) {
 
 fn run_with_progress(scene: &Scene, args: &RunArgs, out: &Path) -> anyhow::Result<Ensemble> {
     let total_steps = bilayer::dem::total_steps(scene) * args.runs;
-    let bar = ProgressBar::new(total_steps);
+    let bar = super::progress(ProgressBar::new(total_steps));
     let dt = scene.dt();
     bar.set_style(
         ProgressStyle::with_template(
@@ -288,11 +322,10 @@ fn run_with_progress(scene: &Scene, args: &RunArgs, out: &Path) -> anyhow::Resul
         let speed = simulated / started.elapsed().as_secs_f64().max(1e-9);
         bar.set_message(format!("{simulated:.1} s ({speed:.2} sim s / wall s)"));
     };
-    let result = if args.trajectory {
-        let file = std::io::BufWriter::new(std::fs::File::create(out.join("trajectory.csv"))?);
-        let mut csv = TrajectoryCsv::new(file)?;
-        let r = ensemble::run(scene, args.code, args.runs, &progress, Some(&mut csv));
-        csv.finish()?;
+    let result = if let Some(formats) = &args.trajectory {
+        let mut files = TrajectoryFiles::create(out, formats, Radii::of(scene))?;
+        let r = ensemble::run(scene, args.code, args.runs, &progress, Some(&mut files));
+        files.finish()?;
         r
     } else {
         ensemble::run(scene, args.code, args.runs, &progress, None)
@@ -310,11 +343,11 @@ fn run_to_target(
     targets: &[Target],
 ) -> anyhow::Result<(Ensemble, TargetOutcome)> {
     anyhow::ensure!(
-        !args.trajectory,
+        args.trajectory.is_none(),
         "--trajectory is not available with --target-error"
     );
     let batch = rayon::current_num_threads().max(1) as u64;
-    let bar = ProgressBar::new_spinner();
+    let bar = super::progress(ProgressBar::new_spinner());
     bar.set_style(
         ProgressStyle::with_template("{spinner} {msg} | elapsed {elapsed}").expect("template"),
     );

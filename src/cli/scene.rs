@@ -9,7 +9,8 @@ use clap::Subcommand;
 pub enum SceneAction {
     /// List the built-in presets.
     List,
-    /// Print a preset's TOML (copy it to start a scene file of your own).
+    /// Print a scene as self-documenting TOML: every field, defaulted ones included, with its
+    /// meaning, unit and default as a comment (copy it to start a scene file of your own).
     Show {
         /// Preset name or scene file.
         name: String,
@@ -29,10 +30,7 @@ pub fn run(action: SceneAction) -> anyhow::Result<()> {
                 outln!("{name:<5} {}", scene.description)?;
             }
         }
-        SceneAction::Show { name } => match presets::text(&name) {
-            Some(text) => out!("{text}")?,
-            None => out!("{}", Scene::load(&name)?.to_toml_string())?,
-        },
+        SceneAction::Show { name } => out!("{}", Scene::load(&name)?.documented_toml())?,
         SceneAction::Check { name } => {
             let scene = Scene::load(&name)?;
             out!("{}", contact_table_text(&scene))?;

@@ -46,6 +46,10 @@ pub struct TradeoffArgs {
     pub external_cost_seconds: f64,
     #[command(flatten)]
     pub external: super::ExternalArgs,
+    #[command(flatten)]
+    pub flags: super::RunFlags,
+    #[command(flatten)]
+    pub threads: super::ThreadArgs,
 }
 
 fn external_codes(names: &[String]) -> anyhow::Result<Vec<Code>> {
@@ -62,7 +66,10 @@ fn external_codes(names: &[String]) -> anyhow::Result<Vec<Code>> {
 
 pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
     args.external.apply();
-    let scene = Scene::load(&args.scene)?;
+    args.flags.apply();
+    args.threads.apply()?;
+    let mut scene = Scene::load(&args.scene)?;
+    args.flags.apply_to(&mut scene);
     let config = SweepConfig {
         steps_per_collision: args.steps_per_collision.clone(),
         collision_times: args.collision_times.clone(),
@@ -94,7 +101,9 @@ pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
         &plot_points(&points),
     );
     bilayer::output::write_atomic(&out.join("tradeoff.svg"), svg.as_bytes())?;
-    out!("{}", pareto_table(&points))?;
+    if !args.flags.print_json(&points)? {
+        out!("{}", pareto_table(&points))?;
+    }
     note!(
         "wrote tradeoff.csv and tradeoff.svg in {} ({:.0} s)",
         out.display(),

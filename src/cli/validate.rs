@@ -52,17 +52,38 @@ pub struct ValidateArgs {
     pub impacts_only: bool,
     #[command(flatten)]
     pub external: super::ExternalArgs,
+    #[command(flatten)]
+    pub flags: super::RunFlags,
+    #[command(flatten)]
+    pub threads: super::ThreadArgs,
+}
+
+/// `bilayer validate --json`: the verdict and every comparison.
+#[derive(serde::Serialize)]
+struct ValidateJson<'a> {
+    scene: &'a str,
+    /// "agree", "disagree" or "not_judged" (the exit status says the same).
+    verdict: &'static str,
+    disagreements: &'a [String],
+    not_judged: &'a [String],
+    /// Ladder misses that are known and explained, not failures.
+    known: &'a [String],
+    comparisons: &'a [bilayer::compare::Comparison],
 }
 
 pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
     args.external.apply();
+    args.flags.apply();
+    args.threads.apply()?;
     anyhow::ensure!(
         args.tolerance > 0.0 && args.tolerance.is_finite(),
         "--tolerance must be a positive number, got {}",
         args.tolerance
     );
-    let base = Scene::load(&args.scene)?;
+    let mut base = Scene::load(&args.scene)?;
+    args.flags.apply_to(&mut base);
     let mut failures = Vec::new();
+    let mut known = Vec::new();
     let mut benchmarks = impacts::normal_benchmarks(&base)?;
     benchmarks.extend(impacts::oblique_benchmarks(&base)?);
     let mut rows: Vec<LadderRow> = Vec::new();
@@ -70,7 +91,9 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
         let binary = binary_of(code)?;
         rows.extend(run_ladder(code, binary.as_deref(), &benchmarks)?);
     }
-    out!("{}", ladder_table(&rows, args.tolerance))?;
+    if !args.flags.json {
+        out!("{}", ladder_table(&rows, args.tolerance))?;
+    }
     for row in &rows {
         for miss in impacts::outside_tolerance(row, args.tolerance) {
             let what = format!(
@@ -82,22 +105,37 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
                 miss.tolerance
             );
             match miss.known {
+                Some(reason) if args.flags.json => known.push(format!("{what} ({reason})")),
                 Some(reason) => outln!("KNOWN {what} ({reason})")?,
                 None => failures.push(what),
             }
         }
     }
     let mut unjudged = Vec::new();
+    let mut comparisons = Vec::new();
     if !args.impacts_only && args.codes.len() < 2 {
         unjudged.push(format!(
             "scene statistics: {} code(s) requested, a comparison needs two (--codes a,b)",
             args.codes.len()
         ));
     } else if !args.impacts_only {
-        let (disagreements, not_judged) = scene_statistics(&args)?;
+        let (disagreements, not_judged, compared) = scene_statistics(&args)?;
         failures.extend(disagreements);
         unjudged = not_judged;
+        comparisons = compared;
     }
+    args.flags.print_json(&ValidateJson {
+        scene: &base.name,
+        verdict: match (failures.is_empty(), unjudged.is_empty()) {
+            (false, _) => "disagree",
+            (true, false) => "not_judged",
+            (true, true) => "agree",
+        },
+        disagreements: &failures,
+        not_judged: &unjudged,
+        known: &known,
+        comparisons: &comparisons,
+    })?;
     for f in &failures {
         note!("DISAGREE {f}");
     }
@@ -115,10 +153,12 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    outln!(
-        "validate {}: every requested comparison was judged and agrees",
-        args.scene
-    )?;
+    if !args.flags.json {
+        outln!(
+            "validate {}: every requested comparison was judged and agrees",
+            args.scene
+        )?;
+    }
     Ok(())
 }
 
@@ -150,10 +190,15 @@ fn advice(side: &str, g: &GroupEstimate, frame_interval: f64, args: &ValidateArg
     )
 }
 
+/// The disagreements, the rows that could not be judged and the comparisons.
+type Outcome = (Vec<String>, Vec<String>, Vec<bilayer::compare::Comparison>);
+
 /// Runs the scene through each code and compares every pair; returns the disagreements and
-/// the rows that could not be judged, each with why and how long to run instead.
-fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<(Vec<String>, Vec<String>)> {
+/// the rows that could not be judged, each with why and how long to run instead, and the
+/// comparisons.
+fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<Outcome> {
     let mut scene = Scene::load(&args.scene)?;
+    args.flags.apply_to(&mut scene);
     scene.time.sample = args.duration;
     scene.validate()?;
     let dt = scene.frame_interval();
@@ -171,10 +216,13 @@ fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<(Vec<String>, Vec<Str
     }
     let mut failures = Vec::new();
     let mut unjudged = Vec::new();
+    let mut comparisons = Vec::new();
     for (i, (ca, a)) in estimates.iter().enumerate() {
         for (cb, b) in &estimates[i + 1..] {
             let c = compare(ca.name(), a, cb.name(), b);
-            out!("{}", comparison_table(&c))?;
+            if !args.flags.json {
+                out!("{}", comparison_table(&c))?;
+            }
             for r in &c.rows {
                 let label = format!(
                     "{} vs {}: {} {} {}",
@@ -215,7 +263,8 @@ fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<(Vec<String>, Vec<Str
                     }
                 }
             }
+            comparisons.push(c);
         }
     }
-    Ok((failures, unjudged))
+    Ok((failures, unjudged, comparisons))
 }

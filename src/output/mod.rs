@@ -8,12 +8,17 @@ mod lock;
 mod name;
 mod result;
 mod staged;
+mod trajectory;
 
 pub use error::OutputError;
 pub use lock::{process_alive, DirLock, WhenLocked};
 pub use name::{join_name, name_problem, UnsafeName};
 pub use result::{ensure_result_target, write_results, Completeness, RunOutput, RESULT_FILES};
 pub use staged::{recover_interrupted, Recovery, StagedDir};
+pub use trajectory::{
+    is_vtu_frame_name, Radii, TrajectoryCsv, TrajectoryFiles, TrajectoryFormat, TrajectoryLammps,
+    TrajectoryVtk, TRAJECTORY_CSV, TRAJECTORY_LAMMPS, TRAJECTORY_PVD, TRAJECTORY_VTU_DIR,
+};
 
 use serde::Serialize;
 use std::io::Write;
@@ -81,58 +86,4 @@ pub fn csv_text<T: Serialize>(rows: &[T]) -> anyhow::Result<String> {
         out.push('\n');
     }
     Ok(out)
-}
-
-/// A frame sink writing every particle of every frame as CSV rows
-/// `time_s,step,id,species,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s` (pandas/gnuplot-ready).
-pub struct TrajectoryCsv<W: Write> {
-    out: W,
-    error: Option<std::io::Error>,
-}
-
-impl<W: Write> TrajectoryCsv<W> {
-    /// Starts the file with its header line.
-    pub fn new(mut out: W) -> std::io::Result<Self> {
-        writeln!(
-            out,
-            "time_s,step,id,species,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s"
-        )?;
-        Ok(TrajectoryCsv { out, error: None })
-    }
-
-    /// Flushes and reports the first write error, if any.
-    pub fn finish(mut self) -> std::io::Result<()> {
-        match self.error.take() {
-            Some(e) => Err(e),
-            None => self.out.flush(),
-        }
-    }
-}
-
-impl<W: Write> crate::trajectory::FrameSink for TrajectoryCsv<W> {
-    fn frame(
-        &mut self,
-        header: &crate::trajectory::TrajectoryHeader,
-        frame: &crate::trajectory::Frame,
-    ) {
-        if self.error.is_some() {
-            return;
-        }
-        for (id, (x, v)) in frame.positions.iter().zip(&frame.velocities).enumerate() {
-            let species = if id < header.n_lower {
-                "lower"
-            } else {
-                "tracer"
-            };
-            let row = writeln!(
-                self.out,
-                "{},{},{id},{species},{},{},{},{},{},{}",
-                frame.time, frame.step, x[0], x[1], x[2], v[0], v[1], v[2]
-            );
-            if let Err(e) = row {
-                self.error = Some(e);
-                return;
-            }
-        }
-    }
 }

@@ -6,14 +6,17 @@ use super::{write_json, OutputError, StagedDir, WhenLocked};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// Every file `bilayer run` writes into its result directory.
-pub const RESULT_FILES: [&str; 6] = [
+/// Every file `bilayer run` writes into its result directory (besides the directory
+/// [`super::TRAJECTORY_VTU_DIR`] of `frame_NNNNNN.vtu` files).
+pub const RESULT_FILES: [&str; 8] = [
     "stats.csv",
     "pdf.csv",
     "summary.json",
     "run.json",
     "scene.toml",
-    "trajectory.csv",
+    super::TRAJECTORY_CSV,
+    super::TRAJECTORY_LAMMPS,
+    super::TRAJECTORY_PVD,
 ];
 
 /// The completeness marker of `run.json`: `"status": "complete"`, or `"status": "partial"`
@@ -65,15 +68,29 @@ pub fn ensure_result_target(dir: &Path) -> Result<(), OutputError> {
     }
 }
 
-/// Entries of `dir` that are not regular files named in [`RESULT_FILES`], sorted.
+/// Entries of `dir` that are not regular files named in [`RESULT_FILES`] (or the VTK frame
+/// directory holding only frame files), sorted.
 fn foreign_entries(dir: &Path) -> Result<Vec<String>, OutputError> {
     let entries = std::fs::read_dir(dir).map_err(OutputError::io(dir))?;
     let mut foreign = Vec::new();
     for entry in entries {
         let entry = entry.map_err(OutputError::io(dir))?;
         let name = entry.file_name().to_string_lossy().into_owned();
-        let is_file = entry.file_type().is_ok_and(|t| t.is_file());
-        if !(is_file && RESULT_FILES.contains(&name.as_str())) {
+        let kind = entry.file_type().ok();
+        let is_file = kind.is_some_and(|t| t.is_file());
+        let is_dir = kind.is_some_and(|t| t.is_dir());
+        if is_dir && name == super::TRAJECTORY_VTU_DIR {
+            let frames = dir.join(&name);
+            let inner = std::fs::read_dir(&frames).map_err(OutputError::io(&frames))?;
+            for entry in inner {
+                let entry = entry.map_err(OutputError::io(&frames))?;
+                let file = entry.file_name().to_string_lossy().into_owned();
+                let is_file = entry.file_type().is_ok_and(|t| t.is_file());
+                if !(is_file && super::is_vtu_frame_name(&file)) {
+                    foreign.push(format!("{name}/{file}"));
+                }
+            }
+        } else if !(is_file && RESULT_FILES.contains(&name.as_str())) {
             foreign.push(name);
         }
     }

@@ -7,6 +7,7 @@
 mod model;
 pub mod placement;
 pub mod presets;
+mod show;
 mod validate;
 
 pub use model::*;

@@ -1,11 +1,13 @@
-//! The emitted decks: committed copies, a snapshot, and the facts each deck must state.
+//! The emitted decks: the committed copies in liggghts_inputs/ are the golden files (no
+//! snapshot duplicates them), and the facts each deck must state.
 
 use bilayer::codes::liggghts::{emit, write_deck, Deck, DATA_FILE, DECK_INPUT};
 use bilayer::contact::{ContactTable, PairKind};
 use bilayer::scene::{placement, presets, Scene};
 use std::path::PathBuf;
 
-const REGENERATE: &str = "BILAYER_UPDATE_DECKS=1 cargo test --test main committed_decks";
+use crate::support::UPDATE_GOLDEN;
+const REGENERATE: &str = "BILAYER_UPDATE_GOLDEN=1 cargo test --test main committed_";
 
 fn deck_of(name: &str) -> (Scene, Deck) {
     let scene = presets::load(name).unwrap();
@@ -39,7 +41,7 @@ fn matrix(deck: &Deck, property: &str) -> Vec<f64> {
 
 #[test]
 fn committed_decks_match_generator() {
-    let update = std::env::var_os("BILAYER_UPDATE_DECKS").is_some();
+    let update = std::env::var_os(UPDATE_GOLDEN).is_some();
     for name in presets::NAMES {
         let (_, deck) = deck_of(name);
         let dir = inputs_dir(name);
@@ -57,12 +59,6 @@ fn committed_decks_match_generator() {
             );
         }
     }
-}
-
-#[test]
-fn s46_deck_snapshot() {
-    let (_, deck) = deck_of("s46");
-    insta::assert_snapshot!("s46_in_bilayer", script(&deck));
 }
 
 #[test]

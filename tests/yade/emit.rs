@@ -1,12 +1,13 @@
-//! The emitted scripts: committed copies, snapshot, refusals, periodic and plate-frame data.
+//! The emitted scripts: the committed copies in yade_scripts/ are the golden files (no
+//! snapshot duplicates them), refusals, periodic and plate-frame data.
 
 use super::{preset, script_of};
 use bilayer::codes::yade::{self, emit};
 use bilayer::scene::{placement, presets, NormalForceSetting};
 use std::path::PathBuf;
 
-/// Set to regenerate `yade_scripts/` from the generator.
-const REGENERATE: &str = "BILAYER_REGENERATE_YADE_SCRIPTS";
+/// Set to regenerate the golden files, `yade_scripts/` with `liggghts_inputs/`.
+const REGENERATE: &str = crate::support::UPDATE_GOLDEN;
 
 #[test]
 fn committed_yade_scripts_match_the_generator() {
@@ -21,18 +22,10 @@ fn committed_yade_scripts_match_the_generator() {
         assert!(
             committed == script.main_text(),
             "{} differs from what the generator emits for preset {name}; regenerate with \
-             `{REGENERATE}=1 cargo test committed_yade_scripts`",
+             `{REGENERATE}=1 cargo test --test main committed_`",
             path.display()
         );
     }
-}
-
-#[test]
-fn s46_script_snapshot() {
-    // Kept with the suite's other snapshots in tests/snapshots/.
-    insta::with_settings!({ snapshot_path => "../snapshots" }, {
-        insta::assert_snapshot!(script_of(&preset("s46")).main_text());
-    });
 }
 
 #[test]
