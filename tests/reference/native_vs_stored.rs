@@ -1,4 +1,5 @@
-//! A short native ensemble against the stored LIGGGHTS and YADE references, judged by
+//! A short native ensemble against the stored native, LIGGGHTS and YADE references (at least
+//! one row of them judged), judged by
 //! z-score (threshold: `bilayer::compare::threshold`). Disagreements beyond the statistics
 //! are not hidden by a wider tolerance: they are listed in [`KNOWN`] with their measured z,
 //! and an entry that stops disagreeing fails the test too, so the list stays true.
@@ -53,7 +54,10 @@ fn native_against_stored(scene_name: &str) {
     let native = ensemble::run(&scene, Code::Native, runs, &|_| {}, None).unwrap();
     let ours = camera_estimates(&native.summary);
     let mut problems = Vec::new();
-    for code in [Code::Liggghts, Code::Yade] {
+    let mut judged_rows = 0;
+    // The stored native reference too: while an external reference cannot judge (NOT_JUDGED),
+    // the scene's comparison still judges groups against the native one.
+    for code in [Code::Native, Code::Liggghts, Code::Yade] {
         let dir = reference_dir(&root(), scene_name, code).unwrap();
         let stored = load(&dir).unwrap_or_else(|e| panic!("{e}"));
         let p = &stored.provenance;
@@ -66,6 +70,7 @@ fn native_against_stored(scene_name: &str) {
         );
         println!("{scene_name}:\n{}", comparison_table(&c));
         let judged = c.judged().count();
+        judged_rows += judged;
         let full_cell_judged = [Species::Lower, Species::Tracer].iter().all(|&s| {
             [Quantity::MeanV2, Quantity::Flatness].iter().all(|&q| {
                 c.row(s, None, q)
@@ -141,15 +146,20 @@ fn native_against_stored(scene_name: &str) {
             }
         }
     }
+    if judged_rows == 0 {
+        problems.push(format!(
+            "{scene_name}: no row of any stored reference was judged"
+        ));
+    }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
 
 #[test]
-fn native_s46_against_stored_liggghts_and_yade() {
+fn native_s46_against_stored_native_liggghts_and_yade() {
     native_against_stored("s46");
 }
 
 #[test]
-fn native_ph_against_stored_liggghts_and_yade() {
+fn native_ph_against_stored_native_liggghts_and_yade() {
     native_against_stored("ph");
 }
