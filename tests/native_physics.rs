@@ -136,7 +136,7 @@ proptest! {
     }
 
     /// A lower sphere and the tracer alone (no walls touched, no gravity; masses differ by a
-    /// factor ~5.6): linear momentum sum m v is conserved, with friction and rotation, to
+    /// factor ~1.7): linear momentum sum m v is conserved, with friction and rotation, to
     /// rounding, and the collision did happen (the tracer was struck).
     #[test]
     fn pair_collision_conserves_momentum(e in 0.2f64..1.0, mu in 0.0f64..1.0, vt in 0.0f64..0.5) {

@@ -397,3 +397,40 @@ fn a_killed_run_leaves_the_old_result_and_the_report_refuses_its_temporary() {
     let run_json = std::fs::read_to_string(tmp.path().join("run/run.json")).unwrap();
     assert!(run_json.contains("\"status\": \"complete\""), "{run_json}");
 }
+
+/// `write_csv`'s text (the csv crate from serde field names) reads back into the same rows:
+/// header and cells cannot drift apart, None is an empty cell, a comma is quoted.
+#[test]
+fn csv_rows_read_back_into_the_same_rows() {
+    #[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+    struct Row {
+        code: String,
+        dt: f64,
+        steps: u64,
+        cost: Option<f64>,
+        pareto: bool,
+    }
+    let rows = vec![
+        Row {
+            code: "native, onset".into(),
+            dt: 8e-7,
+            steps: 12,
+            cost: None,
+            pareto: true,
+        },
+        Row {
+            code: "yade".into(),
+            dt: 0.1 + 0.2,
+            steps: 0,
+            cost: Some(1.5e-3),
+            pareto: false,
+        },
+    ];
+    let text = bilayer::output::csv_text(&rows).unwrap();
+    assert!(text.starts_with("code,dt,steps,cost,pareto\n"), "{text}");
+    let back: Vec<Row> = csv::Reader::from_reader(text.as_bytes())
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert_eq!(back, rows);
+}

@@ -53,37 +53,23 @@ pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> anyhow::Resu
     Ok(())
 }
 
-/// Writes serialisable rows as CSV with a header from the first row's field names, atomically.
-/// Rows must serialise to flat JSON objects (numbers, strings, booleans).
+/// Writes serialisable rows as CSV with a header from the row type's field names,
+/// atomically. Rows must be flat structs (numbers, strings, booleans, options: None is an
+/// empty cell).
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> anyhow::Result<()> {
     write_atomic(path, csv_text(rows)?.as_bytes())?;
     Ok(())
 }
 
-/// The CSV text of flat rows (see [`write_csv`]).
+/// The CSV text of flat rows (see [`write_csv`]), written by the `csv` crate from the rows'
+/// serde field names, so the header and the cells come from the same struct.
 pub fn csv_text<T: Serialize>(rows: &[T]) -> anyhow::Result<String> {
-    let mut out = String::new();
-    for (k, row) in rows.iter().enumerate() {
-        let serde_json::Value::Object(map) = serde_json::to_value(row)? else {
-            anyhow::bail!("CSV rows must be objects");
-        };
-        if k == 0 {
-            out.push_str(&map.keys().cloned().collect::<Vec<_>>().join(","));
-            out.push('\n');
-        }
-        let cells: Vec<String> = map
-            .values()
-            .map(|v| match v {
-                serde_json::Value::String(s) if s.contains([',', '"', '\n']) => {
-                    format!("\"{}\"", s.replace('"', "\"\""))
-                }
-                serde_json::Value::String(s) => s.clone(),
-                serde_json::Value::Null => String::new(),
-                other => other.to_string(),
-            })
-            .collect();
-        out.push_str(&cells.join(","));
-        out.push('\n');
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    for row in rows {
+        writer.serialize(row)?;
     }
-    Ok(out)
+    let bytes = writer
+        .into_inner()
+        .map_err(|e| anyhow::anyhow!("writing CSV: {}", e.error()))?;
+    Ok(String::from_utf8(bytes)?)
 }
