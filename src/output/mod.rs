@@ -8,12 +8,17 @@ mod lock;
 mod name;
 mod result;
 mod staged;
+mod trajectory;
 
 pub use error::OutputError;
 pub use lock::{process_alive, DirLock, WhenLocked};
 pub use name::{join_name, name_problem, UnsafeName};
 pub use result::{ensure_result_target, write_results, Completeness, RunOutput, RESULT_FILES};
 pub use staged::{recover_interrupted, Recovery, StagedDir};
+pub use trajectory::{
+    is_vtu_frame_name, Radii, TrajectoryCsv, TrajectoryFiles, TrajectoryFormat, TrajectoryLammps,
+    TrajectoryVtk, TRAJECTORY_CSV, TRAJECTORY_LAMMPS, TRAJECTORY_PVD, TRAJECTORY_VTU_DIR,
+};
 
 use serde::Serialize;
 use std::io::Write;
@@ -48,91 +53,23 @@ pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> anyhow::Resu
     Ok(())
 }
 
-/// Writes serialisable rows as CSV with a header from the first row's field names, atomically.
-/// Rows must serialise to flat JSON objects (numbers, strings, booleans).
+/// Writes serialisable rows as CSV with a header from the row type's field names,
+/// atomically. Rows must be flat structs (numbers, strings, booleans, options: None is an
+/// empty cell).
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> anyhow::Result<()> {
     write_atomic(path, csv_text(rows)?.as_bytes())?;
     Ok(())
 }
 
-/// The CSV text of flat rows (see [`write_csv`]).
+/// The CSV text of flat rows (see [`write_csv`]), written by the `csv` crate from the rows'
+/// serde field names, so the header and the cells come from the same struct.
 pub fn csv_text<T: Serialize>(rows: &[T]) -> anyhow::Result<String> {
-    let mut out = String::new();
-    for (k, row) in rows.iter().enumerate() {
-        let serde_json::Value::Object(map) = serde_json::to_value(row)? else {
-            anyhow::bail!("CSV rows must be objects");
-        };
-        if k == 0 {
-            out.push_str(&map.keys().cloned().collect::<Vec<_>>().join(","));
-            out.push('\n');
-        }
-        let cells: Vec<String> = map
-            .values()
-            .map(|v| match v {
-                serde_json::Value::String(s) if s.contains([',', '"', '\n']) => {
-                    format!("\"{}\"", s.replace('"', "\"\""))
-                }
-                serde_json::Value::String(s) => s.clone(),
-                serde_json::Value::Null => String::new(),
-                other => other.to_string(),
-            })
-            .collect();
-        out.push_str(&cells.join(","));
-        out.push('\n');
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    for row in rows {
+        writer.serialize(row)?;
     }
-    Ok(out)
-}
-
-/// A frame sink writing every particle of every frame as CSV rows
-/// `time_s,step,id,species,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s` (pandas/gnuplot-ready).
-pub struct TrajectoryCsv<W: Write> {
-    out: W,
-    error: Option<std::io::Error>,
-}
-
-impl<W: Write> TrajectoryCsv<W> {
-    /// Starts the file with its header line.
-    pub fn new(mut out: W) -> std::io::Result<Self> {
-        writeln!(
-            out,
-            "time_s,step,id,species,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s"
-        )?;
-        Ok(TrajectoryCsv { out, error: None })
-    }
-
-    /// Flushes and reports the first write error, if any.
-    pub fn finish(mut self) -> std::io::Result<()> {
-        match self.error.take() {
-            Some(e) => Err(e),
-            None => self.out.flush(),
-        }
-    }
-}
-
-impl<W: Write> crate::trajectory::FrameSink for TrajectoryCsv<W> {
-    fn frame(
-        &mut self,
-        header: &crate::trajectory::TrajectoryHeader,
-        frame: &crate::trajectory::Frame,
-    ) {
-        if self.error.is_some() {
-            return;
-        }
-        for (id, (x, v)) in frame.positions.iter().zip(&frame.velocities).enumerate() {
-            let species = if id < header.n_lower {
-                "lower"
-            } else {
-                "tracer"
-            };
-            let row = writeln!(
-                self.out,
-                "{},{},{id},{species},{},{},{},{},{},{}",
-                frame.time, frame.step, x[0], x[1], x[2], v[0], v[1], v[2]
-            );
-            if let Err(e) = row {
-                self.error = Some(e);
-                return;
-            }
-        }
-    }
+    let bytes = writer
+        .into_inner()
+        .map_err(|e| anyhow::anyhow!("writing CSV: {}", e.error()))?;
+    Ok(String::from_utf8(bytes)?)
 }
