@@ -15,11 +15,11 @@ fn main() -> anyhow::Result<()> {
     let mut rows: Vec<BenchRow> = Vec::new();
     for name in ["s46", "fz"] {
         let scene = presets::load(name).expect("preset");
-        for (case, variant) in bench::specialisation_variants(&scene) {
+        for (case, variant) in bench::specialisation_variants(&scene)? {
             rows.push(bench::native(&variant, &case, seconds, 1)?);
         }
     }
-    let s46 = presets::load("s46").expect("preset");
+    let s46 = presets::load("s46").expect("preset").validated()?;
     match LIGGGHTS.locate() {
         Ok(_) => rows.push(bench::liggghts(&s46, "s46", seconds)?),
         Err(e) => eprintln!("LIGGGHTS not timed: {e}"),

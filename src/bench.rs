@@ -7,7 +7,7 @@
 use crate::codes::{liggghts, yade};
 use crate::dem;
 use crate::ensemble::{self, Code, EnsembleError};
-use crate::scene::{placement, Frame, Scene};
+use crate::scene::{placement, Frame, Scene, SceneError, ValidScene};
 use crate::trajectory::{Frame as TrajFrame, TrajectoryHeader};
 use serde::Serialize;
 
@@ -34,18 +34,20 @@ pub struct BenchRow {
     pub wall_per_simulated_second: f64,
 }
 
-/// The scene reduced to `seconds` of unrecorded running (settle only), for timing.
-pub fn timing_scene(scene: &Scene, seconds: f64) -> Scene {
-    let mut s = scene.clone();
+/// The scene reduced to `seconds` of unrecorded running (settle only), for timing. Only the
+/// durations change, so the contact table, dt and domain are the scene's; whether the durations
+/// are in bounds is the caller's to check (`validate`).
+pub fn timing_scene(scene: &ValidScene, seconds: f64) -> ValidScene {
+    let mut s = scene.scene().clone();
     s.time.settle = seconds;
     s.time.transient = 0.0;
     s.time.sample = 2.0 * s.frame_interval();
-    s
+    ValidScene::with_table(s, scene.table().clone())
 }
 
 /// Times the native engine on `scene` for `seconds` simulated seconds, median of `repeats`.
 pub fn native(
-    scene: &Scene,
+    scene: &ValidScene,
     case: &str,
     seconds: f64,
     repeats: usize,
@@ -101,7 +103,7 @@ fn row(code: &str, case: &str, detail: String, scene: &Scene, steps: u64, wall: 
 /// Times LIGGGHTS on `scene` for `seconds` simulated seconds (its own loop time, start-up
 /// excluded), single process.
 pub fn liggghts(
-    scene: &Scene,
+    scene: &ValidScene,
     case: &str,
     seconds: f64,
 ) -> Result<BenchRow, liggghts::LiggghtsError> {
@@ -126,7 +128,7 @@ pub fn liggghts(
 
 /// Times YADE on `scene` for `seconds` simulated seconds (its own wall time from building the
 /// scene to the last frame, interpreter start-up excluded), one thread.
-pub fn yade(scene: &Scene, case: &str, seconds: f64) -> Result<BenchRow, yade::YadeError> {
+pub fn yade(scene: &ValidScene, case: &str, seconds: f64) -> Result<BenchRow, yade::YadeError> {
     let timed = timing_scene(scene, seconds);
     let mut sink = |_: &TrajectoryHeader, _: &TrajFrame| {};
     let opts = yade::RunOptions {
@@ -172,7 +174,7 @@ pub struct Throughput {
 
 /// Measures the ensemble throughput of the native engine on `scene`.
 pub fn ensemble_throughput(
-    scene: &Scene,
+    scene: &ValidScene,
     seconds: f64,
     runs: u64,
 ) -> Result<Throughput, EnsembleError> {
@@ -197,8 +199,8 @@ pub fn ensemble_throughput(
 
 /// The variants whose cost difference shows what each specialisation saves: friction off
 /// (no tangential history, no rotation), virtual floor off, plate frame instead of lab frame,
-/// and, for a frozen scene, the same lattice mobile.
-pub fn specialisation_variants(scene: &Scene) -> Vec<(String, Scene)> {
+/// and, for a frozen scene, the same lattice mobile. Each is validated.
+pub fn specialisation_variants(scene: &Scene) -> Result<Vec<(String, ValidScene)>, SceneError> {
     let mut out = vec![(scene.name.clone(), scene.clone())];
     let mut frictionless = scene.clone();
     for kind in crate::contact::PairKind::ALL {
@@ -223,7 +225,9 @@ pub fn specialisation_variants(scene: &Scene) -> Vec<(String, Scene)> {
         mobile.lower_layer.frozen = false;
         out.push((format!("{} unfrozen", scene.name), mobile));
     }
-    out
+    out.into_iter()
+        .map(|(case, s)| Ok((case, s.validated()?)))
+        .collect()
 }
 
 /// A plain-text table of benchmark rows.

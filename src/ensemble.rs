@@ -3,10 +3,10 @@
 //! depend on the number of threads.
 
 use crate::codes::{liggghts, yade};
-use crate::dem::{self, NativeRun, SimError};
-use crate::scene::{placement, Scene};
+use crate::dem::SimError;
+use crate::scene::ValidScene;
 use crate::stats::{Recorder, Summary};
-use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
+use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::{Condvar, Mutex, MutexGuard, PoisonError};
@@ -135,7 +135,7 @@ pub const MAX_RUNS: u64 = 10_000;
 /// stops further claims; the error of the earliest failed run is returned (the one a
 /// sequential loop would have met first).
 pub fn run(
-    scene: &Scene,
+    scene: &ValidScene,
     code: Code,
     runs: u64,
     progress: &(dyn Fn(u64) + Sync),
@@ -185,7 +185,7 @@ pub fn run(
 
 /// What the workers of one ensemble share.
 struct Shared<'a, 't> {
-    scene: &'a Scene,
+    scene: &'a ValidScene,
     code: Code,
     progress: &'a (dyn Fn(u64) + Sync),
     trajectory: Mutex<Option<&'t mut (dyn FrameSink + Send)>>,
@@ -307,7 +307,7 @@ impl Shared<'_, '_> {
 /// `progress` is told how many more steps have been done. Everything the run's result depends
 /// on is the scene, the code (and its version) and `k`.
 pub fn run_one(
-    scene: &Scene,
+    scene: &ValidScene,
     code: Code,
     k: u64,
     sink: &mut dyn FrameSink,
@@ -318,99 +318,16 @@ pub fn run_one(
         progress(step.saturating_sub(done));
         done = step.max(done);
     };
-    match code {
-        Code::Native => {
-            let mut frames = 0u64;
-            let mut counted = |h: &TrajectoryHeader, f: &Frame| {
-                frames += 1;
-                sink.frame(h, f);
-            };
-            let r: NativeRun = dem::run(scene, k, &mut counted, &mut report)
-                .map_err(|source| EnsembleError::Native { run: k, source })?;
-            let limit = scene.contact.overlap_limit();
-            if r.max_overlap_ratio.is_nan() || r.max_overlap_ratio > limit {
-                return Err(EnsembleError::Overlap {
-                    run: k,
-                    ratio: r.max_overlap_ratio,
-                    limit,
-                    opted_in: scene.contact.max_overlap_ratio.is_some(),
-                });
-            }
-            Ok(RunRecord {
-                run: k,
-                detail: r.specialisation,
-                steps: r.steps,
-                frames,
-                wall_seconds: r.wall_seconds,
-                max_overlap_ratio: Some(r.max_overlap_ratio),
-            })
-        }
-        Code::Liggghts => {
-            let placement = placement::place(scene, k);
-            let opts = liggghts::RunOptions {
-                time_limit: time_limit(scene, 1e-4),
-                ..liggghts::RunOptions::default()
-            };
-            let mut sink = SinkRef(sink);
-            let r = liggghts::run_scene(scene, &placement, &opts, &mut sink)
-                .map_err(|source| EnsembleError::Liggghts { run: k, source })?;
-            report(r.steps());
-            Ok(RunRecord {
-                run: k,
-                detail: format!("LIGGGHTS {}", r.version.clone().unwrap_or_default()),
-                steps: r.steps(),
-                frames: r.frames,
-                wall_seconds: r.loop_seconds(),
-                max_overlap_ratio: None,
-            })
-        }
-        Code::Yade => {
-            let placement = placement::place(scene, k);
-            let opts = yade::RunOptions {
-                binary: None,
-                time_limit: time_limit(scene, 1e-3),
-                keep_dir: false,
-            };
-            let mut sink = SinkRef(sink);
-            let r = yade::run_scene(scene, &placement, &opts, &mut sink)
-                .map_err(|source| EnsembleError::Yade { run: k, source })?;
-            report(r.total_steps);
-            Ok(RunRecord {
-                run: k,
-                detail: format!("YADE {}", r.version.clone().unwrap_or_default()),
-                steps: r.total_steps,
-                frames: r.frames,
-                wall_seconds: r.total_wall_seconds,
-                max_overlap_ratio: None,
-            })
-        }
-    }
-}
-
-/// A wall-clock limit for an external run: an hour, or `seconds_per_step` (s, some 30 times
-/// the code's measured cost here) times the run's steps if that is longer.
-fn time_limit(scene: &Scene, seconds_per_step: f64) -> std::time::Duration {
-    std::time::Duration::from_secs_f64(
-        (dem::total_steps(scene) as f64 * seconds_per_step).max(3600.0),
-    )
+    code.sim().run(scene, k, sink, &mut report)
 }
 
 /// Feeds every frame to two sinks.
 struct Tee<'a>(&'a mut dyn FrameSink, &'a mut dyn FrameSink);
 
 impl FrameSink for Tee<'_> {
-    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) {
-        self.0.frame(header, frame);
-        self.1.frame(header, frame);
-    }
-}
-
-/// A sized wrapper for a `dyn FrameSink`, for APIs generic over the sink.
-struct SinkRef<'a>(&'a mut dyn FrameSink);
-
-impl FrameSink for SinkRef<'_> {
-    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) {
-        self.0.frame(header, frame);
+    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) -> Result<(), FrameError> {
+        self.0.frame(header, frame)?;
+        self.1.frame(header, frame)
     }
 }
 
@@ -418,7 +335,7 @@ impl FrameSink for SinkRef<'_> {
 /// returns their recorders and records in run order, unmerged: `bilayer run --target-error`
 /// adds batches of runs to an ensemble until its errors are small enough.
 pub fn run_batch(
-    scene: &Scene,
+    scene: &ValidScene,
     code: Code,
     runs: std::ops::Range<u64>,
     progress: &(dyn Fn(u64) + Sync),

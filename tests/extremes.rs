@@ -17,6 +17,12 @@ use bilayer::stats::moments::Moments;
 use bilayer::stats::NeumaierSum;
 use bilayer::trajectory::{Frame, TrajectoryHeader};
 
+/// The scene as the engine takes it, its fields not checked: these tests force scenes the
+/// validation may refuse through the engine, to test the engine's own guards and laws.
+fn forced(scene: &Scene) -> bilayer::scene::ValidScene {
+    bilayer::scene::ValidScene::unchecked(scene.clone()).unwrap()
+}
+
 /// s46 cut down to `seconds` of unrecorded running and two recorded frames.
 fn short_s46(seconds: f64) -> Scene {
     let mut s = presets::load("s46").unwrap();
@@ -40,7 +46,7 @@ fn set_all_pairs(scene: &mut Scene, restitution: Option<f64>, friction: Option<f
 
 fn run_quietly(scene: &Scene) -> Result<dem::NativeRun, SimError> {
     let mut sink = |_: &TrajectoryHeader, _: &Frame| {};
-    dem::run(scene, 0, &mut sink, &mut |_| {})
+    dem::run(&forced(scene), 0, &mut sink, &mut |_| {})
 }
 
 /// Circular-cell engine of `scene` (must be clipped, velocity Verlet, with friction and the
@@ -50,7 +56,7 @@ type S46Engine = Engine<AtStep<Clipped>, CoulombHistory<ElasticPart>, Circular>;
 fn s46_engine(scene: &Scene, placement: &Placement) -> S46Engine {
     let r = scene.cell_radius().expect("circular cell");
     Engine::new(
-        scene,
+        &forced(scene),
         placement,
         Circular { radius: r },
         [-r, -r],
@@ -70,8 +76,8 @@ fn restitution_near_zero_works_attractive_and_is_refused_clipped_naming_exp_minu
     scene.time.integrator = Integrator::OnsetResolved;
     scene.validate().expect("attractive e = 1e-6 is allowed");
     for kind in [PairKind::LowerLower, PairKind::TracerPlate] {
-        let setup = ImpactSetup::from_scene(&scene, kind, 0.1, 0.0);
-        let out = run_impact(&scene, &setup).unwrap();
+        let setup = ImpactSetup::from_scene(&forced(&scene), kind, 0.1, 0.0);
+        let out = run_impact(&forced(&scene), &setup).unwrap();
         // A near-perfectly inelastic contact: the bodies must not rebound at any speed that
         // matters (a rebound of 1e-3 v would be 1000 times the set restitution).
         assert!(
@@ -96,8 +102,8 @@ fn restitution_one_conserves_the_energy_of_an_impact() {
         scene.time.integrator = integrator;
         scene.validate().unwrap();
         for kind in PairKind::ALL {
-            let setup = ImpactSetup::from_scene(&scene, kind, 0.1, 0.0);
-            let e = run_impact(&scene, &setup).unwrap().restitution;
+            let setup = ImpactSetup::from_scene(&forced(&scene), kind, 0.1, 0.0);
+            let e = run_impact(&forced(&scene), &setup).unwrap().restitution;
             // An undamped linear spring is integrated symplectically: the energy of the
             // relative motion after separation equals that before to the step's truncation.
             assert!(
@@ -116,8 +122,8 @@ fn friction_zero_leaves_the_tangential_velocity_and_spin_untouched() {
     let mut scene = presets::load("s46").unwrap();
     set_all_pairs(&mut scene, None, Some(0.0));
     scene.validate().unwrap();
-    let setup = ImpactSetup::from_scene(&scene, PairKind::TracerPlate, 0.1, 0.05);
-    let out = run_impact(&scene, &setup).unwrap();
+    let setup = ImpactSetup::from_scene(&forced(&scene), PairKind::TracerPlate, 0.1, 0.05);
+    let out = run_impact(&forced(&scene), &setup).unwrap();
     assert_eq!(out.tangential_ratio, 1.0, "{out:?}");
     assert_eq!(out.spin, 0.0, "{out:?}");
 }
@@ -127,8 +133,8 @@ fn friction_ten_sticks_without_blowing_up() {
     let mut scene = presets::load("s46").unwrap();
     set_all_pairs(&mut scene, None, Some(10.0));
     scene.validate().unwrap();
-    let setup = ImpactSetup::from_scene(&scene, PairKind::TracerPlate, 0.1, 0.05);
-    let out = run_impact(&scene, &setup).unwrap();
+    let setup = ImpactSetup::from_scene(&forced(&scene), PairKind::TracerPlate, 0.1, 0.05);
+    let out = run_impact(&forced(&scene), &setup).unwrap();
     // Sticking: the contact point's slip is reversed or stopped, never amplified, and the
     // sphere leaves spinning; the normal restitution is that of the setting.
     assert!(out.tangential_ratio.abs() <= 1.0, "{out:?}");
@@ -180,9 +186,10 @@ fn a_forced_blow_up_is_reported_with_step_and_particle_never_as_nan_statistics()
         SimError::Runaway { step, particle, .. } | SimError::Overlap { step, particle, .. } => {
             assert!(*step > 0 && *particle < n, "{err}")
         }
+        SimError::Refused(e) => panic!("expected a blow-up, the sink refused a frame: {e}"),
     }
     assert!(err.to_string().contains("blow-up at step"), "{err}");
-    let ensemble = ensemble::run(&scene, Code::Native, 1, &|_| {}, None);
+    let ensemble = ensemble::run(&forced(&scene), Code::Native, 1, &|_| {}, None);
     assert!(
         ensemble.is_err(),
         "an ensemble of a blown-up run has no statistics"
@@ -360,7 +367,7 @@ fn gamma_ten_keeps_every_sphere_in_the_cylinder_and_reports_the_height() {
             worst_excess = worst_excess.max((x[0] * x[0] + x[1] * x[1]).sqrt() + r - cell);
         }
     };
-    dem::run(&scene, 0, &mut sink, &mut |_| {}).expect("Gamma = 10 runs");
+    dem::run(&forced(&scene), 0, &mut sink, &mut |_| {}).expect("Gamma = 10 runs");
     println!("Gamma = 10: highest centre {max_height:.4e} m above the plate's mean height");
     assert!(max_height.is_finite());
     // A sphere may press into the side wall by its contact overlap, never pass through it.
@@ -431,7 +438,7 @@ fn after_1e9_steps_the_time_is_n_dt_and_the_plate_phase_is_exact() {
         CoulombHistory<ElasticPart>,
         dem::boundary::Periodic,
     > = Engine::new(
-        &scene,
+        &forced(&scene),
         &p,
         dem::boundary::Periodic { lx, ly },
         [0.0; 2],

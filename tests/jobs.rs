@@ -85,7 +85,7 @@ fn assert_same_statistics(a: &Path, b: &Path) {
 
 /// What `bilayer run --runs K` writes for the scene: the reference of every comparison.
 fn run_ensemble(scene: &Scene, code: Code, runs: u64, out: &Path) {
-    let e = ensemble::run(scene, code, runs, &|_| {}, None).unwrap();
+    let e = ensemble::run(&scene.validated().unwrap(), code, runs, &|_| {}, None).unwrap();
     std::fs::create_dir_all(out).unwrap();
     bilayer::stats::write_outputs(&e.summary, out).unwrap();
 }

@@ -32,8 +32,9 @@ fn sweep(integrators: &[Integrator], steps: &[f64]) -> Vec<(String, f64, f64)> {
                 for &n in steps {
                     let scene = scene_with(e, setting, n, integrator);
                     for kind in PairKind::ALL {
-                        let setup = ImpactSetup::from_scene(&scene, kind, 0.1, 0.0);
-                        let out = run_impact(&scene, &setup).unwrap();
+                        let setup =
+                            ImpactSetup::from_scene(&scene.validated().unwrap(), kind, 0.1, 0.0);
+                        let out = run_impact(&scene.validated().unwrap(), &setup).unwrap();
                         let label = format!("{integrator:?} {setting:?} e={e} dt=tc/{n} {kind:?}");
                         rows.push((
                             label,

@@ -13,6 +13,12 @@ use bilayer::scene::{
 };
 use proptest::prelude::*;
 
+/// The scene as the engine takes it, its fields not checked: these tests force scenes the
+/// validation may refuse through the engine, to test the engine's own guards and laws.
+fn forced(scene: &Scene) -> bilayer::scene::ValidScene {
+    bilayer::scene::ValidScene::unchecked(scene.clone()).unwrap()
+}
+
 /// The ph preset with gravity and shaking off, every restitution `e` and friction `mu`.
 fn quiet_box(e: f64, mu: f64) -> Scene {
     let mut scene = presets::load("ph").unwrap();
@@ -38,7 +44,13 @@ fn periodic_engine<T: bilayer::contact::tangential::TangentialLaw>(
     let Geometry::Periodic { lx, ly } = scene.geometry else {
         panic!("periodic scene")
     };
-    Engine::new(scene, placement, Periodic { lx, ly }, [0.0, 0.0], [lx, ly])
+    Engine::new(
+        &forced(scene),
+        placement,
+        Periodic { lx, ly },
+        [0.0, 0.0],
+        [lx, ly],
+    )
 }
 
 /// Kinetic (translation and rotation) plus elastic energy of the particles (J); gravity is off.
@@ -163,7 +175,7 @@ proptest! {
         scene.time.integrator = Integrator::OnsetResolved;
         scene.time.steps_per_collision = Some(if clipped { 25.0 } else { 100.0 });
         let tolerance = if clipped { 0.005 } else { 0.01 };
-        let out = run_impact(&scene, &ImpactSetup::from_scene(&scene, kind, speed, 0.0)).unwrap();
+        let out = run_impact(&forced(&scene), &ImpactSetup::from_scene(&forced(&scene), kind, speed, 0.0)).unwrap();
         prop_assert!((out.restitution / e - 1.0).abs() < tolerance, "{kind:?} e = {e}: measured {}", out.restitution);
         prop_assert!((out.contact_time / 2e-5 - 1.0).abs() < 0.01, "{kind:?}: t_c {}", out.contact_time);
     }
@@ -179,7 +191,7 @@ proptest! {
         scene.contact.pair_mut(PairKind::LowerPlate).friction = mu;
         scene.time.steps_per_collision = Some(100.0);
         let vn = 0.1;
-        let out = run_impact(&scene, &ImpactSetup::from_scene(&scene, PairKind::LowerPlate, vn, vt)).unwrap();
+        let out = run_impact(&forced(&scene), &ImpactSetup::from_scene(&forced(&scene), PairKind::LowerPlate, vn, vt)).unwrap();
         let lost = vt * (1.0 - out.tangential_ratio);
         let coulomb = 3.5 * mu * (1.0 + out.restitution) * vn;
         prop_assert!((lost / coulomb - 1.0).abs() < 0.01, "lost {lost} m/s, Coulomb {coulomb} m/s (mu {mu})");
@@ -196,7 +208,7 @@ proptest! {
         scene.contact.pair_mut(PairKind::LowerPlate).friction = 0.3;
         scene.time.steps_per_collision = Some(n);
         let (vn, vt) = (0.1, 1.0);
-        let out = run_impact(&scene, &ImpactSetup::from_scene(&scene, PairKind::LowerPlate, vn, vt)).unwrap();
+        let out = run_impact(&forced(&scene), &ImpactSetup::from_scene(&forced(&scene), PairKind::LowerPlate, vn, vt)).unwrap();
         let lost = vt * (1.0 - out.tangential_ratio);
         let coulomb = 3.5 * 0.3 * (1.0 + out.restitution) * vn;
         prop_assert!(lost > 1.05 * coulomb, "lost {lost} m/s vs Coulomb {coulomb} m/s at dt = t_c/{n}");

@@ -20,8 +20,9 @@ fn ensemble_json(scene: &Scene, runs: u64, threads: usize) -> String {
         .num_threads(threads)
         .build()
         .unwrap();
+    let scene = scene.validated().unwrap();
     let e = pool
-        .install(|| ensemble::run(scene, Code::Native, runs, &|_| {}, None))
+        .install(|| ensemble::run(&scene, Code::Native, runs, &|_| {}, None))
         .unwrap();
     serde_json::to_string(&e.summary).unwrap()
 }
@@ -40,7 +41,7 @@ fn same_seed_gives_bit_identical_frames() {
     let frames = || {
         let mut out: Vec<Frame> = Vec::new();
         let mut sink = |_: &TrajectoryHeader, f: &Frame| out.push(f.clone());
-        bilayer::dem::run(&scene, 0, &mut sink, &mut |_| {}).unwrap();
+        bilayer::dem::run(&scene.validated().unwrap(), 0, &mut sink, &mut |_| {}).unwrap();
         out
     };
     let (a, b) = (frames(), frames());
@@ -52,7 +53,7 @@ fn same_seed_gives_bit_identical_frames() {
 #[test]
 fn short_s46_summary_is_stable() {
     let scene = short("s46", 0.3, 0.5);
-    let e = ensemble::run(&scene, Code::Native, 1, &|_| {}, None).unwrap();
+    let e = ensemble::run(&scene.validated().unwrap(), Code::Native, 1, &|_| {}, None).unwrap();
     insta::assert_snapshot!("s46_short_summary", bilayer::stats::table(&e.summary));
 }
 
@@ -66,7 +67,7 @@ fn lab_and_plate_frames_give_the_same_horizontal_statistics() {
     plate.drive.frame = DriveFrame::Plate;
     // Four runs a side: the runs' scatter is the error (3 dof), judged by the one comparison.
     let run = |s: &Scene| {
-        ensemble::run(s, Code::Native, 4, &|_| {}, None)
+        ensemble::run(&s.validated().unwrap(), Code::Native, 4, &|_| {}, None)
             .unwrap()
             .summary
     };

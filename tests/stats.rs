@@ -55,9 +55,12 @@ fn run_periodic(
             .map(|i| [next_velocity(i, 0), next_velocity(i, 1), 0.0])
             .collect();
         if k > 0 {
+            // A non-finite velocity sample does not move the particle: a frame with a
+            // non-finite position is refused by the recorder.
+            let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
             for (p, v) in positions.iter_mut().zip(&velocities) {
-                p[0] = (p[0] + v[0] * DT).rem_euclid(BOX);
-                p[1] = (p[1] + v[1] * DT).rem_euclid(BOX);
+                p[0] = (p[0] + finite(v[0]) * DT).rem_euclid(BOX);
+                p[1] = (p[1] + finite(v[1]) * DT).rem_euclid(BOX);
             }
         }
         let frame = Frame {
@@ -66,7 +69,7 @@ fn run_periodic(
             positions: positions.clone(),
             velocities,
         };
-        recorder.frame(&header, &frame);
+        recorder.frame(&header, &frame).unwrap();
     }
     recorder
 }
@@ -288,7 +291,7 @@ fn feed(config: StatsConfig, n_lower: usize, frames: &[FrameData]) -> Recorder {
             positions: positions.clone(),
             velocities: velocities.clone(),
         };
-        recorder.frame(&header, &frame);
+        recorder.frame(&header, &frame).unwrap();
     }
     recorder
 }
@@ -638,8 +641,14 @@ fn merged_and_per_run_statistics_of_a_real_short_ensemble_agree() {
     scene.time.settle = 0.2;
     scene.time.transient = 0.05;
     scene.time.sample = 1.0;
-    let e =
-        bilayer::ensemble::run(&scene, bilayer::ensemble::Code::Native, 4, &|_| {}, None).unwrap();
+    let e = bilayer::ensemble::run(
+        &scene.validated().unwrap(),
+        bilayer::ensemble::Code::Native,
+        4,
+        &|_| {},
+        None,
+    )
+    .unwrap();
     for g in e
         .summary
         .groups
@@ -686,4 +695,40 @@ fn merged_and_per_run_statistics_of_a_real_short_ensemble_agree() {
             assert_ne!(g.quoted.source, bilayer::stats::ErrorSource::Runs);
         }
     }
+}
+
+#[test]
+fn the_recorder_refuses_bad_frames_naming_what_is_wrong_and_records_nothing_of_them() {
+    let config = periodic_config();
+    let header = header(&config, 1);
+    let frame = |step: u64, time: f64, x: f64| Frame {
+        step,
+        time,
+        positions: vec![[x, 0.01, 0.0], [0.02, 0.02, 0.0]],
+        velocities: vec![[0.1, 0.0, 0.0]; 2],
+    };
+    let mut recorder = Recorder::from_config(config.clone());
+    recorder.frame(&header, &frame(0, 0.0, 0.01)).unwrap();
+    let err = recorder.frame(&header, &frame(1, 0.0, 0.01)).unwrap_err();
+    assert_eq!((err.step, err.time), (1, 0.0));
+    assert!(err.to_string().contains("time order"), "{err}");
+    let err = recorder
+        .frame(&header, &frame(2, DT, f64::NAN))
+        .unwrap_err();
+    assert!(err.to_string().contains("particle 0's position"), "{err}");
+    let mut short = frame(3, DT, 0.01);
+    short.velocities.pop();
+    let err = recorder.frame(&header, &short).unwrap_err();
+    assert!(
+        err.to_string().contains("2 positions but 1 velocities"),
+        "{err}"
+    );
+    assert_eq!(recorder.frames(), 1, "refused frames are not recorded");
+    recorder.frame(&header, &frame(4, DT, 0.011)).unwrap();
+    let mut merged = recorder.clone();
+    merged.merge(&recorder);
+    let err = merged
+        .frame(&header, &frame(5, 2.0 * DT, 0.01))
+        .unwrap_err();
+    assert!(err.to_string().contains("merged recorder"), "{err}");
 }

@@ -3,7 +3,7 @@
 
 use super::{note, out, outln};
 use bilayer::bench::{self, BenchRow};
-use bilayer::scene::Scene;
+use bilayer::scene::ValidScene;
 use std::path::Path;
 
 /// What `bilayer bench` measures.
@@ -20,11 +20,11 @@ pub struct BenchArgs<'a> {
 
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     args.external.apply();
-    let scene = Scene::load(args.scene)?;
+    let scene = ValidScene::load(args.scene)?;
     // The timed scene (settle = --seconds) must itself be a valid scene: bounded steps.
     bench::timing_scene(&scene, args.seconds).validate()?;
     let cases = if args.variants {
-        bench::specialisation_variants(&scene)
+        bench::specialisation_variants(&scene)?
     } else {
         vec![(scene.name.clone(), scene.clone())]
     };

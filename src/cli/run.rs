@@ -3,7 +3,7 @@
 use super::{note, out};
 use bilayer::ensemble::{self, Code, Ensemble};
 use bilayer::output::{join_name, RunOutput, TrajectoryCsv};
-use bilayer::scene::Scene;
+use bilayer::scene::{Scene, ValidScene};
 use bilayer::stats::{Cut, Recorder, Species, Summary, VelocityKind};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
@@ -179,8 +179,8 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     let mut scene = Scene::load(&args.scene)?;
     if let Some(d) = args.duration {
         scene.time.sample = d;
-        scene.validate()?;
     }
+    let scene = scene.validated()?;
     let out = match &args.out {
         Some(out) => out.clone(),
         None => join_name(
@@ -271,7 +271,7 @@ fn note_accepted_overlap(scene: &Scene, ensemble: &Ensemble) {
     }
 }
 
-fn run_with_progress(scene: &Scene, args: &RunArgs, out: &Path) -> anyhow::Result<Ensemble> {
+fn run_with_progress(scene: &ValidScene, args: &RunArgs, out: &Path) -> anyhow::Result<Ensemble> {
     let total_steps = bilayer::dem::total_steps(scene) * args.runs;
     let bar = ProgressBar::new(total_steps);
     let dt = scene.dt();
@@ -305,7 +305,7 @@ fn run_with_progress(scene: &Scene, args: &RunArgs, out: &Path) -> anyhow::Resul
 /// `--max-duration` has passed; the bar shows each target's current error and an ETA from
 /// err ~ 1 / sqrt(runs).
 fn run_to_target(
-    scene: &Scene,
+    scene: &ValidScene,
     args: &RunArgs,
     targets: &[Target],
 ) -> anyhow::Result<(Ensemble, TargetOutcome)> {

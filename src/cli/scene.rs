@@ -1,8 +1,8 @@
 //! `bilayer scene`: list, show and check scenes.
 
 use super::{out, outln};
-use bilayer::contact::{ContactTable, PairKind};
-use bilayer::scene::{presets, Scene};
+use bilayer::contact::PairKind;
+use bilayer::scene::{presets, Scene, ValidScene};
 use clap::Subcommand;
 
 #[derive(Debug, Subcommand)]
@@ -34,7 +34,7 @@ pub fn run(action: SceneAction) -> anyhow::Result<()> {
             None => out!("{}", Scene::load(&name)?.to_toml_string())?,
         },
         SceneAction::Check { name } => {
-            let scene = Scene::load(&name)?;
+            let scene = ValidScene::load(&name)?;
             out!("{}", contact_table_text(&scene))?;
         }
     }
@@ -42,8 +42,8 @@ pub fn run(action: SceneAction) -> anyhow::Result<()> {
 }
 
 /// The derived contact table, one line per pair kind.
-fn contact_table_text(scene: &Scene) -> String {
-    let table = ContactTable::from_scene(scene).expect("validated");
+fn contact_table_text(scene: &ValidScene) -> String {
+    let table = scene.table();
     let (limit, kind) = table.stability_limit();
     let mut out = format!(
         "scene {}: valid; dt = {:.4e} s (stability limit {:.4e} s, set by {}), {} steps per frame\n",

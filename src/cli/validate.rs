@@ -5,7 +5,6 @@
 
 use super::{note, out, outln};
 use anyhow::Context;
-use bilayer::codes::{liggghts::LIGGGHTS, yade::YADE};
 use bilayer::compare::impacts::{self, ladder_table, run_ladder, LadderRow, DEFAULT_TOLERANCE};
 use bilayer::compare::{camera_estimates, compare, comparison_table, GroupEstimate, Verdict};
 use bilayer::ensemble::{self, Code};
@@ -123,15 +122,8 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
 }
 
 fn binary_of(code: Code) -> anyhow::Result<Option<PathBuf>> {
-    Ok(match code {
-        Code::Native => None,
-        Code::Liggghts => Some(
-            LIGGGHTS
-                .locate()
-                .context("bilayer validate --codes liggghts")?,
-        ),
-        Code::Yade => Some(YADE.locate().context("bilayer validate --codes yade")?),
-    })
+    let context = || format!("bilayer validate --codes {}", code.name());
+    code.sim().locate().with_context(context)
 }
 
 /// Why a group of one side has no usable error, and what would give it one.
@@ -155,7 +147,7 @@ fn advice(side: &str, g: &GroupEstimate, frame_interval: f64, args: &ValidateArg
 fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<(Vec<String>, Vec<String>)> {
     let mut scene = Scene::load(&args.scene)?;
     scene.time.sample = args.duration;
-    scene.validate()?;
+    let scene = scene.validated()?;
     let dt = scene.frame_interval();
     let mut estimates = Vec::new();
     for &code in &args.codes {

@@ -3,10 +3,15 @@
 //! log kept) and a *parse* step (its output -> [`crate::trajectory::Frame`]s).
 
 pub mod bounds;
+pub mod code;
+pub mod external;
 pub mod group;
 pub mod liggghts;
+pub mod native;
 pub mod process;
 pub mod yade;
+
+pub use code::SimCode;
 
 /// Scene text (a name or a description) made safe to write into a one-line comment of a
 /// LIGGGHTS deck or a YADE script, whatever the scene holds (validation is not relied on).

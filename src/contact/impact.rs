@@ -3,8 +3,8 @@
 //! a set normal and tangential speed without gravity; the outcome is measured from the
 //! velocities after separation.
 
-use super::{ContactTable, PairKind, PairParams};
-use crate::scene::{NormalForceSetting, Scene};
+use super::{PairKind, PairParams};
+use crate::scene::{NormalForceSetting, ValidScene};
 
 /// Everything a code needs to simulate one impact; SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,12 +49,12 @@ pub struct ImpactOutcome {
 impl ImpactSetup {
     /// The impact of pair `kind` of `scene` at the given speeds and the scene's dt.
     pub fn from_scene(
-        scene: &Scene,
+        scene: &ValidScene,
         kind: PairKind,
         normal_speed: f64,
         tangential_speed: f64,
     ) -> Self {
-        let table = ContactTable::from_scene(scene).expect("a validated scene has a contact table");
+        let table = scene.table();
         let (lower, tracer) = (&scene.species.lower, &scene.species.tracer);
         let (s1, s2) = match kind {
             PairKind::LowerLower => (lower, Some(lower)),

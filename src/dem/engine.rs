@@ -11,9 +11,9 @@ use super::state::{Particles, TRACER};
 use super::walls::{PlateDrive, PlateState};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
-use crate::contact::{ContactTable, PairKind};
-use crate::scene::{placement::Placement, Scene};
-use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
+use crate::contact::PairKind;
+use crate::scene::{placement::Placement, ValidScene};
+use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use std::marker::PhantomData;
 
 /// A run that cannot go on.
@@ -61,6 +61,9 @@ pub enum SimError {
         /// The bound it broke.
         limit: f64,
     },
+    /// The frame sink refused a frame (the run stops there).
+    #[error("{0}")]
+    Refused(#[from] FrameError),
 }
 
 /// Largest overlap / radius before a contact counts as a blow-up.
@@ -93,15 +96,15 @@ fn species_name(s: u8) -> &'static str {
 }
 
 impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
-    /// Sets up the engine from a validated scene and its placement.
+    /// Sets up the engine from a validated scene (its contact table and dt) and its placement.
     pub fn new(
-        scene: &Scene,
+        scene: &ValidScene,
         placement: &Placement,
         boundary: B,
         lo: [f64; 2],
         extent: [f64; 2],
     ) -> Self {
-        let table = ContactTable::from_scene(scene).expect("validated scene");
+        let table = scene.table();
         let drive = PlateDrive::of(scene);
         let particles = Particles::new(scene, placement, &drive);
         let dt = scene.dt();
@@ -315,11 +318,11 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             velocities: Vec::new(),
         };
         self.fill_frame(&mut frame);
-        sink.frame(header, &frame);
+        sink.frame(header, &frame)?;
         for _ in 0..intervals {
             self.advance_steps(stride)?;
             self.fill_frame(&mut frame);
-            sink.frame(header, &frame);
+            sink.frame(header, &frame)?;
             progress(self.step);
         }
         Ok(())

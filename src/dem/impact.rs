@@ -10,12 +10,14 @@ use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
 use crate::contact::PairKind;
-use crate::scene::{placement::Placement, Geometry, NormalForceSetting, Scene};
+use crate::scene::{placement::Placement, Geometry, NormalForceSetting, Scene, ValidScene};
 
 /// Runs one impact of `setup` in the native engine. `scene` supplies species and contact
 /// parameters (the setup's kind selects the pair); its gravity and drive are switched off.
-pub fn run_impact(scene: &Scene, setup: &ImpactSetup) -> Result<ImpactOutcome, SimError> {
+pub fn run_impact(scene: &ValidScene, setup: &ImpactSetup) -> Result<ImpactOutcome, SimError> {
     let (quiet, radius) = quiet_scene(scene, setup);
+    // Masses and contact parameters are the scene's: so is the contact table.
+    let quiet = ValidScene::with_table(quiet, scene.table().clone());
     dispatch(
         &quiet,
         Impact {
@@ -27,7 +29,7 @@ pub fn run_impact(scene: &Scene, setup: &ImpactSetup) -> Result<ImpactOutcome, S
 }
 
 struct Impact<'a> {
-    scene: &'a Scene,
+    scene: &'a ValidScene,
     setup: &'a ImpactSetup,
     radius: f64,
 }
@@ -133,7 +135,7 @@ fn quiet_scene(scene: &Scene, setup: &ImpactSetup) -> (Scene, f64) {
 }
 
 fn impact<N: NormalLaw, T: TangentialLaw, B: Boundary>(
-    quiet: &Scene,
+    quiet: &ValidScene,
     setup: &ImpactSetup,
     radius: f64,
     boundary: B,

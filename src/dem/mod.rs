@@ -21,7 +21,7 @@ use crate::contact::tangential::{
     CoulombHistory, ElasticPart, Frictionless, TangentialLaw, TotalForce,
 };
 use crate::contact::PairKind;
-use crate::scene::{placement, CoulombTest, Geometry, Integrator, NormalForceSetting, Scene};
+use crate::scene::{placement, CoulombTest, Integrator, NormalForceSetting, Scene, ValidScene};
 use crate::trajectory::{FrameSink, TrajectoryHeader};
 use boundary::{Boundary, Circular, Periodic};
 
@@ -48,11 +48,7 @@ pub struct NativeRun {
 
 /// The trajectory header every code's frames of this scene share.
 pub fn trajectory_header(scene: &Scene) -> TrajectoryHeader {
-    TrajectoryHeader {
-        n_lower: scene.lower_count(),
-        frame_interval: scene.frame_interval(),
-        geometry: scene.geometry.clone(),
-    }
+    TrajectoryHeader::of(scene)
 }
 
 /// True when some pair of the scene has friction (otherwise no tangential work is done).
@@ -77,14 +73,7 @@ pub trait EngineVisitor {
     ) -> Self::Output;
 }
 
-/// Horizontal extent of the neighbour grid: lower corner and size (m).
-#[derive(Debug, Clone, Copy)]
-pub struct Domain {
-    /// Lower corner (x, y) (m).
-    pub lo: [f64; 2],
-    /// Size (x, y) (m).
-    pub extent: [f64; 2],
-}
+pub use crate::scene::Domain;
 
 /// Calls `visitor` with the engine types the scene requires.
 pub fn dispatch<V: EngineVisitor>(scene: &Scene, visitor: V) -> V::Output {
@@ -138,19 +127,13 @@ fn with_boundary<N: NormalLaw, T: TangentialLaw, V: EngineVisitor>(
     visitor: V,
     name: String,
 ) -> V::Output {
+    use crate::scene::Geometry::{Circular as C, Periodic as P};
+    let domain = Domain::of(&scene.geometry);
     match scene.geometry {
-        Geometry::Circular { radius } => {
-            let domain = Domain {
-                lo: [-radius, -radius],
-                extent: [2.0 * radius, 2.0 * radius],
-            };
+        C { radius } => {
             visitor.visit::<N, T, Circular>(Circular { radius }, domain, format!("{name}/circular"))
         }
-        Geometry::Periodic { lx, ly } => {
-            let domain = Domain {
-                lo: [0.0, 0.0],
-                extent: [lx, ly],
-            };
+        P { lx, ly } => {
             visitor.visit::<N, T, Periodic>(Periodic { lx, ly }, domain, format!("{name}/periodic"))
         }
     }
@@ -159,7 +142,7 @@ fn with_boundary<N: NormalLaw, T: TangentialLaw, V: EngineVisitor>(
 /// Runs ensemble member `run` of a validated scene natively, feeding the sample phase's camera
 /// frames to `sink` and the number of steps done so far to `progress`.
 pub fn run(
-    scene: &Scene,
+    scene: &ValidScene,
     run: u64,
     sink: &mut dyn FrameSink,
     progress: &mut dyn FnMut(u64),
@@ -176,7 +159,7 @@ pub fn run(
 }
 
 struct FullRun<'a> {
-    scene: &'a Scene,
+    scene: &'a ValidScene,
     run: u64,
     sink: &'a mut dyn FrameSink,
     progress: &'a mut dyn FnMut(u64),

@@ -3,7 +3,7 @@
 
 use super::{sha256_hex, JobError};
 use crate::ensemble::Code;
-use crate::scene::Scene;
+use crate::scene::{Scene, ValidScene};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -47,7 +47,7 @@ struct Manifest {
 #[derive(Debug, Clone)]
 pub struct Plan {
     dir: PathBuf,
-    scene: Scene,
+    scene: ValidScene,
     plan_id: String,
     chunks: Vec<ChunkSpec>,
 }
@@ -177,7 +177,7 @@ impl Plan {
                 env!("CARGO_PKG_VERSION")
             )));
         }
-        let scene = Scene::from_toml_str(&stored.scene_toml, &path.display().to_string())
+        let scene = ValidScene::from_toml_str(&stored.scene_toml, &path.display().to_string())
             .map_err(|e| bad(format!("its scene does not validate: {e}")))?;
         let sha = scene.hash_hex();
         if sha != stored.scene_sha256 {
@@ -234,7 +234,7 @@ impl Plan {
     }
 
     /// The scene every chunk runs.
-    pub fn scene(&self) -> &Scene {
+    pub fn scene(&self) -> &ValidScene {
         &self.scene
     }
 

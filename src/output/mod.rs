@@ -114,9 +114,9 @@ impl<W: Write> crate::trajectory::FrameSink for TrajectoryCsv<W> {
         &mut self,
         header: &crate::trajectory::TrajectoryHeader,
         frame: &crate::trajectory::Frame,
-    ) {
+    ) -> Result<(), crate::trajectory::FrameError> {
         if self.error.is_some() {
-            return;
+            return Ok(());
         }
         for (id, (x, v)) in frame.positions.iter().zip(&frame.velocities).enumerate() {
             let species = if id < header.n_lower {
@@ -131,8 +131,9 @@ impl<W: Write> crate::trajectory::FrameSink for TrajectoryCsv<W> {
             );
             if let Err(e) = row {
                 self.error = Some(e);
-                return;
+                return Ok(());
             }
         }
+        Ok(())
     }
 }

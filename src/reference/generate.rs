@@ -3,7 +3,7 @@
 use super::provenance::{code_version, git_state, inputs_sha256, utc_now, Provenance};
 use super::ReferenceError;
 use crate::ensemble::{self, Code, Ensemble};
-use crate::scene::Scene;
+use crate::scene::{Scene, ValidScene};
 use crate::stats::{Cut, Species, VelocityKind};
 
 /// A freshly made reference, not yet stored.
@@ -26,7 +26,7 @@ pub fn scene_for(name: &str, sample_s: f64) -> Result<Scene, ReferenceError> {
 /// Runs `runs` runs of `scene` with `code` and records the provenance; `progress` is told of
 /// steps done, as for [`ensemble::run`].
 pub fn generate(
-    scene: &Scene,
+    scene: &ValidScene,
     code: Code,
     runs: u64,
     progress: &(dyn Fn(u64) + Sync),

@@ -2,9 +2,8 @@
 //! when the scene or the code's generated input has changed since.
 
 use super::ReferenceError;
-use crate::codes::{liggghts, yade};
 use crate::ensemble::Code;
-use crate::scene::{placement, Scene};
+use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -70,11 +69,8 @@ pub fn inputs_sha256(
 ) -> Result<Option<String>, ReferenceError> {
     let mut hasher = Sha256::new();
     for k in 0..runs {
-        let placement = placement::place(scene, k);
-        let files = match code {
-            Code::Native => return Ok(None),
-            Code::Liggghts => liggghts::emit(scene, &placement).files,
-            Code::Yade => yade::emit(scene, &placement)?.files,
+        let Some(files) = code.sim().inputs(scene, k)? else {
+            return Ok(None);
         };
         for (name, text) in files {
             hasher.update(name.as_bytes());
@@ -89,11 +85,7 @@ pub fn inputs_sha256(
 /// The version of the code that ran: the Debian package of an external code, bilayer's own
 /// version for the native engine.
 pub(crate) fn code_version(code: Code) -> Option<String> {
-    match code {
-        Code::Native => Some(env!("CARGO_PKG_VERSION").to_string()),
-        Code::Liggghts => crate::codes::process::debian_version("liggghts"),
-        Code::Yade => crate::codes::process::debian_version("yade"),
-    }
+    code.sim().version()
 }
 
 /// (commit, dirty) of the git working tree around the current directory, if any.

@@ -7,9 +7,11 @@
 mod model;
 pub mod placement;
 pub mod presets;
+mod valid;
 mod validate;
 
 pub use model::*;
+pub use valid::{Domain, ValidScene};
 pub use validate::{
     check_description, check_name, drive_amplitude_error, SceneError, MAX_CELL_DIAMETERS,
     MAX_DESCRIPTION_LEN, MAX_NAME_LEN, MAX_PDF_BIN_WIDTH, MAX_STEPS, MIN_PDF_BIN_WIDTH,
@@ -18,39 +20,60 @@ pub use validate::{
 
 use std::path::Path;
 
-impl Scene {
+impl ValidScene {
     /// Parses and validates a scene from TOML text. `origin` names the source in messages.
-    pub fn from_toml_str(text: &str, origin: &str) -> Result<Scene, SceneError> {
-        let scene: Scene = toml::from_str(text).map_err(|e| SceneError::Parse {
-            origin: origin.to_string(),
-            message: e.to_string(),
-        })?;
-        scene.validate()?;
-        Ok(scene)
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<ValidScene, SceneError> {
+        ValidScene::new(Scene::parse_toml(text, origin)?)
     }
 
     /// Reads and validates a scene file.
-    pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
+    pub fn from_file(path: &Path) -> Result<ValidScene, SceneError> {
         let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
-        Scene::from_toml_str(&text, &path.display().to_string())
+        ValidScene::from_toml_str(&text, &path.display().to_string())
     }
 
-    /// Resolves a command-line scene argument: a preset name, or a path to a TOML file.
-    pub fn load(name_or_path: &str) -> Result<Scene, SceneError> {
+    /// Resolves a command-line scene argument, a preset name or a path to a TOML file, and
+    /// validates it.
+    pub fn load(name_or_path: &str) -> Result<ValidScene, SceneError> {
         if let Some(text) = presets::text(name_or_path) {
-            return Scene::from_toml_str(text, &format!("preset {name_or_path}"));
+            return ValidScene::from_toml_str(text, &format!("preset {name_or_path}"));
         }
         let path = Path::new(name_or_path);
         if path.exists() {
-            return Scene::from_file(path);
+            return ValidScene::from_file(path);
         }
         Err(SceneError::UnknownScene {
             name: name_or_path.to_string(),
             presets: presets::NAMES.iter().map(|s| s.to_string()).collect(),
         })
+    }
+}
+
+impl Scene {
+    /// Parses and validates a scene from TOML text. `origin` names the source in messages.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Scene, SceneError> {
+        Ok(ValidScene::from_toml_str(text, origin)?.into_scene())
+    }
+
+    /// Parses a scene from TOML text without validating it.
+    fn parse_toml(text: &str, origin: &str) -> Result<Scene, SceneError> {
+        toml::from_str(text).map_err(|e| SceneError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Reads and validates a scene file.
+    pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
+        Ok(ValidScene::from_file(path)?.into_scene())
+    }
+
+    /// Resolves a command-line scene argument: a preset name, or a path to a TOML file.
+    pub fn load(name_or_path: &str) -> Result<Scene, SceneError> {
+        Ok(ValidScene::load(name_or_path)?.into_scene())
     }
 
     /// The scene as TOML text (what `bilayer scene show` prints for a loaded file).

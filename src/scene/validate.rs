@@ -199,6 +199,17 @@ pub fn check_description(text: &str) -> Result<(), SceneError> {
 impl Scene {
     /// Checks every field; the first problem found is returned.
     pub fn validate(&self) -> Result<(), SceneError> {
+        self.checked_table().map(drop)
+    }
+
+    /// The contact table derived from the scene; an error names the field at fault.
+    pub(super) fn contact_table(&self) -> Result<ContactTable, SceneError> {
+        ContactTable::from_scene(self).map_err(|(field, e)| invalid(&field, e.to_string()))
+    }
+
+    /// Checks every field (the first problem found is returned) and gives the contact table
+    /// derived on the way.
+    pub(super) fn checked_table(&self) -> Result<ContactTable, SceneError> {
         check_name(&self.name)?;
         check_description(&self.description)?;
         non_negative("gravity", self.gravity, "m/s^2")?;
@@ -227,9 +238,10 @@ impl Scene {
             "kg/m^3",
         )?;
         self.validate_geometry()?;
-        self.validate_contact()?;
-        self.validate_time()?;
-        self.validate_sampling()
+        let table = self.validate_contact()?;
+        self.validate_time(&table)?;
+        self.validate_sampling()?;
+        Ok(table)
     }
 
     fn validate_geometry(&self) -> Result<(), SceneError> {
@@ -390,7 +402,7 @@ impl Scene {
         Ok(())
     }
 
-    fn validate_contact(&self) -> Result<(), SceneError> {
+    fn validate_contact(&self) -> Result<ContactTable, SceneError> {
         let c = &self.contact;
         positive("contact.collision_time", c.collision_time, "s")?;
         non_negative(
@@ -414,7 +426,7 @@ impl Scene {
             }
             non_negative(&format!("{field}.friction"), spec.friction, "")?;
         }
-        ContactTable::from_scene(self).map_err(|(field, e)| invalid(&field, e.to_string()))?;
+        let table = self.contact_table()?;
         if let Some(limit) = c.max_overlap_ratio {
             let bound = crate::dem::engine::OVERLAP_LIMIT;
             if !(limit > 0.0 && limit < bound) {
@@ -445,10 +457,10 @@ impl Scene {
                 ),
             ));
         }
-        Ok(())
+        Ok(table)
     }
 
-    fn validate_time(&self) -> Result<(), SceneError> {
+    fn validate_time(&self, table: &ContactTable) -> Result<(), SceneError> {
         let t = &self.time;
         match (t.dt, t.steps_per_collision) {
             (Some(_), Some(_)) => {
@@ -466,7 +478,6 @@ impl Scene {
             (Some(dt), None) => positive("time.dt", dt, "s")?,
             (None, Some(n)) => positive("time.steps_per_collision", n, "")?,
         }
-        let table = ContactTable::from_scene(self).map_err(|(f, e)| invalid(&f, e.to_string()))?;
         let (limit, kind) = table.stability_limit();
         let dt = self.dt();
         if dt > limit {

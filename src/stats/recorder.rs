@@ -4,7 +4,7 @@ use super::group::GroupAccumulator;
 use super::groups::{minimum_image, Cut, Species, StatsConfig, VelocityKind};
 use super::summary::{RunRecord, Summary};
 use crate::scene::Scene;
-use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
+use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 
 /// Horizontal positions (m) and time (s) of the previous frame, for camera velocities.
 #[derive(Debug, Clone)]
@@ -222,24 +222,17 @@ impl Recorder {
 }
 
 impl FrameSink for Recorder {
-    /// # Panics
-    /// If the recorder is a merged ensemble, or the frame's arrays differ in length from each
-    /// other or from the previous frame's.
-    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) {
-        assert!(
-            self.runs.is_empty(),
-            "a merged recorder holds finished runs and takes no frames"
-        );
-        assert_eq!(
-            frame.positions.len(),
-            frame.velocities.len(),
-            "frame arrays"
-        );
+    /// Refuses (and records nothing of) a frame sent to a merged ensemble, a frame whose arrays
+    /// differ in length from each other or from the previous frame's, one with a non-finite
+    /// time or position (positions choose the groups), and one not after the previous frame. A
+    /// non-finite velocity is not refused: its samples are counted as non-finite and kept out
+    /// of the moments ([`super::GroupSummary::non_finite`]).
+    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) -> Result<(), FrameError> {
+        self.check(frame)?;
         self.frame_interval = header.frame_interval;
         self.record_instantaneous(header.n_lower, frame);
         let previous = self.previous.take();
         if let Some(p) = &previous {
-            assert_eq!(p.xy.len(), frame.positions.len(), "particle count changed");
             self.record_camera(header.n_lower, p, frame);
         }
         let mut next = previous.unwrap_or(PreviousFrame {
@@ -251,5 +244,62 @@ impl FrameSink for Recorder {
         next.xy.extend(frame.positions.iter().map(|p| [p[0], p[1]]));
         self.previous = Some(next);
         self.frames += 1;
+        Ok(())
+    }
+}
+
+impl Recorder {
+    /// Why `frame` cannot be recorded next, if it cannot.
+    fn check(&self, frame: &Frame) -> Result<(), FrameError> {
+        let refuse = |what: String| Err(FrameError::of(frame, what));
+        if !self.runs.is_empty() {
+            return refuse("a merged recorder holds finished runs and takes no frames".into());
+        }
+        let n = frame.positions.len();
+        if frame.velocities.len() != n {
+            return refuse(format!(
+                "{n} positions but {} velocities",
+                frame.velocities.len()
+            ));
+        }
+        if !frame.time.is_finite() {
+            return refuse(format!("the time {} s is not finite", frame.time));
+        }
+        if let Some(i) = frame
+            .positions
+            .iter()
+            .position(|p| !p.iter().all(|x| x.is_finite()))
+        {
+            return refuse(format!(
+                "particle {i}'s position {:?} m is not finite",
+                frame.positions[i]
+            ));
+        }
+        if let Some(p) = &self.previous {
+            if p.xy.len() != n {
+                return refuse(format!(
+                    "{n} particles, the previous frame had {}",
+                    p.xy.len()
+                ));
+            }
+            if frame.time <= p.time {
+                return refuse(format!(
+                    "its time does not follow the previous frame's, t = {} s: frames must come \
+                     in time order",
+                    p.time
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Summary {
+    /// The summary of independent runs, merged in the order given; None for no runs.
+    pub fn of_runs(runs: &[Recorder]) -> Option<Summary> {
+        let (first, rest) = runs.split_first()?;
+        let mut ensemble = first.clone();
+        rest.iter().for_each(|r| ensemble.merge(r));
+        Some(ensemble.finish())
     }
 }

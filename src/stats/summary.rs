@@ -9,7 +9,6 @@ use super::plateau::runs_delta_errors;
 use super::plateau::{plateau, quote, MergedMoments, Quoted, RunPoint};
 #[allow(unused_imports)] // named in doc links
 use super::plateau::{BLOCK_OVER_TAU, MIN_BLOCKS};
-use super::recorder::Recorder;
 use serde::{Deserialize, Serialize};
 
 /// Statistics of every group of a run or of an ensemble of independent runs.
@@ -189,14 +188,6 @@ fn null_as_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> 
 }
 
 impl Summary {
-    /// The summary of independent runs, merged in the order given; None for no runs.
-    pub fn of_runs(runs: &[Recorder]) -> Option<Summary> {
-        let (first, rest) = runs.split_first()?;
-        let mut ensemble = first.clone();
-        rest.iter().for_each(|r| ensemble.merge(r));
-        Some(ensemble.finish())
-    }
-
     /// The group with these labels.
     pub fn group(&self, kind: VelocityKind, species: Species, cut: Cut) -> Option<&GroupSummary> {
         self.groups

@@ -8,7 +8,7 @@
 
 use crate::contact::impact::ImpactSetup;
 use crate::contact::PairKind;
-use crate::scene::{Geometry, Scene};
+use crate::scene::{Geometry, Scene, ValidScene};
 use serde::Serialize;
 
 /// Nominal normal approach speed of the impacts (m/s), about the plate's peak speed at
@@ -63,7 +63,7 @@ pub fn pairs_in(scene: &Scene) -> Vec<PairKind> {
 }
 
 /// The impact setups of `scene` at its dt: `phases` head-on impacts per pair, pair by pair.
-pub fn setups(scene: &Scene, phases: usize) -> Vec<ImpactSetup> {
+pub fn setups(scene: &ValidScene, phases: usize) -> Vec<ImpactSetup> {
     let phases = phases.max(1);
     pairs_in(scene)
         .into_iter()
@@ -140,15 +140,15 @@ fn summarise(pairs: Vec<PairError>, setups: &[ImpactSetup], restitutions: &[f64]
 }
 
 /// The scene made elastic and frictionless (every restitution 1, every mu 0), for the energy
-/// balance test.
-pub fn elastic_frictionless(scene: &Scene) -> Scene {
+/// balance test, validated.
+pub fn elastic_frictionless(scene: &Scene) -> Result<ValidScene, crate::scene::SceneError> {
     let mut elastic = scene.clone();
     for kind in PairKind::ALL {
         let pair = elastic.contact.pair_mut(kind);
         pair.restitution = 1.0;
         pair.friction = 0.0;
     }
-    elastic
+    elastic.validated()
 }
 
 /// Worst relative change of the kinetic energy of the relative motion, |1 - e^2|, over
@@ -161,7 +161,7 @@ pub fn energy_error(restitutions: &[f64]) -> f64 {
 
 /// The native engine's restitutions for `setups` on `scene` (its scheme and setting).
 pub fn native_restitutions(
-    scene: &Scene,
+    scene: &ValidScene,
     setups: &[ImpactSetup],
 ) -> Result<Vec<f64>, crate::dem::SimError> {
     setups
@@ -176,7 +176,10 @@ mod tests {
 
     #[test]
     fn errors_are_relative_to_the_set_restitution_and_grouped_by_pair() {
-        let scene = crate::scene::presets::load("s46").unwrap();
+        let scene = crate::scene::presets::load("s46")
+            .unwrap()
+            .validated()
+            .unwrap();
         let setups = setups(&scene, 2);
         let measured: Vec<f64> = setups
             .iter()

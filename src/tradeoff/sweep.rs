@@ -8,7 +8,7 @@ use crate::bench;
 use crate::codes::{liggghts, yade};
 use crate::contact::impact::ImpactSetup;
 use crate::ensemble::{self, Code};
-use crate::scene::{Integrator, Scene};
+use crate::scene::{Integrator, Scene, ValidScene};
 use crate::stats::{Cut, Species, VelocityKind};
 use serde::Serialize;
 
@@ -146,14 +146,13 @@ pub fn point_scene(
     tc: f64,
     n: f64,
     integrator: Integrator,
-) -> Result<Scene, crate::scene::SceneError> {
+) -> Result<ValidScene, crate::scene::SceneError> {
     let mut s = scene.clone();
     s.contact.collision_time = tc;
     s.time.dt = None;
     s.time.steps_per_collision = Some(n);
     s.time.integrator = integrator;
-    s.validate()?;
-    Ok(s)
+    s.validated()
 }
 
 fn scheme_name(integrator: Integrator) -> &'static str {
@@ -285,8 +284,13 @@ fn native_point(
         Ok(e) => set_impact_errors(&mut point, &impacts::restitution_errors(&setups, &e)),
         Err(e) => note(&mut point, "impact", e),
     }
-    let elastic = impacts::elastic_frictionless(&s);
-    match impacts::native_restitutions(&elastic, &impacts::setups(&elastic, config.phases)) {
+    let elastic = impacts::elastic_frictionless(&s)
+        .map_err(|e| e.to_string())
+        .and_then(|elastic| {
+            let setups = impacts::setups(&elastic, config.phases);
+            impacts::native_restitutions(&elastic, &setups).map_err(|e| e.to_string())
+        });
+    match elastic {
         Ok(e) => point.energy_error = Some(impacts::energy_error(&e)),
         Err(e) => note(&mut point, "elastic impact", e),
     }
@@ -306,9 +310,10 @@ fn short_ensemble(point: &mut TradeoffPoint, scene: &Scene, config: &SweepConfig
     s.time.settle = config.ensemble_settle;
     s.time.transient = 0.0;
     s.time.sample = config.ensemble_sample;
-    if let Err(e) = s.validate() {
-        return note(point, "ensemble", e);
-    }
+    let s = match s.validated() {
+        Ok(s) => s,
+        Err(e) => return note(point, "ensemble", e),
+    };
     match ensemble::run(&s, Code::Native, config.ensemble_runs, &|_| {}, None) {
         Ok(ens) => {
             let stat = |species| {

@@ -25,7 +25,7 @@ fn few_spheres() -> Scene {
 fn native_frames(scene: &Scene) -> Vec<Frame> {
     let mut frames = Vec::new();
     let mut sink = |_: &TrajectoryHeader, f: &Frame| frames.push(f.clone());
-    bilayer::dem::run(scene, 0, &mut sink, &mut |_| {}).unwrap();
+    bilayer::dem::run(&scene.validated().unwrap(), 0, &mut sink, &mut |_| {}).unwrap();
     frames
 }
 

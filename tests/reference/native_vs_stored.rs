@@ -49,7 +49,10 @@ const NOT_JUDGED: &[(&str, Code, &str)] = &[
 
 fn native_against_stored(scene_name: &str) {
     let (sample_s, runs) = (NATIVE_SAMPLE_S, NATIVE_RUNS);
-    let scene = scene_for(scene_name, sample_s).unwrap();
+    let scene = scene_for(scene_name, sample_s)
+        .unwrap()
+        .validated()
+        .unwrap();
     let native = ensemble::run(&scene, Code::Native, runs, &|_| {}, None).unwrap();
     let ours = camera_estimates(&native.summary);
     let mut problems = Vec::new();

@@ -74,7 +74,8 @@ fn a_planned_regeneration_is_bit_identical_to_the_in_process_ensemble() {
     let (out, _) = regenerate(planned.path(), 2, 0.3, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
     let scene = scene_for("s46", 0.3).unwrap();
-    let generated = reference::generate(&scene, Code::Native, 2, &|_| {}).unwrap();
+    let generated =
+        reference::generate(&scene.validated().unwrap(), Code::Native, 2, &|_| {}).unwrap();
     reference::store(in_process.path(), &generated, false).unwrap();
     assert_same_statistics(planned.path(), in_process.path());
     let stored = load(&native_dir(planned.path())).unwrap();

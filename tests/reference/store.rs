@@ -15,7 +15,7 @@ fn tiny(sample_s: f64) -> Generated {
     scene.time.settle = 0.01;
     scene.time.transient = 0.01;
     scene.validate().unwrap();
-    generate(&scene, Code::Native, 1, &|_| {}).unwrap()
+    generate(&scene.validated().unwrap(), Code::Native, 1, &|_| {}).unwrap()
 }
 
 #[test]

@@ -19,7 +19,13 @@ fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 fn zero_or_too_many_runs_are_an_error_not_a_panic() {
     let scene = tiny("fz");
     for runs in [0, MAX_RUNS + 1, u64::MAX] {
-        match ensemble::run(&scene, Code::Native, runs, &|_| {}, None) {
+        match ensemble::run(
+            &scene.validated().unwrap(),
+            Code::Native,
+            runs,
+            &|_| {},
+            None,
+        ) {
             Err(e @ EnsembleError::Runs { .. }) => {
                 assert!(e.to_string().contains("1 to 10000"), "{e}")
             }
@@ -35,7 +41,7 @@ fn merged_at_the_end(scene: &Scene, runs: u64) -> Summary {
     let recorders: Vec<Recorder> = (0..runs)
         .map(|k| {
             let mut r = Recorder::new(scene);
-            bilayer::dem::run(scene, k, &mut r, &mut |_| {}).unwrap();
+            bilayer::dem::run(&scene.validated().unwrap(), k, &mut r, &mut |_| {}).unwrap();
             r
         })
         .collect();
@@ -46,13 +52,13 @@ fn merged_at_the_end(scene: &Scene, runs: u64) -> Summary {
 fn streamed_runs_merge_bit_identically_to_keeping_every_recorder() {
     let mut scene = presets::load("s46").unwrap();
     (scene.time.settle, scene.time.transient, scene.time.sample) = (0.01, 0.0, 0.02);
-    scene.validate().unwrap();
+    let valid = scene.validated().unwrap();
     // More runs than the claim window of two workers (2 x 2), so runs wait for their turn.
     let runs = 9;
     let reference = serde_json::to_string(&merged_at_the_end(&scene, runs)).unwrap();
     for threads in [1, 2, 3] {
         let e = on_threads(threads, || {
-            ensemble::run(&scene, Code::Native, runs, &|_| {}, None).unwrap()
+            ensemble::run(&valid, Code::Native, runs, &|_| {}, None).unwrap()
         });
         assert_eq!(
             serde_json::to_string(&e.summary).unwrap(),
@@ -77,7 +83,7 @@ fn violent(runs_of: &str) -> Scene {
 fn gamma_1000_is_an_overlap_error_naming_the_field_and_the_earliest_run() {
     let scene = violent("s46");
     let err = on_threads(2, || {
-        ensemble::run(&scene, Code::Native, 4, &|_| {}, None)
+        ensemble::run(&scene.validated().unwrap(), Code::Native, 4, &|_| {}, None)
             .expect_err("17 % overlaps are not a result")
     });
     match &err {
@@ -103,7 +109,8 @@ fn a_scene_that_opts_in_runs_with_its_measured_overlap() {
     let mut scene = violent("s46");
     scene.contact.max_overlap_ratio = Some(0.4);
     scene.validate().unwrap();
-    let e = ensemble::run(&scene, Code::Native, 1, &|_| {}, None).expect("opted in");
+    let e = ensemble::run(&scene.validated().unwrap(), Code::Native, 1, &|_| {}, None)
+        .expect("opted in");
     let overlap = e.runs[0].max_overlap_ratio.unwrap();
     assert!(overlap > 0.1 && overlap <= 0.4, "{overlap}");
 }
@@ -113,7 +120,7 @@ fn the_presets_stay_far_below_the_overlap_limit() {
     for name in presets::NAMES {
         let mut scene = presets::load(name).unwrap();
         (scene.time.settle, scene.time.transient, scene.time.sample) = (0.3, 0.0, 0.05);
-        let e = ensemble::run(&scene, Code::Native, 1, &|_| {}, None).unwrap();
+        let e = ensemble::run(&scene.validated().unwrap(), Code::Native, 1, &|_| {}, None).unwrap();
         let overlap = e.runs[0].max_overlap_ratio.unwrap();
         assert!(
             overlap < 0.25 * scene.contact.overlap_limit(),

@@ -13,7 +13,7 @@
 //! velocity by what the scene allows ([`OutputBounds`]).
 
 use crate::codes::bounds::{self, LineError, OutputBounds};
-use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
+use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use std::io::BufRead;
 use std::path::Path;
 
@@ -118,6 +118,9 @@ pub enum DumpErrorKind {
     /// The file could not be read.
     #[error("read error: {0}")]
     Io(String),
+    /// The frame sink refused the frame that ends here.
+    #[error("{0}")]
+    Refused(FrameError),
 }
 
 /// One parsed frame: atoms in id order.
@@ -437,7 +440,13 @@ pub fn read_dump(
                 });
             }
         }
-        sink.frame(header, &frame);
+        if let Err(refused) = sink.frame(header, &frame) {
+            return Err(DumpError {
+                line: reader.line_of_atom(frame.positions.len().saturating_sub(1)),
+                path: name,
+                kind: DumpErrorKind::Refused(refused),
+            });
+        }
         count += 1;
     }
     Ok(count)

@@ -91,10 +91,8 @@ pub fn run_scene(
     let (dir, temp) = match &opts.keep_dir {
         Some(dir) => (dir.clone(), None),
         None => {
-            let temp = tempfile::Builder::new()
-                .prefix("bilayer-liggghts-")
-                .tempdir()
-                .map_err(|e| LiggghtsError::io(&std::env::temp_dir(), e))?;
+            let temp = crate::codes::external::run_dir("bilayer-liggghts-")
+                .map_err(|(tmp, e)| LiggghtsError::io(&tmp, e))?;
             (temp.path().to_path_buf(), Some(temp))
         }
     };
@@ -193,7 +191,7 @@ pub(super) fn check_output(
 
 /// Number of frames the sample phase writes: one at its start, then one every stride.
 pub fn expected_frames(scene: &Scene) -> u64 {
-    OutputBounds::for_scene(scene).frames
+    crate::codes::external::expected_frames(scene)
 }
 
 fn stream_frames(
@@ -202,11 +200,7 @@ fn stream_frames(
     log: &str,
     sink: &mut impl FrameSink,
 ) -> Result<u64, LiggghtsError> {
-    let header = TrajectoryHeader {
-        n_lower: scene.lower_count(),
-        frame_interval: scene.frame_interval(),
-        geometry: scene.geometry.clone(),
-    };
+    let header = TrajectoryHeader::of(scene);
     let to_lab = scene.drive.frame == SceneFrame::Lab;
     let adjust = |frame: &mut Frame| {
         if to_lab {

@@ -11,7 +11,7 @@
 
 use crate::codes::bounds::{self, LineError, OutputBounds};
 use crate::scene::Geometry;
-use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
+use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use std::io::BufRead;
 
 /// The columns a frame file must have.
@@ -123,6 +123,9 @@ pub enum Problem {
     /// The system could not read the file.
     #[error("read error: {0}")]
     Io(String),
+    /// The frame sink refused the frame that ends here.
+    #[error("{0}")]
+    Refused(FrameError),
 }
 
 impl From<LineError> for Problem {
@@ -227,7 +230,8 @@ pub fn parse_frames<R: BufRead>(
         frame.positions.push(position);
         frame.velocities.push(row.velocity);
         if frame.positions.len() == particles {
-            sink.frame(header, &frame);
+            sink.frame(header, &frame)
+                .map_err(|e| fail(line_no, Problem::Refused(e)))?;
             frames += 1;
             previous = Some((frame.step, frame.time));
             frame.positions.clear();

@@ -9,6 +9,7 @@ use super::emit::{emit, write_script, DONE_MARKER, FRAMES_FILE, TIMING_MARKER};
 use super::parse::{parse_frames, ParseError};
 use super::{YadeError, YADE};
 use crate::codes::bounds::{self, OutputBounds};
+use crate::codes::external::run_dir;
 use crate::codes::process::{debian_version, RunOutput};
 use crate::scene::placement::Placement;
 use crate::scene::Scene;
@@ -66,11 +67,7 @@ impl YadeRun {
 
 /// The trajectory header of a scene's run.
 pub fn trajectory_header(scene: &Scene) -> TrajectoryHeader {
-    TrajectoryHeader {
-        n_lower: scene.lower_count(),
-        frame_interval: scene.frame_interval(),
-        geometry: scene.geometry.clone(),
-    }
+    TrajectoryHeader::of(scene)
 }
 
 /// Runs `scene` from `placement` in YADE and streams the recorded frames to `sink`.
@@ -85,10 +82,7 @@ pub fn run_scene(
         Some(path) => path.clone(),
         None => YADE.locate()?,
     };
-    let dir = tempfile::Builder::new()
-        .prefix("bilayer-yade-")
-        .tempdir()
-        .map_err(|e| YadeError::io(&std::env::temp_dir(), e))?;
+    let dir = run_dir("bilayer-yade-").map_err(|(tmp, e)| YadeError::io(&tmp, e))?;
     let result = execute(scene, &binary, dir.path(), &script, opts, sink);
     let kept = (opts.keep_dir || result.is_err()).then(|| dir.keep());
     let mut run = result?;

@@ -3,7 +3,7 @@
 use super::closed_form::{expected, Expected};
 use crate::contact::impact::ImpactSetup;
 use crate::contact::PairKind;
-use crate::scene::{NormalForceSetting, PairSpec, Scene, SceneError};
+use crate::scene::{NormalForceSetting, PairSpec, Scene, SceneError, ValidScene};
 
 /// Normal approach speed of the head-on impacts (m/s), a typical lower-layer speed.
 pub const NORMAL_SPEED: f64 = 0.1;
@@ -22,7 +22,7 @@ pub struct Benchmark {
     /// Short label, e.g. "plate e=0.5 clipped" or "oblique 35 deg".
     pub name: String,
     /// The scene the impact's pair comes from (native impacts read it).
-    pub scene: Scene,
+    pub scene: ValidScene,
     /// The impact.
     pub setup: ImpactSetup,
     /// Its closed-form outcome.
@@ -76,7 +76,7 @@ pub fn oblique_benchmarks(base: &Scene) -> Result<Vec<Benchmark>, SceneError> {
 
 fn benchmark(
     name: String,
-    scene: &Scene,
+    scene: &ValidScene,
     setup: ImpactSetup,
     incidence_deg: Option<f64>,
 ) -> Benchmark {
@@ -99,7 +99,7 @@ fn with_pairs(
     base: &Scene,
     setting: NormalForceSetting,
     change: impl Fn(&mut PairSpec),
-) -> Result<Scene, SceneError> {
+) -> Result<ValidScene, SceneError> {
     let mut scene = base.clone();
     scene.lower_layer.frozen = false;
     scene.contact.normal_force = setting;
@@ -115,8 +115,7 @@ fn with_pairs(
     ] {
         change(pair);
     }
-    scene.validate()?;
-    Ok(scene)
+    scene.validated()
 }
 
 /// "clipped" or "attractive".

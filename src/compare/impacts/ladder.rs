@@ -2,11 +2,11 @@
 
 use super::closed_form::rebound_angle_deg;
 use super::Benchmark;
+use crate::codes::code::ImpactError;
 use crate::codes::{liggghts, yade};
 use crate::contact::impact::ImpactOutcome;
 use crate::dem::SimError;
 use crate::ensemble::Code;
-use crate::scene::{CoulombTest, NormalForceSetting};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -86,34 +86,19 @@ pub fn run_ladder(
     binary: Option<&Path>,
     benchmarks: &[Benchmark],
 ) -> Result<Vec<LadderRow>, LadderError> {
-    let outcomes: Vec<Result<ImpactOutcome, &'static str>> = match code {
-        Code::Native => benchmarks
-            .iter()
-            .map(|b| {
-                crate::dem::impact::run_impact(&b.scene, &b.setup)
-                    .map(Ok)
-                    .map_err(|source| LadderError::Native {
-                        source: Box::new(source),
-                        name: b.name.clone(),
-                    })
-            })
-            .collect::<Result<_, _>>()?,
-        Code::Liggghts => {
-            let bin = binary.ok_or(LadderError::NoBinary("LIGGGHTS"))?;
-            benchmarks
-                .iter()
-                .map(|b| {
-                    liggghts::run_impact(bin, &b.setup)
-                        .map(Ok)
-                        .map_err(|source| LadderError::Liggghts {
-                            source: Box::new(source),
-                            name: b.name.clone(),
-                        })
-                })
-                .collect::<Result<_, _>>()?
-        }
-        Code::Yade => yade_outcomes(binary.ok_or(LadderError::NoBinary("YADE"))?, benchmarks)?,
-    };
+    let cases: Vec<_> = benchmarks.iter().map(|b| (&b.scene, b.setup)).collect();
+    let outcomes = code.sim().impacts(binary, &cases).map_err(|e| match e {
+        ImpactError::Native { index, source } => LadderError::Native {
+            source: Box::new(source),
+            name: benchmarks[index].name.clone(),
+        },
+        ImpactError::Liggghts { index, source } => LadderError::Liggghts {
+            source: Box::new(source),
+            name: benchmarks[index].name.clone(),
+        },
+        ImpactError::Yade(source) => LadderError::Yade(Box::new(source)),
+        ImpactError::NoBinary(name) => LadderError::NoBinary(name),
+    })?;
     Ok(benchmarks
         .iter()
         .zip(outcomes)
@@ -121,30 +106,6 @@ pub fn run_ladder(
             code,
             benchmark: b.clone(),
             result: o.map(|outcome| measure(b, outcome)),
-        })
-        .collect())
-}
-
-/// YADE's law always clips the normal force: attractive-setting benchmarks are not run.
-fn yade_outcomes(
-    bin: &Path,
-    benchmarks: &[Benchmark],
-) -> Result<Vec<Result<ImpactOutcome, &'static str>>, LadderError> {
-    let runnable: Vec<_> = benchmarks
-        .iter()
-        .filter(|b| b.setup.setting == NormalForceSetting::Clipped)
-        .map(|b| b.setup)
-        .collect();
-    let mut done = yade::run_impacts(bin, &runnable)
-        .map_err(|e| LadderError::Yade(Box::new(e)))?
-        .into_iter();
-    Ok(benchmarks
-        .iter()
-        .map(|b| match b.setup.setting {
-            NormalForceSetting::Clipped => Ok(done.next().expect("one result per setup").outcome),
-            NormalForceSetting::Attractive => {
-                Err("YADE's ViscElPhys law always clips the normal force")
-            }
         })
         .collect())
 }
@@ -323,10 +284,7 @@ pub fn outside_tolerance(row: &LadderRow, tolerance: f64) -> Vec<Miss> {
 /// only the native engine's `coulomb_test = "total_force"` does.
 pub fn known_model_difference(row: &LadderRow, check: &str) -> Option<&'static str> {
     let tangential = matches!(check, "tangential ratio" | "spin");
-    let elastic_only = match row.code {
-        Code::Liggghts | Code::Yade => true,
-        Code::Native => row.benchmark.scene.contact.coulomb_test == CoulombTest::ElasticPart,
-    };
+    let elastic_only = row.code.sim().coulomb_on_elastic_part(&row.benchmark.scene);
     (tangential && elastic_only && row.benchmark.incidence_deg.is_some()).then_some(
         "Coulomb tested on the elastic shear force only (uncapped dashpot while sticking)",
     )

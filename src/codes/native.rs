@@ -1,0 +1,99 @@
+//! The native engine behind the [`SimCode`] interface.
+//!
+//! The engine itself stays in [`crate::dem`]: it is bilayer's own DEM (state, neighbours,
+//! forces, integrator, step loop, and the single-impact harness the contact tests use), a
+//! subsystem of its own rather than a wrapper around a binary, and its modules are imported
+//! directly by tests and benches. This adapter is all the code interface needs of it: run a
+//! validated scene into a frame sink and refuse a run that overlapped beyond the scene's limit.
+
+use super::code::{ImpactError, NotExpressible, SimCode};
+use crate::contact::impact::{ImpactOutcome, ImpactSetup};
+use crate::dem::{self, NativeRun};
+use crate::ensemble::{Code, EnsembleError, RunRecord};
+use crate::scene::{CoulombTest, Scene, ValidScene};
+use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
+
+/// bilayer's own engine, run in process.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Native;
+
+impl SimCode for Native {
+    fn code(&self) -> Code {
+        Code::Native
+    }
+
+    fn run(
+        &self,
+        scene: &ValidScene,
+        k: u64,
+        sink: &mut dyn FrameSink,
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<RunRecord, EnsembleError> {
+        let mut counted = Counted { sink, frames: 0 };
+        let r: NativeRun = dem::run(scene, k, &mut counted, progress)
+            .map_err(|source| EnsembleError::Native { run: k, source })?;
+        let limit = scene.contact.overlap_limit();
+        if r.max_overlap_ratio.is_nan() || r.max_overlap_ratio > limit {
+            return Err(EnsembleError::Overlap {
+                run: k,
+                ratio: r.max_overlap_ratio,
+                limit,
+                opted_in: scene.contact.max_overlap_ratio.is_some(),
+            });
+        }
+        Ok(RunRecord {
+            run: k,
+            detail: r.specialisation,
+            steps: r.steps,
+            frames: counted.frames,
+            wall_seconds: r.wall_seconds,
+            max_overlap_ratio: Some(r.max_overlap_ratio),
+        })
+    }
+
+    fn inputs(&self, _: &Scene, _: u64) -> Result<Option<Vec<(String, String)>>, EnsembleError> {
+        Ok(None)
+    }
+
+    fn version(&self) -> Option<String> {
+        Some(env!("CARGO_PKG_VERSION").to_string())
+    }
+
+    fn impacts(
+        &self,
+        _: Option<&std::path::Path>,
+        cases: &[(&ValidScene, ImpactSetup)],
+    ) -> Result<Vec<Result<ImpactOutcome, NotExpressible>>, ImpactError> {
+        cases
+            .iter()
+            .enumerate()
+            .map(|(index, (scene, setup))| {
+                dem::impact::run_impact(scene, setup)
+                    .map(Ok)
+                    .map_err(|source| ImpactError::Native { index, source })
+            })
+            .collect()
+    }
+
+    fn coulomb_on_elastic_part(&self, scene: &Scene) -> bool {
+        scene.contact.coulomb_test == CoulombTest::ElasticPart
+    }
+
+    fn locate(&self) -> Result<Option<std::path::PathBuf>, super::process::ExternalError> {
+        Ok(None)
+    }
+}
+
+/// Counts the frames a sink took.
+struct Counted<'a> {
+    sink: &'a mut dyn FrameSink,
+    frames: u64,
+}
+
+impl FrameSink for Counted<'_> {
+    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) -> Result<(), FrameError> {
+        self.sink.frame(header, frame)?;
+        self.frames += 1;
+        Ok(())
+    }
+}
