@@ -3,7 +3,7 @@
 
 use super::{note, out, outln};
 use bilayer::bench::{self, BenchRow};
-use bilayer::scene::Scene;
+use bilayer::scene::{Scene, ValidScene};
 use std::path::Path;
 
 /// What `bilayer bench` measures.
@@ -26,10 +26,11 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     args.threads.apply()?;
     let mut scene = Scene::load(args.scene)?;
     args.flags.apply_to(&mut scene);
+    let scene = ValidScene::new(scene)?;
     // The timed scene (settle = --seconds) must itself be a valid scene: bounded steps.
     bench::timing_scene(&scene, args.seconds).validate()?;
     let cases = if args.variants {
-        bench::specialisation_variants(&scene)
+        bench::specialisation_variants(&scene)?
     } else {
         vec![(scene.name.clone(), scene.clone())]
     };

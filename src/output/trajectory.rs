@@ -6,7 +6,7 @@
 //! reader gets back exactly the numbers the code produced.
 
 use crate::scene::Geometry;
-use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
+use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use serde::Serialize;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -131,9 +131,10 @@ impl<W: Write> TrajectoryCsv<W> {
 }
 
 impl<W: Write> FrameSink for TrajectoryCsv<W> {
-    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) {
+    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) -> Result<(), FrameError> {
+        // A write error is kept and reported by `finish`; the run itself goes on.
         if self.error.is_some() {
-            return;
+            return Ok(());
         }
         for (id, (x, v)) in frame.positions.iter().zip(&frame.velocities).enumerate() {
             let row = CsvRow {
@@ -154,10 +155,11 @@ impl<W: Write> FrameSink for TrajectoryCsv<W> {
             };
             if let Err(e) = self.out.serialize(row) {
                 self.error = Some(e);
-                return;
+                return Ok(());
             }
             self.rows += 1;
         }
+        Ok(())
     }
 }
 
@@ -244,12 +246,13 @@ fn z_extent(header: &TrajectoryHeader, frame: &Frame, radii: &Radii) -> (f64, f6
 }
 
 impl<W: Write> FrameSink for TrajectoryLammps<W> {
-    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) {
+    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) -> Result<(), FrameError> {
         if self.error.is_none() {
             if let Err(e) = self.write_frame(header, frame) {
                 self.error = Some(e);
             }
         }
+        Ok(())
     }
 }
 
@@ -365,12 +368,13 @@ impl TrajectoryVtk {
 }
 
 impl FrameSink for TrajectoryVtk {
-    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) {
+    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) -> Result<(), FrameError> {
         if self.error.is_none() {
             if let Err(e) = self.write_frame(header, frame) {
                 self.error = Some(e);
             }
         }
+        Ok(())
     }
 }
 
@@ -419,15 +423,16 @@ impl TrajectoryFiles {
 }
 
 impl FrameSink for TrajectoryFiles {
-    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) {
+    fn frame(&mut self, header: &TrajectoryHeader, frame: &Frame) -> Result<(), FrameError> {
         if let Some(csv) = &mut self.csv {
-            csv.frame(header, frame);
+            csv.frame(header, frame)?;
         }
         if let Some(lammps) = &mut self.lammps {
-            lammps.frame(header, frame);
+            lammps.frame(header, frame)?;
         }
         if let Some(vtk) = &mut self.vtk {
-            vtk.frame(header, frame);
+            vtk.frame(header, frame)?;
         }
+        Ok(())
     }
 }
