@@ -18,5 +18,6 @@ pub mod reference;
 pub mod report;
 pub mod scene;
 pub mod stats;
+pub mod sweep;
 pub mod tradeoff;
 pub mod trajectory;

@@ -306,7 +306,7 @@ fn resting_layer(scene: &Scene) -> Placement {
 #[test]
 fn gamma_zero_a_layer_at_rest_stays_at_rest() {
     let mut scene = presets::load("s46").unwrap();
-    scene.drive.gamma_rms = 0.0;
+    scene.drive.gamma_rms = Some(0.0);
     scene.validate().unwrap();
     let mut engine = s46_engine(&scene, &resting_layer(&scene));
     let mut energy = kinetic_plus_potential(&engine, scene.gravity);
@@ -338,7 +338,7 @@ fn gamma_zero_a_layer_at_rest_stays_at_rest() {
 #[test]
 fn gamma_ten_keeps_every_sphere_in_the_cylinder_and_reports_the_height() {
     let mut scene = presets::load("s46").unwrap();
-    scene.drive.gamma_rms = 10.0;
+    scene.drive.gamma_rms = Some(10.0);
     scene.time.settle = 0.0;
     scene.time.transient = 0.0;
     scene.time.sample = 0.5;
@@ -390,7 +390,7 @@ fn two_lower_and_tracer(scene: &Scene, overlap: f64) -> Placement {
 #[test]
 fn spheres_starting_overlapped_or_on_the_wall_are_pushed_apart_without_blowing_up() {
     let mut scene = presets::load("s46").unwrap();
-    scene.drive.gamma_rms = 0.0;
+    scene.drive.gamma_rms = Some(0.0);
     let r = scene.species.lower.radius();
     let mut engine = s46_engine(&scene, &two_lower_and_tracer(&scene, 0.2 * r));
     engine.advance_steps(scene.steps_for(0.02)).unwrap();
@@ -406,7 +406,7 @@ fn spheres_starting_overlapped_or_on_the_wall_are_pushed_apart_without_blowing_u
 #[test]
 fn spheres_starting_deeply_overlapped_are_refused_with_the_particle_named() {
     let mut scene = presets::load("s46").unwrap();
-    scene.drive.gamma_rms = 0.0;
+    scene.drive.gamma_rms = Some(0.0);
     let r = scene.species.lower.radius();
     let mut engine = s46_engine(&scene, &two_lower_and_tracer(&scene, 1.2 * r));
     let err = engine

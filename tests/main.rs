@@ -15,6 +15,7 @@ mod scene_files;
 mod stats;
 mod stats_coverage;
 mod support;
+mod sweep;
 mod tradeoff;
 mod untrusted;
 mod untrusted_output;

@@ -17,7 +17,7 @@ use proptest::prelude::*;
 fn quiet_box(e: f64, mu: f64) -> Scene {
     let mut scene = presets::load("ph").unwrap();
     scene.gravity = 0.0;
-    scene.drive.gamma_rms = 0.0;
+    scene.drive.gamma_rms = Some(0.0);
     scene.virtual_floor.enabled = false;
     for kind in PairKind::ALL {
         set_pair(&mut scene, kind, e, mu);

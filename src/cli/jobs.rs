@@ -382,38 +382,48 @@ struct PlanRecord {
     chunks: Vec<String>,
 }
 
-fn merge(plan: &Plan, out: Option<PathBuf>) -> anyhow::Result<()> {
+/// Merges the done chunks of `code` into `target` (the files `bilayer run` writes, with the
+/// plan recorded in run.json); returns the ensemble and the directory written.
+pub(crate) fn merge_into(
+    plan: &Plan,
+    code: Code,
+    target: &Path,
+) -> anyhow::Result<(bilayer::ensemble::Ensemble, PathBuf)> {
     let started = std::time::Instant::now();
+    let ensemble = jobs::merge(plan, code)?;
+    let staged = RunOutput::begin(target)?;
+    let record = MergedFrom {
+        plan: PlanRecord {
+            dir: plan.dir().display().to_string(),
+            id: plan.id().to_string(),
+            chunks: plan
+                .chunks()
+                .iter()
+                .filter(|c| c.code == code)
+                .map(|c| c.id.clone())
+                .collect(),
+        },
+    };
+    bilayer::output::write_results(
+        plan.scene(),
+        &ensemble,
+        staged.path(),
+        started.elapsed().as_secs_f64(),
+        Some(record),
+    )?;
+    Ok((ensemble, staged.commit()?))
+}
+
+fn merge(plan: &Plan, out: Option<PathBuf>) -> anyhow::Result<()> {
     let root = out.unwrap_or_else(|| plan.dir().join("merged"));
     let codes = plan.codes();
     for &code in &codes {
-        let ensemble = jobs::merge(plan, code)?;
         let target = if codes.len() == 1 {
             root.clone()
         } else {
             root.join(code.name())
         };
-        let staged = RunOutput::begin(&target)?;
-        let record = MergedFrom {
-            plan: PlanRecord {
-                dir: plan.dir().display().to_string(),
-                id: plan.id().to_string(),
-                chunks: plan
-                    .chunks()
-                    .iter()
-                    .filter(|c| c.code == code)
-                    .map(|c| c.id.clone())
-                    .collect(),
-            },
-        };
-        bilayer::output::write_results(
-            plan.scene(),
-            &ensemble,
-            staged.path(),
-            started.elapsed().as_secs_f64(),
-            Some(record),
-        )?;
-        let written = staged.commit()?;
+        let (ensemble, written) = merge_into(plan, code, &target)?;
         note!(
             "{}: {} run(s) merged into {}",
             code.name(),

@@ -7,6 +7,7 @@ mod reference;
 mod report;
 mod run;
 mod scene;
+mod sweep;
 mod tradeoff;
 mod validate;
 
@@ -194,6 +195,10 @@ enum Command {
     /// Sweep time step, collision time and scheme; measure error and cost; write
     /// tradeoff.csv and tradeoff.svg (error against cost, Pareto front marked).
     Tradeoff(tradeoff::TradeoffArgs),
+    /// Sweep scene parameters (`--set PATH=V1,V2,...`): one job plan per point, run locally
+    /// or on Slurm and resumed by the same command; each point merged into a result
+    /// directory, all tabulated in sweep.csv and drawn against each parameter.
+    Sweep(sweep::SweepArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -271,5 +276,6 @@ pub fn main() -> anyhow::Result<()> {
             external,
         }),
         Command::Tradeoff(args) => tradeoff::run(args),
+        Command::Sweep(args) => sweep::run(args),
     }
 }

@@ -43,6 +43,11 @@ pub struct RunArgs {
     /// with % is relative to the value itself). --runs is ignored.
     #[arg(long, value_parser = parse_targets)]
     pub target_error: Option<Targets>,
+    /// Override a scene field by its TOML path, e.g. `--set contact.lower_lower.friction=0.1`
+    /// (repeatable, applied in order; the result is validated before anything runs and is what
+    /// scene.toml and run.json record).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<bilayer::scene::Override>,
     /// With --target-error: stop adding runs once this much wall time (s) has passed.
     #[arg(long, default_value_t = 3600.0, value_parser = super::seconds)]
     pub max_duration: f64,
@@ -174,9 +179,18 @@ struct TargetRecord {
     target_error: TargetOutcome,
 }
 
+/// What run.json adds: the target outcome and the `--set` overrides as given.
+#[derive(Serialize)]
+struct RunRecord {
+    #[serde(flatten)]
+    target: Option<TargetRecord>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    overrides: Vec<String>,
+}
+
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
     args.external.apply();
-    let mut scene = Scene::load(&args.scene)?;
+    let mut scene = bilayer::scene::overrides::apply(&Scene::load(&args.scene)?, &args.set)?;
     if let Some(d) = args.duration {
         scene.time.sample = d;
         scene.validate()?;
@@ -227,9 +241,12 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         &ensemble,
         staged.path(),
         wall,
-        outcome
-            .clone()
-            .map(|target_error| TargetRecord { target_error }),
+        Some(RunRecord {
+            target: outcome
+                .clone()
+                .map(|target_error| TargetRecord { target_error }),
+            overrides: args.set.iter().map(|o| o.text.clone()).collect(),
+        }),
     )?;
     let out = staged.commit()?;
     if let Some(o) = &outcome {

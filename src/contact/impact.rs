@@ -4,7 +4,7 @@
 //! velocities after separation.
 
 use super::{ContactTable, PairKind, PairParams};
-use crate::scene::{NormalForceSetting, Scene};
+use crate::scene::{NormalForceSetting, Scene, TangentialLawKind};
 
 /// Everything a code needs to simulate one impact; SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,6 +15,8 @@ pub struct ImpactSetup {
     pub params: PairParams,
     /// Normal-force setting.
     pub setting: NormalForceSetting,
+    /// Tangential law.
+    pub tangential_law: TangentialLawKind,
     /// Radius of sphere 1 (m).
     pub radius1: f64,
     /// Mass of sphere 1 (kg).
@@ -66,6 +68,7 @@ impl ImpactSetup {
             kind,
             params: *table.get(kind),
             setting: table.setting,
+            tangential_law: scene.contact.tangential_law,
             radius1: s1.radius(),
             mass1: s1.mass(),
             radius2: s2.map(|s| s.radius()),

@@ -27,6 +27,21 @@
 //! LIGGGHTS projects the history onto the tangent plane (it shrinks as the normal turns), YADE
 //! rotates it; bilayer rotates, keeping its length. With mu = 0 everywhere the engine uses
 //! [`Frictionless`]: no history, no torque, no rotation.
+//!
+//! The paper asks only for "a tangential force related to the normal force and respecting
+//! Coulomb friction" (Combs et al., section II). Besides the spring with history above
+//! ([`crate::scene::TangentialLawKind::SpringHistory`]) its words allow two laws without a
+//! spring or history, chosen by `contact.tangential_law`:
+//!
+//! * [`ViscousCoulomb`], viscous dynamic friction capped by Coulomb (Cundall & Strack's
+//!   dashpot without the spring; LIGGGHTS's `tangential no_history`):
+//!   F_t = -min(gamma_t |v_t|, mu |F_n|) v_t / |v_t|.
+//! * [`Sliding`], pure Coulomb sliding F_t = -mu |F_n| v_t / |v_t|, regularised by the time
+//!   step: the force is at most what stops the contact point's tangential motion within one
+//!   step, m_t |v_t| / dt, with m_t = 2/7 m_eff the tangential effective mass of rolling
+//!   solid spheres. So F_t = -min(m_t |v_t| / dt, mu |F_n|) v_t / |v_t|: slipping contacts
+//!   feel exactly mu |F_n| and a contact whose slip would reverse within the step stops
+//!   instead (a discrete stick); as dt -> 0 it tends to the ideal Coulomb law.
 
 use crate::dem::vec3::{add, axpy, dot, norm2, scale, sub, V3};
 
@@ -37,9 +52,80 @@ pub trait TangentialLaw: Copy + Send + Sync + 'static {
 
     /// The tangential force on body 1 (N) from the contact-point tangential velocity `v_t`
     /// (m/s), the unit normal `n` (from body 2 to body 1), the normal force magnitude `f_n`
-    /// (N), and the history `xi` (m), updated in place, over a step `dt` (s).
+    /// (N), the pair's effective mass `m_eff` (kg) and the history `xi` (m), updated in
+    /// place, over a step `dt` (s).
     #[allow(clippy::too_many_arguments)]
-    fn force(kt: f64, gamma_t: f64, mu: f64, f_n: f64, n: V3, v_t: V3, xi: &mut V3, dt: f64) -> V3;
+    fn force(
+        kt: f64,
+        gamma_t: f64,
+        mu: f64,
+        f_n: f64,
+        m_eff: f64,
+        n: V3,
+        v_t: V3,
+        xi: &mut V3,
+        dt: f64,
+    ) -> V3;
+}
+
+/// Viscous dynamic friction capped by Coulomb, no spring, no history (module documentation).
+#[derive(Debug, Clone, Copy)]
+pub struct ViscousCoulomb;
+
+/// Pure Coulomb sliding, regularised by the time step (module documentation).
+#[derive(Debug, Clone, Copy)]
+pub struct Sliding;
+
+/// Tangential effective mass of a contact between rolling solid spheres (or a sphere and a
+/// wall) over the translational one: m_t = m I / (I + m R^2) = 2/7 m for I = 2/5 m R^2.
+pub const TANGENTIAL_MASS_FRACTION: f64 = 2.0 / 7.0;
+
+/// -min(magnitude_per_speed |v_t|, cap) v_t / |v_t|: a viscous force per unit slip speed,
+/// capped (N).
+#[inline(always)]
+fn capped_viscous(v_t: V3, per_speed: f64, cap: f64) -> V3 {
+    let speed = norm2(v_t).sqrt();
+    if speed == 0.0 {
+        return [0.0; 3];
+    }
+    let magnitude = (per_speed * speed).min(cap);
+    scale(v_t, -magnitude / speed)
+}
+
+impl TangentialLaw for ViscousCoulomb {
+    const ACTIVE: bool = true;
+    #[inline(always)]
+    fn force(
+        _: f64,
+        gamma_t: f64,
+        mu: f64,
+        f_n: f64,
+        _: f64,
+        _: V3,
+        v_t: V3,
+        _: &mut V3,
+        _: f64,
+    ) -> V3 {
+        capped_viscous(v_t, gamma_t, mu * f_n.abs())
+    }
+}
+
+impl TangentialLaw for Sliding {
+    const ACTIVE: bool = true;
+    #[inline(always)]
+    fn force(
+        _: f64,
+        _: f64,
+        mu: f64,
+        f_n: f64,
+        m_eff: f64,
+        _: V3,
+        v_t: V3,
+        _: &mut V3,
+        dt: f64,
+    ) -> V3 {
+        capped_viscous(v_t, TANGENTIAL_MASS_FRACTION * m_eff / dt, mu * f_n.abs())
+    }
 }
 
 /// No tangential force at all.
@@ -103,7 +189,7 @@ impl CoulombTest for TotalForce {
 impl TangentialLaw for Frictionless {
     const ACTIVE: bool = false;
     #[inline(always)]
-    fn force(_: f64, _: f64, _: f64, _: f64, _: V3, _: V3, _: &mut V3, _: f64) -> V3 {
+    fn force(_: f64, _: f64, _: f64, _: f64, _: f64, _: V3, _: V3, _: &mut V3, _: f64) -> V3 {
         [0.0; 3]
     }
 }
@@ -115,7 +201,17 @@ pub struct CoulombHistory<C: CoulombTest>(C);
 impl<C: CoulombTest> TangentialLaw for CoulombHistory<C> {
     const ACTIVE: bool = true;
     #[inline(always)]
-    fn force(kt: f64, gamma_t: f64, mu: f64, f_n: f64, n: V3, v_t: V3, xi: &mut V3, dt: f64) -> V3 {
+    fn force(
+        kt: f64,
+        gamma_t: f64,
+        mu: f64,
+        f_n: f64,
+        _: f64,
+        n: V3,
+        v_t: V3,
+        xi: &mut V3,
+        dt: f64,
+    ) -> V3 {
         rotate_onto_plane(xi, n);
         axpy(xi, dt, v_t);
         C::apply(
@@ -167,17 +263,42 @@ mod tests {
             let n = unit(n);
             let v_t = sub(v, scale(n, dot(v, n)));
             let mut xi = xi0;
-            let f = CoulombHistory::<ElasticPart>::force(kt, gamma_t, mu, f_n, n, v_t, &mut xi, 1e-6);
+            let f = CoulombHistory::<ElasticPart>::force(kt, gamma_t, mu, f_n, 1e-4, n, v_t, &mut xi, 1e-6);
             let cap = mu * f_n;
             prop_assert!(kt * norm2(xi).sqrt() <= cap * (1.0 + 1e-9),
                 "spring {} > mu F_n {cap}", kt * norm2(xi).sqrt());
             let mut xi_strict = xi0;
-            let strict = CoulombHistory::<TotalForce>::force(kt, gamma_t, mu, f_n, n, v_t, &mut xi_strict, 1e-6);
+            let strict = CoulombHistory::<TotalForce>::force(kt, gamma_t, mu, f_n, 1e-4, n, v_t, &mut xi_strict, 1e-6);
             prop_assert!(norm2(strict).sqrt() <= cap * (1.0 + 1e-9) + 1e-12, "strict |F_t| {} > {cap}", norm2(strict).sqrt());
             prop_assert!(dot(xi_strict, n).abs() <= 1e-9 * norm2(xi_strict).sqrt() + 1e-18);
             prop_assert!(dot(xi, n).abs() <= 1e-9 * norm2(xi).sqrt() + 1e-18, "history leaves the plane");
             prop_assert!(norm2(f).sqrt() <= cap * (1.0 + 1e-9) + gamma_t * norm2(v_t).sqrt() + 1e-12,
                 "|F_t| = {} beyond mu F_n + gamma_t |v_t|", norm2(f).sqrt());
+        }
+
+        /// The laws without history never exceed mu |F_n|, oppose the slip, leave the history
+        /// alone, and are the smaller of their viscous force and the cap.
+        #[test]
+        fn laws_without_history_oppose_the_slip_within_coulomb(
+            gamma_t in 0.0f64..10.0, mu in 0.0f64..2.0, f_n in -10.0f64..10.0,
+            m_eff in 1e-6f64..1e-3, dt in 1e-8f64..1e-5,
+            v_t in [-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0],
+        ) {
+            let speed = norm2(v_t).sqrt();
+            let cap = mu * f_n.abs();
+            for (f, per_speed) in [
+                (ViscousCoulomb::force(1.0, gamma_t, mu, f_n, m_eff, [0.0, 0.0, 1.0], v_t, &mut [0.0; 3], dt), gamma_t),
+                (Sliding::force(1.0, gamma_t, mu, f_n, m_eff, [0.0, 0.0, 1.0], v_t, &mut [0.0; 3], dt), 2.0 / 7.0 * m_eff / dt),
+            ] {
+                let magnitude = norm2(f).sqrt();
+                prop_assert!(magnitude <= cap * (1.0 + 1e-12), "{magnitude} > {cap}");
+                prop_assert!(dot(f, v_t) <= 0.0);
+                let expected = (per_speed * speed).min(cap);
+                prop_assert!((magnitude - expected).abs() <= 1e-12 * expected.max(1e-300), "{magnitude} vs {expected}");
+            }
+            let mut xi = [1e-6, 0.0, 0.0];
+            ViscousCoulomb::force(1.0, gamma_t, mu, f_n, m_eff, [0.0, 0.0, 1.0], v_t, &mut xi, dt);
+            prop_assert_eq!(xi, [1e-6, 0.0, 0.0]);
         }
     }
 }

@@ -128,7 +128,7 @@ fn contact<N: NormalLaw, T: TangentialLaw>(
         return (f, [0.0; 3]);
     }
     let v_t = sub(v_rel, scale(n, vn));
-    let f_t = T::force(c.kt, c.gamma_t, c.mu, f_n, n, v_t, xi, dt);
+    let f_t = T::force(c.kt, c.gamma_t, c.mu, f_n, c.m_eff, n, v_t, xi, dt);
     f = add(f, f_t);
     (f, f_t)
 }

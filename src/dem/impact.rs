@@ -119,7 +119,9 @@ fn single(kind: PairKind, position: V3) -> Placement {
 fn quiet_scene(scene: &Scene, setup: &ImpactSetup) -> (Scene, f64) {
     let mut quiet = scene.clone();
     quiet.gravity = 0.0;
-    quiet.drive.gamma_rms = 0.0;
+    quiet.drive.gamma_rms = Some(0.0);
+    quiet.drive.gamma = None;
+    quiet.drive.gamma_kind = None;
     quiet.drive.frame = crate::scene::Frame::Lab;
     quiet.time.dt = Some(setup.dt);
     quiet.time.steps_per_collision = None;

@@ -18,10 +18,12 @@ pub use engine::{Engine, SimError};
 
 use crate::contact::normal::{AtStep, Attractive, Clipped, NormalLaw, OnsetResolved};
 use crate::contact::tangential::{
-    CoulombHistory, ElasticPart, Frictionless, TangentialLaw, TotalForce,
+    CoulombHistory, ElasticPart, Frictionless, Sliding, TangentialLaw, TotalForce, ViscousCoulomb,
 };
 use crate::contact::PairKind;
-use crate::scene::{placement, CoulombTest, Geometry, Integrator, NormalForceSetting, Scene};
+use crate::scene::{
+    placement, CoulombTest, Geometry, Integrator, NormalForceSetting, Scene, TangentialLawKind,
+};
 use crate::trajectory::{FrameSink, TrajectoryHeader};
 use boundary::{Boundary, Circular, Periodic};
 
@@ -116,17 +118,29 @@ fn with_tangential<N: NormalLaw, V: EngineVisitor>(
     name: String,
 ) -> V::Output {
     if has_friction(scene) {
-        match scene.contact.coulomb_test {
-            CoulombTest::ElasticPart => with_boundary::<N, CoulombHistory<ElasticPart>, V>(
+        match (scene.contact.tangential_law, scene.contact.coulomb_test) {
+            (TangentialLawKind::SpringHistory, CoulombTest::ElasticPart) => {
+                with_boundary::<N, CoulombHistory<ElasticPart>, V>(
+                    scene,
+                    visitor,
+                    format!("{name}/coulomb_elastic_part"),
+                )
+            }
+            (TangentialLawKind::SpringHistory, CoulombTest::TotalForce) => {
+                with_boundary::<N, CoulombHistory<TotalForce>, V>(
+                    scene,
+                    visitor,
+                    format!("{name}/coulomb_total_force"),
+                )
+            }
+            (TangentialLawKind::ViscousCoulomb, _) => with_boundary::<N, ViscousCoulomb, V>(
                 scene,
                 visitor,
-                format!("{name}/coulomb_elastic_part"),
+                format!("{name}/viscous_coulomb"),
             ),
-            CoulombTest::TotalForce => with_boundary::<N, CoulombHistory<TotalForce>, V>(
-                scene,
-                visitor,
-                format!("{name}/coulomb_total_force"),
-            ),
+            (TangentialLawKind::Sliding, _) => {
+                with_boundary::<N, Sliding, V>(scene, visitor, format!("{name}/sliding"))
+            }
         }
     } else {
         with_boundary::<N, Frictionless, V>(scene, visitor, format!("{name}/frictionless"))

@@ -5,11 +5,13 @@
 //! from the same validated scene and the same derived contact table ([`crate::contact::ContactTable`]).
 
 mod model;
+pub mod overrides;
 pub mod placement;
 pub mod presets;
 mod validate;
 
 pub use model::*;
+pub use overrides::{Override, OverrideError};
 pub use validate::{
     check_description, check_name, drive_amplitude_error, SceneError, MAX_CELL_DIAMETERS,
     MAX_DESCRIPTION_LEN, MAX_NAME_LEN, MAX_PDF_BIN_WIDTH, MAX_STEPS, MIN_PDF_BIN_WIDTH,

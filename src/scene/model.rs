@@ -62,14 +62,46 @@ pub struct Drive {
     /// Shaking frequency f (Hz).
     pub frequency: f64,
     /// Dimensionless rms acceleration Gamma_rms = A_rms (2 pi f)^2 / g; peak amplitude
-    /// A = sqrt(2) A_rms.
-    pub gamma_rms: f64,
+    /// A = sqrt(2) A_rms. The form the presets use; exactly one of `gamma_rms` and `gamma`
+    /// is given. Omitted from the canonical TOML when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma_rms: Option<f64>,
+    /// Dimensionless acceleration Gamma, rms or peak as `gamma_kind` says ([`Drive::amplitude`]).
+    /// Omitted from the canonical TOML when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f64>,
+    /// What `gamma` measures: "rms" (the default, what `gamma_rms` means) or "peak". Only
+    /// with `gamma`. Omitted from the canonical TOML when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma_kind: Option<GammaKind>,
     /// Phase of the plate at t = 0 (rad).
     #[serde(default)]
     pub phase: f64,
     /// The frame the equations of motion are integrated in.
     #[serde(default)]
     pub frame: Frame,
+}
+
+/// Which acceleration the drive's Gamma is (the paper's experiment quotes Gamma_rms; its
+/// simulation's "Gamma = 2" does not say).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GammaKind {
+    /// Gamma = A_rms w^2 / g = A w^2 / (sqrt(2) g).
+    #[default]
+    Rms,
+    /// Gamma = A w^2 / g, the peak acceleration.
+    Peak,
+}
+
+impl GammaKind {
+    /// The scene's spelling, "rms" or "peak".
+    pub fn name(self) -> &'static str {
+        match self {
+            GammaKind::Rms => "rms",
+            GammaKind::Peak => "peak",
+        }
+    }
 }
 
 /// Lab frame: the plate, wall and floor move. Plate frame: they are static and gravity is
@@ -182,6 +214,12 @@ pub struct ContactSpec {
     /// field existed keep their hash.
     #[serde(default, skip_serializing_if = "CoulombTest::is_default")]
     pub coulomb_test: CoulombTest,
+    /// The tangential force law ([`crate::contact::tangential`] has the formulas): the spring
+    /// with history (the default), viscous friction capped by Coulomb, or pure Coulomb
+    /// sliding. Omitted from the canonical TOML at its default, so scenes written before the
+    /// field existed keep their hash.
+    #[serde(default, skip_serializing_if = "TangentialLawKind::is_default")]
+    pub tangential_law: TangentialLawKind,
     /// Lower sphere with lower sphere.
     pub lower_lower: PairSpec,
     /// Lower sphere with the tracer.
@@ -248,6 +286,37 @@ impl CoulombTest {
     /// True for the default, [`CoulombTest::ElasticPart`].
     pub fn is_default(&self) -> bool {
         *self == CoulombTest::default()
+    }
+}
+
+/// Which tangential law the contacts use (formulas in [`crate::contact::tangential`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TangentialLawKind {
+    /// Spring k_t with history plus dashpot gamma_t, Coulomb-capped as `coulomb_test` says
+    /// (LIGGGHTS `tangential history`, YADE ViscElPhys).
+    #[default]
+    SpringHistory,
+    /// F_t = -min(gamma_t |v_t|, mu |F_n|) v_t/|v_t|: no spring, no history (LIGGGHTS
+    /// `tangential no_history`; YADE cannot express it).
+    ViscousCoulomb,
+    /// F_t = -mu |F_n| v_t/|v_t|, regularised by the time step (native engine only).
+    Sliding,
+}
+
+impl TangentialLawKind {
+    /// True for the default, [`TangentialLawKind::SpringHistory`].
+    pub fn is_default(&self) -> bool {
+        *self == TangentialLawKind::default()
+    }
+
+    /// The scene's spelling, e.g. "spring_history".
+    pub fn name(self) -> &'static str {
+        match self {
+            TangentialLawKind::SpringHistory => "spring_history",
+            TangentialLawKind::ViscousCoulomb => "viscous_coulomb",
+            TangentialLawKind::Sliding => "sliding",
+        }
     }
 }
 
@@ -327,9 +396,26 @@ impl Drive {
     pub fn omega(&self) -> f64 {
         2.0 * std::f64::consts::PI * self.frequency
     }
-    /// Peak amplitude A = sqrt(2) Gamma_rms g / w^2 (m).
+    /// The dimensionless acceleration and what it measures: `gamma_rms` as rms, or `gamma`
+    /// with `gamma_kind` (default rms). NaN if neither is given (refused by validation).
+    pub fn gamma_and_kind(&self) -> (f64, GammaKind) {
+        match (self.gamma_rms, self.gamma) {
+            (Some(g), _) => (g, GammaKind::Rms),
+            (None, Some(g)) => (g, self.gamma_kind.unwrap_or_default()),
+            (None, None) => (f64::NAN, GammaKind::Rms),
+        }
+    }
+
+    /// Peak amplitude A (m) of the plate, for every code: A = Gamma g / w^2 when Gamma is the
+    /// peak acceleration, A = sqrt(2) Gamma g / w^2 when it is the rms one (a sinusoid's rms
+    /// is its peak over sqrt 2).
     pub fn amplitude(&self, gravity: f64) -> f64 {
-        std::f64::consts::SQRT_2 * self.gamma_rms * gravity / self.omega().powi(2)
+        let (gamma, kind) = self.gamma_and_kind();
+        let peak = match kind {
+            GammaKind::Rms => std::f64::consts::SQRT_2 * gamma,
+            GammaKind::Peak => gamma,
+        };
+        peak * gravity / self.omega().powi(2)
     }
 }
 

@@ -203,7 +203,7 @@ impl Scene {
         check_description(&self.description)?;
         non_negative("gravity", self.gravity, "m/s^2")?;
         positive("drive.frequency", self.drive.frequency, "Hz")?;
-        non_negative("drive.gamma_rms", self.drive.gamma_rms, "(dimensionless)")?;
+        self.validate_gamma()?;
         finite("drive.phase", self.drive.phase, "rad")?;
         if self.drive.phase.abs() > 2.0 * std::f64::consts::PI {
             return Err(invalid(
@@ -230,6 +230,28 @@ impl Scene {
         self.validate_contact()?;
         self.validate_time()?;
         self.validate_sampling()
+    }
+
+    fn validate_gamma(&self) -> Result<(), SceneError> {
+        let d = &self.drive;
+        match (d.gamma_rms, d.gamma) {
+            (Some(_), Some(_)) => Err(invalid(
+                "drive.gamma",
+                "give either drive.gamma_rms or drive.gamma (with drive.gamma_kind), not both",
+            )),
+            (None, None) => Err(invalid(
+                "drive.gamma",
+                "missing: give drive.gamma = <Gamma> with drive.gamma_kind = \"rms\" or \"peak\" \
+                 (or the older drive.gamma_rms = <Gamma_rms>)",
+            )),
+            (Some(_), None) if d.gamma_kind.is_some() => Err(invalid(
+                "drive.gamma_kind",
+                "goes with drive.gamma; drive.gamma_rms is rms by its name (write drive.gamma \
+                 instead of drive.gamma_rms to choose the kind)",
+            )),
+            (Some(g), None) => non_negative("drive.gamma_rms", g, "(dimensionless)"),
+            (None, Some(g)) => non_negative("drive.gamma", g, "(dimensionless)"),
+        }
     }
 
     fn validate_geometry(&self) -> Result<(), SceneError> {
@@ -415,6 +437,16 @@ impl Scene {
             non_negative(&format!("{field}.friction"), spec.friction, "")?;
         }
         ContactTable::from_scene(self).map_err(|(field, e)| invalid(&field, e.to_string()))?;
+        if !c.tangential_law.is_default() && !c.coulomb_test.is_default() {
+            return Err(invalid(
+                "contact.coulomb_test",
+                format!(
+                    "chooses how the spring with history is capped; tangential_law = \"{}\" has \
+                     no spring and caps its whole force: omit contact.coulomb_test",
+                    c.tangential_law.name()
+                ),
+            ));
+        }
         if let Some(limit) = c.max_overlap_ratio {
             let bound = crate::dem::engine::OVERLAP_LIMIT;
             if !(limit > 0.0 && limit < bound) {

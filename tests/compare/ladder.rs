@@ -169,3 +169,70 @@ fn yade_contact_ladder_within_one_percent_at_a_fine_step_clipped_only() {
     assert!(misses.is_empty(), "{misses:#?}");
     assert_known_tangential_difference(&rows);
 }
+
+/// The laws without a spring at a fine step: every impact with a closed form (pure sliding
+/// at every incidence, slid to rest or not; viscous Coulomb where its cap holds throughout)
+/// within 1 %, and both regimes of each law present.
+#[test]
+fn native_sliding_and_viscous_coulomb_ladders_within_one_percent_where_closed() {
+    use bilayer::scene::TangentialLawKind;
+    for (law, regimes) in [
+        (
+            TangentialLawKind::Sliding,
+            [Regime::Sliding, Regime::Stopped],
+        ),
+        (
+            TangentialLawKind::ViscousCoulomb,
+            [Regime::Sliding, Regime::Transitional],
+        ),
+    ] {
+        let mut scene = presets::load("s46").unwrap();
+        scene.contact.tangential_law = law;
+        scene.time.dt = None;
+        scene.time.steps_per_collision = Some(FINE);
+        let obliques = oblique_benchmarks(&scene).unwrap();
+        let found: Vec<Regime> = obliques
+            .iter()
+            .filter_map(|b| b.expected.oblique.map(|o| o.regime))
+            .collect();
+        for regime in regimes {
+            assert!(
+                found.contains(&regime),
+                "{law:?}: no {regime:?} in {found:?}"
+            );
+        }
+        let rows = run_ladder(Code::Native, None, &obliques).unwrap();
+        print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
+        let misses: Vec<_> = rows
+            .iter()
+            .flat_map(|r| outside_tolerance(r, DEFAULT_TOLERANCE))
+            .collect();
+        assert!(misses.is_empty(), "{law:?} beyond 1 %: {misses:#?}");
+    }
+}
+
+/// LIGGGHTS writes `tangential no_history` for the viscous Coulomb law; neither external code
+/// accepts the sliding law, and YADE neither, naming the field.
+#[test]
+fn external_codes_express_or_refuse_the_tangential_laws_naming_the_field() {
+    use bilayer::scene::TangentialLawKind;
+    let mut scene = presets::load("s46").unwrap();
+    scene.contact.tangential_law = TangentialLawKind::ViscousCoulomb;
+    bilayer::codes::liggghts::check_supported(&scene).unwrap();
+    let placement = bilayer::scene::placement::place(&scene, 0);
+    let deck = bilayer::codes::liggghts::emit(&scene, &placement);
+    let input = &deck.files[0].1;
+    assert!(input.contains("tangential no_history"), "{input}");
+    assert!(!input.contains("tangential history"), "{input}");
+    let yade = bilayer::codes::yade::emit(&scene, &placement).unwrap_err();
+    assert!(
+        yade.to_string().contains("contact.tangential_law"),
+        "{yade}"
+    );
+    scene.contact.tangential_law = TangentialLawKind::Sliding;
+    let liggghts = bilayer::codes::liggghts::check_supported(&scene).unwrap_err();
+    assert!(
+        liggghts.to_string().contains("contact.tangential_law"),
+        "{liggghts}"
+    );
+}

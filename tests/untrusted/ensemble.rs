@@ -67,7 +67,7 @@ fn streamed_runs_merge_bit_identically_to_keeping_every_recorder() {
 /// A run beyond the overlap limit: Gamma_rms = 1000 reaches ~17 % of a radius.
 fn violent(runs_of: &str) -> Scene {
     let mut scene = presets::load(runs_of).unwrap();
-    scene.drive.gamma_rms = 1000.0;
+    scene.drive.gamma_rms = Some(1000.0);
     (scene.time.settle, scene.time.transient, scene.time.sample) = (0.05, 0.0, 0.01);
     scene.validate().unwrap();
     scene

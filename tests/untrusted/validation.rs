@@ -217,7 +217,9 @@ fn scenes_with_every_float_field() -> Vec<Scene> {
     circular.time.dt = Some(circular.contact.collision_time / 25.0);
     circular.contact.max_overlap_ratio = Some(0.03);
     circular.drive.phase = 0.5;
-    let lattice = presets::load("fz").unwrap();
+    let mut lattice = presets::load("fz").unwrap();
+    lattice.drive.gamma = lattice.drive.gamma_rms.take();
+    lattice.drive.gamma_kind = Some(bilayer::scene::GammaKind::Peak);
     assert!(matches!(
         lattice.lower_layer.arrangement,
         Arrangement::Hexagonal { .. }
@@ -268,6 +270,7 @@ fn every_float_field_that_is_nan_or_infinite_is_refused_naming_it() {
         "geometry.ly",
         "drive.frequency",
         "drive.gamma_rms",
+        "drive.gamma",
         "drive.phase",
         "species.lower.diameter",
         "species.lower.density",

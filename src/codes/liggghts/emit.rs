@@ -66,6 +66,8 @@ pub fn check_supported(scene: &Scene) -> Result<(), LiggghtsError> {
                 .to_string(),
         ));
     }
+    super::materials::liggghts_tangential(scene.contact.tangential_law)
+        .map_err(LiggghtsError::Unsupported)?;
     if scene.frame_stride() > MAX_RUN_STEPS {
         return Err(LiggghtsError::Unsupported(format!(
             "sampling.fps: a frame every {} steps; LIGGGHTS's dump interval is at most {} steps",
@@ -168,7 +170,8 @@ fn contacts(s: &mut String, scene: &Scene, table: &ContactTable) {
         });
         let _ = writeln!(s, "{line}");
     }
-    let (model, options) = materials::model_options(scene.contact.normal_force);
+    let (model, options) =
+        materials::model_options(scene.contact.normal_force, scene.contact.tangential_law);
     let _ = writeln!(s, "pair_style gran {model} {options}\npair_coeff * *");
     let _ = writeln!(s, "timestep {}", number(scene.dt()));
 }
@@ -189,7 +192,7 @@ fn forces_and_walls(s: &mut String, scene: &Scene, table: &ContactTable) {
         number(scene.drive.phase)
     );
     let _ = writeln!(s, "fix gravity mobile gravity v_geff vector 0 0 -1");
-    let (model, options) = materials::model_options(table.setting);
+    let (model, options) = materials::model_options(table.setting, scene.contact.tangential_law);
     let wall = |s: &mut String, id: &str, group: &str, ty: usize, shape: String| {
         let _ = writeln!(
             s,

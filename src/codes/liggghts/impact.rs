@@ -37,6 +37,8 @@ const APPROACH_STEPS: f64 = 3.5;
 /// (tangential speed 0: there is nothing to take a ratio of); `spin` is about +y = n x t.
 pub fn run_impact(binary: &Path, setup: &ImpactSetup) -> Result<ImpactOutcome, LiggghtsError> {
     let pair = setup.kind.field();
+    super::materials::liggghts_tangential(setup.tangential_law)
+        .map_err(LiggghtsError::Unsupported)?;
     let coeff = NormalCoefficients {
         kn: setup.params.kn,
         gamma_n: setup.params.gamma_n,
@@ -114,7 +116,7 @@ fn deck(setup: &ImpactSetup, steps: u64) -> String {
         });
         let _ = writeln!(s, "{line}");
     }
-    let (model, options) = materials::model_options(setup.setting);
+    let (model, options) = materials::model_options(setup.setting, setup.tangential_law);
     let _ = writeln!(s, "pair_style gran {model} {options}\npair_coeff * *");
     let _ = writeln!(s, "timestep {}", number(setup.dt));
     let moving = match setup.radius2 {

@@ -140,14 +140,38 @@ pub fn number(x: f64) -> String {
     format!("{x:e}")
 }
 
-/// The model part of a `pair_style gran` or `wall/gran` line for a normal-force setting.
-pub fn model_options(setting: crate::scene::NormalForceSetting) -> (&'static str, String) {
+/// The model part of a `pair_style gran` or `wall/gran` line for a normal-force setting and
+/// a tangential law LIGGGHTS expresses ([`liggghts_tangential`]).
+pub fn model_options(
+    setting: crate::scene::NormalForceSetting,
+    law: crate::scene::TangentialLawKind,
+) -> (&'static str, String) {
+    use crate::scene::TangentialLawKind as L;
     let limit = match setting {
         crate::scene::NormalForceSetting::Clipped => "on",
         crate::scene::NormalForceSetting::Attractive => "off",
     };
-    (
-        "model hooke/stiffness tangential history",
-        format!("absolute_damping on limitForce {limit}"),
-    )
+    let model = match law {
+        L::SpringHistory => "model hooke/stiffness tangential history",
+        // Refused by check_supported before a deck is written.
+        L::ViscousCoulomb | L::Sliding => "model hooke/stiffness tangential no_history",
+    };
+    (model, format!("absolute_damping on limitForce {limit}"))
+}
+
+/// Refuses the tangential laws LIGGGHTS 3.8 cannot express. `tangential history` is the
+/// spring with history; `tangential no_history` (LIGGGHTS-PUBLIC
+/// `tangential_model_no_history.h`) is F_t = -min(mu |F_n|, gamma_t |v_t|) v_t/|v_t|, the
+/// viscous Coulomb law, with gamma_t the `hooke/stiffness` tangential damping. Nothing in it
+/// is Coulomb sliding regularised by the time step.
+pub fn liggghts_tangential(law: crate::scene::TangentialLawKind) -> Result<(), String> {
+    match law {
+        crate::scene::TangentialLawKind::Sliding => Err(
+            "contact.tangential_law = \"sliding\": LIGGGHTS 3.8 has no Coulomb sliding law \
+             regularised by the time step (its no_history model is \"viscous_coulomb\"); \
+             run it natively"
+                .to_string(),
+        ),
+        _ => Ok(()),
+    }
 }

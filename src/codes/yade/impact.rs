@@ -121,6 +121,7 @@ fn run_in(
 
 fn pair_of(setup: &ImpactSetup) -> Result<YadePair, YadeError> {
     check_setting(setup.setting)?;
+    super::pairs::check_tangential_law(setup.tangential_law)?;
     let (vn, vt, dt) = (setup.normal_speed, setup.tangential_speed, setup.dt);
     if !(vn > 0.0 && vn.is_finite() && vt >= 0.0 && vt.is_finite() && dt > 0.0 && dt.is_finite()) {
         return Err(YadeError::Pair {

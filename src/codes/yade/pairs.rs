@@ -137,6 +137,26 @@ pub fn check_setting(setting: NormalForceSetting) -> Result<(), YadeError> {
     }
 }
 
+/// Refuses the tangential laws YADE's Law2_ScGeom_ViscElPhys_Basic cannot express: it has the
+/// spring with history only. Its shear force is k_s times the accumulated shear plus c_s v_t
+/// with the Coulomb test on the elastic part; k_s = 0 leaves an uncapped dashpot (never the
+/// capped viscous law), and nothing in it is pure sliding.
+pub fn check_tangential_law(law: crate::scene::TangentialLawKind) -> Result<(), YadeError> {
+    if law.is_default() {
+        return Ok(());
+    }
+    Err(YadeError::Unsupported(format!(
+        "contact.tangential_law = \"{}\": YADE's ViscElPhys law has only the spring with \
+         history (k_s = 0 would leave a dashpot that Coulomb never caps); run it natively{}",
+        law.name(),
+        if law == crate::scene::TangentialLawKind::ViscousCoulomb {
+            " or in LIGGGHTS"
+        } else {
+            ""
+        }
+    )))
+}
+
 /// The YADE constants of one pair with parameters `params`, for reduced mass `m_r` (kg).
 pub fn yade_pair(kind: PairKind, params: &PairParams, m_r: f64) -> Result<YadePair, YadeError> {
     let normal = NormalCoefficients {
@@ -180,6 +200,7 @@ pub fn yade_pair(kind: PairKind, params: &PairParams, m_r: f64) -> Result<YadePa
 /// The YADE constants of every pair of `scene`, in [`PairKind::ALL`] order.
 pub fn scene_pairs(scene: &Scene) -> Result<Vec<YadePair>, YadeError> {
     check_setting(scene.contact.normal_force)?;
+    check_tangential_law(scene.contact.tangential_law)?;
     let table = ContactTable::from_scene(scene)
         .map_err(|(field, e)| YadeError::Unsupported(format!("{field}: {e}")))?;
     PairKind::ALL

@@ -25,6 +25,20 @@
 //! In both closed regimes the spin after is w' = 5/7 u0 (1 - r) / R and the sphere's
 //! tangential velocity v_t' = r u0 + w' R, the rebound angle atan(v_t' / (e v0)) from the
 //! normal.
+//!
+//! That is the spring with history. The laws without a spring
+//! ([`crate::contact::tangential`]):
+//! * `sliding` (Coulomb, regularised by the step; dt -> 0 is the ideal law): the contact point
+//!   slides with F_t = mu F_n until it stops and then stays stopped (no spring to reverse it):
+//!   u' / u0 = max(0, 1 - 7/2 mu (1 + e) v0 / u0) at every incidence; "stopped" when it is 0.
+//! * `viscous_coulomb`, F_t = min(gamma_t |u|, mu F_n): where the cap holds throughout the
+//!   contact, it is the Coulomb impulse above, u'/u0 = 1 - 7/2 mu (1 + e) v0 / u0. The test
+//!   is made on the closed-form trajectory: with J(t) = m (v0 - delta'(t)) the normal impulse
+//!   so far, sliding gives u(t) = u0 - 7/2 mu J(t) / m, and the cap holds while
+//!   gamma_t u(t) >= mu F_n(t), checked at [`VISCOUS_CHECK_POINTS`] instants of the contact.
+//!   Otherwise the force switches between its viscous and capped forms during the contact
+//!   (the viscous part alone would give u' = u0 exp(-gamma_t t_c / m_t), but the cap always
+//!   acts near the end, where F_n -> 0): no closed form here, measured values only.
 
 use crate::contact::formulas::{collision_of, NormalCoefficients};
 use crate::contact::impact::ImpactSetup;
@@ -53,7 +67,12 @@ pub enum Regime {
     Sliding,
     /// Tangential ratios other than 2/7: no closed form here.
     Unmatched,
+    /// Slides to rest and stays there (laws without a spring): u' = 0.
+    Stopped,
 }
+
+/// Instants of the contact at which the viscous law's cap is checked (module documentation).
+pub const VISCOUS_CHECK_POINTS: usize = 2000;
 
 /// Closed-form outcome of an oblique impact, where one exists.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,9 +114,23 @@ pub fn expected(setup: &ImpactSetup, tangential_damping_matches: bool) -> Option
 /// The oblique-impact theory of the module documentation for restitution `e`.
 /// `ratios_match`: k_t/k_n = gamma_t/gamma_n = 2/7.
 pub fn oblique(setup: &ImpactSetup, e: f64, ratios_match: bool) -> Oblique {
+    use crate::scene::TangentialLawKind as L;
     let (v0, u0, mu) = (setup.normal_speed, setup.tangential_speed, setup.params.mu);
     let ratio = u0 / v0;
-    let (regime, r) = if !ratios_match {
+    let coulomb = 1.0 - 3.5 * mu * (1.0 + e) / ratio;
+    let (regime, r) = if setup.tangential_law == L::Sliding {
+        if coulomb > 0.0 {
+            (Regime::Sliding, Some(coulomb))
+        } else {
+            (Regime::Stopped, Some(0.0))
+        }
+    } else if setup.tangential_law == L::ViscousCoulomb {
+        if coulomb > 0.0 && viscous_cap_holds(setup) {
+            (Regime::Sliding, Some(coulomb))
+        } else {
+            (Regime::Transitional, None)
+        }
+    } else if !ratios_match {
         (Regime::Unmatched, None)
     } else if ratio <= 3.5 * mu {
         (Regime::Sticking, Some(-e))
@@ -115,6 +148,31 @@ pub fn oblique(setup: &ImpactSetup, e: f64, ratios_match: bool) -> Oblique {
             .zip(spin)
             .map(|(r, w)| rebound_angle_deg(r, w, u0, e * v0, setup.radius1)),
     }
+}
+
+/// Whether the viscous Coulomb law stays at its cap mu F_n throughout the impact (module
+/// documentation): gamma_t u(t) >= mu F_n(t) on the closed-form trajectory.
+fn viscous_cap_holds(setup: &ImpactSetup) -> bool {
+    let p = &setup.params;
+    let coeff = NormalCoefficients {
+        kn: p.kn,
+        gamma_n: p.gamma_n,
+    };
+    let Some((_, contact_time)) = collision_of(coeff, p.m_eff, setup.setting) else {
+        return false;
+    };
+    let (v0, u0, mu, m) = (setup.normal_speed, setup.tangential_speed, p.mu, p.m_eff);
+    let beta = p.gamma_n / (2.0 * m);
+    let w = (p.kn / m - beta * beta).sqrt();
+    (0..=VISCOUS_CHECK_POINTS).all(|i| {
+        let t = contact_time * i as f64 / VISCOUS_CHECK_POINTS as f64;
+        let decay = (-beta * t).exp();
+        let delta = v0 / w * decay * (w * t).sin();
+        let rate = v0 * decay * ((w * t).cos() - beta / w * (w * t).sin());
+        let f_n = (p.kn * delta + p.gamma_n * rate).max(0.0);
+        let u = u0 - 3.5 * mu * (v0 - rate);
+        p.gamma_t * u >= mu * f_n
+    })
 }
 
 /// Rebound angle from the normal (degrees) of a sphere whose contact point leaves at

@@ -323,10 +323,12 @@ pub fn outside_tolerance(row: &LadderRow, tolerance: f64) -> Vec<Miss> {
 /// only the native engine's `coulomb_test = "total_force"` does.
 pub fn known_model_difference(row: &LadderRow, check: &str) -> Option<&'static str> {
     let tangential = matches!(check, "tangential ratio" | "spin");
-    let elastic_only = match row.code {
-        Code::Liggghts | Code::Yade => true,
-        Code::Native => row.benchmark.scene.contact.coulomb_test == CoulombTest::ElasticPart,
-    };
+    let contact = &row.benchmark.scene.contact;
+    let elastic_only = contact.tangential_law.is_default()
+        && match row.code {
+            Code::Liggghts | Code::Yade => true,
+            Code::Native => contact.coulomb_test == CoulombTest::ElasticPart,
+        };
     (tangential && elastic_only && row.benchmark.incidence_deg.is_some()).then_some(
         "Coulomb tested on the elastic shear force only (uncapped dashpot while sticking)",
     )

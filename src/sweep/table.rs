@@ -1,0 +1,142 @@
+//! `sweep.csv`: one row per point, every swept parameter, every observable with its error,
+//! samples and wall cost; written with the csv crate (readable by pandas: an error that
+//! cannot be quoted is an empty field).
+
+use super::{lower_coverage, Axis, Point};
+use crate::ensemble::Ensemble;
+use crate::stats::{Cut, Species, VelocityKind};
+use std::path::Path;
+
+/// The full-cell camera statistics of one species at one point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observables {
+    /// Flatness F (dimensionless).
+    pub flatness: f64,
+    /// Its quoted standard error.
+    pub flatness_err: Option<f64>,
+    /// <v^2> (m^2/s^2).
+    pub mean_v2: f64,
+    /// Its quoted standard error (m^2/s^2).
+    pub mean_v2_err: Option<f64>,
+    /// Samples (vx and vy pooled).
+    pub samples: u64,
+    /// Where the error comes from: "runs", "blocking" or "none".
+    pub error_from: &'static str,
+}
+
+/// One point's row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// The point's index.
+    pub point: usize,
+    /// Its directory under `points/`.
+    pub dir: String,
+    /// The swept values, in axis order, as given.
+    pub values: Vec<String>,
+    /// The lower layer's area fraction ([`lower_coverage`]).
+    pub lower_coverage: f64,
+    /// Runs merged.
+    pub runs: usize,
+    /// Recorded time of each run (s).
+    pub sample_s: f64,
+    /// The tracer.
+    pub tracer: Observables,
+    /// The lower layer.
+    pub lower: Observables,
+    /// Wall time of the runs' step loops, summed (s): the point's cost.
+    pub wall_s: f64,
+}
+
+fn observables(ensemble: &Ensemble, species: Species) -> Observables {
+    match ensemble
+        .summary
+        .group(VelocityKind::Camera, species, Cut::All)
+    {
+        Some(g) => Observables {
+            flatness: g.flatness,
+            flatness_err: g.quoted.flatness_err,
+            mean_v2: g.mean_v2,
+            mean_v2_err: g.quoted.mean_v2_err,
+            samples: g.samples,
+            error_from: match g.quoted.source {
+                crate::stats::ErrorSource::Runs => "runs",
+                crate::stats::ErrorSource::Blocking => "blocking",
+                crate::stats::ErrorSource::None => "none",
+            },
+        },
+        None => Observables {
+            flatness: f64::NAN,
+            flatness_err: None,
+            mean_v2: f64::NAN,
+            mean_v2_err: None,
+            samples: 0,
+            error_from: "none",
+        },
+    }
+}
+
+/// The row of `point` from its merged ensemble.
+pub fn row(point: &Point, dir: &str, ensemble: &Ensemble) -> Row {
+    Row {
+        point: point.index,
+        dir: dir.to_string(),
+        values: point.values.clone(),
+        lower_coverage: lower_coverage(&point.scene),
+        runs: ensemble.runs.len(),
+        sample_s: point.scene.time.sample,
+        tracer: observables(ensemble, Species::Tracer),
+        lower: observables(ensemble, Species::Lower),
+        wall_s: ensemble.runs.iter().map(|r| r.wall_seconds).sum(),
+    }
+}
+
+/// A finite number as the shortest text that reads back, anything else as an empty field.
+fn field(x: Option<f64>) -> String {
+    x.filter(|v| v.is_finite())
+        .map_or(String::new(), |v| v.to_string())
+}
+
+/// The CSV text of the table.
+pub fn csv_text(axes: &[Axis], rows: &[Row]) -> Result<String, csv::Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec!["point".to_string(), "dir".to_string()];
+    header.extend(axes.iter().map(|a| a.path.clone()));
+    header.extend(["lower_coverage", "runs", "sample_s"].map(String::from));
+    for species in ["tracer", "lower"] {
+        for q in ["F", "F_err", "v2", "v2_err", "samples", "error_from"] {
+            header.push(format!("{species}_{q}"));
+        }
+    }
+    header.push("wall_s".to_string());
+    w.write_record(&header)?;
+    for r in rows {
+        let mut rec = vec![r.point.to_string(), r.dir.clone()];
+        rec.extend(r.values.iter().cloned());
+        rec.extend([
+            field(Some(r.lower_coverage)),
+            r.runs.to_string(),
+            field(Some(r.sample_s)),
+        ]);
+        for o in [&r.tracer, &r.lower] {
+            rec.extend([
+                field(Some(o.flatness)),
+                field(o.flatness_err),
+                field(Some(o.mean_v2)),
+                field(o.mean_v2_err),
+                o.samples.to_string(),
+                o.error_from.to_string(),
+            ]);
+        }
+        rec.push(field(Some(r.wall_s)));
+        w.write_record(&rec)?;
+    }
+    let bytes = w.into_inner().map_err(|e| e.into_error())?;
+    Ok(String::from_utf8(bytes).expect("csv of UTF-8 fields"))
+}
+
+/// Writes `sweep.csv` into `dir` atomically.
+pub fn write(dir: &Path, axes: &[Axis], rows: &[Row]) -> anyhow::Result<()> {
+    let text = csv_text(axes, rows)?;
+    crate::output::write_atomic(&dir.join("sweep.csv"), text.as_bytes())?;
+    Ok(())
+}

@@ -1,0 +1,206 @@
+//! `bilayer sweep` and `bilayer run --set`: overrides refused before anything runs, a small
+//! sweep (2 points x 2 runs x 0.5 s) tabulated, drawn and resumed.
+
+use crate::support::shortened;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn bilayer(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bilayer"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// A short s46 (0.1 s settle, 0.5 s sample) written to `dir/s46.toml`.
+fn short_scene(dir: &Path) -> String {
+    let file = dir.join("s46.toml");
+    std::fs::write(&file, shortened("s46", 0.1, 0.5).to_toml_string()).unwrap();
+    file.to_str().unwrap().to_string()
+}
+
+#[test]
+fn bad_overrides_are_refused_before_anything_runs_naming_the_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = short_scene(dir.path());
+    let out = dir.path().join("sweep");
+    let out_s = out.to_str().unwrap();
+    for (set, expected) in [
+        ("contact.lower_lowr.friction=0.1,0.2", "contact.lower_lowr"),
+        (
+            "lower_layer.arrangement.count=40,4.5",
+            "lower_layer.arrangement.count",
+        ),
+        (
+            "contact.lower_lower.friction=0.1,-1",
+            "contact.lower_lower.friction",
+        ),
+        ("drive.gamma_kind=rms,peek", "drive.gamma_kind"),
+    ] {
+        let o = bilayer(&["sweep", &scene, "--set", set, "--out", out_s]);
+        assert!(!o.status.success(), "{set} accepted");
+        assert!(stderr(&o).contains(expected), "{set}: {}", stderr(&o));
+        assert!(!out.exists(), "{set}: the sweep directory was created");
+    }
+    let run_out = dir.path().join("run");
+    let o = bilayer(&[
+        "run",
+        &scene,
+        "--set",
+        "contact.tracer_plate.frictoin=0.1",
+        "--out",
+        run_out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("frictoin") && stderr(&o).contains("friction"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!run_out.exists());
+}
+
+#[test]
+fn run_set_records_the_overridden_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = shortened("s46", 0.02, 0.05);
+    s.time.transient = 0.0;
+    let file = dir.path().join("s.toml");
+    std::fs::write(&file, s.to_toml_string()).unwrap();
+    let out = dir.path().join("run");
+    let o = bilayer(&[
+        "run",
+        file.to_str().unwrap(),
+        "--set",
+        "contact.lower_lower.friction=0.2",
+        "--set",
+        "drive.gamma_kind=peak",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let scene = bilayer::scene::Scene::from_file(&out.join("scene.toml")).unwrap();
+    assert_eq!(scene.contact.lower_lower.friction, 0.2);
+    assert_eq!(
+        scene.drive.gamma_kind,
+        Some(bilayer::scene::GammaKind::Peak)
+    );
+    // Gamma as the peak acceleration: A = Gamma g / w^2, 1/sqrt(2) of the rms reading.
+    let ratio = scene.drive.amplitude(s.gravity) / s.drive.amplitude(s.gravity);
+    assert!(
+        (ratio - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-15,
+        "{ratio}"
+    );
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["scene_sha256"], scene.hash_hex());
+    assert_eq!(
+        run["overrides"],
+        serde_json::json!(["contact.lower_lower.friction=0.2", "drive.gamma_kind=peak"])
+    );
+}
+
+#[test]
+fn a_small_sweep_is_tabulated_drawn_and_resumed() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = short_scene(dir.path());
+    let out = dir.path().join("sweep");
+    let args = [
+        "sweep",
+        &scene,
+        "--set",
+        "contact.lower_lower.friction=0.1,0.5",
+        "--runs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ];
+    let o = bilayer(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv_text = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let mut reader = csv::Reader::from_reader(csv_text.as_bytes());
+    let header = reader.headers().unwrap().clone();
+    for column in [
+        "point",
+        "contact.lower_lower.friction",
+        "lower_coverage",
+        "tracer_F",
+        "tracer_F_err",
+        "lower_v2",
+        "lower_v2_err",
+        "tracer_samples",
+        "wall_s",
+    ] {
+        assert!(
+            header.iter().any(|h| h == column),
+            "no {column} in {header:?}"
+        );
+    }
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 2);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for (row, mu) in rows.iter().zip(["0.1", "0.5"]) {
+        assert_eq!(&row[col("contact.lower_lower.friction")], mu);
+        assert_eq!(&row[col("runs")], "2");
+        let f: f64 = row[col("tracer_F")].parse().unwrap();
+        assert!(f.is_finite() && f > 1.0, "tracer F {f}");
+        // Two runs are too few for the runs' scatter; an error is quoted from the blocking
+        // plateau or not at all (an empty field, as pandas reads a missing value).
+        let err = &row[col("lower_F_err")];
+        match &row[col("lower_error_from")] {
+            "none" => assert_eq!(err, ""),
+            "blocking" => assert!(err.parse::<f64>().unwrap() > 0.0),
+            other => panic!("error from {other} with 2 runs"),
+        }
+    }
+    for (p, mu) in [("p00", 0.1), ("p01", 0.5)] {
+        let result = out.join("points").join(p).join("result");
+        for f in [
+            "summary.json",
+            "stats.csv",
+            "pdf.csv",
+            "run.json",
+            "scene.toml",
+        ] {
+            assert!(result.join(f).exists(), "{p}: no {f}");
+        }
+        let s = bilayer::scene::Scene::from_file(&result.join("scene.toml")).unwrap();
+        assert_eq!(s.contact.lower_lower.friction, mu);
+        assert_eq!(s.contact.lower_tracer.friction, 0.3);
+    }
+    let svg = std::fs::read_to_string(out.join("sweep_contact_lower_lower_friction.svg")).unwrap();
+    assert!(svg.contains("sweep of contact.lower_lower.friction"));
+    assert!(svg.contains("experiment, lower layer F = 8.15"));
+    assert_eq!(
+        svg.matches("class=\"error-bar\"").count(),
+        8,
+        "2 points x 2 species x 2 panels"
+    );
+
+    // The same command resumes: nothing runs again and the table is the same.
+    let again = bilayer(&args);
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert!(stderr(&again).contains("resuming"), "{}", stderr(&again));
+    assert!(
+        stderr(&again).contains("nothing to run"),
+        "{}",
+        stderr(&again)
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("sweep.csv")).unwrap(),
+        csv_text
+    );
+
+    // A different sweep in the same directory is refused.
+    let mut other = args;
+    other[3] = "contact.lower_lower.friction=0.1,0.4";
+    let o = bilayer(&other);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("different sweep"), "{}", stderr(&o));
+}
