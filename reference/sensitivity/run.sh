@@ -1,0 +1,21 @@
+#!/bin/sh
+# The sensitivity study of issue 15, one parameter at a time from the s46 preset, 8 runs x 12 s
+# recorded per point (2 s settle + 1 s transient each), native engine. Each command creates or
+# resumes its sweep directory (a job plan per point; completed chunks are kept), so running this
+# script again continues an interrupted study and re-merges what is done. --executor slurm runs
+# the chunks as a Slurm array instead.
+set -e
+cd "$(dirname "$0")/../.."
+B=${BILAYER:-target/release/bilayer}
+J=${JOBS:-2}
+$B sweep s46 --set drive.gamma_kind=rms,peak --runs 8 --duration 12 \
+    --out reference/sensitivity/gamma_kind --jobs "$J"
+$B sweep s46 --set contact.tangential_law=viscous_coulomb,sliding --runs 8 --duration 12 \
+    --out reference/sensitivity/tangential_law --jobs "$J"
+$B sweep s46 --zip --set contact.lower_lower.friction=0,0.1,0.5 \
+    --set contact.lower_tracer.friction=0,0.1,0.5 --set contact.lower_plate.friction=0,0.1,0.5 \
+    --set contact.tracer_plate.friction=0,0.1,0.5 --set contact.lower_wall.friction=0,0.1,0.5 \
+    --set contact.tracer_wall.friction=0,0.1,0.5 --set contact.tracer_floor.friction=0,0.1,0.5 \
+    --runs 8 --duration 12 --out reference/sensitivity/friction --jobs "$J"
+$B sweep s46 --set lower_layer.arrangement.count=28,34,40,52,56 --runs 8 --duration 12 \
+    --out reference/sensitivity/coverage --jobs "$J"
