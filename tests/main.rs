@@ -17,6 +17,7 @@ mod scene_files;
 mod stats;
 mod stats_coverage;
 mod support;
+mod sweep;
 mod tradeoff;
 mod trajectory_files;
 mod untrusted;

@@ -63,7 +63,7 @@ proptest! {
         let mut bytes = Vec::new();
         let mut dump = TrajectoryLammps::new(&mut bytes, RADII);
         for frame in &frames {
-            dump.frame(&header, frame);
+            dump.frame(&header, frame).unwrap();
         }
         dump.finish().unwrap();
         let n = header.n_lower + 1;
@@ -104,7 +104,7 @@ proptest! {
         let mut bytes = Vec::new();
         let mut csv = TrajectoryCsv::new(&mut bytes).unwrap();
         for frame in &frames {
-            csv.frame(&header, frame);
+            csv.frame(&header, frame).unwrap();
         }
         csv.finish().unwrap();
         let mut reader = csv::Reader::from_reader(&bytes[..]);
@@ -162,7 +162,7 @@ fn the_vtk_series_indexes_every_frame_with_its_time_and_holds_its_particles() {
         .collect();
     let mut vtk = TrajectoryVtk::new(dir.path(), RADII).unwrap();
     for frame in &frames {
-        vtk.frame(&header, frame);
+        vtk.frame(&header, frame).unwrap();
     }
     vtk.finish().unwrap();
     let pvd = std::fs::read_to_string(dir.path().join("trajectory.pvd")).unwrap();

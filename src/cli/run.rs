@@ -47,6 +47,11 @@ pub struct RunArgs {
     /// with % is relative to the value itself). --runs is ignored.
     #[arg(long, value_parser = parse_targets)]
     pub target_error: Option<Targets>,
+    /// Override a scene field by its TOML path, e.g. `--set contact.lower_lower.friction=0.1`
+    /// (repeatable, applied in order; the result is validated before anything runs and is what
+    /// scene.toml and run.json record).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<bilayer::scene::Override>,
     /// With --target-error: stop adding runs once this much wall time (s) has passed.
     #[arg(long, default_value_t = 3600.0, value_parser = super::seconds)]
     pub max_duration: f64,
@@ -174,14 +179,16 @@ struct TargetOutcome {
     max_duration_s: f64,
 }
 
-/// What `bilayer run` adds to run.json: the base seed of the runs' seed streams and, with
-/// `--target-error`, `"target_error": {...}`.
+/// What `bilayer run` adds to run.json: the base seed of the runs' seed streams, with
+/// `--target-error` `"target_error": {...}`, and the `--set` overrides as given.
 #[derive(Serialize)]
 struct RunRecord {
     /// The scene's seed, or `--seed`.
     seed: u64,
     #[serde(skip_serializing_if = "Option::is_none")]
     target_error: Option<TargetOutcome>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    overrides: Vec<String>,
 }
 
 /// `bilayer run --json`: where the result is and its summary.
@@ -200,7 +207,7 @@ struct RunJson<'a> {
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
     args.external.apply();
     args.flags.apply();
-    let mut scene = Scene::load(&args.scene)?;
+    let mut scene = bilayer::scene::overrides::apply(&Scene::load(&args.scene)?, &args.set)?;
     args.flags.apply_to(&mut scene);
     if let Some(d) = args.duration {
         scene.time.sample = d;
@@ -251,6 +258,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         Some(RunRecord {
             seed: scene.seed,
             target_error: outcome.clone(),
+            overrides: args.set.iter().map(|o| o.text.clone()).collect(),
         }),
     )?;
     let out = staged.commit()?;

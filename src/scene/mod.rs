@@ -5,6 +5,7 @@
 //! from the same validated scene and the same derived contact table ([`crate::contact::ContactTable`]).
 
 mod model;
+pub mod overrides;
 pub mod placement;
 pub mod presets;
 mod show;
@@ -12,6 +13,7 @@ mod valid;
 mod validate;
 
 pub use model::*;
+pub use overrides::{Override, OverrideError};
 pub use valid::{Domain, ValidScene};
 pub use validate::{
     check_description, check_name, drive_amplitude_error, SceneError, MAX_CELL_DIAMETERS,

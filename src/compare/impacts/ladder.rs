@@ -284,7 +284,8 @@ pub fn outside_tolerance(row: &LadderRow, tolerance: f64) -> Vec<Miss> {
 /// only the native engine's `coulomb_test = "total_force"` does.
 pub fn known_model_difference(row: &LadderRow, check: &str) -> Option<&'static str> {
     let tangential = matches!(check, "tangential ratio" | "spin");
-    let elastic_only = row.code.sim().coulomb_on_elastic_part(&row.benchmark.scene);
+    let elastic_only = row.benchmark.scene.contact.tangential_law.is_default()
+        && row.code.sim().coulomb_on_elastic_part(&row.benchmark.scene);
     (tangential && elastic_only && row.benchmark.incidence_deg.is_some()).then_some(
         "Coulomb tested on the elastic shear force only (uncapped dashpot while sticking)",
     )
