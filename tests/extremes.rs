@@ -6,7 +6,7 @@
 use bilayer::contact::impact::ImpactSetup;
 use bilayer::contact::normal::{AtStep, Clipped, OnsetResolved};
 use bilayer::contact::tangential::{CoulombHistory, ElasticPart};
-use bilayer::contact::PairKind;
+use bilayer::contact::{ContactTable, PairKind};
 use bilayer::dem::boundary::Circular;
 use bilayer::dem::impact::run_impact;
 use bilayer::dem::{self, Engine, SimError};
@@ -61,31 +61,71 @@ fn s46_engine(scene: &Scene, placement: &Placement) -> S46Engine {
 // ---- restitution 0 and 1 ---------------------------------------------------------------
 
 #[test]
-fn restitution_near_zero_works_attractive_and_is_refused_clipped_naming_exp_minus_2() {
-    let mut scene = presets::load("s46").unwrap();
-    set_all_pairs(&mut scene, Some(1e-6), None);
-    let err = scene.validate().unwrap_err().to_string();
-    assert!(err.contains("exp(-2)"), "clipped e = 1e-6: {err}");
-    scene.contact.normal_force = NormalForceSetting::Attractive;
-    scene.time.integrator = Integrator::OnsetResolved;
-    scene.validate().expect("attractive e = 1e-6 is allowed");
-    for kind in [PairKind::LowerLower, PairKind::TracerPlate] {
-        let setup = ImpactSetup::from_scene(&scene, kind, 0.1, 0.0);
-        let out = run_impact(&scene, &setup).unwrap();
-        // A near-perfectly inelastic contact: the bodies must not rebound at any speed that
-        // matters (a rebound of 1e-3 v would be 1000 times the set restitution).
-        assert!(
-            out.restitution.abs() < 1e-3 && out.restitution.is_finite(),
-            "{kind:?}: e = {}",
-            out.restitution
-        );
+fn restitution_near_zero_works_in_both_settings_and_both_schemes() {
+    // Clipped below exp(-2) is an overdamped pair (Schwager & Poeschel 2008), no longer refused.
+    for setting in [NormalForceSetting::Clipped, NormalForceSetting::Attractive] {
+        for integrator in [Integrator::VelocityVerlet, Integrator::OnsetResolved] {
+            let mut scene = presets::load("s46").unwrap();
+            set_all_pairs(&mut scene, Some(1e-6), None);
+            scene.contact.normal_force = setting;
+            scene.time.integrator = integrator;
+            if integrator == Integrator::VelocityVerlet {
+                // ln(1e-6) = -13.8: beta dt = 0.55 at n = 25, so one kick of the dashpot
+                // reverses the approach; refused naming the limit, accepted at twice the n.
+                let err = scene.validate().unwrap_err().to_string();
+                assert!(
+                    err.contains("dashpot limit") && err.contains("largest allowed dt"),
+                    "{setting:?}: {err}"
+                );
+                let (limit, _) = ContactTable::from_scene(&scene).unwrap().dashpot_limit();
+                scene.time.steps_per_collision = Some(2.0 * scene.contact.collision_time / limit);
+            }
+            scene
+                .validate()
+                .unwrap_or_else(|e| panic!("{setting:?} {integrator:?} e = 1e-6: {e}"));
+            for kind in [PairKind::LowerLower, PairKind::TracerPlate] {
+                let setup = ImpactSetup::from_scene(&scene, kind, 0.1, 0.0);
+                let out = run_impact(&scene, &setup).unwrap();
+                // A near-perfectly inelastic contact: the bodies must not rebound at any speed
+                // that matters (a rebound of 1e-3 v would be 1000 times the set restitution).
+                assert!(
+                    out.restitution.abs() < 1e-3 && out.restitution.is_finite(),
+                    "{setting:?} {integrator:?} {kind:?}: e = {}",
+                    out.restitution
+                );
+            }
+        }
     }
-    let mut run = scene.clone();
-    run.time.settle = 0.05;
-    run.time.transient = 0.0;
-    run.time.sample = 2.0 * run.frame_interval();
-    let r = run_quietly(&run).expect("an e = 1e-6 layer runs");
-    assert!(r.max_overlap_ratio < 0.1, "overlap {}", r.max_overlap_ratio);
+}
+
+#[test]
+fn restitution_near_zero_in_a_dense_shaken_layer_runs_with_finite_statistics() {
+    // The dense ph layer (64 spheres hexagonally packed, every sphere touching six) with every
+    // contact overdamped: a run ends with small overlaps and finite statistics.
+    for setting in [NormalForceSetting::Clipped, NormalForceSetting::Attractive] {
+        let mut run = presets::load("ph").unwrap();
+        set_all_pairs(&mut run, Some(0.01), None);
+        run.contact.normal_force = setting;
+        run.time.settle = 0.05;
+        run.time.transient = 0.0;
+        run.time.sample = 20.0 * run.frame_interval();
+        let r = run_quietly(&run).expect("an e = 0.01 dense layer runs");
+        assert!(r.max_overlap_ratio < 0.1, "overlap {}", r.max_overlap_ratio);
+        let ens = ensemble::run(&run, Code::Native, 1, &|_| {}, None).unwrap();
+        for g in &ens.summary.groups {
+            assert!(
+                g.samples > 0
+                    && g.non_finite == 0
+                    && g.mean_v2.is_finite()
+                    && g.flatness.is_finite(),
+                "{setting:?} {:?} {:?}: <v^2> {} F {}",
+                g.species,
+                g.cut,
+                g.mean_v2,
+                g.flatness
+            );
+        }
+    }
 }
 
 #[test]
@@ -165,7 +205,11 @@ fn dt_beyond_the_stability_limit_is_refused_with_the_largest_stable_dt() {
     s.validate().expect("just below the limit is accepted");
     s.time.dt = Some(limit * 1.01);
     let msg = s.validate().unwrap_err().to_string();
-    assert!(msg.contains("stability limit"), "{msg}");
+    // At s46's restitutions the at-step dashpot's limit m/gamma binds before stability.
+    assert!(
+        msg.contains("stability limit") || msg.contains("dashpot limit"),
+        "{msg}"
+    );
     assert!(msg.contains("time.dt"), "the field is named: {msg}");
 }
 

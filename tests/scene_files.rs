@@ -73,11 +73,6 @@ fn bad_scenes_are_refused_naming_the_field() {
             "largest allowed dt",
         ),
         (
-            "lower_lower = { restitution = 0.3",
-            "lower_lower = { restitution = 0.1",
-            "exp(-2)",
-        ),
-        (
             "fps = 955.0",
             "fps = 955.0\nframerate = 1000.0",
             "unknown field `framerate`",

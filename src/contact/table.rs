@@ -146,6 +146,42 @@ impl ContactTable {
     }
 }
 
+impl ContactTable {
+    /// Largest step (s) at which a velocity-Verlet kick of the dashpot alone does not reverse
+    /// the relative velocity, over all pairs, and the pair that sets it: m_eff / gamma_n
+    /// (the kick multiplies the approach speed by 1 - gamma_n dt / m_eff), normal and, with
+    /// friction, tangential (effective mass 2/7 m_eff). Beyond it the step is still stable but
+    /// an overdamped contact (e near 0) rebounds spuriously; only the at-step force needs it
+    /// (the onset-resolved scheme's matched damping stays below it at any dt).
+    pub fn dashpot_limit(&self) -> (f64, PairKind) {
+        let limit = |m: f64, gamma: f64| {
+            if gamma > 0.0 {
+                m / gamma
+            } else {
+                f64::INFINITY
+            }
+        };
+        PairKind::ALL
+            .iter()
+            .map(|&kind| {
+                let p = self.get(kind);
+                let tangential = if p.mu > 0.0 {
+                    limit(p.m_eff * 2.0 / 7.0, p.gamma_t)
+                } else {
+                    f64::INFINITY
+                };
+                (limit(p.m_eff, p.gamma_n).min(tangential), kind)
+            })
+            .fold((f64::INFINITY, PairKind::LowerLower), |a, b| {
+                if b.0 < a.0 {
+                    b
+                } else {
+                    a
+                }
+            })
+    }
+}
+
 impl ContactSpec {
     /// The scene's restitution and friction for one pair kind.
     pub fn pair(&self, kind: PairKind) -> &PairSpec {

@@ -1,6 +1,6 @@
 //! Scene validation: every refusal names the field and says what to do.
 
-use super::{Arrangement, Geometry, Scene};
+use super::{Arrangement, Geometry, Integrator, Scene};
 use crate::contact::ContactTable;
 
 /// Why a scene cannot be run.
@@ -467,21 +467,40 @@ impl Scene {
             (None, Some(n)) => positive("time.steps_per_collision", n, "")?,
         }
         let table = ContactTable::from_scene(self).map_err(|(f, e)| invalid(&f, e.to_string()))?;
-        let (limit, kind) = table.stability_limit();
+        let (stable, stable_kind) = table.stability_limit();
+        // The at-step dashpot also needs dt below m_eff / gamma (ContactTable::dashpot_limit).
+        let (damped, damped_kind) = match t.integrator {
+            Integrator::VelocityVerlet => table.dashpot_limit(),
+            Integrator::OnsetResolved => (f64::INFINITY, stable_kind),
+        };
         let dt = self.dt();
-        if dt > limit {
+        if dt > stable.min(damped) {
             let field = if t.dt.is_some() {
                 "time.dt"
             } else {
                 "time.steps_per_collision"
             };
+            let limit = stable.min(damped);
+            let why = if dt > stable {
+                format!(
+                    "the velocity-Verlet stability limit {stable:.4e} s of the {} contact \
+                         (2 (sqrt(1 + zeta^2) - zeta) / w0)",
+                    stable_kind.field()
+                )
+            } else {
+                format!(
+                    "the dashpot limit m_eff / gamma = {damped:.4e} s of the {} contact (one \
+                         velocity-Verlet kick of a stronger dashpot reverses the approach speed, \
+                         a spurious rebound; a restitution near 0 needs it; integrator = \
+                         \"onset_resolved\" does not)",
+                    damped_kind.field()
+                )
+            };
             return Err(invalid(
                 field,
                 format!(
-                    "dt = {dt:.4e} s exceeds the velocity-Verlet stability limit {limit:.4e} s \
-                     of the {} contact (2 (sqrt(1 + zeta^2) - zeta) / w0); the largest allowed \
-                     dt is {limit:.4e} s, i.e. steps_per_collision >= {:.3}",
-                    kind.field(),
+                    "dt = {dt:.4e} s exceeds {why}; the largest allowed dt is {limit:.4e} s, \
+                     i.e. steps_per_collision >= {:.3}",
                     self.contact.collision_time / limit
                 ),
             ));

@@ -5,7 +5,7 @@
 //! delta(t) = (v0 / w) exp(-beta t) sin(w t). Restitution and duration are those of
 //! [`collision_of`] for the setting; the overlap peaks where delta' = 0, at w t* = atan(1/x),
 //! delta_max = (v0 / w) exp(-x atan(1/x)) / sqrt(1 + x^2), the same in both settings (clipping
-//! acts only at the end).
+//! acts only at the end); [`peak_overlap`] also covers the overdamped clipped pairs.
 //!
 //! **Oblique on the plate** (sphere of mass m, radius R, moment of inertia 2/5 m R^2; normal
 //! speed v0, tangential speed u0 of the contact point, no initial spin). The contact point's
@@ -26,7 +26,7 @@
 //! tangential velocity v_t' = r u0 + w' R, the rebound angle atan(v_t' / (e v0)) from the
 //! normal.
 
-use crate::contact::formulas::{collision_of, NormalCoefficients};
+use crate::contact::formulas::{collision_of, peak_overlap, NormalCoefficients};
 use crate::contact::impact::ImpactSetup;
 
 /// Closed-form outcome of one impact.
@@ -77,11 +77,7 @@ pub fn expected(setup: &ImpactSetup, tangential_damping_matches: bool) -> Option
         gamma_n: p.gamma_n,
     };
     let (restitution, contact_time) = collision_of(coeff, p.m_eff, setup.setting)?;
-    let beta = p.gamma_n / (2.0 * p.m_eff);
-    let w = (p.kn / p.m_eff - beta * beta).sqrt();
-    let x = beta / w;
-    let peak_phase = (1.0 / x).atan();
-    let max_overlap = setup.normal_speed / w * (-x * peak_phase).exp() / (1.0 + x * x).sqrt();
+    let max_overlap = peak_overlap(coeff, p.m_eff, setup.normal_speed)?;
     let oblique = (setup.tangential_speed > 0.0 && setup.radius2.is_none())
         .then(|| oblique(setup, restitution, tangential_damping_matches));
     Some(Expected {
