@@ -3,8 +3,9 @@
 //! marked. No timing is asserted, only that a cost was measured.
 
 use bilayer::ensemble::Code;
+use bilayer::jobs::{self, Plan};
 use bilayer::scene::{presets, Integrator};
-use bilayer::tradeoff::{self, SweepConfig, TradeoffPoint};
+use bilayer::tradeoff::{self, observables, SweepConfig, TradeoffPoint};
 
 fn small_config(external: Vec<Code>) -> SweepConfig {
     SweepConfig {
@@ -104,4 +105,83 @@ fn liggghts_and_yade_live_sweep_points_have_restitution_errors_and_cost() {
         );
         assert!(p.cost.unwrap() > 0.0);
     }
+}
+
+/// A plan of `runs` short s46 runs at n steps per collision with `integrator`, run to the end.
+fn short_plan(dir: &std::path::Path, n: f64, integrator: Integrator, runs: u64) -> Plan {
+    let mut scene = presets::load("s46").unwrap();
+    scene.time.steps_per_collision = Some(n);
+    scene.time.integrator = integrator;
+    scene.time.settle = 0.02;
+    scene.time.transient = 0.0;
+    scene.time.sample = 0.1;
+    scene.validate().unwrap();
+    let plan = Plan::create(dir, &scene, &[Code::Native], runs).unwrap();
+    for chunk in plan.chunks() {
+        jobs::run_chunk(&plan, chunk, None, &|_| {}).unwrap();
+    }
+    plan
+}
+
+#[test]
+fn observable_trade_of_plans_reports_every_bias_with_its_error_and_a_cost() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (reference, coarse) = (tmp.path().join("ref"), tmp.path().join("coarse"));
+    short_plan(&reference, 25.0, Integrator::VelocityVerlet, 4);
+    short_plan(&coarse, 10.0, Integrator::OnsetResolved, 4);
+    std::fs::write(coarse.join("load.txt"), "0.5\n1.5\n").unwrap();
+    let rows = observables::observe(
+        &[reference.clone(), coarse.clone()],
+        &reference,
+        &|d: &std::path::Path| {
+            std::fs::read_to_string(d.join("load.txt"))
+                .ok()
+                .map(|_| 1.0)
+        },
+        2,
+    )
+    .unwrap();
+    assert_eq!(rows.len(), 2);
+    // The reference against itself: no bias, an error band, never "biased".
+    let r = &rows[0];
+    assert_eq!(
+        (
+            r.lower_v2_bias,
+            r.lower_f_bias,
+            r.tracer_v2_bias,
+            r.tracer_f_bias
+        ),
+        (0.0, 0.0, 0.0, 0.0)
+    );
+    assert!(r.lower_f_bias_err > 0.0 && r.tracer_f_bias_err > 0.0);
+    assert_ne!(r.verdict, observables::Verdict::Biased);
+    assert!(r.loaded, "no recorded load: marked loaded");
+    let c = &rows[1];
+    assert_eq!(
+        (c.scheme.as_str(), c.steps_per_collision, c.runs),
+        ("onset_resolved", 10.0, 4)
+    );
+    for v in [
+        c.lower_v2_bias,
+        c.lower_v2_bias_err,
+        c.tracer_f_bias,
+        c.tracer_f_bias_err,
+        c.cost,
+        c.wall_to_paper_grade,
+    ] {
+        assert!(v.is_finite(), "{c:?}");
+    }
+    assert!(c.cost > 0.0 && c.cost_min <= c.cost && c.cost <= c.cost_max);
+    assert_eq!((c.load_average, c.loaded), (Some(1.0), false));
+    let table = observables::table(&rows);
+    assert!(table.contains("onset_resolved") && table.contains("velocity_verlet"));
+    // An unfinished plan is refused, saying how to finish it.
+    let unfinished = tmp.path().join("unfinished");
+    let mut scene = presets::load("s46").unwrap();
+    scene.time.sample = 0.1;
+    Plan::create(&unfinished, &scene, &[Code::Native], 2).unwrap();
+    let err = observables::observe(&[unfinished], &reference, &|_| None, 2)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("jobs run"), "{err}");
 }

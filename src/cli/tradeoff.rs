@@ -44,8 +44,67 @@ pub struct TradeoffArgs {
     /// Simulated seconds of each external cost run.
     #[arg(long, default_value_t = 0.05, value_parser = super::short_seconds)]
     pub external_cost_seconds: f64,
+    /// Observable trade instead of the sweep: finished job plans (one scene variant each, made
+    /// with `bilayer jobs plan`), compared with the plan given by --reference.
+    #[arg(long, num_args = 1.., requires = "reference")]
+    pub plans: Vec<PathBuf>,
+    /// The converged reference plan of the observable trade (e.g. velocity Verlet at n = 100).
+    #[arg(long)]
+    pub reference: Option<PathBuf>,
     #[command(flatten)]
     pub external: super::ExternalArgs,
+}
+
+/// The load average a plan driver recorded in `<plan>/load.txt` (numbers, one per line):
+/// their mean.
+fn recorded_load(dir: &std::path::Path) -> Option<f64> {
+    let text = std::fs::read_to_string(dir.join("load.txt")).ok()?;
+    let loads: Vec<f64> = text
+        .split_whitespace()
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    (!loads.is_empty()).then(|| loads.iter().sum::<f64>() / loads.len() as f64)
+}
+
+/// `bilayer tradeoff --plans ... --reference ...`: the observable trade.
+fn observe(args: &TradeoffArgs, reference: &std::path::Path) -> anyhow::Result<()> {
+    use bilayer::tradeoff::observables;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let rows = observables::observe(&args.plans, reference, &recorded_load, cores)?;
+    let out = match &args.out {
+        Some(out) => out.clone(),
+        None => reference
+            .parent()
+            .unwrap_or(std::path::Path::new("."))
+            .to_path_buf(),
+    };
+    std::fs::create_dir_all(&out)?;
+    bilayer::output::write_csv(&out.join("observables.csv"), &rows)?;
+    let points: Vec<PlotPoint> = rows
+        .iter()
+        .map(|p| PlotPoint {
+            series: p.scheme.clone(),
+            cost: p.wall_to_paper_grade,
+            error: observables::worst_bias(p),
+            label: format!("n={} tc={:.0e}", p.steps_per_collision, p.collision_time),
+            pareto: p.pareto,
+        })
+        .collect();
+    let svg = tradeoff::error_cost_svg(
+        &format!(
+            "observable bias against {} (x: wall s to tracer F +- 0.03)",
+            reference.display()
+        ),
+        "worst (|bias| + 2 sigma) / paper-grade error over lower/tracer <v^2> and F",
+        &points,
+    );
+    bilayer::output::write_atomic(&out.join("observables.svg"), svg.as_bytes())?;
+    out!("{}", observables::table(&rows))?;
+    note!(
+        "wrote observables.csv and observables.svg in {}",
+        out.display()
+    );
+    Ok(())
 }
 
 fn external_codes(names: &[String]) -> anyhow::Result<Vec<Code>> {
@@ -62,6 +121,9 @@ fn external_codes(names: &[String]) -> anyhow::Result<Vec<Code>> {
 
 pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
     args.external.apply();
+    if let Some(reference) = &args.reference {
+        return observe(&args, reference);
+    }
     let scene = Scene::load(&args.scene)?;
     let config = SweepConfig {
         steps_per_collision: args.steps_per_collision.clone(),

@@ -86,7 +86,11 @@ impl<C: Clipping> NormalLaw for AtStep<C> {
 }
 
 /// bilayer's scheme: velocity Verlet whose binary contact is exact at the steps, with the
-/// contact's start and end resolved within the step. Two corrections:
+/// contact's start and end resolved within the step. **Binary contacts only**: both
+/// corrections assume the pair is alone (delta'' = -F / m_eff of that pair, coefficients matched
+/// to that pair's oscillator), so a body in several contacts at once (a resting layer hit from
+/// above, a chain) gets no such guarantee, and on the many-body statistics of s46 it does not
+/// beat plain Verlet at equal cost (`reference/tradeoff/`). Two corrections:
 ///
 /// 1. Coefficients matched to the discrete map ([`discrete_exact`]), so that inside a contact
 ///    the overlap at the steps is the exact damped oscillation (no O(dt) damping lag, no

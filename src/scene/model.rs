@@ -304,7 +304,9 @@ pub enum Integrator {
     /// Plain velocity Verlet, the force evaluated at the step.
     #[default]
     VelocityVerlet,
-    /// Discrete-exact coefficients, contact ends resolved within the step.
+    /// Discrete-exact coefficients, contact ends resolved within the step. Binary contacts
+    /// only: exact for an isolated pair, but not better than plain Verlet on the many-body
+    /// statistics (`reference/tradeoff/`).
     OnsetResolved,
 }
 

@@ -5,8 +5,11 @@
 //! phases; energy balance of a frictionless elastic impact), [`sweep`] adds the statistics of
 //! short ensembles and the measured cost and runs the whole grid, [`pareto`] marks the points
 //! no other point beats on both error and cost, [`plot`] draws error against cost as SVG.
+//! [`observables`] measures what users measure: the bias of <v^2> and F of long job plans
+//! against a converged reference plan.
 
 pub mod impacts;
+pub mod observables;
 pub mod pareto;
 pub mod plot;
 pub mod sweep;
