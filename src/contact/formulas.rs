@@ -80,6 +80,25 @@ fn clipped_restitution(zeta: f64) -> f64 {
     (-2.0 * arc_over_root(1.0 / (zeta * zeta) - 1.0)).exp()
 }
 
+/// Solves exp(-x (pi - 2 atan x)) = e (underdamped, e > exp(-2)) for x = beta / w >= 0 by
+/// bisection.
+fn clipped_underdamped_ratio(e: f64) -> f64 {
+    let r = |x: f64| (-x * (PI - 2.0 * x.atan())).exp();
+    let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+    while r(hi) > e {
+        hi *= 2.0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if r(mid) > e {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// Solves clipped_restitution(zeta) = e for zeta > 0 by bisection (decreasing in zeta).
 fn clipped_damping_ratio(e: f64) -> f64 {
     let mut hi = 1.0_f64;
@@ -118,11 +137,18 @@ pub fn normal_coefficients(
     let (beta, w0_2) = match setting {
         NormalForceSetting::Attractive => {
             let w = PI / t_c;
-            let beta = -e.ln() / t_c;
+            let beta = (-e.ln() / PI) * w;
             (beta, w * w + beta * beta)
         }
-        // e = exp(-beta t_c) in every regime (module documentation); e = 1 has no damping.
-        NormalForceSetting::Clipped if e == 1.0 => (0.0, (PI / t_c).powi(2)),
+        // Underdamped, written as before the overdamped branch existed so that the presets'
+        // coefficients stay bit for bit: x = beta / w, w t_c = pi - 2 atan x.
+        NormalForceSetting::Clipped if e > CLIPPED_CRITICAL_RESTITUTION => {
+            let x = clipped_underdamped_ratio(e);
+            let w = (PI - 2.0 * x.atan()) / t_c;
+            let beta = x * w;
+            (beta, w * w + beta * beta)
+        }
+        // e = exp(-beta t_c) in every regime (module documentation).
         NormalForceSetting::Clipped => {
             let beta = -e.ln() / t_c;
             (beta, (beta / clipped_damping_ratio(e)).powi(2))
@@ -150,10 +176,21 @@ pub fn collision_of(
     match setting {
         NormalForceSetting::Attractive if w2 > 0.0 => {
             let w = w2.sqrt();
-            Some(((-PI * beta / w).exp(), PI / w))
+            let x = beta / w;
+            Some(((-PI * x).exp(), PI / w))
         }
         NormalForceSetting::Attractive => None,
         NormalForceSetting::Clipped if beta == 0.0 => Some((1.0, PI / w2.sqrt())),
+        // Clearly underdamped as before the overdamped branch existed (same bits); near
+        // critical damping x = beta / w is ill-conditioned and the series of f(s) takes over.
+        NormalForceSetting::Clipped if w2 > 1e-4 * beta * beta => {
+            let w = w2.sqrt();
+            let x = beta / w;
+            Some((
+                (-x * (PI - 2.0 * x.atan())).exp(),
+                (PI - 2.0 * x.atan()) / w,
+            ))
+        }
         NormalForceSetting::Clipped => {
             let t_c = 2.0 * arc_over_root(w2 / (beta * beta)) / beta;
             Some(((-beta * t_c).exp(), t_c))
