@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs what the tests need -- the Debian packages of LIGGGHTS, YADE and Slurm (with munge)
+# Installs what the tests need -- the Debian packages of LIGGGHTS, YADE, Slurm (with munge) and
+# Chromium (the report is rendered headless)
 # -- starts a one-node Slurm cluster (ci/slurm.sh, stopped on exit) and runs the whole suite,
 # live cross-code and Slurm tests included. Run from anywhere, as root or with sudo:
 #     bash ci/test.sh
@@ -14,14 +15,14 @@ sudo_if_needed() {
 
 PATH="$PATH:/usr/sbin"
 missing=0
-for bin in liggghts yade sbatch slurmctld slurmd munged; do
+for bin in liggghts yade sbatch slurmctld slurmd munged chromium; do
   command -v "$bin" >/dev/null 2>&1 || missing=1
 done
 if [ "$missing" -eq 1 ]; then
-  echo "== installing liggghts, yade and slurm (Debian packages)"
+  echo "== installing liggghts, yade, slurm and chromium (Debian packages)"
   sudo_if_needed apt-get update -q
   sudo_if_needed env DEBIAN_FRONTEND=noninteractive apt-get install -y -q liggghts yade \
-    slurmctld slurmd slurm-client munge
+    slurmctld slurmd slurm-client munge chromium
 fi
 if ! command -v cargo >/dev/null 2>&1; then
   echo "cargo not found: install the Rust toolchain (https://rustup.rs), then rerun" >&2

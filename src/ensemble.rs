@@ -92,7 +92,7 @@ pub enum EnsembleError {
 }
 
 /// What one run of the ensemble reports about itself.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
     /// Seed stream of the run.
     pub run: u64,

@@ -14,6 +14,7 @@ pub mod dem;
 pub mod ensemble;
 pub mod jobs;
 pub mod output;
+pub mod paper;
 pub mod reference;
 pub mod report;
 pub mod scene;

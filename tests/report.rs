@@ -2,6 +2,7 @@
 //! provenance, error messages; snapshots of one figure and of the tables.
 
 mod fixtures;
+mod stored;
 mod xml;
 
 use bilayer::report::figures::pdf::pdf_figure;
@@ -286,7 +287,7 @@ fn flatness_figure_has_an_error_bar_per_point_with_an_error_and_open_symbols_wit
         "the F = 3 line is in the legend"
     );
     let v2 = radial_figure(&groups[0], Quantity::MeanV2).unwrap().svg;
-    assert!(v2.contains("mm²/s²"), "<v^2> axis has its unit");
+    assert!(v2.contains("(m²/s²)"), "<v^2> axis has its unit");
 }
 
 #[test]
@@ -363,7 +364,7 @@ fn provenance_lists_versions_durations_scene_and_committed_inputs() {
     let report = build(&two_codes(tmp.path()), checkout);
     let md = bilayer::report::markdown::render(&report.blocks);
     for expected in [
-        "| code version / engine | liggghts engine |",
+        "| engine / code detail | liggghts engine |",
         "| settle + transient + sample (s) | 2 + 1 + 2 |",
         "| dt (s) | 8.000e-7 |",
         "| runs (seed streams) | 1 (0) |",

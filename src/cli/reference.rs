@@ -15,6 +15,21 @@ pub enum ReferenceAction {
     /// with the runs it finished). Each reference is locked while it is regenerated: a second
     /// regeneration of it refuses, naming the first one's process id (or waits, with --wait).
     Regenerate(RegenerateArgs),
+    /// Write the index of the stored references (`<root>/README.md`): per scene and code the
+    /// samples, runs, errors, whether each target is met, the regeneration command and its
+    /// recorded cost.
+    Index(IndexArgs),
+}
+
+/// Options of `bilayer reference index`.
+#[derive(Debug, clap::Args)]
+pub struct IndexArgs {
+    /// Directory holding the references (`<root>/<scene>/<code>/`).
+    #[arg(long, default_value = "reference")]
+    pub root: PathBuf,
+    /// File to write (default: `<root>/README.md`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// Options of `bilayer reference regenerate`.
@@ -59,7 +74,24 @@ pub struct RegenerateArgs {
 pub fn run(action: ReferenceAction) -> anyhow::Result<()> {
     match action {
         ReferenceAction::Regenerate(args) => regenerate(&args),
+        ReferenceAction::Index(args) => index(&args),
     }
+}
+
+fn index(args: &IndexArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.root.is_dir(),
+        "{}: no such directory; give the references' directory with --root",
+        args.root.display()
+    );
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.root.join("README.md"));
+    let text = bilayer::report::index::reference_index(&args.root);
+    bilayer::output::write_atomic(&out, text.as_bytes())?;
+    note!("wrote {}", out.display());
+    Ok(())
 }
 
 fn regenerate(args: &RegenerateArgs) -> anyhow::Result<()> {

@@ -32,6 +32,10 @@ pub struct RunArgs {
     /// Also write run 0's frames to trajectory.csv.
     #[arg(long)]
     pub trajectory: bool,
+    /// Also show the instantaneous velocities (the code's own at each frame) in the table;
+    /// the default shows the camera velocities only (all are in stats.csv).
+    #[arg(long)]
+    pub instantaneous: bool,
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -245,7 +249,12 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         },
         out.display()
     );
-    out!("{}", bilayer::stats::table(&ensemble.summary))?;
+    let kinds: &[VelocityKind] = match args.instantaneous {
+        true => &VelocityKind::ALL,
+        false => &[VelocityKind::Camera],
+    };
+    out!("{}", bilayer::stats::table_of(&ensemble.summary, kinds))?;
+    out!("{}", bilayer::paper::beside(&scene.name, &ensemble.summary))?;
     Ok(())
 }
 

@@ -181,7 +181,8 @@ fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<(Vec<String>, Vec<Str
                     ca.name(),
                     cb.name(),
                     r.species.name(),
-                    r.cut.map_or("all".to_string(), |f| f.to_string()),
+                    r.cut
+                        .map_or(bilayer::stats::FULL_CELL.to_string(), |f| f.to_string()),
                     r.quantity.name(),
                 );
                 let find = |side: &[GroupEstimate]| {

@@ -103,8 +103,11 @@ struct StoredSeeds {
 #[derive(Deserialize)]
 #[serde(rename_all = "snake_case")]
 enum StoredCut {
+    #[serde(rename = "full_cell", alias = "all")]
     All,
-    Within { r_over_radius: f64 },
+    Within {
+        r_over_radius: f64,
+    },
 }
 
 impl StoredGroup {

@@ -104,7 +104,9 @@ pub fn comparison_table(c: &Comparison) -> String {
 }
 
 fn line(out: &mut String, r: &Row) {
-    let cut = r.cut.map_or("all".to_string(), |f| f.to_string());
+    let cut = r
+        .cut
+        .map_or(crate::stats::FULL_CELL.to_string(), |f| f.to_string());
     let z = r.z.map_or("-".to_string(), |z| format!("{z:+.2}"));
     let dof = r.dof.map_or("inf".to_string(), |d| format!("{d:.0}"));
     let critical = r.critical.map_or("-".to_string(), |t| format!("{t:.2}"));

@@ -142,28 +142,17 @@ impl RunOutput {
     }
 }
 
-/// What `run.json` records next to the statistics; `extra` is the caller's own record
-/// (`bilayer run --target-error`: how it stopped; `bilayer jobs merge`: the plan).
+/// What `run.json` records next to the statistics: the completeness marker, the one
+/// [`crate::reference::Provenance`] record a stored reference carries too, and `extra`, the
+/// caller's own record (`bilayer run --target-error`: how it stopped; `bilayer jobs merge`:
+/// the plan).
 #[derive(Serialize)]
-struct Provenance<'a, T: Serialize> {
+struct RunJson<'a, T: Serialize> {
     /// `"status": "complete"` (the directory is swapped in only when every file is written).
     #[serde(flatten)]
     completeness: Completeness,
-    bilayer_version: &'static str,
-    code: &'static str,
-    scene: &'a str,
-    scene_sha256: String,
-    runs: &'a [crate::ensemble::RunRecord],
-    /// Time step (s).
-    dt_s: f64,
-    /// Camera frame interval (s).
-    frame_interval_s: f64,
-    /// Phase durations (simulated s).
-    settle_s: f64,
-    transient_s: f64,
-    sample_s: f64,
-    /// Wall time of the whole command (s).
-    wall_seconds: f64,
+    #[serde(flatten)]
+    provenance: &'a crate::reference::Provenance,
     #[serde(flatten)]
     extra: Option<T>,
 }
@@ -182,19 +171,16 @@ pub fn write_results<T: Serialize>(
     super::write_atomic(&out.join("scene.toml"), scene.to_toml_string().as_bytes())?;
     write_json(
         &out.join("run.json"),
-        &Provenance {
+        &RunJson {
             completeness: Completeness::Complete,
-            bilayer_version: env!("CARGO_PKG_VERSION"),
-            code: ensemble.code.name(),
-            scene: &scene.name,
-            scene_sha256: scene.hash_hex(),
-            runs: &ensemble.runs,
-            dt_s: scene.dt(),
-            frame_interval_s: scene.frame_interval(),
-            settle_s: scene.time.settle,
-            transient_s: scene.time.transient,
-            sample_s: scene.time.sample,
-            wall_seconds: wall,
+            provenance: &crate::reference::Provenance::of_ensemble(
+                scene,
+                ensemble,
+                crate::reference::inputs_sha256(scene, ensemble.code, ensemble.runs.len() as u64)
+                    .ok()
+                    .flatten(),
+                wall,
+            ),
             extra,
         },
     )

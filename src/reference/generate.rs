@@ -1,10 +1,9 @@
 //! Making a reference: run the ensemble and record its provenance.
 
-use super::provenance::{code_version, git_state, inputs_sha256, utc_now, Provenance};
+use super::provenance::{inputs_sha256, Provenance};
 use super::ReferenceError;
 use crate::ensemble::{self, Code, Ensemble};
 use crate::scene::Scene;
-use crate::stats::{Cut, Species, VelocityKind};
 
 /// A freshly made reference, not yet stored.
 #[derive(Debug, Clone)]
@@ -50,34 +49,5 @@ pub(crate) fn provenance_of(
     inputs: Option<String>,
     wall_seconds: f64,
 ) -> Provenance {
-    let code = ensemble.code;
-    let (git_commit, git_dirty) = git_state();
-    let tracer_samples = ensemble
-        .summary
-        .group(VelocityKind::Camera, Species::Tracer, Cut::All)
-        .map_or(0, |g| g.samples);
-    Provenance {
-        code: code.name().to_string(),
-        code_version: code_version(code),
-        bilayer_version: env!("CARGO_PKG_VERSION").to_string(),
-        git_commit,
-        git_dirty,
-        scene: scene.name.clone(),
-        scene_sha256: scene.hash_hex(),
-        scene_toml: scene.to_toml_string(),
-        inputs_sha256: inputs,
-        runs: ensemble.runs.len() as u64,
-        dt_s: scene.dt(),
-        frame_interval_s: scene.frame_interval(),
-        settle_s: scene.time.settle,
-        transient_s: scene.time.transient,
-        sample_s: scene.time.sample,
-        frames: ensemble.summary.frames,
-        tracer_samples,
-        wall_seconds,
-        run_wall_seconds: ensemble.runs.iter().map(|r| r.wall_seconds).collect(),
-        date_utc: utc_now(),
-        plan_id: None,
-        plan_chunks: None,
-    }
+    Provenance::of_ensemble(scene, ensemble, inputs, wall_seconds)
 }

@@ -3,13 +3,19 @@
 
 use super::ReferenceError;
 use crate::codes::{liggghts, yade};
-use crate::ensemble::Code;
+use crate::ensemble::{Code, Ensemble, RunRecord};
 use crate::scene::{placement, Scene};
+use crate::stats::{Cut, Species, VelocityKind};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-/// Everything recorded about how a reference was made.
+/// Everything recorded about how a result was made: a stored reference's `provenance.json`
+/// and a `bilayer run` result's `run.json` (which adds its completeness marker) are this one
+/// record. Both older layouts are read: run.json before this type (its `runs` a list of run
+/// records, no version, commit, date or counts) and provenance.json before the command, host
+/// and threads were recorded.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "ProvenanceFile")]
 pub struct Provenance {
     /// Which code ran (native, liggghts, yade).
     pub code: String,
@@ -17,7 +23,7 @@ pub struct Provenance {
     pub code_version: Option<String>,
     /// bilayer's crate version.
     pub bilayer_version: String,
-    /// `git rev-parse HEAD` of the working tree that made the reference, if in a repository.
+    /// `git rev-parse HEAD` of the working tree that made the result, if in a repository.
     pub git_commit: Option<String>,
     /// Whether that working tree had uncommitted changes (`git status --porcelain`).
     pub git_dirty: Option<bool>,
@@ -25,13 +31,18 @@ pub struct Provenance {
     pub scene: String,
     /// sha256 of the scene TOML below (hex).
     pub scene_sha256: String,
-    /// The exact scene that ran, durations included.
+    /// The exact scene that ran, durations included (empty in an old run.json, whose scene is
+    /// only in scene.toml).
     pub scene_toml: String,
     /// sha256 of the emitted deck/script files of runs 0..runs (see [`inputs_sha256`]); None
     /// for the native engine, which has no input file.
     pub inputs_sha256: Option<String>,
     /// Independent runs merged; run k uses seed stream k for its placement.
     pub runs: u64,
+    /// Each run's own record (seed stream, code detail, steps, frames, wall time), in run
+    /// order; empty in a reference made before they were kept.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub run_records: Vec<RunRecord>,
     /// Time step (s).
     pub dt_s: f64,
     /// Camera frame interval (s).
@@ -46,19 +57,197 @@ pub struct Provenance {
     pub frames: u64,
     /// Tracer camera samples in the full cell (vx and vy pooled).
     pub tracer_samples: u64,
-    /// Wall time of the whole regeneration (s).
+    /// Wall time of the whole regeneration or `bilayer run` (s).
     pub wall_seconds: f64,
     /// Each run's step-loop wall time as the code measured it (s).
     pub run_wall_seconds: Vec<f64>,
-    /// When the reference was finished (UTC, ISO 8601).
-    pub date_utc: String,
+    /// When the result was finished (UTC, ISO 8601); None in an old run.json.
+    pub date_utc: Option<String>,
     /// The id of the job plan (`crate::jobs::Plan::id`) whose chunks were merged; None for a
-    /// reference run in one process (or made before plans).
-    #[serde(default)]
+    /// result made in one process (or made before plans).
     pub plan_id: Option<String>,
     /// Chunks of that plan merged (one per run).
-    #[serde(default)]
     pub plan_chunks: Option<u64>,
+    /// The command line that made the result (program name first); None where not recorded.
+    pub command: Option<Vec<String>>,
+    /// The machine's host name; None where not recorded.
+    pub host: Option<String>,
+    /// Worker threads of the process that made the result; None where not recorded.
+    pub threads: Option<usize>,
+}
+
+/// The on-disk layouts [`Provenance`] is read from (every field that some layout lacks has a
+/// default).
+#[derive(Deserialize)]
+struct ProvenanceFile {
+    code: String,
+    #[serde(default)]
+    code_version: Option<String>,
+    bilayer_version: String,
+    #[serde(default)]
+    git_commit: Option<String>,
+    #[serde(default)]
+    git_dirty: Option<bool>,
+    scene: String,
+    scene_sha256: String,
+    #[serde(default)]
+    scene_toml: String,
+    #[serde(default)]
+    inputs_sha256: Option<String>,
+    runs: RunsField,
+    #[serde(default)]
+    run_records: Vec<RunRecord>,
+    dt_s: f64,
+    frame_interval_s: f64,
+    settle_s: f64,
+    transient_s: f64,
+    sample_s: f64,
+    #[serde(default)]
+    frames: Option<u64>,
+    #[serde(default)]
+    tracer_samples: u64,
+    wall_seconds: f64,
+    #[serde(default)]
+    run_wall_seconds: Vec<f64>,
+    #[serde(default)]
+    date_utc: Option<String>,
+    #[serde(default)]
+    plan_id: Option<String>,
+    #[serde(default)]
+    plan_chunks: Option<u64>,
+    #[serde(default)]
+    command: Option<Vec<String>>,
+    #[serde(default)]
+    host: Option<String>,
+    #[serde(default)]
+    threads: Option<usize>,
+}
+
+/// `runs`: a count (provenance.json) or, in an old run.json, the list of run records.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RunsField {
+    Count(u64),
+    Records(Vec<RunRecord>),
+}
+
+impl From<ProvenanceFile> for Provenance {
+    fn from(f: ProvenanceFile) -> Provenance {
+        let (runs, mut records) = match f.runs {
+            RunsField::Count(n) => (n, Vec::new()),
+            RunsField::Records(r) => (r.len() as u64, r),
+        };
+        if records.is_empty() {
+            records = f.run_records;
+        }
+        let run_wall_seconds = if f.run_wall_seconds.is_empty() {
+            records.iter().map(|r| r.wall_seconds).collect()
+        } else {
+            f.run_wall_seconds
+        };
+        Provenance {
+            code: f.code,
+            code_version: f.code_version,
+            bilayer_version: f.bilayer_version,
+            git_commit: f.git_commit,
+            git_dirty: f.git_dirty,
+            scene: f.scene,
+            scene_sha256: f.scene_sha256,
+            scene_toml: f.scene_toml,
+            inputs_sha256: f.inputs_sha256,
+            runs,
+            frames: f
+                .frames
+                .unwrap_or_else(|| records.iter().map(|r| r.frames).sum()),
+            run_records: records,
+            dt_s: f.dt_s,
+            frame_interval_s: f.frame_interval_s,
+            settle_s: f.settle_s,
+            transient_s: f.transient_s,
+            sample_s: f.sample_s,
+            tracer_samples: f.tracer_samples,
+            wall_seconds: f.wall_seconds,
+            run_wall_seconds,
+            date_utc: f.date_utc,
+            plan_id: f.plan_id,
+            plan_chunks: f.plan_chunks,
+            command: f.command,
+            host: f.host,
+            threads: f.threads,
+        }
+    }
+}
+
+impl Provenance {
+    /// The provenance of `ensemble` (runs of `scene`) made now by this process in
+    /// `wall_seconds` (s) from the inputs hashing to `inputs` ([`inputs_sha256`]): versions,
+    /// git state, date, command line, host and threads; not from a plan.
+    pub fn of_ensemble(
+        scene: &Scene,
+        ensemble: &Ensemble,
+        inputs: Option<String>,
+        wall_seconds: f64,
+    ) -> Provenance {
+        let code = ensemble.code;
+        let (git_commit, git_dirty) = git_state();
+        let tracer_samples = ensemble
+            .summary
+            .group(VelocityKind::Camera, Species::Tracer, Cut::All)
+            .map_or(0, |g| g.samples);
+        Provenance {
+            code: code.name().to_string(),
+            code_version: code_version(code),
+            bilayer_version: env!("CARGO_PKG_VERSION").to_string(),
+            git_commit,
+            git_dirty,
+            scene: scene.name.clone(),
+            scene_sha256: scene.hash_hex(),
+            scene_toml: scene.to_toml_string(),
+            inputs_sha256: inputs,
+            runs: ensemble.runs.len() as u64,
+            run_records: ensemble.runs.clone(),
+            dt_s: scene.dt(),
+            frame_interval_s: scene.frame_interval(),
+            settle_s: scene.time.settle,
+            transient_s: scene.time.transient,
+            sample_s: scene.time.sample,
+            frames: ensemble.summary.frames,
+            tracer_samples,
+            wall_seconds,
+            run_wall_seconds: ensemble.runs.iter().map(|r| r.wall_seconds).collect(),
+            date_utc: Some(utc_now()),
+            plan_id: None,
+            plan_chunks: None,
+            command: Some(std::env::args().collect()),
+            host: host_name(),
+            threads: Some(rayon::current_num_threads()),
+        }
+    }
+
+    /// The command that makes this result again: the recorded command line, else (a
+    /// reference made before it was recorded) the regeneration command of its scene and code.
+    pub fn reproduce_command(&self) -> String {
+        match &self.command {
+            Some(args) if !args.is_empty() => {
+                let mut words = args.clone();
+                words[0] = "bilayer".to_string();
+                words.join(" ")
+            }
+            _ => format!(
+                "bilayer reference regenerate --scene {} --code {} --runs {} --duration {}",
+                self.scene, self.code, self.runs, self.sample_s
+            ),
+        }
+    }
+}
+
+/// The machine's host name (`/proc/sys/kernel/hostname`, else `$HOSTNAME`).
+fn host_name() -> Option<String> {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .map(|h| h.trim().to_string())
+        .filter(|h| !h.is_empty())
 }
 
 /// sha256 (hex) of the input files a code is given for runs 0..runs of `scene`: each file's

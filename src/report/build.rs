@@ -5,10 +5,11 @@ use super::comparison::compare;
 use super::document::Block;
 use super::figures::pdf::pdf_figure;
 use super::figures::radial::{radial_figure, Quantity};
+use super::figures::runs::runs_figure;
 use super::figures::Figure;
 use super::group::{group_by_scene, labels, Labelled, SceneGroup};
 use super::inputs::committed_inputs;
-use super::load::ResultDir;
+use super::load::{Origin, ResultDir};
 use super::tables::{comparison_table, comparison_verdict, provenance_table, statistics_table};
 use crate::scene::Geometry;
 use crate::stats::Species;
@@ -48,7 +49,8 @@ pub fn build(results: &[ResultDir], inputs_root: &Path) -> Report {
     Report { title, blocks }
 }
 
-fn heading(level: u8, text: &str) -> Block {
+/// A heading block.
+pub fn heading(level: u8, text: &str) -> Block {
     Block::Heading {
         level,
         text: text.to_string(),
@@ -58,7 +60,8 @@ fn heading(level: u8, text: &str) -> Block {
 fn preamble(results: &[ResultDir]) -> Vec<Block> {
     vec![
         Block::Paragraph(format!(
-            "Made by bilayer {} from {} result director{} of `bilayer run`:",
+            "Made by bilayer {} from {} result director{} (`bilayer run` output or stored \
+             references):",
             env!("CARGO_PKG_VERSION"),
             results.len(),
             if results.len() == 1 { "y" } else { "ies" }
@@ -68,8 +71,12 @@ fn preamble(results: &[ResultDir]) -> Vec<Block> {
                 .iter()
                 .map(|r| {
                     format!(
-                        "`{}` ({}, scene {})",
+                        "`{}` ({} {}, scene {})",
                         r.path.display(),
+                        match r.origin {
+                            Origin::Run => "run",
+                            Origin::Reference => "reference",
+                        },
                         r.run.code,
                         r.run.scene
                     )
@@ -78,8 +85,10 @@ fn preamble(results: &[ResultDir]) -> Vec<Block> {
         ),
         Block::Paragraph(
             "Velocities are camera velocities: displacement between consecutive frames over the \
-             frame interval, vx and vy pooled. Errors are one standard error from blocking over \
-             correlated frames; where a group has too little data no error is quoted. Results \
+             frame interval, vx and vy pooled; units are SI (<v²> in m²/s²). Errors are one \
+             standard error: the scatter of independent runs where there are at least four, else \
+             the blocking plateau over correlated frames; where a group has too little data no \
+             error is quoted and it is not judged. Results \
              are compared when their scenes agree in everything but the sample duration and the \
              seed; z = difference / combined error."
                 .to_string(),
@@ -88,6 +97,21 @@ fn preamble(results: &[ResultDir]) -> Vec<Block> {
 }
 
 fn scene_section(g: &SceneGroup, inputs_root: &Path) -> Vec<Block> {
+    let mut blocks = scene_blocks(g);
+    blocks.push(heading(3, "The paper's values"));
+    blocks.extend(super::paper::paper_table(g));
+    blocks.push(heading(3, "Figures"));
+    blocks.extend(figures_of(g).into_iter().map(Block::Figure));
+    blocks.push(heading(3, "Provenance"));
+    for r in &g.results {
+        blocks.extend(provenance(r, inputs_root));
+    }
+    blocks
+}
+
+/// The head of a scene's section: its heading and line, the statistics of each result and
+/// the comparison of every pair of results.
+pub fn scene_blocks(g: &SceneGroup) -> Vec<Block> {
     let mut blocks = vec![
         heading(2, &format!("Scene {}", g.id)),
         Block::Paragraph(scene_line(g)),
@@ -101,12 +125,6 @@ fn scene_section(g: &SceneGroup, inputs_root: &Path) -> Vec<Block> {
         blocks.push(Block::Table(statistics_table(r.result)));
     }
     blocks.extend(comparisons(g));
-    blocks.push(heading(3, "Figures"));
-    blocks.extend(figures(g).into_iter().map(Block::Figure));
-    blocks.push(heading(3, "Provenance"));
-    for r in &g.results {
-        blocks.extend(provenance(r, inputs_root));
-    }
     blocks
 }
 
@@ -158,15 +176,16 @@ fn comparisons(g: &SceneGroup) -> Vec<Block> {
 
 /// The scene's figures: pdfs of each species, then flatness and <v^2> against r/R (circular
 /// cells only).
-pub fn figures(g: &SceneGroup) -> Vec<Figure> {
+pub fn figures_of(g: &SceneGroup) -> Vec<Figure> {
     let pdfs = Species::ALL.into_iter().map(|s| pdf_figure(g, s));
     let radial = [Quantity::Flatness, Quantity::MeanV2]
         .into_iter()
         .filter_map(|q| radial_figure(g, q));
-    pdfs.chain(radial).collect()
+    pdfs.chain(radial).chain(runs_figure(g)).collect()
 }
 
-fn provenance(r: &Labelled, inputs_root: &Path) -> Vec<Block> {
+/// The provenance blocks of one result: its table, its scene file and the committed inputs.
+pub fn provenance(r: &Labelled, inputs_root: &Path) -> Vec<Block> {
     let result = r.result;
     let inputs = committed_inputs(inputs_root, &result.run.scene, &result.run.scene_sha256);
     vec![

@@ -21,6 +21,8 @@ pub enum Block {
     Table(Table),
     /// A figure: Markdown links its file under `figures/`, HTML inlines its SVG.
     Figure(Figure),
+    /// Preformatted text shown as it is (a fixed-width table of the terminal).
+    Pre(String),
     /// A collapsed block of code (`<details>`), such as a scene file.
     Details {
         /// The always visible line.

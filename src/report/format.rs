@@ -38,6 +38,9 @@ pub fn significant(value: f64, digits: i32) -> String {
 
 /// `value` in exponent notation with `digits` significant digits ("8.000e-7").
 pub fn scientific(value: f64, digits: usize) -> String {
+    if value == 0.0 {
+        return "0".to_string();
+    }
     minus(format!("{:.*e}", digits.saturating_sub(1), value))
 }
 

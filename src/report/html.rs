@@ -48,6 +48,7 @@ fn render_block(block: &Block) -> String {
             f.svg,
             inline(&f.caption)
         ),
+        Block::Pre(text) => format!("<pre>{}</pre>\n", escape(text.trim_end())),
         Block::Details { summary, code, .. } => format!(
             "<details><summary>{}</summary>\n<pre><code>{}</code></pre>\n</details>\n",
             inline(summary),
@@ -83,7 +84,7 @@ pub fn table_html(table: &Table) -> String {
     for row in &table.rows {
         out.push_str("<tr>");
         for (i, c) in row.iter().enumerate() {
-            let text = escape(&c.text);
+            let text = inline(&c.text);
             match c.strong {
                 true => out.push_str(&format!("<td{}><strong>{text}</strong></td>", class(i))),
                 false => out.push_str(&format!("<td{}>{text}</td>", class(i))),

@@ -1,56 +1,30 @@
-//! Reading one result directory of `bilayer run`: `summary.json`, `run.json` and `scene.toml`.
-//! Only a directory whose run.json is marked `"status": "complete"` is read: `bilayer run`
-//! swaps its directory in as a whole when every file is written, so a directory without the
-//! marker (an older bilayer, a hand-made or killed run) may hold files cut short or from
-//! different runs.
+//! Reading one result directory: the output of `bilayer run` (`summary.json`, `run.json`,
+//! `scene.toml`) or a stored reference (`provenance.json`, `summary.json`; the scene is the
+//! TOML the provenance records).
+//!
+//! A run directory is read only when its run.json is marked `"status": "complete"`:
+//! `bilayer run` swaps its directory in as a whole when every file is written, so a directory
+//! without the marker (an older bilayer, a hand-made or killed run) may hold files cut short or
+//! from different runs. A reference is complete when it has provenance.json (written with the
+//! set, see [`crate::reference`]). A reference's errors are quoted again from its stored
+//! blocking curves and per-run values by today's rules ([`crate::stats::errors_and_quote`]), as
+//! the comparison module does, so every table and figure shows the errors that are judged.
 
 use super::error::ReportError;
 use crate::output::{join_name, Completeness};
+use crate::reference::Provenance;
 use crate::scene::Scene;
-use crate::stats::Summary;
+use crate::stats::{errors_and_quote, MergedMoments, Summary};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
-/// The provenance record `run.json` of a result directory.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-pub struct RunInfo {
-    /// bilayer's version (Cargo package version).
-    pub bilayer_version: String,
-    /// The code that ran: native, liggghts or yade.
-    pub code: String,
-    /// Scene name.
-    pub scene: String,
-    /// SHA-256 of the scene's canonical TOML.
-    pub scene_sha256: String,
-    /// One record per run of the ensemble, in run order.
-    pub runs: Vec<RunEntry>,
-    /// Time step (s).
-    pub dt_s: f64,
-    /// Interval between camera frames (s).
-    pub frame_interval_s: f64,
-    /// Settling phase (s).
-    pub settle_s: f64,
-    /// Transient discarded after settling (s).
-    pub transient_s: f64,
-    /// Recorded (sample) duration (s).
-    pub sample_s: f64,
-    /// Wall time of the whole `bilayer run` (s).
-    pub wall_seconds: f64,
-}
-
-/// One run's record in `run.json`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-pub struct RunEntry {
-    /// Seed stream.
-    pub run: u64,
-    /// Code version (LIGGGHTS, YADE) or native engine specialisation.
-    pub detail: String,
-    /// Steps in all phases.
-    pub steps: u64,
-    /// Frames recorded.
-    pub frames: u64,
-    /// Wall time of the step loop (s).
-    pub wall_seconds: f64,
+/// What kind of directory a result was read from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Origin {
+    /// An output directory of `bilayer run` (or `bilayer jobs merge`): run.json.
+    Run,
+    /// A stored reference (`reference/<scene>/<code>/`): provenance.json.
+    Reference,
 }
 
 /// Everything a report needs from one result directory.
@@ -58,42 +32,72 @@ pub struct RunEntry {
 pub struct ResultDir {
     /// The directory as given.
     pub path: PathBuf,
+    /// Run output or stored reference.
+    pub origin: Origin,
     /// Its statistics.
     pub summary: Summary,
-    /// Its provenance.
-    pub run: RunInfo,
+    /// Its provenance (run.json or provenance.json).
+    pub run: Provenance,
     /// The scene that ran.
     pub scene: Scene,
-    /// The scene file's text, as written by the run.
+    /// The scene file's text, as written by the run (scene.toml) or recorded in provenance.json.
     pub scene_toml: String,
 }
 
 impl ResultDir {
-    /// Reads `summary.json`, `run.json` and `scene.toml` from `dir`.
+    /// Reads a result directory: a stored reference if `dir` holds provenance.json, else the
+    /// output of `bilayer run` (summary.json, run.json and scene.toml).
     pub fn load(dir: &Path) -> Result<ResultDir, ReportError> {
         if !dir.is_dir() {
             return Err(ReportError::NoDirectory {
                 path: dir.to_path_buf(),
             });
         }
+        if dir.join("provenance.json").is_file() {
+            return ResultDir::load_reference(dir);
+        }
         let run_path = dir.join("run.json");
         let run_json: serde_json::Value = serde_json::from_str(&read(&run_path)?)
             .map_err(|e| malformed(&run_path, "provenance record", e.to_string()))?;
         ensure_complete(dir, &run_json)?;
-        let run: RunInfo = serde_json::from_value(run_json)
+        let run: Provenance = serde_json::from_value(run_json)
             .map_err(|e| malformed(&run_path, "provenance record", e.to_string()))?;
-        let summary_path = dir.join("summary.json");
-        let summary = serde_json::from_str(&read(&summary_path)?)
-            .map_err(|e| malformed(&summary_path, "statistics summary", e.to_string()))?;
+        let summary = read_summary(dir, false)?;
         let scene_path = dir.join("scene.toml");
         let scene_toml = read(&scene_path)?;
         let scene = Scene::from_toml_str(&scene_toml, &scene_path.display().to_string())
             .map_err(|e| malformed(&scene_path, "scene", e.to_string()))?;
+        ResultDir::checked(dir, Origin::Run, summary, run, scene, scene_toml)
+    }
+
+    /// Reads a stored reference: provenance.json (its scene TOML included) and summary.json,
+    /// whose errors are quoted again by today's rules.
+    pub fn load_reference(dir: &Path) -> Result<ResultDir, ReportError> {
+        let path = dir.join("provenance.json");
+        let run: Provenance = serde_json::from_str(&read(&path)?)
+            .map_err(|e| malformed(&path, "reference provenance", e.to_string()))?;
+        let summary = read_summary(dir, true)?;
+        let scene =
+            Scene::from_toml_str(&run.scene_toml, &format!("{} (scene_toml)", path.display()))
+                .map_err(|e| malformed(&path, "scene_toml", e.to_string()))?;
+        let scene_toml = run.scene_toml.clone();
+        ResultDir::checked(dir, Origin::Reference, summary, run, scene, scene_toml)
+    }
+
+    fn checked(
+        dir: &Path,
+        origin: Origin,
+        summary: Summary,
+        run: Provenance,
+        scene: Scene,
+        scene_toml: String,
+    ) -> Result<ResultDir, ReportError> {
         // The scene names become file names (figures) and paths (committed inputs).
         join_name(dir, &run.scene)?;
         join_name(dir, &scene.name)?;
         Ok(ResultDir {
             path: dir.to_path_buf(),
+            origin,
             summary,
             run,
             scene,
@@ -101,10 +105,30 @@ impl ResultDir {
         })
     }
 
-    /// Whether scene.toml is the scene run.json names (same SHA-256).
+    /// Whether the scene is the one the provenance names (same SHA-256).
     pub fn scene_matches_record(&self) -> bool {
         self.scene.hash_hex() == self.run.scene_sha256
     }
+}
+
+/// summary.json of `dir`; with `requote`, every group's errors quoted again from its stored
+/// blocking curve and per-run values.
+fn read_summary(dir: &Path, requote: bool) -> Result<Summary, ReportError> {
+    let path = dir.join("summary.json");
+    let mut summary: Summary = serde_json::from_str(&read(&path)?)
+        .map_err(|e| malformed(&path, "statistics summary", e.to_string()))?;
+    if requote {
+        let dt = summary.frame_interval;
+        for g in &mut summary.groups {
+            let moments = MergedMoments {
+                mean_v2: g.mean_v2,
+                mean_v4: g.mean_v4,
+                flatness: g.flatness,
+            };
+            (g.errors, g.quoted) = errors_and_quote(&g.levels, &g.seeds.per_run, moments, dt);
+        }
+    }
+    Ok(summary)
 }
 
 /// Refuses `run_json` unless it carries `"status": "complete"`.

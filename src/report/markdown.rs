@@ -24,6 +24,7 @@ fn render_block(block: &Block) -> String {
             "![{}](figures/{})\n\n*{}*\n",
             f.caption, f.file_name, f.caption
         ),
+        Block::Pre(text) => format!("```text\n{}\n```\n", text.trim_end()),
         Block::Details {
             summary,
             language,

@@ -1,4 +1,5 @@
-//! `bilayer report`: tables, SVG figures and provenance of result directories of `bilayer run`,
+//! `bilayer report`: tables, SVG figures and provenance of result directories of `bilayer run`
+//! and of stored references ([`reference`]: the whole reproducibility report),
 //! written as `report.html` (self-contained), `report.md` and `figures/*.svg`.
 //!
 //! The pipeline: [`load`] each directory -> [`group`] results by scene -> per scene the
@@ -14,9 +15,13 @@ pub mod figures;
 pub mod format;
 pub mod group;
 pub mod html;
+pub mod index;
 pub mod inputs;
 pub mod load;
 pub mod markdown;
+pub mod paper;
+pub mod reference;
+pub mod runs;
 pub mod svg;
 pub mod tables;
 pub mod write;
@@ -24,4 +29,5 @@ pub mod write;
 pub use build::{build, Report};
 pub use error::ReportError;
 pub use load::ResultDir;
+pub use reference::build_reference;
 pub use write::write_report;

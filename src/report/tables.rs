@@ -3,12 +3,10 @@
 use super::comparison::camera_groups;
 use super::document::{Cell, Table};
 use super::format::{scientific, significant, to_decimals_of, value_pm, z_score};
-use super::load::ResultDir;
+use super::load::{Origin, ResultDir};
+use super::runs::sci_pm;
 use crate::compare::{Comparison, Quantity, Verdict};
 use crate::stats::{Cut, ErrorSource, ErrorStatus, GroupSummary, Species};
-
-/// m^2/s^2 -> mm^2/s^2.
-const MM2_PER_M2: f64 = 1e6;
 
 /// Camera-velocity statistics of one result: per species and cut, samples, <v^2> and F with
 /// their quoted errors, the effective number of samples, and what the errors rest on.
@@ -18,12 +16,35 @@ pub fn statistics_table(result: &ResultDir) -> Table {
         "r/R",
         "samples",
         "N_eff",
-        "<v²> (mm²/s²)",
+        "<v²> (m²/s²)",
         "F",
         "error bars",
     ])
     .with_text_columns(&[6]);
+    let full_samples = |g: &GroupSummary| {
+        camera_groups(&result.summary)
+            .find(|f| f.species == g.species && f.cut == Cut::All)
+            .map(|f| f.samples)
+    };
     for g in camera_groups(&result.summary) {
+        if g.cut != Cut::All && g.samples > 0 && full_samples(g) == Some(g.samples) {
+            // The tracer's outer cut: its centre never passes that radius (it stays its own
+            // radius from the wall), so the row would repeat the full cell's.
+            table.push(vec![
+                species_cell(g.species),
+                cut_cell(&g.cut),
+                g.samples.to_string().into(),
+                "".into(),
+                "".into(),
+                "".into(),
+                format!(
+                    "the {} samples: the centre never passes this radius",
+                    crate::stats::FULL_CELL
+                )
+                .into(),
+            ]);
+            continue;
+        }
         table.push(vec![
             species_cell(g.species),
             cut_cell(&g.cut),
@@ -32,11 +53,7 @@ pub fn statistics_table(result: &ResultDir) -> Table {
                 .n_eff
                 .map_or("—".to_string(), |n| significant(n, 2))
                 .into(),
-            value_pm(
-                g.mean_v2 * MM2_PER_M2,
-                g.quoted.mean_v2_err.map(|e| e * MM2_PER_M2),
-            )
-            .into(),
+            sci_pm(g.mean_v2, g.quoted.mean_v2_err).into(),
             value_pm(g.flatness, g.quoted.flatness_err).into(),
             error_note(g).into(),
         ]);
@@ -61,26 +78,27 @@ pub fn comparison_table(c: &Comparison) -> Table {
     ])
     .with_text_columns(&[2, 8]);
     for r in &c.rows {
-        let scale = match r.quantity {
-            Quantity::MeanV2 => MM2_PER_M2,
-            Quantity::Flatness => 1.0,
-        };
-        let (diff, err) = (r.diff * scale, r.combined_err.map(|e| e * scale));
-        let value = match err.filter(|e| *e > 0.0) {
-            Some(e) => to_decimals_of(diff, e),
-            None => significant(diff, 4),
+        let (diff, err) = (r.diff, r.combined_err);
+        let value = match (r.quantity, err.filter(|e| *e > 0.0)) {
+            (Quantity::Flatness, Some(e)) => to_decimals_of(diff, e),
+            (Quantity::Flatness, None) => significant(diff, 4),
+            (Quantity::MeanV2, _) => scientific(diff, 3),
         };
         let disagree = r.verdict == Verdict::Disagree;
         table.push(vec![
             species_cell(r.species),
             cut_cell_of(r.cut),
             match r.quantity {
-                Quantity::MeanV2 => "<v²> (mm²/s²)",
+                Quantity::MeanV2 => "<v²> (m²/s²)",
                 Quantity::Flatness => "F",
             }
             .into(),
             value.into(),
-            err.map_or("—".to_string(), |e| significant(e, 2)).into(),
+            err.map_or("—".to_string(), |e| match r.quantity {
+                Quantity::Flatness => significant(e, 2),
+                Quantity::MeanV2 => scientific(e, 2),
+            })
+            .into(),
             r.z.map_or(Cell::from("—"), |z| Cell {
                 text: z_score(z),
                 strong: disagree,
@@ -139,7 +157,7 @@ fn cut_cell(cut: &Cut) -> Cell {
 
 fn cut_cell_of(r_over_radius: Option<f64>) -> Cell {
     r_over_radius
-        .map_or("full cell".to_string(), |r| r.to_string())
+        .map_or(crate::stats::FULL_CELL.to_string(), |r| r.to_string())
         .into()
 }
 
@@ -179,35 +197,78 @@ fn error_note(g: &GroupSummary) -> String {
     format!("{source}; {plateau}{tau}{bias}")
 }
 
-/// The provenance of one result: code and version, bilayer version, scene and hash, runs,
-/// time step, durations, frames and samples, wall time.
+/// The provenance of one result: where it is, code and versions, git commit, scene and
+/// hashes, runs and seed streams, plan, time step, durations, frames and samples, wall time,
+/// machine, date and the command that makes it again.
 pub fn provenance_table(result: &ResultDir) -> Table {
     let r = &result.run;
     let mut table = Table::new(&["field", "value"]).with_text_columns(&[1]);
-    let versions: Vec<&str> = r.runs.iter().map(|e| e.detail.as_str()).collect();
-    let seeds: Vec<String> = r.runs.iter().map(|e| e.run.to_string()).collect();
-    let frames: u64 = r.runs.iter().map(|e| e.frames).sum();
-    let steps: u64 = r.runs.iter().map(|e| e.steps).sum();
-    let loop_wall: f64 = r.runs.iter().map(|e| e.wall_seconds).sum();
-    let scene_check = if result.scene_matches_record() {
-        "matches scene.toml"
-    } else {
-        "differs from scene.toml as read now: the file was edited, or the scene format changed since the run"
+    let details: Vec<&str> = r.run_records.iter().map(|e| e.detail.as_str()).collect();
+    let seeds: Vec<String> = match r.run_records.is_empty() {
+        true => (0..r.runs).map(|k| k.to_string()).collect(),
+        false => r.run_records.iter().map(|e| e.run.to_string()).collect(),
     };
-    let rows = [
+    let loop_wall: f64 = r.run_wall_seconds.iter().sum();
+    let unknown = || "not recorded".to_string();
+    let scene_file = match result.origin {
+        Origin::Run => "scene.toml",
+        Origin::Reference => "the recorded scene_toml",
+    };
+    let scene_check = if result.scene_matches_record() {
+        format!("matches {scene_file}")
+    } else {
+        format!(
+            "differs from {scene_file} as read now: the file was edited, or the scene format \
+             changed since the run"
+        )
+    };
+    let mut rows = vec![
         ("directory", format!("{}", result.path.display())),
+        (
+            "kind",
+            match result.origin {
+                Origin::Run => "output of `bilayer run` (run.json)",
+                Origin::Reference => "stored reference (provenance.json)",
+            }
+            .to_string(),
+        ),
         ("code", r.code.clone()),
-        ("code version / engine", unique_join(&versions)),
+        (
+            "code version",
+            r.code_version.clone().unwrap_or_else(unknown),
+        ),
         ("bilayer version", r.bilayer_version.clone()),
+        (
+            "git commit",
+            match (&r.git_commit, r.git_dirty) {
+                (Some(c), Some(true)) => format!("{c} (with uncommitted changes)"),
+                (Some(c), _) => c.clone(),
+                (None, _) => unknown(),
+            },
+        ),
         ("scene", r.scene.clone()),
         (
             "scene sha256",
             format!("{} ({scene_check})", r.scene_sha256),
         ),
+        (
+            "deck/script sha256",
+            r.inputs_sha256
+                .clone()
+                .unwrap_or_else(|| "none (the native engine has no input file)".to_string()),
+        ),
         ("placement seed", result.scene.seed.to_string()),
         (
             "runs (seed streams)",
-            format!("{} ({})", r.runs.len(), seeds.join(", ")),
+            format!("{} ({})", r.runs, seeds.join(", ")),
+        ),
+        (
+            "job plan",
+            match (&r.plan_id, r.plan_chunks) {
+                (Some(id), Some(n)) => format!("{id}, {n} chunks merged"),
+                (Some(id), None) => id.clone(),
+                _ => "none (runs made in one process)".to_string(),
+            },
         ),
         ("dt (s)", scientific(r.dt_s, 4)),
         ("frame interval (s)", significant(r.frame_interval_s, 5)),
@@ -215,10 +276,9 @@ pub fn provenance_table(result: &ResultDir) -> Table {
             "settle + transient + sample (s)",
             format!("{} + {} + {}", r.settle_s, r.transient_s, r.sample_s),
         ),
-        ("steps, all runs", steps.to_string()),
         (
             "frames, all runs",
-            format!("{frames} (summary: {})", result.summary.frames),
+            format!("{} (summary: {})", r.frames, result.summary.frames),
         ),
         ("camera samples, full cell", full_cell_samples(result)),
         (
@@ -229,7 +289,20 @@ pub fn provenance_table(result: &ResultDir) -> Table {
                 significant(loop_wall, 3)
             ),
         ),
+        (
+            "machine",
+            format!(
+                "{}, {} thread(s)",
+                r.host.clone().unwrap_or_else(unknown),
+                r.threads.map_or_else(unknown, |t| t.to_string())
+            ),
+        ),
+        ("date (UTC)", r.date_utc.clone().unwrap_or_else(unknown)),
+        ("reproduce with", format!("`{}`", r.reproduce_command())),
     ];
+    if !details.is_empty() {
+        rows.insert(4, ("engine / code detail", unique_join(&details)));
+    }
     for (field, value) in rows {
         table.push(vec![field.into(), value.into()]);
     }

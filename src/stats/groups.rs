@@ -24,11 +24,17 @@ pub enum Species {
     Tracer,
 }
 
+/// How the full cell (every sample, [`Cut::All`]) is spelled in every output: terminal
+/// tables, `stats.csv` and `pdf.csv` (column `cut`), `summary.json` and the report.
+pub const FULL_CELL: &str = "full_cell";
+
 /// A spatial selection of samples.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Cut {
-    /// Every sample.
+    /// Every sample: the full cell, written [`FULL_CELL`] (read also as "all", the spelling of
+    /// files written before).
+    #[serde(rename = "full_cell", alias = "all")]
     All,
     /// Samples whose particle centre is within r = r_over_radius R of the cell centre (0, 0).
     Within {

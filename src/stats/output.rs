@@ -1,121 +1,205 @@
 //! Files for pandas and gnuplot (`summary.json`, `stats.csv`, `pdf.csv`) and a text table.
 //!
-//! CSV conventions: one header line, comma separated, no quoting (no field contains a comma);
-//! `cut_r_over_R` is empty for the full cell; an unavailable error is an empty field and an
-//! undefined moment is `NaN` (both read as NaN by pandas).
+//! Units are SI everywhere (terminal, CSV, JSON and the report): velocities in m/s, <v^2> in
+//! m^2/s^2, <v^4> in m^4/s^4, times in s; flatness is dimensionless.
+//!
+//! CSV conventions: written by the `csv` crate from one serde row type per file, so the header
+//! and the rows cannot drift apart. Column `cut` names the region: [`FULL_CELL`] or the r/R of
+//! a radial cut, so a pandas `groupby("cut")` keeps the full-cell rows; `cut_r_over_R` is the
+//! same r/R as a number (empty for the full cell, which has no radius in a periodic box). An
+//! unavailable value is an empty field and an undefined moment is `NaN` (both read as NaN by
+//! pandas); counts are integers (a count column with an empty field reads as float in pandas
+//! unless read with dtype `Int64`).
 
-use super::groups::Cut;
+use super::groups::{Cut, VelocityKind, FULL_CELL};
 use super::summary::{GroupSummary, Summary};
 use crate::output::write_atomic;
+use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Header of `stats.csv`.
-pub const STATS_HEADER: &str = "kind,species,cut_r_over_R,samples,non_finite,mean_v,mean_v2,\
+/// Header of `stats.csv` (the field names of [`StatsRow`]).
+pub const STATS_HEADER: &str = "kind,species,cut,cut_r_over_R,samples,non_finite,mean_v,mean_v2,\
 mean_v2_err,mean_v4,flatness,flatness_err,error_source,error_dof,n_eff,flatness_bias,\
 flatness_bias_flagged,runs_chi2_p_mean_v2,runs_chi2_p_flatness,error_status,tau_int_s,block_frames,block_s,blocks,block_mean_v2_err,\
 block_flatness_err,runs,seed_scatter_mean_v2,seed_scatter_flatness";
 
-/// Header of `pdf.csv`.
-pub const PDF_HEADER: &str = "kind,species,cut_r_over_R,v_over_sigma,pdf,gaussian";
+/// Header of `pdf.csv` (the field names of [`PdfRow`]).
+pub const PDF_HEADER: &str = "kind,species,cut,cut_r_over_R,v_over_sigma,pdf,gaussian";
 
-/// Shortest round-trip text of x: plain notation for 1e-4 <= |x| < 1e15 (and 0), exponent
-/// notation otherwise, so no field carries hundreds of zeros.
-fn num(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
-        x.to_string()
-    } else {
-        format!("{x:e}")
+/// A number as CSV text: shortest round-trip, plain notation for 1e-4 <= |x| < 1e15 (and 0),
+/// exponent notation otherwise, so no field carries hundreds of zeros.
+#[derive(Debug, Clone, Copy)]
+struct Num(f64);
+
+impl Serialize for Num {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let x = self.0;
+        if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+            s.collect_str(&x)
+        } else {
+            s.collect_str(&format_args!("{x:e}"))
+        }
     }
 }
 
-fn opt(value: Option<f64>) -> String {
-    value.map_or(String::new(), num)
+/// One row of `stats.csv`: a velocity kind x species x cut (units: see the module doc).
+#[derive(Serialize)]
+struct StatsRow {
+    kind: &'static str,
+    species: &'static str,
+    cut: String,
+    #[serde(rename = "cut_r_over_R")]
+    cut_r_over_r: Option<Num>,
+    samples: u64,
+    non_finite: u64,
+    mean_v: Num,
+    mean_v2: Num,
+    mean_v2_err: Option<Num>,
+    mean_v4: Num,
+    flatness: Num,
+    flatness_err: Option<Num>,
+    error_source: String,
+    /// Degrees of freedom: K - 1 runs or B - 1 blocks, a whole number.
+    error_dof: Option<u64>,
+    n_eff: Option<Num>,
+    flatness_bias: Option<Num>,
+    flatness_bias_flagged: bool,
+    runs_chi2_p_mean_v2: Option<Num>,
+    runs_chi2_p_flatness: Option<Num>,
+    error_status: String,
+    tau_int_s: Option<Num>,
+    block_frames: Option<u64>,
+    block_s: Option<Num>,
+    blocks: Option<u64>,
+    block_mean_v2_err: Option<Num>,
+    block_flatness_err: Option<Num>,
+    runs: usize,
+    seed_scatter_mean_v2: Option<Num>,
+    seed_scatter_flatness: Option<Num>,
 }
 
-fn opt_count(value: Option<u64>) -> String {
-    value.map_or(String::new(), |n| n.to_string())
+/// One row of `pdf.csv`: a point of a group's rebinned pdf.
+#[derive(Serialize)]
+struct PdfRow {
+    kind: &'static str,
+    species: &'static str,
+    cut: String,
+    #[serde(rename = "cut_r_over_R")]
+    cut_r_over_r: Option<Num>,
+    v_over_sigma: Num,
+    pdf: Num,
+    gaussian: Num,
 }
 
-fn cut_field(cut: &Cut) -> String {
-    opt(cut.r_over_radius())
+/// How a cut is named in every output: [`FULL_CELL`] or its r/R.
+pub fn cut_name(cut: &Cut) -> String {
+    cut.r_over_radius()
+        .map_or(FULL_CELL.to_string(), |r| r.to_string())
 }
 
-fn status_name(g: &GroupSummary) -> String {
-    serde_json::to_value(g.errors.status)
+fn num(value: Option<f64>) -> Option<Num> {
+    value.map(Num)
+}
+
+/// The serde name of a unit enum value (error status, error source).
+fn serde_name<T: Serialize>(value: &T) -> String {
+    serde_json::to_value(value)
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))
         .unwrap_or_default()
 }
 
 fn source_name(g: &GroupSummary) -> String {
-    serde_json::to_value(g.quoted.source)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default()
+    serde_name(&g.quoted.source)
+}
+
+fn stats_row(g: &GroupSummary) -> StatsRow {
+    let e = &g.errors;
+    let q = &g.quoted;
+    StatsRow {
+        kind: g.kind.name(),
+        species: g.species.name(),
+        cut: cut_name(&g.cut),
+        cut_r_over_r: num(g.cut.r_over_radius()),
+        samples: g.samples,
+        non_finite: g.non_finite,
+        mean_v: Num(g.mean_v),
+        mean_v2: Num(g.mean_v2),
+        mean_v2_err: num(q.mean_v2_err),
+        mean_v4: Num(g.mean_v4),
+        flatness: Num(g.flatness),
+        flatness_err: num(q.flatness_err),
+        error_source: source_name(g),
+        error_dof: q.dof.map(|d| d.round() as u64),
+        n_eff: num(q.n_eff),
+        flatness_bias: num(q.flatness_bias),
+        flatness_bias_flagged: q.bias_flagged,
+        runs_chi2_p_mean_v2: num(q.consistency.map(|c| c.p_mean_v2)),
+        runs_chi2_p_flatness: num(q.consistency.map(|c| c.p_flatness)),
+        error_status: serde_name(&e.status),
+        tau_int_s: num(e.tau_int_s),
+        block_frames: e.block_frames,
+        block_s: num(e.block_s),
+        blocks: e.blocks,
+        block_mean_v2_err: num(e.mean_v2_err),
+        block_flatness_err: num(e.flatness_err),
+        runs: g.seeds.per_run.len(),
+        seed_scatter_mean_v2: num(g.seeds.mean_v2),
+        seed_scatter_flatness: num(g.seeds.flatness),
+    }
+}
+
+/// The CSV text of `rows` with its header line (also when there are no rows).
+fn csv_text<R: Serialize>(header: &str, rows: impl Iterator<Item = R>) -> String {
+    let mut writer = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    writer
+        .write_record(header.split(','))
+        .expect("writing CSV into memory");
+    for row in rows {
+        writer.serialize(row).expect("writing CSV into memory");
+    }
+    let bytes = writer.into_inner().expect("writing CSV into memory");
+    String::from_utf8(bytes).expect("CSV of UTF-8 fields")
 }
 
 /// `stats.csv`: one row per velocity kind x species x cut.
 pub fn stats_csv(summary: &Summary) -> String {
-    let mut out = format!("{STATS_HEADER}\n");
-    for g in &summary.groups {
-        let e = &g.errors;
-        let fields = [
-            g.kind.name().to_string(),
-            g.species.name().to_string(),
-            cut_field(&g.cut),
-            g.samples.to_string(),
-            g.non_finite.to_string(),
-            num(g.mean_v),
-            num(g.mean_v2),
-            opt(g.quoted.mean_v2_err),
-            num(g.mean_v4),
-            num(g.flatness),
-            opt(g.quoted.flatness_err),
-            source_name(g),
-            opt(g.quoted.dof),
-            opt(g.quoted.n_eff),
-            opt(g.quoted.flatness_bias),
-            g.quoted.bias_flagged.to_string(),
-            opt(g.quoted.consistency.map(|c| c.p_mean_v2)),
-            opt(g.quoted.consistency.map(|c| c.p_flatness)),
-            status_name(g),
-            opt(e.tau_int_s),
-            opt_count(e.block_frames),
-            opt(e.block_s),
-            opt_count(e.blocks),
-            opt(e.mean_v2_err),
-            opt(e.flatness_err),
-            g.seeds.per_run.len().to_string(),
-            opt(g.seeds.mean_v2),
-            opt(g.seeds.flatness),
-        ];
-        out.push_str(&fields.join(","));
-        out.push('\n');
-    }
-    out
+    csv_text(STATS_HEADER, summary.groups.iter().map(stats_row))
 }
 
 /// `pdf.csv`: the rebinned pdf of every group, long format.
 pub fn pdf_csv(summary: &Summary) -> String {
-    let mut out = format!("{PDF_HEADER}\n");
-    for g in &summary.groups {
-        let (kind, species, cut) = (g.kind.name(), g.species.name(), cut_field(&g.cut));
-        for p in &g.pdf {
-            let (x, pdf, gauss) = (num(p.v_over_sigma), num(p.pdf), num(p.gaussian));
-            writeln!(out, "{kind},{species},{cut},{x},{pdf},{gauss}").expect("String write");
-        }
-    }
-    out
+    let rows = summary.groups.iter().flat_map(|g| {
+        g.pdf.iter().map(move |p| PdfRow {
+            kind: g.kind.name(),
+            species: g.species.name(),
+            cut: cut_name(&g.cut),
+            cut_r_over_r: num(g.cut.r_over_radius()),
+            v_over_sigma: Num(p.v_over_sigma),
+            pdf: Num(p.pdf),
+            gaussian: Num(p.gaussian),
+        })
+    });
+    csv_text(PDF_HEADER, rows)
 }
 
-/// A human-readable table: kind, species, cut, samples, effective samples, <v^2> +- error,
-/// F +- error, where the error comes from (runs' scatter or blocking plateau, with degrees of
-/// freedom), tau_int and the plateau's block length; then the reasons for groups without an
-/// error and a legend.
+/// The default terminal table: camera velocities only ([`table_of`]).
 pub fn table(summary: &Summary) -> String {
+    table_of(summary, &[VelocityKind::Camera])
+}
+
+/// A human-readable table of the groups of velocity `kinds`: kind, species, cut, samples,
+/// effective samples, <v^2> +- error (m^2/s^2), F +- error, where the error comes from (runs'
+/// scatter or blocking plateau, with degrees of freedom), tau_int and the plateau's block
+/// length; then a line on what the velocities are, the reasons for groups without an error and
+/// a legend. A radial cut holding exactly the samples of the full cell (the tracer's outer
+/// cuts: its centre stays more than its radius from the wall) is not repeated but named.
+pub fn table_of(summary: &Summary, kinds: &[VelocityKind]) -> String {
     let mut out = format!(
-        "{:<13} {:<7} {:>6} {:>10} {:>8} {:>23} {:>17} {:>12} {:>9} {:>7}\n",
+        "{:<13} {:<7} {:>9} {:>10} {:>8} {:>23} {:>17} {:>12} {:>9} {:>7}\n",
         "kind",
         "species",
         "r/R",
@@ -128,11 +212,17 @@ pub fn table(summary: &Summary) -> String {
         "block"
     );
     let mut notes = Vec::new();
-    for g in &summary.groups {
-        let cut = g
-            .cut
-            .r_over_radius()
-            .map_or("all".to_string(), |f| f.to_string());
+    let mut same_as_full = Vec::new();
+    for g in summary.groups.iter().filter(|g| kinds.contains(&g.kind)) {
+        let cut = cut_name(&g.cut);
+        if g.cut != Cut::All && g.samples > 0 && same_samples_as_full_cell(summary, g) {
+            same_as_full.push(format!(
+                "{} {} r/R = {cut}",
+                g.kind.name(),
+                g.species.name()
+            ));
+            continue;
+        }
         let q = &g.quoted;
         let v2 = match q.mean_v2_err {
             Some(err) => format!("{:.4e} +- {:.1e}", g.mean_v2, err),
@@ -157,7 +247,10 @@ pub fn table(summary: &Summary) -> String {
             };
             format!("{bound}{t:.1}")
         });
-        let block = opt_count(g.errors.block_frames);
+        let block = g
+            .errors
+            .block_frames
+            .map_or(String::new(), |n| n.to_string());
         let label = format!("{} {} {cut}", g.kind.name(), g.species.name());
         if q.source == super::ErrorSource::None && g.samples > 0 {
             notes.push(format!("{label}: no error: {}", q.reason));
@@ -177,7 +270,7 @@ pub fn table(summary: &Summary) -> String {
         }
         writeln!(
             out,
-            "{:<13} {:<7} {:>6} {:>10} {:>8} {:>23} {:>17} {:>12} {:>9} {:>7}",
+            "{:<13} {:<7} {:>9} {:>10} {:>8} {:>23} {:>17} {:>12} {:>9} {:>7}",
             g.kind.name(),
             g.species.name(),
             cut,
@@ -195,6 +288,17 @@ pub fn table(summary: &Summary) -> String {
         )
         .expect("String write");
     }
+    if !same_as_full.is_empty() {
+        notes.insert(
+            0,
+            format!(
+                "{}: the same samples as the {FULL_CELL} row (the centre never passes that \
+                 radius: a sphere's centre stays its radius from the wall), not repeated",
+                same_as_full.join(", ")
+            ),
+        );
+    }
+    notes.insert(0, velocity_line(kinds));
     for n in notes {
         writeln!(out, "{n}").expect("String write");
     }
@@ -204,6 +308,30 @@ pub fn table(summary: &Summary) -> String {
          lower bound without plateau); block = plateau block length (frames); * = F bias flagged\n",
     );
     out
+}
+
+/// What the velocities of the table are.
+fn velocity_line(kinds: &[VelocityKind]) -> String {
+    let camera = "camera = displacement between consecutive frames over the frame interval, as \
+                  the 955 fps camera measures it";
+    let instantaneous = "instantaneous = the code's own velocity at the frame";
+    match kinds {
+        [VelocityKind::Camera] => format!(
+            "velocities: {camera}, vx and vy pooled (the instantaneous ones: --instantaneous; all \
+             are in stats.csv)"
+        ),
+        _ => format!("velocities: {camera}; {instantaneous}; vx and vy pooled"),
+    }
+}
+
+/// Whether group `g` (a radial cut) has exactly the samples of its kind's and species' full
+/// cell.
+fn same_samples_as_full_cell(summary: &Summary, g: &GroupSummary) -> bool {
+    summary
+        .group(g.kind, g.species, Cut::All)
+        .is_some_and(|full| {
+            full.samples == g.samples && full.mean_v2.to_bits() == g.mean_v2.to_bits()
+        })
 }
 
 /// Writes `summary.json`, `stats.csv` and `pdf.csv` into `dir` (which must exist).

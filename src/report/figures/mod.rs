@@ -3,7 +3,9 @@
 
 pub mod pdf;
 pub mod radial;
+pub mod runs;
 pub mod style;
+pub mod tradeoff;
 
 /// A finished figure.
 #[derive(Debug, Clone, PartialEq)]

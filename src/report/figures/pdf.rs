@@ -81,7 +81,7 @@ pub fn pdf_figure(group: &SceneGroup, species: Species) -> Figure {
         file_name: format!("{}-pdf-{}.svg", group.id, species.name()),
         caption: format!(
             "Scene {}, {}: pdfs of the camera velocity per radial cut (log scale), \
-             Gaussian dashed; one panel per code.",
+             Gaussian dashed; dots mark isolated tail bins; one panel per code.",
             group.scene_name,
             species_title(species)
         ),
@@ -99,12 +99,17 @@ fn curves(summary: &Summary, species: Species) -> Vec<Curve<'_>> {
         .filter_map(|g| g.cut.r_over_radius())
         .collect();
     let others = non_paper_cuts(&cuts);
+    let full_samples = groups.iter().find(|g| g.cut == Cut::All).map(|g| g.samples);
     let radial: Vec<Curve> = groups
         .iter()
         .filter_map(|g| {
             let r = g.cut.r_over_radius()?;
+            let same = full_samples == Some(g.samples) && g.samples > 0;
             Some(Curve {
-                label: format!("r/R = {r}"),
+                label: match same {
+                    true => format!("r/R = {r} (= {})", crate::stats::FULL_CELL),
+                    false => format!("r/R = {r}"),
+                },
                 colour: cut_colour(r, &others),
                 group: g,
             })
@@ -144,10 +149,13 @@ fn visible(group: &GroupSummary, half_range: f64) -> impl Iterator<Item = f64> +
         .map(|p| p.pdf)
 }
 
+/// Draws the axes, the curves (the outermost cut first, so the smaller cuts' curves stay
+/// visible over the larger ones they nearly coincide with), a marker on every isolated tail
+/// bin (a non-zero bin between empty ones, which a line cannot show), then the Gaussian on
+/// top.
 fn draw_panel(svg: &mut Svg, panel: &Panel, curves: &[Curve]) {
     panel.draw_axes(svg);
-    draw_gaussian(svg, panel);
-    for c in curves {
+    for c in curves.iter().rev() {
         let points: Vec<(f64, f64)> = c
             .group
             .pdf
@@ -160,7 +168,13 @@ fn draw_panel(svg: &mut Svg, panel: &Panel, curves: &[Curve]) {
             dashed: false,
         };
         svg.path(&line_data(panel, &points), &stroke, "pdf");
+        for (x, y) in isolated(&points) {
+            if let Some(at) = panel.to_px(x, y).filter(|&q| panel.inside(q)) {
+                svg.raw(small_marker(at, c.colour));
+            }
+        }
     }
+    draw_gaussian(svg, panel);
     if curves.iter().all(|c| c.group.samples == 0) {
         let f = panel.frame;
         svg.text(
@@ -170,6 +184,24 @@ fn draw_panel(svg: &mut Svg, panel: &Panel, curves: &[Curve]) {
             &Label::new("no samples", "note"),
         );
     }
+}
+
+/// The points with a positive pdf whose neighbours on both sides are zero or absent.
+fn isolated(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let empty = |i: Option<usize>| i.and_then(|i| points.get(i)).map_or(true, |p| p.1 <= 0.0);
+    points
+        .iter()
+        .enumerate()
+        .filter(|(i, p)| p.1 > 0.0 && empty(i.checked_sub(1)) && empty(Some(i + 1)))
+        .map(|(_, p)| *p)
+        .collect()
+}
+
+/// A small filled circle for an isolated tail bin.
+fn small_marker((x, y): (f64, f64), colour: &str) -> String {
+    format!(
+        r#"<circle class="tail-bin" cx="{x:.2}" cy="{y:.2}" r="2.6" fill="{colour}" stroke="none"/>"#
+    )
 }
 
 fn draw_gaussian(svg: &mut Svg, panel: &Panel) {

@@ -1,14 +1,18 @@
 //! Flatness F and <v^2> against the radius of the cut r/R, with error bars: one series per
 //! code and species (the paper's Figure 5: triangles lower layer, circles tracer). The full
-//! cell is plotted at r/R = 1.
+//! cell is plotted right of the cuts, at a tick labelled "full cell" (it is no radius). The
+//! flatness figure marks the paper's simulation values (at their cut) and the experiment's
+//! layer averages (beside the full cell). Error bars are drawn before any marker, so no bar
+//! hides a point.
 
 use super::style::{result_colours, species_shape, species_title, GAUSSIAN};
 use super::Figure;
+use crate::paper::{values_for, Source};
 use crate::report::comparison::camera_groups;
 use crate::report::group::SceneGroup;
 use crate::report::svg::legend::{self, Entry, Symbol};
 use crate::report::svg::series::{error_bar, marker};
-use crate::report::svg::{Frame, Panel, Scale, Shape, Stroke, Svg};
+use crate::report::svg::{Frame, Panel, Scale, Shape, Stroke, Svg, Tick};
 use crate::stats::{GroupSummary, Species};
 
 /// Plot area of one panel (px).
@@ -23,8 +27,13 @@ const BOTTOM: f64 = 60.0;
 const DODGE: f64 = 0.014;
 /// Space left of the smallest cut and right of the full cell (r/R).
 const X_PAD: f64 = 0.05;
-/// m^2/s^2 -> mm^2/s^2.
-const MM2_PER_M2: f64 = 1e6;
+/// Where the full cell is drawn (r/R axis units, right of every cut).
+const FULL_X: f64 = 1.05;
+/// Ticks at or beyond this r/R are replaced by the full cell's.
+const LAST_TICK: f64 = 0.951;
+/// Colours of the paper's simulation values and the experiment's averages.
+const PAPER_SIM: &str = "#9400d3";
+const EXPERIMENT: &str = "#b8860b";
 
 /// What is plotted against r/R.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -63,7 +72,7 @@ impl Quantity {
     fn axis_label(self) -> &'static str {
         match self {
             Quantity::Flatness => "flatness F = <v⁴>/<v²>²  (dimensionless)",
-            Quantity::MeanV2 => "<v²>  (mm²/s²)",
+            Quantity::MeanV2 => "<v²>  (m²/s²)",
         }
     }
 
@@ -72,12 +81,12 @@ impl Quantity {
             Quantity::Flatness => Point {
                 r,
                 value: g.flatness,
-                err: g.errors.flatness_err,
+                err: g.quoted.flatness_err,
             },
             Quantity::MeanV2 => Point {
                 r,
-                value: g.mean_v2 * MM2_PER_M2,
-                err: g.errors.mean_v2_err.map(|e| e * MM2_PER_M2),
+                value: g.mean_v2,
+                err: g.quoted.mean_v2_err,
             },
         }
     }
@@ -102,10 +111,12 @@ pub fn radial_figure(group: &SceneGroup, quantity: Quantity) -> Option<Figure> {
         .reduce(f64::min)?;
     let x = Scale::Linear {
         lo: ((min_r - X_PAD) * 20.0).floor() / 20.0,
-        hi: 1.0 + X_PAD,
+        hi: FULL_X + X_PAD,
     };
+    let marks = paper_marks(group, quantity);
     let panels = quantity.panels();
-    let entries = legend_entries(&series, quantity);
+    let mut entries = legend_entries(&series, quantity);
+    entries.extend(mark_entries(&marks));
     let legend_x = panels.len() as f64 * (LEFT + PANEL_W + RIGHT) + 4.0;
     let width = legend_x + legend::width(&entries) + 12.0;
     let mut svg = Svg::new(width, TOP + PANEL_H + BOTTOM);
@@ -122,12 +133,13 @@ pub fn radial_figure(group: &SceneGroup, quantity: Quantity) -> Option<Figure> {
                 h: PANEL_H,
             },
             x,
-            y: y_scale(&shown, quantity),
-            x_label: "r/R  (cut radius / cell radius; 1 = full cell)".to_string(),
+            y: y_scale(&shown, quantity, &marks),
+            x_label: "r/R  (cut radius / cell radius)".to_string(),
             y_label: quantity.axis_label().to_string(),
             title: panel_title(group, species),
         };
         draw_panel(&mut svg, &panel, &shown, quantity, group.results.len());
+        draw_marks(&mut svg, &panel, &marks, species);
     }
     legend::draw(&mut svg, (legend_x, TOP), &entries);
     Some(Figure {
@@ -143,10 +155,86 @@ fn caption(group: &SceneGroup, quantity: Quantity) -> String {
         Quantity::MeanV2 => "<v²> of the camera velocities",
     };
     format!(
-        "Scene {}: {what} against r/R, ± one standard error (blocking); \
-         open symbols have no reliable error bar.",
-        group.scene_name
+        "Scene {}: {what} against r/R (the full cell at the right), ± one quoted standard \
+         error; open symbols have no reliable error bar.{}",
+        group.scene_name,
+        match quantity {
+            Quantity::Flatness if values_for(&group.scene_name).next().is_some() => {
+                " Squares: the paper's simulation values (quoted ±1 %), diamonds: the experiment's \
+                 layer averages (drawn beside the full cell)."
+            }
+            _ => "",
+        }
     )
+}
+
+/// A published value drawn in the flatness figure.
+struct Mark {
+    species: Species,
+    r: f64,
+    value: f64,
+    source: Source,
+}
+
+/// The scene's published flatness values (none for <v^2>, which the paper does not give).
+fn paper_marks(group: &SceneGroup, quantity: Quantity) -> Vec<Mark> {
+    if quantity != Quantity::Flatness {
+        return Vec::new();
+    }
+    values_for(&group.scene_name)
+        .map(|v| Mark {
+            species: v.species,
+            r: match v.source {
+                Source::Experiment => FULL_X + 2.0 * DODGE,
+                Source::Simulation => v.cut().unwrap_or(FULL_X) + 2.0 * DODGE,
+            },
+            value: v.flatness,
+            source: v.source,
+        })
+        .collect()
+}
+
+fn mark_colour(source: Source) -> &'static str {
+    match source {
+        Source::Simulation => PAPER_SIM,
+        Source::Experiment => EXPERIMENT,
+    }
+}
+
+fn draw_marks(svg: &mut Svg, panel: &Panel, marks: &[Mark], species: &[Species]) {
+    for m in marks.iter().filter(|m| species.contains(&m.species)) {
+        let colour = mark_colour(m.source);
+        if let Some(at) = panel.to_px(m.r, m.value).filter(|&q| panel.inside(q)) {
+            let shape = match m.source {
+                Source::Simulation => Shape::Square,
+                Source::Experiment => Shape::Diamond,
+            };
+            svg.raw(marker(shape, at, colour, true));
+        }
+    }
+}
+
+fn mark_entries(marks: &[Mark]) -> Vec<Entry> {
+    let mut entries = Vec::new();
+    for source in [Source::Simulation, Source::Experiment] {
+        if marks.iter().any(|m| m.source == source) {
+            entries.push(Entry {
+                label: match source {
+                    Source::Simulation => "paper simulation (tracer)".to_string(),
+                    Source::Experiment => "experiment, layer average".to_string(),
+                },
+                colour: mark_colour(source).to_string(),
+                symbol: Symbol::Marker {
+                    shape: match source {
+                        Source::Simulation => Shape::Square,
+                        Source::Experiment => Shape::Diamond,
+                    },
+                    filled: true,
+                },
+            });
+        }
+    }
+    entries
 }
 
 fn panel_title(group: &SceneGroup, species: &[Species]) -> String {
@@ -168,7 +256,7 @@ fn all_series(group: &SceneGroup, quantity: Quantity) -> Vec<Series> {
         for (i, (r, colour)) in group.results.iter().zip(&colours).enumerate() {
             let points = camera_groups(&r.result.summary)
                 .filter(|g| g.species == species && g.samples > 0)
-                .map(|g| quantity.point(g, g.cut.r_over_radius().unwrap_or(1.0)))
+                .map(|g| quantity.point(g, g.cut.r_over_radius().unwrap_or(FULL_X)))
                 .collect();
             out.push(Series {
                 result: i,
@@ -183,7 +271,7 @@ fn all_series(group: &SceneGroup, quantity: Quantity) -> Vec<Series> {
 }
 
 /// A linear scale over every value +- its error (and F = 3 for the flatness).
-fn y_scale(series: &[&Series], quantity: Quantity) -> Scale {
+fn y_scale(series: &[&Series], quantity: Quantity, marks: &[Mark]) -> Scale {
     let bounds = series.iter().flat_map(|s| s.points.iter()).flat_map(|p| {
         let e = p.err.unwrap_or(0.0);
         [p.value - e, p.value + e]
@@ -191,6 +279,7 @@ fn y_scale(series: &[&Series], quantity: Quantity) -> Scale {
     let reference = (quantity == Quantity::Flatness).then_some(3.0);
     let (lo, hi) = bounds
         .chain(reference)
+        .chain(marks.iter().map(|m| m.value))
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
@@ -209,17 +298,33 @@ fn draw_panel(
     quantity: Quantity,
     results: usize,
 ) {
-    panel.draw_axes(svg);
+    let mut ticks: Vec<Tick> = panel
+        .x
+        .ticks(8)
+        .into_iter()
+        .filter(|t| t.value < LAST_TICK)
+        .collect();
+    ticks.push(Tick {
+        value: FULL_X,
+        text: crate::stats::FULL_CELL.to_string(),
+        exponent: None,
+    });
+    panel.draw_axes_with(svg, &ticks);
     if quantity == Quantity::Flatness {
         draw_gaussian_flatness(svg, panel);
     }
     let n = results as f64;
+    let dx = |s: &Series| (s.result as f64 - (n - 1.0) / 2.0) * DODGE;
     for s in series {
-        let dx = (s.result as f64 - (n - 1.0) / 2.0) * DODGE;
         for p in &s.points {
             if let Some(err) = p.err {
-                error_bar(svg, panel, p.r + dx, p.value, err, s.colour);
+                error_bar(svg, panel, p.r + dx(s), p.value, err, s.colour);
             }
+        }
+    }
+    for s in series {
+        let dx = dx(s);
+        for p in &s.points {
             if let Some(at) = panel.to_px(p.r + dx, p.value).filter(|&q| panel.inside(q)) {
                 svg.raw(marker(
                     species_shape(s.species),

@@ -63,8 +63,14 @@ impl Panel {
 
     /// Draws grid, frame, ticks, tick labels, axis labels and title.
     pub fn draw_axes(&self, svg: &mut Svg) {
+        self.draw_axes_with(svg, &self.x.ticks(8));
+    }
+
+    /// [`Panel::draw_axes`] with the horizontal ticks given (named categories, or a point
+    /// labelled in words such as the full cell).
+    pub fn draw_axes_with(&self, svg: &mut Svg, x_ticks: &[Tick]) {
         let f = self.frame;
-        let x_ticks = self.x.ticks(8);
+        let x_ticks = x_ticks.to_vec();
         let y_ticks = self.y.ticks(6);
         self.draw_grid(svg, &x_ticks, &y_ticks);
         svg.rect(f.x, f.y, f.w, f.h, "none", Some(INK));

@@ -18,6 +18,8 @@ pub enum Shape {
     Triangle,
     /// A square.
     Square,
+    /// A diamond (a square on its corner).
+    Diamond,
 }
 
 /// The path data of a line through `points` (data units). A point that cannot be placed or
@@ -64,6 +66,12 @@ pub fn marker(shape: Shape, (x, y): (f64, f64), colour: &str, filled: bool) -> S
         ),
         Shape::Triangle => polygon(&[(0.0, -1.2 * r), (1.1 * r, 0.75 * r), (-1.1 * r, 0.75 * r)]),
         Shape::Square => polygon(&[(-r, -r), (r, -r), (r, r), (-r, r)]),
+        Shape::Diamond => polygon(&[
+            (0.0, -1.3 * r),
+            (1.3 * r, 0.0),
+            (0.0, 1.3 * r),
+            (-1.3 * r, 0.0),
+        ]),
     }
 }
 

@@ -1,0 +1,206 @@
+//! The reference index (`bilayer reference index`): per scene and code the samples, runs,
+//! errors, whether each target of the references is met, the command that regenerates it and
+//! what that cost, as Markdown (`<root>/README.md`).
+//!
+//! The targets (full cell, one standard error as quoted by [`crate::stats::plateau`]): tracer
+//! F <= 0.03 and lower-layer <v^2> <= 1 % (relative) for the native engine and LIGGGHTS, the
+//! lower layer's <v^2> <= 3 % in s52 (its lower layer lives in states that outlast a run);
+//! tracer F <= 0.06 for YADE (slower: its lower-layer <v^2> has no target).
+
+use super::comparison::camera_groups;
+use super::document::{Cell, Table};
+use super::format::{significant, value_pm};
+use super::load::ResultDir;
+use super::markdown::table_markdown;
+use super::reference::{scene_names, CODES};
+use crate::ensemble::Code;
+use crate::stats::{Cut, GroupSummary, Species};
+use std::path::Path;
+
+/// The targets of one reference: the largest tracer-F standard error and the largest relative
+/// standard error of the lower layer's <v^2> (None: no target).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Targets {
+    /// Tracer F, full cell (dimensionless).
+    pub tracer_flatness_err: f64,
+    /// Lower layer <v^2>, full cell, relative (dimensionless).
+    pub lower_v2_rel_err: Option<f64>,
+}
+
+/// The targets of `scene` through `code` (see the module documentation); a frozen lower
+/// layer (fz: it moves with the plate, so its horizontal <v^2> is zero) has no <v^2> target.
+pub fn targets(scene: &str, code: Code, frozen_lower: bool) -> Targets {
+    let t = match code {
+        Code::Yade => Targets {
+            tracer_flatness_err: 0.06,
+            lower_v2_rel_err: None,
+        },
+        Code::Native | Code::Liggghts => Targets {
+            tracer_flatness_err: 0.03,
+            lower_v2_rel_err: Some(if scene == "s52" { 0.03 } else { 0.01 }),
+        },
+    };
+    Targets {
+        lower_v2_rel_err: t.lower_v2_rel_err.filter(|_| !frozen_lower),
+        ..t
+    }
+}
+
+/// Whether one target is met: yes, no, or not judged (no error quoted).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Met {
+    /// The quoted error is within the target.
+    Yes,
+    /// It is not.
+    No,
+    /// The group quotes no error (or has no samples): not judged.
+    NotJudged,
+}
+
+impl Met {
+    fn of(err: Option<f64>, target: f64) -> Met {
+        match err.filter(|e| e.is_finite()) {
+            Some(e) if e <= target => Met::Yes,
+            Some(_) => Met::No,
+            None => Met::NotJudged,
+        }
+    }
+
+    fn word(self) -> &'static str {
+        match self {
+            Met::Yes => "met",
+            Met::No => "**not met**",
+            Met::NotJudged => "**not judged** (no error)",
+        }
+    }
+}
+
+fn full_cell(r: &ResultDir, species: Species) -> Option<&GroupSummary> {
+    camera_groups(&r.summary).find(|g| g.species == species && g.cut == Cut::All)
+}
+
+/// The tracer-F and lower-<v^2> verdicts of a reference against its targets.
+pub fn judge(r: &ResultDir, code: Code) -> (Met, Option<Met>) {
+    let t = targets(&r.run.scene, code, r.scene.lower_layer.frozen);
+    let tracer = full_cell(r, Species::Tracer).map_or(Met::NotJudged, |g| {
+        Met::of(g.quoted.flatness_err, t.tracer_flatness_err)
+    });
+    let lower = t.lower_v2_rel_err.map(|target| {
+        full_cell(r, Species::Lower).map_or(Met::NotJudged, |g| {
+            Met::of(g.quoted.mean_v2_err.map(|e| e / g.mean_v2), target)
+        })
+    });
+    (tracer, lower)
+}
+
+/// The index of the references of every scene under `root`, as Markdown.
+pub fn reference_index(root: &Path) -> String {
+    let mut table = Table::new(&[
+        "scene",
+        "code",
+        "runs × sample (s)",
+        "tracer samples",
+        "tracer F (full cell)",
+        "target ≤",
+        "tracer target",
+        "lower <v²> rel. error",
+        "target ≤",
+        "lower target",
+        "wall (s)",
+        "regenerate",
+    ])
+    .with_text_columns(&[1, 6, 9, 11]);
+    let mut remaining = Vec::new();
+    for scene in scene_names(root, &[]) {
+        for code in CODES {
+            let dir = root.join(&scene).join(code.name());
+            let command = format!(
+                "`bilayer reference regenerate --scene {scene} --code {}`",
+                code.name()
+            );
+            let r = match ResultDir::load_reference(&dir) {
+                Ok(r) => r,
+                Err(e) => {
+                    remaining.push(format!(
+                        "{scene} {}: no usable reference ({e})",
+                        code.name()
+                    ));
+                    let mut row: Vec<Cell> = vec![scene.as_str().into(), code.name().into()];
+                    row.extend((0..9).map(|_| Cell::from("—")));
+                    row.push(command.into());
+                    table.push(row);
+                    continue;
+                }
+            };
+            let t = targets(&scene, code, r.scene.lower_layer.frozen);
+            let (tracer_met, lower_met) = judge(&r, code);
+            let tracer = full_cell(&r, Species::Tracer);
+            let lower = full_cell(&r, Species::Lower);
+            let lower_rel = lower.and_then(|g| g.quoted.mean_v2_err.map(|e| e / g.mean_v2));
+            for (what, met) in [("tracer F", Some(tracer_met)), ("lower <v²>", lower_met)] {
+                if let Some(m @ (Met::No | Met::NotJudged)) = met {
+                    remaining.push(format!(
+                        "{scene} {}: {what} target {}",
+                        code.name(),
+                        m.word().replace("**", "")
+                    ));
+                }
+            }
+            table.push(vec![
+                scene.as_str().into(),
+                code.name().into(),
+                format!("{} × {}", r.run.runs, r.run.sample_s).into(),
+                tracer.map_or(0, |g| g.samples).to_string().into(),
+                tracer
+                    .map_or("—".to_string(), |g| {
+                        value_pm(g.flatness, g.quoted.flatness_err)
+                    })
+                    .into(),
+                significant(t.tracer_flatness_err, 2).into(),
+                tracer_met.word().into(),
+                lower_rel
+                    .map_or("—".to_string(), |e| {
+                        format!("{} %", significant(100.0 * e, 2))
+                    })
+                    .into(),
+                t.lower_v2_rel_err
+                    .map_or("—".to_string(), |e| {
+                        format!("{} %", significant(100.0 * e, 2))
+                    })
+                    .into(),
+                lower_met
+                    .map_or(
+                        match r.scene.lower_layer.frozen {
+                            true => "no target (frozen layer)",
+                            false => "no target",
+                        },
+                        Met::word,
+                    )
+                    .into(),
+                significant(r.run.wall_seconds, 3).into(),
+                command.into(),
+            ]);
+        }
+    }
+    let mut out = format!(
+        "# Stored references\n\n\
+         Generated by `bilayer reference index --root {}` (bilayer {}); do not edit by hand. \
+         Errors are one standard error of the full cell as quoted today (the scatter of the \
+         independent runs where there are at least four, else the blocking plateau). Targets: \
+         tracer F ≤ 0.03 and lower-layer <v²> ≤ 1 % for native and LIGGGHTS (s52's lower layer \
+         ≤ 3 %), tracer F ≤ 0.06 for YADE. Wall time is the recorded cost of the regeneration \
+         on the machine that made it (see each provenance.json).\n\n",
+        root.display(),
+        env!("CARGO_PKG_VERSION")
+    );
+    out.push_str(&table_markdown(&table));
+    out.push_str("\n## What remains\n\n");
+    if remaining.is_empty() {
+        out.push_str("Every reference meets its targets.\n");
+    } else {
+        for r in remaining {
+            out.push_str(&format!("- {r}\n"));
+        }
+    }
+    out
+}

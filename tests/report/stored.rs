@@ -1,0 +1,205 @@
+//! The report and the index of the stored references: built from the repository's
+//! `reference/` as it is, rendered in headless Chromium, and the index of a fixture.
+
+use bilayer::report::{build_reference, write_report};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn checkout() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Every `reference/<scene>/<code>` holding provenance.json, as (scene, code).
+fn stored_references() -> Vec<(String, String)> {
+    let mut found = Vec::new();
+    for scene in std::fs::read_dir(checkout().join("reference"))
+        .unwrap()
+        .flatten()
+    {
+        for code in ["native", "liggghts", "yade"] {
+            if scene.path().join(code).join("provenance.json").is_file() {
+                found.push((
+                    scene.file_name().to_string_lossy().into_owned(),
+                    code.to_string(),
+                ));
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn the_stored_reference_report_shows_every_scene_and_code_and_judges_honestly() {
+    let root = checkout().join("reference");
+    let report = build_reference(&root, &[], checkout(), false);
+    let md = bilayer::report::markdown::render(&report.blocks);
+    let stored = stored_references();
+    assert!(
+        !stored.is_empty(),
+        "no stored reference in {}",
+        root.display()
+    );
+    for (scene, code) in &stored {
+        let dir = root.join(scene).join(code);
+        assert!(
+            md.contains(&format!("#### {code} (`{}`)", dir.display())),
+            "{scene} {code} is not shown"
+        );
+    }
+    // A comparison row without a z (no error on one side) is never called agreement.
+    for line in md
+        .lines()
+        .filter(|l| l.starts_with("| ") && l.contains("| — |"))
+    {
+        if line.ends_with("| agree |") || line.ends_with("| **disagree** |") {
+            panic!("a row without z has a verdict: {line}");
+        }
+    }
+    assert!(
+        md.contains("not judged"),
+        "ph's and fz's single runs are not judged"
+    );
+    for expected in [
+        "| paper simulation | tracer | full_cell | 3.250 ± 0.033 |",
+        "| experiment | lower layer |",
+    ] {
+        assert!(md.contains(expected), "missing {expected:?}");
+    }
+}
+
+/// The path of Chromium, or None (skipped with a reason; under CI a failure).
+fn chromium() -> Option<PathBuf> {
+    for name in ["chromium", "chromium-browser"] {
+        if let Ok(out) = Command::new("which").arg(name).output() {
+            if out.status.success() {
+                return Some(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()));
+            }
+        }
+    }
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "CI is set, so the report must be rendered: install chromium (apt-get install chromium)"
+    );
+    eprintln!("skipped: chromium not found (apt-get install chromium)");
+    None
+}
+
+/// A headless Chromium screenshot of `page` at 1300 x `height` px; its size in bytes.
+fn screenshot(chromium: &Path, page: &Path, png: &Path, height: u32) -> u64 {
+    let out = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            &format!("--screenshot={}", png.display()),
+            &format!("--window-size=1300,{height}"),
+            &format!("file://{}", page.display()),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success() && png.is_file(),
+        "chromium failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::metadata(png).unwrap().len()
+}
+
+#[test]
+fn the_reference_report_renders_in_chromium_with_every_figure() {
+    let Some(chromium) = chromium() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("report");
+    let report = build_reference(&checkout().join("reference"), &[], checkout(), false);
+    write_report(&report, &out).unwrap();
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let linked: Vec<&str> = md
+        .split("](figures/")
+        .skip(1)
+        .map(|rest| &rest[..rest.find(')').unwrap()])
+        .collect();
+    assert!(linked.len() >= 8, "figures linked: {linked:?}");
+    for name in &linked {
+        let svg = std::fs::read_to_string(out.join("figures").join(name))
+            .unwrap_or_else(|e| panic!("figure {name} linked but not written: {e}"));
+        assert!(
+            svg.contains("<path") || svg.contains("<circle"),
+            "figure {name} draws nothing"
+        );
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert_eq!(
+        html.matches("<svg ").count(),
+        linked.len(),
+        "one inline SVG per figure"
+    );
+    let blank = tmp.path().join("blank.html");
+    std::fs::write(&blank, "<!DOCTYPE html><html><body></body></html>").unwrap();
+    let height = 2400;
+    let page = screenshot(
+        &chromium,
+        &out.join("report.html"),
+        &tmp.path().join("page.png"),
+        height,
+    );
+    let empty = screenshot(&chromium, &blank, &tmp.path().join("blank.png"), height);
+    // A uniform screenshot compresses to almost nothing; text, tables and figures do not.
+    assert!(
+        page > 20 * empty,
+        "the page renders like a blank one: {page} bytes against {empty} for a blank page"
+    );
+}
+
+#[test]
+fn the_index_of_a_fixture_says_what_is_met_missing_and_not_judged() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path().join("reference");
+    // s46 native: the repository's stored reference; s46 liggghts, yade: absent.
+    let src = checkout().join("reference/s46/native");
+    let dst = root.join("s46/native");
+    std::fs::create_dir_all(&dst).unwrap();
+    for f in ["provenance.json", "summary.json", "stats.csv", "pdf.csv"] {
+        std::fs::copy(src.join(f), dst.join(f)).unwrap();
+    }
+    let index = bilayer::report::index::reference_index(&root);
+    let loaded = bilayer::report::ResultDir::load_reference(&dst).unwrap();
+    let tracer = loaded
+        .summary
+        .groups
+        .iter()
+        .find(|g| {
+            g.kind.name() == "camera"
+                && g.species.name() == "tracer"
+                && g.cut.r_over_radius().is_none()
+        })
+        .unwrap();
+    let err = tracer
+        .quoted
+        .flatness_err
+        .expect("the stored s46 native reference has an error");
+    let expected = if err <= 0.03 {
+        "| met |"
+    } else {
+        "| **not met** |"
+    };
+    let row = index
+        .lines()
+        .find(|l| l.starts_with("| s46 | native |"))
+        .unwrap();
+    assert!(row.contains(expected), "tracer F error {err}: {row}");
+    assert!(
+        row.contains("`bilayer reference regenerate --scene s46 --code native`"),
+        "{row}"
+    );
+    for code in ["liggghts", "yade"] {
+        assert!(
+            index.contains(&format!("- s46 {code}: no usable reference")),
+            "{code} is not listed as missing:\n{index}"
+        );
+    }
+    assert!(
+        !index.contains("Every reference meets its targets."),
+        "{index}"
+    );
+}
