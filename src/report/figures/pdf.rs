@@ -62,12 +62,7 @@ pub fn pdf_figure(group: &SceneGroup, species: Species) -> Figure {
     );
     for (k, (r, cs)) in group.results.iter().zip(&curves).enumerate() {
         let panel = Panel {
-            frame: Frame {
-                x: LEFT + k as f64 * (LEFT + PANEL_W + RIGHT),
-                y: TOP,
-                w: PANEL_W,
-                h: PANEL_H,
-            },
+            frame: Frame::in_row(k, (LEFT, RIGHT), TOP, (PANEL_W, PANEL_H)),
             x,
             y,
             x_label: "v/σ  (camera vx, vy; σ = √<v²> of the cut)".to_string(),
@@ -188,7 +183,7 @@ fn draw_panel(svg: &mut Svg, panel: &Panel, curves: &[Curve]) {
 
 /// The points with a positive pdf whose neighbours on both sides are zero or absent.
 fn isolated(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    let empty = |i: Option<usize>| i.and_then(|i| points.get(i)).map_or(true, |p| p.1 <= 0.0);
+    let empty = |i: Option<usize>| i.and_then(|i| points.get(i)).is_none_or(|p| p.1 <= 0.0);
     points
         .iter()
         .enumerate()

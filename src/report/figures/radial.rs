@@ -5,7 +5,7 @@
 //! layer averages (beside the full cell). Error bars are drawn before any marker, so no bar
 //! hides a point.
 
-use super::style::{result_colours, species_shape, species_title, GAUSSIAN};
+use super::style::{group_colours, species_shape, species_title, GAUSSIAN};
 use super::Figure;
 use crate::paper::{values_for, Source};
 use crate::report::comparison::camera_groups;
@@ -126,12 +126,7 @@ pub fn radial_figure(group: &SceneGroup, quantity: Quantity) -> Option<Figure> {
             .filter(|s| species.contains(&s.species))
             .collect();
         let panel = Panel {
-            frame: Frame {
-                x: LEFT + k as f64 * (LEFT + PANEL_W + RIGHT),
-                y: TOP,
-                w: PANEL_W,
-                h: PANEL_H,
-            },
+            frame: Frame::in_row(k, (LEFT, RIGHT), TOP, (PANEL_W, PANEL_H)),
             x,
             y: y_scale(&shown, quantity, &marks),
             x_label: "r/R  (cut radius / cell radius)".to_string(),
@@ -245,12 +240,7 @@ fn panel_title(group: &SceneGroup, species: &[Species]) -> String {
 }
 
 fn all_series(group: &SceneGroup, quantity: Quantity) -> Vec<Series> {
-    let codes: Vec<&str> = group
-        .results
-        .iter()
-        .map(|r| r.result.run.code.as_str())
-        .collect();
-    let colours = result_colours(&codes);
+    let colours = group_colours(group);
     let mut out = Vec::new();
     for species in Species::ALL {
         for (i, (r, colour)) in group.results.iter().zip(&colours).enumerate() {

@@ -2,7 +2,7 @@
 //! <v^2>) as small open markers per code and species, beside the merged value with its error
 //! bar (filled).
 
-use super::style::{result_colours, species_shape, species_title};
+use super::style::{group_colours, species_shape, species_title};
 use super::Figure;
 use crate::report::comparison::camera_groups;
 use crate::report::group::SceneGroup;
@@ -72,12 +72,7 @@ pub fn runs_figure(group: &SceneGroup) -> Option<Figure> {
     }) {
         return None;
     }
-    let codes: Vec<&str> = group
-        .results
-        .iter()
-        .map(|r| r.result.run.code.as_str())
-        .collect();
-    let colours = result_colours(&codes);
+    let colours = group_colours(group);
     let n = group.results.len() as f64;
     let ticks: Vec<Tick> = group
         .results
@@ -134,12 +129,7 @@ pub fn runs_figure(group: &SceneGroup) -> Option<Figure> {
             (a.min(v), b.max(v))
         });
         let panel = Panel {
-            frame: Frame {
-                x: LEFT + k as f64 * (LEFT + PANEL_W + RIGHT),
-                y: TOP,
-                w: PANEL_W,
-                h: PANEL_H,
-            },
+            frame: Frame::in_row(k, (LEFT, RIGHT), TOP, (PANEL_W, PANEL_H)),
             x: Scale::Linear {
                 lo: -0.5,
                 hi: n - 0.5,

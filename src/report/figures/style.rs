@@ -68,6 +68,16 @@ pub fn result_colours(codes: &[&str]) -> Vec<&'static str> {
         .collect()
 }
 
+/// The colour of each result of a scene group, in its order ([`result_colours`] of their codes).
+pub fn group_colours(group: &crate::report::group::SceneGroup) -> Vec<&'static str> {
+    let codes: Vec<&str> = group
+        .results
+        .iter()
+        .map(|r| r.result.run.code.as_str())
+        .collect();
+    result_colours(&codes)
+}
+
 /// The paper's symbol of a species: triangles for the lower layer, circles for the tracer.
 pub fn species_shape(species: Species) -> Shape {
     match species {

@@ -28,6 +28,19 @@ pub struct Frame {
     pub h: f64,
 }
 
+impl Frame {
+    /// The frame of panel `k` (from 0) of a row of panels of plot area `w` x `h` (px), each
+    /// with `left` and `right` margins, their tops at `top`.
+    pub fn in_row(k: usize, (left, right): (f64, f64), top: f64, (w, h): (f64, f64)) -> Frame {
+        Frame {
+            x: left + k as f64 * (left + w + right),
+            y: top,
+            w,
+            h,
+        }
+    }
+}
+
 /// A panel: where it is, how its axes scale, and what they are called (with units).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Panel {
