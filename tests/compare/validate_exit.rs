@@ -96,7 +96,7 @@ fn groups_that_cannot_be_judged_exit_two_and_say_how_to_run() {
     let t = text(&o);
     assert_eq!(o.status.code(), Some(2), "{t}");
     assert!(
-        t.contains("NOT JUDGED native vs native: tracer all <v^2>"),
+        t.contains("NOT JUDGED native vs native: tracer full_cell <v^2>"),
         "{t}"
     );
     assert!(t.contains("--runs 4"), "{t}");
