@@ -19,6 +19,10 @@ pub enum ReferenceAction {
     /// from their accumulators (recorder.json), without rerunning: after a change of the
     /// statistics or of the output format. The provenance is kept; each swap is atomic.
     Rederive(RederiveArgs),
+    /// Write the index of the stored references (`<root>/README.md`): per scene and code the
+    /// samples, runs, errors, whether each target is met, the regeneration command and its
+    /// recorded cost.
+    Index(IndexArgs),
 }
 
 /// Options of `bilayer reference rederive`.
@@ -30,6 +34,17 @@ pub struct RederiveArgs {
     /// Directory holding the references.
     #[arg(long, default_value = "reference")]
     pub root: PathBuf,
+}
+
+/// Options of `bilayer reference index`.
+#[derive(Debug, clap::Args)]
+pub struct IndexArgs {
+    /// Directory holding the references (`<root>/<scene>/<code>/`).
+    #[arg(long, default_value = "reference")]
+    pub root: PathBuf,
+    /// File to write (default: `<root>/README.md`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// Options of `bilayer reference regenerate`.
@@ -77,6 +92,7 @@ pub fn run(action: ReferenceAction) -> anyhow::Result<()> {
     match action {
         ReferenceAction::Regenerate(args) => regenerate(&args),
         ReferenceAction::Rederive(args) => rederive(&args),
+        ReferenceAction::Index(args) => index(&args),
     }
 }
 
@@ -109,6 +125,22 @@ fn rederive(args: &RederiveArgs) -> anyhow::Result<()> {
             dir.display()
         );
     }
+    Ok(())
+}
+
+fn index(args: &IndexArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.root.is_dir(),
+        "{}: no such directory; give the references' directory with --root",
+        args.root.display()
+    );
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.root.join("README.md"));
+    let text = bilayer::report::index::reference_index(&args.root);
+    bilayer::output::write_atomic(&out, text.as_bytes())?;
+    note!("wrote {}", out.display());
     Ok(())
 }
 

@@ -36,6 +36,10 @@ pub struct RunArgs {
     #[arg(long, value_enum, num_args = 0..=1, require_equals = true,
           default_missing_value = "csv", value_delimiter = ',')]
     pub trajectory: Option<Vec<TrajectoryFormat>>,
+    /// Also show the instantaneous velocities (the code's own at each frame) in the table;
+    /// the default shows the camera velocities only (all are in stats.csv).
+    #[arg(long)]
+    pub instantaneous: bool,
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -286,7 +290,12 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         summary: &ensemble.summary,
     };
     if !args.flags.print_json(&json)? {
-        out!("{}", bilayer::stats::table(&ensemble.summary))?;
+        let kinds: &[VelocityKind] = match args.instantaneous {
+            true => &VelocityKind::ALL,
+            false => &[VelocityKind::Camera],
+        };
+        out!("{}", bilayer::stats::table_of(&ensemble.summary, kinds))?;
+        out!("{}", bilayer::paper::beside(&scene.name, &ensemble.summary))?;
     }
     Ok(())
 }

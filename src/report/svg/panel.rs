@@ -28,6 +28,19 @@ pub struct Frame {
     pub h: f64,
 }
 
+impl Frame {
+    /// The frame of panel `k` (from 0) of a row of panels of plot area `w` x `h` (px), each
+    /// with `left` and `right` margins, their tops at `top`.
+    pub fn in_row(k: usize, (left, right): (f64, f64), top: f64, (w, h): (f64, f64)) -> Frame {
+        Frame {
+            x: left + k as f64 * (left + w + right),
+            y: top,
+            w,
+            h,
+        }
+    }
+}
+
 /// A panel: where it is, how its axes scale, and what they are called (with units).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Panel {
@@ -63,8 +76,14 @@ impl Panel {
 
     /// Draws grid, frame, ticks, tick labels, axis labels and title.
     pub fn draw_axes(&self, svg: &mut Svg) {
+        self.draw_axes_with(svg, &self.x.ticks(8));
+    }
+
+    /// [`Panel::draw_axes`] with the horizontal ticks given (named categories, or a point
+    /// labelled in words such as the full cell).
+    pub fn draw_axes_with(&self, svg: &mut Svg, x_ticks: &[Tick]) {
         let f = self.frame;
-        let x_ticks = self.x.ticks(8);
+        let x_ticks = x_ticks.to_vec();
         let y_ticks = self.y.ticks(6);
         self.draw_grid(svg, &x_ticks, &y_ticks);
         svg.rect(f.x, f.y, f.w, f.h, "none", Some(INK));
