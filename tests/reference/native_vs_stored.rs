@@ -38,11 +38,6 @@ const KNOWN: &[Known] = &[];
 const NOT_JUDGED: &[(&str, Code, &str)] = &[
     (
         "ph",
-        Code::Liggghts,
-        "1 x 24 s reference: the tracer's blocking curve has no plateau (tau_int of hundreds of frames); regenerate with 8 runs",
-    ),
-    (
-        "ph",
         Code::Yade,
         "1 x 1 s reference: no plateau anywhere; regenerate with 8 runs (`--code yade --runs 8 --duration 6`, ~100 min on a free core)",
     ),
