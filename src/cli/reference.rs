@@ -224,6 +224,7 @@ fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> 
         Executor::Local => Some(args.jobs.unwrap_or(1)),
         Executor::Slurm => args.jobs,
     };
+    wait_for_orphaned_chunks(&jobs_plan);
     execute(
         &jobs_plan,
         args.executor,
@@ -245,4 +246,32 @@ fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> 
         dir.display()
     );
     Ok(())
+}
+
+/// Waits (up to 10 s) for chunk runners of an interrupted regeneration that are still alive on
+/// this host: we hold the reference's lock, so no other regeneration runs them; they are the
+/// children of a killed executor, told by their parent-death SIGTERM to stop, and would
+/// otherwise be skipped as "running" by this one.
+fn wait_for_orphaned_chunks(plan: &bilayer::jobs::Plan) {
+    let host = bilayer::jobs::host_name();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    loop {
+        let alive: Vec<u32> = bilayer::jobs::status(plan)
+            .into_iter()
+            .filter_map(|s| match s.state {
+                bilayer::jobs::ChunkState::Running(pid, h) if h == host => Some(pid),
+                _ => None,
+            })
+            .collect();
+        if alive.is_empty() || std::time::Instant::now() > deadline {
+            if !alive.is_empty() {
+                note!(
+                    "chunk runner(s) of an earlier regeneration still alive (pid {alive:?}); \
+                     their chunks are skipped this time"
+                );
+            }
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
 }

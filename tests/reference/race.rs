@@ -37,7 +37,13 @@ fn assert_complete(root: &Path) {
     let dir = reference_dir(root, "s46", Code::Native).unwrap();
     assert_eq!(
         names(&dir),
-        ["pdf.csv", "provenance.json", "stats.csv", "summary.json"]
+        [
+            "pdf.csv",
+            "provenance.json",
+            "recorder.json",
+            "stats.csv",
+            "summary.json"
+        ]
     );
     assert_eq!(
         names(dir.parent().unwrap()),
