@@ -43,6 +43,25 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// Writes `scene` as a file in `dir` and makes a plan of one LIGGGHTS chunk of it.
+fn liggghts_plan(dir: &Path, scene: &Scene) -> PathBuf {
+    let toml = dir.join("l.toml");
+    std::fs::write(&toml, scene.to_toml_string()).unwrap();
+    let plan_dir = dir.join("l");
+    ok(&[
+        "jobs",
+        "plan",
+        s(&toml),
+        "--out",
+        s(&plan_dir),
+        "--chunks",
+        "1",
+        "--code",
+        "liggghts",
+    ]);
+    plan_dir
+}
+
 /// Writes `scene` as a file in `dir` and makes a plan of `chunks` native chunks of it.
 fn make_plan(dir: &Path, name: &str, scene: &Scene, chunks: u64) -> PathBuf {
     let toml = dir.join(format!("{name}.toml"));
@@ -493,20 +512,7 @@ fn jobs_liggghts_chunk_merges_like_run() {
     }
     let tmp = tempfile::tempdir().unwrap();
     let scene = tiny_s46();
-    let toml = tmp.path().join("l.toml");
-    std::fs::write(&toml, scene.to_toml_string()).unwrap();
-    let plan_dir = tmp.path().join("l");
-    ok(&[
-        "jobs",
-        "plan",
-        s(&toml),
-        "--out",
-        s(&plan_dir),
-        "--chunks",
-        "1",
-        "--code",
-        "liggghts",
-    ]);
+    let plan_dir = liggghts_plan(tmp.path(), &scene);
     ok(&["jobs", "run", s(&plan_dir)]);
     let merged = tmp.path().join("merged");
     ok(&["jobs", "merge", s(&plan_dir), "--out", s(&merged)]);
@@ -549,20 +555,7 @@ fn jobs_interrupt_of_the_local_executor_leaves_no_liggghts_running() {
     }
     let tmp = tempfile::tempdir().unwrap();
     let scene = support::shortened("s46", 1.0, 30.0);
-    let toml = tmp.path().join("l.toml");
-    std::fs::write(&toml, scene.to_toml_string()).unwrap();
-    let plan_dir = tmp.path().join("l");
-    ok(&[
-        "jobs",
-        "plan",
-        s(&toml),
-        "--out",
-        s(&plan_dir),
-        "--chunks",
-        "1",
-        "--code",
-        "liggghts",
-    ]);
+    let plan_dir = liggghts_plan(tmp.path(), &scene);
     let marker = format!("{}-{}", std::process::id(), tmp.path().display());
     let mut executor = Command::new(BIN)
         .args(["jobs", "run", s(&plan_dir)])

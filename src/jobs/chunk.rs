@@ -267,15 +267,7 @@ pub fn run_chunk(
             Ok(ChunkOutcome::Ran)
         }
         Err(why) => {
-            let record = Failure {
-                attempts: attempts + 1,
-                error: why.clone(),
-                log: log.map(Path::to_path_buf),
-            };
-            crate::output::write_json(&failed, &record).map_err(|e| JobError::Io {
-                path: failed.clone(),
-                error: std::io::Error::other(e.to_string()),
-            })?;
+            write_failure(&failed, attempts + 1, &why, log)?;
             Err(JobError::Failed {
                 index: chunk.index,
                 why: format!("{why} (attempt {} of {MAX_ATTEMPTS})", attempts + 1),
@@ -303,13 +295,24 @@ pub fn record_lost(
     let attempts = read_json::<Failure>(&failed)
         .unwrap_or(None)
         .map_or(0, |f| f.attempts);
+    write_failure(&failed, attempts + 1, why, log)
+}
+
+/// Writes `state/<id>.failed.json`: `attempts` failed attempts so far, the last one's error
+/// and log.
+fn write_failure(
+    failed: &Path,
+    attempts: u32,
+    why: &str,
+    log: Option<&Path>,
+) -> Result<(), JobError> {
     let record = Failure {
-        attempts: attempts + 1,
+        attempts,
         error: why.to_string(),
         log: log.map(Path::to_path_buf),
     };
-    crate::output::write_json(&failed, &record).map_err(|e| JobError::Io {
-        path: failed.clone(),
+    crate::output::write_json(failed, &record).map_err(|e| JobError::Io {
+        path: failed.to_path_buf(),
         error: std::io::Error::other(e.to_string()),
     })
 }
