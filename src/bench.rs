@@ -30,8 +30,21 @@ pub struct BenchRow {
     pub wall_seconds: f64,
     /// Wall time per particle-step (ns).
     pub ns_per_particle_step: f64,
+    /// Wall time per step (us).
+    pub us_per_step: f64,
     /// Wall seconds per simulated second.
     pub wall_per_simulated_second: f64,
+    /// One-minute load average of the machine when the timing ended (runnable processes;
+    /// None where /proc/loadavg is unreadable). Above the core count the figures are inflated.
+    pub load_average: Option<f64>,
+}
+
+/// The 1-, 5- and 15-minute load averages (runnable processes) from /proc/loadavg, or None
+/// where it cannot be read.
+pub fn load_averages() -> Option<[f64; 3]> {
+    let text = std::fs::read_to_string("/proc/loadavg").ok()?;
+    let mut fields = text.split_whitespace().map(|f| f.parse::<f64>().ok());
+    Some([fields.next()??, fields.next()??, fields.next()??])
 }
 
 /// The scene reduced to `seconds` of unrecorded running (settle only), for timing.
@@ -94,7 +107,9 @@ fn row(code: &str, case: &str, detail: String, scene: &Scene, steps: u64, wall: 
         dt: scene.dt(),
         wall_seconds: wall,
         ns_per_particle_step: wall * 1e9 / (steps as f64 * mobile as f64),
+        us_per_step: wall * 1e6 / steps as f64,
         wall_per_simulated_second: wall / (steps as f64 * scene.dt()),
+        load_average: load_averages().map(|l| l[0]),
     }
 }
 
@@ -229,12 +244,24 @@ pub fn specialisation_variants(scene: &Scene) -> Vec<(String, Scene)> {
 /// A plain-text table of benchmark rows.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut out = format!(
-        "{:<9} {:<22} {:<40} {:>6} {:>10} {:>10} {:>12} {:>12}\n",
-        "code", "case", "detail", "mobile", "steps", "wall s", "ns/(p step)", "wall s/sim s"
+        "{:<9} {:<22} {:<40} {:>6} {:>10} {:>10} {:>12} {:>10} {:>12} {:>6}\n",
+        "code",
+        "case",
+        "detail",
+        "mobile",
+        "steps",
+        "wall s",
+        "ns/(p step)",
+        "us/step",
+        "wall s/sim s",
+        "load"
     );
     for r in rows {
+        let load = r
+            .load_average
+            .map_or_else(|| "?".to_string(), |l| format!("{l:.2}"));
         out.push_str(&format!(
-            "{:<9} {:<22} {:<40} {:>6} {:>10} {:>10.3} {:>12.2} {:>12.3}\n",
+            "{:<9} {:<22} {:<40} {:>6} {:>10} {:>10.3} {:>12.2} {:>10.3} {:>12.3} {:>6}\n",
             r.code,
             r.case,
             r.detail,
@@ -242,7 +269,9 @@ pub fn table(rows: &[BenchRow]) -> String {
             r.steps,
             r.wall_seconds,
             r.ns_per_particle_step,
-            r.wall_per_simulated_second
+            r.us_per_step,
+            r.wall_per_simulated_second,
+            load
         ));
     }
     out

@@ -8,7 +8,7 @@ use std::path::Path;
 
 /// What `bilayer bench` measures.
 pub struct BenchArgs<'a> {
-    pub scene: &'a str,
+    pub scenes: &'a [String],
     pub codes: &'a [String],
     pub seconds: f64,
     pub repeats: usize,
@@ -20,17 +20,73 @@ pub struct BenchArgs<'a> {
 
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     args.external.apply();
-    let scene = Scene::load(args.scene)?;
-    // The timed scene (settle = --seconds) must itself be a valid scene: bounded steps.
-    bench::timing_scene(&scene, args.seconds).validate()?;
+    let mut scenes = Vec::with_capacity(args.scenes.len());
+    for name in args.scenes {
+        let scene = Scene::load(name)?;
+        // The timed scene (settle = --seconds) must itself be a valid scene: bounded steps.
+        bench::timing_scene(&scene, args.seconds).validate()?;
+        scenes.push(scene);
+    }
+    let Some(first) = scenes.first() else {
+        anyhow::bail!("no scene to time; name at least one preset or scene file");
+    };
+    let load_start = bench::load_averages();
+    let mut rows: Vec<BenchRow> = Vec::new();
+    for scene in &scenes {
+        time_scene(&args, scene, &mut rows)?;
+    }
+    let load_end = bench::load_averages();
+    out!("{}", bench::table(&rows))?;
+    outln!(
+        "load average (1, 5, 15 min) at the start: {}; at the end: {} (on {} cores; above that the \
+         wall times are inflated: compare the ratios, not the figures)",
+        load_text(load_start),
+        load_text(load_end),
+        std::thread::available_parallelism().map_or(0, |n| n.get())
+    )?;
+    for scene in &scenes {
+        print_ratios(&rows, &scene.name)?;
+    }
+    if args.throughput_runs > 0 {
+        note!(
+            "timing an ensemble of {} native runs of {} ...",
+            args.throughput_runs,
+            first.name
+        );
+        let t = bench::ensemble_throughput(first, args.seconds, args.throughput_runs)?;
+        outln!(
+            "ensemble ({}): {} runs on {} threads: {:.3} wall s (one run alone {:.3} s), {:.2} simulated s per wall s, speed-up {:.2}",
+            first.name, t.runs, t.threads, t.ensemble_wall_seconds, t.single_wall_seconds,
+            t.simulated_per_wall_second, t.speedup
+        )?;
+        if let Some(dir) = args.out {
+            bilayer::output::write_json(&dir.join("throughput.json"), &t)?;
+        }
+    }
+    if let Some(dir) = args.out {
+        bilayer::output::write_json(&dir.join("bench.json"), &rows)?;
+        bilayer::output::write_csv(&dir.join("bench.csv"), &rows)?;
+        note!("wrote bench.json and bench.csv in {}", dir.display());
+    }
+    Ok(())
+}
+
+fn load_text(load: Option<[f64; 3]>) -> String {
+    load.map_or_else(
+        || "unknown".to_string(),
+        |[a, b, c]| format!("{a:.2} {b:.2} {c:.2}"),
+    )
+}
+
+/// Times every code of `args` on `scene` (and, for native, its variants), appending rows.
+fn time_scene(args: &BenchArgs, scene: &Scene, rows: &mut Vec<BenchRow>) -> anyhow::Result<()> {
     let cases = if args.variants {
-        bench::specialisation_variants(&scene)
+        bench::specialisation_variants(scene)
     } else {
         vec![(scene.name.clone(), scene.clone())]
     };
-    let mut rows: Vec<BenchRow> = Vec::new();
+    let s = args.seconds;
     for code in args.codes {
-        let s = args.seconds;
         match code.as_str() {
             "native" => {
                 for (case, variant) in &cases {
@@ -43,36 +99,14 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             }
             "liggghts" => {
                 note!("timing LIGGGHTS {} for {s} simulated s ...", scene.name);
-                rows.push(bench::liggghts(&scene, &scene.name, s)?);
+                rows.push(bench::liggghts(scene, &scene.name, s)?);
             }
             "yade" => {
                 note!("timing YADE {} for {s} simulated s ...", scene.name);
-                rows.push(bench::yade(&scene, &scene.name, s)?);
+                rows.push(bench::yade(scene, &scene.name, s)?);
             }
             other => anyhow::bail!("unknown code '{other}' in --codes; use native, liggghts, yade"),
         }
-    }
-    out!("{}", bench::table(&rows))?;
-    print_ratios(&rows, &scene.name)?;
-    if args.throughput_runs > 0 {
-        note!(
-            "timing an ensemble of {} native runs ...",
-            args.throughput_runs
-        );
-        let t = bench::ensemble_throughput(&scene, args.seconds, args.throughput_runs)?;
-        outln!(
-            "ensemble: {} runs on {} threads: {:.3} wall s (one run alone {:.3} s), {:.2} simulated s per wall s, speed-up {:.2}",
-            t.runs, t.threads, t.ensemble_wall_seconds, t.single_wall_seconds,
-            t.simulated_per_wall_second, t.speedup
-        )?;
-        if let Some(dir) = args.out {
-            bilayer::output::write_json(&dir.join("throughput.json"), &t)?;
-        }
-    }
-    if let Some(dir) = args.out {
-        bilayer::output::write_json(&dir.join("bench.json"), &rows)?;
-        bilayer::output::write_csv(&dir.join("bench.csv"), &rows)?;
-        note!("wrote bench.json and bench.csv in {}", dir.display());
     }
     Ok(())
 }

@@ -164,9 +164,10 @@ enum Command {
     /// Time the native engine (and LIGGGHTS/YADE) on a scene: ns per particle-step and wall
     /// seconds per simulated second, with the saving of each specialisation.
     Bench {
-        /// Preset name or scene file.
-        #[arg(default_value = "s46")]
-        scene: String,
+        /// Preset names or scene files, comma-separated (e.g. s46,s52,ph,fz): all timed in
+        /// this one run.
+        #[arg(default_value = "s46", value_delimiter = ',')]
+        scene: Vec<String>,
         /// Codes to time, comma-separated: native, liggghts, yade.
         #[arg(long, default_value = "native", value_delimiter = ',')]
         codes: Vec<String>,
@@ -261,7 +262,7 @@ pub fn main() -> anyhow::Result<()> {
             out,
             external,
         } => bench::run(bench::BenchArgs {
-            scene: &scene,
+            scenes: &scene,
             codes: &codes,
             seconds,
             repeats,
