@@ -120,7 +120,7 @@ fn print_ratios(rows: &[BenchRow], case: &str) -> anyhow::Result<()> {
     for other in ["liggghts", "yade"] {
         if let Some(o) = find(other) {
             outln!(
-                "native/{other} cost ratio (wall s per simulated s): {:.4} ({:.1}x faster)",
+                "{case}: native/{other} cost ratio (wall s per simulated s): {:.4} ({:.1}x faster)",
                 bench::ratio(native, o),
                 1.0 / bench::ratio(native, o)
             )?;
