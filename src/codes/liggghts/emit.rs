@@ -180,20 +180,13 @@ fn forces_and_walls(s: &mut String, scene: &Scene, table: &ContactTable) {
         "\n# g_eff(t) = g - A w^2 sin(w t + phase), A = {}",
         number(a)
     );
-    // LIGGGHTS parses this text again at every step (Variable::compute_equal, about a third of
-    // its cost on s46): the shortest decimal forms and no "+0" for a zero phase (x + 0 = x
-    // for the x = w t >= 0 here) give the same doubles with less to parse.
-    let phase = if scene.drive.phase == 0.0 {
-        String::new()
-    } else {
-        format!("+{}", expression_number(scene.drive.phase))
-    };
     let _ = writeln!(
         s,
-        "variable geff equal {}-{}*sin({}*time{phase})",
-        expression_number(scene.gravity),
-        expression_number(a * w * w),
-        expression_number(w),
+        "variable geff equal {}-{}*sin({}*time+{})",
+        number(scene.gravity),
+        number(a * w * w),
+        number(w),
+        number(scene.drive.phase)
     );
     let _ = writeln!(s, "fix gravity mobile gravity v_geff vector 0 0 -1");
     let (model, options) = materials::model_options(table.setting);
@@ -254,12 +247,6 @@ fn phases(s: &mut String, scene: &Scene, n_atoms: usize) {
         "dump_modify frames sort id format \"%d %d %.17g %.17g %.17g %.17g %.17g %.17g\""
     );
     run_commands(s, sample, stride);
-}
-
-/// The shortest decimal text that reads back to `x` (Rust's `{:?}`, e.g. `9.81`, `1e-7`):
-/// what LIGGGHTS's variable parser takes fastest for the same double.
-fn expression_number(x: f64) -> String {
-    format!("{x:?}")
 }
 
 /// `run` commands for `steps` steps (a multiple of `stride`), each at most
