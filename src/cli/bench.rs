@@ -8,7 +8,7 @@ use std::path::Path;
 
 /// What `bilayer bench` measures.
 pub struct BenchArgs<'a> {
-    pub scene: &'a str,
+    pub scenes: &'a [String],
     pub codes: &'a [String],
     pub seconds: f64,
     pub repeats: usize,
@@ -24,19 +24,104 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     args.external.apply();
     args.flags.apply();
     args.threads.apply()?;
-    let mut scene = Scene::load(args.scene)?;
-    args.flags.apply_to(&mut scene);
-    let scene = ValidScene::new(scene)?;
-    // The timed scene (settle = --seconds) must itself be a valid scene: bounded steps.
-    bench::timing_scene(&scene, args.seconds).validate()?;
+    let mut scenes = Vec::with_capacity(args.scenes.len());
+    for name in args.scenes {
+        let mut scene = Scene::load(name)?;
+        args.flags.apply_to(&mut scene);
+        let scene = ValidScene::new(scene)?;
+        // The timed scene (settle = --seconds) must itself be a valid scene: bounded steps.
+        bench::timing_scene(&scene, args.seconds).validate()?;
+        scenes.push(scene);
+    }
+    let Some(first) = scenes.first() else {
+        anyhow::bail!("no scene to time; name at least one preset or scene file");
+    };
+    let load_start = bench::load_averages();
+    let mut rows: Vec<BenchRow> = Vec::new();
+    for scene in &scenes {
+        time_scene(&args, scene, &mut rows)?;
+    }
+    let throughput = if args.throughput_runs > 0 {
+        note!(
+            "timing an ensemble of {} native runs of {} ...",
+            args.throughput_runs,
+            first.name
+        );
+        Some(bench::ensemble_throughput(
+            first,
+            args.seconds,
+            args.throughput_runs,
+        )?)
+    } else {
+        None
+    };
+    let load_end = bench::load_averages();
+    if let Some(dir) = args.out {
+        if let Some(t) = &throughput {
+            bilayer::output::write_json(&dir.join("throughput.json"), t)?;
+        }
+        bilayer::output::write_json(&dir.join("bench.json"), &rows)?;
+        bilayer::output::write_csv(&dir.join("bench.csv"), &rows)?;
+        note!("wrote bench.json and bench.csv in {}", dir.display());
+    }
+    /// `bilayer bench --json`: the rows of bench.json, the throughput.json record and the load.
+    #[derive(serde::Serialize)]
+    struct BenchJson<'a, T: serde::Serialize> {
+        rows: &'a [BenchRow],
+        throughput: Option<&'a T>,
+        load_average_start: Option<[f64; 3]>,
+        load_average_end: Option<[f64; 3]>,
+    }
+    let summary = BenchJson {
+        rows: &rows,
+        throughput: throughput.as_ref(),
+        load_average_start: load_start,
+        load_average_end: load_end,
+    };
+    if args.flags.print_json(&summary)? {
+        return Ok(());
+    }
+    out!("{}", bench::table(&rows))?;
+    outln!(
+        "load average (1, 5, 15 min) at the start: {}; at the end: {} (on {} cores; above that the \
+         wall times are inflated: compare the ratios, not the figures)",
+        load_text(load_start),
+        load_text(load_end),
+        std::thread::available_parallelism().map_or(0, |n| n.get())
+    )?;
+    for scene in &scenes {
+        print_ratios(&rows, &scene.name)?;
+    }
+    if let Some(t) = &throughput {
+        outln!(
+            "ensemble ({}): {} runs on {} threads: {:.3} wall s (one run alone {:.3} s), {:.2} simulated s per wall s, speed-up {:.2}",
+            first.name, t.runs, t.threads, t.ensemble_wall_seconds, t.single_wall_seconds,
+            t.simulated_per_wall_second, t.speedup
+        )?;
+    }
+    Ok(())
+}
+
+fn load_text(load: Option<[f64; 3]>) -> String {
+    load.map_or_else(
+        || "unknown".to_string(),
+        |[a, b, c]| format!("{a:.2} {b:.2} {c:.2}"),
+    )
+}
+
+/// Times every code of `args` on `scene` (and, for native, its variants), appending rows.
+fn time_scene(
+    args: &BenchArgs,
+    scene: &ValidScene,
+    rows: &mut Vec<BenchRow>,
+) -> anyhow::Result<()> {
     let cases = if args.variants {
-        bench::specialisation_variants(&scene)?
+        bench::specialisation_variants(scene)?
     } else {
         vec![(scene.name.clone(), scene.clone())]
     };
-    let mut rows: Vec<BenchRow> = Vec::new();
+    let s = args.seconds;
     for code in args.codes {
-        let s = args.seconds;
         match code.as_str() {
             "native" => {
                 for (case, variant) in &cases {
@@ -49,57 +134,14 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             }
             "liggghts" => {
                 note!("timing LIGGGHTS {} for {s} simulated s ...", scene.name);
-                rows.push(bench::liggghts(&scene, &scene.name, s)?);
+                rows.push(bench::liggghts(scene, &scene.name, s)?);
             }
             "yade" => {
                 note!("timing YADE {} for {s} simulated s ...", scene.name);
-                rows.push(bench::yade(&scene, &scene.name, s)?);
+                rows.push(bench::yade(scene, &scene.name, s)?);
             }
             other => anyhow::bail!("unknown code '{other}' in --codes; use native, liggghts, yade"),
         }
-    }
-    let throughput = if args.throughput_runs > 0 {
-        note!(
-            "timing an ensemble of {} native runs ...",
-            args.throughput_runs
-        );
-        Some(bench::ensemble_throughput(
-            &scene,
-            args.seconds,
-            args.throughput_runs,
-        )?)
-    } else {
-        None
-    };
-    if let Some(dir) = args.out {
-        if let Some(t) = &throughput {
-            bilayer::output::write_json(&dir.join("throughput.json"), t)?;
-        }
-        bilayer::output::write_json(&dir.join("bench.json"), &rows)?;
-        bilayer::output::write_csv(&dir.join("bench.csv"), &rows)?;
-        note!("wrote bench.json and bench.csv in {}", dir.display());
-    }
-    /// `bilayer bench --json`: the rows of bench.json and the throughput.json record.
-    #[derive(serde::Serialize)]
-    struct BenchJson<'a, T: serde::Serialize> {
-        rows: &'a [BenchRow],
-        throughput: Option<&'a T>,
-    }
-    let summary = BenchJson {
-        rows: &rows,
-        throughput: throughput.as_ref(),
-    };
-    if args.flags.print_json(&summary)? {
-        return Ok(());
-    }
-    out!("{}", bench::table(&rows))?;
-    print_ratios(&rows, &scene.name)?;
-    if let Some(t) = &throughput {
-        outln!(
-            "ensemble: {} runs on {} threads: {:.3} wall s (one run alone {:.3} s), {:.2} simulated s per wall s, speed-up {:.2}",
-            t.runs, t.threads, t.ensemble_wall_seconds, t.single_wall_seconds,
-            t.simulated_per_wall_second, t.speedup
-        )?;
     }
     Ok(())
 }
@@ -113,7 +155,7 @@ fn print_ratios(rows: &[BenchRow], case: &str) -> anyhow::Result<()> {
     for other in ["liggghts", "yade"] {
         if let Some(o) = find(other) {
             outln!(
-                "native/{other} cost ratio (wall s per simulated s): {:.4} ({:.1}x faster)",
+                "{case}: native/{other} cost ratio (wall s per simulated s): {:.4} ({:.1}x faster)",
                 bench::ratio(native, o),
                 1.0 / bench::ratio(native, o)
             )?;
