@@ -17,5 +17,23 @@ $B sweep s46 --zip --set contact.lower_lower.friction=0,0.1,0.5 \
     --set contact.tracer_plate.friction=0,0.1,0.5 --set contact.lower_wall.friction=0,0.1,0.5 \
     --set contact.tracer_wall.friction=0,0.1,0.5 --set contact.tracer_floor.friction=0,0.1,0.5 \
     --runs 8 --duration 12 --out reference/sensitivity/friction --jobs "$J"
-$B sweep s46 --set lower_layer.arrangement.count=28,34,40,52,56 --runs 8 --duration 12 \
+$B sweep s46 --set lower_layer.arrangement.count=28,40,56,34 --runs 8 --duration 12 \
     --out reference/sensitivity/coverage --jobs "$J"
+$B sweep s46 --set drive.gamma_kind=peak --set contact.tangential_law=viscous_coulomb,sliding \
+    --runs 8 --duration 12 --out reference/sensitivity/peak_tangential --jobs "$J"
+# The decisive point (Gamma as the peak acceleration) at paper-grade length for s46, then
+# s52, ph and fz, and its LIGGGHTS cross-check.
+$B sweep s46 --set drive.gamma_kind=peak --runs 16 --duration 24 \
+    --out reference/sensitivity/peak_s46_16x24 --jobs "$J"
+$B sweep s52 --set drive.gamma_kind=peak --runs 8 --duration 12 \
+    --out reference/sensitivity/peak_s52 --jobs "$J"
+$B sweep ph --set drive.gamma_kind=peak --runs 8 --duration 12 \
+    --out reference/sensitivity/peak_ph --jobs "$J"
+$B sweep fz --set drive.gamma_kind=peak --runs 8 --duration 12 \
+    --out reference/sensitivity/peak_fz --jobs "$J"
+$B sweep s46 --code liggghts --set drive.gamma_kind=peak --runs 8 --duration 12 \
+    --out reference/sensitivity/peak_s46_liggghts --jobs "$J"
+$B sweep s46 --set contact.lower_tracer.restitution=0.5,0.9 --runs 8 --duration 12 \
+    --out reference/sensitivity/tracer_restitution --jobs "$J"
+$B sweep s46 --set contact.collision_time=0.00001,0.00005,0.0001 --runs 8 --duration 12 \
+    --out reference/sensitivity/collision_time --jobs "$J"
