@@ -15,9 +15,10 @@ pub struct TradeoffArgs {
     /// Output directory (default: out/<scene>-tradeoff).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// n of dt = t_c / n, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "5,10,15,25,50,100")]
-    pub steps_per_collision: Vec<f64>,
+    /// n of dt = t_c / n, comma-separated (default 5,10,15,25,50,100; with --impacts
+    /// 10,25,50,100,200).
+    #[arg(long, value_delimiter = ',')]
+    pub steps_per_collision: Option<Vec<f64>>,
     /// Collision times t_c (s), comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "1e-4,2e-5,5e-6")]
     pub collision_times: Vec<f64>,
@@ -51,6 +52,10 @@ pub struct TradeoffArgs {
     /// The converged reference plan of the observable trade (e.g. velocity Verlet at n = 100).
     #[arg(long)]
     pub reference: Option<PathBuf>,
+    /// Impact accuracy beyond binary instead of the sweep: head-on, oblique and multi-contact
+    /// impacts of both native schemes at each n, written as impacts.csv and impacts.svg.
+    #[arg(long, conflicts_with = "plans")]
+    pub impacts: bool,
     #[command(flatten)]
     pub external: super::ExternalArgs,
     #[command(flatten)]
@@ -111,6 +116,49 @@ fn observe(args: &TradeoffArgs, reference: &std::path::Path) -> anyhow::Result<(
     Ok(())
 }
 
+/// `bilayer tradeoff --impacts`: impact accuracy beyond binary.
+fn impacts(args: &TradeoffArgs, scene: &Scene) -> anyhow::Result<()> {
+    use bilayer::tradeoff::accuracy;
+    let steps = args
+        .steps_per_collision
+        .clone()
+        .unwrap_or_else(|| accuracy::DEFAULT_STEPS.to_vec());
+    if let Some(bad) = steps.iter().find(|n| !(n.is_finite() && **n >= 1.0)) {
+        anyhow::bail!("--steps-per-collision: {bad} is not a number of steps >= 1");
+    }
+    let out = match &args.out {
+        Some(out) => out.clone(),
+        None => bilayer::output::join_name(
+            std::path::Path::new("out"),
+            &format!("{}-impacts", scene.name),
+        )?,
+    };
+    std::fs::create_dir_all(&out)?;
+    let schemes = [Integrator::VelocityVerlet, Integrator::OnsetResolved];
+    let start = std::time::Instant::now();
+    let rows = accuracy::measure(scene, &schemes, &steps, &mut |msg| {
+        note!("[{:7.1} s] {msg}", start.elapsed().as_secs_f64())
+    })?;
+    bilayer::output::write_csv(&out.join("impacts.csv"), &rows)?;
+    let svg = accuracy::plot::impacts_svg(
+        &format!(
+            "{}: impact error against steps per collision (t_c = {:.0e} s)",
+            scene.name, scene.contact.collision_time
+        ),
+        &rows,
+    );
+    bilayer::output::write_atomic(&out.join("impacts.svg"), svg.as_bytes())?;
+    if !args.flags.print_json(&rows)? {
+        out!("{}", accuracy::table(&rows))?;
+    }
+    note!(
+        "wrote impacts.csv and impacts.svg in {} ({:.0} s)",
+        out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
 fn external_codes(names: &[String]) -> anyhow::Result<Vec<Code>> {
     names
         .iter()
@@ -132,8 +180,14 @@ pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
     }
     let mut scene = Scene::load(&args.scene)?;
     args.flags.apply_to(&mut scene);
+    if args.impacts {
+        return impacts(&args, &scene);
+    }
     let config = SweepConfig {
-        steps_per_collision: args.steps_per_collision.clone(),
+        steps_per_collision: args
+            .steps_per_collision
+            .clone()
+            .unwrap_or_else(|| vec![5.0, 10.0, 15.0, 25.0, 50.0, 100.0]),
         collision_times: args.collision_times.clone(),
         integrators: vec![Integrator::VelocityVerlet, Integrator::OnsetResolved],
         phases: args.phases,

@@ -212,6 +212,15 @@ impl<C: CoulombTest> TangentialLaw for CoulombHistory<C> {
         xi: &mut V3,
         dt: f64,
     ) -> V3 {
+        if f_n == 0.0 {
+            // No normal force, no contact: nothing to stick to and nothing to remember. The
+            // onset-resolved law looks ahead of the contact with F_n = 0; the total-force test
+            // would otherwise rewind the history to -gamma_t v_t / k_t there and start the
+            // contact with a preloaded spring, an error that does not vanish as dt -> 0. The
+            // elastic-part test reaches the same zero history and force by itself.
+            *xi = [0.0; 3];
+            return [0.0; 3];
+        }
         rotate_onto_plane(xi, n);
         axpy(xi, dt, v_t);
         C::apply(

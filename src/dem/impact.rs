@@ -12,6 +12,8 @@ use crate::contact::tangential::TangentialLaw;
 use crate::contact::PairKind;
 use crate::scene::{placement::Placement, Geometry, NormalForceSetting, Scene, ValidScene};
 
+pub mod multi;
+
 /// Runs one impact of `setup` in the native engine. `scene` supplies species and contact
 /// parameters (the setup's kind selects the pair); its gravity and drive are switched off.
 pub fn run_impact(scene: &ValidScene, setup: &ImpactSetup) -> Result<ImpactOutcome, SimError> {
@@ -119,21 +121,28 @@ fn single(kind: PairKind, position: V3) -> Placement {
 
 /// The scene with gravity and shaking off, in a cell wide enough for the layout.
 fn quiet_scene(scene: &Scene, setup: &ImpactSetup) -> (Scene, f64) {
+    let radius = match (setup.kind, &scene.geometry) {
+        (PairKind::LowerWall | PairKind::TracerWall, Geometry::Circular { radius }) => *radius,
+        _ => 20.0 * (setup.radius1 + setup.radius2.unwrap_or(0.0)),
+    };
+    let quiet = quiet_cell(scene, setup.dt, radius, setup.kind == PairKind::TracerFloor);
+    (quiet, radius)
+}
+
+/// `scene` with gravity and shaking off, step `dt` (s), in a circular cell of radius
+/// `radius` (m), the plate fixed at z = 0 and the virtual floor on only when `floor`.
+fn quiet_cell(scene: &Scene, dt: f64, radius: f64, floor: bool) -> Scene {
     let mut quiet = scene.clone();
     quiet.gravity = 0.0;
     quiet.drive.gamma_rms = Some(0.0);
     quiet.drive.gamma = None;
     quiet.drive.gamma_kind = None;
     quiet.drive.frame = crate::scene::Frame::Lab;
-    quiet.time.dt = Some(setup.dt);
+    quiet.time.dt = Some(dt);
     quiet.time.steps_per_collision = None;
-    let radius = match (setup.kind, &scene.geometry) {
-        (PairKind::LowerWall | PairKind::TracerWall, Geometry::Circular { radius }) => *radius,
-        _ => 20.0 * (setup.radius1 + setup.radius2.unwrap_or(0.0)),
-    };
     quiet.geometry = Geometry::Circular { radius };
-    quiet.virtual_floor.enabled = setup.kind == PairKind::TracerFloor;
-    (quiet, radius)
+    quiet.virtual_floor.enabled = floor;
+    quiet
 }
 
 fn impact<N: NormalLaw, T: TangentialLaw, B: Boundary>(
@@ -207,7 +216,9 @@ fn impact<N: NormalLaw, T: TangentialLaw, B: Boundary>(
             if end.is_none() && !clipped && prev_gap < 0.0 && gap >= 0.0 {
                 end = Some(t - setup.dt * gap / (gap - prev_gap));
             }
-            if end.is_some() && gap > 0.0 {
+            // Apart, and no force left for the next step's opening half kick (the
+            // onset-resolved law still pushes within the kick window after separation).
+            if end.is_some() && gap > 0.0 && force_free(&engine.particles, lay.one) {
                 break;
             }
         }
@@ -230,6 +241,12 @@ fn impact<N: NormalLaw, T: TangentialLaw, B: Boundary>(
         },
         spin: dot(engine.particles.omega[lay.one], cross(n, tangent)),
     })
+}
+
+/// True when particle `i` feels no contact force or torque at the current step, so its
+/// velocities are final: the opening half kick of the next step would change nothing.
+pub(crate) fn force_free(p: &super::state::Particles, i: usize) -> bool {
+    p.force[i] == [0.0; 3] && p.torque[i] == [0.0; 3]
 }
 
 fn wall_distance(kind: PairKind, x: V3, scene: &Scene, radius: f64) -> f64 {

@@ -8,6 +8,7 @@
 //! [`observables`] measures what users measure: the bias of <v^2> and F of long job plans
 //! against a converged reference plan.
 
+pub mod accuracy;
 pub mod impacts;
 pub mod observables;
 pub mod pareto;

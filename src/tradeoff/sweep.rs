@@ -155,7 +155,7 @@ pub fn point_scene(
     s.validated()
 }
 
-fn scheme_name(integrator: Integrator) -> &'static str {
+pub(crate) fn scheme_name(integrator: Integrator) -> &'static str {
     match integrator {
         Integrator::VelocityVerlet => "velocity_verlet",
         Integrator::OnsetResolved => "onset_resolved",
