@@ -3,6 +3,7 @@
 mod cli_flags;
 mod compare;
 mod extremes;
+mod impact_accuracy;
 mod jobs;
 mod liggghts;
 mod native_impacts;

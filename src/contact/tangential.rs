@@ -258,6 +258,26 @@ mod tests {
         scale(v, 1.0 / norm2(v).sqrt())
     }
 
+    #[test]
+    fn no_normal_force_leaves_no_tangential_force_and_no_history_in_either_test() {
+        let (n, v_t) = ([0.0, 0.0, 1.0], [0.3, 0.0, 0.0]);
+        for strict in [false, true] {
+            let mut xi = [2e-6, 1e-6, 0.0];
+            let args = (1e5, 2.0, 0.3, 0.0, 1e-4);
+            let f = if strict {
+                CoulombHistory::<TotalForce>::force(
+                    args.0, args.1, args.2, args.3, args.4, n, v_t, &mut xi, 1e-6,
+                )
+            } else {
+                CoulombHistory::<ElasticPart>::force(
+                    args.0, args.1, args.2, args.3, args.4, n, v_t, &mut xi, 1e-6,
+                )
+            };
+            // Without the guard the total-force test rewinds xi to -gamma_t v_t / k_t.
+            assert_eq!((f, xi), ([0.0; 3], [0.0; 3]), "strict = {strict}");
+        }
+    }
+
     proptest! {
         /// After every call the spring carries at most mu |F_n|, the history lies in the
         /// tangent plane, and the force exceeds mu |F_n| only by the sticking dashpot; the
