@@ -553,3 +553,91 @@ fn neumaier_sum_of_1e10_samples_keeps_full_precision() {
     assert_eq!(moments.count, 2 * n);
     assert!((moments.mean_v() - x).abs() <= 4.0 * x * f64::EPSILON);
 }
+
+// ---- many-body extremes in both schemes (issue 13) ----------------------------------------
+
+/// A short shaken run of `scene` (0.05 s settling, 20 frames) through the ensemble, validated
+/// first: Ok with every group's statistics finite, or the error (validation or engine) as text.
+fn shaken_statistics(scene: Scene) -> Result<(), String> {
+    shaken_statistics_over(scene, 0.05, 20.0)
+}
+
+/// [`shaken_statistics`] with `settle` seconds of settling and `frames` recorded intervals.
+fn shaken_statistics_over(mut scene: Scene, settle: f64, frames: f64) -> Result<(), String> {
+    scene.time.settle = settle;
+    scene.time.transient = 0.0;
+    scene.time.sample = frames * scene.frame_interval();
+    let valid = scene.validated().map_err(|e| e.to_string())?;
+    let ens = ensemble::run(&valid, Code::Native, 1, &|_| {}, None).map_err(|e| e.to_string())?;
+    // A frozen layer never moves: its <v^2> is 0 and its F 0/0, not a statistic to judge.
+    let moving = |g: &&bilayer::stats::GroupSummary| {
+        !(valid.lower_layer.frozen && g.species == bilayer::stats::Species::Lower)
+    };
+    for g in ens.summary.groups.iter().filter(moving) {
+        if !(g.samples > 0 && g.non_finite == 0 && g.mean_v2.is_finite() && g.flatness.is_finite())
+        {
+            return Err(format!(
+                "non-finite statistics: {:?} {:?}: <v^2> {} F {}",
+                g.species, g.cut, g.mean_v2, g.flatness
+            ));
+        }
+    }
+    Ok(())
+}
+
+const SCHEMES: [Integrator; 2] = [Integrator::VelocityVerlet, Integrator::OnsetResolved];
+
+#[test]
+fn restitution_near_zero_in_a_dense_pile_runs_in_the_onset_resolved_scheme_too() {
+    let mut scene = presets::load("ph").unwrap();
+    set_all_pairs(&mut scene, Some(0.01), None);
+    scene.time.integrator = Integrator::OnsetResolved;
+    shaken_statistics(scene).expect("an e = 0.01 dense layer runs onset-resolved");
+}
+
+#[test]
+fn a_tracer_sixty_times_heavier_or_a_hundred_times_lighter_than_before_gives_finite_statistics() {
+    // s46's tracer is 0.59 times a lower sphere's mass; density x100 makes it 59 times, /100
+    // 0.0059 times. The contact table derives k_n and gamma_n from each pair's m_eff, so both
+    // run at the preset's t_c and n.
+    for factor in [100.0, 0.01] {
+        for integrator in SCHEMES {
+            let mut scene = presets::load("s46").unwrap();
+            scene.species.tracer.density *= factor;
+            scene.time.integrator = integrator;
+            shaken_statistics(scene)
+                .unwrap_or_else(|e| panic!("density x{factor} {integrator:?}: {e}"));
+        }
+    }
+}
+
+#[test]
+fn collision_times_from_1e_7_to_1e_3_give_finite_statistics_or_name_the_overlap_limit() {
+    for integrator in SCHEMES {
+        // t_c = 1e-7 s (dt = 4e-9 s) in fz: the tracer on the frozen shaken lattice moves at
+        // once, so 15 ms of settling and 3 frames (4.5e6 steps of one mobile sphere) give
+        // statistics; in s46 the tracer would still be at rest (<v^2> = 0, F = 0/0) that soon.
+        for (preset, tc, settle, frames) in [("fz", 1e-7, 0.015, 3.0), ("s46", 1e-4, 0.05, 20.0)] {
+            let mut scene = presets::load(preset).unwrap();
+            scene.contact.collision_time = tc;
+            scene.time.integrator = integrator;
+            shaken_statistics_over(scene, settle, frames)
+                .unwrap_or_else(|e| panic!("{preset} t_c = {tc} {integrator:?}: {e}"));
+        }
+        let mut soft = presets::load("s46").unwrap();
+        soft.contact.collision_time = 1e-3;
+        soft.time.integrator = integrator;
+        let err = shaken_statistics(soft).expect_err("t_c = 1e-3 s overlaps beyond 2 %");
+        assert!(err.contains("max_overlap_ratio"), "{integrator:?}: {err}");
+    }
+}
+
+#[test]
+fn gamma_ten_gives_finite_statistics_in_both_schemes() {
+    for integrator in SCHEMES {
+        let mut scene = presets::load("s46").unwrap();
+        scene.drive.gamma_rms = Some(10.0);
+        scene.time.integrator = integrator;
+        shaken_statistics(scene).unwrap_or_else(|e| panic!("Gamma = 10 {integrator:?}: {e}"));
+    }
+}
