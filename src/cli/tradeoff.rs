@@ -116,6 +116,19 @@ fn observe(args: &TradeoffArgs, reference: &std::path::Path) -> anyhow::Result<(
     Ok(())
 }
 
+/// `--out`, or `out/<scene>-<suffix>`; created.
+fn output_dir(args: &TradeoffArgs, scene: &Scene, suffix: &str) -> anyhow::Result<PathBuf> {
+    let out = match &args.out {
+        Some(out) => out.clone(),
+        None => bilayer::output::join_name(
+            std::path::Path::new("out"),
+            &format!("{}-{suffix}", scene.name),
+        )?,
+    };
+    std::fs::create_dir_all(&out)?;
+    Ok(out)
+}
+
 /// `bilayer tradeoff --impacts`: impact accuracy beyond binary.
 fn impacts(args: &TradeoffArgs, scene: &Scene) -> anyhow::Result<()> {
     use bilayer::tradeoff::accuracy;
@@ -126,14 +139,7 @@ fn impacts(args: &TradeoffArgs, scene: &Scene) -> anyhow::Result<()> {
     if let Some(bad) = steps.iter().find(|n| !(n.is_finite() && **n >= 1.0)) {
         anyhow::bail!("--steps-per-collision: {bad} is not a number of steps >= 1");
     }
-    let out = match &args.out {
-        Some(out) => out.clone(),
-        None => bilayer::output::join_name(
-            std::path::Path::new("out"),
-            &format!("{}-impacts", scene.name),
-        )?,
-    };
-    std::fs::create_dir_all(&out)?;
+    let out = output_dir(args, scene, "impacts")?;
     let schemes = [Integrator::VelocityVerlet, Integrator::OnsetResolved];
     let start = std::time::Instant::now();
     let rows = accuracy::measure(scene, &schemes, &steps, &mut |msg| {
@@ -198,14 +204,7 @@ pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
         external: external_codes(&args.codes)?,
         external_cost_seconds: args.external_cost_seconds,
     };
-    let out = match &args.out {
-        Some(out) => out.clone(),
-        None => bilayer::output::join_name(
-            std::path::Path::new("out"),
-            &format!("{}-tradeoff", scene.name),
-        )?,
-    };
-    std::fs::create_dir_all(&out)?;
+    let out = output_dir(&args, &scene, "tradeoff")?;
     let start = std::time::Instant::now();
     let points = tradeoff::run(&scene, &config, &mut |msg| {
         note!("[{:7.1} s] {msg}", start.elapsed().as_secs_f64())

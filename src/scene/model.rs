@@ -374,8 +374,10 @@ pub enum Integrator {
     #[default]
     VelocityVerlet,
     /// Discrete-exact coefficients, contact ends resolved within the step. Binary contacts
-    /// only: exact for an isolated pair, but not better than plain Verlet on the many-body
-    /// statistics (`reference/tradeoff/`).
+    /// only: second order on an isolated head-on pair, but first order like plain Verlet on
+    /// multi-contact impacts, not convergent on oblique impacts under strict Coulomb
+    /// (`docs/impacts/`), and biased on the many-body statistics (lower-layer <v^2> +3.3 % at
+    /// n = 25, `reference/tradeoff/`); not the default.
     OnsetResolved,
 }
 

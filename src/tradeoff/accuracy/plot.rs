@@ -15,6 +15,8 @@ const RIGHT: f64 = 14.0;
 const TOP: f64 = 34.0;
 const BOTTOM: f64 = 58.0;
 const COLUMNS: usize = 3;
+/// Height of the figure's title line above the first row of panels (px).
+const TITLE_H: f64 = 28.0;
 /// Most decades shown on the error axis.
 const MAX_DECADES: i32 = 10;
 /// Scheme colours: velocity Verlet, onset-resolved.
@@ -32,7 +34,7 @@ pub fn impacts_svg(title: &str, rows: &[AccuracyRow]) -> String {
         hi_decade: 3,
     });
     let rows_of_panels = cases.len().div_ceil(COLUMNS).max(1);
-    let legend_y = TOP + rows_of_panels as f64 * (TOP + PANEL_H + BOTTOM);
+    let legend_y = TITLE_H + rows_of_panels as f64 * (TOP + PANEL_H + BOTTOM);
     let entries = legend_entries();
     let mut svg = Svg::new(
         COLUMNS as f64 * (LEFT + PANEL_W + RIGHT),
@@ -57,7 +59,7 @@ fn panel_frame(k: usize) -> Frame {
     let (row, column) = (k / COLUMNS, k % COLUMNS);
     Frame {
         x: LEFT + column as f64 * (LEFT + PANEL_W + RIGHT),
-        y: TOP + 10.0 + row as f64 * (TOP + PANEL_H + BOTTOM),
+        y: TITLE_H + TOP + row as f64 * (TOP + PANEL_H + BOTTOM),
         w: PANEL_W,
         h: PANEL_H,
     }
