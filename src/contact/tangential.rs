@@ -212,6 +212,15 @@ impl<C: CoulombTest> TangentialLaw for CoulombHistory<C> {
         xi: &mut V3,
         dt: f64,
     ) -> V3 {
+        if f_n == 0.0 {
+            // No normal force, no contact: nothing to stick to and nothing to remember. The
+            // onset-resolved law looks ahead of the contact with F_n = 0; the total-force test
+            // would otherwise rewind the history to -gamma_t v_t / k_t there and start the
+            // contact with a preloaded spring, an error that does not vanish as dt -> 0. The
+            // elastic-part test reaches the same zero history and force by itself.
+            *xi = [0.0; 3];
+            return [0.0; 3];
+        }
         rotate_onto_plane(xi, n);
         axpy(xi, dt, v_t);
         C::apply(
@@ -247,6 +256,26 @@ mod tests {
 
     fn unit(v: V3) -> V3 {
         scale(v, 1.0 / norm2(v).sqrt())
+    }
+
+    #[test]
+    fn no_normal_force_leaves_no_tangential_force_and_no_history_in_either_test() {
+        let (n, v_t) = ([0.0, 0.0, 1.0], [0.3, 0.0, 0.0]);
+        for strict in [false, true] {
+            let mut xi = [2e-6, 1e-6, 0.0];
+            let args = (1e5, 2.0, 0.3, 0.0, 1e-4);
+            let f = if strict {
+                CoulombHistory::<TotalForce>::force(
+                    args.0, args.1, args.2, args.3, args.4, n, v_t, &mut xi, 1e-6,
+                )
+            } else {
+                CoulombHistory::<ElasticPart>::force(
+                    args.0, args.1, args.2, args.3, args.4, n, v_t, &mut xi, 1e-6,
+                )
+            };
+            // Without the guard the total-force test rewinds xi to -gamma_t v_t / k_t.
+            assert_eq!((f, xi), ([0.0; 3], [0.0; 3]), "strict = {strict}");
+        }
     }
 
     proptest! {
