@@ -2,7 +2,10 @@
 //! each specialisation (the same scene with a feature switched on and off).
 //!
 //! Wall time is measured around the step loop only; the first run of a binary also pays for
-//! page faults, so each figure is the median of `repeats` runs.
+//! page faults, so each figure is the median of `repeats` runs. Native rows also carry the CPU
+//! time of the running thread (`/proc/thread-self/schedstat`), which a loaded machine inflates
+//! far less than the wall time. The scaling series ([`hexagonal_box`]) times periodic n x n
+//! close-packed layers, so the cost per particle-step can be read against the system size.
 
 use crate::codes::{liggghts, yade};
 use crate::dem;
@@ -34,6 +37,11 @@ pub struct BenchRow {
     pub us_per_step: f64,
     /// Wall seconds per simulated second.
     pub wall_per_simulated_second: f64,
+    /// Median CPU time of the timing thread (s), native runs only (None for the external codes
+    /// or where /proc/thread-self/schedstat is unreadable).
+    pub cpu_seconds: Option<f64>,
+    /// CPU time per particle-step (ns), from `cpu_seconds`.
+    pub cpu_ns_per_particle_step: Option<f64>,
     /// One-minute load average of the machine when the timing ended (runnable processes;
     /// None where /proc/loadavg is unreadable). Above the core count the figures are inflated.
     pub load_average: Option<f64>,
@@ -45,6 +53,20 @@ pub fn load_averages() -> Option<[f64; 3]> {
     let text = std::fs::read_to_string("/proc/loadavg").ok()?;
     let mut fields = text.split_whitespace().map(|f| f.parse::<f64>().ok());
     Some([fields.next()??, fields.next()??, fields.next()??])
+}
+
+/// CPU time (s) the calling thread has run so far: the first field of
+/// `/proc/thread-self/schedstat` (ns); None where it cannot be read.
+pub fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns as f64 * 1e-9)
+}
+
+/// The median of `values` (sorted in place); None when empty.
+fn median(values: &mut [f64]) -> Option<f64> {
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied()
 }
 
 /// The scene reduced to `seconds` of unrecorded running (settle only), for timing. Only the
@@ -67,25 +89,86 @@ pub fn native(
 ) -> Result<BenchRow, dem::SimError> {
     let timed = timing_scene(scene, seconds);
     let mut walls = Vec::with_capacity(repeats);
+    let mut cpus = Vec::with_capacity(repeats);
     let mut last = None;
     for _ in 0..repeats.max(1) {
         let mut sink = |_: &TrajectoryHeader, _: &TrajFrame| {};
+        let cpu_start = thread_cpu_seconds();
         let run = dem::run(&timed, 0, &mut sink, &mut |_| {})?;
+        if let (Some(start), Some(end)) = (cpu_start, thread_cpu_seconds()) {
+            cpus.push(end - start);
+        }
         walls.push(run.wall_seconds);
         last = Some(run);
     }
-    walls.sort_by(f64::total_cmp);
-    let wall = walls[walls.len() / 2];
+    let wall = median(&mut walls).expect("at least one repeat");
     let run = last.expect("at least one repeat");
     debug_assert_eq!(run.mobile, mobile_count(&timed));
-    Ok(row(
-        "native",
-        case,
-        run.specialisation,
-        &timed,
-        run.steps,
-        wall,
-    ))
+    let mut r = row("native", case, run.specialisation, &timed, run.steps, wall);
+    // Only when every repeat was timed, so the median is of all of them.
+    if cpus.len() == walls.len() {
+        r.cpu_seconds = median(&mut cpus);
+        r.cpu_ns_per_particle_step = r
+            .cpu_seconds
+            .map(|cpu| cpu * 1e9 / (run.steps as f64 * r.mobile as f64));
+    }
+    Ok(r)
+}
+
+/// The periodic n x n hexagonal close-packed layer of `ph` (the preset's 8 x 8 box scaled up:
+/// n^2 lower spheres plus the tracer), named "ph-hex<n>", for the scaling series. `n` must be
+/// even (a periodic hexagonal lattice has an even number of rows); a bad n is refused by the
+/// scene's own validation.
+pub fn hexagonal_box(n: usize) -> Result<ValidScene, SceneError> {
+    let mut scene = crate::scene::presets::load("ph").expect("the ph preset exists");
+    let crate::scene::Arrangement::Hexagonal { spacing, .. } = scene.lower_layer.arrangement else {
+        unreachable!("ph is a hexagonal lattice")
+    };
+    scene.name = format!("ph-hex{n}");
+    scene.description =
+        format!("periodic {n} x {n} hexagonal close-packed mobile lower layer, one Delrin tracer");
+    scene.lower_layer.arrangement = crate::scene::Arrangement::Hexagonal {
+        nx: n,
+        ny: n,
+        spacing,
+    };
+    let side = n as f64 * spacing;
+    scene.geometry = crate::scene::Geometry::Periodic {
+        lx: side,
+        ly: side * 3f64.sqrt() / 2.0,
+    };
+    scene.validated()
+}
+
+/// A plain-text table of the scaling series: ns per particle-step (CPU where measured, else
+/// wall) against the number of mobile particles, and each relative to the first row.
+pub fn scaling_table(rows: &[BenchRow]) -> String {
+    let cost = |r: &BenchRow| r.cpu_ns_per_particle_step.unwrap_or(r.ns_per_particle_step);
+    let kind = if rows.iter().all(|r| r.cpu_ns_per_particle_step.is_some()) {
+        "cpu"
+    } else {
+        "wall"
+    };
+    let mut out = format!(
+        "{:<12} {:>8} {:>10} {:>16} {:>12}\n",
+        "case",
+        "mobile",
+        "steps",
+        format!("{kind} ns/(p step)"),
+        "vs first"
+    );
+    let first = rows.first().map(cost);
+    for r in rows {
+        out.push_str(&format!(
+            "{:<12} {:>8} {:>10} {:>16.2} {:>12.2}\n",
+            r.case,
+            r.mobile,
+            r.steps,
+            cost(r),
+            first.map_or(f64::NAN, |f| cost(r) / f)
+        ));
+    }
+    out
 }
 
 /// Mobile (integrated) particles of a scene: the lower layer unless frozen, plus the tracer.
@@ -111,6 +194,8 @@ fn row(code: &str, case: &str, detail: String, scene: &Scene, steps: u64, wall: 
         ns_per_particle_step: wall * 1e9 / (steps as f64 * mobile as f64),
         us_per_step: wall * 1e6 / steps as f64,
         wall_per_simulated_second: wall / (steps as f64 * scene.dt()),
+        cpu_seconds: None,
+        cpu_ns_per_particle_step: None,
         load_average: load_averages().map(|l| l[0]),
     }
 }
@@ -248,7 +333,7 @@ pub fn specialisation_variants(scene: &Scene) -> Result<Vec<(String, ValidScene)
 /// A plain-text table of benchmark rows.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut out = format!(
-        "{:<9} {:<22} {:<40} {:>6} {:>10} {:>10} {:>12} {:>10} {:>12} {:>6}\n",
+        "{:<9} {:<22} {:<40} {:>6} {:>10} {:>10} {:>12} {:>12} {:>10} {:>12} {:>6}\n",
         "code",
         "case",
         "detail",
@@ -256,6 +341,7 @@ pub fn table(rows: &[BenchRow]) -> String {
         "steps",
         "wall s",
         "ns/(p step)",
+        "cpu ns/(p st)",
         "us/step",
         "wall s/sim s",
         "load"
@@ -264,8 +350,11 @@ pub fn table(rows: &[BenchRow]) -> String {
         let load = r
             .load_average
             .map_or_else(|| "?".to_string(), |l| format!("{l:.2}"));
+        let cpu = r
+            .cpu_ns_per_particle_step
+            .map_or_else(|| "-".to_string(), |c| format!("{c:.2}"));
         out.push_str(&format!(
-            "{:<9} {:<22} {:<40} {:>6} {:>10} {:>10.3} {:>12.2} {:>10.3} {:>12.3} {:>6}\n",
+            "{:<9} {:<22} {:<40} {:>6} {:>10} {:>10.3} {:>12.2} {:>12} {:>10.3} {:>12.3} {:>6}\n",
             r.code,
             r.case,
             r.detail,
@@ -273,6 +362,7 @@ pub fn table(rows: &[BenchRow]) -> String {
             r.steps,
             r.wall_seconds,
             r.ns_per_particle_step,
+            cpu,
             r.us_per_step,
             r.wall_per_simulated_second,
             load

@@ -13,6 +13,7 @@ pub struct BenchArgs<'a> {
     pub seconds: f64,
     pub repeats: usize,
     pub variants: bool,
+    pub scaling: &'a [usize],
     pub throughput_runs: u64,
     pub out: Option<&'a Path>,
     pub external: super::ExternalArgs,
@@ -41,6 +42,8 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     for scene in &scenes {
         time_scene(&args, scene, &mut rows)?;
     }
+    let scaling = time_scaling(&args)?;
+    rows.extend(scaling.iter().cloned());
     let throughput = if args.throughput_runs > 0 {
         note!(
             "timing an ensemble of {} native runs of {} ...",
@@ -82,6 +85,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     out!("{}", bench::table(&rows))?;
+    if !scaling.is_empty() {
+        out!(
+            "scaling series (periodic n x n close-packed layers, {} simulated s each):\n{}",
+            args.seconds,
+            bench::scaling_table(&scaling)
+        )?;
+    }
     outln!(
         "load average (1, 5, 15 min) at the start: {}; at the end: {} (on {} cores; above that the \
          wall times are inflated: compare the ratios, not the figures)",
@@ -144,6 +154,33 @@ fn time_scene(
         }
     }
     Ok(())
+}
+
+/// Times the native engine on the scaling series `--scaling` (every box checked first).
+fn time_scaling(args: &BenchArgs) -> anyhow::Result<Vec<BenchRow>> {
+    let mut boxes = Vec::with_capacity(args.scaling.len());
+    for &n in args.scaling {
+        let scene = bench::hexagonal_box(n).map_err(|e| anyhow::anyhow!("--scaling {n}: {e}"))?;
+        bench::timing_scene(&scene, args.seconds).validate()?;
+        boxes.push(scene);
+    }
+    let mut rows = Vec::with_capacity(boxes.len());
+    for scene in &boxes {
+        note!(
+            "timing native {} ({} spheres) for {} simulated s x {} ...",
+            scene.name,
+            bench::mobile_count(scene),
+            args.seconds,
+            args.repeats
+        );
+        rows.push(bench::native(
+            scene,
+            &scene.name,
+            args.seconds,
+            args.repeats,
+        )?);
+    }
+    Ok(rows)
 }
 
 /// Prints native / other code cost ratios for the unmodified scene `case`.

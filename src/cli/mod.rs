@@ -278,6 +278,11 @@ enum Command {
         /// Also time the scene with each specialisation switched off.
         #[arg(long)]
         variants: bool,
+        /// Scaling series: time the periodic n x n close-packed layer of `ph` for each even n
+        /// given (e.g. 8,16,32,64: 65 to 4097 spheres) for --seconds each, natively, and print
+        /// ns per particle-step against the system size.
+        #[arg(long, value_delimiter = ',')]
+        scaling: Vec<usize>,
         /// Native runs of an ensemble timed for the throughput line (0: skip).
         #[arg(long, default_value_t = 2,
               value_parser = clap::builder::RangedU64ValueParser::<u64>::new()
@@ -363,6 +368,7 @@ pub fn main() -> anyhow::Result<()> {
             seconds,
             repeats,
             variants,
+            scaling,
             throughput_runs,
             out,
             external,
@@ -374,6 +380,7 @@ pub fn main() -> anyhow::Result<()> {
             seconds,
             repeats,
             variants,
+            scaling: &scaling,
             throughput_runs,
             out: out.as_deref(),
             external,
