@@ -6,11 +6,11 @@ use bilayer::contact::tangential::{CoulombHistory, ElasticPart, Frictionless};
 use bilayer::contact::PairKind;
 use bilayer::dem::boundary::{Boundary, Periodic};
 use bilayer::dem::impact::run_impact;
-use bilayer::dem::vec3::norm2;
 use bilayer::dem::Engine;
 use bilayer::scene::{
     placement::Placement, presets, CoulombTest, Geometry, Integrator, NormalForceSetting, Scene,
 };
+use nalgebra::Vector3;
 use proptest::prelude::*;
 
 /// The scene as the engine takes it, its fields not checked: these tests force scenes the
@@ -62,7 +62,8 @@ fn energy<T: bilayer::contact::tangential::TangentialLaw>(
     let kn = bilayer::contact::ContactTable::from_scene(scene).unwrap();
     let mut total = 0.0;
     for i in p.mobile() {
-        total += 0.5 * norm2(p.vel[i]) / p.inv_mass[i] + 0.5 * norm2(p.omega[i]) / p.inv_inertia[i];
+        total += 0.5 * p.vel[i].norm_squared() / p.inv_mass[i]
+            + 0.5 * p.omega[i].norm_squared() / p.inv_inertia[i];
         let plate_overlap = p.radius[i] - p.pos[i][2];
         if plate_overlap > 0.0 {
             total += 0.5 * kn.get(PairKind::LowerPlate).kn * plate_overlap * plate_overlap;
@@ -74,12 +75,8 @@ fn energy<T: bilayer::contact::tangential::TangentialLaw>(
     };
     for i in 0..p.len() {
         for j in 0..i {
-            let d = b.separation([
-                p.pos[i][0] - p.pos[j][0],
-                p.pos[i][1] - p.pos[j][1],
-                p.pos[i][2] - p.pos[j][2],
-            ]);
-            let overlap = p.radius[i] + p.radius[j] - norm2(d).sqrt();
+            let d = b.separation(p.pos[i] - p.pos[j]);
+            let overlap = p.radius[i] + p.radius[j] - d.norm();
             if overlap > 0.0 {
                 total += 0.5 * kn.get(PairKind::LowerLower).kn * overlap * overlap;
             }
@@ -117,7 +114,7 @@ proptest! {
         let (placement, v) = four_spheres(0.004, &v);
         let mut engine = periodic_engine::<Frictionless>(&scene, &placement);
         for (i, vi) in v.iter().enumerate() {
-            engine.particles.vel[i] = *vi;
+            engine.particles.vel[i] = Vector3::from(*vi);
         }
         let e0 = energy(&engine, &scene);
         for _ in 0..20_000 {
@@ -137,7 +134,7 @@ proptest! {
         let (placement, v) = four_spheres(0.004, &v);
         let mut engine = periodic_engine::<CoulombHistory<ElasticPart>>(&scene, &placement);
         for (i, vi) in v.iter().enumerate() {
-            engine.particles.vel[i] = [vi[0] * 10.0, vi[1] * 10.0, vi[2]];
+            engine.particles.vel[i] = Vector3::new(vi[0] * 10.0, vi[1] * 10.0, vi[2]);
         }
         for _ in 0..5_000 {
             engine.advance().unwrap();
@@ -156,7 +153,7 @@ proptest! {
         // Centres 4.21 mm apart, contact at 3.98 mm: the lower sphere closes the gap in ~1.2 ms.
         let positions = vec![[0.010, 0.011, 0.01], [0.0142, 0.0113, 0.01]];
         let mut engine = periodic_engine::<CoulombHistory<ElasticPart>>(&scene, &Placement { positions, n_lower: 1 });
-        engine.particles.vel[0] = [0.2, vt, 0.0];
+        engine.particles.vel[0] = Vector3::new(0.2, vt, 0.0);
         let p = &engine.particles;
         prop_assert!(p.inv_mass[0] != p.inv_mass[1], "the two masses should differ");
         let momentum = |p: &bilayer::dem::state::Particles| -> Vec<f64> {

@@ -43,12 +43,18 @@
 //!   feel exactly mu |F_n| and a contact whose slip would reverse within the step stops
 //!   instead (a discrete stick); as dt -> 0 it tends to the ideal Coulomb law.
 
-use crate::dem::vec3::{add, axpy, dot, norm2, scale, sub, V3};
+use nalgebra::Vector3;
+
+/// A 3-vector of f64 (units of whatever it holds).
+type V3 = Vector3<f64>;
 
 /// A tangential law, a type parameter of the engine.
 pub trait TangentialLaw: Copy + Send + Sync + 'static {
     /// False when the law never produces a tangential force (rotation is then not integrated).
     const ACTIVE: bool;
+    /// True when the law keeps a history per contact (the engine then zeroes it when the
+    /// contact opens); false: the history is neither read nor written.
+    const HISTORY: bool;
 
     /// The tangential force on body 1 (N) from the contact-point tangential velocity `v_t`
     /// (m/s), the unit normal `n` (from body 2 to body 1), the normal force magnitude `f_n`
@@ -84,16 +90,17 @@ pub const TANGENTIAL_MASS_FRACTION: f64 = 2.0 / 7.0;
 /// capped (N).
 #[inline(always)]
 fn capped_viscous(v_t: V3, per_speed: f64, cap: f64) -> V3 {
-    let speed = norm2(v_t).sqrt();
+    let speed = v_t.norm();
     if speed == 0.0 {
-        return [0.0; 3];
+        return V3::zeros();
     }
     let magnitude = (per_speed * speed).min(cap);
-    scale(v_t, -magnitude / speed)
+    v_t * (-magnitude / speed)
 }
 
 impl TangentialLaw for ViscousCoulomb {
     const ACTIVE: bool = true;
+    const HISTORY: bool = false;
     #[inline(always)]
     fn force(
         _: f64,
@@ -112,6 +119,7 @@ impl TangentialLaw for ViscousCoulomb {
 
 impl TangentialLaw for Sliding {
     const ACTIVE: bool = true;
+    const HISTORY: bool = false;
     #[inline(always)]
     fn force(
         _: f64,
@@ -150,35 +158,35 @@ pub struct TotalForce;
 impl CoulombTest for ElasticPart {
     #[inline(always)]
     fn apply(spring: V3, damping: V3, cap: f64, kt: f64, xi: &mut V3) -> V3 {
-        let s2 = norm2(spring);
+        let s2 = spring.norm_squared();
         if s2 > cap * cap {
-            let sliding = scale(spring, cap / s2.sqrt());
+            let sliding = spring * (cap / s2.sqrt());
             *xi = if kt > 0.0 {
-                scale(sliding, -1.0 / kt)
+                sliding * (-1.0 / kt)
             } else {
-                [0.0; 3]
+                V3::zeros()
             };
             return sliding;
         }
-        add(spring, damping)
+        spring + damping
     }
 }
 
 impl CoulombTest for TotalForce {
     #[inline(always)]
     fn apply(spring: V3, damping: V3, cap: f64, kt: f64, xi: &mut V3) -> V3 {
-        let f = add(spring, damping);
-        let f2 = norm2(f);
+        let f = spring + damping;
+        let f2 = f.norm_squared();
         if f2 > cap * cap {
             let sliding = if f2 > 0.0 {
-                scale(f, cap / f2.sqrt())
+                f * (cap / f2.sqrt())
             } else {
-                [0.0; 3]
+                V3::zeros()
             };
             *xi = if kt > 0.0 {
-                scale(sub(sliding, damping), -1.0 / kt)
+                (sliding - damping) * (-1.0 / kt)
             } else {
-                [0.0; 3]
+                V3::zeros()
             };
             return sliding;
         }
@@ -188,9 +196,10 @@ impl CoulombTest for TotalForce {
 
 impl TangentialLaw for Frictionless {
     const ACTIVE: bool = false;
+    const HISTORY: bool = false;
     #[inline(always)]
     fn force(_: f64, _: f64, _: f64, _: f64, _: f64, _: V3, _: V3, _: &mut V3, _: f64) -> V3 {
-        [0.0; 3]
+        V3::zeros()
     }
 }
 
@@ -200,6 +209,7 @@ pub struct CoulombHistory<C: CoulombTest>(C);
 
 impl<C: CoulombTest> TangentialLaw for CoulombHistory<C> {
     const ACTIVE: bool = true;
+    const HISTORY: bool = true;
     #[inline(always)]
     fn force(
         kt: f64,
@@ -213,30 +223,24 @@ impl<C: CoulombTest> TangentialLaw for CoulombHistory<C> {
         dt: f64,
     ) -> V3 {
         rotate_onto_plane(xi, n);
-        axpy(xi, dt, v_t);
-        C::apply(
-            scale(*xi, -kt),
-            scale(v_t, -gamma_t),
-            mu * f_n.abs(),
-            kt,
-            xi,
-        )
+        *xi += v_t * dt;
+        C::apply(*xi * -kt, v_t * -gamma_t, mu * f_n.abs(), kt, xi)
     }
 }
 
 /// Removes the normal part of the history and restores its length (the contact frame turned).
 #[inline(always)]
 fn rotate_onto_plane(xi: &mut V3, n: V3) {
-    let len2 = norm2(*xi);
+    let len2 = xi.norm_squared();
     if len2 == 0.0 {
         return;
     }
-    let projected = sub(*xi, scale(n, dot(*xi, n)));
-    let p2 = norm2(projected);
+    let projected = *xi - n * xi.dot(&n);
+    let p2 = projected.norm_squared();
     *xi = if p2 > 0.0 {
-        scale(projected, (len2 / p2).sqrt())
+        projected * (len2 / p2).sqrt()
     } else {
-        [0.0; 3]
+        V3::zeros()
     };
 }
 
@@ -245,8 +249,9 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    fn unit(v: V3) -> V3 {
-        scale(v, 1.0 / norm2(v).sqrt())
+    fn unit(v: [f64; 3]) -> V3 {
+        let v = V3::from(v);
+        v * (1.0 / v.norm())
     }
 
     proptest! {
@@ -261,19 +266,21 @@ mod tests {
             xi0 in [-1e-5f64..1e-5, -1e-5f64..1e-5, -1e-5f64..1e-5],
         ) {
             let n = unit(n);
-            let v_t = sub(v, scale(n, dot(v, n)));
+            let v = V3::from(v);
+            let v_t = v - n * v.dot(&n);
+            let xi0 = V3::from(xi0);
             let mut xi = xi0;
             let f = CoulombHistory::<ElasticPart>::force(kt, gamma_t, mu, f_n, 1e-4, n, v_t, &mut xi, 1e-6);
             let cap = mu * f_n;
-            prop_assert!(kt * norm2(xi).sqrt() <= cap * (1.0 + 1e-9),
-                "spring {} > mu F_n {cap}", kt * norm2(xi).sqrt());
+            prop_assert!(kt * xi.norm() <= cap * (1.0 + 1e-9),
+                "spring {} > mu F_n {cap}", kt * xi.norm());
             let mut xi_strict = xi0;
             let strict = CoulombHistory::<TotalForce>::force(kt, gamma_t, mu, f_n, 1e-4, n, v_t, &mut xi_strict, 1e-6);
-            prop_assert!(norm2(strict).sqrt() <= cap * (1.0 + 1e-9) + 1e-12, "strict |F_t| {} > {cap}", norm2(strict).sqrt());
-            prop_assert!(dot(xi_strict, n).abs() <= 1e-9 * norm2(xi_strict).sqrt() + 1e-18);
-            prop_assert!(dot(xi, n).abs() <= 1e-9 * norm2(xi).sqrt() + 1e-18, "history leaves the plane");
-            prop_assert!(norm2(f).sqrt() <= cap * (1.0 + 1e-9) + gamma_t * norm2(v_t).sqrt() + 1e-12,
-                "|F_t| = {} beyond mu F_n + gamma_t |v_t|", norm2(f).sqrt());
+            prop_assert!(strict.norm() <= cap * (1.0 + 1e-9) + 1e-12, "strict |F_t| {} > {cap}", strict.norm());
+            prop_assert!(xi_strict.dot(&n).abs() <= 1e-9 * xi_strict.norm() + 1e-18);
+            prop_assert!(xi.dot(&n).abs() <= 1e-9 * xi.norm() + 1e-18, "history leaves the plane");
+            prop_assert!(f.norm() <= cap * (1.0 + 1e-9) + gamma_t * v_t.norm() + 1e-12,
+                "|F_t| = {} beyond mu F_n + gamma_t |v_t|", f.norm());
         }
 
         /// The laws without history never exceed mu |F_n|, oppose the slip, leave the history
@@ -284,21 +291,22 @@ mod tests {
             m_eff in 1e-6f64..1e-3, dt in 1e-8f64..1e-5,
             v_t in [-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0],
         ) {
-            let speed = norm2(v_t).sqrt();
+            let v_t = V3::from(v_t);
+            let speed = v_t.norm();
             let cap = mu * f_n.abs();
             for (f, per_speed) in [
-                (ViscousCoulomb::force(1.0, gamma_t, mu, f_n, m_eff, [0.0, 0.0, 1.0], v_t, &mut [0.0; 3], dt), gamma_t),
-                (Sliding::force(1.0, gamma_t, mu, f_n, m_eff, [0.0, 0.0, 1.0], v_t, &mut [0.0; 3], dt), 2.0 / 7.0 * m_eff / dt),
+                (ViscousCoulomb::force(1.0, gamma_t, mu, f_n, m_eff, V3::z(), v_t, &mut V3::zeros(), dt), gamma_t),
+                (Sliding::force(1.0, gamma_t, mu, f_n, m_eff, V3::z(), v_t, &mut V3::zeros(), dt), 2.0 / 7.0 * m_eff / dt),
             ] {
-                let magnitude = norm2(f).sqrt();
+                let magnitude = f.norm();
                 prop_assert!(magnitude <= cap * (1.0 + 1e-12), "{magnitude} > {cap}");
-                prop_assert!(dot(f, v_t) <= 0.0);
+                prop_assert!(f.dot(&v_t) <= 0.0);
                 let expected = (per_speed * speed).min(cap);
                 prop_assert!((magnitude - expected).abs() <= 1e-12 * expected.max(1e-300), "{magnitude} vs {expected}");
             }
-            let mut xi = [1e-6, 0.0, 0.0];
-            ViscousCoulomb::force(1.0, gamma_t, mu, f_n, m_eff, [0.0, 0.0, 1.0], v_t, &mut xi, dt);
-            prop_assert_eq!(xi, [1e-6, 0.0, 0.0]);
+            let mut xi = V3::new(1e-6, 0.0, 0.0);
+            ViscousCoulomb::force(1.0, gamma_t, mu, f_n, m_eff, V3::z(), v_t, &mut xi, dt);
+            prop_assert_eq!(xi, V3::new(1e-6, 0.0, 0.0));
         }
     }
 }

@@ -1,16 +1,16 @@
 //! The horizontal boundary, a type parameter of the engine: a circular side wall, or periodic
 //! x/y with minimum image. A periodic box has no side wall and a circular cell no wrapping.
 
-use super::vec3::V3;
+use nalgebra::Vector3;
 
 /// Horizontal topology of the cell.
 pub trait Boundary: Copy + Send + Sync + 'static {
     /// Whether spheres meet a cylindrical side wall.
     const HAS_SIDE_WALL: bool;
     /// The separation vector a - b reduced by minimum image (m).
-    fn separation(&self, d: V3) -> V3;
+    fn separation(&self, d: Vector3<f64>) -> Vector3<f64>;
     /// Puts a position back into the primary cell.
-    fn wrap(&self, p: &mut V3);
+    fn wrap(&self, p: &mut Vector3<f64>);
     /// Radius of the side wall (m); infinite without one.
     fn wall_radius(&self) -> f64;
 }
@@ -34,11 +34,11 @@ pub struct Periodic {
 impl Boundary for Circular {
     const HAS_SIDE_WALL: bool = true;
     #[inline(always)]
-    fn separation(&self, d: V3) -> V3 {
+    fn separation(&self, d: Vector3<f64>) -> Vector3<f64> {
         d
     }
     #[inline(always)]
-    fn wrap(&self, _: &mut V3) {}
+    fn wrap(&self, _: &mut Vector3<f64>) {}
     fn wall_radius(&self) -> f64 {
         self.radius
     }
@@ -49,18 +49,18 @@ impl Boundary for Periodic {
     /// Both points lie in the primary cell, so one shift by a period suffices (and avoids
     /// `round`, a library call on baseline x86-64).
     #[inline(always)]
-    fn separation(&self, d: V3) -> V3 {
-        [
-            nearest_image(d[0], self.lx),
-            nearest_image(d[1], self.ly),
-            d[2],
-        ]
+    fn separation(&self, d: Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(
+            nearest_image(d.x, self.lx),
+            nearest_image(d.y, self.ly),
+            d.z,
+        )
     }
     /// A particle moves far less than a period per step, so one shift suffices.
     #[inline(always)]
-    fn wrap(&self, p: &mut V3) {
-        p[0] = into_period(p[0], self.lx);
-        p[1] = into_period(p[1], self.ly);
+    fn wrap(&self, p: &mut Vector3<f64>) {
+        p.x = into_period(p.x, self.lx);
+        p.y = into_period(p.y, self.ly);
     }
     fn wall_radius(&self) -> f64 {
         f64::INFINITY

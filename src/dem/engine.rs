@@ -5,7 +5,7 @@
 
 use super::boundary::Boundary;
 use super::forces::{self, Coefficients, Diagnostics, ForceParams, WallHistory};
-use super::integrator::{drift, kick, runaway_particle};
+use super::integrator::{kick_and_drift, runaway_particle, walls_and_kick, KickReport, Pass};
 use super::neighbours::NeighbourList;
 use super::state::{Particles, TRACER};
 use super::walls::{PlateDrive, PlateState};
@@ -160,17 +160,37 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         engine
     }
 
+    /// The forces of the current state: pairs, then each particle's walls (kept for the next
+    /// opening kick).
     fn compute_forces(&mut self) {
-        forces::compute::<N, T, B>(
+        self.pair_forces();
+        self.walls_and_kick(0.0, Pass::WallsOnly);
+    }
+
+    fn pair_forces(&mut self) {
+        forces::pair_forces::<N, T, B>(
             &mut self.particles,
             &mut self.list,
-            &mut self.walls,
             &self.params,
             &self.boundary,
             self.plate,
             self.dt,
             &mut self.diag,
         );
+    }
+
+    fn walls_and_kick(&mut self, dt_kick: f64, pass: Pass) -> KickReport {
+        walls_and_kick::<N, T, B>(
+            &mut self.particles,
+            &mut self.walls,
+            &self.params,
+            &self.boundary,
+            self.plate,
+            (dt_kick, self.dt),
+            self.v_max,
+            &mut self.diag,
+            pass,
+        )
     }
 
     /// Time of the current state (s), computed as step * dt so the plate phase stays exact.
@@ -190,31 +210,31 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             return Ok(());
         }
         let half = 0.5 * self.dt;
-        let mut report = kick(
+        // Each pass kicks and then drifts with the kicked velocities, so the travel it reports
+        // is noted before the neighbour check of the step it moved into.
+        let mut report = kick_and_drift(
             &mut self.particles,
             half,
+            self.dt,
             self.plate.gravity_z,
             self.v_max,
             T::ACTIVE,
+            &self.boundary,
         );
         for k in 0..steps {
             self.list.note_travel(report.max_speed2.sqrt() * self.dt);
-            drift(&mut self.particles, self.dt, &self.boundary);
             self.step += 1;
             self.plate = self.drive.at(self.time());
             if self.list.needs_rebuild(self.plate.z) {
                 self.list
                     .rebuild(&self.particles, &self.boundary, self.plate.z);
             }
-            self.compute_forces();
-            let dt_kick = if k + 1 == steps { half } else { self.dt };
-            report = kick(
-                &mut self.particles,
-                dt_kick,
-                self.plate.gravity_z,
-                self.v_max,
-                T::ACTIVE,
-            );
+            self.pair_forces();
+            report = if k + 1 == steps {
+                self.walls_and_kick(half, Pass::Close)
+            } else {
+                self.walls_and_kick(self.dt, Pass::Continue)
+            };
             if let Some(fault) = self.diag.fault {
                 return Err(self.overlap_error(fault));
             }
@@ -233,7 +253,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             time: self.time(),
             particle: i,
             species: species_name(self.particles.species[i]),
-            speed: crate::dem::vec3::norm2(self.particles.vel[i]).sqrt(),
+            speed: self.particles.vel[i].norm(),
             limit: self.v_max,
         }
     }
@@ -278,8 +298,8 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
                 frame.positions.push([x[0], x[1], x[2] + self.plate.z]);
                 frame.velocities.push([0.0, 0.0, self.plate.vz]);
             } else {
-                frame.positions.push(p.pos[i]);
-                frame.velocities.push(p.vel[i]);
+                frame.positions.push(p.pos[i].into());
+                frame.velocities.push(p.vel[i].into());
             }
         }
     }

@@ -7,13 +7,13 @@
 //! body j with infinite mass, lever arm 0 and the wall's velocity.
 
 use super::boundary::Boundary;
-use super::neighbours::NeighbourList;
+use super::neighbours::{NeighbourList, PairList};
 use super::state::{Particles, TRACER};
-use super::vec3::{add, axpy, cross, dot, scale, sub, V3};
 use super::walls::PlateState;
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
 use crate::contact::PairParams;
+use nalgebra::Vector3;
 
 /// Coefficients of one kind of contact as the force loop reads them (SI).
 #[derive(Debug, Clone, Copy, Default)]
@@ -71,20 +71,20 @@ pub struct ForceParams {
 #[derive(Debug, Clone)]
 pub struct WallHistory {
     /// With the plate.
-    pub plate: Vec<V3>,
+    pub plate: Vec<Vector3<f64>>,
     /// With the side wall.
-    pub side: Vec<V3>,
+    pub side: Vec<Vector3<f64>>,
     /// With the virtual floor.
-    pub floor: Vec<V3>,
+    pub floor: Vec<Vector3<f64>>,
 }
 
 impl WallHistory {
     /// Zero history for `n` particles.
     pub fn new(n: usize) -> Self {
         WallHistory {
-            plate: vec![[0.0; 3]; n],
-            side: vec![[0.0; 3]; n],
-            floor: vec![[0.0; 3]; n],
+            plate: vec![Vector3::zeros(); n],
+            side: vec![Vector3::zeros(); n],
+            floor: vec![Vector3::zeros(); n],
         }
     }
 }
@@ -115,56 +115,51 @@ pub struct Diagnostics {
 #[inline(always)]
 fn contact<N: NormalLaw, T: TangentialLaw>(
     c: &Coefficients,
-    n: V3,
+    n: Vector3<f64>,
     delta: f64,
-    v_rel: V3,
-    xi: &mut V3,
+    v_rel: Vector3<f64>,
+    xi: &mut Vector3<f64>,
     dt: f64,
-) -> (V3, V3) {
-    let vn = dot(v_rel, n);
+) -> (Vector3<f64>, Vector3<f64>) {
+    let vn = v_rel.dot(&n);
     let f_n = N::force(c.kn, c.gamma_n, c.m_eff, delta, -vn, dt);
-    let mut f = scale(n, f_n);
+    let f = n * f_n;
     if !T::ACTIVE {
-        return (f, [0.0; 3]);
+        return (f, Vector3::zeros());
     }
-    let v_t = sub(v_rel, scale(n, vn));
+    let v_t = v_rel - n * vn;
     let f_t = T::force(c.kt, c.gamma_t, c.mu, f_n, c.m_eff, n, v_t, xi, dt);
-    f = add(f, f_t);
-    (f, f_t)
+    (f + f_t, f_t)
 }
 
-/// Zeroes and accumulates all contact forces and torques of the mobile particles.
+/// Accumulates the sphere-pair forces and torques of the step into `p.force` and `p.torque`
+/// (which the previous pass left zero): mobile pairs, then mobile-frozen pairs. The walls are
+/// added particle by particle in the kick ([`super::integrator::walls_and_kick`]).
 #[allow(clippy::too_many_arguments)]
-pub fn compute<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+pub fn pair_forces<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     p: &mut Particles,
     list: &mut NeighbourList,
-    walls: &mut WallHistory,
     params: &ForceParams,
     boundary: &B,
     plate: PlateState,
     dt: f64,
     diag: &mut Diagnostics,
 ) {
-    for i in p.mobile() {
-        p.force[i] = [0.0; 3];
-        p.torque[i] = [0.0; 3];
-    }
-    mobile_pairs::<N, T, B>(p, list, params, boundary, dt, diag);
-    frozen_pairs::<N, T, B>(p, list, params, boundary, plate, dt, diag);
-    wall_contacts::<N, T, B>(p, walls, params, boundary, plate, dt, diag);
+    sphere_pairs::<N, T, B, false>(p, &mut list.mobile, params, boundary, plate, dt, diag);
+    sphere_pairs::<N, T, B, true>(p, &mut list.frozen, params, boundary, plate, dt, diag);
 }
 
 /// Unit normal (from j to i) and overlap (m) of spheres at separation `d` (m) whose radii sum
 /// to `contact` (m), if they are within `lookahead` (m) of touching.
 #[inline(always)]
-fn sphere_overlap(d: V3, contact: f64, lookahead: f64) -> Option<(V3, f64)> {
-    let dist2 = dot(d, d);
+fn sphere_overlap(d: Vector3<f64>, contact: f64, lookahead: f64) -> Option<(Vector3<f64>, f64)> {
+    let dist2 = d.dot(&d);
     let reach = contact + lookahead;
     if dist2 >= reach * reach {
         return None;
     }
     let dist = dist2.sqrt();
-    Some((scale(d, 1.0 / dist), contact - dist))
+    Some((d * (1.0 / dist), contact - dist))
 }
 
 #[inline(always)]
@@ -183,46 +178,15 @@ fn check_overlap(diag: &mut Diagnostics, delta: f64, radius: f64, i: usize, othe
     }
 }
 
-fn mobile_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary>(
-    p: &mut Particles,
-    list: &mut NeighbourList,
-    params: &ForceParams,
-    boundary: &B,
-    dt: f64,
-    diag: &mut Diagnostics,
-) {
-    let lookahead = N::lookahead(dt);
-    for (&(i, j), xi) in list.pairs.iter().zip(list.pair_history.iter_mut()) {
-        let (i, j) = (i as usize, j as usize);
-        let d = boundary.separation(sub(p.pos[i], p.pos[j]));
-        let (ri, rj) = (p.radius[i], p.radius[j]);
-        let Some((n, delta)) = sphere_overlap(d, ri + rj, lookahead) else {
-            *xi = [0.0; 3];
-            continue;
-        };
-        check_overlap(diag, delta, ri.min(rj), i, Some(j));
-        let mut v_rel = sub(p.vel[i], p.vel[j]);
-        let (ai, aj) = (ri - 0.5 * delta, rj - 0.5 * delta);
-        if T::ACTIVE {
-            let spin = add(scale(p.omega[i], ai), scale(p.omega[j], aj));
-            v_rel = sub(v_rel, cross(spin, n));
-        }
-        let c = &params.pair[(p.species[i] + p.species[j]) as usize];
-        let (f, f_t) = contact::<N, T>(c, n, delta, v_rel, xi, dt);
-        axpy(&mut p.force[i], 1.0, f);
-        axpy(&mut p.force[j], -1.0, f);
-        if T::ACTIVE {
-            let arm = cross(n, f_t);
-            axpy(&mut p.torque[i], -ai, arm);
-            axpy(&mut p.torque[j], -aj, arm);
-        }
-    }
-}
-
+/// One list of sphere pairs. `FROZEN`: partner j is a kinematic sphere of the frozen layer,
+/// stored plate-relative, moving with the plate (no force on it, no spin). Every particle
+/// array is sliced to the same length and every pair array to the list's, so one bounds check
+/// per index covers them all.
 #[allow(clippy::too_many_arguments)]
-fn frozen_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+#[inline(always)]
+fn sphere_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary, const FROZEN: bool>(
     p: &mut Particles,
-    list: &mut NeighbourList,
+    list: &mut PairList,
     params: &ForceParams,
     boundary: &B,
     plate: PlateState,
@@ -230,132 +194,196 @@ fn frozen_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     diag: &mut Diagnostics,
 ) {
     let lookahead = N::lookahead(dt);
-    for (&(i, j), xi) in list.frozen_pairs.iter().zip(list.frozen_history.iter_mut()) {
-        let (i, j) = (i as usize, j as usize);
-        let mut d = sub(p.pos[i], p.pos[j]);
-        d[2] -= plate.z;
+    let np = p.pos.len();
+    let (pos, vel, omega, radius) = (&p.pos[..np], &p.vel[..np], &p.omega[..np], &p.radius[..np]);
+    let (force, torque) = (&mut p.force[..np], &mut p.torque[..np]);
+    let m = list.i.len();
+    let (is, js, contacts, kinds) = (
+        &list.i[..m],
+        &list.j[..m],
+        &list.contact[..m],
+        &list.kind[..m],
+    );
+    let history = &mut list.history[..m];
+    let plate_v = Vector3::new(0.0, 0.0, plate.vz);
+    for k in 0..m {
+        let (i, j) = (is[k] as usize, js[k] as usize);
+        let mut d = pos[i] - pos[j];
+        if FROZEN {
+            d.z -= plate.z;
+        }
         let d = boundary.separation(d);
-        let (ri, rj) = (p.radius[i], p.radius[j]);
-        let Some((n, delta)) = sphere_overlap(d, ri + rj, lookahead) else {
-            *xi = [0.0; 3];
+        let Some((n, delta)) = sphere_overlap(d, contacts[k], lookahead) else {
+            if T::HISTORY {
+                history[k] = Vector3::zeros();
+            }
             continue;
         };
+        let (ri, rj) = (radius[i], radius[j]);
         check_overlap(diag, delta, ri.min(rj), i, Some(j));
-        let ai = ri - 0.5 * delta;
-        let mut v_rel = sub(p.vel[i], [0.0, 0.0, plate.vz]);
+        let mut v_rel = vel[i] - if FROZEN { plate_v } else { vel[j] };
+        let (ai, aj) = (ri - 0.5 * delta, rj - 0.5 * delta);
         if T::ACTIVE {
-            v_rel = sub(v_rel, cross(scale(p.omega[i], ai), n));
+            let spin = if FROZEN {
+                omega[i] * ai
+            } else {
+                omega[i] * ai + omega[j] * aj
+            };
+            v_rel -= spin.cross(&n);
         }
-        let c = &params.pair[(p.species[i] + p.species[j]) as usize];
-        let (f, f_t) = contact::<N, T>(c, n, delta, v_rel, xi, dt);
-        axpy(&mut p.force[i], 1.0, f);
+        let c = &params.pair[kinds[k] as usize];
+        let (f, f_t) = contact::<N, T>(c, n, delta, v_rel, &mut history[k], dt);
+        force[i] += f;
+        if !FROZEN {
+            force[j] -= f;
+        }
         if T::ACTIVE {
-            axpy(&mut p.torque[i], -ai, cross(n, f_t));
+            let arm = n.cross(&f_t);
+            torque[i] += arm * -ai;
+            if !FROZEN {
+                torque[j] += arm * -aj;
+            }
         }
     }
 }
 
 /// A sphere against an immovable surface moving at `wall_v` with unit normal `n` into the
-/// sphere; lever arm r - delta.
+/// sphere; lever arm r - delta. Adds the force and torque on the sphere to `f` and `t`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn wall_contact<N: NormalLaw, T: TangentialLaw>(
-    p: &mut Particles,
-    i: usize,
+    s: &Sphere,
     c: &Coefficients,
-    n: V3,
+    n: Vector3<f64>,
     delta: f64,
-    wall_v: V3,
-    xi: &mut V3,
+    wall_v: Vector3<f64>,
+    xi: &mut Vector3<f64>,
     dt: f64,
+    load: &mut Load,
 ) {
-    let arm = p.radius[i] - delta;
-    let mut v_rel = sub(p.vel[i], wall_v);
+    let arm = s.radius - delta;
+    let mut v_rel = s.vel - wall_v;
     if T::ACTIVE {
-        v_rel = sub(v_rel, cross(scale(p.omega[i], arm), n));
+        v_rel -= (s.omega * arm).cross(&n);
     }
     let (f, f_t) = contact::<N, T>(c, n, delta, v_rel, xi, dt);
-    axpy(&mut p.force[i], 1.0, f);
+    load.force += f;
     if T::ACTIVE {
-        axpy(&mut p.torque[i], -arm, cross(n, f_t));
+        load.torque += n.cross(&f_t) * -arm;
     }
 }
 
+/// What the wall contacts read of one sphere.
+#[derive(Debug, Clone, Copy)]
+pub struct Sphere {
+    /// Particle index (scene order).
+    pub index: usize,
+    /// Centre (m).
+    pub pos: Vector3<f64>,
+    /// Velocity (m/s).
+    pub vel: Vector3<f64>,
+    /// Angular velocity (rad/s).
+    pub omega: Vector3<f64>,
+    /// Radius (m).
+    pub radius: f64,
+    /// Species index.
+    pub species: u8,
+}
+
+/// The force (N) and torque (N m) on one sphere, accumulated.
+#[derive(Debug, Clone, Copy)]
+pub struct Load {
+    /// Force (N).
+    pub force: Vector3<f64>,
+    /// Torque (N m).
+    pub torque: Vector3<f64>,
+}
+
+/// The wall contacts of one mobile sphere, added to `load` in a fixed order: plate, side wall
+/// (a circular cell), virtual floor (tracers, when enabled). A history is zeroed when its
+/// contact is open.
 #[allow(clippy::too_many_arguments)]
-fn wall_contacts<N: NormalLaw, T: TangentialLaw, B: Boundary>(
-    p: &mut Particles,
-    walls: &mut WallHistory,
+#[inline(always)]
+pub fn wall_contacts<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+    s: &Sphere,
+    walls: &mut WallSlot,
     params: &ForceParams,
     boundary: &B,
     plate: PlateState,
     dt: f64,
     diag: &mut Diagnostics,
+    load: &mut Load,
 ) {
     let lookahead = N::lookahead(dt);
-    let wall_v = [0.0, 0.0, plate.vz];
-    let up = [0.0, 0.0, 1.0];
-    for i in p.mobile() {
-        let r = p.radius[i];
-        let s = p.species[i] as usize;
-        let delta = r - (p.pos[i][2] - plate.z);
-        if delta > -lookahead {
-            check_overlap(diag, delta, r, i, None);
-            let xi = &mut walls.plate[i];
-            wall_contact::<N, T>(p, i, &params.plate[s], up, delta, wall_v, xi, dt);
-        } else if T::ACTIVE {
-            walls.plate[i] = [0.0; 3];
-        }
-        if B::HAS_SIDE_WALL {
-            let [x, y, _] = p.pos[i];
-            let rho2 = x * x + y * y;
-            let clear = boundary.wall_radius() - r - lookahead;
-            if clear > 0.0 && rho2 <= clear * clear {
-                if T::ACTIVE {
-                    walls.side[i] = [0.0; 3];
-                }
-                continue;
-            }
-            let rho = rho2.sqrt();
-            let delta = rho + r - boundary.wall_radius();
-            if delta > -lookahead && rho > 0.0 {
-                check_overlap(diag, delta, r, i, None);
-                let n = [-x / rho, -y / rho, 0.0];
-                let xi = &mut walls.side[i];
-                wall_contact::<N, T>(p, i, &params.side[s], n, delta, wall_v, xi, dt);
-            } else if T::ACTIVE {
-                walls.side[i] = [0.0; 3];
-            }
-        }
+    let wall_v = Vector3::new(0.0, 0.0, plate.vz);
+    let r = s.radius;
+    let kind = s.species as usize;
+    let delta = r - (s.pos.z - plate.z);
+    if delta > -lookahead {
+        check_overlap(diag, delta, r, s.index, None);
+        let c = &params.plate[kind];
+        wall_contact::<N, T>(s, c, Vector3::z(), delta, wall_v, walls.plate, dt, load);
+    } else if T::HISTORY {
+        *walls.plate = Vector3::zeros();
+    }
+    if B::HAS_SIDE_WALL {
+        side_wall::<N, T, B>(s, walls.side, params, boundary, wall_v, dt, diag, load);
     }
     if let Some((c, height)) = &params.floor {
-        floor_contacts::<N, T>(p, walls, c, *height, plate, dt, diag);
+        if s.species == TRACER {
+            let delta = r - (s.pos.z - plate.z - height);
+            if delta > -lookahead {
+                check_overlap(diag, delta, r, s.index, None);
+                wall_contact::<N, T>(s, c, Vector3::z(), delta, wall_v, walls.floor, dt, load);
+            } else if T::HISTORY {
+                *walls.floor = Vector3::zeros();
+            }
+        }
     }
 }
 
-/// The virtual floor, felt by tracers only, at `height` (m) above the plate.
-fn floor_contacts<N: NormalLaw, T: TangentialLaw>(
-    p: &mut Particles,
-    walls: &mut WallHistory,
-    c: &Coefficients,
-    height: f64,
-    plate: PlateState,
+/// The cylindrical side wall of a circular cell.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn side_wall<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+    s: &Sphere,
+    xi: &mut Vector3<f64>,
+    params: &ForceParams,
+    boundary: &B,
+    wall_v: Vector3<f64>,
     dt: f64,
     diag: &mut Diagnostics,
+    load: &mut Load,
 ) {
     let lookahead = N::lookahead(dt);
-    let wall_v = [0.0, 0.0, plate.vz];
-    // Tracers follow the lower spheres, so the search from the end stops at the first lower.
-    for i in p.mobile().rev() {
-        if p.species[i] != TRACER {
-            break;
+    let r = s.radius;
+    let (x, y) = (s.pos.x, s.pos.y);
+    let rho2 = x * x + y * y;
+    let clear = boundary.wall_radius() - r - lookahead;
+    if clear > 0.0 && rho2 <= clear * clear {
+        if T::HISTORY {
+            *xi = Vector3::zeros();
         }
-        let delta = p.radius[i] - (p.pos[i][2] - plate.z - height);
-        if delta > -lookahead {
-            check_overlap(diag, delta, p.radius[i], i, None);
-            let xi = &mut walls.floor[i];
-            wall_contact::<N, T>(p, i, c, [0.0, 0.0, 1.0], delta, wall_v, xi, dt);
-        } else if T::ACTIVE {
-            walls.floor[i] = [0.0; 3];
-        }
+        return;
     }
+    let rho = rho2.sqrt();
+    let delta = rho + r - boundary.wall_radius();
+    if delta > -lookahead && rho > 0.0 {
+        check_overlap(diag, delta, r, s.index, None);
+        let n = Vector3::new(-x / rho, -y / rho, 0.0);
+        let c = &params.side[s.species as usize];
+        wall_contact::<N, T>(s, c, n, delta, wall_v, xi, dt, load);
+    } else if T::HISTORY {
+        *xi = Vector3::zeros();
+    }
+}
+
+/// The wall histories of one particle, borrowed for its wall contacts.
+pub struct WallSlot<'a> {
+    /// With the plate (m).
+    pub plate: &'a mut Vector3<f64>,
+    /// With the side wall (m).
+    pub side: &'a mut Vector3<f64>,
+    /// With the virtual floor (m).
+    pub floor: &'a mut Vector3<f64>,
 }

@@ -4,13 +4,13 @@
 
 use super::boundary::Boundary;
 use super::engine::{Engine, SimError};
-use super::vec3::{add, axpy, cross, dot, norm2, scale, sub, V3};
 use super::{dispatch, Domain, EngineVisitor};
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
 use crate::contact::PairKind;
 use crate::scene::{placement::Placement, Geometry, NormalForceSetting, Scene, ValidScene};
+use nalgebra::Vector3;
 
 /// Runs one impact of `setup` in the native engine. `scene` supplies species and contact
 /// parameters (the setup's kind selects the pair); its gravity and drive are switched off.
@@ -51,7 +51,7 @@ impl EngineVisitor for Impact<'_> {
 struct Layout {
     one: usize,
     two: Option<usize>,
-    normal: V3,
+    normal: Vector3<f64>,
     placement: Placement,
 }
 
@@ -78,20 +78,20 @@ fn layout(scene: &Scene, setup: &ImpactSetup, radius: f64) -> Layout {
             Layout {
                 one,
                 two: Some(two),
-                normal: [1.0, 0.0, 0.0],
+                normal: Vector3::x(),
                 placement: Placement { positions, n_lower },
             }
         }
         PairKind::LowerPlate | PairKind::TracerPlate => Layout {
             one: 0,
             two: None,
-            normal: [0.0, 0.0, 1.0],
+            normal: Vector3::z(),
             placement: single(setup.kind, [0.0, 0.0, setup.radius1 + gap]),
         },
         PairKind::TracerFloor => Layout {
             one: 0,
             two: None,
-            normal: [0.0, 0.0, 1.0],
+            normal: Vector3::z(),
             placement: single(
                 setup.kind,
                 [0.0, 0.0, scene.floor_offset() + setup.radius1 + gap],
@@ -100,7 +100,7 @@ fn layout(scene: &Scene, setup: &ImpactSetup, radius: f64) -> Layout {
         PairKind::LowerWall | PairKind::TracerWall => Layout {
             one: 0,
             two: None,
-            normal: [-1.0, 0.0, 0.0],
+            normal: Vector3::new(-1.0, 0.0, 0.0),
             placement: single(
                 setup.kind,
                 [radius - setup.radius1 - gap, 0.0, 0.5 * radius],
@@ -109,7 +109,7 @@ fn layout(scene: &Scene, setup: &ImpactSetup, radius: f64) -> Layout {
     }
 }
 
-fn single(kind: PairKind, position: V3) -> Placement {
+fn single(kind: PairKind, position: [f64; 3]) -> Placement {
     let n_lower = usize::from(matches!(kind, PairKind::LowerPlate | PairKind::LowerWall));
     Placement {
         positions: vec![position],
@@ -147,38 +147,34 @@ fn impact<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     let mut engine =
         Engine::<N, T, B>::new(quiet, &lay.placement, boundary, domain.lo, domain.extent);
     let n = lay.normal;
-    let tangent = if n[2] != 0.0 {
-        [1.0, 0.0, 0.0]
+    let tangent = if n.z != 0.0 {
+        Vector3::x()
     } else {
-        [0.0, 0.0, 1.0]
+        Vector3::z()
     };
     let (vn, vt) = (setup.normal_speed, setup.tangential_speed);
-    engine.particles.vel[lay.one] = [
-        -vn * n[0] + vt * tangent[0],
-        -vn * n[1] + vt * tangent[1],
-        -vn * n[2] + vt * tangent[2],
-    ];
+    engine.particles.vel[lay.one] = n * -vn + tangent * vt;
     // Set sphere 1 back by its tangential drift over the approach, so that it touches sphere 2
     // along n (a flat wall does not care where it is touched).
     if lay.two.is_some() {
         let drift = APPROACH_GAP * setup.radius1 / vn * vt;
-        axpy(&mut engine.particles.pos[lay.one], -drift, tangent);
+        engine.particles.pos[lay.one] += tangent * -drift;
     }
     let r2 = setup.radius2.unwrap_or(0.0);
     // Contact-point velocity of sphere 1 relative to body 2: v1 - v2 - (r1 w1 + r2 w2) x n.
-    let contact_velocity = |e: &Engine<N, T, B>| -> V3 {
+    let contact_velocity = |e: &Engine<N, T, B>| -> Vector3<f64> {
         let p = &e.particles;
-        let (mut v, mut spin) = (p.vel[lay.one], scale(p.omega[lay.one], setup.radius1));
+        let (mut v, mut spin) = (p.vel[lay.one], p.omega[lay.one] * setup.radius1);
         if let Some(two) = lay.two {
-            v = sub(v, p.vel[two]);
-            spin = add(spin, scale(p.omega[two], r2));
+            v -= p.vel[two];
+            spin += p.omega[two] * r2;
         }
-        sub(v, cross(spin, n))
+        v - spin.cross(&n)
     };
     let gap_of = |e: &Engine<N, T, B>| -> f64 {
         let x1 = e.particles.pos[lay.one];
         match lay.two {
-            Some(two) => norm2(sub(x1, e.particles.pos[two])).sqrt() - setup.radius1 - r2,
+            Some(two) => (x1 - e.particles.pos[two]).norm() - setup.radius1 - r2,
             None => wall_distance(setup.kind, x1, quiet, radius) - setup.radius1,
         }
     };
@@ -194,7 +190,7 @@ fn impact<N: NormalLaw, T: TangentialLaw, B: Boundary>(
         // The physical (unclipped) normal force k_n delta + gamma_n d(delta)/dt, whose zero
         // ends a clipped contact.
         let force =
-            -setup.params.kn * gap - setup.params.gamma_n * dot(contact_velocity(&engine), n);
+            -setup.params.kn * gap - setup.params.gamma_n * contact_velocity(&engine).dot(&n);
         let t = engine.time();
         if start.is_none() && gap < 0.0 {
             start = Some(t - setup.dt * gap / (gap - prev_gap));
@@ -215,27 +211,27 @@ fn impact<N: NormalLaw, T: TangentialLaw, B: Boundary>(
         prev_force = force;
     }
     let after = contact_velocity(&engine);
-    let tangential_before = dot(before, tangent);
+    let tangential_before = before.dot(&tangent);
     Ok(ImpactOutcome {
-        restitution: dot(after, n) / dot(before, n).abs(),
+        restitution: after.dot(&n) / before.dot(&n).abs(),
         contact_time: match (start, end) {
             (Some(s), Some(e)) => e - s,
             _ => f64::NAN,
         },
         max_overlap,
         tangential_ratio: if tangential_before != 0.0 {
-            dot(after, tangent) / tangential_before
+            after.dot(&tangent) / tangential_before
         } else {
             0.0
         },
-        spin: dot(engine.particles.omega[lay.one], cross(n, tangent)),
+        spin: engine.particles.omega[lay.one].dot(&n.cross(&tangent)),
     })
 }
 
-fn wall_distance(kind: PairKind, x: V3, scene: &Scene, radius: f64) -> f64 {
+fn wall_distance(kind: PairKind, x: Vector3<f64>, scene: &Scene, radius: f64) -> f64 {
     match kind {
-        PairKind::LowerWall | PairKind::TracerWall => radius - (x[0] * x[0] + x[1] * x[1]).sqrt(),
-        PairKind::TracerFloor => x[2] - scene.floor_offset(),
-        _ => x[2],
+        PairKind::LowerWall | PairKind::TracerWall => radius - (x.x * x.x + x.y * x.y).sqrt(),
+        PairKind::TracerFloor => x.z - scene.floor_offset(),
+        _ => x.z,
     }
 }

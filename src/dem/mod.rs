@@ -11,7 +11,6 @@ pub mod impact;
 pub mod integrator;
 pub mod neighbours;
 pub mod state;
-pub mod vec3;
 pub mod walls;
 
 pub use engine::{Engine, SimError};

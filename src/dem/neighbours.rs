@@ -8,29 +8,86 @@
 
 use super::boundary::Boundary;
 use super::state::Particles;
-use super::vec3::{norm2, sub, V3};
+use nalgebra::Vector3;
+
+/// One list of sphere pairs, struct-of-arrays, sorted by (i, j): what the force loop reads for
+/// every pair, computed once per build.
+#[derive(Debug, Clone, Default)]
+pub struct PairList {
+    /// First particle (mobile) of each pair.
+    pub i: Vec<u32>,
+    /// Second particle: mobile with j > i, or frozen.
+    pub j: Vec<u32>,
+    /// Contact distance r_i + r_j (m).
+    pub contact: Vec<f64>,
+    /// Pair-coefficient index species_i + species_j (0 lower-lower, 1 lower-tracer).
+    pub kind: Vec<u8>,
+    /// Tangential history of each pair (m), carried over builds while the pair stays listed.
+    pub history: Vec<Vector3<f64>>,
+}
+
+impl PairList {
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.i.len()
+    }
+
+    /// True when there is no pair.
+    pub fn is_empty(&self) -> bool {
+        self.i.is_empty()
+    }
+
+    fn clear(&mut self) {
+        self.i.clear();
+        self.j.clear();
+        self.contact.clear();
+        self.kind.clear();
+        self.history.clear();
+    }
+
+    /// Refills the list from `pairs` (sorted), carrying the history of the pairs that `old`
+    /// (sorted) also holds; the arrays' capacity is reused.
+    fn fill_from(&mut self, pairs: &[(u32, u32)], p: &Particles, old: &PairList) {
+        self.clear();
+        let mut k = 0;
+        for &(i, j) in pairs {
+            while k < old.len() && (old.i[k], old.j[k]) < (i, j) {
+                k += 1;
+            }
+            let kept = k < old.len() && (old.i[k], old.j[k]) == (i, j);
+            let (iu, ju) = (i as usize, j as usize);
+            self.i.push(i);
+            self.j.push(j);
+            self.contact.push(p.radius[iu] + p.radius[ju]);
+            self.kind.push(p.species[iu] + p.species[ju]);
+            self.history.push(if kept {
+                old.history[k]
+            } else {
+                Vector3::zeros()
+            });
+        }
+    }
+}
 
 /// The two pair lists and what is needed to keep them valid.
 #[derive(Debug, Clone)]
 pub struct NeighbourList {
     /// Skin added to the contact distance (m).
     pub skin: f64,
-    /// Mobile-mobile pairs (i < j), sorted.
-    pub pairs: Vec<(u32, u32)>,
-    /// Tangential history of each mobile-mobile pair (m).
-    pub pair_history: Vec<V3>,
-    /// Mobile-frozen pairs (mobile i, frozen j), sorted.
-    pub frozen_pairs: Vec<(u32, u32)>,
-    /// Tangential history of each mobile-frozen pair (m).
-    pub frozen_history: Vec<V3>,
+    /// Mobile-mobile pairs (i < j).
+    pub mobile: PairList,
+    /// Mobile-frozen pairs (mobile i, frozen j).
+    pub frozen: PairList,
     /// Number of builds so far.
     pub builds: u64,
     grid: Grid,
     /// Bound on any mobile particle's travel since the last build (m).
     travel: f64,
     build_plate_z: f64,
-    scratch_pairs: Vec<(u32, u32)>,
-    scratch_history: Vec<V3>,
+    /// The previous build's lists, kept to carry histories and reuse their capacity.
+    previous: [PairList; 2],
+    scratch_mobile: Vec<(u32, u32)>,
+    scratch_frozen: Vec<(u32, u32)>,
 }
 
 /// A column grid over the horizontal domain.
@@ -45,6 +102,10 @@ struct Grid {
     near: Vec<u32>,
     cell_start: Vec<u32>,
     items: Vec<u32>,
+    /// Cell of each particle at the last fill.
+    cell: Vec<u32>,
+    /// Next free slot of each cell while filling.
+    next: Vec<u32>,
 }
 
 impl Grid {
@@ -83,10 +144,12 @@ impl Grid {
             near,
             cell_start: vec![0; n_cells + 1],
             items: Vec::new(),
+            cell: Vec::new(),
+            next: vec![0; n_cells + 1],
         }
     }
 
-    fn cell_of(&self, p: V3) -> usize {
+    fn cell_of(&self, p: Vector3<f64>) -> usize {
         let index = |k: usize| {
             let c = ((p[k] - self.origin[k]) / self.size[k]).floor() as i64;
             if self.periodic {
@@ -98,22 +161,25 @@ impl Grid {
         index(1) * self.dims[0] + index(0)
     }
 
-    /// Counting sort of all particles into cells.
-    fn fill(&mut self, pos: &[V3]) {
+    /// Counting sort of all particles into cells (O(N), no allocation once sized); each
+    /// particle's cell is computed once and kept.
+    fn fill(&mut self, pos: &[Vector3<f64>]) {
         self.cell_start.iter_mut().for_each(|c| *c = 0);
+        self.cell.clear();
         for &p in pos {
             let c = self.cell_of(p);
+            self.cell.push(c as u32);
             self.cell_start[c + 1] += 1;
         }
         for c in 1..self.cell_start.len() {
             self.cell_start[c] += self.cell_start[c - 1];
         }
         self.items.resize(pos.len(), 0);
-        let mut next = self.cell_start.clone();
-        for (i, &p) in pos.iter().enumerate() {
-            let c = self.cell_of(p);
-            self.items[next[c] as usize] = i as u32;
-            next[c] += 1;
+        self.next.copy_from_slice(&self.cell_start);
+        for (i, &c) in self.cell.iter().enumerate() {
+            let slot = &mut self.next[c as usize];
+            self.items[*slot as usize] = i as u32;
+            *slot += 1;
         }
     }
 
@@ -133,16 +199,15 @@ impl NeighbourList {
     pub fn new(lo: [f64; 2], extent: [f64; 2], periodic: bool, max_radius: f64, skin: f64) -> Self {
         NeighbourList {
             skin,
-            pairs: Vec::new(),
-            pair_history: Vec::new(),
-            frozen_pairs: Vec::new(),
-            frozen_history: Vec::new(),
+            mobile: PairList::default(),
+            frozen: PairList::default(),
             builds: 0,
             grid: Grid::new(lo, extent, 2.0 * max_radius + skin, periodic),
             travel: 0.0,
             build_plate_z: 0.0,
-            scratch_pairs: Vec::new(),
-            scratch_history: Vec::new(),
+            previous: Default::default(),
+            scratch_mobile: Vec::new(),
+            scratch_frozen: Vec::new(),
         }
     }
 
@@ -163,14 +228,13 @@ impl NeighbourList {
     }
 
     /// Rebuilds both lists at plate height `plate_z` (m), keeping the history of pairs that
-    /// persist.
+    /// persist. Allocates only while the lists grow beyond any earlier size.
     pub fn rebuild<B: Boundary>(&mut self, p: &Particles, boundary: &B, plate_z: f64) {
         self.grid.fill(&p.pos);
-        let mut mobile_new = std::mem::take(&mut self.scratch_pairs);
-        mobile_new.clear();
-        let mut frozen_new: Vec<(u32, u32)> = Vec::new();
+        self.scratch_mobile.clear();
+        self.scratch_frozen.clear();
         for i in p.mobile() {
-            let cell = self.grid.cell_of(p.pos[i]);
+            let cell = self.grid.cell[i] as usize;
             for &c in self.grid.near_cells(cell) {
                 for &j in self.grid.members(c) {
                     let j = j as usize;
@@ -178,55 +242,31 @@ impl NeighbourList {
                     if !frozen_j && j <= i {
                         continue;
                     }
-                    let mut d = sub(p.pos[i], p.pos[j]);
+                    let mut d = p.pos[i] - p.pos[j];
                     if frozen_j {
-                        d[2] -= plate_z;
+                        d.z -= plate_z;
                     }
                     let reach = p.radius[i] + p.radius[j] + self.skin;
-                    if norm2(boundary.separation(d)) < reach * reach {
+                    if boundary.separation(d).norm_squared() < reach * reach {
                         let pair = (i as u32, j as u32);
                         if frozen_j {
-                            frozen_new.push(pair)
+                            self.scratch_frozen.push(pair)
                         } else {
-                            mobile_new.push(pair)
+                            self.scratch_mobile.push(pair)
                         }
                     }
                 }
             }
         }
-        mobile_new.sort_unstable();
-        frozen_new.sort_unstable();
-        let (pairs, history, scratch) = (
-            &mut self.pairs,
-            &mut self.pair_history,
-            &mut self.scratch_history,
-        );
-        self.scratch_pairs = carry_history(pairs, history, mobile_new, scratch);
-        let (pairs, history) = (&mut self.frozen_pairs, &mut self.frozen_history);
-        carry_history(pairs, history, frozen_new, &mut self.scratch_history);
+        self.scratch_mobile.sort_unstable();
+        self.scratch_frozen.sort_unstable();
+        let [old_mobile, old_frozen] = &mut self.previous;
+        std::mem::swap(&mut self.mobile, old_mobile);
+        std::mem::swap(&mut self.frozen, old_frozen);
+        self.mobile.fill_from(&self.scratch_mobile, p, old_mobile);
+        self.frozen.fill_from(&self.scratch_frozen, p, old_frozen);
         self.travel = 0.0;
         self.build_plate_z = plate_z;
         self.builds += 1;
     }
-}
-
-/// Replaces `pairs` by `new_pairs` (both sorted), carrying over the history of pairs in both;
-/// returns the old pair vector for reuse.
-fn carry_history(
-    pairs: &mut Vec<(u32, u32)>,
-    history: &mut Vec<V3>,
-    new_pairs: Vec<(u32, u32)>,
-    scratch: &mut Vec<V3>,
-) -> Vec<(u32, u32)> {
-    scratch.clear();
-    let mut k = 0;
-    for pair in &new_pairs {
-        while k < pairs.len() && pairs[k] < *pair {
-            k += 1;
-        }
-        let kept = k < pairs.len() && pairs[k] == *pair;
-        scratch.push(if kept { history[k] } else { [0.0; 3] });
-    }
-    std::mem::swap(history, scratch);
-    std::mem::replace(pairs, new_pairs)
 }

@@ -4,9 +4,9 @@
 //! and is kinematic: its stored positions are *relative to the plate* and never change; the
 //! force loop adds the plate height and velocity when a mobile sphere meets one.
 
-use super::vec3::V3;
 use super::walls::PlateDrive;
 use crate::scene::{placement::Placement, Frame, Scene};
+use nalgebra::Vector3;
 
 /// Species index of a lower-layer sphere.
 pub const LOWER: u8 = 0;
@@ -17,15 +17,15 @@ pub const TRACER: u8 = 1;
 #[derive(Debug, Clone)]
 pub struct Particles {
     /// Centre positions (m); plate-relative for frozen particles.
-    pub pos: Vec<V3>,
+    pub pos: Vec<Vector3<f64>>,
     /// Velocities (m/s); unused for frozen particles.
-    pub vel: Vec<V3>,
+    pub vel: Vec<Vector3<f64>>,
     /// Angular velocities (rad/s).
-    pub omega: Vec<V3>,
+    pub omega: Vec<Vector3<f64>>,
     /// Contact force of the current step (N), gravity excluded.
-    pub force: Vec<V3>,
+    pub force: Vec<Vector3<f64>>,
     /// Contact torque of the current step (N m).
-    pub torque: Vec<V3>,
+    pub torque: Vec<Vector3<f64>>,
     /// Radii (m).
     pub radius: Vec<f64>,
     /// 1 / mass (1/kg).
@@ -52,10 +52,10 @@ impl Particles {
         };
         let mut p = Particles {
             pos: Vec::with_capacity(n),
-            vel: vec![[0.0, 0.0, v0]; n],
-            omega: vec![[0.0; 3]; n],
-            force: vec![[0.0; 3]; n],
-            torque: vec![[0.0; 3]; n],
+            vel: vec![Vector3::new(0.0, 0.0, v0); n],
+            omega: vec![Vector3::zeros(); n],
+            force: vec![Vector3::zeros(); n],
+            torque: vec![Vector3::zeros(); n],
             radius: Vec::with_capacity(n),
             inv_mass: Vec::with_capacity(n),
             inv_inertia: Vec::with_capacity(n),
@@ -73,7 +73,7 @@ impl Particles {
             } else {
                 shift_mobile
             };
-            p.pos.push([x[0], x[1], x[2] - shift]);
+            p.pos.push(Vector3::new(x[0], x[1], x[2] - shift));
             p.radius.push(species.radius());
             p.inv_mass.push(1.0 / species.mass());
             p.inv_inertia.push(1.0 / species.inertia());
