@@ -183,7 +183,7 @@ fn check_overlap(diag: &mut Diagnostics, delta: f64, radius: f64, i: usize, othe
 /// array is sliced to the same length and every pair array to the list's, so one bounds check
 /// per index covers them all.
 #[allow(clippy::too_many_arguments)]
-#[inline(always)]
+#[inline(never)]
 fn sphere_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary, const FROZEN: bool>(
     p: &mut Particles,
     list: &mut PairList,
