@@ -11,12 +11,15 @@
 use super::super::boundary::Boundary;
 use super::super::engine::{Engine, SimError};
 use super::super::state::Particles;
-use super::super::vec3::{dot, norm2, sub, V3};
 use super::super::{dispatch, Domain, EngineVisitor};
 use super::{force_free, quiet_cell};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
 use crate::scene::{placement::Placement, ValidScene};
+use nalgebra::Vector3;
+
+/// A vector of the public API (components x, y, z; the unit is the field's).
+pub type V3 = [f64; 3];
 
 /// One body of a multi-contact impact (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -132,7 +135,7 @@ fn run<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     };
     let mut engine = Engine::<N, T, B>::new(scene, &placement, boundary, domain.lo, domain.extent);
     for (k, &i) in order.iter().enumerate() {
-        engine.particles.vel[k] = impact.bodies[i].velocity;
+        engine.particles.vel[k] = Vector3::from(impact.bodies[i].velocity);
     }
     let kinetic_before = kinetic_energy(&engine.particles);
     let limit = (impact.max_time / impact.dt).ceil() as u64;
@@ -156,8 +159,8 @@ fn run<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     let mut velocities = vec![[0.0; 3]; order.len()];
     let mut spins = vec![[0.0; 3]; order.len()];
     for (k, &i) in order.iter().enumerate() {
-        velocities[i] = p.vel[k];
-        spins[i] = p.omega[k];
+        velocities[i] = p.vel[k].into();
+        spins[i] = p.omega[k].into();
     }
     Ok(MultiOutcome {
         velocities,
@@ -171,19 +174,22 @@ fn run<N: NormalLaw, T: TangentialLaw, B: Boundary>(
 /// Kinetic energy of translation and rotation of the mobile particles (J).
 fn kinetic_energy(p: &Particles) -> f64 {
     p.mobile()
-        .map(|i| 0.5 * norm2(p.vel[i]) / p.inv_mass[i] + 0.5 * norm2(p.omega[i]) / p.inv_inertia[i])
+        .map(|i| {
+            0.5 * p.vel[i].norm_squared() / p.inv_mass[i]
+                + 0.5 * p.omega[i].norm_squared() / p.inv_inertia[i]
+        })
         .sum()
 }
 
 /// Whether, moving on in straight lines, some body will reach the plate (z = 0) or another.
 fn any_will_meet(p: &Particles) -> bool {
-    let falling = p.mobile().any(|i| p.vel[i][2] < 0.0);
+    let falling = p.mobile().any(|i| p.vel[i].z < 0.0);
     falling
         || p.mobile().any(|i| {
             (i + 1..p.len()).any(|j| {
                 will_meet(
-                    sub(p.pos[i], p.pos[j]),
-                    sub(p.vel[i], p.vel[j]),
+                    p.pos[i] - p.pos[j],
+                    p.vel[i] - p.vel[j],
                     p.radius[i] + p.radius[j],
                 )
             })
@@ -193,14 +199,13 @@ fn any_will_meet(p: &Particles) -> bool {
 /// Whether two spheres at relative position `r` (m) and velocity `v` (m/s) come closer than
 /// `contact` (m, the sum of their radii) on straight paths: they approach (r . v < 0) and
 /// their closest distance, |r - (r . v / |v|^2) v|, is below it.
-fn will_meet(r: V3, v: V3, contact: f64) -> bool {
-    let rv = dot(r, v);
+fn will_meet(r: Vector3<f64>, v: Vector3<f64>, contact: f64) -> bool {
+    let rv = r.dot(&v);
     if rv >= 0.0 {
         return false;
     }
-    let t = -rv / norm2(v);
-    let closest = [r[0] + t * v[0], r[1] + t * v[1], r[2] + t * v[2]];
-    norm2(closest) < contact * contact
+    let t = -rv / v.norm_squared();
+    (r + t * v).norm_squared() < contact * contact
 }
 
 #[cfg(test)]
@@ -210,10 +215,11 @@ mod tests {
     #[test]
     fn spheres_moving_apart_or_passing_wide_do_not_meet() {
         let contact = 2.0;
-        assert!(!will_meet([3.0, 0.0, 0.0], [1.0, 0.0, 0.0], contact));
-        assert!(!will_meet([3.0, 0.0, 0.0], [0.0; 3], contact));
-        assert!(!will_meet([3.0, 2.5, 0.0], [-1.0, 0.0, 0.0], contact));
-        assert!(will_meet([3.0, 1.5, 0.0], [-1.0, 0.0, 0.0], contact));
+        let v = |x, y, z| Vector3::new(x, y, z);
+        assert!(!will_meet(v(3.0, 0.0, 0.0), v(1.0, 0.0, 0.0), contact));
+        assert!(!will_meet(v(3.0, 0.0, 0.0), v(0.0, 0.0, 0.0), contact));
+        assert!(!will_meet(v(3.0, 2.5, 0.0), v(-1.0, 0.0, 0.0), contact));
+        assert!(will_meet(v(3.0, 1.5, 0.0), v(-1.0, 0.0, 0.0), contact));
     }
 
     #[test]

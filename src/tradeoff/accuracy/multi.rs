@@ -12,10 +12,11 @@
 //! The reference of each is the same scheme at n = [`super::REFERENCE_N`].
 
 use super::{scheme_scene, AccuracyError, Measurement, PHASES, REFERENCE_N};
+use crate::dem::impact::multi::V3;
 use crate::dem::impact::multi::{run_multi_impact, MultiBody, MultiImpact, MultiOutcome};
-use crate::dem::vec3::{norm2, sub, V3};
 use crate::scene::{Integrator, Scene, ValidScene};
 use crate::tradeoff::impacts::{elastic_frictionless, IMPACT_SPEED, SPEED_SPREAD};
+use nalgebra::Vector3;
 
 /// Gap between the striker and its target at the start, in lower radii.
 pub const GAP: f64 = 0.02;
@@ -180,7 +181,7 @@ fn velocity_error(
     let v0 = impact
         .bodies
         .iter()
-        .map(|b| norm2(b.velocity).sqrt())
+        .map(|b| Vector3::from(b.velocity).norm())
         .fold(0.0, f64::max);
     impact
         .bodies
@@ -192,8 +193,10 @@ fn velocity_error(
             } else {
                 scene.species.lower.radius()
             };
-            let dv = norm2(sub(o.velocities[i], reference.velocities[i])).sqrt();
-            let dw = norm2(sub(o.spins[i], reference.spins[i])).sqrt() * radius;
+            let dv =
+                (Vector3::from(o.velocities[i]) - Vector3::from(reference.velocities[i])).norm();
+            let dw =
+                (Vector3::from(o.spins[i]) - Vector3::from(reference.spins[i])).norm() * radius;
             dv.max(dw) / v0
         })
         .fold(0.0, f64::max)
