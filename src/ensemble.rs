@@ -2,7 +2,7 @@
 //! 0..runs), in parallel, and merging their statistics in run order, so the result does not
 //! depend on the number of threads.
 
-use crate::codes::{liggghts, yade};
+use crate::codes::external::CodeError;
 use crate::dem::SimError;
 use crate::scene::ValidScene;
 use crate::stats::{Recorder, Summary};
@@ -48,13 +48,15 @@ pub enum EnsembleError {
         /// Why.
         source: SimError,
     },
-    #[error("LIGGGHTS run {run}: {source}")]
-    /// LIGGGHTS gave no usable output.
-    Liggghts {
+    #[error("{code} run {run}: {source}")]
+    /// An external code (LIGGGHTS, YADE) gave no usable output.
+    External {
+        /// The code's human name.
+        code: &'static str,
         /// Seed stream of the run.
         run: u64,
         /// Why.
-        source: liggghts::LiggghtsError,
+        source: CodeError,
     },
     #[error(
         "native run {run}: the largest overlap, {:.1} % of the smaller radius, exceeds the \
@@ -80,14 +82,6 @@ pub enum EnsembleError {
     Runs {
         /// The number asked for.
         runs: u64,
-    },
-    #[error("YADE run {run}: {source}")]
-    /// YADE gave no usable output.
-    Yade {
-        /// Seed stream of the run.
-        run: u64,
-        /// Why.
-        source: yade::YadeError,
     },
 }
 

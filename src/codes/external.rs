@@ -1,9 +1,11 @@
 //! What the external codes (LIGGGHTS, YADE) share, written once: the run directory, the
-//! wall-clock limit of a run, the frame count a run must deliver, and their adapters to the
-//! [`SimCode`] interface (emit, run, parse live in `liggghts/` and `yade/`).
+//! wall-clock limit of a run, the frame count a run must deliver, the one error type of their
+//! emit, run and parse steps ([`CodeError`]), and their adapters to the [`SimCode`] interface
+//! (emit, run, parse live in `liggghts/` and `yade/`).
 
 use super::bounds::OutputBounds;
 use super::code::{ImpactError, NotExpressible, SimCode};
+use super::process::ExternalError;
 use super::{liggghts, yade};
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::ensemble::{Code, EnsembleError, RunRecord};
@@ -11,6 +13,132 @@ use crate::scene::{placement, NormalForceSetting, Scene, ValidScene};
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
+
+/// Why an external code (LIGGGHTS or YADE) gave no usable result. Partial output is never
+/// returned as a result. `code` is the code's human name (`LIGGGHTS`, `YADE`).
+#[derive(Debug, thiserror::Error)]
+pub enum CodeError {
+    /// The binary is missing, could not start, or hit the time limit.
+    #[error(transparent)]
+    External(#[from] ExternalError),
+    /// The scene asks for physics the code cannot express.
+    #[error("{code} cannot run this scene: {message}")]
+    Unsupported {
+        /// The code.
+        code: &'static str,
+        /// What the code cannot do, and what to change.
+        message: String,
+    },
+    /// A pair's contact constants cannot be expressed by the code's contact law.
+    #[error("{code} cannot express contact.{pair}: {message}")]
+    Pair {
+        /// The code.
+        code: &'static str,
+        /// The scene field of the pair (e.g. "lower_plate").
+        pair: &'static str,
+        /// What does not fit.
+        message: String,
+    },
+    /// A file of the run directory could not be written or read.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file or directory.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+    /// The code refused its input: an `ERROR:` line of LIGGGHTS with the deck line it was
+    /// executing, a Python exception of the YADE script with its traceback.
+    #[error("{report}\n  full log: {log}")]
+    Rejected {
+        /// The code.
+        code: &'static str,
+        /// The code's own report, with the input line where known.
+        report: String,
+        /// The kept log.
+        log: String,
+    },
+    /// The code ended without the sign of a completed run (a failure status without an error
+    /// line, no "Loop time" line, no completion marker).
+    #[error(
+        "{code} did not complete the run ({}): {detail}; no statistics are taken from an \
+         incomplete run; its log is {log}",
+        exit_status(*.status)
+    )]
+    Incomplete {
+        /// The code.
+        code: &'static str,
+        /// Exit status (None: killed by a signal).
+        status: Option<i32>,
+        /// What is missing, with the code's last output where it helps.
+        detail: String,
+        /// The kept log.
+        log: String,
+    },
+    /// The output holds fewer (or more) records than the scene implies.
+    #[error(
+        "{path} holds {found} {unit}, the run should have written {expected}{detail}; the \
+         output is short or corrupt and its statistics would be partial"
+    )]
+    WrongLength {
+        /// The output file.
+        path: String,
+        /// What is counted ("frames", "data rows").
+        unit: &'static str,
+        /// Records found.
+        found: u64,
+        /// Records the scene implies.
+        expected: u64,
+        /// More context (how the count follows from the scene, the log).
+        detail: String,
+    },
+    /// A LIGGGHTS dump is malformed (file:line and what is wrong).
+    #[error(transparent)]
+    Dump(#[from] super::liggghts::DumpError),
+    /// A YADE frame file is malformed (file:line and what is wrong).
+    #[error(transparent)]
+    Frames(#[from] super::yade::ParseError),
+    /// An impact run did not produce a complete collision.
+    #[error("{code} impact of {pair}: {detail} (log: {log})")]
+    Impact {
+        /// The code.
+        code: &'static str,
+        /// The scene field of the pair (`lower_plate`, ...).
+        pair: &'static str,
+        /// What was wrong.
+        detail: String,
+        /// The kept log, if the run got that far.
+        log: String,
+    },
+}
+
+impl CodeError {
+    /// An I/O error on `path`.
+    pub(crate) fn io(path: &Path, e: std::io::Error) -> CodeError {
+        CodeError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        }
+    }
+}
+
+impl super::process::ExternalCode {
+    /// The error of a scene this code cannot run: `message` says what, and what to change.
+    pub fn unsupported(&self, message: impl Into<String>) -> CodeError {
+        CodeError::Unsupported {
+            code: self.name,
+            message: message.into(),
+        }
+    }
+}
+
+/// "exit status N", or "killed by a signal" for None.
+fn exit_status(status: Option<i32>) -> String {
+    status.map_or_else(
+        || "killed by a signal".to_string(),
+        |s| format!("exit status {s}"),
+    )
+}
 
 /// Number of frames the sample phase writes: one at its start, then one every frame stride.
 pub fn expected_frames(scene: &Scene) -> u64 {
@@ -56,8 +184,13 @@ impl SimCode for Liggghts {
             time_limit: time_limit(scene, 1e-4),
             ..liggghts::RunOptions::default()
         };
-        let r = liggghts::run_scene(scene, &placement, &opts, &mut SinkRef(sink))
-            .map_err(|source| EnsembleError::Liggghts { run: k, source })?;
+        let r = liggghts::run_scene(scene, &placement, &opts, &mut SinkRef(sink)).map_err(
+            |source| EnsembleError::External {
+                code: liggghts::LIGGGHTS.name,
+                run: k,
+                source,
+            },
+        )?;
         progress(r.steps());
         Ok(RunRecord {
             run: k,
@@ -105,7 +238,7 @@ impl SimCode for Liggghts {
         true
     }
 
-    fn locate(&self) -> Result<Option<PathBuf>, super::process::ExternalError> {
+    fn locate(&self) -> Result<Option<PathBuf>, ExternalError> {
         liggghts::LIGGGHTS.locate().map(Some)
     }
 }
@@ -128,8 +261,14 @@ impl SimCode for Yade {
             time_limit: time_limit(scene, 1e-3),
             keep_dir: false,
         };
-        let r = yade::run_scene(scene, &placement, &opts, &mut SinkRef(sink))
-            .map_err(|source| EnsembleError::Yade { run: k, source })?;
+        let r =
+            yade::run_scene(scene, &placement, &opts, &mut SinkRef(sink)).map_err(|source| {
+                EnsembleError::External {
+                    code: yade::YADE.name,
+                    run: k,
+                    source,
+                }
+            })?;
         progress(r.total_steps);
         Ok(RunRecord {
             run: k,
@@ -148,7 +287,11 @@ impl SimCode for Yade {
     ) -> Result<Option<Vec<(String, String)>>, EnsembleError> {
         yade::emit(scene, &placement::place(scene, k))
             .map(|script| Some(script.files))
-            .map_err(|source| EnsembleError::Yade { run: k, source })
+            .map_err(|source| EnsembleError::External {
+                code: yade::YADE.name,
+                run: k,
+                source,
+            })
     }
 
     fn version(&self) -> Option<String> {
@@ -189,7 +332,7 @@ impl SimCode for Yade {
         true
     }
 
-    fn locate(&self) -> Result<Option<PathBuf>, super::process::ExternalError> {
+    fn locate(&self) -> Result<Option<PathBuf>, ExternalError> {
         yade::YADE.locate().map(Some)
     }
 }

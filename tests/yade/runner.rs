@@ -38,7 +38,7 @@ fn python_traceback_is_shown() {
     );
     let err = run_with(yade, 30).unwrap_err();
     let text = err.to_string();
-    assert!(matches!(err, yade::YadeError::Python { .. }), "{text}");
+    assert!(matches!(err, yade::YadeError::Rejected { .. }), "{text}");
     assert!(
         text.contains("NameError: name 'Wal'") && text.contains("yade.log"),
         "{text}"

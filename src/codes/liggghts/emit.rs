@@ -7,7 +7,8 @@
 //! them back for a lab-frame scene.
 
 use super::materials::{self, number, FLOOR, LOWER, PLATE, SIDE_WALL, TRACER, TYPE_COUNT};
-use super::LiggghtsError;
+use super::LIGGGHTS;
+use crate::codes::external::CodeError;
 use crate::contact::ContactTable;
 use crate::output::write_atomic;
 use crate::scene::placement::Placement;
@@ -41,11 +42,11 @@ impl Deck {
 
 /// Writes every file of `deck` into `dir` (created if missing), each atomically: written to a
 /// temporary file in `dir`, then renamed over the target.
-pub fn write_deck(dir: &Path, deck: &Deck) -> Result<(), LiggghtsError> {
-    std::fs::create_dir_all(dir).map_err(|e| LiggghtsError::io(dir, e))?;
+pub fn write_deck(dir: &Path, deck: &Deck) -> Result<(), CodeError> {
+    std::fs::create_dir_all(dir).map_err(|e| CodeError::io(dir, e))?;
     for (name, text) in &deck.files {
         let target = dir.join(name);
-        write_atomic(&target, text.as_bytes()).map_err(|e| LiggghtsError::io(&target, e))?;
+        write_atomic(&target, text.as_bytes()).map_err(|e| CodeError::io(&target, e))?;
     }
     Ok(())
 }
@@ -58,18 +59,18 @@ pub const MAX_RUN_STEPS: u64 = i32::MAX as u64;
 /// Refuses scenes whose physics LIGGGHTS 3.8 cannot express: a strict Coulomb test on the
 /// total tangential force (`tangential history` tests the elastic part only), or a frame
 /// interval beyond [`MAX_RUN_STEPS`] steps.
-pub fn check_supported(scene: &Scene) -> Result<(), LiggghtsError> {
+pub fn check_supported(scene: &Scene) -> Result<(), CodeError> {
     if scene.contact.coulomb_test != crate::scene::CoulombTest::ElasticPart {
-        return Err(LiggghtsError::Unsupported(
+        return Err(LIGGGHTS.unsupported(
             "contact.coulomb_test = \"total_force\": LIGGGHTS's tangential history model tests \
              Coulomb on the elastic shear force only; use \"elastic_part\""
                 .to_string(),
         ));
     }
     super::materials::liggghts_tangential(scene.contact.tangential_law)
-        .map_err(LiggghtsError::Unsupported)?;
+        .map_err(|m| LIGGGHTS.unsupported(m))?;
     if scene.frame_stride() > MAX_RUN_STEPS {
-        return Err(LiggghtsError::Unsupported(format!(
+        return Err(LIGGGHTS.unsupported(format!(
             "sampling.fps: a frame every {} steps; LIGGGHTS's dump interval is at most {} steps",
             scene.frame_stride(),
             MAX_RUN_STEPS

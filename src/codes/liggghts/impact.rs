@@ -13,7 +13,8 @@
 
 use super::materials::{self, number};
 use super::run::check_output;
-use super::{DumpFrame, DumpReader, LiggghtsError, LIGGGHTS};
+use super::{DumpFrame, DumpReader, LIGGGHTS};
+use crate::codes::external::CodeError;
 use crate::contact::formulas::collision_of;
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::contact::NormalCoefficients;
@@ -35,16 +36,17 @@ const APPROACH_STEPS: f64 = 3.5;
 /// Runs the impact `setup` with the LIGGGHTS `binary` (in a temporary directory, kept on
 /// failure) and measures its outcome. `tangential_ratio` is NaN for a head-on impact
 /// (tangential speed 0: there is nothing to take a ratio of); `spin` is about +y = n x t.
-pub fn run_impact(binary: &Path, setup: &ImpactSetup) -> Result<ImpactOutcome, LiggghtsError> {
+pub fn run_impact(binary: &Path, setup: &ImpactSetup) -> Result<ImpactOutcome, CodeError> {
     let pair = setup.kind.field();
     super::materials::liggghts_tangential(setup.tangential_law)
-        .map_err(LiggghtsError::Unsupported)?;
+        .map_err(|m| LIGGGHTS.unsupported(m))?;
     let coeff = NormalCoefficients {
         kn: setup.params.kn,
         gamma_n: setup.params.gamma_n,
     };
     let (_, t_c) = collision_of(coeff, setup.params.m_eff, setup.setting).ok_or_else(|| {
-        LiggghtsError::Impact {
+        CodeError::Impact {
+            code: LIGGGHTS.name,
             pair,
             detail: "the contact is overdamped: there is no collision to measure".into(),
             log: String::new(),
@@ -54,7 +56,7 @@ pub fn run_impact(binary: &Path, setup: &ImpactSetup) -> Result<ImpactOutcome, L
     let temp = tempfile::Builder::new()
         .prefix("bilayer-impact-")
         .tempdir()
-        .map_err(|e| LiggghtsError::io(&std::env::temp_dir(), e))?;
+        .map_err(|e| CodeError::io(&std::env::temp_dir(), e))?;
     let result = run_in(binary, setup, steps, temp.path());
     if result.is_err() {
         let _ = temp.keep();
@@ -67,11 +69,11 @@ fn run_in(
     setup: &ImpactSetup,
     steps: u64,
     dir: &Path,
-) -> Result<ImpactOutcome, LiggghtsError> {
+) -> Result<ImpactOutcome, CodeError> {
     let deck = deck(setup, steps);
     for (name, text) in [(DECK, deck.as_str()), (DATA, &data(setup, steps))] {
         let path = dir.join(name);
-        std::fs::write(&path, text).map_err(|e| LiggghtsError::io(&path, e))?;
+        std::fs::write(&path, text).map_err(|e| CodeError::io(&path, e))?;
     }
     let args = ["-in", DECK, "-echo", "screen", "-log", "log.liggghts"];
     let output = LIGGGHTS.run(binary, &args, dir, Duration::from_secs(60), "screen.log")?;
@@ -79,7 +81,8 @@ fn run_in(
     let log = output.log_path.display().to_string();
     let atoms = if setup.radius2.is_some() { 2 } else { 1 };
     let frames = read_frames(&dir.join(DUMP), atoms, steps)?;
-    measure(setup, &frames).map_err(|detail| LiggghtsError::Impact {
+    measure(setup, &frames).map_err(|detail| CodeError::Impact {
+        code: LIGGGHTS.name,
         pair: setup.kind.field(),
         detail,
         log,
@@ -194,8 +197,8 @@ fn data(setup: &ImpactSetup, steps: u64) -> String {
     s
 }
 
-fn read_frames(path: &Path, atoms: usize, steps: u64) -> Result<Vec<DumpFrame>, LiggghtsError> {
-    let file = std::fs::File::open(path).map_err(|e| LiggghtsError::io(path, e))?;
+fn read_frames(path: &Path, atoms: usize, steps: u64) -> Result<Vec<DumpFrame>, CodeError> {
+    let file = std::fs::File::open(path).map_err(|e| CodeError::io(path, e))?;
     let name = path.display().to_string();
     // One frame per step, the first at step 0.
     let mut reader = DumpReader::new(std::io::BufReader::new(file), &name, atoms)

@@ -7,18 +7,18 @@
 //! which force law LIGGGHTS applies.
 
 mod emit;
-mod error;
 mod impact;
 mod log;
 pub mod materials;
 mod parse;
 mod run;
 
+/// LIGGGHTS's errors are the external codes' one [`CodeError`](crate::codes::external::CodeError).
+pub use crate::codes::external::CodeError as LiggghtsError;
 pub use emit::{
     check_supported, emit, plate_motion, write_deck, Deck, DATA_FILE, DECK_INPUT, DUMP_FILE,
     MAX_RUN_STEPS,
 };
-pub use error::LiggghtsError;
 pub use impact::run_impact;
 pub use log::{deck_line_of_error, loop_times, LoopTime};
 pub use parse::{read_dump, DumpError, DumpErrorKind, DumpFrame, DumpReader};

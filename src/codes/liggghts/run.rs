@@ -3,8 +3,9 @@
 use super::emit::{emit, plate_motion, write_deck, DECK_INPUT, DUMP_FILE};
 use super::log::{deck_line_of_error, loop_times, LoopTime};
 use super::parse::read_dump;
-use super::{LiggghtsError, LIGGGHTS, MPIRUN};
+use super::{LIGGGHTS, MPIRUN};
 use crate::codes::bounds::OutputBounds;
+use crate::codes::external::CodeError;
 use crate::codes::process::{debian_version, RunOutput};
 use crate::scene::placement::Placement;
 use crate::scene::{Frame as SceneFrame, Scene};
@@ -82,7 +83,7 @@ pub fn run_scene(
     placement: &Placement,
     opts: &RunOptions,
     sink: &mut impl FrameSink,
-) -> Result<LiggghtsRun, LiggghtsError> {
+) -> Result<LiggghtsRun, CodeError> {
     super::emit::check_supported(scene)?;
     let binary = match &opts.binary {
         Some(path) => path.clone(),
@@ -92,7 +93,7 @@ pub fn run_scene(
         Some(dir) => (dir.clone(), None),
         None => {
             let temp = crate::codes::external::run_dir("bilayer-liggghts-")
-                .map_err(|(tmp, e)| LiggghtsError::io(&tmp, e))?;
+                .map_err(|(tmp, e)| CodeError::io(&tmp, e))?;
             (temp.path().to_path_buf(), Some(temp))
         }
     };
@@ -119,13 +120,13 @@ fn run_in(
     binary: &Path,
     dir: &Path,
     sink: &mut impl FrameSink,
-) -> Result<LiggghtsRun, LiggghtsError> {
+) -> Result<LiggghtsRun, CodeError> {
     let deck = emit(scene, placement);
     write_deck(dir, &deck)?;
     // A dump left by an earlier run in a kept directory must never pass for this run's.
     let dump = dir.join(DUMP_FILE);
     if dump.exists() {
-        std::fs::remove_file(&dump).map_err(|e| LiggghtsError::io(&dump, e))?;
+        std::fs::remove_file(&dump).map_err(|e| CodeError::io(&dump, e))?;
     }
     let output = launch(binary, dir, opts)?;
     let deck_text = deck.file(DECK_INPUT).unwrap_or_default();
@@ -133,7 +134,12 @@ fn run_in(
     let log = output.log_path.display().to_string();
     let times = loop_times(&output.stdout);
     if times.is_empty() {
-        return Err(LiggghtsError::NoLoopTime { log });
+        return Err(CodeError::Incomplete {
+            code: LIGGGHTS.name,
+            status: output.status,
+            detail: "its output has no \"Loop time\" line".into(),
+            log,
+        });
     }
     let frames = stream_frames(scene, &dump, &log, sink)?;
     Ok(LiggghtsRun {
@@ -146,7 +152,7 @@ fn run_in(
 }
 
 /// Runs `liggghts -in in.bilayer -echo screen` in `dir`, through `mpirun -np N` if N > 1.
-fn launch(binary: &Path, dir: &Path, opts: &RunOptions) -> Result<RunOutput, LiggghtsError> {
+fn launch(binary: &Path, dir: &Path, opts: &RunOptions) -> Result<RunOutput, CodeError> {
     let liggghts_args = ["-in", DECK_INPUT, "-echo", "screen", "-log", "log.liggghts"];
     if opts.np <= 1 {
         return Ok(LIGGGHTS.run(binary, &liggghts_args, dir, opts.time_limit, SCREEN_LOG)?);
@@ -165,14 +171,16 @@ pub(super) fn check_output(
     output: &RunOutput,
     deck_text: &str,
     dir: &Path,
-) -> Result<(), LiggghtsError> {
+) -> Result<(), CodeError> {
     let log = output.log_path.display().to_string();
     if let Some((message, line_no, deck_line)) = deck_line_of_error(&output.stdout, deck_text) {
-        return Err(LiggghtsError::Deck {
-            message,
-            deck: dir.join(DECK_INPUT).display().to_string(),
-            line_no,
-            deck_line,
+        let deck = dir.join(DECK_INPUT);
+        return Err(CodeError::Rejected {
+            code: LIGGGHTS.name,
+            report: format!(
+                "LIGGGHTS refused the deck: {message}\n  at {}:{line_no}: {deck_line}",
+                deck.display()
+            ),
             log,
         });
     }
@@ -180,9 +188,10 @@ pub(super) fn check_output(
         let text = format!("{}{}", output.stdout, output.stderr);
         let lines: Vec<&str> = text.lines().collect();
         let tail = lines[lines.len().saturating_sub(10)..].join("\n");
-        return Err(LiggghtsError::Failed {
+        return Err(CodeError::Incomplete {
+            code: LIGGGHTS.name,
             status: output.status,
-            tail,
+            detail: format!("it printed no ERROR line; its last output was:\n{tail}\n"),
             log,
         });
     }
@@ -199,7 +208,7 @@ fn stream_frames(
     dump: &Path,
     log: &str,
     sink: &mut impl FrameSink,
-) -> Result<u64, LiggghtsError> {
+) -> Result<u64, CodeError> {
     let header = TrajectoryHeader::of(scene);
     let to_lab = scene.drive.frame == SceneFrame::Lab;
     let adjust = |frame: &mut Frame| {
@@ -217,11 +226,12 @@ fn stream_frames(
     };
     let expected = bounds.frames;
     if got != expected {
-        return Err(LiggghtsError::ShortDump {
+        return Err(CodeError::WrongLength {
             path: dump.display().to_string(),
+            unit: "frames",
+            found: got,
             expected,
-            got,
-            log: log.to_string(),
+            detail: format!(" (log: {log})"),
         });
     }
     Ok(got)
@@ -270,7 +280,7 @@ mod tests {
         assert!(
             matches!(
                 err,
-                LiggghtsError::Failed {
+                CodeError::Incomplete {
                     status: Some(139),
                     ..
                 }

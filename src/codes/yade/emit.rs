@@ -24,7 +24,8 @@
 //!   leapfrog velocities, v(t - dt/2) at a frame of time t; positions are at t.
 
 use super::pairs::{scene_pairs, Material, YadePair, WALL_MASS};
-use super::YadeError;
+use super::YADE;
+use crate::codes::external::CodeError;
 use crate::scene::placement::Placement;
 use crate::scene::{Frame, Scene};
 use std::fmt::Write as _;
@@ -73,13 +74,13 @@ impl Script {
 }
 
 /// Writes every file of `script` into `dir`, each atomically (temporary file, then rename).
-pub fn write_script(dir: &Path, script: &Script) -> Result<(), YadeError> {
-    std::fs::create_dir_all(dir).map_err(|e| YadeError::io(dir, e))?;
+pub fn write_script(dir: &Path, script: &Script) -> Result<(), CodeError> {
+    std::fs::create_dir_all(dir).map_err(|e| CodeError::io(dir, e))?;
     for (name, text) in &script.files {
         let path = dir.join(name);
         let tmp = dir.join(format!(".{name}.tmp"));
-        std::fs::write(&tmp, text).map_err(|e| YadeError::io(&tmp, e))?;
-        std::fs::rename(&tmp, &path).map_err(|e| YadeError::io(&path, e))?;
+        std::fs::write(&tmp, text).map_err(|e| CodeError::io(&tmp, e))?;
+        std::fs::rename(&tmp, &path).map_err(|e| CodeError::io(&path, e))?;
     }
     Ok(())
 }
@@ -87,10 +88,10 @@ pub fn write_script(dir: &Path, script: &Script) -> Result<(), YadeError> {
 /// The YADE script of `scene` started from `placement`. Refused: an attractive normal force
 /// (YADE always clips), a strict Coulomb test on the total force, tangential constants YADE
 /// cannot express, a placement that does not belong to the scene.
-pub fn emit(scene: &Scene, placement: &Placement) -> Result<Script, YadeError> {
+pub fn emit(scene: &Scene, placement: &Placement) -> Result<Script, CodeError> {
     check_placement(scene, placement)?;
     if scene.contact.coulomb_test != crate::scene::CoulombTest::ElasticPart {
-        return Err(YadeError::Unsupported(
+        return Err(YADE.unsupported(
             "contact.coulomb_test = \"total_force\": YADE's ViscEl law tests Coulomb on the \
              elastic shear force only; use \"elastic_part\""
                 .to_string(),
@@ -129,7 +130,7 @@ fn script_name(scene_name: &str) -> String {
     format!("{safe}.py")
 }
 
-fn check_placement(scene: &Scene, placement: &Placement) -> Result<(), YadeError> {
+fn check_placement(scene: &Scene, placement: &Placement) -> Result<(), CodeError> {
     // The unmoved side wall's full-width band: from a lower radius under the plate's lowest
     // position up WALL_HEIGHT (scene_body.py, add_side_wall).
     let band_top = WALL_HEIGHT_DIAMETERS * scene.species.lower.diameter
@@ -137,7 +138,7 @@ fn check_placement(scene: &Scene, placement: &Placement) -> Result<(), YadeError
         - scene.species.lower.radius();
     if let Some(top) = placement.positions.iter().map(|p| p[2]).reduce(f64::max) {
         if scene.cell_radius().is_some() && top > band_top {
-            return Err(YadeError::Unsupported(format!(
+            return Err(YADE.unsupported(format!(
                 "a sphere starts at z = {top} m, above the side wall's full-width band \
                  (its top {band_top} m above the plate's mean height)"
             )));
@@ -145,7 +146,7 @@ fn check_placement(scene: &Scene, placement: &Placement) -> Result<(), YadeError
     }
     let expected = scene.lower_count() + 1;
     if placement.n_lower != scene.lower_count() || placement.positions.len() != expected {
-        return Err(YadeError::Unsupported(format!(
+        return Err(YADE.unsupported(format!(
             "the placement has {} lower spheres and {} particles, the scene {} and {expected}",
             placement.n_lower,
             placement.positions.len(),

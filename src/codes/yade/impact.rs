@@ -12,7 +12,8 @@
 use super::emit::{Script, DONE_MARKER};
 use super::pairs::{check_setting, reduced_mass, yade_pair, YadePair};
 use super::run::check_completed;
-use super::{write_script, YadeError, YADE};
+use super::{write_script, YADE};
+use crate::codes::external::CodeError;
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::contact::PairKind;
 use std::fmt::Write as _;
@@ -64,18 +65,18 @@ struct Row {
 }
 
 /// Runs one impact in YADE.
-pub fn run_impact(binary: &Path, setup: &ImpactSetup) -> Result<ImpactOutcome, YadeError> {
+pub fn run_impact(binary: &Path, setup: &ImpactSetup) -> Result<ImpactOutcome, CodeError> {
     Ok(run_impacts(binary, std::slice::from_ref(setup))?[0].outcome)
 }
 
 /// Runs every impact of `setups` in one YADE process, in order.
-pub fn run_impacts(binary: &Path, setups: &[ImpactSetup]) -> Result<Vec<YadeImpact>, YadeError> {
+pub fn run_impacts(binary: &Path, setups: &[ImpactSetup]) -> Result<Vec<YadeImpact>, CodeError> {
     let pairs = setups.iter().map(pair_of).collect::<Result<Vec<_>, _>>()?;
     let script = impact_script(setups, &pairs);
     let dir = tempfile::Builder::new()
         .prefix("bilayer-yade-impact-")
         .tempdir()
-        .map_err(|e| YadeError::io(&std::env::temp_dir(), e))?;
+        .map_err(|e| CodeError::io(&std::env::temp_dir(), e))?;
     let result = run_in(binary, dir.path(), &script, setups, pairs);
     if result.is_err() {
         let _ = dir.keep(); // the error names the log inside it
@@ -89,7 +90,7 @@ fn run_in(
     script: &Script,
     setups: &[ImpactSetup],
     pairs: Vec<YadePair>,
-) -> Result<Vec<YadeImpact>, YadeError> {
+) -> Result<Vec<YadeImpact>, CodeError> {
     write_script(dir, script)?;
     let out = YADE.run(
         binary,
@@ -106,8 +107,10 @@ fn run_in(
         .enumerate()
         .map(|(k, (setup, pair))| {
             let rows = rows_of(&out.stdout, k);
-            let outcome = measure(setup, &rows).ok_or_else(|| YadeError::Incomplete {
-                status: out.status,
+            let outcome = measure(setup, &rows).ok_or_else(|| CodeError::Impact {
+                code: YADE.name,
+                pair: setup.kind.field(),
+                detail: format!("the rows of impact {k} hold no complete collision"),
                 log: log.clone(),
             })?;
             Ok(YadeImpact {
@@ -119,12 +122,13 @@ fn run_in(
         .collect()
 }
 
-fn pair_of(setup: &ImpactSetup) -> Result<YadePair, YadeError> {
+fn pair_of(setup: &ImpactSetup) -> Result<YadePair, CodeError> {
     check_setting(setup.setting)?;
     super::pairs::check_tangential_law(setup.tangential_law)?;
     let (vn, vt, dt) = (setup.normal_speed, setup.tangential_speed, setup.dt);
     if !(vn > 0.0 && vn.is_finite() && vt >= 0.0 && vt.is_finite() && dt > 0.0 && dt.is_finite()) {
-        return Err(YadeError::Pair {
+        return Err(CodeError::Pair {
+            code: YADE.name,
             pair: setup.kind.field(),
             message: format!(
                 "an impact needs a normal speed > 0, a tangential speed >= 0 and dt > 0, all \

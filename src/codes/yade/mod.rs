@@ -6,15 +6,15 @@
 //! stiffness and damping YADE computes equal ours.
 
 pub mod emit;
-mod error;
 pub mod impact;
 
 pub mod pairs;
 pub mod parse;
 pub mod run;
 
+/// YADE's errors are the external codes' one [`CodeError`](crate::codes::external::CodeError).
+pub use crate::codes::external::CodeError as YadeError;
 pub use emit::{emit, write_script, Script};
-pub use error::YadeError;
 pub use impact::{run_impact, run_impacts, YadeImpact, YadePhys};
 
 pub use parse::{parse_frames, ParseError};

@@ -13,7 +13,8 @@
 //! to rounding. The tangential pair has one free number (e_t) for two targets: e_t is chosen to
 //! give our gamma_t, and a scene whose k_t then differs from YADE's k_s is refused.
 
-use super::YadeError;
+use super::YADE;
+use crate::codes::external::CodeError;
 use crate::contact::formulas::textbook_parameters;
 use crate::contact::{ContactTable, NormalCoefficients, PairKind, PairParams};
 use crate::scene::{NormalForceSetting, Scene};
@@ -126,10 +127,10 @@ pub fn scene_reduced_mass(scene: &Scene, kind: PairKind) -> f64 {
 }
 
 /// Refuses the settings YADE's law cannot reproduce: it always clips attraction.
-pub fn check_setting(setting: NormalForceSetting) -> Result<(), YadeError> {
+pub fn check_setting(setting: NormalForceSetting) -> Result<(), CodeError> {
     match setting {
         NormalForceSetting::Clipped => Ok(()),
-        NormalForceSetting::Attractive => Err(YadeError::Unsupported(
+        NormalForceSetting::Attractive => Err(YADE.unsupported(
             "contact.normal_force = \"attractive\", but Law2_ScGeom_ViscElPhys_Basic always clips \
              the normal force at zero; use normal_force = \"clipped\" for a YADE run"
                 .to_string(),
@@ -141,11 +142,11 @@ pub fn check_setting(setting: NormalForceSetting) -> Result<(), YadeError> {
 /// spring with history only. Its shear force is k_s times the accumulated shear plus c_s v_t
 /// with the Coulomb test on the elastic part; k_s = 0 leaves an uncapped dashpot (never the
 /// capped viscous law), and nothing in it is pure sliding.
-pub fn check_tangential_law(law: crate::scene::TangentialLawKind) -> Result<(), YadeError> {
+pub fn check_tangential_law(law: crate::scene::TangentialLawKind) -> Result<(), CodeError> {
     if law.is_default() {
         return Ok(());
     }
-    Err(YadeError::Unsupported(format!(
+    Err(YADE.unsupported(format!(
         "contact.tangential_law = \"{}\": YADE's ViscElPhys law has only the spring with \
          history (k_s = 0 would leave a dashpot that Coulomb never caps); run it natively{}",
         law.name(),
@@ -158,12 +159,13 @@ pub fn check_tangential_law(law: crate::scene::TangentialLawKind) -> Result<(), 
 }
 
 /// The YADE constants of one pair with parameters `params`, for reduced mass `m_r` (kg).
-pub fn yade_pair(kind: PairKind, params: &PairParams, m_r: f64) -> Result<YadePair, YadeError> {
+pub fn yade_pair(kind: PairKind, params: &PairParams, m_r: f64) -> Result<YadePair, CodeError> {
     let normal = NormalCoefficients {
         kn: params.kn,
         gamma_n: params.gamma_n,
     };
-    let (tc, en) = textbook_parameters(normal, m_r).ok_or_else(|| YadeError::Pair {
+    let (tc, en) = textbook_parameters(normal, m_r).ok_or_else(|| CodeError::Pair {
+        code: YADE.name,
         pair: kind.field(),
         message: format!(
             "k_n = {:e} N/m, gamma_n = {:e} N s/m is overdamped at m = {:e} kg; YADE's tc/en \
@@ -183,7 +185,8 @@ pub fn yade_pair(kind: PairKind, params: &PairParams, m_r: f64) -> Result<YadePa
     };
     let ks = pair.ks();
     if params.mu > 0.0 && ((ks - params.kt) / params.kt).abs() > TANGENTIAL_TOLERANCE {
-        return Err(YadeError::Pair {
+        return Err(CodeError::Pair {
+            code: YADE.name,
             pair: kind.field(),
             message: format!(
                 "k_t = {:e} N/m, gamma_t = {:e} N s/m cannot both be given to YADE: its ViscElPhys \
@@ -198,11 +201,11 @@ pub fn yade_pair(kind: PairKind, params: &PairParams, m_r: f64) -> Result<YadePa
 }
 
 /// The YADE constants of every pair of `scene`, in [`PairKind::ALL`] order.
-pub fn scene_pairs(scene: &Scene) -> Result<Vec<YadePair>, YadeError> {
+pub fn scene_pairs(scene: &Scene) -> Result<Vec<YadePair>, CodeError> {
     check_setting(scene.contact.normal_force)?;
     check_tangential_law(scene.contact.tangential_law)?;
     let table = ContactTable::from_scene(scene)
-        .map_err(|(field, e)| YadeError::Unsupported(format!("{field}: {e}")))?;
+        .map_err(|(field, e)| YADE.unsupported(format!("{field}: {e}")))?;
     PairKind::ALL
         .iter()
         .map(|&kind| yade_pair(kind, table.get(kind), scene_reduced_mass(scene, kind)))

@@ -7,9 +7,10 @@
 
 use super::emit::{emit, write_script, DONE_MARKER, FRAMES_FILE, TIMING_MARKER};
 use super::parse::{parse_frames, ParseError};
-use super::{YadeError, YADE};
+use super::YADE;
 use crate::codes::bounds::{self, OutputBounds};
 use crate::codes::external::run_dir;
+use crate::codes::external::CodeError;
 use crate::codes::process::{debian_version, RunOutput};
 use crate::scene::placement::Placement;
 use crate::scene::Scene;
@@ -76,13 +77,13 @@ pub fn run_scene(
     placement: &Placement,
     opts: &RunOptions,
     sink: &mut impl FrameSink,
-) -> Result<YadeRun, YadeError> {
+) -> Result<YadeRun, CodeError> {
     let script = emit(scene, placement)?;
     let binary = match &opts.binary {
         Some(path) => path.clone(),
         None => YADE.locate()?,
     };
-    let dir = run_dir("bilayer-yade-").map_err(|(tmp, e)| YadeError::io(&tmp, e))?;
+    let dir = run_dir("bilayer-yade-").map_err(|(tmp, e)| CodeError::io(&tmp, e))?;
     let result = execute(scene, &binary, dir.path(), &script, opts, sink);
     let kept = (opts.keep_dir || result.is_err()).then(|| dir.keep());
     let mut run = result?;
@@ -98,34 +99,26 @@ fn execute(
     script: &super::Script,
     opts: &RunOptions,
     sink: &mut dyn FrameSink,
-) -> Result<YadeRun, YadeError> {
+) -> Result<YadeRun, CodeError> {
     write_script(dir, script)?;
     let args = ["-n", "-j1", "-x", script.main_file()];
     let out = YADE.run(binary, &args, dir, opts.time_limit, LOG_FILE)?;
     check_completed(&out)?;
-    let log = out.log_path.display().to_string();
-    let timing = marker_fields(&out.stdout, TIMING_MARKER).ok_or(YadeError::BadMarker {
-        marker: TIMING_MARKER,
-        log: log.clone(),
-    })?;
-    let done = marker_fields(&out.stdout, DONE_MARKER).ok_or(YadeError::BadMarker {
-        marker: DONE_MARKER,
-        log: log.clone(),
-    })?;
+    let timing =
+        marker_fields(&out.stdout, TIMING_MARKER).ok_or_else(|| bad_marker(&out, TIMING_MARKER))?;
+    let done =
+        marker_fields(&out.stdout, DONE_MARKER).ok_or_else(|| bad_marker(&out, DONE_MARKER))?;
     let field = |fields: &[(String, f64)], name: &'static str, marker: &'static str| {
         fields
             .iter()
             .find(|(k, _)| k == name)
             .map(|&(_, v)| v)
-            .ok_or(YadeError::BadMarker {
-                marker,
-                log: log.clone(),
-            })
+            .ok_or_else(|| bad_marker(&out, marker))
     };
     let frames_path = dir.join(FRAMES_FILE);
     let bounds = OutputBounds::for_scene(scene);
     check_length(&frames_path, bounds.frames, bounds.particles)?;
-    let file = std::fs::File::open(&frames_path).map_err(|e| YadeError::io(&frames_path, e))?;
+    let file = std::fs::File::open(&frames_path).map_err(|e| CodeError::io(&frames_path, e))?;
     let header = trajectory_header(scene);
     let name = frames_path.display().to_string();
     let frames = parse_frames(BufReader::new(file), &name, &bounds, &header, sink)?;
@@ -144,23 +137,37 @@ fn execute(
 }
 
 /// A Python traceback or a missing final marker makes the run an error.
-pub(crate) fn check_completed(out: &RunOutput) -> Result<(), YadeError> {
+pub(crate) fn check_completed(out: &RunOutput) -> Result<(), CodeError> {
     let log = out.log_path.display().to_string();
     for text in [&out.stderr, &out.stdout] {
         if let Some(at) = text.find("Traceback (most recent call last)") {
-            return Err(YadeError::Python {
-                traceback: text[at..].lines().take(40).collect::<Vec<_>>().join("\n"),
+            let traceback = text[at..].lines().take(40).collect::<Vec<_>>().join("\n");
+            return Err(CodeError::Rejected {
+                code: YADE.name,
+                report: format!("the YADE script raised a Python exception:\n{traceback}"),
                 log,
             });
         }
     }
     if !out.stdout.lines().any(|l| l.starts_with(DONE_MARKER)) {
-        return Err(YadeError::Incomplete {
+        return Err(CodeError::Incomplete {
+            code: YADE.name,
             status: out.status,
+            detail: format!("it ended without the script's `{DONE_MARKER}` line"),
             log,
         });
     }
     Ok(())
+}
+
+/// The error of a missing or malformed report line `marker` of the script.
+fn bad_marker(out: &RunOutput, marker: &str) -> CodeError {
+    CodeError::Incomplete {
+        code: YADE.name,
+        status: out.status,
+        detail: format!("no valid `{marker}` line in its output"),
+        log: out.log_path.display().to_string(),
+    }
 }
 
 /// The `key=value` fields of the last stdout line starting with `marker`.
@@ -180,8 +187,8 @@ pub(crate) fn marker_fields(stdout: &str, marker: &str) -> Option<Vec<(String, f
 
 /// Refuses a frame file whose row count is not `frames * particles` before any frame is used.
 /// Reads lines of bounded length, so memory stays bounded whatever the file holds.
-fn check_length(path: &Path, frames: u64, particles: usize) -> Result<(), YadeError> {
-    let file = std::fs::File::open(path).map_err(|e| YadeError::io(path, e))?;
+fn check_length(path: &Path, frames: u64, particles: usize) -> Result<(), CodeError> {
+    let file = std::fs::File::open(path).map_err(|e| CodeError::io(path, e))?;
     let mut reader = BufReader::new(file);
     let expected = frames * particles as u64;
     let mut line = String::new();
@@ -200,12 +207,12 @@ fn check_length(path: &Path, frames: u64, particles: usize) -> Result<(), YadeEr
         rows += u64::from(line_no > 1 && !line.trim().is_empty());
     }
     if rows != expected {
-        return Err(YadeError::WrongLength {
-            file: path.display().to_string(),
+        return Err(CodeError::WrongLength {
+            path: path.display().to_string(),
+            unit: "data rows",
             found: rows,
             expected,
-            frames,
-            particles,
+            detail: format!(" ({frames} frames of {particles} particles)"),
         });
     }
     Ok(())
