@@ -111,14 +111,18 @@ fn observe(args: &TradeoffArgs, reference: &std::path::Path) -> anyhow::Result<(
     Ok(())
 }
 
+/// The codes of `--codes` (clap's names of [`Code`]; "none" for no external code). The
+/// native engine is swept separately, so it is not an external code here.
 fn external_codes(names: &[String]) -> anyhow::Result<Vec<Code>> {
     names
         .iter()
         .filter(|n| n.as_str() != "none")
-        .map(|n| match n.as_str() {
-            "liggghts" => Ok(Code::Liggghts),
-            "yade" => Ok(Code::Yade),
-            other => anyhow::bail!("unknown code '{other}' in --codes; use liggghts, yade or none"),
+        .map(|n| match <Code as clap::ValueEnum>::from_str(n, true) {
+            Ok(Code::Native) | Err(_) => anyhow::bail!(
+                "unknown external code '{n}' in --codes; use liggghts, yade or none (the native \
+                 engine is always swept)"
+            ),
+            Ok(code) => Ok(code),
         })
         .collect()
 }

@@ -5,7 +5,6 @@
 use super::impacts::{self, ImpactErrors};
 use super::pareto::mark_pareto_front;
 use crate::bench;
-use crate::codes::{liggghts, yade};
 use crate::contact::impact::ImpactSetup;
 use crate::ensemble::{self, Code};
 use crate::scene::{Integrator, Scene, ValidScene};
@@ -398,51 +397,62 @@ fn external_point(scene: &Scene, config: &SweepConfig, code: Code, n: f64) -> Tr
         }
     };
     point.dt = s.dt();
-    let seconds = config.external_cost_seconds;
     point.load_average = load_average();
-    match code {
-        Code::Liggghts => {
-            // The LIGGGHTS harness always starts the contact mid-step: one phase suffices.
-            let setups = impacts::setups(&s, 1);
-            match liggghts_restitutions(&setups) {
-                Ok(e) => set_impact_errors(&mut point, &impacts::restitution_errors(&setups, &e)),
-                Err(e) => note(&mut point, "impact", e),
-            }
-            match bench::liggghts(&s, &s.name, seconds) {
-                Ok(row) => point.cost = Some(row.wall_per_simulated_second),
-                Err(e) => note(&mut point, "cost run", e),
-            }
-        }
-        Code::Yade => {
-            let setups = impacts::setups(&s, config.phases);
-            match yade_restitutions(&setups) {
-                Ok(e) => set_impact_errors(&mut point, &impacts::restitution_errors(&setups, &e)),
-                Err(e) => note(&mut point, "impact", e),
-            }
-            match bench::yade(&s, &s.name, seconds) {
-                Ok(row) => point.cost = Some(row.wall_per_simulated_second),
-                Err(e) => note(&mut point, "cost run", e),
-            }
-        }
-        Code::Native => unreachable!("native points are swept by native_point"),
+    let setups = impacts::setups(&s, impact_phases(code, config));
+    match external_restitutions(code, &s, &setups) {
+        Ok(e) => set_impact_errors(&mut point, &impacts::restitution_errors(&setups, &e)),
+        Err(e) => note(&mut point, "impact", e),
+    }
+    match external_cost(code, &s, config.external_cost_seconds) {
+        Ok(cost) => point.cost = Some(cost),
+        Err(e) => note(&mut point, "cost run", e),
     }
     point
 }
 
-fn liggghts_restitutions(setups: &[ImpactSetup]) -> Result<Vec<f64>, liggghts::LiggghtsError> {
-    let binary = liggghts::LIGGGHTS.locate()?;
-    setups
-        .iter()
-        .map(|s| liggghts::run_impact(&binary, s).map(|o| o.restitution))
+/// Contact phases of an external code's impacts: LIGGGHTS's harness always starts the
+/// contact mid-step, so one phase suffices; YADE's are swept like the native engine's.
+fn impact_phases(code: Code, config: &SweepConfig) -> usize {
+    match code {
+        Code::Liggghts => 1,
+        Code::Native | Code::Yade => config.phases,
+    }
+}
+
+/// The restitution `code` measures for each impact of `setups`, in order; an impact the code
+/// cannot express is an error naming its pair.
+fn external_restitutions(
+    code: Code,
+    scene: &ValidScene,
+    setups: &[ImpactSetup],
+) -> Result<Vec<f64>, String> {
+    let sim = code.sim();
+    let binary = sim.locate().map_err(|e| e.to_string())?;
+    let cases: Vec<(&ValidScene, ImpactSetup)> = setups.iter().map(|&u| (scene, u)).collect();
+    let outcomes = sim
+        .impacts(binary.as_deref(), &cases)
+        .map_err(|e| e.to_string())?;
+    outcomes
+        .into_iter()
+        .zip(setups)
+        .map(|(outcome, setup)| {
+            outcome
+                .map(|o| o.restitution)
+                .map_err(|why| format!("{}: {why}", setup.kind.field()))
+        })
         .collect()
 }
 
-fn yade_restitutions(setups: &[ImpactSetup]) -> Result<Vec<f64>, yade::YadeError> {
-    let binary = yade::YADE.locate()?;
-    Ok(yade::run_impacts(&binary, setups)?
-        .into_iter()
-        .map(|r| r.outcome.restitution)
-        .collect())
+/// Wall seconds per simulated second of one run of `scene` by `code`, `seconds` simulated
+/// seconds long (the code's own timing of its step loop, [`bench::timing_scene`]).
+fn external_cost(code: Code, scene: &ValidScene, seconds: f64) -> Result<f64, String> {
+    let timed = bench::timing_scene(scene, seconds);
+    let mut sink = |_: &crate::trajectory::TrajectoryHeader, _: &crate::trajectory::Frame| {};
+    let record = code
+        .sim()
+        .run(&timed, 0, &mut sink, &mut |_| {})
+        .map_err(|e| e.to_string())?;
+    Ok(record.wall_seconds / (record.steps as f64 * timed.dt()))
 }
 
 #[cfg(test)]
