@@ -1,5 +1,5 @@
-//! `bilayer sweep` and `bilayer run --set`: overrides refused before anything runs, a small
-//! sweep (2 points x 2 runs x 0.5 s) tabulated, drawn and resumed.
+//! `bilayer sweep` and `--set` of run, validate and jobs plan: overrides refused before
+//! anything runs, a small sweep (2 points x 2 runs x 0.5 s) tabulated, drawn and resumed.
 
 use crate::support::shortened;
 use std::path::Path;
@@ -62,6 +62,52 @@ fn bad_overrides_are_refused_before_anything_runs_naming_the_path() {
         stderr(&o)
     );
     assert!(!run_out.exists());
+}
+
+#[test]
+fn validate_and_jobs_plan_refuse_a_bad_set_path_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = short_scene(dir.path());
+    let plan = dir.path().join("plan");
+    let plan_s = plan.to_str().unwrap();
+    let commands: [&[&str]; 2] = [
+        &["validate", &scene, "--codes", "native", "--impacts-only"],
+        &["jobs", "plan", &scene, "--out", plan_s, "--chunks", "2"],
+    ];
+    for command in commands {
+        for (set, named) in [
+            ("contact.lower_lowr.friction=0.1", "contact.lower_lowr"),
+            ("drive.gamma_rms=-1", "drive.gamma_rms"),
+        ] {
+            let mut args = command.to_vec();
+            args.extend(["--set", set]);
+            let o = bilayer(&args);
+            assert!(!o.status.success(), "{args:?} accepted");
+            assert!(stderr(&o).contains(named), "{args:?}: {}", stderr(&o));
+        }
+    }
+    assert!(!plan.exists(), "a refused plan was written");
+}
+
+#[test]
+fn jobs_plan_set_plans_the_overridden_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = short_scene(dir.path());
+    let plan = dir.path().join("plan");
+    let o = bilayer(&[
+        "jobs",
+        "plan",
+        &scene,
+        "--out",
+        plan.to_str().unwrap(),
+        "--chunks",
+        "1",
+        "--set",
+        "contact.lower_lower.friction=0.2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let planned = bilayer::jobs::Plan::open(&plan).unwrap();
+    assert_eq!(planned.scene().contact.lower_lower.friction, 0.2);
 }
 
 #[test]

@@ -5,7 +5,6 @@ use super::{note, out, outln};
 use bilayer::ensemble::Code;
 use bilayer::jobs::{self, local, slurm, ChunkState, Plan};
 use bilayer::output::RunOutput;
-use bilayer::scene::Scene;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -30,6 +29,8 @@ pub enum JobsAction {
         /// scene's time.sample).
         #[arg(long, value_parser = super::seconds)]
         duration: Option<f64>,
+        #[command(flatten)]
+        overrides: super::SetArgs,
     },
     /// Run the chunks that are not done (failed ones up to 3 attempts).
     Run(RunJobsArgs),
@@ -110,8 +111,9 @@ pub fn run(action: JobsAction) -> anyhow::Result<()> {
             codes,
             chunks,
             duration,
+            overrides,
         } => {
-            let mut scene = Scene::load(&scene)?;
+            let mut scene = overrides.load(&scene)?;
             if let Some(d) = duration {
                 scene.time.sample = d;
             }

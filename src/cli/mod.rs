@@ -115,6 +115,25 @@ impl QuietArgs {
     }
 }
 
+/// `--set PATH=VALUE` of the commands that load one scene (run, validate, jobs plan).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct SetArgs {
+    /// Override a scene field by its TOML path, e.g. `--set contact.lower_lower.friction=0.1`
+    /// (repeatable, applied in order; the result is validated before anything runs and is the
+    /// scene the results record).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<bilayer::scene::Override>,
+}
+
+impl SetArgs {
+    /// The scene `name` (preset or file) with the overrides applied; an override that names
+    /// no field, or gives a value the field refuses, is an error naming its path.
+    pub fn load(&self, name: &str) -> anyhow::Result<bilayer::scene::Scene> {
+        let scene = bilayer::scene::Scene::load(name)?;
+        Ok(bilayer::scene::overrides::apply(&scene, &self.set)?)
+    }
+}
+
 /// `--threads` of the commands that run the native engine in parallel.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct ThreadArgs {

@@ -51,11 +51,8 @@ pub struct RunArgs {
     /// with % is relative to the value itself). --runs is ignored.
     #[arg(long, value_parser = parse_targets)]
     pub target_error: Option<Targets>,
-    /// Override a scene field by its TOML path, e.g. `--set contact.lower_lower.friction=0.1`
-    /// (repeatable, applied in order; the result is validated before anything runs and is what
-    /// scene.toml and run.json record).
-    #[arg(long = "set", value_name = "PATH=VALUE")]
-    pub set: Vec<bilayer::scene::Override>,
+    #[command(flatten)]
+    pub overrides: super::SetArgs,
     /// With --target-error: stop adding runs once this much wall time (s) has passed.
     #[arg(long, default_value_t = 3600.0, value_parser = super::seconds)]
     pub max_duration: f64,
@@ -211,7 +208,7 @@ struct RunJson<'a> {
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
     args.external.apply();
     args.flags.apply();
-    let mut scene = bilayer::scene::overrides::apply(&Scene::load(&args.scene)?, &args.set)?;
+    let mut scene = args.overrides.load(&args.scene)?;
     args.flags.apply_to(&mut scene);
     if let Some(d) = args.duration {
         scene.time.sample = d;
@@ -262,7 +259,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         Some(RunRecord {
             seed: scene.seed,
             target_error: outcome.clone(),
-            overrides: args.set.iter().map(|o| o.text.clone()).collect(),
+            overrides: args.overrides.set.iter().map(|o| o.text.clone()).collect(),
         }),
     )?;
     let out = staged.commit()?;

@@ -8,7 +8,6 @@ use anyhow::Context;
 use bilayer::compare::impacts::{self, ladder_table, run_ladder, LadderRow, DEFAULT_TOLERANCE};
 use bilayer::compare::{camera_estimates, compare, comparison_table, GroupEstimate, Verdict};
 use bilayer::ensemble::{self, Code};
-use bilayer::scene::Scene;
 use bilayer::stats::MIN_RUNS;
 use std::path::PathBuf;
 
@@ -55,6 +54,8 @@ pub struct ValidateArgs {
     pub flags: super::RunFlags,
     #[command(flatten)]
     pub threads: super::ThreadArgs,
+    #[command(flatten)]
+    pub overrides: super::SetArgs,
 }
 
 /// `bilayer validate --json`: the verdict and every comparison.
@@ -79,7 +80,7 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
         "--tolerance must be a positive number, got {}",
         args.tolerance
     );
-    let mut base = Scene::load(&args.scene)?;
+    let mut base = args.overrides.load(&args.scene)?;
     args.flags.apply_to(&mut base);
     let mut failures = Vec::new();
     let mut known = Vec::new();
@@ -189,7 +190,7 @@ type Outcome = (Vec<String>, Vec<String>, Vec<bilayer::compare::Comparison>);
 /// the rows that could not be judged, each with why and how long to run instead, and the
 /// comparisons.
 fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<Outcome> {
-    let mut scene = Scene::load(&args.scene)?;
+    let mut scene = args.overrides.load(&args.scene)?;
     args.flags.apply_to(&mut scene);
     scene.time.sample = args.duration;
     let scene = scene.validated()?;
