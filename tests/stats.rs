@@ -732,3 +732,45 @@ fn the_recorder_refuses_bad_frames_naming_what_is_wrong_and_records_nothing_of_t
         .unwrap_err();
     assert!(err.to_string().contains("merged recorder"), "{err}");
 }
+
+#[test]
+fn a_frozen_lower_layer_writes_an_empty_flatness_and_says_why() {
+    // Particle 2 is the tracer (Gaussian velocities); the two lower spheres never move.
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let summary = run_periodic(3, 200, |i, _| match i {
+        2 => 0.05 * gaussian(&mut rng),
+        _ => 0.0,
+    })
+    .finish();
+    let lower = group(&summary, VelocityKind::Camera, Species::Lower);
+    assert_eq!(lower.mean_v2, 0.0);
+    let why = lower.flatness_undefined.as_deref().unwrap_or_default();
+    assert!(why.contains("no motion"), "{why:?}");
+    let tracer = group(&summary, VelocityKind::Camera, Species::Tracer);
+    assert_eq!(tracer.flatness_undefined, None, "{}", tracer.flatness);
+
+    let csv_text = output::stats_csv(&summary);
+    assert!(
+        !csv_text.contains("NaN") && !csv_text.contains("inf"),
+        "{csv_text}"
+    );
+    let mut reader = csv::Reader::from_reader(csv_text.as_bytes());
+    let header = reader.headers().unwrap().clone();
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (species, cut, flatness) = (column("species"), column("cut"), column("flatness"));
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    let lower_full = rows
+        .iter()
+        .find(|r| r[species] == *"lower" && r[cut] == *bilayer::stats::FULL_CELL)
+        .unwrap();
+    assert_eq!(&lower_full[flatness], "", "{lower_full:?}");
+
+    let json = serde_json::to_value(&summary).unwrap();
+    let reasons = json["groups"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|g| g["flatness_undefined"].is_string())
+        .count();
+    assert!(reasons > 0, "summary.json gives no reason");
+}

@@ -167,12 +167,8 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         },
         args.code.name()
     );
-    // The paper's values belong to s46; other scenes' figures mark none.
-    let paper: &[sweep::paper::PaperValue] = if base.name == "s46" {
-        &sweep::paper::S46
-    } else {
-        &[]
-    };
+    // The paper's full-cell values of a preset; other scenes' figures mark none.
+    let paper = &figure::paper_values(&base.name);
     let mut rows = Vec::new();
     let mut failed = Vec::new();
     for ((point, dir), plan) in points.iter().zip(&dirs).zip(&plans) {
@@ -236,7 +232,7 @@ fn write_table_and_figures(
     out: &Path,
     axes: &[Axis],
     rows: &[table::Row],
-    paper: &[sweep::paper::PaperValue],
+    paper: &[bilayer::paper::PaperValue],
 ) -> anyhow::Result<()> {
     table::write(out, axes, rows)?;
     for k in 0..axes.len() {

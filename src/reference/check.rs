@@ -47,8 +47,9 @@ pub enum Drift {
 }
 
 /// Checks `stored` (made from the preset or scene file `name` with `code`) against the
-/// current scene and generator.
-pub fn check(stored: &Stored, name: &str, code: Code) -> Result<(), Drift> {
+/// current scene and generator. The drift is boxed: it carries the hashes and the command
+/// that regenerates the reference, and the `Ok` path should stay small.
+pub fn check(stored: &Stored, name: &str, code: Code) -> Result<(), Box<Drift>> {
     let p = &stored.provenance;
     let dir = stored.dir.display().to_string();
     let command = format!(
@@ -57,32 +58,34 @@ pub fn check(stored: &Stored, name: &str, code: Code) -> Result<(), Drift> {
         p.sample_s,
         p.runs
     );
-    let unusable = |source| Drift::Unusable {
-        dir: dir.clone(),
-        source: Box::new(source),
+    let unusable = |source| {
+        Box::new(Drift::Unusable {
+            dir: dir.clone(),
+            source: Box::new(source),
+        })
     };
     let scene = scene_for(name, p.sample_s).map_err(unusable)?;
     let current = scene.hash_hex();
     if current != p.scene_sha256 {
-        return Err(Drift::Scene {
+        return Err(Box::new(Drift::Scene {
             dir,
             scene: name.to_string(),
             stored: p.scene_sha256.clone(),
             current,
             command,
-        });
+        }));
     }
     let inputs = inputs_sha256(&scene, code, p.runs).map_err(unusable)?;
     if inputs != p.inputs_sha256 {
         let show = |h: &Option<String>| h.clone().unwrap_or_else(|| "none".to_string());
-        return Err(Drift::Inputs {
+        return Err(Box::new(Drift::Inputs {
             dir,
             scene: name.to_string(),
             code: code.name().to_string(),
             stored: show(&p.inputs_sha256),
             current: show(&inputs),
             command,
-        });
+        }));
     }
     Ok(())
 }

@@ -7,8 +7,9 @@
 //! and the rows cannot drift apart. Column `cut` names the region: [`FULL_CELL`] or the r/R of
 //! a radial cut, so a pandas `groupby("cut")` keeps the full-cell rows; `cut_r_over_R` is the
 //! same r/R as a number (empty for the full cell, which has no radius in a periodic box). An
-//! unavailable value is an empty field and an undefined moment is `NaN` (both read as NaN by
-//! pandas); counts are integers (a count column with an empty field reads as float in pandas
+//! unavailable value or an undefined moment (the flatness of a frozen layer, 0/0) is an empty
+//! field, which pandas reads as NaN; no field holds `NaN` or `inf` (summary.json says why a
+//! flatness is undefined, `flatness_undefined`); counts are integers (a count column with an empty field reads as float in pandas
 //! unless read with dtype `Int64`).
 
 use super::groups::{Cut, VelocityKind, FULL_CELL};
@@ -35,7 +36,9 @@ struct Num(f64);
 impl Serialize for Num {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let x = self.0;
-        if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        if !x.is_finite() {
+            s.serialize_none()
+        } else if x == 0.0 || (1e-4..1e15).contains(&x.abs()) {
             s.collect_str(&x)
         } else {
             s.collect_str(&format_args!("{x:e}"))

@@ -50,6 +50,10 @@ pub struct GroupSummary {
     /// Flatness F = <v^4> / <v^2>^2 (3 for a Gaussian).
     #[serde(deserialize_with = "null_as_nan")]
     pub flatness: f64,
+    /// Why F is undefined (no samples; no motion, as in a frozen layer: <v^2> = 0 makes F
+    /// 0/0), None when it is a number. In JSON only when set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flatness_undefined: Option<String>,
     /// Blocking error bars at the plateau of the blocking curve.
     pub errors: ErrorBars,
     /// The error the group quotes (runs' scatter or plateau) and why; every comparison uses it.
@@ -227,12 +231,33 @@ pub(crate) fn summarise(
         mean_v2: m.mean_v2(),
         mean_v4: m.mean_v4(),
         flatness: m.flatness(),
+        flatness_undefined: why_flatness_undefined(m.count, m.mean_v2(), m.flatness()),
         errors,
         quoted,
         levels,
         seeds,
         sigma,
         pdf: group.histogram.pdf(sigma),
+    }
+}
+
+/// Why a group's flatness `flatness` is not a number, from its `samples` and <v^2>
+/// `mean_v2` (m^2/s^2); None when it is one.
+fn why_flatness_undefined(samples: u64, mean_v2: f64, flatness: f64) -> Option<String> {
+    if flatness.is_finite() {
+        None
+    } else if samples == 0 {
+        Some("no samples in this group".into())
+    } else if mean_v2 == 0.0 {
+        Some(
+            "no motion: every velocity of the group is 0 (<v^2> = 0, so F = <v^4>/<v^2>^2 is \
+             0/0); a frozen lower layer has no motion of its own"
+                .into(),
+        )
+    } else {
+        Some(format!(
+            "<v^2> = {mean_v2:e} m^2/s^2 is not a positive finite number"
+        ))
     }
 }
 

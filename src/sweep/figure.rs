@@ -1,14 +1,15 @@
 //! The sweep's figures: for each swept parameter, the full-cell flatness F and <v^2> of the
 //! tracer and the lower layer against it, with their quoted errors, and the paper's values
-//! ([`super::paper::S46`]) marked on the F panel. A parameter whose values are not numbers
+//! (the full-cell ones of [`crate::paper::values_for`]) marked on the F panel. A parameter whose values are not numbers
 //! is plotted against the values' positions 0, 1, ... (named on the axis label).
 
-use super::paper::PaperValue;
 use super::table::{Observables, Row};
 use super::{numeric, Axis};
+use crate::paper::{PaperValue, Source};
 use crate::report::svg::{
     legend, series, Anchor, Entry, Frame, Label, Panel, Scale, Shape, Stroke, Svg, Symbol,
 };
+use crate::stats::Species;
 
 const TRACER: &str = "#1f5fa8";
 const LOWER: &str = "#c0392b";
@@ -124,13 +125,13 @@ fn panel(
             unreachable!("linear x axis")
         };
         for v in paper {
-            let colour = if v.tracer { PAPER_TRACER } else { PAPER_LOWER };
+            let colour = paper_colour(v);
             if let (Some(a), Some(b)) = (p.to_px(lo, v.flatness), p.to_px(hi, v.flatness)) {
                 // The paper's simulation solid, the experiment dashed.
                 let stroke = Stroke {
                     colour,
                     width: 1.5,
-                    dashed: v.experiment,
+                    dashed: v.source == Source::Experiment,
                 };
                 svg.line(a, b, &stroke);
             }
@@ -148,6 +149,23 @@ fn panel(
             }
         }
     }
+}
+
+/// The colour of a published value's line: the tracer's or the lower layer's.
+fn paper_colour(v: &PaperValue) -> &'static str {
+    match v.species {
+        Species::Tracer => PAPER_TRACER,
+        Species::Lower => PAPER_LOWER,
+    }
+}
+
+/// The published values a sweep of scene `name` is drawn against: those of
+/// [`crate::paper::values_for`] that describe the full cell (the F panel's region).
+pub fn paper_values(name: &str) -> Vec<PaperValue> {
+    crate::paper::values_for(name)
+        .filter(|v| v.cut().is_none())
+        .copied()
+        .collect()
 }
 
 /// The SVG of swept parameter `k`: F (left) and <v^2> (right) against it.
@@ -182,10 +200,16 @@ pub fn svg(axes: &[Axis], k: usize, rows: &[Row], paper: &[PaperValue]) -> Strin
         },
     ];
     entries.extend(paper.iter().map(|v| Entry {
-        label: format!("{} F = {}", v.label, v.flatness),
-        colour: if v.tracer { PAPER_TRACER } else { PAPER_LOWER }.into(),
+        label: format!(
+            "{}, {} ({}) F = {}",
+            v.source.name(),
+            v.species.name(),
+            v.region_name(),
+            v.flatness
+        ),
+        colour: paper_colour(v).into(),
         symbol: Symbol::Line {
-            dashed: v.experiment,
+            dashed: v.source == Source::Experiment,
         },
     }));
     svg.text(

@@ -10,7 +10,6 @@
 //! point be run, checked and merged with `bilayer jobs` alone.
 
 pub mod figure;
-pub mod paper;
 pub mod table;
 
 use crate::scene::overrides::{self, Override, OverrideError};

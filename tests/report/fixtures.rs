@@ -91,6 +91,7 @@ fn group(
         mean_v2: v2,
         mean_v4: f * v2 * v2,
         flatness: f,
+        flatness_undefined: None,
         errors: errors(errs),
         quoted: quoted(errs),
         levels: Vec::new(),
