@@ -9,6 +9,7 @@ use crate::stats::{Recorder, Summary};
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Condvar, Mutex, MutexGuard, PoisonError};
 
 /// The codes a scene can be run with.
@@ -77,6 +78,12 @@ pub enum EnsembleError {
         /// Whether the scene set the limit itself.
         opted_in: bool,
     },
+    #[error("stopped (SIGINT or SIGTERM) before any of the {runs} runs finished: no results")]
+    /// Stopped before the first run finished ([`run_until`]).
+    Stopped {
+        /// Runs asked for.
+        runs: u64,
+    },
     #[error("an ensemble of {runs} runs was asked for (--runs); it needs 1 to {MAX_RUNS}")]
     /// Zero runs, or more than [`MAX_RUNS`].
     Runs {
@@ -135,6 +142,29 @@ pub fn run(
     progress: &(dyn Fn(u64) + Sync),
     trajectory: Option<&mut (dyn FrameSink + Send)>,
 ) -> Result<Ensemble, EnsembleError> {
+    run_until(
+        scene,
+        code,
+        runs,
+        progress,
+        trajectory,
+        &AtomicBool::new(false),
+    )
+}
+
+/// [`run`], stopping early once `stop` is set (by a SIGINT handler, say): no run is claimed
+/// after that, the runs in progress finish, and the ensemble holds runs 0..k, the longest
+/// prefix of finished runs (so it is bit-identical to a `k`-run ensemble; runs finished
+/// beyond a gap are dropped). Fewer runs than asked for in [`Ensemble::runs`] say it stopped.
+/// Stopped before any run finished, it is [`EnsembleError::Stopped`].
+pub fn run_until(
+    scene: &ValidScene,
+    code: Code,
+    runs: u64,
+    progress: &(dyn Fn(u64) + Sync),
+    trajectory: Option<&mut (dyn FrameSink + Send)>,
+    stop: &AtomicBool,
+) -> Result<Ensemble, EnsembleError> {
     if !(1..=MAX_RUNS).contains(&runs) {
         return Err(EnsembleError::Runs { runs });
     }
@@ -143,6 +173,7 @@ pub fn run(
         scene,
         code,
         progress,
+        stop,
         trajectory: Mutex::new(trajectory),
         state: Mutex::new(Merge {
             runs,
@@ -169,7 +200,7 @@ pub fn run(
     if let Some((_, error)) = state.failed {
         return Err(error);
     }
-    let merged = state.merged.expect("every run merged");
+    let merged = state.merged.ok_or(EnsembleError::Stopped { runs })?;
     Ok(Ensemble {
         code,
         summary: merged.finish(),
@@ -182,6 +213,7 @@ struct Shared<'a, 't> {
     scene: &'a ValidScene,
     code: Code,
     progress: &'a (dyn Fn(u64) + Sync),
+    stop: &'a AtomicBool,
     trajectory: Mutex<Option<&'t mut (dyn FrameSink + Send)>>,
     state: Mutex<Merge>,
     changed: Condvar,
@@ -257,7 +289,7 @@ impl Shared<'_, '_> {
             let k = {
                 let mut state = self.lock();
                 loop {
-                    if state.finished_claiming() {
+                    if state.finished_claiming() || self.stop.load(Ordering::SeqCst) {
                         return;
                     }
                     if state.next_claim < state.next_merge + state.window {

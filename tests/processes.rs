@@ -316,3 +316,59 @@ fn process_time_limit_kills_mpirun_ranks() {
         "both ranks started within the limit"
     );
 }
+
+#[test]
+fn sigint_during_a_native_ensemble_keeps_the_finished_runs_marked_partial() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("s.toml");
+    let scene = crate::support::shortened("s46", 0.01, 0.02);
+    std::fs::write(&file, scene.to_toml_string()).unwrap();
+    let run = |out: &Path, runs: &str| {
+        let (file, out) = (file.to_str().unwrap(), out.to_str().unwrap());
+        std::process::Command::new(env!("CARGO_BIN_EXE_bilayer"))
+            .args(["run", file, "--runs", runs, "--threads", "1", "--quiet"])
+            .args(["--out", out])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let stopped = dir.path().join("stopped");
+    let child = run(&stopped, "10000");
+    // Runs of 0.03 simulated s: some finish within 3 s, not 10000.
+    std::thread::sleep(Duration::from_secs(3));
+    // SAFETY: a signal to the child this test started.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
+    let (code, stderr) = exit_within(child, Duration::from_secs(60));
+    assert_ne!(code, Some(0), "{stderr}");
+    assert!(
+        stderr.contains("stopped by SIGINT or SIGTERM after"),
+        "{stderr}"
+    );
+    let read_json = |path: PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    };
+    let record = read_json(stopped.join("run.json"));
+    assert_eq!(record["status"], "partial", "{record}");
+    let kept = read_json(stopped.join("summary.json"))["runs"]
+        .as_u64()
+        .unwrap();
+    assert!((1..10000).contains(&kept), "{kept} runs kept");
+    assert!(
+        record["reason"]
+            .as_str()
+            .unwrap()
+            .contains(&format!(" {kept} of 10000 ")),
+        "{record}"
+    );
+    // The kept runs are runs 0..kept, bit for bit those of a run asked for that many.
+    let whole = dir.path().join("whole");
+    let (code, stderr) = exit_within(run(&whole, &kept.to_string()), Duration::from_secs(600));
+    assert_eq!(code, Some(0), "{stderr}");
+    assert_eq!(read_json(whole.join("run.json"))["status"], "complete");
+    let stats = |d: &Path| std::fs::read_to_string(d.join("stats.csv")).unwrap();
+    assert!(
+        stats(&stopped) == stats(&whole),
+        "the kept runs differ from runs 0..{kept}"
+    );
+}

@@ -2,12 +2,16 @@
 
 use super::{note, out};
 use bilayer::ensemble::{self, Code, Ensemble};
-use bilayer::output::{join_name, Radii, RunOutput, TrajectoryFiles, TrajectoryFormat};
+use bilayer::output::{
+    join_name, Completeness, Radii, RunOutput, TrajectoryFiles, TrajectoryFormat,
+};
 use bilayer::scene::{Scene, ValidScene};
 use bilayer::stats::{Cut, Recorder, Species, Summary, VelocityKind};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// Options of `bilayer run`.
 #[derive(Debug, clap::Args)]
@@ -250,8 +254,16 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         None => (run_with_progress(&scene, &args, staged.path())?, None),
     };
     let wall = start.elapsed().as_secs_f64();
+    let finished = ensemble.runs.len() as u64;
+    let stopped = outcome.is_none() && finished < args.runs;
+    let completeness = match stopped {
+        true => Completeness::Partial {
+            reason: stopped_reason(finished, args.runs),
+        },
+        false => Completeness::Complete,
+    };
     // Files first: a closed stdout (`| head`) must not lose the run.
-    bilayer::output::write_results(
+    bilayer::output::write_marked_results(
         &scene,
         &ensemble,
         staged.path(),
@@ -261,8 +273,16 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             target_error: outcome.clone(),
             overrides: args.overrides.set.iter().map(|o| o.text.clone()).collect(),
         }),
+        completeness,
     )?;
     let out = staged.commit()?;
+    if stopped {
+        anyhow::bail!(
+            "{}; they are in {} (run.json: \"status\": \"partial\")",
+            stopped_reason(finished, args.runs),
+            out.display()
+        );
+    }
     if let Some(o) = &outcome {
         note!("{} after {} runs and {wall:.0} s", o.stopped, o.runs);
     }
@@ -330,22 +350,53 @@ fn run_with_progress(scene: &ValidScene, args: &RunArgs, out: &Path) -> anyhow::
         .expect("template"),
     );
     let started = std::time::Instant::now();
+    let stop = stop_on_signal()?;
     let progress = |steps: u64| {
         bar.inc(steps);
         let simulated = bar.position() as f64 * dt;
         let speed = simulated / started.elapsed().as_secs_f64().max(1e-9);
-        bar.set_message(format!("{simulated:.1} s ({speed:.2} sim s / wall s)"));
+        let stopping = match stop.load(Ordering::SeqCst) {
+            true => " | stopping after the runs in progress (again: quit, no results)",
+            false => "",
+        };
+        bar.set_message(format!(
+            "{simulated:.1} s ({speed:.2} sim s / wall s){stopping}"
+        ));
     };
+    let (code, runs) = (args.code, args.runs);
     let result = if let Some(formats) = &args.trajectory {
         let mut files = TrajectoryFiles::create(out, formats, Radii::of(scene))?;
-        let r = ensemble::run(scene, args.code, args.runs, &progress, Some(&mut files));
+        let r = ensemble::run_until(scene, code, runs, &progress, Some(&mut files), &stop);
         files.finish()?;
         r
     } else {
-        ensemble::run(scene, args.code, args.runs, &progress, None)
+        ensemble::run_until(scene, code, runs, &progress, None, &stop)
     };
     bar.finish_and_clear();
     Ok(result?)
+}
+
+/// A flag that the first SIGINT or SIGTERM sets (the ensemble then claims no more runs and
+/// keeps the ones that finish); a second one ends the process at once with 128 + its number
+/// and no result (the staged directory is never swapped in). An external code's runs are
+/// ended by its own handler ([`bilayer::codes::group`]), which exits without results.
+fn stop_on_signal() -> anyhow::Result<Arc<AtomicBool>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let stop = Arc::new(AtomicBool::new(false));
+    for signal in [SIGINT, SIGTERM] {
+        // Registered first, so it sees the flag the first signal set only at the second.
+        signal_hook::flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&stop))?;
+        signal_hook::flag::register(signal, Arc::clone(&stop))?;
+    }
+    Ok(stop)
+}
+
+/// What a stopped `bilayer run` kept.
+fn stopped_reason(finished: u64, asked: u64) -> String {
+    format!(
+        "stopped by SIGINT or SIGTERM after {finished} of {asked} runs: the statistics are \
+         those of runs 0..{finished}, the runs that finished"
+    )
 }
 
 /// Batches of one run per worker thread, merged as they finish, until every target is met or

@@ -13,7 +13,10 @@ mod trajectory;
 pub use error::OutputError;
 pub use lock::{process_alive, DirLock, WhenLocked};
 pub use name::{join_name, name_problem, UnsafeName};
-pub use result::{ensure_result_target, write_results, Completeness, RunOutput, RESULT_FILES};
+pub use result::{
+    ensure_result_target, write_marked_results, write_results, Completeness, RunOutput,
+    RESULT_FILES,
+};
 pub use staged::{recover_interrupted, Recovery, StagedDir};
 pub use trajectory::{
     is_vtu_frame_name, Radii, TrajectoryCsv, TrajectoryFiles, TrajectoryFormat, TrajectoryLammps,

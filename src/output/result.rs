@@ -184,12 +184,25 @@ pub fn write_results<T: Serialize>(
     wall: f64,
     extra: Option<T>,
 ) -> anyhow::Result<()> {
+    write_marked_results(scene, ensemble, out, wall, extra, Completeness::Complete)
+}
+
+/// [`write_results`] with run.json marked `completeness` (partial: an ensemble stopped by
+/// SIGINT before all its runs, whose files hold the runs that finished).
+pub fn write_marked_results<T: Serialize>(
+    scene: &crate::scene::Scene,
+    ensemble: &crate::ensemble::Ensemble,
+    out: &Path,
+    wall: f64,
+    extra: Option<T>,
+    completeness: Completeness,
+) -> anyhow::Result<()> {
     crate::stats::write_outputs(&ensemble.summary, out)?;
     super::write_atomic(&out.join("scene.toml"), scene.to_toml_string().as_bytes())?;
     write_json(
         &out.join("run.json"),
         &RunJson {
-            completeness: Completeness::Complete,
+            completeness,
             provenance: &crate::reference::Provenance::of_ensemble(
                 scene,
                 ensemble,

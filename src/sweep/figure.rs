@@ -5,7 +5,7 @@
 
 use super::table::{Observables, Row};
 use super::{numeric, Axis};
-use crate::paper::{PaperValue, Source};
+use crate::paper::{PaperValue, Region, Source};
 use crate::report::svg::{
     legend, series, Anchor, Entry, Frame, Label, Panel, Scale, Shape, Stroke, Svg, Symbol,
 };
@@ -151,6 +151,20 @@ fn panel(
     }
 }
 
+/// A published value's legend: "paper simulation, tracer (full cell)", "experiment, lower
+/// layer" (the experiment's layer average).
+fn paper_label(v: &PaperValue) -> String {
+    let species = match v.species {
+        Species::Tracer => "tracer",
+        Species::Lower => "lower layer",
+    };
+    let region = match v.region {
+        Region::FullCell => " (full cell)",
+        Region::CutAverage | Region::Within(_) => "",
+    };
+    format!("{}, {species}{region}", v.source.name())
+}
+
 /// The colour of a published value's line: the tracer's or the lower layer's.
 fn paper_colour(v: &PaperValue) -> &'static str {
     match v.species {
@@ -200,13 +214,7 @@ pub fn svg(axes: &[Axis], k: usize, rows: &[Row], paper: &[PaperValue]) -> Strin
         },
     ];
     entries.extend(paper.iter().map(|v| Entry {
-        label: format!(
-            "{}, {} ({}) F = {}",
-            v.source.name(),
-            v.species.name(),
-            v.region_name(),
-            v.flatness
-        ),
+        label: format!("{} F = {}", paper_label(v), v.flatness),
         colour: paper_colour(v).into(),
         symbol: Symbol::Line {
             dashed: v.source == Source::Experiment,
