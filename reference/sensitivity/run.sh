@@ -37,3 +37,23 @@ $B sweep s46 --set contact.lower_tracer.restitution=0.5,0.9 --runs 8 --duration 
     --out reference/sensitivity/tracer_restitution --jobs "$J"
 $B sweep s46 --set contact.collision_time=0.00001,0.00005,0.0001 --runs 8 --duration 12 \
     --out reference/sensitivity/collision_time --jobs "$J"
+# Friction one pair group at a time (the all-pairs sweep above moves every group together):
+# lower-lower, lower-plate (and side wall), the tracer's contacts with spheres, plate and wall;
+# then the virtual floor's friction and restitution alone.
+$B sweep s46 --set contact.lower_lower.friction=0,0.1,0.5 --runs 8 --duration 12 \
+    --out reference/sensitivity/friction_lower_lower --jobs "$J"
+$B sweep s46 --zip --set contact.lower_plate.friction=0,0.1,0.5 \
+    --set contact.lower_wall.friction=0,0.1,0.5 --runs 8 --duration 12 \
+    --out reference/sensitivity/friction_lower_plate --jobs "$J"
+$B sweep s46 --zip --set contact.lower_tracer.friction=0,0.1,0.5 \
+    --set contact.tracer_plate.friction=0,0.1,0.5 --set contact.tracer_wall.friction=0,0.1,0.5 \
+    --runs 8 --duration 12 --out reference/sensitivity/friction_tracer --jobs "$J"
+$B sweep s46 --set contact.tracer_floor.friction=0,0.1,0.5 --runs 8 --duration 12 \
+    --out reference/sensitivity/floor_friction --jobs "$J"
+$B sweep s46 --set contact.tracer_floor.restitution=0.5,0.9 --runs 8 --duration 12 \
+    --out reference/sensitivity/floor_restitution --jobs "$J"
+# The decisive point at paper-grade length for s52 and ph.
+$B sweep s52 --set drive.gamma_kind=peak --runs 16 --duration 24 \
+    --out reference/sensitivity/peak_s52_16x24 --jobs "$J"
+$B sweep ph --set drive.gamma_kind=peak --runs 16 --duration 24 \
+    --out reference/sensitivity/peak_ph_16x24 --jobs "$J"
