@@ -10,8 +10,9 @@
 use crate::codes::{liggghts, yade};
 use crate::dem;
 use crate::ensemble::{self, Code, EnsembleError};
-use crate::scene::{placement, Frame, Scene, SceneError, ValidScene};
+use crate::scene::{placement, Frame, Scene, SceneError};
 use crate::trajectory::{Frame as TrajFrame, TrajectoryHeader};
+use crate::valid::ValidScene;
 use serde::Serialize;
 
 /// One row of a benchmark table.

@@ -4,9 +4,9 @@
 
 use crate::codes::external::CodeError;
 use crate::dem::SimError;
-use crate::scene::ValidScene;
 use crate::stats::{Recorder, Summary};
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
+use crate::valid::ValidScene;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};

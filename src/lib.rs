@@ -22,3 +22,4 @@ pub mod stats;
 pub mod sweep;
 pub mod tradeoff;
 pub mod trajectory;
+pub mod valid;

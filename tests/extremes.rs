@@ -3,7 +3,6 @@
 //! starting overlapped or against the wall, 1e9 steps, and statistics over 1e10 samples.
 //! Each test either gets the physics right or is refused with an error that says why.
 
-use bilayer::contact::impact::ImpactSetup;
 use bilayer::contact::normal::{AtStep, Clipped, OnsetResolved};
 use bilayer::contact::tangential::{CoulombHistory, ElasticPart};
 use bilayer::contact::{ContactTable, PairKind};
@@ -19,8 +18,8 @@ use bilayer::trajectory::{Frame, TrajectoryHeader};
 
 /// The scene as the engine takes it, its fields not checked: these tests force scenes the
 /// validation may refuse through the engine, to test the engine's own guards and laws.
-fn forced(scene: &Scene) -> bilayer::scene::ValidScene {
-    bilayer::scene::ValidScene::unchecked(scene.clone()).unwrap()
+fn forced(scene: &Scene) -> bilayer::valid::ValidScene {
+    bilayer::valid::ValidScene::unchecked(scene.clone()).unwrap()
 }
 
 /// s46 cut down to `seconds` of unrecorded running and two recorded frames.
@@ -90,7 +89,7 @@ fn restitution_near_zero_works_in_both_settings_and_both_schemes() {
                 .validate()
                 .unwrap_or_else(|e| panic!("{setting:?} {integrator:?} e = 1e-6: {e}"));
             for kind in [PairKind::LowerLower, PairKind::TracerPlate] {
-                let setup = ImpactSetup::from_scene(&forced(&scene), kind, 0.1, 0.0);
+                let setup = forced(&scene).impact_setup(kind, 0.1, 0.0);
                 let out = run_impact(&forced(&scene), &setup).unwrap();
                 // A near-perfectly inelastic contact: the bodies must not rebound at any speed
                 // that matters (a rebound of 1e-3 v would be 1000 times the set restitution).
@@ -142,7 +141,7 @@ fn restitution_one_conserves_the_energy_of_an_impact() {
         scene.time.integrator = integrator;
         scene.validate().unwrap();
         for kind in PairKind::ALL {
-            let setup = ImpactSetup::from_scene(&forced(&scene), kind, 0.1, 0.0);
+            let setup = forced(&scene).impact_setup(kind, 0.1, 0.0);
             let e = run_impact(&forced(&scene), &setup).unwrap().restitution;
             // An undamped linear spring is integrated symplectically: the energy of the
             // relative motion after separation equals that before to the step's truncation.
@@ -162,7 +161,7 @@ fn friction_zero_leaves_the_tangential_velocity_and_spin_untouched() {
     let mut scene = presets::load("s46").unwrap();
     set_all_pairs(&mut scene, None, Some(0.0));
     scene.validate().unwrap();
-    let setup = ImpactSetup::from_scene(&forced(&scene), PairKind::TracerPlate, 0.1, 0.05);
+    let setup = forced(&scene).impact_setup(PairKind::TracerPlate, 0.1, 0.05);
     let out = run_impact(&forced(&scene), &setup).unwrap();
     assert_eq!(out.tangential_ratio, 1.0, "{out:?}");
     assert_eq!(out.spin, 0.0, "{out:?}");
@@ -173,7 +172,7 @@ fn friction_ten_sticks_without_blowing_up() {
     let mut scene = presets::load("s46").unwrap();
     set_all_pairs(&mut scene, None, Some(10.0));
     scene.validate().unwrap();
-    let setup = ImpactSetup::from_scene(&forced(&scene), PairKind::TracerPlate, 0.1, 0.05);
+    let setup = forced(&scene).impact_setup(PairKind::TracerPlate, 0.1, 0.05);
     let out = run_impact(&forced(&scene), &setup).unwrap();
     // Sticking: the contact point's slip is reversed or stopped, never amplified, and the
     // sphere leaves spinning; the normal restitution is that of the setting.

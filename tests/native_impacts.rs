@@ -1,6 +1,5 @@
 //! Binary impacts in the native engine against the closed form of the contact formulas.
 
-use bilayer::contact::impact::ImpactSetup;
 use bilayer::contact::PairKind;
 use bilayer::dem::impact::run_impact;
 use bilayer::scene::{presets, Integrator, NormalForceSetting, Scene};
@@ -32,8 +31,7 @@ fn sweep(integrators: &[Integrator], steps: &[f64]) -> Vec<(String, f64, f64)> {
                 for &n in steps {
                     let scene = scene_with(e, setting, n, integrator);
                     for kind in PairKind::ALL {
-                        let setup =
-                            ImpactSetup::from_scene(&scene.validated().unwrap(), kind, 0.1, 0.0);
+                        let setup = scene.validated().unwrap().impact_setup(kind, 0.1, 0.0);
                         let out = run_impact(&scene.validated().unwrap(), &setup).unwrap();
                         let label = format!("{integrator:?} {setting:?} e={e} dt=tc/{n} {kind:?}");
                         rows.push((

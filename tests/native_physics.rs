@@ -1,6 +1,5 @@
 //! Physics invariants of the native engine, as property tests over bounded strategies.
 
-use bilayer::contact::impact::ImpactSetup;
 use bilayer::contact::normal::{AtStep, Clipped};
 use bilayer::contact::tangential::{CoulombHistory, ElasticPart, Frictionless};
 use bilayer::contact::PairKind;
@@ -15,8 +14,8 @@ use proptest::prelude::*;
 
 /// The scene as the engine takes it, its fields not checked: these tests force scenes the
 /// validation may refuse through the engine, to test the engine's own guards and laws.
-fn forced(scene: &Scene) -> bilayer::scene::ValidScene {
-    bilayer::scene::ValidScene::unchecked(scene.clone()).unwrap()
+fn forced(scene: &Scene) -> bilayer::valid::ValidScene {
+    bilayer::valid::ValidScene::unchecked(scene.clone()).unwrap()
 }
 
 /// The ph preset with gravity and shaking off, every restitution `e` and friction `mu`.
@@ -183,7 +182,7 @@ proptest! {
         scene.time.integrator = Integrator::OnsetResolved;
         scene.time.steps_per_collision = Some(if clipped { 25.0 } else { 100.0 });
         let tolerance = if clipped { 0.005 } else { 0.01 };
-        let out = run_impact(&forced(&scene), &ImpactSetup::from_scene(&forced(&scene), kind, speed, 0.0)).unwrap();
+        let out = run_impact(&forced(&scene), &forced(&scene).impact_setup(kind, speed, 0.0)).unwrap();
         prop_assert!((out.restitution / e - 1.0).abs() < tolerance, "{kind:?} e = {e}: measured {}", out.restitution);
         prop_assert!((out.contact_time / 2e-5 - 1.0).abs() < 0.01, "{kind:?}: t_c {}", out.contact_time);
     }
@@ -199,7 +198,7 @@ proptest! {
         scene.contact.pair_mut(PairKind::LowerPlate).friction = mu;
         scene.time.steps_per_collision = Some(100.0);
         let vn = 0.1;
-        let out = run_impact(&forced(&scene), &ImpactSetup::from_scene(&forced(&scene), PairKind::LowerPlate, vn, vt)).unwrap();
+        let out = run_impact(&forced(&scene), &forced(&scene).impact_setup(PairKind::LowerPlate, vn, vt)).unwrap();
         let lost = vt * (1.0 - out.tangential_ratio);
         let coulomb = 3.5 * mu * (1.0 + out.restitution) * vn;
         prop_assert!((lost / coulomb - 1.0).abs() < 0.01, "lost {lost} m/s, Coulomb {coulomb} m/s (mu {mu})");
@@ -216,7 +215,7 @@ proptest! {
         scene.contact.pair_mut(PairKind::LowerPlate).friction = 0.3;
         scene.time.steps_per_collision = Some(n);
         let (vn, vt) = (0.1, 1.0);
-        let out = run_impact(&forced(&scene), &ImpactSetup::from_scene(&forced(&scene), PairKind::LowerPlate, vn, vt)).unwrap();
+        let out = run_impact(&forced(&scene), &forced(&scene).impact_setup(PairKind::LowerPlate, vn, vt)).unwrap();
         let lost = vt * (1.0 - out.tangential_ratio);
         let coulomb = 3.5 * 0.3 * (1.0 + out.restitution) * vn;
         prop_assert!(lost > 1.05 * coulomb, "lost {lost} m/s vs Coulomb {coulomb} m/s at dt = t_c/{n}");

@@ -3,7 +3,8 @@
 
 use super::{note, out, outln};
 use bilayer::bench::{self, BenchRow};
-use bilayer::scene::{Scene, ValidScene};
+use bilayer::scene::Scene;
+use bilayer::valid::ValidScene;
 use std::path::Path;
 
 /// What `bilayer bench` measures.

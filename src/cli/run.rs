@@ -5,8 +5,9 @@ use bilayer::ensemble::{self, Code, Ensemble};
 use bilayer::output::{
     join_name, Completeness, Radii, RunOutput, TrajectoryFiles, TrajectoryFormat,
 };
-use bilayer::scene::{Scene, ValidScene};
+use bilayer::scene::Scene;
 use bilayer::stats::{Cut, Recorder, Species, Summary, VelocityKind};
+use bilayer::valid::ValidScene;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::path::Path;

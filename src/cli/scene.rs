@@ -2,7 +2,8 @@
 
 use super::{out, outln};
 use bilayer::contact::PairKind;
-use bilayer::scene::{presets, Scene, ValidScene};
+use bilayer::scene::{presets, Scene};
+use bilayer::valid::ValidScene;
 use clap::Subcommand;
 
 #[derive(Debug, Subcommand)]

@@ -8,8 +8,9 @@
 
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::ensemble::{Code, EnsembleError, RunRecord};
-use crate::scene::{Scene, ValidScene};
+use crate::scene::Scene;
 use crate::trajectory::FrameSink;
+use crate::valid::ValidScene;
 use std::path::{Path, PathBuf};
 
 /// One impact a code cannot express, and why (e.g. an attractive normal force in YADE).

@@ -9,8 +9,9 @@ use super::process::ExternalError;
 use super::{liggghts, yade};
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::ensemble::{Code, EnsembleError, RunRecord};
-use crate::scene::{placement, NormalForceSetting, Scene, ValidScene};
+use crate::scene::{placement, NormalForceSetting, Scene};
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
+use crate::valid::ValidScene;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 

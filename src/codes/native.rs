@@ -10,8 +10,9 @@ use super::code::{ImpactError, NotExpressible, SimCode};
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::dem::{self, NativeRun};
 use crate::ensemble::{Code, EnsembleError, RunRecord};
-use crate::scene::{CoulombTest, Scene, ValidScene};
+use crate::scene::{CoulombTest, Scene};
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
+use crate::valid::ValidScene;
 
 /// bilayer's own engine, run in process.
 #[derive(Debug, Clone, Copy, Default)]

@@ -4,7 +4,7 @@
 //! velocities after separation.
 
 use super::{PairKind, PairParams};
-use crate::scene::{NormalForceSetting, TangentialLawKind, ValidScene};
+use crate::scene::{NormalForceSetting, TangentialLawKind};
 
 /// Everything a code needs to simulate one impact; SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,40 +46,4 @@ pub struct ImpactOutcome {
     pub tangential_ratio: f64,
     /// Angular speed of sphere 1 after the impact (rad/s), about the axis normal x tangent.
     pub spin: f64,
-}
-
-impl ImpactSetup {
-    /// The impact of pair `kind` of `scene` at the given speeds and the scene's dt.
-    pub fn from_scene(
-        scene: &ValidScene,
-        kind: PairKind,
-        normal_speed: f64,
-        tangential_speed: f64,
-    ) -> Self {
-        let table = scene.table();
-        let (lower, tracer) = (&scene.species.lower, &scene.species.tracer);
-        let (s1, s2) = match kind {
-            PairKind::LowerLower => (lower, Some(lower)),
-            PairKind::LowerTracer => (tracer, Some(lower)),
-            PairKind::LowerPlate | PairKind::LowerWall => (lower, None),
-            PairKind::TracerPlate | PairKind::TracerWall | PairKind::TracerFloor => (tracer, None),
-        };
-        ImpactSetup {
-            kind,
-            params: *table.get(kind),
-            setting: table.setting,
-            tangential_law: scene.contact.tangential_law,
-            radius1: s1.radius(),
-            mass1: s1.mass(),
-            radius2: s2.map(|s| s.radius()),
-            // A frozen lower sphere is kinematic: infinitely heavy, like a wall.
-            mass2: match s2 {
-                Some(s) if !(kind == PairKind::LowerTracer && scene.lower_layer.frozen) => s.mass(),
-                _ => f64::INFINITY,
-            },
-            normal_speed,
-            tangential_speed,
-            dt: scene.dt(),
-        }
-    }
 }

@@ -7,5 +7,7 @@ pub mod normal;
 mod table;
 pub mod tangential;
 
+/// Re-exported: every contact table is indexed by the scene's pair kinds.
+pub use crate::scene::PairKind;
 pub use formulas::{normal_coefficients, NormalCoefficients};
-pub use table::{ContactTable, PairKind, PairParams};
+pub use table::{ContactTable, PairParams};

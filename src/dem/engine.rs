@@ -12,8 +12,9 @@ use super::walls::{PlateDrive, PlateState};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
 use crate::contact::PairKind;
-use crate::scene::{placement::Placement, ValidScene};
+use crate::scene::placement::Placement;
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
+use crate::valid::ValidScene;
 use std::marker::PhantomData;
 
 /// A run that cannot go on.
@@ -66,8 +67,7 @@ pub enum SimError {
     Refused(#[from] FrameError),
 }
 
-/// Largest overlap / radius before a contact counts as a blow-up.
-pub const OVERLAP_LIMIT: f64 = 0.5;
+pub use crate::scene::OVERLAP_LIMIT;
 
 /// The native engine for one scene.
 pub struct Engine<N: NormalLaw, T: TangentialLaw, B: Boundary> {

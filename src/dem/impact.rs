@@ -9,7 +9,8 @@ use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
 use crate::contact::PairKind;
-use crate::scene::{placement::Placement, Geometry, NormalForceSetting, Scene, ValidScene};
+use crate::scene::{placement::Placement, Geometry, NormalForceSetting, Scene};
+use crate::valid::ValidScene;
 use nalgebra::Vector3;
 
 pub mod multi;

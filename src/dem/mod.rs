@@ -21,9 +21,10 @@ use crate::contact::tangential::{
 };
 use crate::contact::PairKind;
 use crate::scene::{
-    placement, CoulombTest, Integrator, NormalForceSetting, Scene, TangentialLawKind, ValidScene,
+    placement, CoulombTest, Integrator, NormalForceSetting, Scene, TangentialLawKind,
 };
 use crate::trajectory::{FrameSink, TrajectoryHeader};
+use crate::valid::ValidScene;
 use boundary::{Boundary, Circular, Periodic};
 
 /// Facts about a finished native run.
@@ -74,7 +75,7 @@ pub trait EngineVisitor {
     ) -> Self::Output;
 }
 
-pub use crate::scene::Domain;
+pub use crate::valid::Domain;
 
 /// Calls `visitor` with the engine types the scene requires.
 pub fn dispatch<V: EngineVisitor>(scene: &Scene, visitor: V) -> V::Output {

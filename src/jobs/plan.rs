@@ -3,7 +3,8 @@
 
 use super::{sha256_hex, JobError};
 use crate::ensemble::Code;
-use crate::scene::{Scene, ValidScene};
+use crate::scene::Scene;
+use crate::valid::ValidScene;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

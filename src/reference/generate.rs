@@ -3,8 +3,9 @@
 use super::provenance::{inputs_sha256, Provenance};
 use super::ReferenceError;
 use crate::ensemble::{self, Code, Ensemble};
-use crate::scene::{Scene, ValidScene};
+use crate::scene::Scene;
 use crate::stats::RecorderState;
+use crate::valid::ValidScene;
 
 /// A freshly made reference, not yet stored.
 #[derive(Debug, Clone)]

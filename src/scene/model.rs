@@ -262,6 +262,11 @@ pub struct ContactSpec {
 /// t_c = 1e-4 s gives 0.5 %, t_c = 1e-3 s about 6 %, Gamma_rms = 1000 about 17 %.
 pub const DEFAULT_MAX_OVERLAP_RATIO: f64 = 0.02;
 
+/// Largest overlap / smaller radius (dimensionless) before a contact counts as a blow-up: the
+/// native engine stops there whatever `contact.max_overlap_ratio` says, so that bound must lie
+/// below it.
+pub const OVERLAP_LIMIT: f64 = 0.5;
+
 impl ContactSpec {
     /// The largest overlap / smaller radius a native run may reach: `max_overlap_ratio` or
     /// [`DEFAULT_MAX_OVERLAP_RATIO`].

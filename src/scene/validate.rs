@@ -1,7 +1,6 @@
 //! Scene validation: every refusal names the field and says what to do.
 
-use super::{Arrangement, Geometry, Integrator, Scene};
-use crate::contact::ContactTable;
+use super::{Arrangement, Geometry, PairKind, Scene};
 
 /// Why a scene cannot be run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -44,7 +43,7 @@ pub enum SceneError {
     },
 }
 
-fn invalid(field: &str, message: impl Into<String>) -> SceneError {
+pub(crate) fn invalid(field: &str, message: impl Into<String>) -> SceneError {
     SceneError::Invalid {
         field: field.to_string(),
         message: message.into(),
@@ -197,19 +196,11 @@ pub fn check_description(text: &str) -> Result<(), SceneError> {
 }
 
 impl Scene {
-    /// Checks every field; the first problem found is returned.
-    pub fn validate(&self) -> Result<(), SceneError> {
-        self.checked_table().map(drop)
-    }
-
-    /// The contact table derived from the scene; an error names the field at fault.
-    pub(super) fn contact_table(&self) -> Result<ContactTable, SceneError> {
-        ContactTable::from_scene(self).map_err(|(field, e)| invalid(&field, e.to_string()))
-    }
-
-    /// Checks every field (the first problem found is returned) and gives the contact table
-    /// derived on the way.
-    pub(super) fn checked_table(&self) -> Result<ContactTable, SceneError> {
+    /// Checks every field on its own terms (ranges, units, combinations), the first problem
+    /// found is returned. What needs the derived contact table (the contact formulas' own
+    /// limits, the time step's stability) is checked by [`crate::valid::ValidScene::new`],
+    /// which calls this first.
+    pub(crate) fn check_fields(&self) -> Result<(), SceneError> {
         check_name(&self.name)?;
         check_description(&self.description)?;
         non_negative("gravity", self.gravity, "m/s^2")?;
@@ -238,10 +229,9 @@ impl Scene {
             "kg/m^3",
         )?;
         self.validate_geometry()?;
-        let table = self.validate_contact()?;
-        self.validate_time(&table)?;
-        self.validate_sampling()?;
-        Ok(table)
+        self.validate_contact()?;
+        self.validate_time()?;
+        self.validate_sampling()
     }
 
     fn validate_gamma(&self) -> Result<(), SceneError> {
@@ -424,7 +414,7 @@ impl Scene {
         Ok(())
     }
 
-    fn validate_contact(&self) -> Result<ContactTable, SceneError> {
+    fn validate_contact(&self) -> Result<(), SceneError> {
         let c = &self.contact;
         positive("contact.collision_time", c.collision_time, "s")?;
         non_negative(
@@ -437,7 +427,7 @@ impl Scene {
             c.tangential_damping_ratio,
             "",
         )?;
-        for kind in crate::contact::PairKind::ALL {
+        for kind in PairKind::ALL {
             let spec = c.pair(kind);
             let field = format!("contact.{}", kind.field());
             if !(spec.restitution > 0.0 && spec.restitution <= 1.0) {
@@ -448,7 +438,6 @@ impl Scene {
             }
             non_negative(&format!("{field}.friction"), spec.friction, "")?;
         }
-        let table = self.contact_table()?;
         if !c.tangential_law.is_default() && !c.coulomb_test.is_default() {
             return Err(invalid(
                 "contact.coulomb_test",
@@ -460,7 +449,7 @@ impl Scene {
             ));
         }
         if let Some(limit) = c.max_overlap_ratio {
-            let bound = crate::dem::engine::OVERLAP_LIMIT;
+            let bound = super::OVERLAP_LIMIT;
             if !(limit > 0.0 && limit < bound) {
                 return Err(invalid(
                     "contact.max_overlap_ratio",
@@ -489,10 +478,10 @@ impl Scene {
                 ),
             ));
         }
-        Ok(table)
+        Ok(())
     }
 
-    fn validate_time(&self, table: &ContactTable) -> Result<(), SceneError> {
+    fn validate_time(&self) -> Result<(), SceneError> {
         let t = &self.time;
         match (t.dt, t.steps_per_collision) {
             (Some(_), Some(_)) => {
@@ -510,44 +499,7 @@ impl Scene {
             (Some(dt), None) => positive("time.dt", dt, "s")?,
             (None, Some(n)) => positive("time.steps_per_collision", n, "")?,
         }
-        let (stable, stable_kind) = table.stability_limit();
-        // The at-step dashpot also needs dt below m_eff / gamma (ContactTable::dashpot_limit).
-        let (damped, damped_kind) = match t.integrator {
-            Integrator::VelocityVerlet => table.dashpot_limit(),
-            Integrator::OnsetResolved => (f64::INFINITY, stable_kind),
-        };
         let dt = self.dt();
-        if dt > stable.min(damped) {
-            let field = if t.dt.is_some() {
-                "time.dt"
-            } else {
-                "time.steps_per_collision"
-            };
-            let limit = stable.min(damped);
-            let why = if dt > stable {
-                format!(
-                    "the velocity-Verlet stability limit {stable:.4e} s of the {} contact \
-                         (2 (sqrt(1 + zeta^2) - zeta) / w0)",
-                    stable_kind.field()
-                )
-            } else {
-                format!(
-                    "the dashpot limit m_eff / gamma = {damped:.4e} s of the {} contact (one \
-                         velocity-Verlet kick of a stronger dashpot reverses the approach speed, \
-                         a spurious rebound; a restitution near 0 needs it; integrator = \
-                         \"onset_resolved\" does not)",
-                    damped_kind.field()
-                )
-            };
-            return Err(invalid(
-                field,
-                format!(
-                    "dt = {dt:.4e} s exceeds {why}; the largest allowed dt is {limit:.4e} s, \
-                     i.e. steps_per_collision >= {:.3}",
-                    self.contact.collision_time / limit
-                ),
-            ));
-        }
         non_negative("time.settle", t.settle, "s")?;
         non_negative("time.transient", t.transient, "s")?;
         positive("time.sample", t.sample, "s")?;

@@ -8,7 +8,8 @@
 
 use crate::contact::impact::ImpactSetup;
 use crate::contact::PairKind;
-use crate::scene::{Geometry, Scene, ValidScene};
+use crate::scene::{Geometry, Scene};
+use crate::valid::ValidScene;
 use serde::Serialize;
 
 /// Nominal normal approach speed of the impacts (m/s), about the plate's peak speed at
@@ -70,7 +71,7 @@ pub fn setups(scene: &ValidScene, phases: usize) -> Vec<ImpactSetup> {
         .flat_map(|kind| {
             (0..phases).map(move |k| {
                 let speed = IMPACT_SPEED * (1.0 + SPEED_SPREAD * k as f64 / phases as f64);
-                ImpactSetup::from_scene(scene, kind, speed, 0.0)
+                scene.impact_setup(kind, speed, 0.0)
             })
         })
         .collect()

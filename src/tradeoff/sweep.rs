@@ -7,8 +7,9 @@ use super::pareto::mark_pareto_front;
 use crate::bench;
 use crate::contact::impact::ImpactSetup;
 use crate::ensemble::{self, Code};
-use crate::scene::{Integrator, Scene, ValidScene};
+use crate::scene::{Integrator, Scene};
 use crate::stats::{Cut, Species, VelocityKind};
+use crate::valid::ValidScene;
 use serde::Serialize;
 
 /// What to sweep and for how long; durations in simulated seconds.

@@ -5,7 +5,7 @@ use bilayer::codes::liggghts::{
     expected_frames, plate_motion, run_impact, run_scene, LiggghtsError, RunOptions, LIGGGHTS,
 };
 use bilayer::codes::process::ExternalError;
-use bilayer::contact::impact::{ImpactOutcome, ImpactSetup};
+use bilayer::contact::impact::ImpactOutcome;
 use bilayer::contact::PairKind;
 use bilayer::scene::{placement, presets, Scene};
 use bilayer::trajectory::{Frame, TrajectoryHeader};
@@ -34,7 +34,7 @@ fn liggghts_binary_collisions_match_set_restitution() {
     let mut rows = Vec::new();
     for refinement in [1.0, 8.0] {
         for kind in PairKind::ALL {
-            let mut setup = ImpactSetup::from_scene(&scene.validated().unwrap(), kind, 0.1, 0.0);
+            let mut setup = scene.validated().unwrap().impact_setup(kind, 0.1, 0.0);
             setup.dt /= refinement;
             let out = run_impact(&binary, &setup).unwrap();
             rows.push((kind, setup.dt, setup.params.restitution, out));
@@ -71,8 +71,10 @@ fn liggghts_binary_collisions_match_set_restitution() {
 fn oblique_impact(binary: &std::path::Path, v_t: f64) -> (f64, f64, ImpactOutcome) {
     let scene = presets::load("s46").unwrap();
     let v_n = 0.1;
-    let setup =
-        ImpactSetup::from_scene(&scene.validated().unwrap(), PairKind::LowerPlate, v_n, v_t);
+    let setup = scene
+        .validated()
+        .unwrap()
+        .impact_setup(PairKind::LowerPlate, v_n, v_t);
     let out = run_impact(binary, &setup).unwrap();
     // contact-point slip after = v_t' - w' r
     let v_t_after = out.tangential_ratio * v_t + out.spin * setup.radius1;
@@ -118,12 +120,11 @@ fn liggghts_sticking_step_damping_exceeds_coulomb() {
     };
     let v_t = 0.5;
     let (friction, _, out) = oblique_impact(&binary, v_t);
-    let setup = ImpactSetup::from_scene(
-        &presets::load("s46").unwrap().validated().unwrap(),
-        PairKind::LowerPlate,
-        0.1,
-        v_t,
-    );
+    let setup = presets::load("s46")
+        .unwrap()
+        .validated()
+        .unwrap()
+        .impact_setup(PairKind::LowerPlate, 0.1, v_t);
     let p = setup.params;
     let coulomb_impulse = p.mu * setup.mass1 * (1.0 + out.restitution) * 0.1;
     let predicted = p.mu * (1.0 + p.gamma_t * v_t * setup.dt / coulomb_impulse);
@@ -147,8 +148,10 @@ fn liggghts_impact_on_frozen_sphere_matches_set_restitution() {
         return;
     };
     let scene = presets::load("fz").unwrap();
-    let setup =
-        ImpactSetup::from_scene(&scene.validated().unwrap(), PairKind::LowerTracer, 0.1, 0.0);
+    let setup = scene
+        .validated()
+        .unwrap()
+        .impact_setup(PairKind::LowerTracer, 0.1, 0.0);
     assert!(setup.mass2.is_infinite());
     let out = run_impact(&binary, &setup).unwrap();
     let (e, t_c) = (setup.params.restitution, scene.contact.collision_time);

@@ -16,7 +16,7 @@ fn s46_impacts() -> (Scene, Vec<ImpactSetup>) {
     let scene = preset("s46");
     let mut setups = Vec::new();
     for kind in PairKind::ALL {
-        let base = ImpactSetup::from_scene(&scene.validated().unwrap(), kind, 0.1, 0.0);
+        let base = scene.validated().unwrap().impact_setup(kind, 0.1, 0.0);
         let approach_steps = 0.02 * base.radius1 / (base.normal_speed * base.dt);
         for phase in ONSET_PHASES {
             let normal_speed = base.normal_speed * approach_steps / (approach_steps - phase);
@@ -110,7 +110,7 @@ fn yade_sliding_impact_obeys_coulomb() {
     ];
     let setups: Vec<_> = kinds
         .iter()
-        .map(|&k| ImpactSetup::from_scene(&scene.validated().unwrap(), k, 0.1, 1.0))
+        .map(|&k| scene.validated().unwrap().impact_setup(k, 0.1, 1.0))
         .collect();
     let impacts = yade::run_impacts(&binary, &setups).unwrap();
     for (setup, impact) in setups.iter().zip(&impacts) {
@@ -141,8 +141,10 @@ fn yade_sliding_impact_obeys_coulomb() {
 #[test]
 fn impact_without_normal_speed_is_refused_before_yade_starts() {
     let scene = preset("s46");
-    let setup =
-        ImpactSetup::from_scene(&scene.validated().unwrap(), PairKind::LowerPlate, 0.0, 0.0);
+    let setup = scene
+        .validated()
+        .unwrap()
+        .impact_setup(PairKind::LowerPlate, 0.0, 0.0);
     let err = yade::run_impact(std::path::Path::new("/nonexistent/yade"), &setup).unwrap_err();
     assert!(err.to_string().contains("normal speed > 0"), "{err}");
 }

@@ -3,7 +3,8 @@
 use super::closed_form::{expected, Expected};
 use crate::contact::impact::ImpactSetup;
 use crate::contact::PairKind;
-use crate::scene::{NormalForceSetting, PairSpec, Scene, SceneError, ValidScene};
+use crate::scene::{NormalForceSetting, PairSpec, Scene, SceneError};
+use crate::valid::ValidScene;
 
 /// Normal approach speed of the head-on impacts (m/s), a typical lower-layer speed.
 pub const NORMAL_SPEED: f64 = 0.1;
@@ -42,7 +43,7 @@ pub fn normal_benchmarks(base: &Scene) -> Result<Vec<Benchmark>, SceneError> {
                 ("plate", PairKind::LowerPlate),
                 ("sphere", PairKind::LowerLower),
             ] {
-                let setup = ImpactSetup::from_scene(&scene, kind, NORMAL_SPEED, 0.0);
+                let setup = scene.impact_setup(kind, NORMAL_SPEED, 0.0);
                 out.push(benchmark(
                     format!("{label} e={e} {}", setting_name(setting)),
                     &scene,
@@ -68,7 +69,7 @@ pub fn oblique_benchmarks(base: &Scene) -> Result<Vec<Benchmark>, SceneError> {
                 OBLIQUE_SPEED * deg.to_radians().sin(),
                 OBLIQUE_SPEED * deg.to_radians().cos(),
             );
-            let setup = ImpactSetup::from_scene(&scene, PairKind::LowerPlate, vn, vt);
+            let setup = scene.impact_setup(PairKind::LowerPlate, vn, vt);
             benchmark(format!("oblique {deg} deg"), &scene, setup, Some(deg))
         })
         .collect())

@@ -186,7 +186,7 @@ mod tests {
     #[test]
     fn peak_overlap_of_an_undamped_contact_is_v0_over_w() {
         let scene = presets::load("s46").unwrap().validated().unwrap();
-        let mut setup = ImpactSetup::from_scene(&scene, PairKind::LowerPlate, 0.1, 0.0);
+        let mut setup = scene.impact_setup(PairKind::LowerPlate, 0.1, 0.0);
         setup.params.gamma_n = 0.0;
         let ex = expected(&setup, true).unwrap();
         let w = (setup.params.kn / setup.params.m_eff).sqrt();
@@ -197,7 +197,7 @@ mod tests {
     #[test]
     fn sliding_impulse_conserves_angular_momentum_about_the_contact_point() {
         let scene = presets::load("s46").unwrap().validated().unwrap();
-        let setup = ImpactSetup::from_scene(&scene, PairKind::LowerPlate, 0.05, 0.2);
+        let setup = scene.impact_setup(PairKind::LowerPlate, 0.05, 0.2);
         let ex = expected(&setup, true).unwrap();
         let ob = ex.oblique.unwrap();
         assert_eq!(ob.regime, Regime::Sliding);

@@ -15,7 +15,8 @@ use super::super::{dispatch, Domain, EngineVisitor};
 use super::{force_free, quiet_cell};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
-use crate::scene::{placement::Placement, ValidScene};
+use crate::scene::placement::Placement;
+use crate::valid::ValidScene;
 use nalgebra::Vector3;
 
 /// A vector of the public API (components x, y, z; the unit is the field's).

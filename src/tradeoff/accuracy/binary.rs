@@ -5,8 +5,9 @@ use super::{Measurement, PHASES};
 use crate::compare::impacts::{oblique_benchmarks, Benchmark, Regime};
 use crate::contact::impact::ImpactSetup;
 use crate::dem::impact::run_impact;
-use crate::scene::{CoulombTest, Scene, ValidScene};
+use crate::scene::{CoulombTest, Scene};
 use crate::tradeoff::impacts::{elastic_frictionless, pairs_in, setups};
+use crate::valid::ValidScene;
 
 /// The oblique regimes with a closed form and their case names; both run with Coulomb tested
 /// on the total force, the closed form's law (the codes' test on the elastic part lets the

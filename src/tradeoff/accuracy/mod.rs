@@ -24,7 +24,8 @@ pub mod binary;
 pub mod multi;
 pub mod plot;
 
-use crate::scene::{Integrator, Scene, SceneError, ValidScene};
+use crate::scene::{Integrator, Scene, SceneError};
+use crate::valid::ValidScene;
 use serde::Serialize;
 
 /// Onset phases (approach speeds) per case.

@@ -14,8 +14,9 @@
 use super::{scheme_scene, AccuracyError, Measurement, PHASES, REFERENCE_N};
 use crate::dem::impact::multi::V3;
 use crate::dem::impact::multi::{run_multi_impact, MultiBody, MultiImpact, MultiOutcome};
-use crate::scene::{Integrator, Scene, ValidScene};
+use crate::scene::{Integrator, Scene};
 use crate::tradeoff::impacts::{elastic_frictionless, IMPACT_SPEED, SPEED_SPREAD};
+use crate::valid::ValidScene;
 use nalgebra::Vector3;
 
 /// Gap between the striker and its target at the start, in lower radii.
