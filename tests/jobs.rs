@@ -106,7 +106,7 @@ fn assert_same_statistics(a: &Path, b: &Path) {
 fn run_ensemble(scene: &Scene, code: Code, runs: u64, out: &Path) {
     let e = ensemble::run(&scene.validated().unwrap(), code, runs, &|_| {}, None).unwrap();
     std::fs::create_dir_all(out).unwrap();
-    bilayer::stats::write_outputs(&e.summary, out).unwrap();
+    bilayer::output::write_statistics(&e.summary, out).unwrap();
 }
 
 /// Chunks that finish in any order merge to the ensemble of `bilayer run --runs 3`, bit for

@@ -5,6 +5,7 @@ mod compare;
 mod extremes;
 mod impact_accuracy;
 mod jobs;
+mod layering;
 mod liggghts;
 mod native_impacts;
 mod native_physics;

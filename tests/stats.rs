@@ -544,7 +544,7 @@ fn stats_csv_and_table_of_a_small_fixed_input() {
 fn output_files_are_written_and_readable() {
     let summary = small_fixed_summary();
     let dir = tempfile::tempdir().unwrap();
-    bilayer::stats::write_outputs(&summary, dir.path()).unwrap();
+    bilayer::output::write_statistics(&summary, dir.path()).unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
             .unwrap();

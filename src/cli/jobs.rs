@@ -456,11 +456,16 @@ pub(crate) fn merge_into(
                 .collect(),
         },
     };
-    bilayer::output::write_results(
+    let provenance = bilayer::reference::Provenance::of_run(
         plan.scene(),
         &ensemble,
-        staged.path(),
         started.elapsed().as_secs_f64(),
+    );
+    bilayer::output::write_results(
+        plan.scene(),
+        &ensemble.summary,
+        &provenance,
+        staged.path(),
         Some(record),
     )?;
     Ok((ensemble, staged.commit()?))

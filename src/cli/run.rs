@@ -266,9 +266,9 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     // Files first: a closed stdout (`| head`) must not lose the run.
     bilayer::output::write_marked_results(
         &scene,
-        &ensemble,
+        &ensemble.summary,
+        &bilayer::reference::Provenance::of_run(&scene, &ensemble, wall),
         staged.path(),
-        wall,
         Some(RunRecord {
             seed: scene.seed,
             target_error: outcome.clone(),

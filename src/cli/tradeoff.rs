@@ -3,7 +3,7 @@
 use super::{note, out};
 use bilayer::ensemble::Code;
 use bilayer::scene::{Integrator, Scene};
-use bilayer::tradeoff::{self, plot::PlotPoint, SweepConfig, TradeoffPoint};
+use bilayer::tradeoff::{self, PlotPoint, SweepConfig, TradeoffPoint};
 use std::path::PathBuf;
 
 /// Options of `bilayer tradeoff` (durations in simulated seconds).

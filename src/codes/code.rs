@@ -6,12 +6,117 @@
 //! ([`Code::sim`]); the hot loop stays generic inside each implementation (the native engine
 //! picks its monomorphised specialisation in [`crate::dem::dispatch`]).
 
+use super::external::CodeError;
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
-use crate::ensemble::{Code, EnsembleError, RunRecord};
+use crate::dem::SimError;
 use crate::scene::Scene;
 use crate::trajectory::FrameSink;
 use crate::valid::ValidScene;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+
+/// The codes a scene can be run with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Code {
+    /// bilayer's own engine.
+    Native,
+    /// LIGGGHTS 3.8.0 (Debian package `liggghts`).
+    Liggghts,
+    /// YADE 2023.02a (Debian package `yade`).
+    Yade,
+}
+
+impl Code {
+    /// Every code, in command-line order.
+    pub const ALL: [Code; 3] = [Code::Native, Code::Liggghts, Code::Yade];
+
+    /// Lower-case name, as on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Code::Native => "native",
+            Code::Liggghts => "liggghts",
+            Code::Yade => "yade",
+        }
+    }
+}
+
+/// Why an ensemble produced no statistics.
+#[derive(Debug, thiserror::Error)]
+pub enum EnsembleError {
+    #[error("native run {run}: {source}")]
+    /// The native engine stopped.
+    Native {
+        /// Seed stream of the run.
+        run: u64,
+        /// Why.
+        source: SimError,
+    },
+    #[error("{code} run {run}: {source}")]
+    /// An external code (LIGGGHTS, YADE) gave no usable output.
+    External {
+        /// The code's human name.
+        code: &'static str,
+        /// Seed stream of the run.
+        run: u64,
+        /// Why.
+        source: CodeError,
+    },
+    #[error(
+        "native run {run}: the largest overlap, {:.1} % of the smaller radius, exceeds the \
+         limit of {:.1} % (contact.max_overlap_ratio{}): the springs are too soft for the hard \
+         spheres the scene describes. Lower contact.collision_time (the overlap falls in \
+         proportion), or accept the overlap by setting contact.max_overlap_ratio (overlap / \
+         smaller radius, below 0.5) above {:.3}",
+        100.0 * ratio, 100.0 * limit, if *opted_in { "" } else { ", default" }, ratio
+    )]
+    /// A native run overlapped beyond the scene's limit ([`crate::scene::ContactSpec::overlap_limit`]).
+    Overlap {
+        /// Seed stream of the run.
+        run: u64,
+        /// The largest overlap / smaller radius measured.
+        ratio: f64,
+        /// The limit.
+        limit: f64,
+        /// Whether the scene set the limit itself.
+        opted_in: bool,
+    },
+    #[error("stopped (SIGINT or SIGTERM) before any of the {runs} runs finished: no results")]
+    /// Stopped before the first run finished ([`crate::ensemble::run_until`]).
+    Stopped {
+        /// Runs asked for.
+        runs: u64,
+    },
+    #[error("an ensemble of {runs} runs was asked for (--runs); it needs 1 to {MAX_RUNS}")]
+    /// Zero runs, or more than [`MAX_RUNS`].
+    Runs {
+        /// The number asked for.
+        runs: u64,
+    },
+}
+
+/// What one run of the ensemble reports about itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Seed stream of the run.
+    pub run: u64,
+    /// Code version or engine specialisation.
+    pub detail: String,
+    /// Steps in all phases.
+    pub steps: u64,
+    /// Frames recorded.
+    pub frames: u64,
+    /// Wall time of the step loop as the code measures it (s).
+    pub wall_seconds: f64,
+    /// Largest overlap / radius (native only).
+    pub max_overlap_ratio: Option<f64>,
+}
+
+/// Most runs of one ensemble: 10000. Runs are merged as they finish, so memory no longer
+/// grows by a recorder (~3 MB) per run; what does grow is the per-run record and the moments
+/// each run keeps for the seed scatter (~2 kB per run, 20 MB at the bound). Beyond it an
+/// ensemble is a mistake rather than a measurement: 10000 runs of s46 are a week of one core.
+pub const MAX_RUNS: u64 = 10_000;
 
 /// One impact a code cannot express, and why (e.g. an attractive normal force in YADE).
 pub type NotExpressible = &'static str;

@@ -4,11 +4,11 @@
 //! (emit, run, parse live in `liggghts/` and `yade/`).
 
 use super::bounds::OutputBounds;
+use super::code::{Code, EnsembleError, RunRecord};
 use super::code::{ImpactError, NotExpressible, SimCode};
 use super::process::ExternalError;
 use super::{liggghts, yade};
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
-use crate::ensemble::{Code, EnsembleError, RunRecord};
 use crate::scene::{placement, NormalForceSetting, Scene};
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use crate::valid::ValidScene;

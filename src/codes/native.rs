@@ -6,10 +6,10 @@
 //! directly by tests and benches. This adapter is all the code interface needs of it: run a
 //! validated scene into a frame sink and refuse a run that overlapped beyond the scene's limit.
 
+use super::code::{Code, EnsembleError, RunRecord};
 use super::code::{ImpactError, NotExpressible, SimCode};
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::dem::{self, NativeRun};
-use crate::ensemble::{Code, EnsembleError, RunRecord};
 use crate::scene::{CoulombTest, Scene};
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use crate::valid::ValidScene;

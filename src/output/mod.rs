@@ -76,3 +76,13 @@ pub fn csv_text<T: Serialize>(rows: &[T]) -> anyhow::Result<String> {
         .map_err(|e| anyhow::anyhow!("writing CSV: {}", e.error()))?;
     Ok(String::from_utf8(bytes)?)
 }
+
+/// Writes a summary's files into `dir` (which must exist), each atomically: `summary.json`,
+/// `stats.csv` and `pdf.csv` (their columns and units: [`crate::stats::output`]).
+pub fn write_statistics(summary: &crate::stats::Summary, dir: &Path) -> std::io::Result<()> {
+    use crate::stats::output::{pdf_csv, stats_csv};
+    let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
+    write_atomic(&dir.join("summary.json"), json.as_bytes())?;
+    write_atomic(&dir.join("stats.csv"), stats_csv(summary).as_bytes())?;
+    write_atomic(&dir.join("pdf.csv"), pdf_csv(summary).as_bytes())
+}

@@ -159,58 +159,58 @@ impl RunOutput {
     }
 }
 
-/// What `run.json` records next to the statistics: the completeness marker, the one
-/// [`crate::reference::Provenance`] record a stored reference carries too, and `extra`, the
-/// caller's own record (`bilayer run --target-error`: how it stopped; `bilayer jobs merge`:
-/// the plan).
+/// What `run.json` records next to the statistics: the completeness marker, the provenance
+/// record (the one [`crate::reference::Provenance`] a stored reference carries too) and
+/// `extra`, the caller's own record (`bilayer run --target-error`: how it stopped; `bilayer
+/// jobs merge`: the plan).
 #[derive(Serialize)]
-struct RunJson<'a, T: Serialize> {
+struct RunJson<'a, P: Serialize, T: Serialize> {
     /// `"status": "complete"` (the directory is swapped in only when every file is written).
     #[serde(flatten)]
     completeness: Completeness,
     #[serde(flatten)]
-    provenance: &'a crate::reference::Provenance,
+    provenance: &'a P,
     #[serde(flatten)]
     extra: Option<T>,
 }
 
 /// Writes the files of a `bilayer run` result into `out` (a staged directory): summary.json,
-/// stats.csv, pdf.csv, scene.toml and run.json marked complete, with `wall` (s) the command's
-/// wall time and `extra` flattened into run.json.
-pub fn write_results<T: Serialize>(
+/// stats.csv, pdf.csv, scene.toml and run.json marked complete, with `provenance` and `extra`
+/// flattened into run.json.
+pub fn write_results<P: Serialize, T: Serialize>(
     scene: &crate::scene::Scene,
-    ensemble: &crate::ensemble::Ensemble,
+    summary: &crate::stats::Summary,
+    provenance: &P,
     out: &Path,
-    wall: f64,
     extra: Option<T>,
 ) -> anyhow::Result<()> {
-    write_marked_results(scene, ensemble, out, wall, extra, Completeness::Complete)
+    write_marked_results(
+        scene,
+        summary,
+        provenance,
+        out,
+        extra,
+        Completeness::Complete,
+    )
 }
 
 /// [`write_results`] with run.json marked `completeness` (partial: an ensemble stopped by
 /// SIGINT before all its runs, whose files hold the runs that finished).
-pub fn write_marked_results<T: Serialize>(
+pub fn write_marked_results<P: Serialize, T: Serialize>(
     scene: &crate::scene::Scene,
-    ensemble: &crate::ensemble::Ensemble,
+    summary: &crate::stats::Summary,
+    provenance: &P,
     out: &Path,
-    wall: f64,
     extra: Option<T>,
     completeness: Completeness,
 ) -> anyhow::Result<()> {
-    crate::stats::write_outputs(&ensemble.summary, out)?;
+    crate::output::write_statistics(summary, out)?;
     super::write_atomic(&out.join("scene.toml"), scene.to_toml_string().as_bytes())?;
     write_json(
         &out.join("run.json"),
         &RunJson {
             completeness,
-            provenance: &crate::reference::Provenance::of_ensemble(
-                scene,
-                ensemble,
-                crate::reference::inputs_sha256(scene, ensemble.code, ensemble.runs.len() as u64)
-                    .ok()
-                    .flatten(),
-                wall,
-            ),
+            provenance,
             extra,
         },
     )

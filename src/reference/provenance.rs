@@ -178,6 +178,15 @@ impl From<ProvenanceFile> for Provenance {
 }
 
 impl Provenance {
+    /// The provenance of a `bilayer run` (or merged plan) result: [`Provenance::of_ensemble`]
+    /// with the inputs hashed here (None when the code's inputs cannot be generated).
+    pub fn of_run(scene: &Scene, ensemble: &Ensemble, wall_seconds: f64) -> Provenance {
+        let inputs = inputs_sha256(scene, ensemble.code, ensemble.runs.len() as u64)
+            .ok()
+            .flatten();
+        Provenance::of_ensemble(scene, ensemble, inputs, wall_seconds)
+    }
+
     /// The provenance of `ensemble` (runs of `scene`) made now by this process in
     /// `wall_seconds` (s) from the inputs hashing to `inputs` ([`inputs_sha256`]): versions,
     /// git state, date, command line, host and threads; not from a plan.

@@ -200,7 +200,7 @@ pub(super) fn read_provenance(dir: &Path) -> Result<Option<Provenance>, Referenc
 }
 
 fn write_all(fresh: &Path, generated: &Generated) -> Result<(), ReferenceError> {
-    crate::stats::write_outputs(&generated.ensemble.summary, fresh)
+    crate::output::write_statistics(&generated.ensemble.summary, fresh)
         .map_err(ReferenceError::io(fresh))?;
     if let Some(state) = &generated.recorder {
         let path = fresh.join(RECORDER_FILE);

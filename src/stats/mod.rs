@@ -21,7 +21,7 @@ mod sum;
 mod summary;
 
 pub use groups::{minimum_image, Cut, Species, StatsConfig, VelocityKind, FULL_CELL};
-pub use output::{table, table_of, write_outputs};
+pub use output::{table, table_of};
 pub use plateau::{ErrorSource, MergedMoments, Quoted, BLOCK_OVER_TAU, MIN_BLOCKS, MIN_RUNS};
 pub use recorder::{Recorder, RecorderState};
 pub use sum::NeumaierSum;

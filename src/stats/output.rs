@@ -14,10 +14,8 @@
 
 use super::groups::{Cut, VelocityKind, FULL_CELL};
 use super::summary::{GroupSummary, Summary};
-use crate::output::write_atomic;
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::path::Path;
 
 /// Header of `stats.csv` (the field names of [`StatsRow`]).
 pub const STATS_HEADER: &str = "kind,species,cut,cut_r_over_R,samples,non_finite,mean_v,mean_v2,\
@@ -335,12 +333,4 @@ fn same_samples_as_full_cell(summary: &Summary, g: &GroupSummary) -> bool {
         .is_some_and(|full| {
             full.samples == g.samples && full.mean_v2.to_bits() == g.mean_v2.to_bits()
         })
-}
-
-/// Writes `summary.json`, `stats.csv` and `pdf.csv` into `dir` (which must exist).
-pub fn write_outputs(summary: &Summary, dir: &Path) -> std::io::Result<()> {
-    let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
-    write_atomic(&dir.join("summary.json"), json.as_bytes())?;
-    write_atomic(&dir.join("stats.csv"), stats_csv(summary).as_bytes())?;
-    write_atomic(&dir.join("pdf.csv"), pdf_csv(summary).as_bytes())
 }

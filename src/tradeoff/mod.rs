@@ -12,10 +12,10 @@ pub mod accuracy;
 pub mod impacts;
 pub mod observables;
 pub mod pareto;
-pub mod plot;
 pub mod sweep;
 
+/// The error-against-cost plot (drawn by the report's figure kit, which the report shares).
+pub use crate::report::figures::tradeoff::{error_cost_svg, PlotPoint, ERROR_FLOOR};
 pub use impacts::{ImpactErrors, PairError};
 pub use pareto::mark_pareto_front;
-pub use plot::error_cost_svg;
 pub use sweep::{run, SweepConfig, TradeoffPoint};

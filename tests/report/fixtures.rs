@@ -3,8 +3,8 @@
 use bilayer::scene::Scene;
 use bilayer::stats::histogram::PdfPoint;
 use bilayer::stats::{
-    write_outputs, Cut, ErrorBars, ErrorSource, ErrorStatus, GroupSummary, Quoted, SeedScatter,
-    Species, Summary, VelocityKind,
+    Cut, ErrorBars, ErrorSource, ErrorStatus, GroupSummary, Quoted, SeedScatter, Species, Summary,
+    VelocityKind,
 };
 use std::path::Path;
 
@@ -153,7 +153,7 @@ pub fn summary(cuts: &[f64], f_shift: f64, with_errors: bool) -> Summary {
 /// into `dir`.
 pub fn write_result(dir: &Path, scene: &Scene, code: &str, summary: &Summary) {
     std::fs::create_dir_all(dir).unwrap();
-    write_outputs(summary, dir).unwrap();
+    bilayer::output::write_statistics(summary, dir).unwrap();
     std::fs::write(dir.join("scene.toml"), scene.to_toml_string()).unwrap();
     let run = serde_json::json!({
         "status": "complete",

@@ -6,9 +6,26 @@ use super::Figure;
 use crate::report::svg::legend::{self, Entry, Symbol};
 use crate::report::svg::series::{line_data, marker};
 use crate::report::svg::{Frame, Panel, Scale, Shape, Stroke, Svg};
-use crate::tradeoff::plot::{PlotPoint, ERROR_FLOOR};
 use serde::Deserialize;
 use std::path::Path;
+
+/// One point of the plot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlotPoint {
+    /// Series (scheme or code), e.g. "native onset_resolved".
+    pub series: String,
+    /// Cost: wall seconds per simulated second.
+    pub cost: f64,
+    /// Relative error (dimensionless); values below [`ERROR_FLOOR`] are drawn at the floor.
+    pub error: f64,
+    /// Short label drawn next to the point, e.g. "n=25 tc=2e-5".
+    pub label: String,
+    /// On the Pareto front.
+    pub pareto: bool,
+}
+
+/// Smallest error drawn (errors below it, e.g. exact zeros, sit on the bottom edge).
+pub const ERROR_FLOOR: f64 = 1e-6;
 
 /// Plot area (px) and margins for ticks, labels and the title.
 const PANEL_W: f64 = 620.0;
