@@ -117,6 +117,7 @@ impl ValidScene {
             params: *table.get(kind),
             setting: table.setting,
             tangential_law: scene.contact.tangential_law,
+            rotation: scene.contact.rotation,
             radius1: s1.radius(),
             mass1: s1.mass(),
             radius2: s2.map(|s| s.radius()),

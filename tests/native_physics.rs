@@ -205,6 +205,24 @@ proptest! {
         prop_assert!(out.spin.abs() > 0.0);
     }
 
+    /// The same sliding impact without rotation (`contact.rotation = false`): the tangential
+    /// effective mass is the sphere's mass, so the contact point (the centre) loses exactly
+    /// mu (1 + e) v_n, and the sphere never spins.
+    #[test]
+    fn sliding_impact_without_rotation_obeys_coulomb_with_the_full_mass(mu in 0.05f64..0.5, vt in 1.0f64..3.0) {
+        let mut scene = presets::load("s46").unwrap();
+        scene.contact.coulomb_test = CoulombTest::TotalForce;
+        scene.contact.rotation = false;
+        scene.contact.pair_mut(PairKind::LowerPlate).friction = mu;
+        scene.time.steps_per_collision = Some(100.0);
+        let vn = 0.1;
+        let out = run_impact(&forced(&scene), &forced(&scene).impact_setup(PairKind::LowerPlate, vn, vt)).unwrap();
+        let lost = vt * (1.0 - out.tangential_ratio);
+        let coulomb = mu * (1.0 + out.restitution) * vn;
+        prop_assert!((lost / coulomb - 1.0).abs() < 0.01, "lost {lost} m/s, Coulomb {coulomb} m/s (mu {mu})");
+        prop_assert_eq!(out.spin, 0.0);
+    }
+
     /// The same impact with the external codes' test (elastic part only): the contact sticks
     /// for its first ~0.4 us (the spring is still short) while the dashpot pulls with
     /// gamma_t v_t, adding tangential impulse beyond Coulomb's once dt resolves that phase
@@ -220,4 +238,53 @@ proptest! {
         let coulomb = 3.5 * 0.3 * (1.0 + out.restitution) * vn;
         prop_assert!(lost > 1.05 * coulomb, "lost {lost} m/s vs Coulomb {coulomb} m/s at dt = t_c/{n}");
     }
+}
+
+/// s46 without rotation (friction on every pair, as in the preset): after 20 000 steps of
+/// settling every angular velocity is still exactly zero, and the tangential force did act on
+/// the centres (the run differs from the frictionless one).
+#[test]
+fn without_rotation_spins_stay_zero_and_friction_still_acts() {
+    use bilayer::contact::tangential::CoulombHistory;
+    use bilayer::dem::boundary::Circular;
+    let run = |mu: Option<f64>| {
+        let mut scene = presets::load("s46").unwrap();
+        scene.contact.rotation = false;
+        if let Some(mu) = mu {
+            for kind in PairKind::ALL {
+                scene.contact.pair_mut(kind).friction = mu;
+            }
+        }
+        let valid = scene.validated().unwrap();
+        let placement = bilayer::scene::placement::place(&valid, 0);
+        let Geometry::Circular { radius } = valid.geometry else {
+            panic!("s46 is circular")
+        };
+        let domain = bilayer::dem::Domain::of(&valid.geometry);
+        let mut engine = Engine::<AtStep<Clipped>, CoulombHistory<ElasticPart>, Circular>::new(
+            &valid,
+            &placement,
+            Circular { radius },
+            domain.lo,
+            domain.extent,
+        );
+        engine.advance_steps(20_000).unwrap();
+        engine.particles
+    };
+    let still = run(None);
+    assert!(still.inv_inertia.iter().all(|&w| w == 0.0));
+    for (i, w) in still.omega.iter().enumerate() {
+        assert_eq!(*w, Vector3::zeros(), "sphere {i} spins");
+    }
+    let smooth = run(Some(0.0));
+    let moved: f64 = still
+        .vel
+        .iter()
+        .zip(&smooth.vel)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
+    assert!(
+        moved > 1e-3,
+        "friction changed no velocity by more than {moved} m/s"
+    );
 }

@@ -145,12 +145,17 @@ fn documented_toml_parses_back_to_the_same_scene() {
     let mut other = presets::load("s46").unwrap();
     other.contact.max_overlap_ratio = Some(0.05);
     other.contact.coulomb_test = bilayer::scene::CoulombTest::TotalForce;
+    other.contact.rotation = false;
     other.time.integrator = bilayer::scene::Integrator::OnsetResolved;
     other.time.dt = Some(8e-7);
     other.time.steps_per_collision = None;
     other.drive.phase = 0.5;
     other.drive.frame = bilayer::scene::Frame::Plate;
+    let mut sliding = other.clone();
+    sliding.contact.coulomb_test = bilayer::scene::CoulombTest::default();
+    sliding.contact.tangential_law = bilayer::scene::TangentialLawKind::Sliding;
     scenes.push(other);
+    scenes.push(sliding);
     for scene in scenes {
         let text = scene.documented_toml();
         let back = Scene::from_toml_str(&text, "documented")
@@ -169,6 +174,8 @@ fn documented_toml_states_defaults_and_comments_every_field() {
     for line in [
         "integrator = \"velocity_verlet\"",
         "coulomb_test = \"elastic_part\"",
+        "tangential_law = \"spring_history\"",
+        "rotation = true",
         "# max_overlap_ratio = 0.02",
         "# dt = 1e-6",
         "height_factor = 0.93",

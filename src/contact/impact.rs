@@ -17,6 +17,8 @@ pub struct ImpactSetup {
     pub setting: NormalForceSetting,
     /// Tangential law.
     pub tangential_law: TangentialLawKind,
+    /// Whether the spheres rotate (`contact.rotation`); false: their spin stays zero.
+    pub rotation: bool,
     /// Radius of sphere 1 (m).
     pub radius1: f64,
     /// Mass of sphere 1 (kg).

@@ -1,6 +1,7 @@
 //! The per-pair contact table derived from a scene: what every code is handed.
 
 use super::formulas::{normal_coefficients, verlet_stability_limit, FormulaError};
+use super::tangential::TANGENTIAL_MASS_FRACTION;
 use crate::scene::{NormalForceSetting, PairKind, Scene};
 
 /// Derived parameters of one pair kind; SI units.
@@ -9,6 +10,12 @@ pub struct PairParams {
     /// Effective mass m_eff (kg): m1 m2 / (m1 + m2); m of the sphere against a wall, the plate,
     /// the floor or a frozen (kinematic) lower sphere.
     pub m_eff: f64,
+    /// Tangential effective mass m_t (kg): the mass the contact point's tangential motion
+    /// has, 1/m_t = 1/m_eff + sum R^2/I over the rotating bodies. For solid spheres
+    /// (I = 2/5 m R^2) that rotate, m_t = 2/7 m_eff
+    /// ([`crate::contact::tangential::TANGENTIAL_MASS_FRACTION`]); with
+    /// `contact.rotation = false`, m_t = m_eff.
+    pub m_t: f64,
     /// Normal stiffness k_n (N/m).
     pub kn: f64,
     /// Normal damping gamma_n (N s/m).
@@ -55,6 +62,11 @@ impl ContactTable {
                 .map_err(|e| (field, e))?;
             *slot = Some(PairParams {
                 m_eff,
+                m_t: if c.rotation {
+                    TANGENTIAL_MASS_FRACTION * m_eff
+                } else {
+                    m_eff
+                },
                 kn: n.kn,
                 gamma_n: n.gamma_n,
                 kt: c.tangential_stiffness_ratio * n.kn,
@@ -76,8 +88,8 @@ impl ContactTable {
     }
 
     /// Largest stable velocity-Verlet step (s) over all pairs, normal and tangential, and the
-    /// pair that sets it. The tangential oscillation of a solid sphere has effective mass
-    /// 2/7 m_eff (rolling couples translation and rotation).
+    /// pair that sets it. The tangential oscillation has effective mass m_t
+    /// ([`PairParams::m_t`]: 2/7 m_eff for rolling solid spheres, m_eff without rotation).
     pub fn stability_limit(&self) -> (f64, PairKind) {
         PairKind::ALL
             .iter()
@@ -85,7 +97,7 @@ impl ContactTable {
                 let p = self.get(kind);
                 let normal = verlet_stability_limit(p.kn, p.gamma_n, p.m_eff);
                 let tangential = if p.mu > 0.0 && p.kt > 0.0 {
-                    verlet_stability_limit(p.kt, p.gamma_t, p.m_eff * 2.0 / 7.0)
+                    verlet_stability_limit(p.kt, p.gamma_t, p.m_t)
                 } else {
                     f64::INFINITY
                 };
@@ -105,7 +117,7 @@ impl ContactTable {
     /// Largest step (s) at which a velocity-Verlet kick of the dashpot alone does not reverse
     /// the relative velocity, over all pairs, and the pair that sets it: m_eff / gamma_n
     /// (the kick multiplies the approach speed by 1 - gamma_n dt / m_eff), normal and, with
-    /// friction, tangential (effective mass 2/7 m_eff). Beyond it the step is still stable but
+    /// friction, tangential (effective mass m_t). Beyond it the step is still stable but
     /// an overdamped contact (e near 0) rebounds spuriously; only the at-step force needs it
     /// (the onset-resolved scheme's matched damping stays below it at any dt).
     pub fn dashpot_limit(&self) -> (f64, PairKind) {
@@ -121,7 +133,7 @@ impl ContactTable {
             .map(|&kind| {
                 let p = self.get(kind);
                 let tangential = if p.mu > 0.0 {
-                    limit(p.m_eff * 2.0 / 7.0, p.gamma_t)
+                    limit(p.m_t, p.gamma_t)
                 } else {
                     f64::INFINITY
                 };

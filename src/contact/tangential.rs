@@ -38,8 +38,9 @@
 //!   F_t = -min(gamma_t |v_t|, mu |F_n|) v_t / |v_t|.
 //! * [`Sliding`], pure Coulomb sliding F_t = -mu |F_n| v_t / |v_t|, regularised by the time
 //!   step: the force is at most what stops the contact point's tangential motion within one
-//!   step, m_t |v_t| / dt, with m_t = 2/7 m_eff the tangential effective mass of rolling
-//!   solid spheres. So F_t = -min(m_t |v_t| / dt, mu |F_n|) v_t / |v_t|: slipping contacts
+//!   step, m_t |v_t| / dt, with m_t the tangential effective mass
+//!   ([`crate::contact::PairParams::m_t`]: 2/7 m_eff for rolling solid spheres, m_eff when
+//!   `contact.rotation = false`). So F_t = -min(m_t |v_t| / dt, mu |F_n|) v_t / |v_t|: slipping contacts
 //!   feel exactly mu |F_n| and a contact whose slip would reverse within the step stops
 //!   instead (a discrete stick); as dt -> 0 it tends to the ideal Coulomb law.
 
@@ -58,15 +59,15 @@ pub trait TangentialLaw: Copy + Send + Sync + 'static {
 
     /// The tangential force on body 1 (N) from the contact-point tangential velocity `v_t`
     /// (m/s), the unit normal `n` (from body 2 to body 1), the normal force magnitude `f_n`
-    /// (N), the pair's effective mass `m_eff` (kg) and the history `xi` (m), updated in
-    /// place, over a step `dt` (s).
+    /// (N), the pair's tangential effective mass `m_t` (kg, [`crate::contact::PairParams::m_t`])
+    /// and the history `xi` (m), updated in place, over a step `dt` (s).
     #[allow(clippy::too_many_arguments)]
     fn force(
         kt: f64,
         gamma_t: f64,
         mu: f64,
         f_n: f64,
-        m_eff: f64,
+        m_t: f64,
         n: V3,
         v_t: V3,
         xi: &mut V3,
@@ -126,13 +127,13 @@ impl TangentialLaw for Sliding {
         _: f64,
         mu: f64,
         f_n: f64,
-        m_eff: f64,
+        m_t: f64,
         _: V3,
         v_t: V3,
         _: &mut V3,
         dt: f64,
     ) -> V3 {
-        capped_viscous(v_t, TANGENTIAL_MASS_FRACTION * m_eff / dt, mu * f_n.abs())
+        capped_viscous(v_t, m_t / dt, mu * f_n.abs())
     }
 }
 
@@ -317,15 +318,15 @@ mod tests {
         #[test]
         fn laws_without_history_oppose_the_slip_within_coulomb(
             gamma_t in 0.0f64..10.0, mu in 0.0f64..2.0, f_n in -10.0f64..10.0,
-            m_eff in 1e-6f64..1e-3, dt in 1e-8f64..1e-5,
+            m_t in 1e-6f64..1e-3, dt in 1e-8f64..1e-5,
             v_t in [-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0],
         ) {
             let v_t = V3::from(v_t);
             let speed = v_t.norm();
             let cap = mu * f_n.abs();
             for (f, per_speed) in [
-                (ViscousCoulomb::force(1.0, gamma_t, mu, f_n, m_eff, V3::z(), v_t, &mut V3::zeros(), dt), gamma_t),
-                (Sliding::force(1.0, gamma_t, mu, f_n, m_eff, V3::z(), v_t, &mut V3::zeros(), dt), 2.0 / 7.0 * m_eff / dt),
+                (ViscousCoulomb::force(1.0, gamma_t, mu, f_n, m_t, V3::z(), v_t, &mut V3::zeros(), dt), gamma_t),
+                (Sliding::force(1.0, gamma_t, mu, f_n, m_t, V3::z(), v_t, &mut V3::zeros(), dt), m_t / dt),
             ] {
                 let magnitude = f.norm();
                 prop_assert!(magnitude <= cap * (1.0 + 1e-12), "{magnitude} > {cap}");
@@ -334,7 +335,7 @@ mod tests {
                 prop_assert!((magnitude - expected).abs() <= 1e-12 * expected.max(1e-300), "{magnitude} vs {expected}");
             }
             let mut xi = V3::new(1e-6, 0.0, 0.0);
-            ViscousCoulomb::force(1.0, gamma_t, mu, f_n, m_eff, V3::z(), v_t, &mut xi, dt);
+            ViscousCoulomb::force(1.0, gamma_t, mu, f_n, m_t, V3::z(), v_t, &mut xi, dt);
             prop_assert_eq!(xi, V3::new(1e-6, 0.0, 0.0));
         }
     }

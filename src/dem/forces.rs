@@ -30,6 +30,8 @@ pub struct Coefficients {
     pub mu: f64,
     /// Effective mass m_eff (kg).
     pub m_eff: f64,
+    /// Tangential effective mass m_t (kg), [`PairParams::m_t`].
+    pub m_t: f64,
 }
 
 impl Coefficients {
@@ -50,6 +52,7 @@ impl Coefficients {
             gamma_t,
             mu: p.mu,
             m_eff: p.m_eff,
+            m_t: p.m_t,
         }
     }
 }
@@ -128,7 +131,7 @@ fn contact<N: NormalLaw, T: TangentialLaw>(
         return (f, Vector3::zeros());
     }
     let v_t = v_rel - n * vn;
-    let f_t = T::force(c.kt, c.gamma_t, c.mu, f_n, c.m_eff, n, v_t, xi, dt);
+    let f_t = T::force(c.kt, c.gamma_t, c.mu, f_n, c.m_t, n, v_t, xi, dt);
     (f + f_t, f_t)
 }
 

@@ -5,7 +5,7 @@
 //! force loop adds the plate height and velocity when a mobile sphere meets one.
 
 use super::walls::PlateDrive;
-use crate::scene::{placement::Placement, Frame, Scene};
+use crate::scene::{placement::Placement, Frame, Scene, Species};
 use nalgebra::Vector3;
 
 /// Species index of a lower-layer sphere.
@@ -30,7 +30,9 @@ pub struct Particles {
     pub radius: Vec<f64>,
     /// 1 / mass (1/kg).
     pub inv_mass: Vec<f64>,
-    /// 1 / moment of inertia, 1 / (2/5 m r^2) (1/(kg m^2)).
+    /// 1 / moment of inertia, 1 / (2/5 m r^2) (1/(kg m^2)); 0 (an infinite moment of
+    /// inertia) when the scene's `contact.rotation` is false, so that the kick
+    /// w += dt T / I leaves every angular velocity exactly zero.
     pub inv_inertia: Vec<f64>,
     /// Species index, [`LOWER`] or [`TRACER`].
     pub species: Vec<u8>,
@@ -76,10 +78,21 @@ impl Particles {
             p.pos.push(Vector3::new(x[0], x[1], x[2] - shift));
             p.radius.push(species.radius());
             p.inv_mass.push(1.0 / species.mass());
-            p.inv_inertia.push(1.0 / species.inertia());
+            p.inv_inertia.push(inverse_inertia(scene, species));
             p.species.push(kind);
         }
         p
+    }
+
+    /// Kinetic energy of rotation of mobile particle `i`, 1/2 I |w|^2 (J); zero for a
+    /// particle that does not rotate (1/I = 0).
+    pub fn rotational_energy(&self, i: usize) -> f64 {
+        let inv_i = self.inv_inertia[i];
+        if inv_i > 0.0 {
+            0.5 * self.omega[i].norm_squared() / inv_i
+        } else {
+            0.0
+        }
     }
 
     /// Number of particles.
@@ -95,5 +108,15 @@ impl Particles {
     /// Indices of the integrated particles.
     pub fn mobile(&self) -> std::ops::Range<usize> {
         self.first_mobile..self.len()
+    }
+}
+
+/// 1 / I of a sphere of `species` (1/(kg m^2)): 1 / (2/5 m r^2), or 0 when the scene's
+/// spheres do not rotate (`contact.rotation = false`: I infinite, torques not integrated).
+fn inverse_inertia(scene: &Scene, species: &Species) -> f64 {
+    if scene.contact.rotation {
+        1.0 / species.inertia()
+    } else {
+        0.0
     }
 }

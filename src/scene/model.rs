@@ -220,6 +220,18 @@ pub struct ContactSpec {
     /// field existed keep their hash.
     #[serde(default, skip_serializing_if = "TangentialLawKind::is_default")]
     pub tangential_law: TangentialLawKind,
+    /// Whether the spheres rotate (default: true). False: every sphere's angular velocity
+    /// stays zero (an infinite moment of inertia: torques are not integrated), the tangential
+    /// force still acts on the centre of mass, and a contact's tangential effective mass is
+    /// m_eff instead of 2/7 m_eff ([`crate::contact::PairParams::m_t`]). LIGGGHTS: `fix nve`
+    /// instead of `fix nve/sphere`; YADE: `State.blockedDOFs = "XYZ"`. Omitted from the
+    /// canonical TOML at its default, so scenes written before the field existed keep their
+    /// hash.
+    #[serde(
+        default = "rotation_default",
+        skip_serializing_if = "is_rotation_default"
+    )]
+    pub rotation: bool,
     /// Lower sphere with lower sphere.
     pub lower_lower: PairSpec,
     /// Lower sphere with the tracer.
@@ -266,6 +278,17 @@ pub const DEFAULT_MAX_OVERLAP_RATIO: f64 = 0.02;
 /// native engine stops there whatever `contact.max_overlap_ratio` says, so that bound must lie
 /// below it.
 pub const OVERLAP_LIMIT: f64 = 0.5;
+
+/// The default of [`ContactSpec::rotation`]: the spheres rotate.
+pub const DEFAULT_ROTATION: bool = true;
+
+fn rotation_default() -> bool {
+    DEFAULT_ROTATION
+}
+
+fn is_rotation_default(rotation: &bool) -> bool {
+    *rotation == DEFAULT_ROTATION
+}
 
 impl ContactSpec {
     /// The largest overlap / smaller radius a native run may reach: `max_overlap_ratio` or

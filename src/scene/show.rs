@@ -206,6 +206,24 @@ const SECTIONS: &[Section] = &[
                 default: Def("\"elastic_part\""),
             },
             Field {
+                key: "tangential_law",
+                doc: "The tangential force law: \"spring_history\" (spring k_t with history plus \
+                      dashpot, Coulomb-capped as coulomb_test says), \"viscous_coulomb\" (F_t = \
+                      -min(gamma_t |v_t|, mu |F_n|) v_t / |v_t|, no spring; YADE cannot express \
+                      it) or \"sliding\" (F_t = -mu |F_n| v_t / |v_t| regularised by the step; \
+                      native engine only).",
+                default: Def("\"spring_history\""),
+            },
+            Field {
+                key: "rotation",
+                doc: "Whether the spheres rotate. false: every angular velocity stays zero \
+                      (torques are not integrated, as for an infinite moment of inertia), the \
+                      tangential force still acts on the centre of mass, and a contact's \
+                      tangential effective mass is m_eff instead of 2/7 m_eff (LIGGGHTS fix nve \
+                      instead of nve/sphere; YADE blockedDOFs \"XYZ\").",
+                default: Def("true"),
+            },
+            Field {
                 key: "max_overlap_ratio",
                 doc: "Largest overlap a native run may reach, as a fraction of the smaller \
                       radius of the touching pair (dimensionless; a wall counts as infinitely \
@@ -399,10 +417,19 @@ impl Scene {
         let mut root = canonical_table(self);
         // Defaults the canonical TOML leaves out so old scene files keep their hash; stating
         // them here changes nothing the file means.
+        // (A law without a spring refuses any coulomb_test, the default spelled out included.)
         if let Some(contact) = root.get_mut("contact").and_then(Value::as_table_mut) {
+            if self.contact.tangential_law.is_default() {
+                contact
+                    .entry("coulomb_test")
+                    .or_insert_with(|| Value::String("elastic_part".into()));
+            }
             contact
-                .entry("coulomb_test")
-                .or_insert_with(|| Value::String("elastic_part".into()));
+                .entry("tangential_law")
+                .or_insert_with(|| Value::String("spring_history".into()));
+            contact
+                .entry("rotation")
+                .or_insert(Value::Boolean(super::DEFAULT_ROTATION));
         }
         let mut out = String::new();
         comment(

@@ -175,10 +175,7 @@ fn run<N: NormalLaw, T: TangentialLaw, B: Boundary>(
 /// Kinetic energy of translation and rotation of the mobile particles (J).
 fn kinetic_energy(p: &Particles) -> f64 {
     p.mobile()
-        .map(|i| {
-            0.5 * p.vel[i].norm_squared() / p.inv_mass[i]
-                + 0.5 * p.omega[i].norm_squared() / p.inv_inertia[i]
-        })
+        .map(|i| 0.5 * p.vel[i].norm_squared() / p.inv_mass[i] + p.rotational_energy(i))
         .sum()
 }
 
