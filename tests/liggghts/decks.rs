@@ -195,3 +195,26 @@ fn write_deck_replaces_files_and_leaves_no_temporaries() {
     let written = std::fs::read_to_string(dir.path().join(DECK_INPUT)).unwrap();
     assert_eq!(written, script(&deck));
 }
+
+/// `contact.rotation = false` integrates with `fix nve` (positions and velocities only) in
+/// place of `nve/sphere`; nothing else in the deck changes but the scene hash.
+#[test]
+fn non_rotating_scene_integrates_with_fix_nve() {
+    let (scene, default) = deck_of("s46");
+    let mut still = scene.clone();
+    still.contact.rotation = false;
+    let deck = emit(&still, &placement::place(&still, 0));
+    let text = script(&deck);
+    assert!(text.contains("\nfix integrate mobile nve\n"), "{text}");
+    assert!(!text.contains("nve/sphere"), "{text}");
+    assert!(script(&default).contains("\nfix integrate mobile nve/sphere\n"));
+    let back = text
+        .replacen(
+            "# contact.rotation = false: positions and velocities only, omega stays 0\nfix integrate mobile nve\n",
+            "fix integrate mobile nve/sphere\n",
+            1,
+        )
+        .replacen(&still.hash_hex(), &scene.hash_hex(), 1);
+    assert_eq!(back, script(&default));
+    assert_eq!(deck.file(DATA_FILE), default.file(DATA_FILE));
+}

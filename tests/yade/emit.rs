@@ -84,3 +84,36 @@ fn plate_frame_scene_records_plate_relative_z_and_starts_at_rest_on_the_plate() 
         "initial vz {v0:?}"
     );
 }
+
+/// `contact.rotation = false` blocks the rotations of every mobile sphere (and only the
+/// mobile ones: a frozen sphere keeps YADE's `fixed`), and changes nothing else: the script is
+/// the default one with the constant and the two blocking lines added.
+#[test]
+fn non_rotating_scene_blocks_the_rotations_of_the_mobile_spheres_only() {
+    for name in ["s46", "fz"] {
+        let default = script_of(&preset(name));
+        let mut scene = preset(name);
+        scene.contact.rotation = false;
+        let blocked = script_of(&scene);
+        let text = blocked.main_text();
+        let blocking = "        if not (lower and FROZEN):\n            \
+                        body.state.blockedDOFs = BLOCKED_ROTATIONS\n";
+        assert_eq!(text.matches(blocking).count(), 1, "{text}");
+        assert!(
+            text.contains("\nBLOCKED_ROTATIONS = \"XYZ\"  # contact.rotation = false"),
+            "{text}"
+        );
+        assert!(!default.main_text().contains("blockedDOFs"));
+        let header_line = text
+            .lines()
+            .find(|l| l.starts_with("BLOCKED_ROTATIONS"))
+            .unwrap();
+        // Removing what was added (and the scene hash, which names the scene) gives the
+        // default script back.
+        let stripped = text
+            .replacen(blocking, "", 1)
+            .replacen(&format!("{header_line}\n"), "", 1)
+            .replacen(&scene.hash_hex(), &preset(name).hash_hex(), 1);
+        assert_eq!(stripped, default.main_text(), "{name}");
+    }
+}

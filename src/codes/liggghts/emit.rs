@@ -220,7 +220,23 @@ fn forces_and_walls(s: &mut String, scene: &Scene, table: &ContactTable) {
             format!("zplane {}", number(scene.floor_offset())),
         );
     }
-    let _ = writeln!(s, "fix integrate mobile nve/sphere");
+    let _ = writeln!(s, "{}", integrate_fix("mobile", scene.contact.rotation));
+}
+
+/// The integration fix of group `group`: `nve/sphere` (velocity Verlet of position, velocity
+/// and angular velocity) when the spheres rotate; `nve` (position and velocity only: omega
+/// keeps its initial zero and the torque is never integrated) when `contact.rotation` is
+/// false. LIGGGHTS-PUBLIC doc/fix_nve_sphere: "This fix differs from the fix nve command,
+/// which assumes point particles and only updates their position and velocity."
+pub fn integrate_fix(group: &str, rotation: bool) -> String {
+    if rotation {
+        format!("fix integrate {group} nve/sphere")
+    } else {
+        format!(
+            "# contact.rotation = false: positions and velocities only, omega stays 0\n\
+             fix integrate {group} nve"
+        )
+    }
 }
 
 fn phases(s: &mut String, scene: &Scene, n_atoms: usize) {

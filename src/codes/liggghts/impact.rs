@@ -135,7 +135,8 @@ fn deck(setup: &ImpactSetup, steps: u64) -> String {
     };
     let _ = writeln!(
         s,
-        "group moving id {moving}\nfix integrate moving nve/sphere"
+        "group moving id {moving}\n{}",
+        super::emit::integrate_fix("moving", setup.rotation)
     );
     let _ = writeln!(
         s,

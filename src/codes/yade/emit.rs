@@ -91,10 +91,35 @@ pub fn emit(scene: &Scene, placement: &Placement) -> Result<Script, CodeError> {
     species(&mut text, scene, placement);
     contacts(&mut text, &pairs);
     phases(&mut text, scene);
-    text.push_str(include_str!("scene_body.py"));
+    text.push_str(&scene_body(scene.contact.rotation));
     Ok(Script {
         files: vec![(script_name(&scene.name), text)],
     })
+}
+
+/// The line of `scene_body.py` after which a non-rotating scene blocks each mobile sphere's
+/// rotations.
+const SPHERE_VELOCITY_LINE: &str = "        body.state.vel = (0.0, 0.0, INITIAL_VZ)\n";
+
+/// The fixed simulation body, and for `contact.rotation = false` the same body with every
+/// mobile sphere's rotational degrees of freedom blocked right after it is made: YADE's
+/// `State.blockedDOFs` "XYZ" keeps the angular velocity at its value (zero) "regardless of
+/// applied force/torque" (YADE 2023.02a State documentation). The default body is
+/// `scene_body.py` byte for byte.
+fn scene_body(rotation: bool) -> String {
+    let body = include_str!("scene_body.py");
+    if rotation {
+        return body.to_string();
+    }
+    debug_assert_eq!(body.matches(SPHERE_VELOCITY_LINE).count(), 1);
+    body.replacen(
+        SPHERE_VELOCITY_LINE,
+        &format!(
+            "{SPHERE_VELOCITY_LINE}        if not (lower and FROZEN):\n            \
+             body.state.blockedDOFs = BLOCKED_ROTATIONS\n"
+        ),
+        1,
+    )
 }
 
 /// `<name>.py`, with characters other than letters, digits, '-' and '_' replaced by '_' (and
@@ -262,6 +287,12 @@ fn species(s: &mut String, scene: &Scene, placement: &Placement) {
         "FROZEN = {frozen}  # lower layer kinematic, moving with the plate"
     );
     let _ = writeln!(s, "N_LOWER = {}", placement.n_lower);
+    if !scene.contact.rotation {
+        let _ = writeln!(
+            s,
+            "BLOCKED_ROTATIONS = \"XYZ\"  # contact.rotation = false: angular velocities stay 0"
+        );
+    }
     let _ = writeln!(s, "# Initial centres (m), lab frame at t = 0, plate mean at z = 0; lower spheres, then the tracer.");
     let _ = writeln!(s, "POSITIONS = [");
     for p in &placement.positions {

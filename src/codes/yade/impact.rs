@@ -174,7 +174,7 @@ fn impact_script(setups: &[ImpactSetup], pairs: &[YadePair]) -> Script {
             writeln!(
             s,
             "    dict(kind=\"{}\", body2=\"{}\", r1={}, m1={}, r2={}, m2={}, fixed2={}, dt={}, \
-             vn={}, vt={}, tc={}, en={}, et={}, fa={}),",
+             vn={}, vt={}, tc={}, en={}, et={}, fa={}, rotation={}),",
             setup.kind.field(),
             body2(setup.kind),
             py(setup.radius1),
@@ -188,7 +188,8 @@ fn impact_script(setups: &[ImpactSetup], pairs: &[YadePair]) -> Script {
             py(pair.tc),
             py(pair.en),
             py(pair.et),
-            py(pair.friction_angle)
+            py(pair.friction_angle),
+            if setup.rotation { "True" } else { "False" }
         );
     }
     let _ = writeln!(s, "]");

@@ -41,6 +41,11 @@ def build(impact):
     x0 = -impact["vt"] * r1 * GAP / impact["vn"]
     O.bodies.append(sphere((x0, 0, r1 * (1.0 + GAP)), r1, impact["m1"], mat1, False))
     O.bodies[1].state.vel = (impact["vt"], 0, -impact["vn"])
+    if not impact["rotation"]:
+        # contact.rotation = false: angular velocities stay at their zero whatever the torque.
+        for body in O.bodies:
+            if body.dynamic:
+                body.state.blockedDOFs = "XYZ"
     O.engines = [
         ForceResetter(),
         InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb(), Bo1_Wall_Aabb()]),
