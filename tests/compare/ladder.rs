@@ -236,3 +236,156 @@ fn external_codes_express_or_refuse_the_tangential_laws_naming_the_field() {
         "{liggghts}"
     );
 }
+
+/// The s46 oblique impacts without rotation (`contact.rotation = false`) at dt = t_c / FINE,
+/// with `law` and `coulomb_test`; `matched` sets k_t/k_n = gamma_t/gamma_n = 1 = m_t / m, the
+/// ratio of the non-rotating closed forms (the presets' 2/7 is the rotating sphere's).
+fn non_rotating_obliques(
+    law: bilayer::scene::TangentialLawKind,
+    coulomb_test: CoulombTest,
+    matched: bool,
+) -> Vec<Benchmark> {
+    let mut scene = presets::load("s46").unwrap();
+    scene.contact.rotation = false;
+    scene.contact.tangential_law = law;
+    scene.contact.coulomb_test = coulomb_test;
+    if matched {
+        scene.contact.tangential_stiffness_ratio = 1.0;
+        scene.contact.tangential_damping_ratio = 1.0;
+    }
+    scene.time.dt = None;
+    scene.time.steps_per_collision = Some(FINE);
+    oblique_benchmarks(&scene).unwrap()
+}
+
+fn regimes_of(benchmarks: &[Benchmark]) -> Vec<Regime> {
+    benchmarks
+        .iter()
+        .filter_map(|b| b.expected.oblique.map(|o| o.regime))
+        .collect()
+}
+
+/// Every row's sphere left without spin, exactly, and the closed form said so.
+fn assert_no_spin(rows: &[LadderRow]) {
+    for row in rows {
+        let Ok(m) = &row.result else { continue };
+        assert_eq!(
+            m.outcome.spin,
+            0.0,
+            "{} {} spins",
+            row.code.name(),
+            row.benchmark.name
+        );
+        assert_eq!(m.spin_err, Some(0.0), "{}", row.benchmark.name);
+    }
+}
+
+/// Without rotation every tangential law meets its closed form (m_t = m) within 1 % where
+/// one exists: the spring with history (strict Coulomb, matched ratios) sticks with
+/// u'/u0 = -e below u0/v0 = mu and slides with u'/u0 = 1 - mu (1 + e) v0 / u0 above
+/// mu (1 + e); pure sliding slides or stops; viscous Coulomb slides where its cap holds.
+#[test]
+fn native_non_rotating_ladders_within_one_percent_for_every_tangential_law() {
+    use bilayer::scene::TangentialLawKind as L;
+    for (law, test, matched, regimes) in [
+        (
+            L::SpringHistory,
+            CoulombTest::TotalForce,
+            true,
+            vec![Regime::Sticking, Regime::Sliding],
+        ),
+        (
+            L::Sliding,
+            CoulombTest::ElasticPart,
+            false,
+            vec![Regime::Sliding, Regime::Stopped],
+        ),
+        (
+            L::ViscousCoulomb,
+            CoulombTest::ElasticPart,
+            false,
+            vec![Regime::Sliding, Regime::Transitional],
+        ),
+    ] {
+        let obliques = non_rotating_obliques(law, test, matched);
+        let found = regimes_of(&obliques);
+        for regime in regimes {
+            assert!(
+                found.contains(&regime),
+                "{law:?}: no {regime:?} in {found:?}"
+            );
+        }
+        let rows = run_ladder(Code::Native, None, &obliques).unwrap();
+        print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
+        let misses: Vec<_> = rows
+            .iter()
+            .flat_map(|r| outside_tolerance(r, DEFAULT_TOLERANCE))
+            .collect();
+        assert!(misses.is_empty(), "{law:?} beyond 1 %: {misses:#?}");
+        assert_no_spin(&rows);
+    }
+}
+
+/// The rotating closed form does not fit a non-rotating sphere: at the presets' ratios
+/// (2/7, unmatched without rotation) the spring law has no tangential closed form, and only
+/// the spin (zero) is checked; a sliding impact loses mu (1 + e) v0, not 7/2 of it.
+#[test]
+fn non_rotating_closed_forms_use_the_full_mass() {
+    use bilayer::scene::TangentialLawKind as L;
+    let unmatched = non_rotating_obliques(L::SpringHistory, CoulombTest::TotalForce, false);
+    assert!(regimes_of(&unmatched)
+        .iter()
+        .all(|r| *r == Regime::Unmatched));
+    assert!(unmatched
+        .iter()
+        .all(|b| b.expected.oblique.unwrap().spin == Some(0.0)));
+    let sliding = non_rotating_obliques(L::Sliding, CoulombTest::ElasticPart, false);
+    let b = sliding.last().unwrap(); // 85 degrees: slides throughout
+    let (v0, u0, mu) = (
+        b.setup.normal_speed,
+        b.setup.tangential_speed,
+        b.setup.params.mu,
+    );
+    let e = b.expected.restitution;
+    let r = b.expected.oblique.unwrap().tangential_ratio.unwrap();
+    assert!((r - (1.0 - mu * (1.0 + e) * v0 / u0)).abs() < 1e-12, "{r}");
+}
+
+/// LIGGGHTS with `fix nve` (rotation off): the spring law at matched ratios 1 and viscous
+/// Coulomb against the non-rotating closed forms; misses only where the elastic-part Coulomb
+/// test explains them, and no sphere ever spins.
+#[test]
+fn liggghts_non_rotating_contact_ladder_within_one_percent_at_a_fine_step() {
+    use bilayer::scene::TangentialLawKind as L;
+    let Some(binary) = require(&LIGGGHTS) else {
+        return;
+    };
+    for (law, matched) in [(L::SpringHistory, true), (L::ViscousCoulomb, false)] {
+        let obliques = non_rotating_obliques(law, CoulombTest::ElasticPart, matched);
+        let rows = run_ladder(Code::Liggghts, Some(&binary), &obliques).unwrap();
+        print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
+        let misses = unexplained(&rows);
+        assert!(misses.is_empty(), "{law:?}: {misses:#?}");
+        assert!(
+            rows.iter().all(|r| r.result.is_ok()),
+            "{law:?}: a row not run"
+        );
+        assert_no_spin(&rows);
+    }
+}
+
+/// YADE with `blockedDOFs = "XYZ"` (rotation off), at the ratios it can express (2/7, which
+/// no non-rotating closed form matches): restitution, contact time and overlap against the
+/// closed forms, and no spin at all.
+#[test]
+fn yade_non_rotating_contact_ladder_blocks_every_spin() {
+    use bilayer::scene::TangentialLawKind as L;
+    let Some(binary) = require(&YADE) else { return };
+    let obliques = non_rotating_obliques(L::SpringHistory, CoulombTest::ElasticPart, false);
+    let rows = run_ladder(Code::Yade, Some(&binary), &obliques).unwrap();
+    print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
+    let misses = unexplained(&rows);
+    assert!(misses.is_empty(), "{misses:#?}");
+    assert!(rows.iter().all(|r| r.result.is_ok()), "a row not run");
+    assert_no_spin(&rows);
+}

@@ -1,6 +1,6 @@
 //! The impacts of the ladder, built from a scene.
 
-use super::closed_form::{expected, Expected};
+use super::closed_form::{expected, slip_mass_ratio, Expected};
 use crate::contact::impact::ImpactSetup;
 use crate::contact::PairKind;
 use crate::scene::{NormalForceSetting, PairSpec, Scene, SceneError};
@@ -82,8 +82,10 @@ fn benchmark(
     incidence_deg: Option<f64>,
 ) -> Benchmark {
     let c = &scene.contact;
-    let matched = (c.tangential_stiffness_ratio - 2.0 / 7.0).abs() < 1e-12
-        && (c.tangential_damping_ratio - 2.0 / 7.0).abs() < 1e-12;
+    // The scaled-oscillator closed forms need k_t/k_n = gamma_t/gamma_n = m_t / m.
+    let fraction = 1.0 / slip_mass_ratio(c.rotation);
+    let matched = (c.tangential_stiffness_ratio - fraction).abs() < 1e-12
+        && (c.tangential_damping_ratio - fraction).abs() < 1e-12;
     Benchmark {
         name,
         scene: scene.clone(),

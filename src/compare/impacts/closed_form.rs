@@ -7,34 +7,40 @@
 //! delta_max = (v0 / w) exp(-x atan(1/x)) / sqrt(1 + x^2), the same in both settings (clipping
 //! acts only at the end); [`peak_overlap`] also covers the overdamped clipped pairs.
 //!
-//! **Oblique on the plate** (sphere of mass m, radius R, moment of inertia 2/5 m R^2; normal
-//! speed v0, tangential speed u0 of the contact point, no initial spin). The contact point's
-//! tangential motion has effective mass m_t = m I / (I + m R^2) = 2/7 m. When the tangential
-//! spring and dashpot are the normal ones times 2/7 (k_t/k_n = gamma_t/gamma_n = 2/7, the
-//! presets), the sticking tangential oscillator is the normal one scaled, xi(t) = (u0/v0)
-//! delta(t), so F_t / F_n = (2/7) u0 / v0 at every instant:
-//! * u0/v0 <= 7/2 mu: the contact sticks throughout (Coulomb tested on the total force, as the
+//! **Oblique on the plate** (sphere of mass m, radius R, moment of inertia I = 2/5 m R^2;
+//! normal speed v0, tangential speed u0 of the contact point, no initial spin). A tangential
+//! impulse P changes the contact point's tangential velocity by -P / m_t, with
+//! 1/m_t = 1/m + R^2/I: the tangential effective mass is m_t = m I / (I + m R^2) = 2/7 m for a
+//! rotating solid sphere, and m_t = m when rotation is off (`contact.rotation = false`: the
+//! spin stays zero, the contact point moves with the centre; R^2/I = 0). Write
+//! c = m / m_t ([`slip_mass_ratio`]: 7/2 rotating, 1 not). When the tangential spring and
+//! dashpot are the normal ones times 1/c (k_t/k_n = gamma_t/gamma_n = 2/7 rotating, the
+//! presets; = 1 without rotation), the sticking tangential oscillator is the normal one
+//! scaled, xi(t) = (u0/v0) delta(t), so F_t / F_n = u0 / (c v0) at every instant:
+//! * u0/v0 <= c mu: the contact sticks throughout (Coulomb tested on the total force, as the
 //!   native engine does) and the contact point leaves with u' / u0 = -e, the normal
 //!   restitution ("sticking" regime, Maw, Barnes & Fawcett 1976's reversal).
-//! * u0/v0 >= 7/2 mu (1 + e): it slides throughout, F_t = mu F_n, the tangential impulse is
-//!   mu m (1 + e) v0 and u' / u0 = 1 - 7/2 mu (1 + e) v0 / u0 (the simple Coulomb impulse
-//!   model, exact here).
+//! * u0/v0 >= c mu (1 + e): it slides throughout, F_t = mu F_n, the tangential impulse is
+//!   mu m (1 + e) v0 and u' / u0 = 1 - c mu (1 + e) v0 / u0 (the simple Coulomb impulse
+//!   model, exact here; c = 7/2 is the rotating sphere's 1 from translation plus 5/2 from the
+//!   spin the impulse gives).
 //! * in between it slides and then sticks; this simple theory gives no closed form and the
 //!   ladder reports measured values only.
 //!
-//! In both closed regimes the spin after is w' = 5/7 u0 (1 - r) / R and the sphere's
-//! tangential velocity v_t' = r u0 + w' R, the rebound angle atan(v_t' / (e v0)) from the
-//! normal.
+//! In both closed regimes the spin after is w' = P R / I = (m_t / m) (m R^2 / I) u0 (1 - r) / R,
+//! i.e. 5/7 u0 (1 - r) / R rotating and 0 without rotation (in every regime, closed or not),
+//! and the sphere's tangential
+//! velocity v_t' = r u0 + w' R, the rebound angle atan(v_t' / (e v0)) from the normal.
 //!
 //! That is the spring with history. The laws without a spring
 //! ([`crate::contact::tangential`]):
 //! * `sliding` (Coulomb, regularised by the step; dt -> 0 is the ideal law): the contact point
 //!   slides with F_t = mu F_n until it stops and then stays stopped (no spring to reverse it):
-//!   u' / u0 = max(0, 1 - 7/2 mu (1 + e) v0 / u0) at every incidence; "stopped" when it is 0.
+//!   u' / u0 = max(0, 1 - c mu (1 + e) v0 / u0) at every incidence; "stopped" when it is 0.
 //! * `viscous_coulomb`, F_t = min(gamma_t |u|, mu F_n): where the cap holds throughout the
-//!   contact, it is the Coulomb impulse above, u'/u0 = 1 - 7/2 mu (1 + e) v0 / u0. The test
+//!   contact, it is the Coulomb impulse above, u'/u0 = 1 - c mu (1 + e) v0 / u0. The test
 //!   is made on the closed-form trajectory: with J(t) = m (v0 - delta'(t)) the normal impulse
-//!   so far, sliding gives u(t) = u0 - 7/2 mu J(t) / m, and the cap holds while
+//!   so far, sliding gives u(t) = u0 - c mu J(t) / m, and the cap holds while
 //!   gamma_t u(t) >= mu F_n(t), checked at [`VISCOUS_CHECK_POINTS`] instants of the contact.
 //!   Otherwise the force switches between its viscous and capped forms during the contact
 //!   (the viscous part alone would give u' = u0 exp(-gamma_t t_c / m_t), but the cap always
@@ -74,6 +80,24 @@ pub enum Regime {
 /// Instants of the contact at which the viscous law's cap is checked (module documentation).
 pub const VISCOUS_CHECK_POINTS: usize = 2000;
 
+/// m / m_t, the contact point's tangential slip per unit tangential impulse relative to the
+/// centre's (module documentation): 1 + m R^2 / I = 7/2 for a rotating solid sphere, 1 when
+/// rotation is off (I infinite). Dimensionless.
+pub fn slip_mass_ratio(rotation: bool) -> f64 {
+    if rotation {
+        3.5
+    } else {
+        1.0
+    }
+}
+
+/// Spin (rad/s) of a rotating sphere of radius `radius` (m) after the tangential impulse
+/// that brought its contact point from `u0` (m/s) to `r u0`: 5/7 u0 (1 - r) / R (module
+/// documentation).
+fn spin_after(r: f64, u0: f64, radius: f64) -> f64 {
+    5.0 / 7.0 * u0 * (1.0 - r) / radius
+}
+
 /// Closed-form outcome of an oblique impact, where one exists.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Oblique {
@@ -108,12 +132,13 @@ pub fn expected(setup: &ImpactSetup, tangential_damping_matches: bool) -> Option
 }
 
 /// The oblique-impact theory of the module documentation for restitution `e`.
-/// `ratios_match`: k_t/k_n = gamma_t/gamma_n = 2/7.
+/// `ratios_match`: k_t/k_n = gamma_t/gamma_n = m_t / m (2/7 rotating, 1 without rotation).
 pub fn oblique(setup: &ImpactSetup, e: f64, ratios_match: bool) -> Oblique {
     use crate::scene::TangentialLawKind as L;
     let (v0, u0, mu) = (setup.normal_speed, setup.tangential_speed, setup.params.mu);
+    let c = slip_mass_ratio(setup.rotation);
     let ratio = u0 / v0;
-    let coulomb = 1.0 - 3.5 * mu * (1.0 + e) / ratio;
+    let coulomb = 1.0 - c * mu * (1.0 + e) / ratio;
     let (regime, r) = if setup.tangential_law == L::Sliding {
         if coulomb > 0.0 {
             (Regime::Sliding, Some(coulomb))
@@ -128,14 +153,19 @@ pub fn oblique(setup: &ImpactSetup, e: f64, ratios_match: bool) -> Oblique {
         }
     } else if !ratios_match {
         (Regime::Unmatched, None)
-    } else if ratio <= 3.5 * mu {
+    } else if ratio <= c * mu {
         (Regime::Sticking, Some(-e))
-    } else if ratio >= 3.5 * mu * (1.0 + e) {
-        (Regime::Sliding, Some(1.0 - 3.5 * mu * (1.0 + e) / ratio))
+    } else if ratio >= c * mu * (1.0 + e) {
+        (Regime::Sliding, Some(1.0 - c * mu * (1.0 + e) / ratio))
     } else {
         (Regime::Transitional, None)
     };
-    let spin = r.map(|r| 5.0 / 7.0 * u0 * (1.0 - r) / setup.radius1);
+    // A sphere that does not rotate has no spin in any regime.
+    let spin = if setup.rotation {
+        r.map(|r| spin_after(r, u0, setup.radius1))
+    } else {
+        Some(0.0)
+    };
     Oblique {
         regime,
         tangential_ratio: r,
@@ -166,7 +196,7 @@ fn viscous_cap_holds(setup: &ImpactSetup) -> bool {
         let delta = v0 / w * decay * (w * t).sin();
         let rate = v0 * decay * ((w * t).cos() - beta / w * (w * t).sin());
         let f_n = (p.kn * delta + p.gamma_n * rate).max(0.0);
-        let u = u0 - 3.5 * mu * (v0 - rate);
+        let u = u0 - slip_mass_ratio(setup.rotation) * mu * (v0 - rate);
         p.gamma_t * u >= mu * f_n
     })
 }

@@ -50,7 +50,7 @@ pub struct Measured {
     pub overlap_err: f64,
     /// Tangential ratio, measured - expected (absolute), where a closed form exists.
     pub tangential_err: Option<f64>,
-    /// Spin, measured / expected - 1.
+    /// Spin, measured / expected - 1 (w R / u0 where none is expected: rotation off).
     pub spin_err: Option<f64>,
     /// Rebound angle from the normal, measured - expected (degrees).
     pub rebound_err_deg: Option<f64>,
@@ -131,12 +131,25 @@ fn measure(b: &Benchmark, o: ImpactOutcome) -> Measured {
         tangential_err: ob
             .and_then(|x| x.tangential_ratio)
             .map(|r| o.tangential_ratio - r),
-        spin_err: ob.and_then(|x| x.spin).map(|w| o.spin / w - 1.0),
+        spin_err: ob
+            .and_then(|x| x.spin)
+            .map(|w| spin_error(o.spin, w, u0, radius)),
         rebound_err_deg: ob
             .and_then(|x| x.rebound_angle_deg)
             .zip(rebound_deg)
             .map(|(e, m)| m - e),
         rebound_deg,
+    }
+}
+
+/// The spin check: measured / expected - 1, or, where the closed form says no spin at all
+/// (rotation off), the measured spin's contact-point speed as a fraction of the tangential
+/// speed, w R / u0 (both dimensionless).
+fn spin_error(measured: f64, expected: f64, u0: f64, radius: f64) -> f64 {
+    if expected == 0.0 {
+        measured * radius / u0
+    } else {
+        measured / expected - 1.0
     }
 }
 
