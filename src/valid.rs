@@ -49,9 +49,7 @@ pub struct ValidScene {
 impl ValidScene {
     /// Validates `scene` (every field, see [`Scene::validate`]) and keeps what it derived.
     pub fn new(scene: Scene) -> Result<ValidScene, SceneError> {
-        scene.check_fields()?;
-        let table = contact_table(&scene)?;
-        check_time_step(&scene, &table)?;
+        let table = scene.check_fields(contact_table, check_time_step)?;
         Ok(ValidScene::with_table(scene, table))
     }
 

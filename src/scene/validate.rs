@@ -196,11 +196,17 @@ pub fn check_description(text: &str) -> Result<(), SceneError> {
 }
 
 impl Scene {
-    /// Checks every field on its own terms (ranges, units, combinations), the first problem
-    /// found is returned. What needs the derived contact table (the contact formulas' own
-    /// limits, the time step's stability) is checked by [`crate::valid::ValidScene::new`],
-    /// which calls this first.
-    pub(crate) fn check_fields(&self) -> Result<(), SceneError> {
+    /// Checks every field (ranges, units, combinations); the first problem found is returned.
+    /// What needs the contact table derived from the scene belongs to the later stages, which
+    /// pass it in, and runs where it belongs in the order of the checks: `derive` (the table,
+    /// with the contact formulas' own limits) once the contact fields are checked, `time_step`
+    /// (the step against the table's stability limits) once the time fields' form is. Used by
+    /// [`crate::valid::ValidScene::new`].
+    pub(crate) fn check_fields<T>(
+        &self,
+        derive: impl FnOnce(&Scene) -> Result<T, SceneError>,
+        time_step: impl FnOnce(&Scene, &T) -> Result<(), SceneError>,
+    ) -> Result<T, SceneError> {
         check_name(&self.name)?;
         check_description(&self.description)?;
         non_negative("gravity", self.gravity, "m/s^2")?;
@@ -230,8 +236,10 @@ impl Scene {
         )?;
         self.validate_geometry()?;
         self.validate_contact()?;
-        self.validate_time()?;
-        self.validate_sampling()
+        let derived = derive(self)?;
+        self.validate_time(|scene| time_step(scene, &derived))?;
+        self.validate_sampling()?;
+        Ok(derived)
     }
 
     fn validate_gamma(&self) -> Result<(), SceneError> {
@@ -481,7 +489,10 @@ impl Scene {
         Ok(())
     }
 
-    fn validate_time(&self) -> Result<(), SceneError> {
+    fn validate_time(
+        &self,
+        time_step: impl FnOnce(&Scene) -> Result<(), SceneError>,
+    ) -> Result<(), SceneError> {
         let t = &self.time;
         match (t.dt, t.steps_per_collision) {
             (Some(_), Some(_)) => {
@@ -499,6 +510,7 @@ impl Scene {
             (Some(dt), None) => positive("time.dt", dt, "s")?,
             (None, Some(n)) => positive("time.steps_per_collision", n, "")?,
         }
+        time_step(self)?;
         let dt = self.dt();
         non_negative("time.settle", t.settle, "s")?;
         non_negative("time.transient", t.transient, "s")?;
