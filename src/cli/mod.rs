@@ -115,6 +115,25 @@ impl QuietArgs {
     }
 }
 
+/// `--set PATH=VALUE` of the commands that load one scene (run, validate, jobs plan).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct SetArgs {
+    /// Override a scene field by its TOML path, e.g. `--set contact.lower_lower.friction=0.1`
+    /// (repeatable, applied in order; the result is validated before anything runs and is the
+    /// scene the results record).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<bilayer::scene::Override>,
+}
+
+impl SetArgs {
+    /// The scene `name` (preset or file) with the overrides applied; an override that names
+    /// no field, or gives a value the field refuses, is an error naming its path.
+    pub fn load(&self, name: &str) -> anyhow::Result<bilayer::scene::Scene> {
+        let scene = bilayer::scene::Scene::load(name)?;
+        Ok(bilayer::scene::overrides::apply(&scene, &self.set)?)
+    }
+}
+
 /// `--threads` of the commands that run the native engine in parallel.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct ThreadArgs {
@@ -278,6 +297,11 @@ enum Command {
         /// Also time the scene with each specialisation switched off.
         #[arg(long)]
         variants: bool,
+        /// Scaling series: time the periodic n x n close-packed layer of `ph` for each even n
+        /// given (e.g. 8,16,32,64: 65 to 4097 spheres) for --seconds each, natively, and print
+        /// ns per particle-step against the system size.
+        #[arg(long, value_delimiter = ',')]
+        scaling: Vec<usize>,
         /// Native runs of an ensemble timed for the throughput line (0: skip).
         #[arg(long, default_value_t = 2,
               value_parser = clap::builder::RangedU64ValueParser::<u64>::new()
@@ -363,6 +387,7 @@ pub fn main() -> anyhow::Result<()> {
             seconds,
             repeats,
             variants,
+            scaling,
             throughput_runs,
             out,
             external,
@@ -374,6 +399,7 @@ pub fn main() -> anyhow::Result<()> {
             seconds,
             repeats,
             variants,
+            scaling: &scaling,
             throughput_runs,
             out: out.as_deref(),
             external,
