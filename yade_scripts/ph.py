@@ -15,6 +15,7 @@ Z_OFFSET = 0.1  # YADE z = scene z + Z_OFFSET, inside the cell (m)
 PLANE_TILES = 3  # periodic plate: tiles per period and axis
 CELL_RADIUS = None  # side wall radius R (m)
 SIDE_FACES = 128
+VERLET_DIST = 0.0002  # collider Verlet distance: 0.125 x the smaller sphere radius (m)
 WALL_HEIGHT = 0.032  # side wall band height (m)
 FLOOR_OFFSET = 0.0020468000000000005  # virtual floor above the plate (m), tracer only
 LOWER_RADIUS = 0.0016  # (m)
@@ -114,9 +115,26 @@ import time
 from yade import *  # noqa: F401,F403 (yade -x provides these; imported for clarity)
 from yade import utils
 
-MASK_SOLID = 1  # lower spheres, tracer, plate, side wall
-MASK_FLOOR = 2  # tracer and virtual floor only: the floor ignores the lower spheres
 OMEGA = 2.0 * math.pi * FREQUENCY
+
+# Collision masks (Body.groupMask bits). Two bodies become a (potential) interaction when their
+# masks share a bit, unless the masks are equal and share a bit with AVOID_SELF. Only the pairs
+# with a contact to compute get one: sphere-sphere, sphere-plate, sphere-side wall and
+# tracer-floor. Wall-wall, facet-facet and (frozen layer) kinematic sphere-sphere or
+# sphere-wall pairs would only be iterated over every step.
+SPHERES, PLATE, SIDE, FLOOR = 1, 2, 4, 8  # what a body touches
+MOVE_PLATE, MOVE_FLOOR, MOVE_SPHERE = 16, 32, 64  # NewtonIntegrator moves these (NEWTON_MASK)
+SELF_PLATE, SELF_SIDE, SELF_FLOOR, SELF_FROZEN = 128, 256, 512, 1024  # never touch themselves
+AVOID_SELF = SELF_PLATE | SELF_SIDE | SELF_FLOOR | SELF_FROZEN
+NEWTON_MASK = MOVE_PLATE | MOVE_FLOOR | MOVE_SPHERE
+MASK_LOWER = (SPHERES | MOVE_SPHERE | SELF_FROZEN) if FROZEN else (SPHERES | PLATE | SIDE | MOVE_SPHERE)
+MASK_TRACER = SPHERES | PLATE | SIDE | FLOOR | MOVE_SPHERE
+MASK_PLATE = PLATE | MOVE_PLATE | SELF_PLATE
+# The side wall gets the plate's velocity but is not moved: a vertical wall translated
+# vertically is the same surface (the spheres stay inside its full-width band), and a contact
+# sees the wall only through its surface and its velocity.
+MASK_SIDE = SIDE | SELF_SIDE
+MASK_FLOOR = FLOOR | MOVE_FLOOR | SELF_FLOOR
 
 
 def plate_z(t):
@@ -150,7 +168,7 @@ def add_spheres(mats):
         density = LOWER_DENSITY if lower else TRACER_DENSITY
         body = utils.sphere((x, y, z + Z_OFFSET), radius,
                             material=mats["lower" if lower else "tracer"],
-                            mask=MASK_SOLID if lower else MASK_SOLID | MASK_FLOOR,
+                            mask=MASK_LOWER if lower else MASK_TRACER,
                             fixed=lower and FROZEN)
         body.state.mass = density * 4.0 / 3.0 * math.pi * radius ** 3
         body.state.vel = (0.0, 0.0, INITIAL_VZ)
@@ -185,9 +203,11 @@ def add_plane(height, mask, mat):
 def add_side_wall(mat):
     """The cylinder as SIDE_FACES flat faces tangent to the circle of radius CELL_RADIUS.
     Each face is one tall triangle, twice the face width at its base, so that its width is
-    at least the face width up to WALL_HEIGHT above its base: no shared edges inside the band."""
+    at least the face width up to WALL_HEIGHT above its base: no shared edges inside the band.
+    The faces are not moved (MASK_SIDE), so the base is a lower radius below the plate's
+    lowest position: every sphere stays inside the band whatever the phase."""
     half_width = CELL_RADIUS * math.tan(math.pi / SIDE_FACES)
-    z0 = plate_z(0.0) - LOWER_RADIUS + Z_OFFSET
+    z0 = -AMPLITUDE - LOWER_RADIUS + Z_OFFSET
     ids = []
     for k in range(SIDE_FACES):
         a = 2.0 * math.pi * k / SIDE_FACES
@@ -196,7 +216,7 @@ def add_side_wall(mat):
         base = 2.0 * half_width
         vertices = [(cx - base * tx, cy - base * ty, z0), (cx + base * tx, cy + base * ty, z0),
                     (cx, cy, z0 + 2.0 * WALL_HEIGHT)]
-        ids.append(add_kinematic(utils.facet(vertices, material=mat, mask=MASK_SOLID)))
+        ids.append(add_kinematic(utils.facet(vertices, material=mat, mask=MASK_SIDE)))
     return ids
 
 
@@ -208,7 +228,7 @@ def build():
         O.cell.setBox(PERIODIC[0], PERIODIC[1], CELL_HEIGHT)
     mats = make_materials()
     add_spheres(mats)
-    plate = add_plane(0.0, MASK_SOLID, mats["plate"])
+    plate = add_plane(0.0, MASK_PLATE, mats["plate"])
     moving = list(plate)
     if CELL_RADIUS is not None:
         moving += add_side_wall(mats["wall"])
@@ -218,7 +238,8 @@ def build():
         moving += list(range(N_LOWER))
     O.engines = [
         ForceResetter(),
-        InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb(), Bo1_Wall_Aabb()]),
+        InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb(), Bo1_Wall_Aabb()],
+                              verletDist=VERLET_DIST, avoidSelfInteractionMask=AVOID_SELF),
         InteractionLoop(
             [Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()],
             [Ip2_ViscElMat_ViscElMat_ViscElPhys(
@@ -228,7 +249,7 @@ def build():
         # v = -A w sin(w t + fi) evaluated at mid-step (t + dt/2): z = A sin(w t + phase).
         HarmonicMotionEngine(A=(0, 0, AMPLITUDE), f=(0, 0, FREQUENCY),
                              fi=(0, 0, PHASE - math.pi / 2 + OMEGA * DT / 2), ids=moving),
-        NewtonIntegrator(damping=0.0, gravity=(0, 0, -GRAVITY)),
+        NewtonIntegrator(damping=0.0, gravity=(0, 0, -GRAVITY), mask=NEWTON_MASK),
     ]
     return plate[0]
 

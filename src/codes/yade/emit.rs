@@ -10,7 +10,13 @@
 //!   Wall fails the collider) a tiling of [`PLANE_TILES`]^2 squares of two facets each.
 //! * **Side wall**: [`SIDE_FACES`] flat faces whose planes are tangent to the circle of radius
 //!   R (a face's centre line is at R, not the chord).
-//! * **Virtual floor**: mask bit 2, shared by the tracer only.
+//! * **Virtual floor**: its mask bit is shared by the tracer only.
+//! * **Masks** (`scene_body.py`): only pairs with a contact to compute become interactions
+//!   (no wall-wall, facet-facet, or frozen sphere-sphere and sphere-wall pairs), and
+//!   `NewtonIntegrator.mask` leaves the side wall's facets unmoved: they carry the plate's
+//!   velocity, and a vertical wall translated vertically is the same surface. Neither changes
+//!   a force; both remove work YADE would otherwise repeat every step (see issue 14).
+//! * **Collider**: `verletDist` = [`VERLET_DIST_RADII`] x the smaller sphere radius.
 //! * Walls carry [`WALL_MASS`]; `NewtonIntegrator(damping=0)`; `O.dt` = the scene's dt.
 //! * Frames: `frames.csv`, one row per particle per frame, `step,time,id,x,y,z,vx,vy,vz`
 //!   (SI), the first at the start of the sample phase and then every `frame_stride()` steps.
@@ -32,6 +38,13 @@ pub const SIDE_FACES: usize = 128;
 pub const PLANE_TILES: usize = 3;
 /// Height of a periodic cell (m); z is periodic too, so it is far taller than any hop.
 pub const PERIODIC_CELL_HEIGHT: f64 = 0.2;
+/// InsertionSortCollider's Verlet distance as a fraction of the smaller sphere radius. The
+/// collider keeps every pair within this distance as a potential interaction and re-runs when
+/// a body has moved further, so the contacts found do not depend on it; the cost does: YADE's
+/// default 0.5 keeps more pairs (each a geometry test per step), smaller values re-run the
+/// collider more often. Measured (CPU us per step, 0.0625 / 0.125 / 0.25 / 0.5 / 1): s46 9.5 /
+/// 9.2 / 9.1 / 9.5 / 10.1, ph (0.125 / 0.25 / 0.5) 13.3 / 14.4 / 21.9, fz flat (issue 14).
+pub const VERLET_DIST_RADII: f64 = 0.125;
 /// Side wall band height as a multiple of the lower diameter: faces cover this much above the
 /// plate with their full width.
 const WALL_HEIGHT_DIAMETERS: f64 = 10.0;
@@ -118,12 +131,16 @@ fn script_name(scene_name: &str) -> String {
 }
 
 fn check_placement(scene: &Scene, placement: &Placement) -> Result<(), CodeError> {
-    let band_top = WALL_HEIGHT_DIAMETERS * scene.species.lower.diameter;
+    // The unmoved side wall's full-width band: from a lower radius under the plate's lowest
+    // position up WALL_HEIGHT (scene_body.py, add_side_wall).
+    let band_top = WALL_HEIGHT_DIAMETERS * scene.species.lower.diameter
+        - scene.drive.amplitude(scene.gravity)
+        - scene.species.lower.radius();
     if let Some(top) = placement.positions.iter().map(|p| p[2]).reduce(f64::max) {
         if scene.cell_radius().is_some() && top > band_top {
             return Err(YADE.unsupported(format!(
                 "a sphere starts at z = {top} m, above the side wall's full-width band \
-                 ({band_top} m above the plate)"
+                 (its top {band_top} m above the plate's mean height)"
             )));
         }
     }
@@ -232,6 +249,16 @@ fn geometry(s: &mut String, scene: &Scene) {
         py_option(scene.cell_radius())
     );
     let _ = writeln!(s, "SIDE_FACES = {SIDE_FACES}");
+    let min_radius = scene
+        .species
+        .lower
+        .radius()
+        .min(scene.species.tracer.radius());
+    let _ = writeln!(
+        s,
+        "VERLET_DIST = {}  # collider Verlet distance: {VERLET_DIST_RADII} x the smaller sphere radius (m)",
+        py(VERLET_DIST_RADII * min_radius)
+    );
     let wall_height = WALL_HEIGHT_DIAMETERS * scene.species.lower.diameter;
     let _ = writeln!(
         s,
