@@ -191,24 +191,32 @@ fn native_sliding_and_viscous_coulomb_ladders_within_one_percent_where_closed() 
         scene.time.dt = None;
         scene.time.steps_per_collision = Some(FINE);
         let obliques = oblique_benchmarks(&scene).unwrap();
-        let found: Vec<Regime> = obliques
-            .iter()
-            .filter_map(|b| b.expected.oblique.map(|o| o.regime))
-            .collect();
-        for regime in regimes {
-            assert!(
-                found.contains(&regime),
-                "{law:?}: no {regime:?} in {found:?}"
-            );
-        }
-        let rows = run_ladder(Code::Native, None, &obliques).unwrap();
-        print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
-        let misses: Vec<_> = rows
-            .iter()
-            .flat_map(|r| outside_tolerance(r, DEFAULT_TOLERANCE))
-            .collect();
-        assert!(misses.is_empty(), "{law:?} beyond 1 %: {misses:#?}");
+        assert_native_closed_forms(&format!("{law:?}"), &obliques, &regimes);
     }
+}
+
+/// The native ladder of `obliques` has every regime of `regimes` and meets every closed form
+/// within 1 %; returns its rows.
+fn assert_native_closed_forms(
+    label: &str,
+    obliques: &[Benchmark],
+    regimes: &[Regime],
+) -> Vec<LadderRow> {
+    let found = regimes_of(obliques);
+    for regime in regimes {
+        assert!(
+            found.contains(regime),
+            "{label}: no {regime:?} in {found:?}"
+        );
+    }
+    let rows = run_ladder(Code::Native, None, obliques).unwrap();
+    print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
+    let misses: Vec<_> = rows
+        .iter()
+        .flat_map(|r| outside_tolerance(r, DEFAULT_TOLERANCE))
+        .collect();
+    assert!(misses.is_empty(), "{label} beyond 1 %: {misses:#?}");
+    rows
 }
 
 /// LIGGGHTS writes `tangential no_history` for the viscous Coulomb law; neither external code
@@ -308,20 +316,7 @@ fn native_non_rotating_ladders_within_one_percent_for_every_tangential_law() {
         ),
     ] {
         let obliques = non_rotating_obliques(law, test, matched);
-        let found = regimes_of(&obliques);
-        for regime in regimes {
-            assert!(
-                found.contains(&regime),
-                "{law:?}: no {regime:?} in {found:?}"
-            );
-        }
-        let rows = run_ladder(Code::Native, None, &obliques).unwrap();
-        print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
-        let misses: Vec<_> = rows
-            .iter()
-            .flat_map(|r| outside_tolerance(r, DEFAULT_TOLERANCE))
-            .collect();
-        assert!(misses.is_empty(), "{law:?} beyond 1 %: {misses:#?}");
+        let rows = assert_native_closed_forms(&format!("{law:?}"), &obliques, &regimes);
         assert_no_spin(&rows);
     }
 }

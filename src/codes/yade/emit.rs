@@ -124,7 +124,11 @@ fn scene_body(rotation: bool) -> String {
     if rotation {
         return body.to_string();
     }
-    debug_assert_eq!(body.matches(SPHERE_VELOCITY_LINE).count(), 1);
+    assert_eq!(
+        body.matches(SPHERE_VELOCITY_LINE).count(),
+        1,
+        "scene_body.py must set each sphere's velocity on exactly one line"
+    );
     body.replacen(
         SPHERE_VELOCITY_LINE,
         &format!(
