@@ -57,3 +57,7 @@ $B sweep s52 --set drive.gamma_kind=peak --runs 16 --duration 24 \
     --out reference/sensitivity/peak_s52_16x24 --jobs "$J"
 $B sweep ph --set drive.gamma_kind=peak --runs 16 --duration 24 \
     --out reference/sensitivity/peak_ph_16x24 --jobs "$J"
+# Rotation off (contact.rotation = false: every angular velocity stays zero, friction acts on
+# the centres; LIGGGHTS fix nve, YADE blockedDOFs "XYZ").
+$B sweep s46 --set contact.rotation=false --runs 8 --duration 12 \
+    --out reference/sensitivity/rotation --jobs "$J"
