@@ -57,3 +57,8 @@ $B sweep s52 --set drive.gamma_kind=peak --runs 16 --duration 24 \
     --out reference/sensitivity/peak_s52_16x24 --jobs "$J"
 $B sweep ph --set drive.gamma_kind=peak --runs 16 --duration 24 \
     --out reference/sensitivity/peak_ph_16x24 --jobs "$J"
+# The coverage curve in one figure: the coverage sweep's N = 28, 34, 40, 56 again (the same
+# scenes and seeds, so the same bits; resumed from coverage/'s plans where they are on disk)
+# with N = 46 and 52 in the s46 cell.
+$B sweep s46 --set lower_layer.arrangement.count=28,34,40,46,52,56 --runs 8 --duration 12 \
+    --out reference/sensitivity/coverage_curve --jobs "$J"

@@ -42,7 +42,8 @@ pub struct Plan {
 /// | fz | LIGGGHTS | 16 x 24 s: +- 0.048 | 48 x 24 s (~0.028) |
 /// | ph | LIGGGHTS | 16 x 24 s: +- 0.031 | 18 x 24 s (~0.029) |
 /// | fz | YADE | 8 x 12 s: +- 0.077 | 16 x 12 s (~0.054) |
-/// | ph | YADE | (native 8 x 12 s: +- 0.073) | 8 x 12 s (~0.07, ~1.1 h of CPU): misses its 0.06 target; 16 x 12 s would meet it |
+/// | ph | YADE | 8 x 12 s: +- 0.068 | 12 x 12 s (~0.056; ~1.4 h on 2 cores) |
+/// | s52 | YADE | 8 x 12 s: +- 0.069 | 12 x 12 s (~0.056) |
 ///
 /// Every other pair: 16 x 24 s (native, LIGGGHTS), 8 x 12 s (YADE). A plan that grows does not
 /// reuse the runs of the stored reference (it keeps only their merged accumulators): the
@@ -55,6 +56,7 @@ pub fn default_plan(scene: &str, code: Code) -> Plan {
         (Code::Liggghts, "fz") => (48, 24.0),
         (Code::Liggghts, "ph") => (18, 24.0),
         (Code::Yade, "fz") => (16, 12.0),
+        (Code::Yade, "ph" | "s52") => (12, 12.0),
         (Code::Native | Code::Liggghts, _) => (16, 24.0),
         (Code::Yade, _) => (8, 12.0),
     };

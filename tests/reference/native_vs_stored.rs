@@ -35,13 +35,7 @@ const KNOWN: &[Known] = &[];
 /// printed) rather than passed. An entry whose full cell becomes judged fails, so the list is
 /// kept true; every other comparison must judge its full-cell groups, and every judged row
 /// must agree.
-const NOT_JUDGED: &[(&str, Code, &str)] = &[
-    (
-        "ph",
-        Code::Yade,
-        "1 x 1 s reference: no plateau anywhere; regenerate with 8 runs (`--code yade --runs 8 --duration 6`, ~100 min on a free core)",
-    ),
-];
+const NOT_JUDGED: &[(&str, Code, &str)] = &[];
 
 fn native_against_stored(scene_name: &str) {
     let (sample_s, runs) = (NATIVE_SAMPLE_S, NATIVE_RUNS);
