@@ -51,10 +51,12 @@ pub fn run(
 }
 
 /// [`run`], stopping early once `stop` is set (by a SIGINT handler, say): no run is claimed
-/// after that, the runs in progress finish, and the ensemble holds runs 0..k, the longest
-/// prefix of finished runs (so it is bit-identical to a `k`-run ensemble; runs finished
-/// beyond a gap are dropped). Fewer runs than asked for in [`Ensemble::runs`] say it stopped.
-/// Stopped before any run finished, it is [`EnsembleError::Stopped`].
+/// after that, the runs in progress finish (native) or are ended (external codes under
+/// [`crate::codes::group::keep_finished_runs`], which return a stopped error), and the
+/// ensemble holds runs 0..k, the longest prefix of finished runs (so it is bit-identical to a
+/// `k`-run ensemble; runs finished beyond a gap are dropped). Fewer runs than asked for in
+/// [`Ensemble::runs`] say it stopped. Stopped before any run finished, it is
+/// [`EnsembleError::Stopped`].
 pub fn run_until(
     scene: &ValidScene,
     code: Code,
@@ -142,6 +144,9 @@ impl Merge {
             Ok(done) => {
                 self.pending.insert(k, done);
             }
+            // Ended by the stop: unfinished, so it and every later run are left out, and no
+            // run is claimed after it (whether or not the caller's stop flag is set).
+            Err(error) if error.is_stopped() => self.aborted = true,
             Err(error) => {
                 if self.failed.as_ref().is_none_or(|(first, _)| k < *first) {
                     self.failed = Some((k, error));

@@ -23,9 +23,13 @@ fn main() {
             std::process::exit(EXIT_STDOUT_CLOSED);
         }
         let _ = writeln!(std::io::stderr(), "error: {error:#}");
-        let status = match error.downcast_ref::<cli::CouldNotJudge>() {
-            Some(_) => cli::NOT_JUDGED_EXIT,
-            None => 1,
+        let status = match (
+            error.downcast_ref::<cli::CouldNotJudge>(),
+            error.downcast_ref::<cli::Interrupted>(),
+        ) {
+            (Some(_), _) => cli::NOT_JUDGED_EXIT,
+            (None, Some(stopped)) => 128 + stopped.signal,
+            (None, None) => 1,
         };
         std::process::exit(status);
     }

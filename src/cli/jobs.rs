@@ -1,11 +1,11 @@
 //! `bilayer jobs`: plans of independent chunks, run locally or as a Slurm job array, resumed
 //! and merged exactly (`bilayer::jobs`).
 
+use super::bars::SimulatedBar;
 use super::{note, out, outln};
 use bilayer::ensemble::Code;
 use bilayer::jobs::{self, local, slurm, ChunkState, Plan};
 use bilayer::output::RunOutput;
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -232,15 +232,38 @@ pub(crate) fn execute(
     Ok(true)
 }
 
-fn chunk_bar(len: usize) -> ProgressBar {
-    let bar = super::progress(ProgressBar::new(len as u64));
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} chunks {msg} | elapsed {elapsed} | eta {eta}",
-        )
-        .expect("template"),
-    );
-    bar
+/// A bar of the simulated time of `chunks` chunks of `plan`.
+fn chunk_bar(plan: &Plan, chunks: usize) -> SimulatedBar {
+    let steps = bilayer::dem::total_steps(plan.scene()) * chunks as u64;
+    let label = match chunks {
+        1 => "1 chunk".to_string(),
+        n => format!("{n} chunks"),
+    };
+    SimulatedBar::new(steps, plan.scene().dt(), label)
+}
+
+/// The steps done of `chunks`: a whole chunk's for one that `ended`, else what its runner last
+/// wrote to its progress file ([`jobs::progress`]).
+fn steps_of(
+    plan: &Plan,
+    chunks: &[jobs::ChunkSpec],
+    ended: impl Fn(&jobs::ChunkSpec) -> bool,
+) -> u64 {
+    let per_chunk = bilayer::dem::total_steps(plan.scene());
+    chunks
+        .iter()
+        .map(|c| match ended(c) {
+            true => per_chunk,
+            false => jobs::progress::steps_done(plan, c)
+                .unwrap_or(0)
+                .min(per_chunk),
+        })
+        .sum()
+}
+
+/// " | 2/5 chunks ended" for the bar.
+fn ended_message(ended: usize, of: usize) -> String {
+    format!(" | {ended}/{of} chunks ended")
 }
 
 fn run_locally(
@@ -253,43 +276,76 @@ fn run_locally(
     let workers = jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
-    let bar = chunk_bar(todo.len());
-    bar.enable_steady_tick(std::time::Duration::from_secs(1));
-    local::run(plan, exe, todo, workers, child_args, &|end| {
-        if !end.ok {
-            bar.suspend(|| {
-                note!(
-                    "chunk {} ({} run {}) failed: {}; log {}",
-                    end.chunk.index,
-                    end.chunk.code.name(),
-                    end.chunk.run,
-                    end.detail,
-                    end.log.display()
-                )
-            });
-        }
-        bar.inc(1);
+    let bar = chunk_bar(plan, todo.len());
+    bar.tick_every(std::time::Duration::from_secs(1));
+    let ended = std::sync::Mutex::new(Vec::<usize>::new());
+    let show = || {
+        let ended = ended.lock().unwrap_or_else(|e| e.into_inner());
+        let steps = steps_of(plan, todo, |c| ended.contains(&c.index));
+        bar.set_steps(steps, &ended_message(ended.len(), todo.len()));
+    };
+    let running = std::sync::atomic::AtomicBool::new(true);
+    std::thread::scope(|s| {
+        s.spawn(|| {
+            while running.load(std::sync::atomic::Ordering::SeqCst) {
+                show();
+                std::thread::sleep(std::time::Duration::from_millis(250));
+            }
+        });
+        local::run(plan, exe, todo, workers, child_args, &|end| {
+            if !end.ok {
+                bar.suspend(|| {
+                    note!(
+                        "chunk {} ({} run {}) failed: {}; log {}",
+                        end.chunk.index,
+                        end.chunk.code.name(),
+                        end.chunk.run,
+                        end.detail,
+                        end.log.display()
+                    )
+                });
+            }
+            ended
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(end.chunk.index);
+            show();
+        });
+        running.store(false, std::sync::atomic::Ordering::SeqCst);
     });
-    bar.finish_and_clear();
+    bar.finish();
 }
 
 fn wait_for_slurm(plan: &Plan, submitted: &slurm::Submitted) -> anyhow::Result<()> {
-    let bar = chunk_bar(submitted.chunks.len());
-    bar.set_message(format!("(Slurm job {})", submitted.job_id));
+    let bar = chunk_bar(plan, submitted.chunks.len());
+    let ours: Vec<jobs::ChunkSpec> = plan
+        .chunks()
+        .iter()
+        .filter(|c| submitted.chunks.contains(&c.index))
+        .cloned()
+        .collect();
     loop {
         let active = slurm::job_active(&submitted.job_id)?;
-        let done = jobs::status(plan)
-            .iter()
-            .filter(|s| submitted.chunks.contains(&s.chunk.index))
-            .filter(|s| !matches!(s.state, ChunkState::Missing | ChunkState::Running(..)))
-            .count();
-        bar.set_position(done as u64);
+        let statuses = jobs::status(plan);
+        let ended = |c: &jobs::ChunkSpec| {
+            statuses.iter().any(|s| {
+                s.chunk.index == c.index
+                    && !matches!(s.state, ChunkState::Missing | ChunkState::Running(..))
+            })
+        };
+        let done = ours.iter().filter(|c| ended(c)).count();
+        let message = format!(
+            "{} (Slurm job {})",
+            ended_message(done, ours.len()),
+            submitted.job_id
+        );
+        bar.set_steps(steps_of(plan, &ours, ended), &message);
         if !active {
             break;
         }
         std::thread::sleep(std::time::Duration::from_millis(500));
     }
-    bar.finish_and_clear();
+    bar.finish();
     account_for_ended_tasks(plan, submitted)
 }
 

@@ -1,5 +1,6 @@
 //! The command line: parse arguments, call the library, show progress, write files.
 
+mod bars;
 mod bench;
 mod emit;
 mod jobs;
@@ -158,6 +159,17 @@ pub fn set_threads(threads: Option<usize>) -> anyhow::Result<()> {
             .map_err(|e| anyhow::anyhow!("--threads {n}: {e}"))?;
     }
     Ok(())
+}
+
+/// bilayer stopped on SIGINT or SIGTERM (after keeping what was complete, or with nothing
+/// written): `main` exits with 128 + the signal's number, 130 or 143.
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct Interrupted {
+    /// The signal's number.
+    pub signal: i32,
+    /// What was kept, and where.
+    pub message: String,
 }
 
 /// Stdout was closed by its reader before everything was written.

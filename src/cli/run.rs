@@ -1,5 +1,6 @@
 //! `bilayer run`: one scene, one code, an ensemble of runs -> statistics files and a table.
 
+use super::bars::SimulatedBar;
 use super::{note, out};
 use bilayer::ensemble::{self, Code, Ensemble};
 use bilayer::output::{
@@ -11,7 +12,7 @@ use bilayer::valid::ValidScene;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 /// Options of `bilayer run`.
@@ -247,12 +248,15 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         args.runs
     );
     let start = std::time::Instant::now();
-    let (ensemble, outcome) = match &args.target_error {
+    let (ensemble, outcome, signal) = match &args.target_error {
         Some(targets) => {
             let (e, o) = run_to_target(&scene, &args, &targets.0)?;
-            (e, Some(o))
+            (e, Some(o), None)
         }
-        None => (run_with_progress(&scene, &args, staged.path())?, None),
+        None => {
+            let (e, signal) = run_with_progress(&scene, &args, staged.path())?;
+            (e, None, signal)
+        }
     };
     let wall = start.elapsed().as_secs_f64();
     let finished = ensemble.runs.len() as u64;
@@ -278,11 +282,15 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     )?;
     let out = staged.commit()?;
     if stopped {
-        anyhow::bail!(
-            "{}; they are in {} (run.json: \"status\": \"partial\")",
-            stopped_reason(finished, args.runs),
-            out.display()
-        );
+        return Err(super::Interrupted {
+            signal: signal.unwrap_or(libc::SIGINT),
+            message: format!(
+                "{}; they are in {} (run.json: \"status\": \"partial\")",
+                stopped_reason(finished, args.runs),
+                out.display()
+            ),
+        }
+        .into());
     }
     if let Some(o) = &outcome {
         note!("{} after {} runs and {wall:.0} s", o.stopped, o.runs);
@@ -340,56 +348,97 @@ fn note_accepted_overlap(scene: &Scene, ensemble: &Ensemble) {
     }
 }
 
-fn run_with_progress(scene: &ValidScene, args: &RunArgs, out: &Path) -> anyhow::Result<Ensemble> {
+/// The ensemble of `--runs`, with a bar; stopped by SIGINT or SIGTERM, the runs that finished
+/// and the signal (stopped before any finished: [`super::Interrupted`]).
+fn run_with_progress(
+    scene: &ValidScene,
+    args: &RunArgs,
+    out: &Path,
+) -> anyhow::Result<(Ensemble, Option<i32>)> {
     let total_steps = bilayer::dem::total_steps(scene) * args.runs;
-    let bar = super::progress(ProgressBar::new(total_steps));
-    let dt = scene.dt();
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:40} {percent:>3}% simulated {msg} | elapsed {elapsed} | eta {eta}",
-        )
-        .expect("template"),
-    );
-    let started = std::time::Instant::now();
-    let stop = stop_on_signal()?;
+    let bar = SimulatedBar::new(total_steps, scene.dt(), runs_label(args.code, args.runs));
+    let flags = stop_on_signal(args.code)?;
+    let stop = &flags.stop;
     let progress = |steps: u64| {
-        bar.inc(steps);
-        let simulated = bar.position() as f64 * dt;
-        let speed = simulated / started.elapsed().as_secs_f64().max(1e-9);
         let stopping = match stop.load(Ordering::SeqCst) {
-            true => " | stopping after the runs in progress (again: quit, no results)",
+            true => " | stopping: keeping the runs that finish (again: quit, no results)",
             false => "",
         };
-        bar.set_message(format!(
-            "{simulated:.1} s ({speed:.2} sim s / wall s){stopping}"
-        ));
+        bar.advance(steps, stopping);
     };
     let (code, runs) = (args.code, args.runs);
     let result = if let Some(formats) = &args.trajectory {
         let mut files = TrajectoryFiles::create(out, formats, Radii::of(scene))?;
-        let r = ensemble::run_until(scene, code, runs, &progress, Some(&mut files), &stop);
+        let r = ensemble::run_until(scene, code, runs, &progress, Some(&mut files), stop);
         files.finish()?;
         r
     } else {
-        ensemble::run_until(scene, code, runs, &progress, None, &stop)
+        ensemble::run_until(scene, code, runs, &progress, None, stop)
     };
-    bar.finish_and_clear();
-    Ok(result?)
+    bar.finish();
+    match (result, flags.signal()) {
+        (Err(e @ ensemble::EnsembleError::Stopped { .. }), Some(signal)) => {
+            Err(super::Interrupted {
+                signal,
+                message: e.to_string(),
+            }
+            .into())
+        }
+        (result, signal) => Ok((result?, signal)),
+    }
 }
 
-/// A flag that the first SIGINT or SIGTERM sets (the ensemble then claims no more runs and
-/// keeps the ones that finish); a second one ends the process at once with 128 + its number
-/// and no result (the staged directory is never swapped in). An external code's runs are
-/// ended by its own handler ([`bilayer::codes::group`]), which exits without results.
-fn stop_on_signal() -> anyhow::Result<Arc<AtomicBool>> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
-    let stop = Arc::new(AtomicBool::new(false));
-    for signal in [SIGINT, SIGTERM] {
-        // Registered first, so it sees the flag the first signal set only at the second.
-        signal_hook::flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&stop))?;
-        signal_hook::flag::register(signal, Arc::clone(&stop))?;
+/// "liggghts, 4 runs" for a bar.
+pub(super) fn runs_label(code: Code, runs: u64) -> String {
+    match runs {
+        1 => format!("{}, 1 run", code.name()),
+        n => format!("{}, {n} runs", code.name()),
     }
-    Ok(stop)
+}
+
+/// What the first SIGINT or SIGTERM sets: the flag the ensemble watches (it then claims no
+/// more runs and keeps the ones that finish) and the signal's number.
+struct StopFlags {
+    stop: Arc<AtomicBool>,
+    signal: Arc<AtomicUsize>,
+}
+
+impl StopFlags {
+    /// The signal that stopped the run, if one did.
+    fn signal(&self) -> Option<i32> {
+        match self.signal.load(Ordering::SeqCst) {
+            0 => None,
+            n => i32::try_from(n).ok(),
+        }
+    }
+}
+
+/// Sets up [`StopFlags`]. Native runs in progress finish; a second signal ends the process
+/// at once with 128 + its number and no result (the staged directory is never swapped in).
+/// An external code's live runs are ended at the first signal by its handler
+/// ([`bilayer::codes::group::keep_finished_runs`]), which also exits at the second.
+fn stop_on_signal(code: Code) -> anyhow::Result<StopFlags> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let flags = StopFlags {
+        stop: Arc::new(AtomicBool::new(false)),
+        signal: Arc::new(AtomicUsize::new(0)),
+    };
+    for signal in [SIGINT, SIGTERM] {
+        if code == Code::Native {
+            // Registered first, so it sees the flag the first signal set only at the second.
+            signal_hook::flag::register_conditional_shutdown(
+                signal,
+                128 + signal,
+                Arc::clone(&flags.stop),
+            )?;
+        }
+        signal_hook::flag::register_usize(signal, Arc::clone(&flags.signal), signal as usize)?;
+        signal_hook::flag::register(signal, Arc::clone(&flags.stop))?;
+    }
+    if code != Code::Native {
+        bilayer::codes::group::keep_finished_runs();
+    }
+    Ok(flags)
 }
 
 /// What a stopped `bilayer run` kept.

@@ -3,6 +3,7 @@
 //! a disagreement (ladder or statistics); [`NOT_JUDGED_EXIT`] when nothing disagrees but some
 //! groups could not be judged (which, and how long to run instead, is printed).
 
+use super::bars::SimulatedBar;
 use super::{note, out, outln};
 use anyhow::Context;
 use bilayer::compare::impacts::{self, ladder_table, run_ladder, LadderRow, DEFAULT_TOLERANCE};
@@ -204,7 +205,11 @@ fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<Outcome> {
             args.duration,
             code.name()
         );
-        let e = ensemble::run(&scene, code, args.runs, &|_| {}, None)?;
+        let steps = bilayer::dem::total_steps(&scene) * args.runs;
+        let bar = SimulatedBar::new(steps, scene.dt(), super::run::runs_label(code, args.runs));
+        let e = ensemble::run(&scene, code, args.runs, &|n| bar.advance(n, ""), None);
+        bar.finish();
+        let e = e?;
         estimates.push((code, camera_estimates(&e.summary)));
     }
     let mut failures = Vec::new();

@@ -95,6 +95,14 @@ pub enum EnsembleError {
     },
 }
 
+impl EnsembleError {
+    /// Whether the run was ended because bilayer is stopping (an external code under
+    /// [`crate::codes::group::keep_finished_runs`]): an unfinished run, not a failure.
+    pub fn is_stopped(&self) -> bool {
+        matches!(self, EnsembleError::External { source, .. } if source.is_stopped())
+    }
+}
+
 /// What one run of the ensemble reports about itself.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {

@@ -114,6 +114,12 @@ pub enum CodeError {
 }
 
 impl CodeError {
+    /// Whether the run was ended because bilayer is stopping (SIGINT or SIGTERM under
+    /// [`super::group::keep_finished_runs`]): no result and no failure.
+    pub fn is_stopped(&self) -> bool {
+        matches!(self, CodeError::External(ExternalError::Stopped { .. }))
+    }
+
     /// An I/O error on `path`.
     pub(crate) fn io(path: &Path, e: std::io::Error) -> CodeError {
         CodeError::Io {
@@ -185,13 +191,18 @@ impl SimCode for Liggghts {
             time_limit: time_limit(scene, 1e-4),
             ..liggghts::RunOptions::default()
         };
-        let r = liggghts::run_scene(scene, &placement, &opts, &mut SinkRef(sink)).map_err(
-            |source| EnsembleError::External {
-                code: liggghts::LIGGGHTS.name,
-                run: k,
-                source,
-            },
-        )?;
+        let r = liggghts::run_scene_with_progress(
+            scene,
+            &placement,
+            &opts,
+            &mut SinkRef(sink),
+            progress,
+        )
+        .map_err(|source| EnsembleError::External {
+            code: liggghts::LIGGGHTS.name,
+            run: k,
+            source,
+        })?;
         progress(r.steps());
         Ok(RunRecord {
             run: k,
@@ -263,12 +274,11 @@ impl SimCode for Yade {
             keep_dir: false,
         };
         let r =
-            yade::run_scene(scene, &placement, &opts, &mut SinkRef(sink)).map_err(|source| {
-                EnsembleError::External {
-                    code: yade::YADE.name,
-                    run: k,
-                    source,
-                }
+            yade::run_scene_with_progress(scene, &placement, &opts, &mut SinkRef(sink), progress)
+                .map_err(|source| EnsembleError::External {
+                code: yade::YADE.name,
+                run: k,
+                source,
             })?;
         progress(r.total_steps);
         Ok(RunRecord {

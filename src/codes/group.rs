@@ -9,7 +9,10 @@
 //!
 //! Live runs are recorded in a registry. On SIGINT or SIGTERM a handler thread (installed with
 //! the first external run) ends every recorded run and exits with the conventional status
-//! (130 for SIGINT, 143 for SIGTERM) and a message on stderr.
+//! (130 for SIGINT, 143 for SIGTERM) and a message on stderr. Under [`keep_finished_runs`]
+//! (`bilayer run`'s ensembles) the first signal ends the live runs and refuses new ones but
+//! does not exit: each ended run returns [`super::process::ExternalError::Stopped`], and the
+//! caller keeps the runs that finished; a second signal exits at once.
 
 use std::io;
 use std::os::unix::process::CommandExt;
@@ -20,15 +23,18 @@ use std::time::{Duration, Instant};
 /// How long a run is given to end after SIGTERM before it is sent SIGKILL.
 pub const GRACE: Duration = Duration::from_secs(2);
 
-/// Sessions (= leader pids) of the live external runs, and whether bilayer is stopping.
+/// Sessions (= leader pids) of the live external runs, the signal bilayer is stopping on
+/// (once one arrived), and whether the first signal keeps the process alive.
 struct Registry {
     sessions: Vec<i32>,
-    stopping: bool,
+    stopping: Option<i32>,
+    keep_finished: bool,
 }
 
 static LIVE: Mutex<Registry> = Mutex::new(Registry {
     sessions: Vec::new(),
-    stopping: false,
+    stopping: None,
+    keep_finished: false,
 });
 
 fn live() -> MutexGuard<'static, Registry> {
@@ -64,7 +70,7 @@ pub fn spawn(command: &mut Command) -> io::Result<(Child, Session)> {
         });
     }
     let mut registry = live();
-    if registry.stopping {
+    if registry.stopping.is_some() {
         return Err(io::Error::other("bilayer is stopping (SIGINT or SIGTERM)"));
     }
     let child = command.spawn()?;
@@ -86,16 +92,43 @@ impl Drop for Session {
     }
 }
 
-/// True once SIGINT or SIGTERM was received: the process is about to exit.
+/// True once SIGINT or SIGTERM was received.
 pub fn stopping() -> bool {
-    live().stopping
+    live().stopping.is_some()
 }
 
-/// Blocks the calling thread for good if bilayer is stopping, so that a run killed by the
-/// signal handler is never reported as a failure (the handler exits the process).
-pub fn park_if_stopping() {
-    while stopping() {
-        std::thread::park_timeout(Duration::from_secs(1));
+/// Makes the first SIGINT or SIGTERM end the live external runs (and refuse new ones)
+/// without exiting, so that the caller can keep the runs that finished; a second signal
+/// ends them and exits at once with 128 + its number. For the whole process, from now on.
+pub fn keep_finished_runs() {
+    live().keep_finished = true;
+    install_signal_handler();
+}
+
+/// The signal bilayer is stopping on, if one arrived, for a run that just ended: under
+/// [`keep_finished_runs`] the caller reports the run as stopped. Otherwise the handler is
+/// exiting the process, and this blocks the calling thread for good, so that a run it killed
+/// is never reported as a failure.
+pub fn stopped_by() -> Option<i32> {
+    let (signal, keep) = {
+        let registry = live();
+        (registry.stopping, registry.keep_finished)
+    };
+    match (signal, keep) {
+        (None, _) => None,
+        (Some(signal), true) => Some(signal),
+        (Some(_), false) => loop {
+            std::thread::park_timeout(Duration::from_secs(1));
+        },
+    }
+}
+
+/// "SIGINT" or "SIGTERM" (the signals the handler takes).
+pub fn signal_name(signal: i32) -> &'static str {
+    if signal == libc::SIGINT {
+        "SIGINT"
+    } else {
+        "SIGTERM"
     }
 }
 
@@ -187,8 +220,11 @@ pub fn install_signal_handler() {
         let started = std::thread::Builder::new()
             .name("bilayer-signals".into())
             .spawn(move || {
-                if let Some(sig) = signals.forever().next() {
-                    stop_everything(sig);
+                for sig in signals.forever() {
+                    match first_of_kept_runs(sig) {
+                        true => end_live_runs(sig),
+                        false => stop_everything(sig),
+                    }
                 }
             });
         if let Err(e) = started {
@@ -197,17 +233,30 @@ pub fn install_signal_handler() {
     });
 }
 
+/// Records `sig` as the one bilayer is stopping on (if it is the first); true if it is the
+/// first under [`keep_finished_runs`].
+fn first_of_kept_runs(sig: i32) -> bool {
+    let mut registry = live();
+    let first = registry.stopping.is_none();
+    registry.stopping.get_or_insert(sig);
+    first && registry.keep_finished
+}
+
+/// Ends every live run without exiting (their threads reap them and report them stopped).
+fn end_live_runs(sig: i32) {
+    let sessions = std::mem::take(&mut live().sessions);
+    eprintln!(
+        "bilayer: {} received; ending {} external run(s) and keeping the runs that finished \
+         (again: quit at once, no results)",
+        signal_name(sig),
+        sessions.len()
+    );
+    terminate(&sessions);
+}
+
 fn stop_everything(sig: i32) -> ! {
-    let sessions = {
-        let mut registry = live();
-        registry.stopping = true;
-        std::mem::take(&mut registry.sessions)
-    };
-    let name = if sig == libc::SIGINT {
-        "SIGINT"
-    } else {
-        "SIGTERM"
-    };
+    let sessions = std::mem::take(&mut live().sessions);
+    let name = signal_name(sig);
     eprintln!(
         "bilayer: {name} received; ending {} external run(s) and exiting without results",
         sessions.len()

@@ -9,6 +9,7 @@ pub mod group;
 pub mod liggghts;
 pub mod native;
 pub mod process;
+pub mod progress;
 pub mod yade;
 
 pub use code::SimCode;

@@ -67,6 +67,15 @@ pub enum ExternalError {
         /// Where its output was kept.
         log: String,
     },
+    #[error("{name} was ended by {signal}: bilayer is stopping and keeps only runs that finished")]
+    /// bilayer received SIGINT or SIGTERM under [`group::keep_finished_runs`]: the run was
+    /// ended (or never started), and is neither a result nor a failure.
+    Stopped {
+        /// Human name of the code.
+        name: &'static str,
+        /// "SIGINT" or "SIGTERM".
+        signal: &'static str,
+    },
     #[error("{name} failed: {detail}; its log is {log}")]
     /// The process ended without the output a run must leave.
     Failed {
@@ -135,6 +144,20 @@ impl ExternalCode {
         limit: Duration,
         log_name: &str,
     ) -> Result<RunOutput, ExternalError> {
+        self.run_watched(binary, args, dir, limit, log_name, &mut || {})
+    }
+
+    /// [`ExternalCode::run`], calling `watch` about every [`WATCH_INTERVAL`] while the code
+    /// runs (to read its progress from the files it writes in `dir`).
+    pub fn run_watched(
+        &self,
+        binary: &Path,
+        args: &[&str],
+        dir: &Path,
+        limit: Duration,
+        log_name: &str,
+        watch: &mut dyn FnMut(),
+    ) -> Result<RunOutput, ExternalError> {
         let limit = time_limit_override().unwrap_or(limit);
         let spawn_error = |e: std::io::Error| ExternalError::Spawn {
             name: self.name,
@@ -153,7 +176,15 @@ impl ExternalCode {
             .stdout(stdout)
             .stderr(stderr);
         let start = Instant::now();
-        let (mut child, session) = group::spawn(&mut command).map_err(spawn_error)?;
+        let mut watched = start;
+        let stopped = |signal| ExternalError::Stopped {
+            name: self.name,
+            signal: group::signal_name(signal),
+        };
+        let (mut child, session) = match group::spawn(&mut command) {
+            Ok(started) => started,
+            Err(e) => return Err(group::stopped_by().map_or_else(|| spawn_error(e), stopped)),
+        };
         let finished = loop {
             match group::has_exited(&child) {
                 Ok(true) => break Ok(()),
@@ -161,11 +192,18 @@ impl ExternalCode {
                 Ok(false) => std::thread::sleep(Duration::from_millis(20)),
                 Err(e) => break Err(Some(e)),
             }
+            if watched.elapsed() >= WATCH_INTERVAL {
+                watch();
+                watched = Instant::now();
+            }
         };
         // Ends what is left: everything after the time limit, stray children after an exit.
         drop(session);
-        group::park_if_stopping();
+        let stopped_by = group::stopped_by();
         let status = child.wait();
+        if let Some(signal) = stopped_by {
+            return Err(stopped(signal));
+        }
         let stdout = read_lossy(&log_path);
         let stderr = read_lossy(&stderr_path);
         let _ = std::fs::remove_file(&stderr_path);
@@ -187,6 +225,9 @@ impl ExternalCode {
         }
     }
 }
+
+/// How often [`ExternalCode::run_watched`] calls its watcher while the code runs.
+pub const WATCH_INTERVAL: Duration = Duration::from_millis(500);
 
 /// The file's text, invalid UTF-8 replaced; empty if it cannot be read.
 fn read_lossy(path: &Path) -> String {

@@ -212,6 +212,8 @@ fn running(plan: &Plan, chunk: &ChunkSpec) -> Option<(u32, String)> {
 /// Runs `chunk` of `plan` in this process and stores its result, unless a result is already
 /// stored (a refused one is an error: it is not overwritten). A failure is recorded in
 /// `state/<id>.failed.json` with the attempt count; `log` is where this process's output goes.
+/// `progress` is told the steps done (as they are done), which also go to the chunk's progress
+/// file ([`super::progress`]).
 pub fn run_chunk(
     plan: &Plan,
     chunk: &ChunkSpec,
@@ -248,7 +250,12 @@ pub fn run_chunk(
     )?;
     let started = std::time::Instant::now();
     let mut recorder = Recorder::new(plan.scene());
-    let outcome = ensemble::run_one(plan.scene(), chunk.code, chunk.run, &mut recorder, progress)
+    let file = super::progress::ProgressFile::new(plan, chunk);
+    let report = |steps: u64| {
+        file.add(steps);
+        progress(steps);
+    };
+    let outcome = ensemble::run_one(plan.scene(), chunk.code, chunk.run, &mut recorder, &report)
         .map_err(|e| e.to_string())
         .and_then(|record| {
             store(
@@ -260,6 +267,7 @@ pub fn run_chunk(
             )
             .map_err(|e| e.to_string())
         });
+    drop(file);
     let _ = std::fs::remove_file(&marker);
     match outcome {
         Ok(()) => {

@@ -16,6 +16,7 @@
 mod chunk;
 pub mod local;
 mod plan;
+pub mod progress;
 pub mod slurm;
 
 pub use chunk::{

@@ -316,3 +316,39 @@ fn liggghts_two_processes_first_frame_is_the_placement() {
         );
     }
 }
+
+/// While LIGGGHTS runs, the progress callback hears the step it has reached, from its thermo
+/// lines and dump frames: more than once before the end, never beyond the run's steps, never
+/// backwards.
+#[test]
+fn liggghts_run_reports_its_progress_while_it_runs() {
+    if support::require(&LIGGGHTS).is_none() {
+        return;
+    }
+    let scene = support::shortened("s46", 0.05, 0.8);
+    let total = bilayer::dem::total_steps(&scene);
+    let mut steps = Vec::new();
+    let run = bilayer::codes::liggghts::run_scene_with_progress(
+        &scene,
+        &placement::place(&scene, 0),
+        &RunOptions::default(),
+        &mut |_: &TrajectoryHeader, _: &Frame| {},
+        &mut |step| steps.push(step),
+    )
+    .unwrap();
+    assert_eq!(run.steps(), total);
+    let during: Vec<u64> = steps
+        .iter()
+        .copied()
+        .filter(|&s| s > 0 && s < total)
+        .collect();
+    assert!(
+        during.len() >= 2,
+        "steps heard during the run of {total}: {steps:?}"
+    );
+    assert!(steps.windows(2).all(|w| w[0] <= w[1]), "{steps:?}");
+    assert!(
+        steps.iter().all(|&s| s <= total),
+        "{steps:?} beyond {total}"
+    );
+}

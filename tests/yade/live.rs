@@ -195,3 +195,45 @@ fn yade_plate_frame_run_is_the_lab_run_seen_from_the_plate() {
         }
     }
 }
+
+/// While YADE runs, the progress callback hears the step it has reached, from the rows of its
+/// frame file: more than once before the end, never beyond the run's steps, never backwards.
+#[test]
+fn yade_run_reports_its_progress_while_it_runs() {
+    let Some(_) = support::require(&YADE) else {
+        return;
+    };
+    let _one = yade_lock();
+    let mut scene = preset("s46");
+    (scene.time.settle, scene.time.transient, scene.time.sample) = (0.0, 0.0, 0.1);
+    let total = bilayer::dem::total_steps(&scene);
+    let opts = RunOptions {
+        binary: None,
+        time_limit: Duration::from_secs(300),
+        keep_dir: false,
+    };
+    let mut steps = Vec::new();
+    let run = yade::run_scene_with_progress(
+        &scene,
+        &placement::place(&scene, 0),
+        &opts,
+        &mut |_: &TrajectoryHeader, _: &Frame| {},
+        &mut |step| steps.push(step),
+    )
+    .unwrap();
+    assert_eq!(run.total_steps, total);
+    let during: Vec<u64> = steps
+        .iter()
+        .copied()
+        .filter(|&s| s > 0 && s < total)
+        .collect();
+    assert!(
+        during.len() >= 2,
+        "steps heard during the run of {total}: {steps:?}"
+    );
+    assert!(steps.windows(2).all(|w| w[0] <= w[1]), "{steps:?}");
+    assert!(
+        steps.iter().all(|&s| s <= total),
+        "{steps:?} beyond {total}"
+    );
+}

@@ -22,7 +22,9 @@ pub use emit::{
 pub use impact::run_impact;
 pub use log::{deck_line_of_error, loop_times, LoopTime};
 pub use parse::{read_dump, DumpError, DumpErrorKind, DumpFrame, DumpReader};
-pub use run::{expected_frames, run_scene, LiggghtsRun, RunOptions, SCREEN_LOG};
+pub use run::{
+    expected_frames, run_scene, run_scene_with_progress, LiggghtsRun, RunOptions, SCREEN_LOG,
+};
 
 use super::process::ExternalCode;
 

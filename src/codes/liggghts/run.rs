@@ -84,6 +84,19 @@ pub fn run_scene(
     opts: &RunOptions,
     sink: &mut impl FrameSink,
 ) -> Result<LiggghtsRun, CodeError> {
+    run_scene_with_progress(scene, placement, opts, sink, &mut |_| {})
+}
+
+/// [`run_scene`], telling `progress` the step the run has reached (counted from the start of
+/// the settle phase) while LIGGGHTS runs, as its thermo lines and dump frames show it
+/// ([`crate::codes::progress`]).
+pub fn run_scene_with_progress(
+    scene: &Scene,
+    placement: &Placement,
+    opts: &RunOptions,
+    sink: &mut impl FrameSink,
+    progress: &mut dyn FnMut(u64),
+) -> Result<LiggghtsRun, CodeError> {
     super::emit::check_supported(scene)?;
     let binary = match &opts.binary {
         Some(path) => path.clone(),
@@ -97,15 +110,17 @@ pub fn run_scene(
             (temp.path().to_path_buf(), Some(temp))
         }
     };
-    let result = run_in(scene, placement, opts, &binary, &dir, sink);
+    let result = run_in(scene, placement, opts, &binary, &dir, sink, progress);
     match (result, temp) {
         (Ok(mut run), Some(_temp)) => {
             run.log_path = None;
             Ok(run)
         }
         (Ok(run), None) => Ok(run),
+        // A run stopped by SIGINT or SIGTERM is no failure to look into: its temporary
+        // directory goes with it.
         (Err(e), temp) => {
-            if let Some(temp) = temp {
+            if let Some(temp) = temp.filter(|_| !e.is_stopped()) {
                 let _ = temp.keep();
             }
             Err(e)
@@ -120,6 +135,7 @@ fn run_in(
     binary: &Path,
     dir: &Path,
     sink: &mut impl FrameSink,
+    progress: &mut dyn FnMut(u64),
 ) -> Result<LiggghtsRun, CodeError> {
     let deck = emit(scene, placement);
     write_deck(dir, &deck)?;
@@ -128,7 +144,12 @@ fn run_in(
     if dump.exists() {
         std::fs::remove_file(&dump).map_err(|e| CodeError::io(&dump, e))?;
     }
-    let output = launch(binary, dir, opts)?;
+    let mut watch = || {
+        if let Some(step) = crate::codes::progress::liggghts_step(dir, SCREEN_LOG, DUMP_FILE) {
+            progress(step);
+        }
+    };
+    let output = launch(binary, dir, opts, &mut watch)?;
     let deck_text = deck.file(DECK_INPUT).unwrap_or_default();
     check_output(&output, deck_text, dir)?;
     let log = output.log_path.display().to_string();
@@ -152,10 +173,17 @@ fn run_in(
 }
 
 /// Runs `liggghts -in in.bilayer -echo screen` in `dir`, through `mpirun -np N` if N > 1.
-fn launch(binary: &Path, dir: &Path, opts: &RunOptions) -> Result<RunOutput, CodeError> {
+/// `watch` is called while it runs ([`crate::codes::process::ExternalCode::run_watched`]).
+fn launch(
+    binary: &Path,
+    dir: &Path,
+    opts: &RunOptions,
+    watch: &mut dyn FnMut(),
+) -> Result<RunOutput, CodeError> {
     let liggghts_args = ["-in", DECK_INPUT, "-echo", "screen", "-log", "log.liggghts"];
+    let limit = opts.time_limit;
     if opts.np <= 1 {
-        return Ok(LIGGGHTS.run(binary, &liggghts_args, dir, opts.time_limit, SCREEN_LOG)?);
+        return Ok(LIGGGHTS.run_watched(binary, &liggghts_args, dir, limit, SCREEN_LOG, watch)?);
     }
     let mpirun = MPIRUN.locate()?;
     let np = opts.np.to_string();
@@ -163,7 +191,7 @@ fn launch(binary: &Path, dir: &Path, opts: &RunOptions) -> Result<RunOutput, Cod
     // Open MPI refuses to run as root without this flag.
     let mut args = vec!["--allow-run-as-root", "-np", &np, &binary];
     args.extend(liggghts_args);
-    Ok(LIGGGHTS.run(&mpirun, &args, dir, opts.time_limit, SCREEN_LOG)?)
+    Ok(LIGGGHTS.run_watched(&mpirun, &args, dir, limit, SCREEN_LOG, watch)?)
 }
 
 /// An `ERROR:` line (with the deck line it refers to) or a failure status is an error.

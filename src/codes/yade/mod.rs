@@ -18,7 +18,7 @@ pub use emit::{emit, write_script, Script};
 pub use impact::{run_impact, run_impacts, YadeImpact, YadePhys};
 
 pub use parse::{parse_frames, ParseError};
-pub use run::{run_scene, RunOptions, YadeRun};
+pub use run::{run_scene, run_scene_with_progress, RunOptions, YadeRun};
 
 use crate::codes::process::ExternalCode;
 

@@ -78,14 +78,29 @@ pub fn run_scene(
     opts: &RunOptions,
     sink: &mut impl FrameSink,
 ) -> Result<YadeRun, CodeError> {
+    run_scene_with_progress(scene, placement, opts, sink, &mut |_| {})
+}
+
+/// [`run_scene`], telling `progress` the step the run has reached (counted from the start of
+/// the settle phase) while YADE runs, as the rows of its frame file show it (none during the
+/// settle and transient phases; [`crate::codes::progress`]).
+pub fn run_scene_with_progress(
+    scene: &Scene,
+    placement: &Placement,
+    opts: &RunOptions,
+    sink: &mut impl FrameSink,
+    progress: &mut dyn FnMut(u64),
+) -> Result<YadeRun, CodeError> {
     let script = emit(scene, placement)?;
     let binary = match &opts.binary {
         Some(path) => path.clone(),
         None => YADE.locate()?,
     };
     let dir = run_dir("bilayer-yade-").map_err(|(tmp, e)| CodeError::io(&tmp, e))?;
-    let result = execute(scene, &binary, dir.path(), &script, opts, sink);
-    let kept = (opts.keep_dir || result.is_err()).then(|| dir.keep());
+    let result = execute(scene, &binary, dir.path(), &script, opts, sink, progress);
+    // A run stopped by SIGINT or SIGTERM is no failure to look into: its directory goes.
+    let failed = result.as_ref().is_err_and(|e| !e.is_stopped());
+    let kept = (opts.keep_dir || failed).then(|| dir.keep());
     let mut run = result?;
     run.log_path = kept.as_ref().map(|d| d.join(LOG_FILE));
     run.run_dir = kept;
@@ -99,10 +114,16 @@ fn execute(
     script: &super::Script,
     opts: &RunOptions,
     sink: &mut dyn FrameSink,
+    progress: &mut dyn FnMut(u64),
 ) -> Result<YadeRun, CodeError> {
     write_script(dir, script)?;
     let args = ["-n", "-j1", "-x", script.main_file()];
-    let out = YADE.run(binary, &args, dir, opts.time_limit, LOG_FILE)?;
+    let mut watch = || {
+        if let Some(step) = crate::codes::progress::yade_step(dir, FRAMES_FILE) {
+            progress(step);
+        }
+    };
+    let out = YADE.run_watched(binary, &args, dir, opts.time_limit, LOG_FILE, &mut watch)?;
     check_completed(&out)?;
     let timing =
         marker_fields(&out.stdout, TIMING_MARKER).ok_or_else(|| bad_marker(&out, TIMING_MARKER))?;
