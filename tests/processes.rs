@@ -216,14 +216,18 @@ fn process_yade_time_limit_kills_the_wrapper_and_its_child() {
     );
 }
 
-/// `bilayer run s46 --code liggghts` with the fake as LIGGGHTS, in its own environment.
+/// `bilayer run s46 --code liggghts` with the fake as LIGGGHTS, in its own environment, its
+/// temporary directories in `fake.dir/tmp`.
 fn bilayer_run(fake: &Fake, extra: &[&str]) -> std::process::Child {
     let out = fake.dir.path().join("out");
+    let tmp = fake.dir.path().join("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
     std::process::Command::new(env!("CARGO_BIN_EXE_bilayer"))
         .args(["run", "s46", "--code", "liggghts", "--duration", "0.01"])
         .arg("--out")
         .arg(&out)
         .args(extra)
+        .env("TMPDIR", &tmp)
         .env("BILAYER_LIGGGHTS", &fake.script)
         .stdin(std::process::Stdio::null())
         .stdout(std::process::Stdio::null())
@@ -261,6 +265,28 @@ fn signal_ends_the_run(signal: i32, name: &str, status: i32) {
     assert!(stderr.contains(&format!("{name} received")), "{stderr}");
     assert!(start.elapsed() < Duration::from_secs(5));
     assert_all_dead(&pids);
+    // Stopped before any run finished: nothing written, the run's directory removed.
+    assert!(
+        stderr.contains("before any of the 1 runs finished"),
+        "{stderr}"
+    );
+    assert!(
+        !fake.dir.path().join("out").exists(),
+        "a result was written"
+    );
+    assert_eq!(entries(&fake.dir.path().join("tmp")), Vec::<String>::new());
+}
+
+/// The names of bilayer's run directories (`bilayer-*`) in `dir`, sorted (YADE keeps its own
+/// temporaries there too).
+fn entries(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|name| name.starts_with("bilayer-"))
+        .collect();
+    names.sort();
+    names
 }
 
 #[test]
@@ -340,7 +366,7 @@ fn sigint_during_a_native_ensemble_keeps_the_finished_runs_marked_partial() {
     // SAFETY: a signal to the child this test started.
     assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
     let (code, stderr) = exit_within(child, Duration::from_secs(60));
-    assert_ne!(code, Some(0), "{stderr}");
+    assert_eq!(code, Some(130), "{stderr}");
     assert!(
         stderr.contains("stopped by SIGINT or SIGTERM after"),
         "{stderr}"
@@ -371,4 +397,98 @@ fn sigint_during_a_native_ensemble_keeps_the_finished_runs_marked_partial() {
         stats(&stopped) == stats(&whole),
         "the kept runs differ from runs 0..{kept}"
     );
+}
+
+/// `bilayer run` of a short s46 (0.01 s settle, 0.02 s sample) with `code`, one run at a
+/// time, into `out`, its temporary directories in `tmp`.
+fn external_run(code: &str, dir: &Path, out: &Path, runs: &str) -> std::process::Child {
+    let file = dir.join("s.toml");
+    let scene = crate::support::shortened("s46", 0.01, 0.02);
+    std::fs::write(&file, scene.to_toml_string()).unwrap();
+    let tmp = dir.join("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
+    std::process::Command::new(env!("CARGO_BIN_EXE_bilayer"))
+        .arg("run")
+        .arg(&file)
+        .args(["--code", code, "--runs", runs, "--threads", "1", "--quiet"])
+        .arg("--out")
+        .arg(out)
+        .env("TMPDIR", &tmp)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits until `tmp` has held `n` different run directories (runs are one at a time, so
+/// run n - 2 has finished), failing after `within`.
+fn wait_for_run_dirs(tmp: &Path, n: usize, within: Duration) {
+    let deadline = Instant::now() + within;
+    let mut seen = std::collections::BTreeSet::new();
+    while seen.len() < n {
+        assert!(Instant::now() < deadline, "saw only {seen:?} in {within:?}");
+        seen.extend(entries(tmp));
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// SIGINT to `bilayer run --code <code> --runs 10000` while its second run is running: the
+/// running code is ended, its directory removed, the finished runs are written marked
+/// partial (bit for bit a `--runs k` result) and bilayer exits with 130.
+fn sigint_keeps_finished_external_runs(code: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let stopped = dir.path().join("stopped");
+    let child = external_run(code, dir.path(), &stopped, "10000");
+    wait_for_run_dirs(&dir.path().join("tmp"), 2, Duration::from_secs(300));
+    // SAFETY: a signal to the child this test started.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
+    let (status, stderr) = exit_within(child, Duration::from_secs(60));
+    assert_eq!(status, Some(130), "{stderr}");
+    assert!(stderr.contains("SIGINT received"), "{stderr}");
+    assert!(
+        stderr.contains("stopped by SIGINT or SIGTERM after"),
+        "{stderr}"
+    );
+    assert_eq!(entries(&dir.path().join("tmp")), Vec::<String>::new());
+    let read_json = |path: PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    };
+    let record = read_json(stopped.join("run.json"));
+    assert_eq!(record["status"], "partial", "{record}");
+    let kept = read_json(stopped.join("summary.json"))["runs"]
+        .as_u64()
+        .unwrap();
+    assert!((1..10000).contains(&kept), "{kept} runs kept");
+    eprintln!("{code}: {kept} run(s) kept");
+    assert!(
+        record["reason"]
+            .as_str()
+            .unwrap()
+            .contains(&format!(" {kept} of 10000 ")),
+        "{record}"
+    );
+    let whole = dir.path().join("whole");
+    let child = external_run(code, dir.path(), &whole, &kept.to_string());
+    let (status, stderr) = exit_within(child, Duration::from_secs(600));
+    assert_eq!(status, Some(0), "{stderr}");
+    let stats = |d: &Path| std::fs::read_to_string(d.join("stats.csv")).unwrap();
+    assert!(
+        stats(&stopped) == stats(&whole),
+        "the kept runs differ from runs 0..{kept}"
+    );
+}
+
+#[test]
+fn liggghts_sigint_during_an_ensemble_keeps_the_finished_runs_marked_partial() {
+    if crate::support::require(&liggghts::LIGGGHTS).is_some() {
+        sigint_keeps_finished_external_runs("liggghts");
+    }
+}
+
+#[test]
+fn yade_sigint_during_an_ensemble_keeps_the_finished_runs_marked_partial() {
+    if crate::support::require(&yade::YADE).is_some() {
+        let _one = crate::yade::yade_lock();
+        sigint_keeps_finished_external_runs("yade");
+    }
 }
