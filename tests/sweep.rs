@@ -243,6 +243,51 @@ fn a_small_sweep_is_tabulated_drawn_and_resumed() {
         csv_text
     );
 
+    // With --quiet --json: nothing on stderr, and on stdout one JSON document holding the
+    // sweep directory and sweep.csv's rows.
+    let json = bilayer(&[&args[..], &["--quiet", "--json"]].concat());
+    assert!(json.status.success(), "{}", stderr(&json));
+    assert_eq!(stderr(&json), "", "notes under --quiet");
+    let doc: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(doc["out"], out.to_str().unwrap());
+    assert_eq!(doc["code"], "native");
+    assert_eq!(
+        doc["axes"],
+        serde_json::json!(["contact.lower_lower.friction"])
+    );
+    let points = doc["points"].as_array().unwrap();
+    assert_eq!(points.len(), rows.len());
+    for (point, row) in points.iter().zip(&rows) {
+        assert_eq!(point["dir"], &row[col("dir")]);
+        assert_eq!(
+            point["values"][0],
+            &row[col("contact.lower_lower.friction")]
+        );
+        assert_eq!(point["runs"].to_string(), &row[col("runs")]);
+        for (species, prefix) in [("tracer", "tracer_"), ("lower", "lower_")] {
+            let o = &point[species];
+            let number = |name: &str| row[col(&format!("{prefix}{name}"))].parse::<f64>().ok();
+            assert_eq!(o["flatness"].as_f64(), number("F"), "{species} F");
+            assert_eq!(
+                o["flatness_err"].as_f64(),
+                number("F_err"),
+                "{species} F error"
+            );
+            assert_eq!(o["mean_v2"].as_f64(), number("v2"), "{species} <v^2>");
+            assert_eq!(
+                o["mean_v2_err"].as_f64(),
+                number("v2_err"),
+                "{species} <v^2> error"
+            );
+            assert_eq!(
+                o["samples"].as_f64(),
+                number("samples"),
+                "{species} samples"
+            );
+            assert_eq!(o["error_from"], &row[col(&format!("{prefix}error_from"))]);
+        }
+    }
+
     // A different sweep in the same directory is refused.
     let mut other = args;
     other[3] = "contact.lower_lower.friction=0.1,0.4";

@@ -49,6 +49,20 @@ pub struct SweepArgs {
     slurm: SlurmArgs,
     #[command(flatten)]
     external: super::ExternalArgs,
+    #[command(flatten)]
+    flags: super::RunFlags,
+}
+
+/// `bilayer sweep --json`: where the sweep is and every point's row of sweep.csv.
+#[derive(Serialize)]
+struct SweepJson<'a> {
+    /// The sweep directory.
+    out: String,
+    scene: &'a str,
+    code: &'static str,
+    /// The swept TOML paths: each point's `values` are in this order.
+    axes: Vec<&'a str>,
+    points: &'a [table::Row],
 }
 
 /// Version of `sweep.json`.
@@ -93,7 +107,9 @@ impl Manifest {
 
 pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     args.external.apply();
-    let base = Scene::load(&args.scene)?;
+    args.flags.apply();
+    let mut base = Scene::load(&args.scene)?;
+    args.flags.apply_to(&mut base);
     let combine = if args.zip {
         Combine::Zip
     } else {
@@ -138,7 +154,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         })?;
         anyhow::ensure!(
             stored.same_sweep(&manifest),
-            "{} holds a different sweep (started as `{}`): give the same scene, --set, \
+            "{} holds a different sweep (started as `{}`): give the same scene, --seed, --set, \
              --grid/--zip, --runs, --duration and --code to resume it, or choose another --out",
             out.display(),
             stored.command
@@ -205,6 +221,13 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         args.set.len(),
         out.display()
     );
+    args.flags.print_json(&SweepJson {
+        out: out.display().to_string(),
+        scene: &base.name,
+        code: args.code.name(),
+        axes: args.set.iter().map(|a| a.path.as_str()).collect(),
+        points: &rows,
+    })?;
     Ok(())
 }
 

@@ -8,7 +8,7 @@ use crate::stats::{Cut, Species, VelocityKind};
 use std::path::Path;
 
 /// The full-cell camera statistics of one species at one point.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Observables {
     /// Flatness F (dimensionless).
     pub flatness: f64,
@@ -24,8 +24,8 @@ pub struct Observables {
     pub error_from: &'static str,
 }
 
-/// One point's row.
-#[derive(Debug, Clone, PartialEq)]
+/// One point's row (serialised with the field names below by `bilayer sweep --json`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Row {
     /// The point's index.
     pub point: usize,
