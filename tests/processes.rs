@@ -492,3 +492,48 @@ fn yade_sigint_during_an_ensemble_keeps_the_finished_runs_marked_partial() {
         sigint_keeps_finished_external_runs("yade");
     }
 }
+
+/// SIGTERM to a chunk runner (`jobs run PLAN --chunk 0`, as its executor's death sends it)
+/// during a LIGGGHTS run: the code ends, the runner exits with 143 and removes the run's
+/// temporary directory.
+#[test]
+fn process_sigterm_to_a_chunk_runner_removes_the_liggghts_run_dir() {
+    let fake = Fake::new("liggghts", SLEEPING_CHILD);
+    let plan = fake.dir.path().join("plan");
+    let tmp = fake.dir.path().join("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
+    let bilayer = || {
+        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_bilayer"));
+        command
+            .env("TMPDIR", &tmp)
+            .env("BILAYER_LIGGGHTS", &fake.script);
+        command
+    };
+    let planned = bilayer()
+        .args(["jobs", "plan", "s46", "--code", "liggghts", "--chunks", "1"])
+        .args(["--duration", "0.01", "--out"])
+        .arg(&plan)
+        .output()
+        .unwrap();
+    assert!(planned.status.success(), "{planned:?}");
+    let runner = bilayer()
+        .args(["jobs", "run"])
+        .arg(&plan)
+        .args(["--chunk", "0"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pids = fake.pids(Duration::from_secs(120));
+    assert_eq!(
+        entries(&tmp).len(),
+        1,
+        "the run's directory exists while it runs"
+    );
+    // SAFETY: a signal to the child this test started.
+    assert_eq!(unsafe { libc::kill(runner.id() as i32, libc::SIGTERM) }, 0);
+    let (code, stderr) = exit_within(runner, Duration::from_secs(10));
+    assert_eq!(code, Some(143), "{stderr}");
+    assert_all_dead(&pids);
+    assert_eq!(entries(&tmp), Vec::<String>::new());
+}

@@ -13,9 +13,13 @@
 //! (`bilayer run`'s ensembles) the first signal ends the live runs and refuses new ones but
 //! does not exit: each ended run returns [`super::process::ExternalError::Stopped`], and the
 //! caller keeps the runs that finished; a second signal exits at once.
+//!
+//! Temporary run directories registered with [`remove_on_exit`] are removed when the handler
+//! exits the process (a run stopped under [`keep_finished_runs`] removes its own).
 
 use std::io;
 use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 use std::sync::{Mutex, MutexGuard, Once};
 use std::time::{Duration, Instant};
@@ -29,12 +33,15 @@ struct Registry {
     sessions: Vec<i32>,
     stopping: Option<i32>,
     keep_finished: bool,
+    /// Temporary run directories, removed if the handler exits the process.
+    run_dirs: Vec<PathBuf>,
 }
 
 static LIVE: Mutex<Registry> = Mutex::new(Registry {
     sessions: Vec::new(),
     stopping: None,
     keep_finished: false,
+    run_dirs: Vec::new(),
 });
 
 fn live() -> MutexGuard<'static, Registry> {
@@ -89,6 +96,30 @@ impl Drop for Session {
         registry.sessions.swap_remove(at);
         drop(registry);
         terminate(&[self.sid]);
+    }
+}
+
+/// A temporary run directory that the signal handler removes if it exits the process while
+/// the guard lives (otherwise the directory's owner removes or keeps it as usual).
+#[derive(Debug)]
+pub struct RemoveOnExit {
+    dir: PathBuf,
+}
+
+/// Registers `dir` for removal should the handler exit the process before the guard drops.
+pub fn remove_on_exit(dir: &Path) -> RemoveOnExit {
+    live().run_dirs.push(dir.to_path_buf());
+    RemoveOnExit {
+        dir: dir.to_path_buf(),
+    }
+}
+
+impl Drop for RemoveOnExit {
+    fn drop(&mut self) {
+        let mut registry = live();
+        if let Some(at) = registry.run_dirs.iter().position(|d| *d == self.dir) {
+            registry.run_dirs.swap_remove(at);
+        }
     }
 }
 
@@ -262,6 +293,9 @@ fn stop_everything(sig: i32) -> ! {
         sessions.len()
     );
     terminate(&sessions);
+    for dir in std::mem::take(&mut live().run_dirs) {
+        let _ = std::fs::remove_dir_all(dir);
+    }
     for &sid in &sessions {
         // The leaders are our unreaped children: reap them rather than leave zombies to init.
         let mut status = 0;

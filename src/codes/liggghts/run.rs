@@ -110,7 +110,11 @@ pub fn run_scene_with_progress(
             (temp.path().to_path_buf(), Some(temp))
         }
     };
+    let removed_on_exit = temp
+        .as_ref()
+        .map(|t| crate::codes::group::remove_on_exit(t.path()));
     let result = run_in(scene, placement, opts, &binary, &dir, sink, progress);
+    drop(removed_on_exit);
     match (result, temp) {
         (Ok(mut run), Some(_temp)) => {
             run.log_path = None;
