@@ -343,6 +343,24 @@ fn process_time_limit_kills_mpirun_ranks() {
     );
 }
 
+fn read_json(path: PathBuf) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The runs kept in `stopped`, the result of a `--runs 10000` stopped by a signal: marked
+/// partial, with a reason that names the count, and at least one.
+fn kept_partial(stopped: &Path) -> u64 {
+    let record = read_json(stopped.join("run.json"));
+    assert_eq!(record["status"], "partial", "{record}");
+    let kept = read_json(stopped.join("summary.json"))["runs"]
+        .as_u64()
+        .unwrap();
+    assert!((1..10000).contains(&kept), "{kept} runs kept");
+    let reason = record["reason"].as_str().unwrap();
+    assert!(reason.contains(&format!(" {kept} of 10000 ")), "{record}");
+    kept
+}
+
 #[test]
 fn sigint_during_a_native_ensemble_keeps_the_finished_runs_marked_partial() {
     let dir = tempfile::tempdir().unwrap();
@@ -371,22 +389,7 @@ fn sigint_during_a_native_ensemble_keeps_the_finished_runs_marked_partial() {
         stderr.contains("stopped by SIGINT or SIGTERM after"),
         "{stderr}"
     );
-    let read_json = |path: PathBuf| -> serde_json::Value {
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-    };
-    let record = read_json(stopped.join("run.json"));
-    assert_eq!(record["status"], "partial", "{record}");
-    let kept = read_json(stopped.join("summary.json"))["runs"]
-        .as_u64()
-        .unwrap();
-    assert!((1..10000).contains(&kept), "{kept} runs kept");
-    assert!(
-        record["reason"]
-            .as_str()
-            .unwrap()
-            .contains(&format!(" {kept} of 10000 ")),
-        "{record}"
-    );
+    let kept = kept_partial(&stopped);
     // The kept runs are runs 0..kept, bit for bit those of a run asked for that many.
     let whole = dir.path().join("whole");
     let (code, stderr) = exit_within(run(&whole, &kept.to_string()), Duration::from_secs(600));
@@ -450,23 +453,8 @@ fn sigint_keeps_finished_external_runs(code: &str) {
         "{stderr}"
     );
     assert_eq!(entries(&dir.path().join("tmp")), Vec::<String>::new());
-    let read_json = |path: PathBuf| -> serde_json::Value {
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-    };
-    let record = read_json(stopped.join("run.json"));
-    assert_eq!(record["status"], "partial", "{record}");
-    let kept = read_json(stopped.join("summary.json"))["runs"]
-        .as_u64()
-        .unwrap();
-    assert!((1..10000).contains(&kept), "{kept} runs kept");
+    let kept = kept_partial(&stopped);
     eprintln!("{code}: {kept} run(s) kept");
-    assert!(
-        record["reason"]
-            .as_str()
-            .unwrap()
-            .contains(&format!(" {kept} of 10000 ")),
-        "{record}"
-    );
     let whole = dir.path().join("whole");
     let child = external_run(code, dir.path(), &whole, &kept.to_string());
     let (status, stderr) = exit_within(child, Duration::from_secs(600));

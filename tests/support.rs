@@ -61,3 +61,18 @@ pub fn run_tiny(dir: &std::path::Path, out: &str, extra: &[&str]) -> std::proces
     args.extend_from_slice(extra);
     bilayer_in(dir, &args)
 }
+
+/// Asserts that the steps a live run reported while it ran (`steps`, in order) came more than
+/// once before the end of its `total` steps, never went back and never beyond `total`.
+pub fn assert_progress_heard(steps: &[u64], total: u64) {
+    let during = steps.iter().filter(|&&s| s > 0 && s < total).count();
+    assert!(
+        during >= 2,
+        "steps heard during the run of {total}: {steps:?}"
+    );
+    assert!(steps.windows(2).all(|w| w[0] <= w[1]), "{steps:?}");
+    assert!(
+        steps.iter().all(|&s| s <= total),
+        "{steps:?} beyond {total}"
+    );
+}

@@ -337,18 +337,5 @@ fn liggghts_run_reports_its_progress_while_it_runs() {
     )
     .unwrap();
     assert_eq!(run.steps(), total);
-    let during: Vec<u64> = steps
-        .iter()
-        .copied()
-        .filter(|&s| s > 0 && s < total)
-        .collect();
-    assert!(
-        during.len() >= 2,
-        "steps heard during the run of {total}: {steps:?}"
-    );
-    assert!(steps.windows(2).all(|w| w[0] <= w[1]), "{steps:?}");
-    assert!(
-        steps.iter().all(|&s| s <= total),
-        "{steps:?} beyond {total}"
-    );
+    support::assert_progress_heard(&steps, total);
 }

@@ -7,6 +7,15 @@ use bilayer::scene::placement;
 use bilayer::trajectory::{Frame, TrajectoryHeader};
 use std::time::Duration;
 
+/// The installed YADE, under a limit of `limit_s` wall seconds, its directory removed.
+fn options(limit_s: u64) -> RunOptions {
+    RunOptions {
+        binary: None,
+        time_limit: Duration::from_secs(limit_s),
+        keep_dir: false,
+    }
+}
+
 #[test]
 fn yade_short_s46_run_gives_frames() {
     let Some(_) = support::require(&YADE) else {
@@ -16,11 +25,7 @@ fn yade_short_s46_run_gives_frames() {
     let mut scene = preset("s46");
     (scene.time.settle, scene.time.transient, scene.time.sample) = (0.05, 0.0, 0.05);
     let placement = placement::place(&scene, 0);
-    let opts = RunOptions {
-        binary: None,
-        time_limit: Duration::from_secs(300),
-        keep_dir: false,
-    };
+    let opts = options(300);
     let (r_cell, r_low) = (scene.cell_radius().unwrap(), scene.species.lower.radius());
     let mut frames = Vec::new();
     let mut sink = |_: &TrajectoryHeader, f: &Frame| frames.push(f.clone());
@@ -94,11 +99,7 @@ fn yade_short_fz_run_moves_the_frozen_layer_with_the_plate() {
     let mut scene = preset("fz");
     (scene.time.settle, scene.time.transient, scene.time.sample) = (0.01, 0.0, 0.02);
     let placement = placement::place(&scene, 0);
-    let opts = RunOptions {
-        binary: None,
-        time_limit: Duration::from_secs(300),
-        keep_dir: false,
-    };
+    let opts = options(300);
     let (lx, ly) = scene.periods().unwrap();
     let (a, w) = (scene.drive.amplitude(scene.gravity), scene.drive.omega());
     let mut frames = 0;
@@ -148,11 +149,7 @@ fn yade_plate_frame_run_is_the_lab_run_seen_from_the_plate() {
     let mut plate = lab.clone();
     plate.drive.frame = bilayer::scene::Frame::Plate;
     let placement = placement::place(&lab, 0);
-    let opts = RunOptions {
-        binary: None,
-        time_limit: Duration::from_secs(120),
-        keep_dir: false,
-    };
+    let opts = options(120);
     let mut runs = [Vec::new(), Vec::new()];
     for (scene, frames) in [&lab, &plate].into_iter().zip(runs.iter_mut()) {
         let mut sink = |_: &TrajectoryHeader, f: &Frame| frames.push(f.clone());
@@ -207,11 +204,7 @@ fn yade_run_reports_its_progress_while_it_runs() {
     let mut scene = preset("s46");
     (scene.time.settle, scene.time.transient, scene.time.sample) = (0.0, 0.0, 0.1);
     let total = bilayer::dem::total_steps(&scene);
-    let opts = RunOptions {
-        binary: None,
-        time_limit: Duration::from_secs(300),
-        keep_dir: false,
-    };
+    let opts = options(300);
     let mut steps = Vec::new();
     let run = yade::run_scene_with_progress(
         &scene,
@@ -222,18 +215,5 @@ fn yade_run_reports_its_progress_while_it_runs() {
     )
     .unwrap();
     assert_eq!(run.total_steps, total);
-    let during: Vec<u64> = steps
-        .iter()
-        .copied()
-        .filter(|&s| s > 0 && s < total)
-        .collect();
-    assert!(
-        during.len() >= 2,
-        "steps heard during the run of {total}: {steps:?}"
-    );
-    assert!(steps.windows(2).all(|w| w[0] <= w[1]), "{steps:?}");
-    assert!(
-        steps.iter().all(|&s| s <= total),
-        "{steps:?} beyond {total}"
-    );
+    support::assert_progress_heard(&steps, total);
 }
