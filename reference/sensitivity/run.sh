@@ -66,3 +66,10 @@ $B sweep s46 --set lower_layer.arrangement.count=28,34,40,46,52,56 --runs 8 --du
 # the centres; LIGGGHTS fix nve, YADE blockedDOFs "XYZ").
 $B sweep s46 --set contact.rotation=false --runs 8 --duration 12 \
     --out reference/sensitivity/rotation --jobs "$J"
+# The decisive point's LIGGGHTS cross-check for s52, ph and fz (s46: peak_s46_liggghts above).
+$B sweep s52 --code liggghts --set drive.gamma_kind=peak --runs 8 --duration 12 \
+    --out reference/sensitivity/peak_s52_liggghts --jobs "$J"
+$B sweep fz --code liggghts --set drive.gamma_kind=peak --runs 8 --duration 12 \
+    --out reference/sensitivity/peak_fz_liggghts --jobs "$J"
+$B sweep ph --code liggghts --set drive.gamma_kind=peak --runs 8 --duration 12 \
+    --out reference/sensitivity/peak_ph_liggghts --jobs "$J"
