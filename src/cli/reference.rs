@@ -66,6 +66,12 @@ pub struct RegenerateArgs {
     /// bilayer reference, or a plan left by another regeneration (`<scene>/.<code>.plan`).
     #[arg(long)]
     pub force: bool,
+    /// Keep the stored reference's runs 0..n and add runs n..N (N: --runs, or the committed
+    /// plan) instead of running every run again; bit-identical to a whole regeneration. The
+    /// stored reference must be of the same scene and durations, generated inputs and code
+    /// version (native: this clean git commit), with its accumulators (recorder.json).
+    #[arg(long)]
+    pub extend: bool,
     /// Wait for a regeneration of the same reference by another process to finish instead
     /// of refusing.
     #[arg(long)]
@@ -203,15 +209,32 @@ fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> 
         );
     }
     let started = std::time::Instant::now();
-    let (jobs_plan, start) =
-        reference::prepare_plan(&regeneration, &scene, code, plan.runs, args.force)?;
-    let dir = jobs_plan.dir().display().to_string();
-    match &start {
-        PlanStart::Created => note!("{dir}: plan {} of {} run(s)", jobs_plan.id(), plan.runs),
-        PlanStart::Resumed { done } => note!(
-            "{dir}: resuming plan {}: {done} of {} run(s) already done, skipped",
-            jobs_plan.id(),
+    let earlier = match args.extend {
+        true => Some(reference::earlier_runs(
+            regeneration.dir(),
+            &scene,
+            code,
+            plan.runs,
+        )?),
+        false => None,
+    };
+    let first = earlier.as_ref().map_or(0, |e| e.runs());
+    if first > 0 {
+        note!(
+            "{}: keeping its {first} stored run(s), adding runs {first}..{}",
+            regeneration.dir().display(),
             plan.runs
+        );
+    }
+    let (jobs_plan, start) =
+        reference::prepare_plan(&regeneration, &scene, code, first..plan.runs, args.force)?;
+    let dir = jobs_plan.dir().display().to_string();
+    let planned = plan.runs - first;
+    match &start {
+        PlanStart::Created => note!("{dir}: plan {} of {planned} run(s)", jobs_plan.id()),
+        PlanStart::Resumed { done } => note!(
+            "{dir}: resuming plan {}: {done} of {planned} run(s) already done, skipped",
+            jobs_plan.id()
         ),
         PlanStart::Replaced { why } => note!(
             "{dir}: replaced a plan of another regeneration ({why}) by plan {}",
@@ -235,7 +258,7 @@ fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> 
     )?;
     all_done(&jobs_plan)?;
     let generated =
-        reference::generated_from_plan(&jobs_plan, code, started.elapsed().as_secs_f64())?;
+        reference::generated_from_plan(&jobs_plan, code, started.elapsed().as_secs_f64(), earlier)?;
     let dir = regeneration.store_then(&generated, || reference::remove_plan(&jobs_plan))?;
     note!(
         "{name} {}: {} run(s) x {} s recorded in {:.0} s wall -> {}",

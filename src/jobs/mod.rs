@@ -126,10 +126,24 @@ pub fn merge_exact(
     plan: &Plan,
     code: crate::ensemble::Code,
 ) -> Result<(crate::stats::Recorder, crate::ensemble::Ensemble), JobError> {
+    merge_exact_onto(plan, code, None)
+}
+
+/// [`merge_exact`] continuing `earlier`: the merged accumulators and run records of the
+/// runs before the plan's (e.g. a stored reference the plan extends), which the plan's
+/// chunks are merged onto in run order. The result is bit-identical to merging every run's
+/// chunk in one plan: the merge is a left fold in run order.
+pub fn merge_exact_onto(
+    plan: &Plan,
+    code: crate::ensemble::Code,
+    earlier: Option<(crate::stats::Recorder, Vec<crate::ensemble::RunRecord>)>,
+) -> Result<(crate::stats::Recorder, crate::ensemble::Ensemble), JobError> {
     let mut chunks: Vec<&ChunkSpec> = plan.chunks().iter().filter(|c| c.code == code).collect();
     chunks.sort_by_key(|c| c.run);
-    let mut merged: Option<crate::stats::Recorder> = None;
-    let mut records = Vec::with_capacity(chunks.len());
+    let (mut merged, mut records) = match earlier {
+        Some((recorder, records)) => (Some(recorder), records),
+        None => (None, Vec::with_capacity(chunks.len())),
+    };
     let mut missing = Vec::new();
     for chunk in chunks {
         match load_chunk(plan, chunk)? {

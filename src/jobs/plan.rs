@@ -6,6 +6,7 @@ use crate::ensemble::Code;
 use crate::scene::Scene;
 use crate::valid::ValidScene;
 use serde::{Deserialize, Serialize};
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 /// The plan format this bilayer writes and reads.
@@ -74,10 +75,10 @@ fn plan_id(scene_sha256: &str, chunks: &[ChunkSpec]) -> String {
     sha256_hex(text.as_bytes())[..16].to_string()
 }
 
-fn chunks_of(scene: &Scene, sha: &str, codes: &[Code], runs: u64) -> Vec<ChunkSpec> {
+fn chunks_of(scene: &Scene, sha: &str, codes: &[Code], runs: Range<u64>) -> Vec<ChunkSpec> {
     let mut chunks = Vec::new();
     for &code in codes {
-        for run in 0..runs {
+        for run in runs.clone() {
             chunks.push(ChunkSpec {
                 index: chunks.len(),
                 id: chunk_id(sha, code, run),
@@ -96,6 +97,24 @@ impl Plan {
     /// Writes a new plan into `dir` (created; it must not hold a plan already): runs 0..`runs`
     /// of the (validated) `scene` with each of `codes`.
     pub fn create(dir: &Path, scene: &Scene, codes: &[Code], runs: u64) -> Result<Plan, JobError> {
+        if !(1..=MAX_CHUNKS).contains(&runs) {
+            return Err(JobError::BadPlan {
+                path: dir.join("plan.json"),
+                why: format!("--chunks must be 1 to {MAX_CHUNKS}, got {runs}"),
+            });
+        }
+        Plan::create_runs(dir, scene, codes, 0..runs)
+    }
+
+    /// [`Plan::create`] of the runs (seed streams) `runs` only, e.g. the runs that extend a
+    /// stored ensemble of runs 0..`runs.start`: each chunk is the one a plan of 0..`runs.end`
+    /// has for that run (same id, same result).
+    pub fn create_runs(
+        dir: &Path,
+        scene: &Scene,
+        codes: &[Code],
+        runs: Range<u64>,
+    ) -> Result<Plan, JobError> {
         let bad = |why: String| JobError::BadPlan {
             path: dir.join("plan.json"),
             why,
@@ -103,9 +122,10 @@ impl Plan {
         scene
             .validate()
             .map_err(|e| bad(format!("the scene does not validate: {e}")))?;
-        if !(1..=MAX_CHUNKS).contains(&runs) {
+        if runs.is_empty() || runs.end > MAX_CHUNKS {
             return Err(bad(format!(
-                "--chunks must be 1 to {MAX_CHUNKS}, got {runs}"
+                "runs {}..{}: a plan needs at least one run, and runs below {MAX_CHUNKS}",
+                runs.start, runs.end
             )));
         }
         if codes.is_empty() {

@@ -47,6 +47,14 @@ pub enum ReferenceError {
         /// What differs.
         why: String,
     },
+    /// `--extend` was asked for, but the stored reference cannot be extended.
+    #[error("{}: cannot be extended: {why}", dir.display())]
+    NotExtendable {
+        /// The reference directory.
+        dir: PathBuf,
+        /// Why, and what to do.
+        why: String,
+    },
     /// The plan could not be made, opened, run or merged.
     #[error(transparent)]
     Job(#[from] crate::jobs::JobError),

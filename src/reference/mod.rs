@@ -9,6 +9,7 @@
 
 mod check;
 mod error;
+mod extend;
 mod generate;
 mod plan;
 mod planned;
@@ -18,10 +19,11 @@ mod store;
 
 pub use check::{check, Drift};
 pub use error::ReferenceError;
+pub use extend::{earlier_runs, Earlier};
 pub use generate::{generate, scene_for, Generated};
 pub use plan::{default_plan, Plan, PRESETS};
 pub use planned::{generated_from_plan, plan_dir, prepare_plan, remove_plan, PlanStart};
-pub use provenance::{inputs_sha256, Provenance};
+pub use provenance::{inputs_sha256, Extension, Provenance};
 pub use rederive::rederive;
 pub use store::{
     ensure_replaceable, load, reference_dir, store, Regeneration, Stored, RECORDER_FILE,

@@ -45,9 +45,11 @@ pub struct Plan {
 /// | ph | YADE | 8 x 12 s: +- 0.068 | 12 x 12 s (~0.056; ~1.4 h on 2 cores) |
 /// | s52 | YADE | 8 x 12 s: +- 0.069 | 12 x 12 s (~0.056) |
 ///
-/// Every other pair: 16 x 24 s (native, LIGGGHTS), 8 x 12 s (YADE). A plan that grows does not
-/// reuse the runs of the stored reference (it keeps only their merged accumulators): the
-/// regeneration runs every chunk again.
+/// Every other pair: 16 x 24 s (native, LIGGGHTS), 8 x 12 s (YADE). A plan that grows
+/// reuses the stored runs with `reference regenerate --extend` ([`super::earlier_runs`]) when
+/// the stored reference has its accumulators and run records (the YADE references do; the
+/// LIGGGHTS and native ones, stored before run records were kept, do not) and, for native,
+/// the same clean commit.
 pub fn default_plan(scene: &str, code: Code) -> Plan {
     let (runs, sample_s) = match (code, scene) {
         (Code::Native, "s46") => (20, 24.0),

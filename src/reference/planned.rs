@@ -15,7 +15,7 @@
 
 use super::generate::provenance_of;
 use super::provenance::git_state;
-use super::{inputs_sha256, Generated, ReferenceError, Regeneration};
+use super::{inputs_sha256, Earlier, Generated, ReferenceError, Regeneration};
 use crate::ensemble::Code;
 use crate::jobs::{self, Plan};
 use crate::scene::Scene;
@@ -43,6 +43,10 @@ struct PlanOrigin {
     runs: u64,
     git_commit: Option<String>,
     inputs_sha256: Option<String>,
+    /// The stored runs (0..n) the plan extends; its chunks are runs n..runs. None (and absent
+    /// in plans written before extensions) for a whole regeneration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    extends: Option<u64>,
 }
 
 /// How the plan of a regeneration was found.
@@ -62,28 +66,31 @@ pub enum PlanStart {
     },
 }
 
-/// Opens the plan of `regeneration` (runs 0..`runs` of `scene` with `code`) if there is one
-/// that matches exactly, else writes a new one (replacing a mismatching plan only with
-/// `force`). Holding `regeneration` means holding the reference's lock.
+/// Opens the plan of `regeneration` (the runs `runs` of `scene` with `code`: 0..N, or n..N
+/// when it extends a stored reference of runs 0..n) if there is one that matches exactly,
+/// else writes a new one (replacing a mismatching plan only with `force`). Holding
+/// `regeneration` means holding the reference's lock.
 pub fn prepare_plan(
     regeneration: &Regeneration,
     scene: &Scene,
     code: Code,
-    runs: u64,
+    runs: std::ops::Range<u64>,
     force: bool,
 ) -> Result<(Plan, PlanStart), ReferenceError> {
     let dir = plan_dir(regeneration.dir());
     let origin = PlanOrigin {
         scene: scene.name.clone(),
         code,
-        runs,
+        runs: runs.end,
         git_commit: git_state().0,
-        inputs_sha256: inputs_sha256(scene, code, runs)?,
+        inputs_sha256: inputs_sha256(scene, code, runs.end)?,
+        extends: (runs.start > 0).then_some(runs.start),
     };
+    let planned = runs.end - runs.start;
     let exists = dir.symlink_metadata().is_ok();
     let mut replaced = None;
     if exists {
-        match mismatch(&dir, scene, &origin) {
+        match mismatch(&dir, scene, &origin, planned) {
             Ok(plan) => {
                 let done = jobs::status(&plan)
                     .iter()
@@ -107,7 +114,7 @@ pub fn prepare_plan(
     if partial.symlink_metadata().is_ok() {
         std::fs::remove_dir_all(&partial).map_err(ReferenceError::io(&partial))?;
     }
-    Plan::create(&partial, scene, &[code], runs)?;
+    Plan::create_runs(&partial, scene, &[code], runs)?;
     let path = partial.join("reference.json");
     crate::output::write_json(&path, &origin).map_err(|e| ReferenceError::Io {
         path,
@@ -125,7 +132,7 @@ pub fn prepare_plan(
 }
 
 /// The plan in `dir` if it is exactly the one `origin` asks for, else what differs.
-fn mismatch(dir: &Path, scene: &Scene, origin: &PlanOrigin) -> Result<Plan, String> {
+fn mismatch(dir: &Path, scene: &Scene, origin: &PlanOrigin, planned: u64) -> Result<Plan, String> {
     let plan = Plan::open(dir).map_err(|e| format!("it cannot be resumed: {e}"))?;
     let sha = scene.hash_hex();
     let theirs = plan.scene();
@@ -153,8 +160,8 @@ fn mismatch(dir: &Path, scene: &Scene, origin: &PlanOrigin) -> Result<Plan, Stri
             origin.code.name()
         ));
     }
-    if plan.chunks().len() as u64 != origin.runs {
-        why.push(format!("{} runs, not {}", plan.chunks().len(), origin.runs));
+    if plan.chunks().len() as u64 != planned {
+        why.push(format!("{} runs, not {planned}", plan.chunks().len()));
     }
     let path = dir.join("reference.json");
     let recorded: Result<PlanOrigin, String> = std::fs::read(&path)
@@ -207,20 +214,29 @@ fn mismatch(dir: &Path, scene: &Scene, origin: &PlanOrigin) -> Result<Plan, Stri
     }
 }
 
-/// Merges the done chunks of `plan` (every one of `code` must be done) into the reference
-/// [`super::generate`] would make of the same runs; `wall_seconds` (s) is this regeneration's
-/// wall time, recorded as such.
+/// Merges the done chunks of `plan` (every one of `code` must be done), onto the stored
+/// runs it extends if `earlier` is given, into the reference [`super::generate`] would make
+/// of the same runs; `wall_seconds` (s) is this regeneration's wall time (an extension
+/// records the earlier reference's added to it).
 pub fn generated_from_plan(
     plan: &Plan,
     code: Code,
     wall_seconds: f64,
+    earlier: Option<Earlier>,
 ) -> Result<Generated, ReferenceError> {
-    let (recorder, ensemble) = jobs::merge_exact(plan, code)?;
+    let (base, extension) = match earlier {
+        Some(e) => (Some((e.recorder, e.records)), Some(e.extension)),
+        None => (None, None),
+    };
+    let (recorder, ensemble) = jobs::merge_exact_onto(plan, code, base)?;
     let runs = ensemble.runs.len() as u64;
     let inputs = inputs_sha256(plan.scene(), code, runs)?;
-    let mut provenance = provenance_of(plan.scene(), &ensemble, inputs, wall_seconds);
+    let earlier_wall = extension.as_ref().map_or(0.0, |e| e.wall_seconds);
+    let mut provenance =
+        provenance_of(plan.scene(), &ensemble, inputs, wall_seconds + earlier_wall);
     provenance.plan_id = Some(plan.id().to_string());
-    provenance.plan_chunks = Some(runs);
+    provenance.plan_chunks = Some(plan.chunks().len() as u64);
+    provenance.extends = extension;
     Ok(Generated {
         ensemble,
         provenance,

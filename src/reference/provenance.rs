@@ -65,7 +65,7 @@ pub struct Provenance {
     /// The id of the job plan (`crate::jobs::Plan::id`) whose chunks were merged; None for a
     /// result made in one process (or made before plans).
     pub plan_id: Option<String>,
-    /// Chunks of that plan merged (one per run).
+    /// Chunks of that plan merged (one per run; an extension's plan holds the added runs only).
     pub plan_chunks: Option<u64>,
     /// The command line that made the result (program name first); None where not recorded.
     pub command: Option<Vec<String>>,
@@ -73,6 +73,26 @@ pub struct Provenance {
     pub host: Option<String>,
     /// Worker threads of the process that made the result; None where not recorded.
     pub threads: Option<usize>,
+    /// The stored reference this one extends (its runs 0..`runs` are kept, bit for bit, and
+    /// the later runs added), None for a reference made whole. `wall_seconds` and
+    /// `run_wall_seconds` above then count the earlier runs too.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub extends: Option<Extension>,
+}
+
+/// What a reference extended from an earlier one records of it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Extension {
+    /// Runs kept from the earlier reference (seed streams 0..runs).
+    pub runs: u64,
+    /// When the earlier reference was finished (UTC, ISO 8601).
+    pub date_utc: Option<String>,
+    /// The git commit that made it.
+    pub git_commit: Option<String>,
+    /// Its plan id.
+    pub plan_id: Option<String>,
+    /// Its own wall time (s).
+    pub wall_seconds: f64,
 }
 
 /// The on-disk layouts [`Provenance`] is read from (every field that some layout lacks has a
@@ -120,6 +140,8 @@ struct ProvenanceFile {
     host: Option<String>,
     #[serde(default)]
     threads: Option<usize>,
+    #[serde(default)]
+    extends: Option<Extension>,
 }
 
 /// `runs`: a count (provenance.json) or, in an old run.json, the list of run records.
@@ -173,6 +195,7 @@ impl From<ProvenanceFile> for Provenance {
             command: f.command,
             host: f.host,
             threads: f.threads,
+            extends: f.extends,
         }
     }
 }
@@ -229,6 +252,7 @@ impl Provenance {
             command: Some(std::env::args().collect()),
             host: host_name(),
             threads: Some(rayon::current_num_threads()),
+            extends: None,
         }
     }
 

@@ -185,6 +185,11 @@ impl Recorder {
     }
 
     /// The moments and own errors of each run, per group.
+    /// Independent runs merged into this recorder (1 for a recorder of one run).
+    pub fn runs(&self) -> u64 {
+        self.runs.len().max(1) as u64
+    }
+
     fn run_moments(&self) -> Vec<Vec<RunRecord>> {
         if self.runs.is_empty() {
             vec![self.groups.iter().map(RunRecord::of).collect()]

@@ -209,7 +209,7 @@ fn a_plan_of_another_regeneration_is_refused_and_replaced_with_force() {
         WhenLocked::Refuse,
     )
     .unwrap();
-    reference::prepare_plan(&regeneration, &s46, Code::Native, 2, false).unwrap();
+    reference::prepare_plan(&regeneration, &s46, Code::Native, 0..2, false).unwrap();
     drop(regeneration);
     let (out, _) = regenerate(root.path(), 1, 0.2, &[]);
     let err = stderr(&out);
@@ -267,7 +267,7 @@ fn an_external_codes_plan_resumes_across_commits_but_not_across_decks_and_a_nati
             WhenLocked::Refuse,
         )
         .unwrap();
-        reference::prepare_plan(&regeneration, &s46, code, 2, false)
+        reference::prepare_plan(&regeneration, &s46, code, 0..2, false)
             .map(|(_, start)| start)
             .map_err(|e| e.to_string())
     };
@@ -325,6 +325,142 @@ fn a_reference_is_rederived_from_its_accumulators_byte_for_byte() {
     let err = stderr(&out);
     assert!(
         !out.status.success() && err.contains("recorder.json") && err.contains("regenerate"),
+        "{err}"
+    );
+}
+
+/// `bilayer reference regenerate --scene <scene file> --code <code>` under `root`.
+fn regenerate_scene(root: &Path, scene: &Path, code: Code, runs: u64, extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bilayer"))
+        .args(["reference", "regenerate", "--scene"])
+        .arg(scene)
+        .args(["--code", code.name(), "--runs", &runs.to_string()])
+        .args(["--duration", "0.3", "--quiet"])
+        .arg("--root")
+        .arg(root)
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn an_extended_liggghts_reference_is_bit_identical_to_a_whole_regeneration() {
+    if crate::support::require(&bilayer::codes::liggghts::LIGGGHTS).is_none() {
+        return;
+    }
+    let work = tempfile::tempdir().unwrap();
+    let scene_path = work.path().join("short.toml");
+    let scene = crate::support::shortened("s46", 0.2, 0.3);
+    std::fs::write(&scene_path, scene.to_toml_string()).unwrap();
+    let (extended, whole) = (work.path().join("extended"), work.path().join("whole"));
+    let code = Code::Liggghts;
+
+    let out = regenerate_scene(&extended, &scene_path, code, 2, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let dir = reference_dir(&extended, "s46", code).unwrap();
+    let before = load(&dir).unwrap().provenance;
+    let out = regenerate_scene(&extended, &scene_path, code, 3, &["--extend"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = regenerate_scene(&whole, &scene_path, code, 3, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+
+    let whole_dir = reference_dir(&whole, "s46", code).unwrap();
+    for file in ["stats.csv", "summary.json", "pdf.csv", "recorder.json"] {
+        let (a, b) = (
+            std::fs::read(dir.join(file)).unwrap(),
+            std::fs::read(whole_dir.join(file)).unwrap(),
+        );
+        assert!(
+            a == b,
+            "{file} of the extended reference differs from the whole one"
+        );
+    }
+    let p = load(&dir).unwrap().provenance;
+    assert_eq!(p.runs, 3);
+    assert_eq!(p.plan_chunks, Some(1), "only run 2 was run");
+    assert_eq!(
+        &p.run_records[..2],
+        &before.run_records[..],
+        "runs 0 and 1 kept as stored"
+    );
+    let extension = p.extends.clone().expect("the extension is recorded");
+    assert_eq!(extension.runs, 2);
+    assert_eq!(extension.date_utc, before.date_utc);
+    assert!(p.wall_seconds >= before.wall_seconds);
+    assert_eq!(
+        names(&extended.join("s46")),
+        ["liggghts"],
+        "plan, lock or temporaries left"
+    );
+
+    // Nothing to add, another duration, or no stored reference: refused, naming why.
+    let out = regenerate_scene(&extended, &scene_path, code, 3, &["--extend"]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("cannot be extended") && stderr(&out).contains("adds none"),
+        "{}",
+        stderr(&out)
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_bilayer"))
+        .args(["reference", "regenerate", "--scene"])
+        .arg(&scene_path)
+        .args([
+            "--code",
+            "liggghts",
+            "--runs",
+            "4",
+            "--duration",
+            "0.4",
+            "--extend",
+            "--force",
+        ])
+        .arg("--root")
+        .arg(&extended)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("an extension keeps the stored scene and durations"),
+        "{}",
+        stderr(&out)
+    );
+    let out = regenerate_scene(
+        &work.path().join("empty"),
+        &scene_path,
+        code,
+        2,
+        &["--extend"],
+    );
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("there is no stored reference"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(
+        load(&dir).unwrap().provenance,
+        p,
+        "a refused extension left the reference as it was"
+    );
+}
+
+#[test]
+fn a_native_reference_extends_only_from_the_same_clean_commit() {
+    // Outside any git checkout the engine that made the stored runs cannot be named.
+    let work = tempfile::tempdir().unwrap();
+    let root = work.path().join("reference");
+    let mut c = command(&root, 1, 0.2, &[]);
+    c.current_dir(work.path());
+    let out = c.output().unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let mut c = command(&root, 2, 0.2, &["--extend"]);
+    c.current_dir(work.path());
+    let out = c.output().unwrap();
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("cannot be extended")
+            && err.contains("native runs are the engine of one clean git commit"),
         "{err}"
     );
 }
