@@ -445,22 +445,24 @@ fn an_extended_liggghts_reference_is_bit_identical_to_a_whole_regeneration() {
 }
 
 #[test]
-fn a_native_reference_extends_only_from_the_same_clean_commit() {
-    // Outside any git checkout the engine that made the stored runs cannot be named.
-    let work = tempfile::tempdir().unwrap();
-    let root = work.path().join("reference");
-    let mut c = command(&root, 1, 0.2, &[]);
-    c.current_dir(work.path());
-    let out = c.output().unwrap();
+fn a_native_reference_made_at_another_commit_is_not_extended() {
+    // Native runs are the engine of the commit that made them: a stored reference recorded
+    // at another commit (here: its provenance says so) is refused, whatever this build is.
+    let root = tempfile::tempdir().unwrap();
+    let (out, _) = regenerate(root.path(), 1, 0.2, &[]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let mut c = command(&root, 2, 0.2, &["--extend"]);
-    c.current_dir(work.path());
-    let out = c.output().unwrap();
+    let path = native_dir(root.path()).join("provenance.json");
+    let mut p: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    p["git_commit"] = serde_json::Value::from("0123456789abcdef0123456789abcdef01234567");
+    p["git_dirty"] = serde_json::Value::from(false);
+    std::fs::write(&path, serde_json::to_vec_pretty(&p).unwrap()).unwrap();
+    let (out, _) = regenerate(root.path(), 2, 0.2, &["--extend"]);
     assert!(!out.status.success());
     let err = stderr(&out);
     assert!(
         err.contains("cannot be extended")
-            && err.contains("native runs are the engine of one clean git commit"),
+            && err.contains("native runs are the engine of one clean git commit")
+            && err.contains("0123456789abcdef"),
         "{err}"
     );
 }
