@@ -656,3 +656,25 @@ fn jobs_slurm_task_cancelled_while_running_is_reported_with_its_slurm_state() {
         other => panic!("chunk state {other:?}"),
     }
 }
+
+/// A plan as git carries it (the references' plans are committed): `plan.json` and the
+/// finished chunks, without the empty `state/` and `logs/`. The local executor resumes it in
+/// the fresh clone and runs the rest, instead of failing every chunk on a missing log folder.
+#[test]
+fn a_plan_without_its_state_and_logs_folders_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let plan_dir = make_plan(tmp.path(), "plan", &tiny_s46(), 2);
+    let plan = Plan::open(&plan_dir).unwrap();
+    jobs::run_chunk(&plan, &plan.chunks()[0], None, &|_| {}).unwrap();
+    for sub in ["state", "logs"] {
+        std::fs::remove_dir_all(plan_dir.join(sub)).unwrap();
+    }
+    let o = ok(&["jobs", "run", s(&plan_dir), "--jobs", "1"]);
+    assert!(plan_dir.join("logs").is_dir(), "{}", text(&o));
+    let states: Vec<ChunkState> = jobs::status(&plan).into_iter().map(|s| s.state).collect();
+    assert!(
+        states.iter().all(|s| matches!(s, ChunkState::Done)),
+        "{states:?}\n{}",
+        text(&o)
+    );
+}

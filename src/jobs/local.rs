@@ -74,6 +74,9 @@ fn run_child(plan: &Plan, exe: &Path, chunk: &ChunkSpec, child_args: &[String]) 
         log: log.clone(),
         detail,
     };
+    if let Err(e) = plan.make_work_dirs() {
+        return end(false, e.to_string());
+    }
     let file = match std::fs::OpenOptions::new()
         .create(true)
         .append(true)

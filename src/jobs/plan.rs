@@ -155,9 +155,7 @@ impl Plan {
             scene_toml: scene.to_toml_string(),
             chunks,
         };
-        for sub in ["chunks", "state", "logs"] {
-            std::fs::create_dir_all(dir.join(sub)).map_err(JobError::io(&dir.join(sub)))?;
-        }
+        make_work_dirs(dir)?;
         crate::output::write_json(&manifest, &stored).map_err(|e| JobError::Io {
             path: manifest.clone(),
             error: std::io::Error::other(e.to_string()),
@@ -249,6 +247,14 @@ impl Plan {
         })
     }
 
+    /// Creates the plan's working folders (`chunks/`, `state/`, `logs/`) where they are
+    /// missing: a plan committed to git (as the references' plans are) carries its manifest and
+    /// finished chunks but not its empty `state/` and `logs/`, and an executor resuming it in a
+    /// fresh clone needs them.
+    pub fn make_work_dirs(&self) -> Result<(), JobError> {
+        make_work_dirs(&self.dir)
+    }
+
     /// The plan directory.
     pub fn dir(&self) -> &Path {
         &self.dir
@@ -298,4 +304,12 @@ impl Plan {
             .join("logs")
             .join(format!("chunk-{}-{}.log", chunk.index, chunk.id))
     }
+}
+
+fn make_work_dirs(dir: &Path) -> Result<(), JobError> {
+    for sub in ["chunks", "state", "logs"] {
+        let path = dir.join(sub);
+        std::fs::create_dir_all(&path).map_err(JobError::io(&path))?;
+    }
+    Ok(())
 }

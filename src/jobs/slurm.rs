@@ -217,6 +217,8 @@ pub fn submit(
         move |error| SlurmError::Io { path, error }
     };
     std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    let logs = plan_dir.join("logs");
+    std::fs::create_dir_all(&logs).map_err(io(&logs))?;
     let n = std::fs::read_dir(&dir).map_err(io(&dir))?.count();
     let path = dir.join(format!("array-{n}.sh"));
     crate::output::write_atomic(
