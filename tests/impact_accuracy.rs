@@ -60,6 +60,51 @@ fn multi_contact_impacts_are_first_order_in_both_schemes() {
 }
 
 #[test]
+fn oblique_impacts_converge_in_both_schemes() {
+    // Strict Coulomb on the plate. The onset-resolved normal force is averaged over the kick
+    // window where the contact starts and ends; its tangential law used to act over the whole
+    // window against that average, so the cap cut the first step's force and left a 13 %
+    // tangential-ratio error at n = 200 that did not shrink with dt. Now it acts over the
+    // window fraction in contact (`NormalLaw::window_fraction`).
+    let rows = rows_of(
+        &[Integrator::VelocityVerlet, Integrator::OnsetResolved],
+        &[25.0, 50.0, 100.0, 200.0],
+    );
+    let error = |scheme: &str, n: f64| {
+        rows.iter()
+            .find(|r| {
+                r.case == "oblique sticking"
+                    && r.scheme == scheme
+                    && r.n == n
+                    && r.observable == "tangential ratio"
+            })
+            .and_then(|r| r.error)
+            .unwrap_or_else(|| panic!("no oblique sticking error for {scheme} at n = {n}"))
+    };
+    for scheme in ["velocity_verlet", "onset_resolved"] {
+        let p = order(&rows, "oblique sticking", scheme, "tangential ratio");
+        assert!((0.8..1.3).contains(&p), "{scheme}: order {p}");
+        assert!(
+            error(scheme, 200.0) < 5e-3,
+            "{scheme}: {}",
+            error(scheme, 200.0)
+        );
+    }
+    for observable in ["tangential ratio", "spin"] {
+        let worst = rows
+            .iter()
+            .filter(|r| {
+                r.case == "oblique sliding"
+                    && r.scheme == "onset_resolved"
+                    && r.observable == observable
+            })
+            .filter_map(|r| r.error)
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-3, "oblique sliding {observable}: {worst}");
+    }
+}
+
+#[test]
 fn the_two_schemes_converge_to_the_same_multi_contact_outcome() {
     let scene = presets::load("s46").unwrap();
     for case in Case::ALL {

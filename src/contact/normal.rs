@@ -15,6 +15,14 @@ pub trait NormalLaw: Copy + Send + Sync + 'static {
     /// F_n for stiffness `kn` (N/m) and damping `gamma_n` (N s/m).
     /// `m_eff` (kg) is the pair's effective mass, used to estimate how fast the force changes.
     fn force(kn: f64, gamma_n: f64, m_eff: f64, delta: f64, delta_dot: f64, dt: f64) -> f64;
+    /// The fraction of the step's kick window (0..=1) during which the surfaces touch, for
+    /// overlap `delta` (m) changing at `delta_dot` (m/s, positive while approaching): 1 for a
+    /// law evaluated at the step. The tangential law acts over the same fraction, so that its
+    /// Coulomb cap meets the normal force of the time in contact, not its window average.
+    #[inline(always)]
+    fn window_fraction(_delta: f64, _delta_dot: f64, _dt: f64) -> f64 {
+        1.0
+    }
 }
 
 /// Whether a law lets the dashpot pull (attractive) or clips the total force at zero.
@@ -143,6 +151,17 @@ impl<C: Clipping> NormalLaw for OnsetResolved<C> {
             return 0.0;
         }
         C::clip((0.5 * kn * speed * u * u + gamma_n * delta_dot * u) / dt)
+    }
+    /// u / dt where the contact starts or ends inside the window (u as in [`Self::force`]),
+    /// else 1.
+    #[inline(always)]
+    fn window_fraction(delta: f64, delta_dot: f64, dt: f64) -> f64 {
+        let speed = delta_dot.abs();
+        let half = 0.5 * dt;
+        if delta >= speed * half {
+            return 1.0;
+        }
+        ((delta / speed + half) / dt).clamp(0.0, 1.0)
     }
 }
 

@@ -131,7 +131,28 @@ fn contact<N: NormalLaw, T: TangentialLaw>(
         return (f, Vector3::zeros());
     }
     let v_t = v_rel - n * vn;
-    let f_t = T::force(c.kt, c.gamma_t, c.mu, f_n, c.m_t, n, v_t, xi, dt);
+    let fraction = N::window_fraction(delta, -vn, dt);
+    let f_t = if fraction == 1.0 {
+        T::force(c.kt, c.gamma_t, c.mu, f_n, c.m_t, n, v_t, xi, dt)
+    } else if fraction > 0.0 {
+        // The contact starts or ends inside the kick window (onset-resolved law): the
+        // tangential law acts over the time in contact, fraction * dt, against the normal
+        // force of that time, f_n / fraction, and its impulse is spread over the window like
+        // the normal one's.
+        T::force(
+            c.kt,
+            c.gamma_t,
+            c.mu,
+            f_n / fraction,
+            c.m_t,
+            n,
+            v_t,
+            xi,
+            dt * fraction,
+        ) * fraction
+    } else {
+        T::force(c.kt, c.gamma_t, c.mu, 0.0, c.m_t, n, v_t, xi, dt)
+    };
     (f + f_t, f_t)
 }
 

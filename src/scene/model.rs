@@ -403,8 +403,7 @@ pub enum Integrator {
     VelocityVerlet,
     /// Discrete-exact coefficients, contact ends resolved within the step. Binary contacts
     /// only: second order on an isolated head-on pair, but first order like plain Verlet on
-    /// multi-contact impacts, not convergent on oblique impacts under strict Coulomb
-    /// (`docs/impacts/`), and biased on the many-body statistics (lower-layer <v^2> +3.3 % at
+    /// multi-contact and oblique impacts (`docs/impacts/`), and biased on the many-body statistics (lower-layer <v^2> +3.3 % at
     /// n = 25, `reference/tradeoff/`); not the default.
     OnsetResolved,
 }
