@@ -222,7 +222,10 @@ fn check_time_step(scene: &Scene, table: &ContactTable) -> Result<(), SceneError
     // The at-step dashpot also needs dt below m_eff / gamma (ContactTable::dashpot_limit).
     let (damped, damped_kind) = match t.integrator {
         Integrator::VelocityVerlet => table.dashpot_limit(),
-        Integrator::OnsetResolved => (f64::INFINITY, stable_kind),
+        // Matched coefficients give gamma_d = m (1 - exp(-2 beta dt)) / dt < m / dt.
+        Integrator::OnsetResolved | Integrator::VelocityVerletMatched => {
+            (f64::INFINITY, stable_kind)
+        }
     };
     if dt > stable.min(damped) {
         let field = if t.dt.is_some() {
@@ -242,7 +245,7 @@ fn check_time_step(scene: &Scene, table: &ContactTable) -> Result<(), SceneError
                 "the dashpot limit m_eff / gamma = {damped:.4e} s of the {} contact (one \
                          velocity-Verlet kick of a stronger dashpot reverses the approach speed, \
                          a spurious rebound; a restitution near 0 needs it; integrator = \
-                         \"onset_resolved\" does not)",
+                         \"velocity_verlet_matched\" or \"onset_resolved\" does not)",
                 damped_kind.field()
             )
         };

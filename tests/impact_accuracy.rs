@@ -59,6 +59,47 @@ fn multi_contact_impacts_are_first_order_in_both_schemes() {
     }
 }
 
+/// Mean over `phases` onset phases of (e_measured / e_set - 1), per pair of s46 (scene order of
+/// `setups`), for `scheme` at n = t_c / dt.
+fn mean_restitution_errors(scheme: Integrator, n: f64, phases: usize) -> Vec<f64> {
+    let scene = presets::load("s46").unwrap();
+    let s = scheme_scene(&scene, scheme, n).unwrap();
+    let set = setups(&s, phases);
+    let e = bilayer::tradeoff::impacts::native_restitutions(&s, &set).unwrap();
+    set.chunks(phases)
+        .zip(e.chunks(phases))
+        .map(|(group, measured)| {
+            let target = s.contact.pair(group[0].kind).restitution;
+            measured.iter().map(|m| m / target - 1.0).sum::<f64>() / phases as f64
+        })
+        .collect()
+}
+
+#[test]
+fn matched_coefficients_remove_the_mean_restitution_bias_of_velocity_verlet() {
+    // Plain Verlet's dashpot sees the half-step velocity: an O(dt) damping lag that biases
+    // every impact the same way (too dissipative), besides the onset-phase error whose sign
+    // varies. With the coefficients matched to the discrete map only the latter is left,
+    // and it averages out over phases; its elastic impacts conserve energy to rounding.
+    for n in [25.0, 50.0] {
+        let vv = mean_restitution_errors(Integrator::VelocityVerlet, n, 64);
+        let matched = mean_restitution_errors(Integrator::VelocityVerletMatched, n, 64);
+        for (a, b) in vv.iter().zip(&matched) {
+            assert!(
+                b.abs() < a.abs() / 3.0,
+                "n = {n}: verlet {a:+e}, matched {b:+e}"
+            );
+        }
+    }
+    let scene = presets::load("s46").unwrap();
+    let s = scheme_scene(&scene, Integrator::VelocityVerletMatched, 25.0).unwrap();
+    let elastic = elastic_frictionless(&s).unwrap();
+    let e =
+        bilayer::tradeoff::impacts::native_restitutions(&elastic, &setups(&elastic, 4)).unwrap();
+    let error = bilayer::tradeoff::impacts::energy_error(&e);
+    assert!(error < 1e-9, "elastic energy error {error}");
+}
+
 #[test]
 fn oblique_impacts_converge_in_both_schemes() {
     // Strict Coulomb on the plate. The onset-resolved normal force is averaged over the kick
@@ -212,8 +253,8 @@ fn tradeoff_impacts_writes_a_table_pandas_reads_and_a_figure_per_case() {
         ]
     );
     let records: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
-    // 7 pairs x 2 + 2 oblique regimes x 2 + 3 multi-contact cases x 2 observables, 2 schemes x 3 n.
-    assert_eq!(records.len(), (14 + 4 + 6) * 2 * 3);
+    // 7 pairs x 2 + 2 oblique regimes x 2 + 3 multi-contact cases x 2 observables, 3 schemes x 3 n.
+    assert_eq!(records.len(), (14 + 4 + 6) * 3 * 3);
     assert!(
         records.iter().all(|r| r[5].parse::<f64>().is_ok()),
         "an empty error"

@@ -140,7 +140,7 @@ fn impacts(args: &TradeoffArgs, scene: &Scene) -> anyhow::Result<()> {
         anyhow::bail!("--steps-per-collision: {bad} is not a number of steps >= 1");
     }
     let out = output_dir(args, scene, "impacts")?;
-    let schemes = [Integrator::VelocityVerlet, Integrator::OnsetResolved];
+    let schemes = Integrator::ALL;
     let start = std::time::Instant::now();
     let rows = accuracy::measure(scene, &schemes, &steps, &mut |msg| {
         note!("[{:7.1} s] {msg}", start.elapsed().as_secs_f64())
@@ -199,7 +199,7 @@ pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
             .clone()
             .unwrap_or_else(|| vec![5.0, 10.0, 15.0, 25.0, 50.0, 100.0]),
         collision_times: args.collision_times.clone(),
-        integrators: vec![Integrator::VelocityVerlet, Integrator::OnsetResolved],
+        integrators: Integrator::ALL.to_vec(),
         phases: args.phases,
         cost_seconds: args.cost_seconds,
         ensemble_settle: args.ensemble_settle,

@@ -165,6 +165,25 @@ impl<C: Clipping> NormalLaw for OnsetResolved<C> {
     }
 }
 
+/// The force at the step, as [`AtStep`], with the coefficients matched to velocity Verlet's
+/// discrete map ([`discrete_exact`]) instead of the physical ones.
+#[derive(Debug, Clone, Copy)]
+pub struct Matched<C: Clipping>(C);
+
+impl<C: Clipping> NormalLaw for Matched<C> {
+    fn step_coefficients(kn: f64, gamma_n: f64, m_eff: f64, dt: f64) -> (f64, f64) {
+        discrete_exact(kn, gamma_n, m_eff, dt)
+    }
+    #[inline(always)]
+    fn lookahead(_dt: f64) -> f64 {
+        0.0
+    }
+    #[inline(always)]
+    fn force(kn: f64, gamma_n: f64, _m: f64, delta: f64, delta_dot: f64, _dt: f64) -> f64 {
+        C::clip(kn * delta + gamma_n * delta_dot)
+    }
+}
+
 /// Coefficients (k_d, gamma_d) for which velocity Verlet, with the dashpot fed the half-step
 /// velocity as in LAMMPS, reproduces *exactly* at the steps the damped oscillation of the
 /// physical (k_n, gamma_n) of effective mass m. The discrete map

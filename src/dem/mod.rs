@@ -15,7 +15,7 @@ pub mod walls;
 
 pub use engine::{Engine, SimError};
 
-use crate::contact::normal::{AtStep, Attractive, Clipped, NormalLaw, OnsetResolved};
+use crate::contact::normal::{AtStep, Attractive, Clipped, Matched, NormalLaw, OnsetResolved};
 use crate::contact::tangential::{
     CoulombHistory, ElasticPart, Frictionless, Sliding, TangentialLaw, TotalForce, ViscousCoulomb,
 };
@@ -80,10 +80,7 @@ pub use crate::valid::Domain;
 /// Calls `visitor` with the engine types the scene requires.
 pub fn dispatch<V: EngineVisitor>(scene: &Scene, visitor: V) -> V::Output {
     use NormalForceSetting::{Attractive as A, Clipped as C};
-    let scheme = match scene.time.integrator {
-        Integrator::VelocityVerlet => "velocity_verlet",
-        Integrator::OnsetResolved => "onset_resolved",
-    };
+    let scheme = scene.time.integrator.name();
     let name = |setting: &str| format!("{setting}/{scheme}");
     match (scene.contact.normal_force, scene.time.integrator) {
         (C, Integrator::VelocityVerlet) => {
@@ -97,6 +94,12 @@ pub fn dispatch<V: EngineVisitor>(scene: &Scene, visitor: V) -> V::Output {
         }
         (A, Integrator::OnsetResolved) => {
             with_tangential::<OnsetResolved<Attractive>, V>(scene, visitor, name("attractive"))
+        }
+        (C, Integrator::VelocityVerletMatched) => {
+            with_tangential::<Matched<Clipped>, V>(scene, visitor, name("clipped"))
+        }
+        (A, Integrator::VelocityVerletMatched) => {
+            with_tangential::<Matched<Attractive>, V>(scene, visitor, name("attractive"))
         }
     }
 }

@@ -406,6 +406,31 @@ pub enum Integrator {
     /// multi-contact and oblique impacts (`docs/impacts/`), and biased on the many-body statistics (lower-layer <v^2> +3.3 % at
     /// n = 25, `reference/tradeoff/`); not the default.
     OnsetResolved,
+    /// Plain velocity Verlet with (k_n, gamma_n) matched to its discrete map
+    /// ([`crate::contact::normal::discrete_exact`]): inside a contact the overlap at the steps
+    /// is the exact damped oscillation, so the dashpot's O(dt) lag on the half-step velocity
+    /// is gone; the contact's start and end stay at the steps, an error whose sign depends on
+    /// the onset phase and which averages out over many impacts. The tangential coefficients
+    /// keep their ratios to the normal ones.
+    VelocityVerletMatched,
+}
+
+impl Integrator {
+    /// Every scheme, the default first.
+    pub const ALL: [Integrator; 3] = [
+        Integrator::VelocityVerlet,
+        Integrator::OnsetResolved,
+        Integrator::VelocityVerletMatched,
+    ];
+
+    /// The scheme's name as a scene file spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::VelocityVerlet => "velocity_verlet",
+            Integrator::OnsetResolved => "onset_resolved",
+            Integrator::VelocityVerletMatched => "velocity_verlet_matched",
+        }
+    }
 }
 
 /// How the camera samples the run.

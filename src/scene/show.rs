@@ -304,8 +304,10 @@ const SECTIONS: &[Section] = &[
             Field {
                 key: "integrator",
                 doc: "The native engine's scheme: \"velocity_verlet\" (kick-drift-kick, the \
-                      force at the step, as LIGGGHTS and YADE) or \"onset_resolved\" \
-                      (discrete-exact coefficients, contact ends resolved within the step).",
+                      force at the step, as LIGGGHTS and YADE), \"onset_resolved\" \
+                      (discrete-exact coefficients, contact ends resolved within the step) or \
+                      \"velocity_verlet_matched\" (velocity Verlet with discrete-exact \
+                      coefficients: no O(dt) dashpot lag).",
                 default: Def("\"velocity_verlet\""),
             },
             Field {

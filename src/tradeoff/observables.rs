@@ -22,7 +22,6 @@
 
 use crate::ensemble::Code;
 use crate::jobs::{self, JobError, Plan};
-use crate::scene::Integrator;
 use crate::stats::{Cut, Species, VelocityKind};
 use serde::Serialize;
 use std::path::Path;
@@ -247,11 +246,7 @@ pub fn observe(
             point: dir
                 .file_name()
                 .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
-            scheme: match s.time.integrator {
-                Integrator::VelocityVerlet => "velocity_verlet",
-                Integrator::OnsetResolved => "onset_resolved",
-            }
-            .to_string(),
+            scheme: s.time.integrator.name().to_string(),
             collision_time: s.contact.collision_time,
             steps_per_collision: s.contact.collision_time / s.dt(),
             dt: s.dt(),

@@ -46,7 +46,7 @@ impl Default for SweepConfig {
         SweepConfig {
             steps_per_collision: vec![5.0, 10.0, 15.0, 25.0, 50.0, 100.0],
             collision_times: vec![1e-4, 2e-5, 5e-6],
-            integrators: vec![Integrator::VelocityVerlet, Integrator::OnsetResolved],
+            integrators: Integrator::ALL.to_vec(),
             phases: 4,
             cost_seconds: 0.1,
             ensemble_settle: 0.2,
@@ -156,10 +156,7 @@ pub fn point_scene(
 }
 
 pub(crate) fn scheme_name(integrator: Integrator) -> &'static str {
-    match integrator {
-        Integrator::VelocityVerlet => "velocity_verlet",
-        Integrator::OnsetResolved => "onset_resolved",
-    }
+    integrator.name()
 }
 
 fn empty_point(code: &'static str, scheme: &'static str, tc: f64, n: f64) -> TradeoffPoint {

@@ -45,7 +45,7 @@ pub const DEFAULT_STEPS: [f64; 5] = [10.0, 25.0, 50.0, 100.0, 200.0];
 pub struct AccuracyRow {
     /// The case, e.g. "head-on lower_plate", "oblique sliding", "stack hit from above".
     pub case: String,
-    /// "velocity_verlet" or "onset_resolved".
+    /// The scheme ([`crate::scene::Integrator::name`]).
     pub scheme: &'static str,
     /// Steps per collision, dt = t_c / n.
     pub n: f64,

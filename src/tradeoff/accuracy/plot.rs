@@ -19,10 +19,11 @@ const COLUMNS: usize = 3;
 const TITLE_H: f64 = 28.0;
 /// Most decades shown on the error axis.
 const MAX_DECADES: i32 = 10;
-/// Scheme colours: velocity Verlet, onset-resolved.
-const COLOURS: [(&str, &str); 2] = [
+/// Scheme colours: velocity Verlet, onset-resolved, velocity Verlet with matched coefficients.
+const COLOURS: [(&str, &str); 3] = [
     ("velocity_verlet", "#1f77b4"),
     ("onset_resolved", "#d62728"),
+    ("velocity_verlet_matched", "#2ca02c"),
 ];
 
 /// The SVG text of the table `rows`.
