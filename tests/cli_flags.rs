@@ -112,3 +112,41 @@ fn scene_show_output_parses_back_to_the_preset() {
         );
     }
 }
+
+/// LIGGGHTS and YADE integrate plain velocity Verlet with the physical coefficients: a scene
+/// asking for a native-only scheme is refused by both emitters, naming `time.integrator`,
+/// instead of being run as something else than it states.
+#[test]
+fn external_codes_refuse_a_native_only_scheme() {
+    let dir = tempfile::tempdir().unwrap();
+    for scheme in ["onset_resolved", "velocity_verlet_matched"] {
+        let mut scene = presets::load("s46").unwrap();
+        scene.time.integrator = match scheme {
+            "onset_resolved" => bilayer::scene::Integrator::OnsetResolved,
+            _ => bilayer::scene::Integrator::VelocityVerletMatched,
+        };
+        let file = dir.path().join(format!("{scheme}.toml"));
+        std::fs::write(&file, scene.to_toml_string()).unwrap();
+        for code in ["liggghts", "yade"] {
+            let out_dir = dir.path().join(format!("{code}-{scheme}"));
+            let out = bilayer_in(
+                dir.path(),
+                &[
+                    code,
+                    "emit",
+                    file.to_str().unwrap(),
+                    "--out",
+                    out_dir.to_str().unwrap(),
+                ],
+            );
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(!out.status.success(), "{code} emitted {scheme}");
+            assert!(
+                stderr.contains(&format!("time.integrator = \"{scheme}\"")),
+                "{code}: {stderr}"
+            );
+            let written = std::fs::read_dir(&out_dir).map_or(0, |d| d.count());
+            assert_eq!(written, 0, "{code} wrote files for {scheme}");
+        }
+    }
+}

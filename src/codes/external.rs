@@ -139,6 +139,24 @@ impl super::process::ExternalCode {
     }
 }
 
+impl super::process::ExternalCode {
+    /// Refuses a native-only scheme: LIGGGHTS and YADE integrate plain velocity Verlet with
+    /// the physical coefficients whatever `time.integrator` says, so a scene asking for another
+    /// scheme would run something else than it states.
+    pub fn check_integrator(&self, scene: &Scene) -> Result<(), CodeError> {
+        match scene.time.integrator {
+            crate::scene::Integrator::VelocityVerlet => Ok(()),
+            other => Err(self.unsupported(format!(
+                "time.integrator = \"{}\": {} integrates plain velocity Verlet with the physical \
+                 coefficients; the other schemes are the native engine's alone; use \
+                 \"velocity_verlet\"",
+                other.name(),
+                self.name
+            ))),
+        }
+    }
+}
+
 /// "exit status N", or "killed by a signal" for None.
 fn exit_status(status: Option<i32>) -> String {
     status.map_or_else(

@@ -85,11 +85,12 @@ pub fn write_script(dir: &Path, script: &Script) -> Result<(), CodeError> {
     Ok(())
 }
 
-/// The YADE script of `scene` started from `placement`. Refused: an attractive normal force
-/// (YADE always clips), a strict Coulomb test on the total force, tangential constants YADE
+/// The YADE script of `scene` started from `placement`. Refused: a native-only scheme
+/// (`time.integrator`), an attractive normal force (YADE always clips), a strict Coulomb test on the total force, tangential constants YADE
 /// cannot express, a placement that does not belong to the scene.
 pub fn emit(scene: &Scene, placement: &Placement) -> Result<Script, CodeError> {
     check_placement(scene, placement)?;
+    YADE.check_integrator(scene)?;
     if scene.contact.coulomb_test != crate::scene::CoulombTest::ElasticPart {
         return Err(YADE.unsupported(
             "contact.coulomb_test = \"total_force\": YADE's ViscEl law tests Coulomb on the \
