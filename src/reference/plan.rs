@@ -40,7 +40,7 @@ pub struct Plan {
 /// | ph | native | 16 x 24 s: +- 0.052 | 48 x 24 s (~0.030) |
 /// | fz | native | 8 x 12 s: +- 0.128 | 80 x 24 s (~0.029; ~2.5 s a run: the lower layer is frozen) |
 /// | fz | LIGGGHTS | 16 x 24 s: +- 0.048 | 48 x 24 s (~0.028) |
-/// | ph | LIGGGHTS | 16 x 24 s: +- 0.031 | 18 x 24 s (~0.029) |
+/// | ph | LIGGGHTS | 16 x 24 s: +- 0.031 | 20 x 24 s (~0.028; 18 runs would give ~0.029, within the scatter of a 17-dof error of the target) |
 /// | fz | YADE | 8 x 12 s: +- 0.077 | 16 x 12 s (~0.054) |
 /// | ph | YADE | 8 x 12 s: +- 0.068 | 12 x 12 s (~0.056; ~1.4 h on 2 cores) |
 /// | s52 | YADE | 8 x 12 s: +- 0.069 | 12 x 12 s (~0.056) |
@@ -56,7 +56,7 @@ pub fn default_plan(scene: &str, code: Code) -> Plan {
         (Code::Native, "ph") => (48, 24.0),
         (Code::Native, "fz") => (80, 24.0),
         (Code::Liggghts, "fz") => (48, 24.0),
-        (Code::Liggghts, "ph") => (18, 24.0),
+        (Code::Liggghts, "ph") => (20, 24.0),
         (Code::Yade, "fz") => (16, 12.0),
         (Code::Yade, "ph" | "s52") => (12, 12.0),
         (Code::Native | Code::Liggghts, _) => (16, 24.0),
