@@ -73,3 +73,24 @@ $B sweep fz --code liggghts --set drive.gamma_kind=peak --runs 8 --duration 12 \
     --out reference/sensitivity/peak_fz_liggghts --jobs "$J"
 $B sweep ph --code liggghts --set drive.gamma_kind=peak --runs 8 --duration 12 \
     --out reference/sensitivity/peak_ph_liggghts --jobs "$J"
+# The one-at-a-time points that sat 2-3 sigma from s46 at 8 x 12 s, again at paper-grade
+# length (16 x 24 s): the tracer's own friction at 0 and 0.1, lower-lower friction 0.1, and
+# t_c = 1e-5 s; and fz's decisive point at 80 x 24 s (its tracer F scatters most).
+$B sweep s46 --zip --set contact.lower_tracer.friction=0,0.1 \
+    --set contact.tracer_plate.friction=0,0.1 --set contact.tracer_wall.friction=0,0.1 \
+    --runs 16 --duration 24 --out reference/sensitivity/friction_tracer_16x24 --jobs "$J"
+$B sweep s46 --set contact.lower_lower.friction=0.1 --runs 16 --duration 24 \
+    --out reference/sensitivity/friction_lower_lower_16x24 --jobs "$J"
+$B sweep s46 --set contact.collision_time=0.00001 --runs 16 --duration 24 \
+    --out reference/sensitivity/collision_time_16x24 --jobs "$J"
+$B sweep fz --set drive.gamma_kind=peak --runs 80 --duration 24 \
+    --out reference/sensitivity/peak_fz_80x24 --jobs "$J"
+# The promising combination those reruns point to: peak Gamma with the tracer's own friction
+# at 0 and 0.1 (16 x 24 s).
+$B sweep s46 --zip --set drive.gamma_kind=peak,peak --set contact.lower_tracer.friction=0,0.1 \
+    --set contact.tracer_plate.friction=0,0.1 --set contact.tracer_wall.friction=0,0.1 \
+    --runs 16 --duration 24 --out reference/sensitivity/peak_friction_tracer_16x24 --jobs "$J"
+# Its LIGGGHTS cross-check (peak Gamma, frictionless tracer), 8 x 12 s.
+$B sweep s46 --code liggghts --set drive.gamma_kind=peak --set contact.lower_tracer.friction=0 \
+    --set contact.tracer_plate.friction=0 --set contact.tracer_wall.friction=0 --runs 8 \
+    --duration 12 --out reference/sensitivity/peak_friction_tracer_liggghts --jobs "$J"
