@@ -411,7 +411,9 @@ pub enum Integrator {
     /// is the exact damped oscillation, so the dashpot's O(dt) lag on the half-step velocity
     /// is gone; the contact's start and end stay at the steps, an error whose sign depends on
     /// the onset phase and which averages out over many impacts. The tangential coefficients
-    /// keep their ratios to the normal ones.
+    /// keep their ratios to the normal ones. A binary-contact fix: in the many-body layer it
+    /// overshoots (s46 lower-layer <v^2> +3.0 % at n = 25 and +2.2 % at n = 50 against plain
+    /// Verlet at n = 100, `reference/tradeoff/`); not the default.
     VelocityVerletMatched,
 }
 
