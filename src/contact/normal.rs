@@ -175,12 +175,12 @@ impl<C: Clipping> NormalLaw for Matched<C> {
         discrete_exact(kn, gamma_n, m_eff, dt)
     }
     #[inline(always)]
-    fn lookahead(_dt: f64) -> f64 {
-        0.0
+    fn lookahead(dt: f64) -> f64 {
+        AtStep::<C>::lookahead(dt)
     }
     #[inline(always)]
-    fn force(kn: f64, gamma_n: f64, _m: f64, delta: f64, delta_dot: f64, _dt: f64) -> f64 {
-        C::clip(kn * delta + gamma_n * delta_dot)
+    fn force(kn: f64, gamma_n: f64, m_eff: f64, delta: f64, delta_dot: f64, dt: f64) -> f64 {
+        AtStep::<C>::force(kn, gamma_n, m_eff, delta, delta_dot, dt)
     }
 }
 
