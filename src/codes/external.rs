@@ -137,9 +137,7 @@ impl super::process::ExternalCode {
             message: message.into(),
         }
     }
-}
 
-impl super::process::ExternalCode {
     /// Refuses a native-only scheme: LIGGGHTS and YADE integrate plain velocity Verlet with
     /// the physical coefficients whatever `time.integrator` says, so a scene asking for another
     /// scheme would run something else than it states.

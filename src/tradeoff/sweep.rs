@@ -40,7 +40,7 @@ pub struct SweepConfig {
 
 impl Default for SweepConfig {
     /// The default sweep (a few minutes on s46): n in 5, 10, 15, 25, 50, 100; t_c in 1e-4,
-    /// 2e-5, 5e-6 s; both schemes; 4 phases; 0.1 s cost runs; 2 ensembles of 0.2 + 0.5 s;
+    /// 2e-5, 5e-6 s; every native scheme; 4 phases; 0.1 s cost runs; 2 ensembles of 0.2 + 0.5 s;
     /// LIGGGHTS and YADE with 0.05 s cost runs.
     fn default() -> Self {
         SweepConfig {

@@ -57,8 +57,8 @@ pub fn write_deck(dir: &Path, deck: &Deck) -> Result<(), CodeError> {
 pub const MAX_RUN_STEPS: u64 = i32::MAX as u64;
 
 /// Refuses scenes whose physics LIGGGHTS 3.8 cannot express: a native-only scheme
-/// (`time.integrator`), a strict Coulomb test on the total tangential force (`tangential history` tests the elastic part only), or a frame
-/// interval beyond [`MAX_RUN_STEPS`] steps.
+/// (`time.integrator`), a strict Coulomb test on the total tangential force (`tangential
+/// history` tests the elastic part only), or a frame interval beyond [`MAX_RUN_STEPS`] steps.
 pub fn check_supported(scene: &Scene) -> Result<(), CodeError> {
     LIGGGHTS.check_integrator(scene)?;
     if scene.contact.coulomb_test != crate::scene::CoulombTest::ElasticPart {

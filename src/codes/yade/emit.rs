@@ -86,8 +86,9 @@ pub fn write_script(dir: &Path, script: &Script) -> Result<(), CodeError> {
 }
 
 /// The YADE script of `scene` started from `placement`. Refused: a native-only scheme
-/// (`time.integrator`), an attractive normal force (YADE always clips), a strict Coulomb test on the total force, tangential constants YADE
-/// cannot express, a placement that does not belong to the scene.
+/// (`time.integrator`), an attractive normal force (YADE always clips), a strict Coulomb test
+/// on the total force, tangential constants YADE cannot express, a placement that does not
+/// belong to the scene.
 pub fn emit(scene: &Scene, placement: &Placement) -> Result<Script, CodeError> {
     check_placement(scene, placement)?;
     YADE.check_integrator(scene)?;
