@@ -106,7 +106,7 @@ pub fn reference_index(root: &Path) -> String {
         "lower <v²> rel. error",
         "target ≤",
         "lower target",
-        "wall (s)",
+        "run time (s)",
         "regenerate",
     ])
     .with_text_columns(&[1, 6, 9, 11]);
@@ -177,7 +177,7 @@ pub fn reference_index(root: &Path) -> String {
                         Met::word,
                     )
                     .into(),
-                significant(r.run.wall_seconds, 3).into(),
+                significant(r.run.run_wall_seconds.iter().sum::<f64>(), 3).into(),
                 command.into(),
             ]);
         }
@@ -188,8 +188,10 @@ pub fn reference_index(root: &Path) -> String {
          Errors are one standard error of the full cell as quoted today (the scatter of the \
          independent runs where there are at least four, else the blocking plateau). Targets: \
          tracer F ≤ 0.03 and lower-layer <v²> ≤ 1 % for native and LIGGGHTS (s52's lower layer \
-         ≤ 3 %), tracer F ≤ 0.06 for YADE. Wall time is the recorded cost of the regeneration \
-         on the machine that made it (see each provenance.json).\n\n",
+         ≤ 3 %), tracer F ≤ 0.06 for YADE. Run time is the cost of the reference: the sum of its \
+         runs' own wall times on the machine that made them (core-seconds, whatever the \
+         number of parallel jobs and of sittings a plan took; each provenance.json also \
+         records the wall time of the regeneration that finished it).\n\n",
         root.display(),
         env!("CARGO_PKG_VERSION")
     );
