@@ -228,12 +228,14 @@ impl NeighbourList {
     }
 
     /// Rebuilds both lists at plate height `plate_z` (m), keeping the history of pairs that
-    /// persist. Allocates only while the lists grow beyond any earlier size.
+    /// persist, in O(N) time. Allocates only while the lists grow beyond any earlier size.
     pub fn rebuild<B: Boundary>(&mut self, p: &Particles, boundary: &B, plate_z: f64) {
         self.grid.fill(&p.pos);
         self.scratch_mobile.clear();
         self.scratch_frozen.clear();
         for i in p.mobile() {
+            let (mobile_start, frozen_start) =
+                (self.scratch_mobile.len(), self.scratch_frozen.len());
             let cell = self.grid.cell[i] as usize;
             for &c in self.grid.near_cells(cell) {
                 for &j in self.grid.members(c) {
@@ -257,9 +259,11 @@ impl NeighbourList {
                     }
                 }
             }
+            // i rises through the loop, so sorting each particle's few partners sorts the
+            // lists by (i, j): O(N), where one sort of all pairs would be O(N log N).
+            self.scratch_mobile[mobile_start..].sort_unstable();
+            self.scratch_frozen[frozen_start..].sort_unstable();
         }
-        self.scratch_mobile.sort_unstable();
-        self.scratch_frozen.sort_unstable();
         let [old_mobile, old_frozen] = &mut self.previous;
         std::mem::swap(&mut self.mobile, old_mobile);
         std::mem::swap(&mut self.frozen, old_frozen);

@@ -191,7 +191,10 @@ fn the_index_of_a_fixture_says_what_is_met_missing_and_not_judged() {
     // The cost column is the runs' summed wall time, not the last sitting's wall time.
     let run_time: f64 = loaded.run.run_wall_seconds.iter().sum();
     let cost = format!("| {} |", bilayer::report::format::significant(run_time, 3));
-    assert!(run_time > 0.0 && row.contains(&cost), "run time {run_time} s: {row}");
+    assert!(
+        run_time > 0.0 && row.contains(&cost),
+        "run time {run_time} s: {row}"
+    );
     assert!(
         row.contains("`bilayer reference regenerate --scene s46 --code native`"),
         "{row}"
