@@ -43,6 +43,12 @@ pub struct BenchRow {
     pub cpu_seconds: Option<f64>,
     /// CPU time per particle-step (ns), from `cpu_seconds`.
     pub cpu_ns_per_particle_step: Option<f64>,
+    /// Sphere pairs the force loop evaluated per particle-step (its listed pairs), native
+    /// runs only.
+    pub pairs_per_particle_step: Option<f64>,
+    /// Sphere-pair contacts (pairs in touch) per particle-step, native runs only: the
+    /// physics' share of the cost, which a larger box of the same layer can change.
+    pub contacts_per_particle_step: Option<f64>,
     /// One-minute load average of the machine when the timing ended (runnable processes;
     /// None where /proc/loadavg is unreadable). Above the core count the figures are inflated.
     pub load_average: Option<f64>,
@@ -105,7 +111,17 @@ pub fn native(
     let wall = median(&mut walls).expect("at least one repeat");
     let run = last.expect("at least one repeat");
     debug_assert_eq!(run.mobile, mobile_count(&timed));
-    let mut r = row("native", case, run.specialisation, &timed, run.steps, wall);
+    let mut r = row(
+        "native",
+        case,
+        run.specialisation.clone(),
+        &timed,
+        run.steps,
+        wall,
+    );
+    let particle_steps = run.steps as f64 * r.mobile as f64;
+    r.pairs_per_particle_step = Some(run.pairs_evaluated as f64 / particle_steps);
+    r.contacts_per_particle_step = Some(run.pair_contacts as f64 / particle_steps);
     // Only when every repeat was timed, so the median is of all of them.
     if cpus.len() == walls.len() {
         r.cpu_seconds = median(&mut cpus);
@@ -142,7 +158,9 @@ pub fn hexagonal_box(n: usize) -> Result<ValidScene, SceneError> {
 }
 
 /// A plain-text table of the scaling series: ns per particle-step (CPU where measured, else
-/// wall) against the number of mobile particles, and each relative to the first row.
+/// wall) against the number of mobile particles, each relative to the first row, with the
+/// listed pairs and the contacts per particle-step (a larger box of the same layer holds more
+/// contacts per sphere: the physics' part of any rise).
 pub fn scaling_table(rows: &[BenchRow]) -> String {
     let cost = |r: &BenchRow| r.cpu_ns_per_particle_step.unwrap_or(r.ns_per_particle_step);
     let kind = if rows.iter().all(|r| r.cpu_ns_per_particle_step.is_some()) {
@@ -151,22 +169,27 @@ pub fn scaling_table(rows: &[BenchRow]) -> String {
         "wall"
     };
     let mut out = format!(
-        "{:<12} {:>8} {:>10} {:>16} {:>12}\n",
+        "{:<12} {:>8} {:>10} {:>16} {:>12} {:>16} {:>19}\n",
         "case",
         "mobile",
         "steps",
         format!("{kind} ns/(p step)"),
-        "vs first"
+        "vs first",
+        "pairs/(p step)",
+        "contacts/(p step)"
     );
     let first = rows.first().map(cost);
+    let per = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3}"));
     for r in rows {
         out.push_str(&format!(
-            "{:<12} {:>8} {:>10} {:>16.2} {:>12.2}\n",
+            "{:<12} {:>8} {:>10} {:>16.2} {:>12.2} {:>16} {:>19}\n",
             r.case,
             r.mobile,
             r.steps,
             cost(r),
-            first.map_or(f64::NAN, |f| cost(r) / f)
+            first.map_or(f64::NAN, |f| cost(r) / f),
+            per(r.pairs_per_particle_step),
+            per(r.contacts_per_particle_step)
         ));
     }
     out
@@ -197,6 +220,8 @@ fn row(code: &str, case: &str, detail: String, scene: &Scene, steps: u64, wall: 
         wall_per_simulated_second: wall / (steps as f64 * scene.dt()),
         cpu_seconds: None,
         cpu_ns_per_particle_step: None,
+        pairs_per_particle_step: None,
+        contacts_per_particle_step: None,
         load_average: load_averages().map(|l| l[0]),
     }
 }
@@ -370,4 +395,30 @@ pub fn table(rows: &[BenchRow]) -> String {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The counts behind the scaling table: a close-packed layer lists about three pairs per
+    /// sphere (six neighbours, each pair once) and only some of them touch.
+    #[test]
+    fn a_close_packed_box_lists_three_pairs_per_sphere_and_touches_fewer() {
+        let scene = hexagonal_box(8).unwrap();
+        let row = native(&scene, "ph-hex8", 0.02, 1).unwrap();
+        let pairs = row.pairs_per_particle_step.unwrap();
+        let contacts = row.contacts_per_particle_step.unwrap();
+        assert!(
+            (2.5..3.5).contains(&pairs),
+            "{pairs} pairs per particle-step"
+        );
+        assert!(
+            contacts > 0.0 && contacts < pairs,
+            "{contacts} contacts, {pairs} pairs"
+        );
+        let table = scaling_table(&[row]);
+        assert!(table.contains("contacts/(p step)"), "{table}");
+        assert!(table.contains(&format!("{pairs:.3}")), "{table}");
+    }
 }

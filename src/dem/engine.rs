@@ -279,6 +279,12 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         self.diag.max_overlap_ratio
     }
 
+    /// Sphere pairs evaluated and sphere-pair contacts so far, each summed over steps
+    /// ([`Diagnostics`]).
+    pub fn pair_counts(&self) -> (u64, u64) {
+        (self.diag.pairs_evaluated, self.diag.pair_contacts)
+    }
+
     /// Number of neighbour-list builds so far.
     pub fn list_builds(&self) -> u64 {
         self.list.builds

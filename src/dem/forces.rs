@@ -112,6 +112,11 @@ pub struct Diagnostics {
     pub overlap_limit: f64,
     /// The first contact past the limit.
     pub fault: Option<OverlapFault>,
+    /// Sphere pairs evaluated so far: the listed pairs, summed over steps.
+    pub pairs_evaluated: u64,
+    /// Sphere-pair contacts so far: the listed pairs within touching (the look-ahead
+    /// included) that produced a force, summed over steps.
+    pub pair_contacts: u64,
 }
 
 /// Force on body 1 and its tangential part, from the normal, overlap and contact velocity.
@@ -230,6 +235,7 @@ fn sphere_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary, const FROZEN: bool>
     );
     let history = &mut list.history[..m];
     let plate_v = Vector3::new(0.0, 0.0, plate.vz);
+    let mut touching = 0u64;
     for k in 0..m {
         let (i, j) = (is[k] as usize, js[k] as usize);
         let mut d = pos[i] - pos[j];
@@ -243,6 +249,7 @@ fn sphere_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary, const FROZEN: bool>
             }
             continue;
         };
+        touching += 1;
         let (ri, rj) = (radius[i], radius[j]);
         check_overlap(diag, delta, ri.min(rj), i, Some(j));
         let mut v_rel = vel[i] - if FROZEN { plate_v } else { vel[j] };
@@ -269,6 +276,8 @@ fn sphere_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary, const FROZEN: bool>
             }
         }
     }
+    diag.pairs_evaluated += m as u64;
+    diag.pair_contacts += touching;
 }
 
 /// A sphere against an immovable surface moving at `wall_v` with unit normal `n` into the

@@ -44,6 +44,10 @@ pub struct NativeRun {
     pub list_builds: u64,
     /// Largest overlap seen, as a fraction of the smaller radius.
     pub max_overlap_ratio: f64,
+    /// Sphere pairs evaluated (listed pairs summed over steps).
+    pub pairs_evaluated: u64,
+    /// Sphere-pair contacts (pairs in touch, summed over steps).
+    pub pair_contacts: u64,
     /// Which specialisation ran, e.g. "clipped/coulomb/circular".
     pub specialisation: String,
 }
@@ -226,6 +230,8 @@ fn drive<N: NormalLaw, T: TangentialLaw, B: Boundary>(
         wall_seconds: start.elapsed().as_secs_f64(),
         list_builds: engine.list_builds(),
         max_overlap_ratio: engine.max_overlap_ratio(),
+        pairs_evaluated: engine.pair_counts().0,
+        pair_contacts: engine.pair_counts().1,
         specialisation: name.to_string(),
     })
 }
