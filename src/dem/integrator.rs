@@ -95,20 +95,25 @@ pub fn kick_and_drift<B: Boundary>(
 ) -> KickReport {
     let mut watch = SpeedWatch::new(v_max);
     let g = dt_kick * gravity_z;
-    for i in p.mobile() {
+    // Every array sliced to the same length n, so the indexing below carries no bounds check.
+    let n = p.pos.len();
+    let (pos, vel, omega) = (&mut p.pos[..n], &mut p.vel[..n], &mut p.omega[..n]);
+    let (force, torque) = (&mut p.force[..n], &mut p.torque[..n]);
+    let (inv_mass, inv_inertia) = (&p.inv_mass[..n], &p.inv_inertia[..n]);
+    for i in p.first_mobile..n {
         let load = Load {
-            force: p.force[i],
-            torque: p.torque[i],
+            force: force[i],
+            torque: torque[i],
         };
         // Kicked and moved in registers and stored once: reading back a vector just stored
         // in parts would stall on store forwarding.
-        let (mut v, mut w, mut x) = (p.vel[i], p.omega[i], p.pos[i]);
+        let (mut v, mut w, mut x) = (vel[i], omega[i], pos[i]);
         kick_one(
             &mut v,
             &mut w,
             &load,
-            p.inv_mass[i],
-            p.inv_inertia[i],
+            inv_mass[i],
+            inv_inertia[i],
             dt_kick,
             g,
             rotate,
@@ -116,9 +121,9 @@ pub fn kick_and_drift<B: Boundary>(
         watch.see(&v);
         x += v * dt;
         boundary.wrap(&mut x);
-        (p.vel[i], p.omega[i], p.pos[i]) = (v, w, x);
-        p.force[i] = Vector3::zeros();
-        p.torque[i] = Vector3::zeros();
+        (vel[i], omega[i], pos[i]) = (v, w, x);
+        force[i] = Vector3::zeros();
+        torque[i] = Vector3::zeros();
     }
     watch.report
 }
@@ -154,48 +159,64 @@ pub fn walls_and_kick<N: NormalLaw, T: TangentialLaw, B: Boundary>(
 ) -> KickReport {
     let mut watch = SpeedWatch::new(v_max);
     let g = dt_kick * plate.gravity_z;
-    for i in p.mobile() {
+    // Every array sliced to the same length n, so the indexing below carries no bounds check.
+    let n = p.pos.len();
+    let (pos, vel, omega) = (&mut p.pos[..n], &mut p.vel[..n], &mut p.omega[..n]);
+    let (force, torque) = (&mut p.force[..n], &mut p.torque[..n]);
+    let (radius, species) = (&p.radius[..n], &p.species[..n]);
+    let (inv_mass, inv_inertia) = (&p.inv_mass[..n], &p.inv_inertia[..n]);
+    let (plate_xi, side_xi) = (&mut walls.plate[..n], &mut walls.side[..n]);
+    let floor_xi = &mut walls.floor[..n];
+    for i in p.first_mobile..n {
         let sphere = Sphere {
             index: i,
-            pos: p.pos[i],
-            vel: p.vel[i],
-            omega: p.omega[i],
-            radius: p.radius[i],
-            species: p.species[i],
+            pos: pos[i],
+            vel: vel[i],
+            omega: omega[i],
+            radius: radius[i],
+            species: species[i],
         };
         let mut load = Load {
-            force: p.force[i],
-            torque: p.torque[i],
+            force: force[i],
+            torque: torque[i],
         };
         let mut slot = WallSlot {
-            plate: &mut walls.plate[i],
-            side: &mut walls.side[i],
-            floor: &mut walls.floor[i],
+            plate: &mut plate_xi[i],
+            side: &mut side_xi[i],
+            floor: &mut floor_xi[i],
         };
         wall_contacts::<N, T, B>(
             &sphere, &mut slot, params, boundary, plate, dt, diag, &mut load,
         );
         if pass == Pass::WallsOnly {
-            p.force[i] = load.force;
-            p.torque[i] = load.torque;
+            force[i] = load.force;
+            torque[i] = load.torque;
             continue;
         }
-        let (inv_m, inv_i) = (p.inv_mass[i], p.inv_inertia[i]);
         // Kicked and moved in registers and stored once: reading back a vector just stored
         // in parts would stall on store forwarding.
         let (mut v, mut w, mut x) = (sphere.vel, sphere.omega, sphere.pos);
-        kick_one(&mut v, &mut w, &load, inv_m, inv_i, dt_kick, g, T::ACTIVE);
+        kick_one(
+            &mut v,
+            &mut w,
+            &load,
+            inv_mass[i],
+            inv_inertia[i],
+            dt_kick,
+            g,
+            T::ACTIVE,
+        );
         watch.see(&v);
         if pass == Pass::Close {
-            p.force[i] = load.force;
-            p.torque[i] = load.torque;
+            force[i] = load.force;
+            torque[i] = load.torque;
         } else {
             x += v * dt;
             boundary.wrap(&mut x);
-            p.force[i] = Vector3::zeros();
-            p.torque[i] = Vector3::zeros();
+            force[i] = Vector3::zeros();
+            torque[i] = Vector3::zeros();
         }
-        (p.vel[i], p.omega[i], p.pos[i]) = (v, w, x);
+        (vel[i], omega[i], pos[i]) = (v, w, x);
     }
     watch.report
 }
