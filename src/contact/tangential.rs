@@ -239,13 +239,16 @@ impl<C: CoulombTest> TangentialLaw for CoulombHistory<C> {
 }
 
 /// Removes the normal part of the history and restores its length (the contact frame turned).
+/// A history already in the plane (always so against the plate and the floor, whose normal
+/// is fixed) is left as it is: the projection and rescaling would give back the same bits.
 #[inline(always)]
 fn rotate_onto_plane(xi: &mut V3, n: V3) {
-    let len2 = xi.norm_squared();
-    if len2 == 0.0 {
+    let along = xi.dot(&n);
+    if along == 0.0 {
         return;
     }
-    let projected = *xi - n * xi.dot(&n);
+    let len2 = xi.norm_squared();
+    let projected = *xi - n * along;
     let p2 = projected.norm_squared();
     *xi = if p2 > 0.0 {
         projected * (len2 / p2).sqrt()
