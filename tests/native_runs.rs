@@ -127,7 +127,8 @@ fn lab_and_plate_frames_give_the_same_horizontal_statistics() {
 }
 
 /// The golden runs: a short fixed-seed run of every preset, its camera frames (positions and
-/// velocities, every bit) hashed with SHA-256. An optimisation of the engine must leave the
+/// velocities, every bit) hashed with SHA-256, and the run's counts and largest overlap
+/// (printed in full). An optimisation of the engine must leave the
 /// hashes as they are; a deliberate change of its arithmetic (a different order of the force
 /// sums, a new formula) updates the snapshot, and its commit says why. The hashes are those of
 /// this platform's IEEE arithmetic and libm (the plate's sin and cos): another libm may differ.
@@ -146,9 +147,17 @@ fn golden_runs_of_every_preset_keep_their_bits() {
                 hash.update(x.to_bits().to_le_bytes());
             }
         };
-        bilayer::dem::run(&scene, 0, &mut sink, &mut |_| {}).unwrap();
+        let run = bilayer::dem::run(&scene, 0, &mut sink, &mut |_| {}).unwrap();
         let digest: String = hash.finalize().iter().map(|b| format!("{b:02x}")).collect();
-        text.push_str(&format!("{name} frames {frames} sha256 {digest}\n"));
+        text.push_str(&format!(
+            "{name} frames {frames} sha256 {digest}\n  steps {} list builds {} pairs {} \
+             contacts {} largest overlap ratio {:e}\n",
+            run.steps,
+            run.list_builds,
+            run.pairs_evaluated,
+            run.pair_contacts,
+            run.max_overlap_ratio
+        ));
     }
     insta::assert_snapshot!("golden_runs", text);
 }

@@ -193,7 +193,10 @@ fn sphere_overlap(d: Vector3<f64>, contact: f64, lookahead: f64) -> Option<(Vect
 
 #[inline(always)]
 fn check_overlap(diag: &mut Diagnostics, delta: f64, radius: f64, i: usize, other: Option<usize>) {
-    if delta <= 0.0 {
+    // Most contacts overlap less than the largest overlap so far: a multiplication tells
+    // (with a margin far wider than its rounding), and the division is left for the others.
+    // The recorded maximum and the first fault are those of dividing every time.
+    if delta <= 0.0 || delta * (1.0 + 1e-9) < diag.max_overlap_ratio * radius {
         return;
     }
     let ratio = delta / radius;
