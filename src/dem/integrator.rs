@@ -196,16 +196,8 @@ pub fn walls_and_kick<N: NormalLaw, T: TangentialLaw, B: Boundary>(
         // Kicked and moved in registers and stored once: reading back a vector just stored
         // in parts would stall on store forwarding.
         let (mut v, mut w, mut x) = (sphere.vel, sphere.omega, sphere.pos);
-        kick_one(
-            &mut v,
-            &mut w,
-            &load,
-            inv_mass[i],
-            inv_inertia[i],
-            dt_kick,
-            g,
-            T::ACTIVE,
-        );
+        let (inv_m, inv_i) = (inv_mass[i], inv_inertia[i]);
+        kick_one(&mut v, &mut w, &load, inv_m, inv_i, dt_kick, g, T::ACTIVE);
         watch.see(&v);
         if pass == Pass::Close {
             force[i] = load.force;
