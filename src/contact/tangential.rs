@@ -287,6 +287,74 @@ mod tests {
         }
     }
 
+    /// The tangential impulse (N s, along the slip) of a contact that starts at rest history
+    /// and slides at `speed` (m/s) under a steady load `f_n` (N) for `duration` (s), stepped
+    /// at `dt` (s), with the Coulomb test `C`.
+    fn starting_contact_impulse<C: CoulombTest>(
+        (kt, gamma_t, mu): (f64, f64, f64),
+        f_n: f64,
+        speed: f64,
+        duration: f64,
+        dt: f64,
+    ) -> f64 {
+        let (n, v_t) = (V3::z(), V3::new(speed, 0.0, 0.0));
+        let mut xi = V3::zeros();
+        let steps = (duration / dt).round() as usize;
+        (0..steps)
+            .map(|_| {
+                -CoulombHistory::<C>::force(kt, gamma_t, mu, f_n, 1e-4, n, v_t, &mut xi, dt).x * dt
+            })
+            .sum()
+    }
+
+    /// Why no time step converges ph's close-packed layer under the elastic-part test
+    /// (`reference/tradeoff/README.md`): a contact that starts sliding at speed V under a load
+    /// F_n sticks for t_s = mu F_n / (k_t V), and while it sticks the dashpot adds gamma_t V
+    /// uncapped. Once dt resolves t_s that gives an impulse mu F_n (T - t_s / 2) + gamma_t mu
+    /// F_n / k_t instead of Coulomb's mu F_n T; at a step longer than t_s the first step
+    /// already slides and the excess is absent. t_s shrinks with the load, so a layer whose
+    /// contacts restart often under about one sphere's weight meets this threshold at
+    /// n = 25-400. Strict Coulomb gives mu F_n T at every step. Numbers: ph's lower-lower pair
+    /// (k_t = 2/7 k_n for t_c = 20 us and e = 0.3, gamma_t = 2/7 gamma_n), one lower sphere's
+    /// weight, a slip of 3 mm/s, over one collision time.
+    #[test]
+    fn the_elastic_part_excess_appears_only_once_the_step_resolves_the_stick_phase() {
+        let m_eff = 0.5 * 7900.0 * 4.0 / 3.0 * std::f64::consts::PI * 1.6e-3f64.powi(3);
+        let (t_c, ln_e) = (2e-5, 0.3f64.ln());
+        let k_n = m_eff * (std::f64::consts::PI.powi(2) + ln_e * ln_e) / (t_c * t_c);
+        let gamma_n = -2.0 * m_eff * ln_e / t_c;
+        let law = (2.0 / 7.0 * k_n, 2.0 / 7.0 * gamma_n, 0.3);
+        let (f_n, speed, duration) = (2.0 * m_eff * 9.81, 3e-3, t_c);
+        let coulomb = law.2 * f_n * duration;
+        let t_s = law.2 * f_n / (law.0 * speed);
+        // Whole numbers of steps in the duration.
+        let (coarse, fine) = (t_c / 25.0, duration / (200.0 * duration / t_s).round());
+        assert!(coarse > t_s && fine * 100.0 < t_s, "t_s = {t_s:e} s");
+        let relative = |j: f64| j / coulomb - 1.0;
+        for dt in [coarse, fine] {
+            let strict = starting_contact_impulse::<TotalForce>(law, f_n, speed, duration, dt);
+            assert!(
+                relative(strict).abs() < 1e-9,
+                "strict at dt = {dt:e}: {}",
+                relative(strict)
+            );
+        }
+        let at_coarse = starting_contact_impulse::<ElasticPart>(law, f_n, speed, duration, coarse);
+        assert!(
+            relative(at_coarse).abs() < 1e-9,
+            "elastic part at t_c/25: {}",
+            relative(at_coarse)
+        );
+        let at_fine = starting_contact_impulse::<ElasticPart>(law, f_n, speed, duration, fine);
+        let expected = (law.1 / law.0 - 0.5 * t_s) / duration;
+        assert!(expected > 0.15, "the excess is {expected}");
+        assert!(
+            (relative(at_fine) / expected - 1.0).abs() < 0.01,
+            "elastic part resolved: excess {} against {expected}",
+            relative(at_fine)
+        );
+    }
+
     proptest! {
         /// After every call the spring carries at most mu |F_n|, the history lies in the
         /// tangent plane, and the force exceeds mu |F_n| only by the sticking dashpot; the
