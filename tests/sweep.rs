@@ -295,3 +295,76 @@ fn a_small_sweep_is_tabulated_drawn_and_resumed() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("different sweep"), "{}", stderr(&o));
 }
+
+#[test]
+fn an_extended_sweep_is_the_sweep_of_all_its_runs_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = short_scene(dir.path());
+    let sweep = |out: &Path, runs: &str, extra: &[&str]| {
+        let args = [
+            "sweep",
+            &scene,
+            "--set",
+            "contact.lower_lower.friction=0.2",
+            "--runs",
+            runs,
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "2",
+        ];
+        bilayer(&[&args[..], extra].concat())
+    };
+    let (extended, whole) = (dir.path().join("extended"), dir.path().join("whole"));
+    let o = sweep(&extended, "3", &["--extend"]);
+    assert!(!o.status.success(), "extended nothing");
+    assert!(stderr(&o).contains("no sweep to extend"), "{}", stderr(&o));
+    assert!(
+        !extended.exists(),
+        "--extend of nothing created the directory"
+    );
+    let o = sweep(&extended, "2", &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // More runs without --extend, and fewer with it, are refused, saying what to give.
+    let o = sweep(&extended, "3", &[]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("add --extend"), "{}", stderr(&o));
+    let o = sweep(&extended, "1", &["--extend"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("never shrunk"), "{}", stderr(&o));
+
+    let o = sweep(&extended, "3", &["--extend"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("from 2 to 3 run(s)"), "{}", stderr(&o));
+    let point = extended.join("points/p00");
+    assert!(point.join("plan-runs-2-3/plan.json").exists());
+    // Resumed as a sweep of 3 runs, with or without --extend: nothing runs again.
+    for extra in [&[][..], &["--extend"][..]] {
+        let again = sweep(&extended, "3", extra);
+        assert!(again.status.success(), "{}", stderr(&again));
+        assert!(
+            stderr(&again).contains("nothing to run"),
+            "{}",
+            stderr(&again)
+        );
+    }
+
+    let o = sweep(&whole, "3", &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for file in ["summary.json", "stats.csv", "pdf.csv"] {
+        assert_eq!(
+            std::fs::read(point.join("result").join(file)).unwrap(),
+            std::fs::read(whole.join("points/p00/result").join(file)).unwrap(),
+            "{file} of the extended sweep differs from the sweep of 3 runs"
+        );
+    }
+    let run: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(point.join("result/run.json")).unwrap()).unwrap();
+    assert_eq!(run["runs"], 3);
+    assert_eq!(run["plan"]["chunks"].as_array().unwrap().len(), 2);
+    assert_eq!(run["extended_by"][0]["chunks"].as_array().unwrap().len(), 1);
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(extended.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(manifest["runs"], 3);
+    assert_eq!(manifest["extended_from"], serde_json::json!([2]));
+}

@@ -477,10 +477,13 @@ fn print_status(plan: &Plan) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// What `run.json` of a merged result adds: the plan it came from.
+/// What `run.json` of a merged result adds: the plan it came from, and the plans that
+/// extended it with more runs (an extended sweep point), in run order.
 #[derive(Serialize)]
 struct MergedFrom {
     plan: PlanRecord,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    extended_by: Vec<PlanRecord>,
 }
 
 #[derive(Serialize)]
@@ -490,18 +493,9 @@ struct PlanRecord {
     chunks: Vec<String>,
 }
 
-/// Merges the done chunks of `code` into `target` (the files `bilayer run` writes, with the
-/// plan recorded in run.json); returns the ensemble and the directory written.
-pub(crate) fn merge_into(
-    plan: &Plan,
-    code: Code,
-    target: &Path,
-) -> anyhow::Result<(bilayer::ensemble::Ensemble, PathBuf)> {
-    let started = std::time::Instant::now();
-    let ensemble = jobs::merge(plan, code)?;
-    let staged = RunOutput::begin(target)?;
-    let record = MergedFrom {
-        plan: PlanRecord {
+impl PlanRecord {
+    fn of(plan: &Plan, code: Code) -> PlanRecord {
+        PlanRecord {
             dir: plan.dir().display().to_string(),
             id: plan.id().to_string(),
             chunks: plan
@@ -510,15 +504,42 @@ pub(crate) fn merge_into(
                 .filter(|c| c.code == code)
                 .map(|c| c.id.clone())
                 .collect(),
-        },
+        }
+    }
+}
+
+/// Merges the done chunks of `code` into `target` (the files `bilayer run` writes, with the
+/// plan recorded in run.json); returns the ensemble and the directory written.
+pub(crate) fn merge_into(
+    plan: &Plan,
+    code: Code,
+    target: &Path,
+) -> anyhow::Result<(bilayer::ensemble::Ensemble, PathBuf)> {
+    merge_stages_into(std::slice::from_ref(plan), code, target)
+}
+
+/// [`merge_into`] for plans of consecutive runs of one scene (the first, then the ones that
+/// extended it: [`jobs::merge_stages`]), all recorded in run.json.
+pub(crate) fn merge_stages_into(
+    plans: &[Plan],
+    code: Code,
+    target: &Path,
+) -> anyhow::Result<(bilayer::ensemble::Ensemble, PathBuf)> {
+    let started = std::time::Instant::now();
+    let ensemble = jobs::merge_stages(plans, code)?;
+    let (first, later) = plans.split_first().expect("merge_stages refuses no plans");
+    let staged = RunOutput::begin(target)?;
+    let record = MergedFrom {
+        plan: PlanRecord::of(first, code),
+        extended_by: later.iter().map(|p| PlanRecord::of(p, code)).collect(),
     };
     let provenance = bilayer::reference::Provenance::of_run(
-        plan.scene(),
+        first.scene(),
         &ensemble,
         started.elapsed().as_secs_f64(),
     );
     bilayer::output::write_results(
-        plan.scene(),
+        first.scene(),
         &ensemble.summary,
         &provenance,
         staged.path(),

@@ -2,7 +2,7 @@
 //! job plan per point, run locally or on Slurm, resumed, merged per point, tabulated in
 //! sweep.csv and drawn against each parameter ([`bilayer::sweep`]).
 
-use super::jobs::{all_done, execute, merge_into, Executor, SlurmArgs};
+use super::jobs::{all_done, execute, merge_stages_into, Executor, SlurmArgs};
 use super::note;
 use bilayer::ensemble::Code;
 use bilayer::jobs::Plan;
@@ -29,6 +29,12 @@ pub struct SweepArgs {
     /// Independent runs (chunks) per point, 1 to 10000.
     #[arg(long, default_value_t = 2, value_parser = super::runs_parser())]
     runs: u64,
+    /// Add runs to the stored sweep in --out: with a --runs above its own, every point keeps
+    /// the runs it has and gets a plan of the new ones (seed streams R..N), merged after them
+    /// into the result a sweep of N runs gives, bit for bit. Everything else must be the
+    /// stored sweep's.
+    #[arg(long)]
+    extend: bool,
     /// Recorded (sample) duration of each run in simulated seconds (default: the scene's).
     #[arg(long, value_parser = super::seconds)]
     duration: Option<f64>,
@@ -83,6 +89,10 @@ struct Manifest {
     points: Vec<PointRecord>,
     #[serde(default)]
     command: String,
+    /// The sweep's run counts before each `--extend`, ascending: the points' runs are staged
+    /// 0..e1, e1..e2, ..., ..runs, one plan per stage. Empty for a sweep never extended.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    extended_from: Vec<u64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -94,14 +104,60 @@ struct PointRecord {
 }
 
 impl Manifest {
-    fn same_sweep(&self, other: &Manifest) -> bool {
+    /// The manifest without what a resumed or extended sweep may change: how it was started,
+    /// its run count and its extensions.
+    fn identity(&self) -> Manifest {
         Manifest {
             command: String::new(),
+            runs: 0,
+            extended_from: Vec::new(),
             ..self.clone()
-        } == Manifest {
-            command: String::new(),
-            ..other.clone()
         }
+    }
+
+    /// The runs of each stage: 0..e1, e1..e2, ..., ..runs.
+    fn stages(&self) -> Vec<std::ops::Range<u64>> {
+        let mut bounds = vec![0];
+        bounds.extend(&self.extended_from);
+        bounds.push(self.runs);
+        bounds.windows(2).map(|w| w[0]..w[1]).collect()
+    }
+
+    /// This manifest (made from the command line) as it continues `stored`: the same sweep
+    /// resumed, or, with `extend`, grown to more runs; else why not.
+    fn continuing(
+        mut self,
+        stored: &Manifest,
+        extend: bool,
+        out: &Path,
+    ) -> anyhow::Result<Manifest> {
+        anyhow::ensure!(
+            stored.identity() == self.identity(),
+            "{} holds a different sweep (started as `{}`): give the same scene, --seed, --set, \
+             --grid/--zip, --duration and --code to resume or extend it, or choose another --out",
+            out.display(),
+            stored.command
+        );
+        if self.runs == stored.runs {
+            self.extended_from = stored.extended_from.clone();
+            return Ok(self);
+        }
+        anyhow::ensure!(
+            extend && self.runs > stored.runs,
+            "{} holds {} run(s) a point, not {}: give --runs {} to resume it{}",
+            out.display(),
+            stored.runs,
+            self.runs,
+            stored.runs,
+            if self.runs > stored.runs {
+                ", or add --extend to add the runs"
+            } else {
+                " (a sweep is extended, never shrunk)"
+            }
+        );
+        self.extended_from = stored.extended_from.clone();
+        self.extended_from.push(stored.runs);
+        Ok(self)
     }
 }
 
@@ -142,9 +198,10 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             })
             .collect(),
         command: std::env::args().collect::<Vec<_>>().join(" "),
+        extended_from: Vec::new(),
     };
     let manifest_path = out.join("sweep.json");
-    if manifest_path.exists() {
+    let manifest = if manifest_path.exists() {
         let text = std::fs::read_to_string(&manifest_path)?;
         let stored: Manifest = serde_json::from_str(&text).map_err(|e| {
             anyhow::anyhow!(
@@ -152,23 +209,39 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
                 manifest_path.display()
             )
         })?;
-        anyhow::ensure!(
-            stored.same_sweep(&manifest),
-            "{} holds a different sweep (started as `{}`): give the same scene, --seed, --set, \
-             --grid/--zip, --runs, --duration and --code to resume it, or choose another --out",
-            out.display(),
-            stored.command
-        );
-        note!("{}: resuming the sweep", out.display());
+        let manifest = manifest.continuing(&stored, args.extend, &out)?;
+        if manifest.runs > stored.runs {
+            note!(
+                "{}: extending the sweep from {} to {} run(s) a point",
+                out.display(),
+                stored.runs,
+                manifest.runs
+            );
+        } else {
+            note!("{}: resuming the sweep", out.display());
+        }
+        manifest
     } else {
+        anyhow::ensure!(
+            !args.extend,
+            "--extend: {} holds no sweep to extend (no sweep.json); drop --extend to start one",
+            out.display()
+        );
         std::fs::create_dir_all(&out)?;
-    }
+        manifest
+    };
     bilayer::output::write_json(&manifest_path, &manifest)?;
+    let stages = manifest.stages();
     let plans = points
         .iter()
         .zip(&dirs)
-        .map(|(p, dir)| point_plan(&out, dir, p, args.code, args.runs))
-        .collect::<anyhow::Result<Vec<Plan>>>()?;
+        .map(|(p, dir)| {
+            stages
+                .iter()
+                .map(|runs| point_plan(&out, dir, p, args.code, runs.clone()))
+                .collect::<anyhow::Result<Vec<Plan>>>()
+        })
+        .collect::<anyhow::Result<Vec<Vec<Plan>>>>()?;
     note!(
         "{}: {} point(s) x {} run(s) of {} + {} + {} s ({}), code {}",
         out.display(),
@@ -187,24 +260,31 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     let paper = &figure::paper_values(&base.name);
     let mut rows = Vec::new();
     let mut failed = Vec::new();
-    for ((point, dir), plan) in points.iter().zip(&dirs).zip(&plans) {
+    for ((point, dir), stage_plans) in points.iter().zip(&dirs).zip(&plans) {
         let label: Vec<String> = point.overrides.iter().map(|o| o.text.clone()).collect();
         note!("{dir}: {}", label.join(" "));
-        execute(
-            plan,
-            args.executor,
-            args.jobs,
-            &args.slurm,
-            false,
-            &args.external,
-        )?;
-        if let Err(e) = all_done(plan) {
+        let mut incomplete = None;
+        for plan in stage_plans {
+            execute(
+                plan,
+                args.executor,
+                args.jobs,
+                &args.slurm,
+                false,
+                &args.external,
+            )?;
+            if let Err(e) = all_done(plan) {
+                incomplete = Some(e);
+                break;
+            }
+        }
+        if let Some(e) = incomplete {
             note!("{dir}: {e:#}");
             failed.push(dir.clone());
             continue;
         }
         let target = out.join("points").join(dir).join("result");
-        let (ensemble, _) = merge_into(plan, args.code, &target)?;
+        let (ensemble, _) = merge_stages_into(stage_plans, args.code, &target)?;
         rows.push(table::row(point, dir, &ensemble));
         // The table and figures after every point, so an interrupted sweep shows what it has.
         write_table_and_figures(&out, &args.set, &rows, paper)?;
@@ -231,20 +311,36 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The plan of one point: created, or opened and checked against the point's scene.
-fn point_plan(out: &Path, dir: &str, point: &Point, code: Code, runs: u64) -> anyhow::Result<Plan> {
-    let plan_dir = out.join("points").join(dir).join("plan");
+/// The plan of one point's runs `runs` (a stage of the sweep, [`Manifest::stages`]): created,
+/// or opened and checked against the point's scene. The first stage's plan is `plan`, an
+/// extension's `plan-runs-A-B`.
+fn point_plan(
+    out: &Path,
+    dir: &str,
+    point: &Point,
+    code: Code,
+    runs: std::ops::Range<u64>,
+) -> anyhow::Result<Plan> {
+    let name = if runs.start == 0 {
+        "plan".to_string()
+    } else {
+        format!("plan-runs-{}-{}", runs.start, runs.end)
+    };
+    let plan_dir = out.join("points").join(dir).join(name);
     if !plan_dir.join("plan.json").exists() {
-        return Ok(Plan::create(&plan_dir, &point.scene, &[code], runs)?);
+        return Ok(Plan::create_runs(&plan_dir, &point.scene, &[code], runs)?);
     }
     let plan = Plan::open(&plan_dir)?;
+    let stored: Vec<u64> = plan.chunks().iter().map(|c| c.run).collect();
     anyhow::ensure!(
         plan.scene().hash_hex() == point.scene.hash_hex()
             && plan.codes() == [code]
-            && plan.chunks().len() as u64 == runs,
-        "{}: the stored plan is not this point's ({} chunk(s) of scene {}); remove it or \
-         choose another --out",
+            && stored == runs.clone().collect::<Vec<u64>>(),
+        "{}: the stored plan is not this point's runs {}..{} ({} chunk(s) of scene {}); \
+         remove it or choose another --out",
         plan_dir.display(),
+        runs.start,
+        runs.end,
         plan.chunks().len(),
         plan.scene().hash_hex()
     );

@@ -120,6 +120,49 @@ pub fn merge(
     merge_exact(plan, code).map(|(_, ensemble)| ensemble)
 }
 
+/// Merges plans that hold consecutive runs of one scene (runs 0..a, a..b, ..., as an
+/// extended sweep point keeps them) in run order: the ensemble one plan of all those runs
+/// gives, bit for bit (the merge is a left fold in run order). Every chunk must be done, and
+/// each plan's runs must start where the previous plan's end.
+pub fn merge_stages(
+    plans: &[Plan],
+    code: crate::ensemble::Code,
+) -> Result<crate::ensemble::Ensemble, JobError> {
+    let runs_of = |plan: &Plan| {
+        let runs = plan
+            .chunks()
+            .iter()
+            .filter(|c| c.code == code)
+            .map(|c| c.run);
+        (runs.clone().min(), runs.max())
+    };
+    let mut merged: Option<(crate::stats::Recorder, crate::ensemble::Ensemble)> = None;
+    let mut next = None;
+    for plan in plans {
+        let (first, last) = runs_of(plan);
+        if next.is_some() && first != next {
+            return Err(JobError::BadPlan {
+                path: plan.dir().join("plan.json"),
+                why: format!(
+                    "its {} runs start at {}, but the plan before it ends before run {}",
+                    code.name(),
+                    first.map_or("(none)".to_string(), |r| r.to_string()),
+                    next.unwrap_or(0)
+                ),
+            });
+        }
+        next = last.map(|r| r + 1);
+        let earlier = merged.map(|(recorder, ensemble)| (recorder, ensemble.runs));
+        merged = Some(merge_exact_onto(plan, code, earlier)?);
+    }
+    merged
+        .map(|(_, ensemble)| ensemble)
+        .ok_or_else(|| JobError::BadPlan {
+            path: std::path::PathBuf::from("plan.json"),
+            why: "no plan to merge".to_string(),
+        })
+}
+
 /// [`merge`], also returning the merged recorder (the exact accumulators the statistics are
 /// finished from, e.g. to store beside a reference).
 pub fn merge_exact(
