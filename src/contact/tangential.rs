@@ -315,16 +315,16 @@ mod tests {
     /// already slides and the excess is absent. t_s shrinks with the load, so a layer whose
     /// contacts restart often under about one sphere's weight meets this threshold at
     /// n = 25-400. Strict Coulomb gives mu F_n T at every step. Numbers: ph's lower-lower pair
-    /// (k_t = 2/7 k_n for t_c = 20 us and e = 0.3, gamma_t = 2/7 gamma_n), one lower sphere's
-    /// weight, a slip of 3 mm/s, over one collision time.
+    /// as the preset derives it, one lower sphere's weight, a slip of 3 mm/s, over one
+    /// collision time.
     #[test]
     fn the_elastic_part_excess_appears_only_once_the_step_resolves_the_stick_phase() {
-        let m_eff = 0.5 * 7900.0 * 4.0 / 3.0 * std::f64::consts::PI * 1.6e-3f64.powi(3);
-        let (t_c, ln_e) = (2e-5, 0.3f64.ln());
-        let k_n = m_eff * (std::f64::consts::PI.powi(2) + ln_e * ln_e) / (t_c * t_c);
-        let gamma_n = -2.0 * m_eff * ln_e / t_c;
-        let law = (2.0 / 7.0 * k_n, 2.0 / 7.0 * gamma_n, 0.3);
-        let (f_n, speed, duration) = (2.0 * m_eff * 9.81, 3e-3, t_c);
+        let scene = crate::scene::presets::load("ph").unwrap();
+        let table = crate::contact::ContactTable::from_scene(&scene).unwrap();
+        let pair = table.get(crate::contact::PairKind::LowerLower);
+        let law = (pair.kt, pair.gamma_t, pair.mu);
+        let t_c = scene.contact.collision_time;
+        let (f_n, speed, duration) = (2.0 * pair.m_eff * scene.gravity, 3e-3, t_c);
         let coulomb = law.2 * f_n * duration;
         let t_s = law.2 * f_n / (law.0 * speed);
         // Whole numbers of steps in the duration.
