@@ -20,6 +20,10 @@
 //!   normal one (by ~20% for s46's plate at v_t = 1 m/s, v_n = 0.1 m/s, mu = 0.3), in every
 //!   code using this test, once dt resolves that sticking phase (~0.4 us there; at a coarser
 //!   dt the first step already slides): the excess converges to a finite value as dt -> 0.
+//!   That holds for one impact. A contact's stick phase lasts mu |F_n| / (k_t |v_t|), which
+//!   vanishes with the load, so in a layer of barely loaded contacts that restart often (ph's
+//!   close-packed layer) no dt resolves them all, and its statistics keep moving as dt falls
+//!   (lower-layer <v^2> -20 % from t_c/25 to t_c/200; `reference/tradeoff/README.md`).
 //! * [`TotalForce`], strict Coulomb: the whole force F = F_s - gamma_t v_t is capped; if
 //!   |F| > mu |F_n|, F <- mu |F_n| F / |F| and xi <- -(F + gamma_t v_t) / k_t (the history
 //!   rewound so spring + dashpot give F).
