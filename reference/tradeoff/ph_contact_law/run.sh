@@ -22,3 +22,6 @@ variant norot --set contact.rotation=false
 variant total --set contact.coulomb_test=total_force
 variant viscous --set contact.tangential_law=viscous_coulomb
 variant notdamp --set contact.tangential_damping_ratio=0
+# LIGGGHTS at the same point of the Coulomb-respecting law it can express (YADE cannot).
+"$B" run ph --code liggghts --runs 4 --duration 6 --set time.steps_per_collision=25 \
+    --set contact.tangential_damping_ratio=0 --out "$OUT/liggghts_notdamp_25" --quiet
