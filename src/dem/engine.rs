@@ -69,6 +69,15 @@ pub enum SimError {
 
 pub use crate::scene::OVERLAP_LIMIT;
 
+/// The neighbour list's skin in lower-sphere diameters (besides the frozen layer's travel with
+/// the plate). The list holds the pairs within r_i + r_j + look-ahead + skin and is rebuilt
+/// once some pair may have closed the skin. A thinner skin lists fewer pairs and rebuilds more
+/// often: on s46, a dilute layer, 0.04 lists 1.0 pairs per sphere-step against 1.7 at 0.15,
+/// which makes a whole run 13 % cheaper; 0.02 and 0.07 gain no more, and ph's close-packed
+/// layer is indifferent (docs/performance.md). The skin never changes the forces: a listed
+/// pair that does not touch adds nothing, and the touching ones are summed in list order.
+pub const SKIN_PER_DIAMETER: f64 = 0.04;
+
 /// The native engine for one scene.
 pub struct Engine<N: NormalLaw, T: TangentialLaw, B: Boundary> {
     /// Particle state.
@@ -130,7 +139,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             } else {
                 0.0
             };
-        let skin = 0.15 * d_low + frozen_travel;
+        let skin = SKIN_PER_DIAMETER * d_low + frozen_travel;
         let periodic = !B::HAS_SIDE_WALL;
         let n = particles.len();
         let plate_speed = drive.amplitude * drive.omega;
@@ -138,7 +147,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         let v_max = 100.0 * plate_speed.max((scene.gravity * d_low).sqrt()).max(0.1);
         let mut engine = Engine {
             particles,
-            list: NeighbourList::new(lo, extent, periodic, r_max, skin),
+            list: NeighbourList::new(lo, extent, periodic, r_max, (N::lookahead(scene.dt()), skin)),
             walls: WallHistory::new(n),
             params,
             boundary,

@@ -72,8 +72,10 @@ impl PairList {
 /// The two pair lists and what is needed to keep them valid.
 #[derive(Debug, Clone)]
 pub struct NeighbourList {
-    /// Skin added to the contact distance (m).
+    /// Skin added to the contact distance and the look-ahead (m).
     pub skin: f64,
+    /// The normal law's look-ahead (m): pairs this far apart already interact.
+    pub lookahead: f64,
     /// Mobile-mobile pairs (i < j).
     pub mobile: PairList,
     /// Mobile-frozen pairs (mobile i, frozen j).
@@ -195,14 +197,23 @@ impl Grid {
 
 impl NeighbourList {
     /// An empty list for a domain whose horizontal extent starts at `lo` and spans `extent`
-    /// (m); `max_radius` is the largest particle radius (m).
-    pub fn new(lo: [f64; 2], extent: [f64; 2], periodic: bool, max_radius: f64, skin: f64) -> Self {
+    /// (m); `max_radius` is the largest particle radius (m). It lists the pairs within
+    /// r_i + r_j + `lookahead` + `skin` (m), so that while no gap has closed by more than the
+    /// skin every pair within the look-ahead of touching is listed.
+    pub fn new(
+        lo: [f64; 2],
+        extent: [f64; 2],
+        periodic: bool,
+        max_radius: f64,
+        (lookahead, skin): (f64, f64),
+    ) -> Self {
         NeighbourList {
             skin,
+            lookahead,
             mobile: PairList::default(),
             frozen: PairList::default(),
             builds: 0,
-            grid: Grid::new(lo, extent, 2.0 * max_radius + skin, periodic),
+            grid: Grid::new(lo, extent, 2.0 * max_radius + lookahead + skin, periodic),
             travel: 0.0,
             build_plate_z: 0.0,
             previous: Default::default(),
@@ -248,7 +259,7 @@ impl NeighbourList {
                     if frozen_j {
                         d.z -= plate_z;
                     }
-                    let reach = p.radius[i] + p.radius[j] + self.skin;
+                    let reach = p.radius[i] + p.radius[j] + self.lookahead + self.skin;
                     if boundary.separation(d).norm_squared() < reach * reach {
                         let pair = (i as u32, j as u32);
                         if frozen_j {
@@ -272,5 +283,77 @@ impl NeighbourList {
         self.travel = 0.0;
         self.build_plate_z = plate_z;
         self.builds += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::boundary::Periodic;
+    use proptest::prelude::*;
+
+    const RADIUS: f64 = 0.002;
+    const SIDE: f64 = 0.02;
+
+    fn spheres(pos: &[[f64; 3]]) -> Particles {
+        let n = pos.len();
+        let zeros = vec![Vector3::zeros(); n];
+        Particles {
+            pos: pos.iter().map(|&x| Vector3::from(x)).collect(),
+            vel: zeros.clone(),
+            omega: zeros.clone(),
+            force: zeros.clone(),
+            torque: zeros,
+            radius: vec![RADIUS; n],
+            inv_mass: vec![1.0; n],
+            inv_inertia: vec![1.0; n],
+            species: vec![0; n],
+            first_mobile: 0,
+        }
+    }
+
+    fn listed(list: &NeighbourList, i: usize, j: usize) -> bool {
+        let (i, j) = (i.min(j) as u32, i.max(j) as u32);
+        (0..list.mobile.len()).any(|k| list.mobile.i[k] == i && list.mobile.j[k] == j)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+
+        /// Between two builds every pair within the look-ahead of touching is listed, however
+        /// thin the skin against the look-ahead: spheres random-walk by at most `step` a step,
+        /// each step's travel is noted, and whenever the list says it needs no rebuild, every
+        /// pair closer than r_i + r_j + look-ahead must be in it.
+        #[test]
+        fn every_pair_within_the_lookahead_is_listed_until_the_rebuild(
+            start in proptest::collection::vec([0.0..SIDE, 0.0..SIDE, 0.0..0.004f64], 12),
+            moves in proptest::collection::vec([-1.0..1.0f64, -1.0..1.0, -1.0..1.0], 12 * 40),
+            lookahead in 0.0..4e-4f64,
+            skin in 1e-5..4e-4f64,
+        ) {
+            let boundary = Periodic { lx: SIDE, ly: SIDE };
+            let mut p = spheres(&start);
+            let mut list = NeighbourList::new([0.0; 2], [SIDE; 2], true, RADIUS, (lookahead, skin));
+            list.rebuild(&p, &boundary, 0.0);
+            let step = 0.3 * skin;
+            for (s, moves) in moves.chunks(12).enumerate() {
+                for (x, m) in p.pos.iter_mut().zip(moves) {
+                    *x += Vector3::from(*m) * (step / 3f64.sqrt());
+                    boundary.wrap(x);
+                }
+                list.note_travel(step);
+                if list.needs_rebuild(0.0) {
+                    list.rebuild(&p, &boundary, 0.0);
+                }
+                for i in 0..p.len() {
+                    for j in i + 1..p.len() {
+                        let d = boundary.separation(p.pos[i] - p.pos[j]).norm();
+                        if d < 2.0 * RADIUS + lookahead {
+                            prop_assert!(listed(&list, i, j), "step {s}: pair ({i}, {j}) at gap {:e} m not listed", d - 2.0 * RADIUS);
+                        }
+                    }
+                }
+            }
+        }
     }
 }
