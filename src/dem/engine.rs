@@ -147,7 +147,13 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         let v_max = 100.0 * plate_speed.max((scene.gravity * d_low).sqrt()).max(0.1);
         let mut engine = Engine {
             particles,
-            list: NeighbourList::new(lo, extent, periodic, r_max, (N::lookahead(scene.dt()), skin)),
+            list: NeighbourList::new(
+                lo,
+                extent,
+                periodic,
+                r_max,
+                (N::lookahead(scene.dt()), skin),
+            ),
             walls: WallHistory::new(n),
             params,
             boundary,
