@@ -74,8 +74,9 @@ pub use crate::scene::OVERLAP_LIMIT;
 /// once some pair may have closed the skin. A thinner skin lists fewer pairs and rebuilds more
 /// often: on s46, a dilute layer, 0.04 lists 1.0 pairs per sphere-step against 1.7 at 0.15,
 /// which makes a whole run about 9 % cheaper; 0.02 and 0.07 gain no more, and ph's
-/// close-packed layer is indifferent (docs/performance.md). The skin never changes the forces: a listed
-/// pair that does not touch adds nothing, and the touching ones are summed in list order.
+/// close-packed layer is indifferent (docs/performance.md). The skin never changes the
+/// forces: a listed pair that does not touch adds nothing, and the touching ones are summed
+/// in list order.
 pub const SKIN_PER_DIAMETER: f64 = 0.04;
 
 /// The native engine for one scene.
