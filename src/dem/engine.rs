@@ -7,7 +7,7 @@ use super::boundary::Boundary;
 use super::forces::{self, Coefficients, Diagnostics, ForceParams, WallHistory};
 use super::integrator::{kick_and_drift, runaway_particle, walls_and_kick, KickReport, Pass};
 use super::neighbours::NeighbourList;
-use super::state::{Particles, TRACER};
+use super::state::{reorder_tail, Particles, TRACER};
 use super::walls::{PlateDrive, PlateState};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
@@ -79,10 +79,40 @@ pub use crate::scene::OVERLAP_LIMIT;
 /// in list order.
 pub const SKIN_PER_DIAMETER: f64 = 0.04;
 
+/// From this many mobile spheres on, the engine renumbers them in the order of the neighbour
+/// grid's cells ([`NeighbourList::cell_order`]), at its construction and then at a list build
+/// once the bound on any sphere's travel since the last renumbering exceeds one cell. The pair
+/// loop then reads neighbours that sit close in memory. Below it the particles stay in scene
+/// order, and a run's bits are those of an engine that never renumbers (every paper scene:
+/// 47 to 65 spheres). Measured on periodic close-packed layers whose particle order was
+/// shuffled (docs/performance.md): +4 % per particle-step at 1025 spheres, within the noise,
+/// +16 % at 4097 and +43 % at 16385 against the lattice order; the 2048 spheres here fill
+/// about 400 kB of particle arrays, the size of a core's L2 cache.
+pub const RENUMBER_MIN_MOBILE: usize = 2048;
+
+/// When and how the mobile spheres were last renumbered.
+#[derive(Debug, Clone)]
+struct Renumbering {
+    /// The travel bound (m) after which to renumber again.
+    interval: f64,
+    /// The bound on any sphere's travel since the last renumbering (m).
+    since: f64,
+    /// Renumberings so far.
+    count: u64,
+    /// Scratch: the old index of each new mobile index.
+    order: Vec<u32>,
+    /// Scratch: the new index of each old index.
+    new_of_old: Vec<u32>,
+}
+
 /// The native engine for one scene.
 pub struct Engine<N: NormalLaw, T: TangentialLaw, B: Boundary> {
-    /// Particle state.
+    /// Particle state, in the engine's order: scene order unless renumbered
+    /// ([`RENUMBER_MIN_MOBILE`]); [`Engine::scene_index`] maps it back.
     pub particles: Particles,
+    /// The scene index (placement order) of each particle of [`Engine::particles`].
+    scene_index: Vec<u32>,
+    renumbering: Option<Renumbering>,
     list: NeighbourList,
     walls: WallHistory,
     params: ForceParams,
@@ -146,7 +176,16 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         let plate_speed = drive.amplitude * drive.omega;
         // 100 times the larger of the plate speed, the free-fall speed over a diameter and 0.1 m/s.
         let v_max = 100.0 * plate_speed.max((scene.gravity * d_low).sqrt()).max(0.1);
+        let renumbering = (particles.mobile().len() >= RENUMBER_MIN_MOBILE).then(|| Renumbering {
+            interval: 0.0,
+            since: f64::INFINITY,
+            count: 0,
+            order: Vec::new(),
+            new_of_old: Vec::new(),
+        });
         let mut engine = Engine {
+            scene_index: (0..n as u32).collect(),
+            renumbering,
             particles,
             list: NeighbourList::new(
                 lo,
@@ -169,11 +208,56 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             plate: drive.at(0.0),
             laws: PhantomData,
         };
-        engine
-            .list
-            .rebuild(&engine.particles, &engine.boundary, engine.plate.z);
+        if let Some(r) = &mut engine.renumbering {
+            r.interval = engine.list.cell_width();
+        }
+        engine.rebuild_list();
         engine.compute_forces();
         engine
+    }
+
+    /// Rebuilds the neighbour list, renumbering the spheres first when they are due
+    /// ([`RENUMBER_MIN_MOBILE`]).
+    fn rebuild_list(&mut self) {
+        if let Some(r) = &mut self.renumbering {
+            r.since += self.list.travel();
+            if r.since > r.interval {
+                self.renumber();
+            }
+        }
+        self.list
+            .rebuild(&self.particles, &self.boundary, self.plate.z);
+    }
+
+    /// Renumbers the mobile spheres in cell order: the particle arrays, their wall histories
+    /// and scene indices, and the pair lists with their histories.
+    fn renumber(&mut self) {
+        let Some(r) = &mut self.renumbering else {
+            return;
+        };
+        let first = self.particles.first_mobile;
+        self.list.cell_order(&self.particles, &mut r.order);
+        r.new_of_old.clear();
+        r.new_of_old.extend(0..self.particles.len() as u32);
+        for (k, &old) in r.order.iter().enumerate() {
+            r.new_of_old[old as usize] = (first + k) as u32;
+        }
+        self.particles.reorder_mobile(&r.order);
+        self.walls.reorder_mobile(first, &r.order);
+        reorder_tail(&mut self.scene_index, first, &r.order);
+        self.list.renumber(&r.new_of_old);
+        r.since = 0.0;
+        r.count += 1;
+    }
+
+    /// The scene index (placement order) of particle `i` of [`Engine::particles`].
+    pub fn scene_index(&self, i: usize) -> usize {
+        self.scene_index[i] as usize
+    }
+
+    /// How often the spheres were renumbered so far ([`RENUMBER_MIN_MOBILE`]).
+    pub fn renumberings(&self) -> u64 {
+        self.renumbering.as_ref().map_or(0, |r| r.count)
     }
 
     /// The forces of the current state: pairs, then each particle's walls (kept for the next
@@ -242,8 +326,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             self.step += 1;
             self.plate = self.drive.at(self.time());
             if self.list.needs_rebuild(self.plate.z) {
-                self.list
-                    .rebuild(&self.particles, &self.boundary, self.plate.z);
+                self.rebuild_list();
             }
             self.pair_forces();
             report = if k + 1 == steps {
@@ -267,7 +350,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         SimError::Runaway {
             step: self.step,
             time: self.time(),
-            particle: i,
+            particle: self.scene_index(i),
             species: species_name(self.particles.species[i]),
             speed: self.particles.vel[i].norm(),
             limit: self.v_max,
@@ -276,13 +359,17 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
 
     fn overlap_error(&self, fault: forces::OverlapFault) -> SimError {
         let with = match fault.other {
-            Some(j) => format!("{} particle {j}", species_name(self.particles.species[j])),
+            Some(j) => format!(
+                "{} particle {}",
+                species_name(self.particles.species[j]),
+                self.scene_index(j)
+            ),
             None => "a wall".to_string(),
         };
         SimError::Overlap {
             step: self.step,
             time: self.time(),
-            particle: fault.particle,
+            particle: self.scene_index(fault.particle),
             species: species_name(self.particles.species[fault.particle]),
             with,
             ratio: fault.ratio,
@@ -306,23 +393,25 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         self.list.builds
     }
 
-    /// Writes the current state into `frame` (scene order; frozen spheres at their moving
-    /// positions).
+    /// Writes the current state into `frame` (scene order, whatever the engine's; frozen
+    /// spheres at their moving positions).
     pub fn fill_frame(&self, frame: &mut Frame) {
         let p = &self.particles;
         frame.step = self.step;
         frame.time = self.time();
         frame.positions.clear();
         frame.velocities.clear();
-        for i in 0..p.len() {
-            if i < p.first_mobile {
+        frame.positions.resize(p.len(), [0.0; 3]);
+        frame.velocities.resize(p.len(), [0.0; 3]);
+        for (i, &scene) in self.scene_index.iter().enumerate() {
+            let (x, v) = if i < p.first_mobile {
                 let x = p.pos[i];
-                frame.positions.push([x[0], x[1], x[2] + self.plate.z]);
-                frame.velocities.push([0.0, 0.0, self.plate.vz]);
+                ([x[0], x[1], x[2] + self.plate.z], [0.0, 0.0, self.plate.vz])
             } else {
-                frame.positions.push(p.pos[i].into());
-                frame.velocities.push(p.vel[i].into());
-            }
+                (p.pos[i].into(), p.vel[i].into())
+            };
+            frame.positions[scene as usize] = x;
+            frame.velocities[scene as usize] = v;
         }
     }
 
@@ -368,5 +457,208 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             progress(self.step);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::normal::{AtStep, Clipped};
+    use crate::contact::tangential::{CoulombHistory, ElasticPart};
+    use crate::dem::boundary::Periodic;
+    use crate::scene::placement;
+    use nalgebra::Vector3;
+
+    type PhEngine = Engine<AtStep<Clipped>, CoulombHistory<ElasticPart>, Periodic>;
+
+    impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
+        /// Renumbers now and then at every build, whatever the particle count.
+        fn renumber_from_now(&mut self) {
+            self.renumbering = Some(Renumbering {
+                interval: 0.0,
+                since: 0.0,
+                count: 0,
+                order: Vec::new(),
+                new_of_old: Vec::new(),
+            });
+            self.renumber();
+        }
+    }
+
+    /// The ph preset with its lower layer placed in a scrambled order (a fixed permutation),
+    /// so that the scene order is far from the cell order.
+    fn scrambled_ph() -> (ValidScene, Placement) {
+        let scene = crate::scene::presets::load("ph")
+            .expect("the ph preset exists")
+            .validated()
+            .expect("the ph preset is valid");
+        let mut placement = placement::place(&scene, 0);
+        let n = placement.n_lower;
+        placement.positions[..n].reverse();
+        for k in 0..n / 2 {
+            placement.positions.swap(k, (7 * k + 3) % n);
+        }
+        (scene, placement)
+    }
+
+    fn engine(scene: &ValidScene, placement: &Placement) -> PhEngine {
+        let crate::scene::Geometry::Periodic { lx, ly } = scene.geometry else {
+            unreachable!("ph is periodic")
+        };
+        Engine::new(scene, placement, Periodic { lx, ly }, [0.0; 2], [lx, ly])
+    }
+
+    /// Renumbering moves spheres, wall histories and pair histories together. Two engines
+    /// run ph's lattice, scrambled, with friction, for 0.1 s in scene order (bit for bit
+    /// alike); then one renumbers, and again at every build. Over the next 1 ms, in scene
+    /// order, it follows the other to the rounding of a different summation order and holds
+    /// the same pair histories; a lost, misplaced or unsigned history would change the
+    /// velocities of its loaded contacts by ~1e-3 m/s. Only over a short span: the zero-gap
+    /// lattice amplifies rounding differences by about e per 55 steps, as it would those of
+    /// any two summation orders.
+    #[test]
+    fn renumbered_spheres_follow_the_trajectory_of_the_scene_order() {
+        let (scene, placement) = scrambled_ph();
+        let mut kept = engine(&scene, &placement);
+        let mut renumbered = engine(&scene, &placement);
+        assert_eq!(kept.renumberings(), 0, "65 spheres are below the threshold");
+        let (before, after) = (scene.steps_for(0.1), scene.steps_for(0.001));
+        kept.advance_steps(before).unwrap();
+        renumbered.advance_steps(before).unwrap();
+        let builds = renumbered.list_builds();
+        renumbered.renumber_from_now();
+        // The renumbering turned round pairs that carry a history (the sign test).
+        let mut new_index = vec![0; renumbered.particles.len()];
+        for i in 0..new_index.len() {
+            new_index[renumbered.scene_index(i)] = i as u32;
+        }
+        let old = &kept.list.mobile;
+        let turned = (0..old.len())
+            .filter(|&k| old.history[k] != Vector3::zeros())
+            .filter(|&k| new_index[old.i[k] as usize] > new_index[old.j[k] as usize])
+            .count();
+        assert!(turned >= 3, "{turned} pairs with a history turned round");
+        kept.advance_steps(after).unwrap();
+        renumbered.advance_steps(after).unwrap();
+        // Once on request, then at every build.
+        assert_eq!(
+            renumbered.renumberings(),
+            1 + renumbered.list_builds() - builds
+        );
+        let moved = (0..renumbered.particles.len())
+            .filter(|&i| renumbered.scene_index(i) != i)
+            .count();
+        assert!(moved > 32, "only {moved} spheres renumbered");
+        let blank = || Frame {
+            step: 0,
+            time: 0.0,
+            positions: Vec::new(),
+            velocities: Vec::new(),
+        };
+        let (mut a, mut b) = (blank(), blank());
+        kept.fill_frame(&mut a);
+        renumbered.fill_frame(&mut b);
+        let worst = |x: &[[f64; 3]], y: &[[f64; 3]]| {
+            x.iter()
+                .zip(y)
+                .flat_map(|(p, q)| (0..3).map(move |k| (p[k] - q[k]).abs()))
+                .fold(0.0, f64::max)
+        };
+        let (dx, dv) = (
+            worst(&a.positions, &b.positions),
+            worst(&a.velocities, &b.velocities),
+        );
+        assert!(
+            dx < 1e-14 && dv < 1e-12,
+            "positions differ by {dx:e} m, velocities by {dv:e} m/s"
+        );
+        // Every pair history, found by scene indices; a pair listed the other way round holds
+        // the negated history.
+        let list = &renumbered.list.mobile;
+        let (mut compared, mut flipped) = (0, 0);
+        for k in 0..list.len() {
+            let (si, sj) = (
+                renumbered.scene_index(list.i[k] as usize) as u32,
+                renumbered.scene_index(list.j[k] as usize) as u32,
+            );
+            let (lo, hi, sign) = if si < sj {
+                (si, sj, 1.0)
+            } else {
+                (sj, si, -1.0)
+            };
+            let old = &kept.list.mobile;
+            let m = (0..old.len())
+                .find(|&m| old.i[m] == lo && old.j[m] == hi)
+                .expect("the same pairs are listed");
+            let (h, h_kept) = (list.history[k] * sign, old.history[m]);
+            assert!(
+                (h - h_kept).norm() <= 1e-6 * h_kept.norm(),
+                "pair ({lo}, {hi}): {h:?} against {h_kept:?}"
+            );
+            if h_kept != Vector3::zeros() {
+                compared += 1;
+                flipped += usize::from(sign < 0.0);
+            }
+        }
+        assert_eq!(list.len(), kept.list.mobile.len());
+        assert!(
+            compared >= 1 && flipped >= 1,
+            "{compared} histories compared, {flipped} turned"
+        );
+    }
+
+    /// A renumbering moves every per-particle value with its particle: each array, filled
+    /// with values that tell the particles apart, holds at each new index what it held at
+    /// that particle's scene index.
+    #[test]
+    fn a_renumbering_moves_every_value_of_a_particle_with_it() {
+        let (scene, placement) = scrambled_ph();
+        let mut e = engine(&scene, &placement);
+        let tag = |i: usize, k: f64| Vector3::new(i as f64, k, -(i as f64));
+        let n = e.particles.len();
+        let p = &mut e.particles;
+        for i in 0..n {
+            (p.vel[i], p.omega[i], p.force[i], p.torque[i]) =
+                (tag(i, 1.0), tag(i, 2.0), tag(i, 3.0), tag(i, 4.0));
+            (p.inv_mass[i], p.inv_inertia[i], p.radius[i]) =
+                (i as f64, 2.0 * i as f64, 3.0 * i as f64);
+            p.species[i] = i as u8;
+            e.walls.plate[i] = tag(i, 5.0);
+            e.walls.side[i] = tag(i, 6.0);
+            e.walls.floor[i] = tag(i, 7.0);
+        }
+        let before = (e.particles.clone(), e.walls.clone());
+        e.renumber_from_now();
+        let (p, w) = (&e.particles, &e.walls);
+        let (q, v) = (&before.0, &before.1);
+        for i in 0..n {
+            let s = e.scene_index(i);
+            assert_eq!(
+                (p.pos[i], p.vel[i], p.omega[i], p.force[i], p.torque[i]),
+                (q.pos[s], q.vel[s], q.omega[s], q.force[s], q.torque[s])
+            );
+            assert_eq!(
+                (p.radius[i], p.inv_mass[i], p.inv_inertia[i], p.species[i]),
+                (q.radius[s], q.inv_mass[s], q.inv_inertia[s], q.species[s])
+            );
+            assert_eq!(
+                (w.plate[i], w.side[i], w.floor[i]),
+                (v.plate[s], v.side[s], v.floor[s])
+            );
+        }
+        assert!((0..n).any(|i| e.scene_index(i) != i));
+    }
+
+    /// After a renumbering the mobile spheres sit in cell order: each one's grid cell is at
+    /// least its predecessor's.
+    #[test]
+    fn a_renumbering_puts_the_spheres_in_cell_order() {
+        let (scene, placement) = scrambled_ph();
+        let mut e = engine(&scene, &placement);
+        e.renumber_from_now();
+        let mut order = Vec::new();
+        e.list.cell_order(&e.particles, &mut order);
+        let identity: Vec<u32> = e.particles.mobile().map(|i| i as u32).collect();
+        assert_eq!(order, identity);
     }
 }

@@ -90,6 +90,14 @@ impl WallHistory {
             floor: vec![Vector3::zeros(); n],
         }
     }
+
+    /// Moves the histories with their particles ([`Particles::reorder_mobile`]).
+    pub fn reorder_mobile(&mut self, first_mobile: usize, order: &[u32]) {
+        use super::state::reorder_tail;
+        reorder_tail(&mut self.plate, first_mobile, order);
+        reorder_tail(&mut self.side, first_mobile, order);
+        reorder_tail(&mut self.floor, first_mobile, order);
+    }
 }
 
 /// The first overlap beyond the physical bound, kept to report a blow-up.

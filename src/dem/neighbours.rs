@@ -45,6 +45,34 @@ impl PairList {
         self.history.clear();
     }
 
+    /// Writes into `out` this list with its particles renumbered, `new_of_old[i]` being the
+    /// new index of particle i (frozen particles keep theirs): a mobile-mobile pair whose
+    /// order flips is stored as (j, i) with its history negated (the history is that of i
+    /// against j, [`super::forces`]), and `out` is sorted by (i, j) again.
+    fn renumbered_into(&self, new_of_old: &[u32], mobile_pairs: bool, out: &mut PairList) {
+        out.clear();
+        let renamed = (0..self.len()).map(|k| {
+            let (i, j) = (
+                new_of_old[self.i[k] as usize],
+                new_of_old[self.j[k] as usize],
+            );
+            if mobile_pairs && i > j {
+                (j, i, -self.history[k], k)
+            } else {
+                (i, j, self.history[k], k)
+            }
+        });
+        let mut pairs: Vec<_> = renamed.collect();
+        pairs.sort_unstable_by_key(|&(i, j, _, _)| (i, j));
+        for (i, j, history, k) in pairs {
+            out.i.push(i);
+            out.j.push(j);
+            out.contact.push(self.contact[k]);
+            out.kind.push(self.kind[k]);
+            out.history.push(history);
+        }
+    }
+
     /// Refills the list from `pairs` (sorted), carrying the history of the pairs that `old`
     /// (sorted) also holds; the arrays' capacity is reused.
     fn fill_from(&mut self, pairs: &[(u32, u32)], p: &Particles, old: &PairList) {
@@ -220,6 +248,44 @@ impl NeighbourList {
             scratch_mobile: Vec::new(),
             scratch_frozen: Vec::new(),
         }
+    }
+
+    /// The mobile particles of `p` in the order of the grid's cells (row by row, and by index
+    /// within a cell) at their current positions, written into `order`: the order in which
+    /// neighbours sit close in memory.
+    pub fn cell_order(&mut self, p: &Particles, order: &mut Vec<u32>) {
+        self.grid.fill(&p.pos);
+        order.clear();
+        let first_mobile = p.first_mobile as u32;
+        order.extend(
+            self.grid
+                .items
+                .iter()
+                .copied()
+                .filter(|&i| i >= first_mobile),
+        );
+    }
+
+    /// Renames the particles of both lists, `new_of_old[i]` being the new index of particle
+    /// i (a permutation that keeps every frozen particle's index), carrying every pair's
+    /// history; what the next build finds listed keeps its history as before.
+    pub fn renumber(&mut self, new_of_old: &[u32]) {
+        let [spare_mobile, spare_frozen] = &mut self.previous;
+        self.mobile.renumbered_into(new_of_old, true, spare_mobile);
+        self.frozen.renumbered_into(new_of_old, false, spare_frozen);
+        std::mem::swap(&mut self.mobile, spare_mobile);
+        std::mem::swap(&mut self.frozen, spare_frozen);
+    }
+
+    /// The bound on any mobile particle's travel since the last build (m).
+    pub fn travel(&self) -> f64 {
+        self.travel
+    }
+
+    /// The narrower side of the grid's cells (m), at least r_i + r_j + look-ahead + skin of
+    /// the largest spheres.
+    pub fn cell_width(&self) -> f64 {
+        self.grid.size[0].min(self.grid.size[1])
     }
 
     /// Records that the mobile particles moved at most `distance` (m) in the last step.

@@ -95,6 +95,23 @@ impl Particles {
         }
     }
 
+    /// Reorders the mobile particles: the particle at index `first_mobile + k` is the one
+    /// that was at `order[k]`, for `order` a permutation of the mobile indices. Every
+    /// per-particle array moves with it; the frozen layer stays where it is.
+    pub fn reorder_mobile(&mut self, order: &[u32]) {
+        let first = self.first_mobile;
+        debug_assert_eq!(order.len(), self.len() - first);
+        reorder_tail(&mut self.pos, first, order);
+        reorder_tail(&mut self.vel, first, order);
+        reorder_tail(&mut self.omega, first, order);
+        reorder_tail(&mut self.force, first, order);
+        reorder_tail(&mut self.torque, first, order);
+        reorder_tail(&mut self.radius, first, order);
+        reorder_tail(&mut self.inv_mass, first, order);
+        reorder_tail(&mut self.inv_inertia, first, order);
+        reorder_tail(&mut self.species, first, order);
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.pos.len()
@@ -119,4 +136,11 @@ fn inverse_inertia(scene: &Scene, species: &Species) -> f64 {
     } else {
         0.0
     }
+}
+
+/// Reorders `values[first..]` so that `values[first + k]` is the element that was at
+/// `order[k]` (an index into the whole slice, at least `first`).
+pub fn reorder_tail<T: Copy>(values: &mut [T], first: usize, order: &[u32]) {
+    let moved: Vec<T> = order.iter().map(|&i| values[i as usize]).collect();
+    values[first..].copy_from_slice(&moved);
 }
