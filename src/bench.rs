@@ -4,8 +4,9 @@
 //! Wall time is measured around the step loop only; the first run of a binary also pays for
 //! page faults, so each figure is the median of `repeats` runs. Native rows also carry the CPU
 //! time of the running thread (`/proc/thread-self/schedstat`), which a loaded machine inflates
-//! far less than the wall time. The scaling series ([`hexagonal_box`]) times periodic n x n
-//! close-packed layers, so the cost per particle-step can be read against the system size.
+//! far less than the wall time. The scaling series ([`scaling_box`]) times periodic boxes of
+//! n x n lower spheres, close-packed or at random, so the cost per particle-step can be read
+//! against the system size.
 
 use crate::codes::{liggghts, yade};
 use crate::dem;
@@ -154,6 +155,60 @@ pub fn hexagonal_box(n: usize) -> Result<ValidScene, SceneError> {
         lx: side,
         ly: side * 3f64.sqrt() / 2.0,
     };
+    scene.validated()
+}
+
+/// How the lower spheres of a scaling box are laid out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum ScalingLayout {
+    /// ph's close-packed lattice, n x n ([`hexagonal_box`]): the particles start in the
+    /// lattice's row order and keep it, for the layer cannot rearrange.
+    Lattice,
+    /// n^2 spheres placed at random in a square box ([`random_box`]): the particles start in
+    /// random order, as a fluid layer's become over a long run.
+    Random,
+}
+
+impl ScalingLayout {
+    /// What the boxes of this layout are, for the table's title.
+    pub fn describe(self) -> String {
+        match self {
+            ScalingLayout::Lattice => "periodic n x n close-packed layers".to_string(),
+            ScalingLayout::Random => format!(
+                "periodic boxes of n x n lower spheres placed at random, coverage {RANDOM_BOX_COVERAGE}"
+            ),
+        }
+    }
+}
+
+/// Lower-layer coverage of the random scaling boxes: the spheres' cross-sections,
+/// n^2 pi r^2, over the box's area.
+pub const RANDOM_BOX_COVERAGE: f64 = 0.5;
+
+/// The scaling box of `layout` for `n`.
+pub fn scaling_box(layout: ScalingLayout, n: usize) -> Result<ValidScene, SceneError> {
+    match layout {
+        ScalingLayout::Lattice => hexagonal_box(n),
+        ScalingLayout::Random => random_box(n),
+    }
+}
+
+/// ph's mobile layer and tracer with n^2 lower spheres placed at random (a fluid layer at
+/// coverage [`RANDOM_BOX_COVERAGE`]) in a square periodic box, named "ph-random<n>", for the
+/// scaling series. A bad n is refused by the scene's own validation.
+pub fn random_box(n: usize) -> Result<ValidScene, SceneError> {
+    let mut scene = crate::scene::presets::load("ph").expect("the ph preset exists");
+    let count = n * n;
+    let radius = scene.species.lower.radius();
+    let side = (count as f64 * std::f64::consts::PI * radius * radius / RANDOM_BOX_COVERAGE).sqrt();
+    scene.name = format!("ph-random{n}");
+    scene.description = format!(
+        "periodic square box of {count} mobile lower spheres at random, coverage \
+         {RANDOM_BOX_COVERAGE}, one Delrin tracer"
+    );
+    scene.lower_layer.arrangement = crate::scene::Arrangement::Random { count };
+    scene.geometry = crate::scene::Geometry::Periodic { lx: side, ly: side };
     scene.validated()
 }
 
@@ -420,5 +475,30 @@ mod tests {
         let table = scaling_table(&[row]);
         assert!(table.contains("contacts/(p step)"), "{table}");
         assert!(table.contains(&format!("{pairs:.3}")), "{table}");
+    }
+
+    /// A random box holds n^2 lower spheres and the tracer at the stated coverage, and a
+    /// dilute layer lists far fewer pairs per sphere than the close-packed one.
+    #[test]
+    fn a_random_box_has_n_squared_spheres_at_its_coverage_and_lists_fewer_pairs() {
+        let scene = scaling_box(ScalingLayout::Random, 8).unwrap();
+        assert_eq!(scene.name, "ph-random8");
+        assert_eq!(mobile_count(&scene), 65);
+        let crate::scene::Geometry::Periodic { lx, ly } = scene.geometry else {
+            panic!("periodic")
+        };
+        let r = scene.species.lower.radius();
+        let coverage = 64.0 * std::f64::consts::PI * r * r / (lx * ly);
+        assert!((coverage - RANDOM_BOX_COVERAGE).abs() < 1e-12, "{coverage}");
+        let row = native(&scene, "ph-random8", 0.02, 1).unwrap();
+        let pairs = row.pairs_per_particle_step.unwrap();
+        assert!(
+            pairs > 0.0 && pairs < 1.5,
+            "{pairs} pairs per particle-step"
+        );
+        assert_eq!(
+            scaling_box(ScalingLayout::Lattice, 8).unwrap().name,
+            "ph-hex8"
+        );
     }
 }

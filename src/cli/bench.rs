@@ -15,6 +15,7 @@ pub struct BenchArgs<'a> {
     pub repeats: usize,
     pub variants: bool,
     pub scaling: &'a [usize],
+    pub scaling_layout: bench::ScalingLayout,
     pub throughput_runs: u64,
     pub out: Option<&'a Path>,
     pub external: super::ExternalArgs,
@@ -88,7 +89,8 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     out!("{}", bench::table(&rows))?;
     if !scaling.is_empty() {
         out!(
-            "scaling series (periodic n x n close-packed layers, {} simulated s each):\n{}",
+            "scaling series ({}, {} simulated s each):\n{}",
+            args.scaling_layout.describe(),
             args.seconds,
             bench::scaling_table(&scaling)
         )?;
@@ -161,7 +163,8 @@ fn time_scene(
 fn time_scaling(args: &BenchArgs) -> anyhow::Result<Vec<BenchRow>> {
     let mut boxes = Vec::with_capacity(args.scaling.len());
     for &n in args.scaling {
-        let scene = bench::hexagonal_box(n).map_err(|e| anyhow::anyhow!("--scaling {n}: {e}"))?;
+        let scene = bench::scaling_box(args.scaling_layout, n)
+            .map_err(|e| anyhow::anyhow!("--scaling {n}: {e}"))?;
         bench::timing_scene(&scene, args.seconds).validate()?;
         boxes.push(scene);
     }

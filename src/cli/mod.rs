@@ -309,11 +309,16 @@ enum Command {
         /// Also time the scene with each specialisation switched off.
         #[arg(long)]
         variants: bool,
-        /// Scaling series: time the periodic n x n close-packed layer of `ph` for each even n
-        /// given (e.g. 8,16,32,64: 65 to 4097 spheres) for --seconds each, natively, and print
-        /// ns per particle-step against the system size.
+        /// Scaling series: time a periodic box of n x n lower spheres and the tracer of `ph`
+        /// for each n given (e.g. 8,16,32,64,128: 65 to 16385 spheres) for --seconds each,
+        /// natively, and print ns per particle-step against the system size.
         #[arg(long, value_delimiter = ',')]
         scaling: Vec<usize>,
+        /// Layout of the scaling boxes: `lattice`, ph's close-packed layer (even n), which
+        /// keeps its particles' row order; `random`, a fluid layer at coverage 0.5 whose
+        /// particles start in random order.
+        #[arg(long, value_enum, default_value = "lattice")]
+        scaling_layout: bilayer::bench::ScalingLayout,
         /// Native runs of an ensemble timed for the throughput line (0: skip).
         #[arg(long, default_value_t = 2,
               value_parser = clap::builder::RangedU64ValueParser::<u64>::new()
@@ -400,6 +405,7 @@ pub fn main() -> anyhow::Result<()> {
             repeats,
             variants,
             scaling,
+            scaling_layout,
             throughput_runs,
             out,
             external,
@@ -412,6 +418,7 @@ pub fn main() -> anyhow::Result<()> {
             repeats,
             variants,
             scaling: &scaling,
+            scaling_layout,
             throughput_runs,
             out: out.as_deref(),
             external,

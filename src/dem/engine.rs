@@ -79,24 +79,34 @@ pub use crate::scene::OVERLAP_LIMIT;
 /// in list order.
 pub const SKIN_PER_DIAMETER: f64 = 0.04;
 
-/// From this many mobile spheres on, the engine renumbers them in the order of the neighbour
-/// grid's cells ([`NeighbourList::cell_order`]), at its construction and then at a list build
-/// once the bound on any sphere's travel since the last renumbering exceeds one cell. The pair
-/// loop then reads neighbours that sit close in memory. Below it the particles stay in scene
-/// order, and a run's bits are those of an engine that never renumbers (every paper scene:
-/// 47 to 65 spheres). Measured on periodic close-packed layers whose particle order was
-/// shuffled (docs/performance.md): +4 % per particle-step at 1025 spheres, within the noise,
-/// +16 % at 4097 and +43 % at 16385 against the lattice order; the 2048 spheres here fill
-/// about 400 kB of particle arrays, the size of a core's L2 cache.
+/// From this many mobile spheres on, the engine may renumber them in the order of the
+/// neighbour grid's cells ([`NeighbourList::cell_order`]), so that the pair loop reads
+/// neighbours that sit close in memory. It considers it at its first list build and then at a
+/// build once the bound on any sphere's travel since the last look exceeds one cell, and
+/// renumbers when the cell order brings the listed pairs' indices closer: their summed index
+/// gap |i - j| below [`RENUMBER_GAIN`] times the present one. Below this count the particles
+/// stay in scene order, and a run's bits are those of an engine that never renumbers (every
+/// paper scene: 47 to 65 spheres). Measured on periodic close-packed layers whose particle
+/// order was shuffled (docs/performance.md): +4 % per particle-step at 1025 spheres, within
+/// the noise, +16 % at 4097 and +43 % at 16385 against the lattice order; the 2048 spheres
+/// here fill about 400 kB of particle arrays, the size of a core's L2 cache.
 pub const RENUMBER_MIN_MOBILE: usize = 2048;
+
+/// The cell order replaces the present one only when it brings the listed pairs' summed
+/// index gap below this fraction of the present gap. A lattice's own row order is as local
+/// as the cell order and is kept (the cell order costs it about 5 %, docs/performance.md); a
+/// shuffled or fluidised order is far from it.
+pub const RENUMBER_GAIN: f64 = 0.75;
 
 /// When and how the mobile spheres were last renumbered.
 #[derive(Debug, Clone)]
 struct Renumbering {
-    /// The travel bound (m) after which to renumber again.
+    /// The travel bound (m) after which to look again.
     interval: f64,
-    /// The bound on any sphere's travel since the last renumbering (m).
+    /// The bound on any sphere's travel since the last look (m).
     since: f64,
+    /// The fraction of the present index gap below which the cell order is taken.
+    gain: f64,
     /// Renumberings so far.
     count: u64,
     /// Scratch: the old index of each new mobile index.
@@ -179,6 +189,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         let renumbering = (particles.mobile().len() >= RENUMBER_MIN_MOBILE).then(|| Renumbering {
             interval: 0.0,
             since: f64::INFINITY,
+            gain: RENUMBER_GAIN,
             count: 0,
             order: Vec::new(),
             new_of_old: Vec::new(),
@@ -211,30 +222,34 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         if let Some(r) = &mut engine.renumbering {
             r.interval = engine.list.cell_width();
         }
+        // The first build lists the pairs by which the scene's order is judged.
         engine.rebuild_list();
         engine.compute_forces();
         engine
     }
 
-    /// Rebuilds the neighbour list, renumbering the spheres first when they are due
+    /// Rebuilds the neighbour list, then looks at the particles' order when it is due
     /// ([`RENUMBER_MIN_MOBILE`]).
     fn rebuild_list(&mut self) {
-        if let Some(r) = &mut self.renumbering {
-            r.since += self.list.travel();
-            if r.since > r.interval {
-                self.renumber();
-            }
-        }
+        let travel = self.list.travel();
         self.list
             .rebuild(&self.particles, &self.boundary, self.plate.z);
+        if let Some(r) = &mut self.renumbering {
+            r.since += travel;
+            if r.since > r.interval {
+                self.renumber_if_closer();
+            }
+        }
     }
 
-    /// Renumbers the mobile spheres in cell order: the particle arrays, their wall histories
-    /// and scene indices, and the pair lists with their histories.
-    fn renumber(&mut self) {
+    /// Renumbers the mobile spheres in cell order if that brings the listed pairs' indices
+    /// closer ([`RENUMBER_GAIN`]): the particle arrays, their wall histories and scene
+    /// indices, and the pair lists with their histories.
+    fn renumber_if_closer(&mut self) {
         let Some(r) = &mut self.renumbering else {
             return;
         };
+        r.since = 0.0;
         let first = self.particles.first_mobile;
         self.list.cell_order(&self.particles, &mut r.order);
         r.new_of_old.clear();
@@ -242,11 +257,18 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         for (k, &old) in r.order.iter().enumerate() {
             r.new_of_old[old as usize] = (first + k) as u32;
         }
+        let (now, then) = (
+            self.list.index_gap(None),
+            self.list.index_gap(Some(&r.new_of_old)),
+        );
+        // (With an infinite gain, as in the tests, 0 * inf is NaN and the order is taken.)
+        if then as f64 >= r.gain * now as f64 {
+            return;
+        }
         self.particles.reorder_mobile(&r.order);
         self.walls.reorder_mobile(first, &r.order);
         reorder_tail(&mut self.scene_index, first, &r.order);
         self.list.renumber(&r.new_of_old);
-        r.since = 0.0;
         r.count += 1;
     }
 
@@ -472,16 +494,17 @@ mod tests {
     type PhEngine = Engine<AtStep<Clipped>, CoulombHistory<ElasticPart>, Periodic>;
 
     impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
-        /// Renumbers now and then at every build, whatever the particle count.
+        /// Renumbers now and then at every build, whatever the particle count and the gain.
         fn renumber_from_now(&mut self) {
             self.renumbering = Some(Renumbering {
                 interval: 0.0,
                 since: 0.0,
+                gain: f64::INFINITY,
                 count: 0,
                 order: Vec::new(),
                 new_of_old: Vec::new(),
             });
-            self.renumber();
+            self.renumber_if_closer();
         }
     }
 
@@ -647,6 +670,32 @@ mod tests {
             );
         }
         assert!((0..n).any(|i| e.scene_index(i) != i));
+    }
+
+    /// From [`RENUMBER_MIN_MOBILE`] spheres on, the engine keeps a lattice's own row order (as
+    /// local as the cell order) and renumbers the same lattice placed in a scrambled order, at
+    /// its first build; either way its frames are in scene order.
+    #[test]
+    fn a_large_box_is_renumbered_only_when_its_order_is_far_from_local() {
+        let scene = crate::bench::hexagonal_box(46).unwrap();
+        assert!(crate::bench::mobile_count(&scene) >= RENUMBER_MIN_MOBILE);
+        let mut placement = placement::place(&scene, 0);
+        let lattice = engine(&scene, &placement);
+        assert_eq!(lattice.renumberings(), 0);
+        let n = placement.n_lower;
+        for k in 0..n / 2 {
+            placement.positions.swap(k, (7919 * k + 3) % n);
+        }
+        let scrambled = engine(&scene, &placement);
+        assert_eq!(scrambled.renumberings(), 1);
+        let mut frame = Frame {
+            step: 0,
+            time: 0.0,
+            positions: Vec::new(),
+            velocities: Vec::new(),
+        };
+        scrambled.fill_frame(&mut frame);
+        assert_eq!(frame.positions, placement.positions);
     }
 
     /// After a renumbering the mobile spheres sit in cell order: each one's grid cell is at

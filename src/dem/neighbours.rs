@@ -277,6 +277,17 @@ impl NeighbourList {
         std::mem::swap(&mut self.frozen, spare_frozen);
     }
 
+    /// The summed index gap |i - j| of the listed pairs, with the particles renamed by
+    /// `new_of_old` if given: how far apart in memory the pair loop reads its partners.
+    pub fn index_gap(&self, new_of_old: Option<&[u32]>) -> u64 {
+        let name = |i: u32| new_of_old.map_or(i, |n| n[i as usize]);
+        [&self.mobile, &self.frozen]
+            .iter()
+            .flat_map(|l| l.i.iter().zip(&l.j))
+            .map(|(&i, &j)| u64::from(name(i).abs_diff(name(j))))
+            .sum()
+    }
+
     /// The bound on any mobile particle's travel since the last build (m).
     pub fn travel(&self) -> f64 {
         self.travel
