@@ -88,8 +88,9 @@ pub const SKIN_PER_DIAMETER: f64 = 0.04;
 /// stay in scene order, and a run's bits are those of an engine that never renumbers (every
 /// paper scene: 47 to 65 spheres). Measured on periodic close-packed layers whose particle
 /// order was shuffled (docs/performance.md): +4 % per particle-step at 1025 spheres, within
-/// the noise, +16 % at 4097 and +43 % at 16385 against the lattice order; the 2048 spheres
-/// here fill about 400 kB of particle arrays, the size of a core's L2 cache.
+/// the noise, +16 % at 4097 and +43 % at 16385 against the lattice order. 2048 spheres fill
+/// about 440 kB of particle arrays and wall histories (217 bytes each), near a core's 512 KiB
+/// L2 cache.
 pub const RENUMBER_MIN_MOBILE: usize = 2048;
 
 /// The cell order replaces the present one only when it brings the listed pairs' summed
