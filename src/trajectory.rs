@@ -41,6 +41,19 @@ pub struct Frame {
     pub velocities: Vec<[f64; 3]>,
 }
 
+impl Frame {
+    /// A frame of no particles at step 0 and time 0, to be filled
+    /// ([`crate::dem::Engine::fill_frame`]).
+    pub fn empty() -> Frame {
+        Frame {
+            step: 0,
+            time: 0.0,
+            positions: Vec::new(),
+            velocities: Vec::new(),
+        }
+    }
+}
+
 /// Why a sink refused a frame: the frame (by step and time) and what is wrong with it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("the frame at step {step} (t = {time} s) was refused: {what}")]

@@ -496,12 +496,7 @@ fn after_1e9_steps_the_time_is_n_dt_and_the_plate_phase_is_exact() {
         n as f64 * dt,
         "time must be n dt, not a sum of dt"
     );
-    let mut frame = Frame {
-        step: 0,
-        time: 0.0,
-        positions: Vec::new(),
-        velocities: Vec::new(),
-    };
+    let mut frame = Frame::empty();
     engine.fill_frame(&mut frame);
     let drive = &scene.drive;
     let a = drive.amplitude(scene.gravity);

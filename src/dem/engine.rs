@@ -465,12 +465,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         sink: &mut dyn FrameSink,
         progress: &mut dyn FnMut(u64),
     ) -> Result<(), SimError> {
-        let mut frame = Frame {
-            step: 0,
-            time: 0.0,
-            positions: Vec::new(),
-            velocities: Vec::new(),
-        };
+        let mut frame = Frame::empty();
         self.fill_frame(&mut frame);
         sink.frame(header, &frame)?;
         for _ in 0..intervals {
@@ -573,13 +568,7 @@ mod tests {
             .filter(|&i| renumbered.scene_index(i) != i)
             .count();
         assert!(moved > 32, "only {moved} spheres renumbered");
-        let blank = || Frame {
-            step: 0,
-            time: 0.0,
-            positions: Vec::new(),
-            velocities: Vec::new(),
-        };
-        let (mut a, mut b) = (blank(), blank());
+        let (mut a, mut b) = (Frame::empty(), Frame::empty());
         kept.fill_frame(&mut a);
         renumbered.fill_frame(&mut b);
         let worst = |x: &[[f64; 3]], y: &[[f64; 3]]| {
@@ -689,12 +678,7 @@ mod tests {
         }
         let scrambled = engine(&scene, &placement);
         assert_eq!(scrambled.renumberings(), 1);
-        let mut frame = Frame {
-            step: 0,
-            time: 0.0,
-            positions: Vec::new(),
-            velocities: Vec::new(),
-        };
+        let mut frame = Frame::empty();
         scrambled.fill_frame(&mut frame);
         assert_eq!(frame.positions, placement.positions);
     }
