@@ -201,7 +201,10 @@ pub(crate) fn execute(
         .map(|t| vec!["--time-limit".to_string(), t.as_secs_f64().to_string()])
         .unwrap_or_default();
     if todo.is_empty() {
-        note!("nothing to run");
+        note!(
+            "{}: nothing to run (every chunk of this plan is done or has failed)",
+            plan.dir().display()
+        );
         return Ok(true);
     }
     match executor {

@@ -264,7 +264,10 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         let label: Vec<String> = point.overrides.iter().map(|o| o.text.clone()).collect();
         note!("{dir}: {}", label.join(" "));
         let mut incomplete = None;
-        for plan in stage_plans {
+        for (plan, runs) in stage_plans.iter().zip(&stages) {
+            if stages.len() > 1 {
+                note!("{dir}: runs {} to {}", runs.start, runs.end - 1);
+            }
             execute(
                 plan,
                 args.executor,
