@@ -138,24 +138,7 @@ pub fn native(
 /// even (a periodic hexagonal lattice has an even number of rows); a bad n is refused by the
 /// scene's own validation.
 pub fn hexagonal_box(n: usize) -> Result<ValidScene, SceneError> {
-    let mut scene = crate::scene::presets::load("ph").expect("the ph preset exists");
-    let crate::scene::Arrangement::Hexagonal { spacing, .. } = scene.lower_layer.arrangement else {
-        unreachable!("ph is a hexagonal lattice")
-    };
-    scene.name = format!("ph-hex{n}");
-    scene.description =
-        format!("periodic {n} x {n} hexagonal close-packed mobile lower layer, one Delrin tracer");
-    scene.lower_layer.arrangement = crate::scene::Arrangement::Hexagonal {
-        nx: n,
-        ny: n,
-        spacing,
-    };
-    let side = n as f64 * spacing;
-    scene.geometry = crate::scene::Geometry::Periodic {
-        lx: side,
-        ly: side * 3f64.sqrt() / 2.0,
-    };
-    scene.validated()
+    crate::scene::presets::ph_hexagonal_box(n).validated()
 }
 
 /// How the lower spheres of a scaling box are laid out.

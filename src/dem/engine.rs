@@ -667,19 +667,7 @@ mod tests {
     /// its first build; either way its frames are in scene order.
     #[test]
     fn a_large_box_is_renumbered_only_when_its_order_is_far_from_local() {
-        let mut scene = crate::scene::presets::load("ph").expect("the ph preset exists");
-        let spacing = scene.species.lower.diameter;
-        let n_side = 46;
-        scene.lower_layer.arrangement = crate::scene::Arrangement::Hexagonal {
-            nx: n_side,
-            ny: n_side,
-            spacing,
-        };
-        let lx = n_side as f64 * spacing;
-        scene.geometry = crate::scene::Geometry::Periodic {
-            lx,
-            ly: lx * 3f64.sqrt() / 2.0,
-        };
+        let scene = crate::scene::presets::ph_hexagonal_box(46);
         let scene = scene.validated().expect("a 46 x 46 box of ph is valid");
         let mut placement = placement::place(&scene, 0);
         assert!(placement.positions.len() >= RENUMBER_MIN_MOBILE);

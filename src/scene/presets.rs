@@ -19,3 +19,28 @@ pub fn load(name: &str) -> Option<super::Scene> {
     let scene = super::Scene::from_toml_str(text(name)?, name);
     Some(scene.unwrap_or_else(|e| panic!("built-in preset {name} is invalid: {e}")))
 }
+
+/// The `ph` preset with its close-packed lattice grown to n x n spheres in a periodic box that
+/// holds it exactly (side n spacing by n spacing sqrt(3)/2, m), named "ph-hex<n>": the
+/// scaling series' boxes. Not validated: `n` must be even (a periodic hexagonal lattice has an
+/// even number of rows), which the scene's validation checks.
+pub fn ph_hexagonal_box(n: usize) -> super::Scene {
+    let mut scene = load("ph").expect("the ph preset exists");
+    let super::Arrangement::Hexagonal { spacing, .. } = scene.lower_layer.arrangement else {
+        unreachable!("ph is a hexagonal lattice")
+    };
+    scene.name = format!("ph-hex{n}");
+    scene.description =
+        format!("periodic {n} x {n} hexagonal close-packed mobile lower layer, one Delrin tracer");
+    scene.lower_layer.arrangement = super::Arrangement::Hexagonal {
+        nx: n,
+        ny: n,
+        spacing,
+    };
+    let side = n as f64 * spacing;
+    scene.geometry = super::Geometry::Periodic {
+        lx: side,
+        ly: side * 3f64.sqrt() / 2.0,
+    };
+    scene
+}
