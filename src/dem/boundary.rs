@@ -67,16 +67,13 @@ impl Boundary for Periodic {
     }
 }
 
-/// d reduced to [-L/2, L/2] for |d| < 3L/2.
+/// d reduced to [-L/2, L/2] for |d| < 3L/2: d - L, d + L or d, exactly.
 #[inline(always)]
 fn nearest_image(d: f64, period: f64) -> f64 {
-    if d > 0.5 * period {
-        d - period
-    } else if d < -0.5 * period {
-        d + period
-    } else {
-        d
-    }
+    let half = 0.5 * period;
+    let up = if d > half { period } else { 0.0 };
+    let down = if d < -half { period } else { 0.0 };
+    d - up + down
 }
 
 /// x put into [0, L) for -L <= x < 2L.
@@ -94,5 +91,39 @@ fn into_period(x: f64, period: f64) -> f64 {
         x - period
     } else {
         x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The minimum image as first written, with branches: the reference for the branch-free one.
+    fn nearest_image_branching(d: f64, period: f64) -> f64 {
+        if d > 0.5 * period {
+            d - period
+        } else if d < -0.5 * period {
+            d + period
+        } else {
+            d
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn the_branch_free_minimum_image_is_the_branching_one_bit_for_bit(
+            period in 1e-4f64..1.0,
+            fraction in -1.49f64..1.49,
+        ) {
+            // The seams themselves and the values next to them, where a rounding would show.
+            for d in [fraction * period, 0.5 * period, -0.5 * period,
+                      (0.5 * period).next_up(), (-0.5 * period).next_down(), 0.0] {
+                let image = nearest_image(d, period);
+                prop_assert_eq!(image.to_bits(), nearest_image_branching(d, period).to_bits(),
+                    "d = {}, L = {}", d, period);
+                prop_assert!(image.abs() <= 0.5 * period, "{} outside the half period", image);
+            }
+        }
     }
 }
