@@ -28,7 +28,7 @@ if ! command -v cargo >/dev/null 2>&1; then
   echo "cargo not found: install the Rust toolchain (https://rustup.rs), then rerun" >&2
   exit 1
 fi
-echo "== $(liggghts -help 2>/dev/null | grep -m1 -i 'LIGGGHTS' || echo liggghts) | yade $(dpkg-query -W -f='${Version}' yade 2>/dev/null)"
+echo "== $(liggghts -log none -help 2>/dev/null | grep -m1 -i 'LIGGGHTS' || echo liggghts) | yade $(dpkg-query -W -f='${Version}' yade 2>/dev/null)"
 
 echo "== starting a one-node Slurm cluster (ci/slurm.sh)"
 export BILAYER_SLURM_DIR="${BILAYER_SLURM_DIR:-/tmp/bilayer-slurm}"
