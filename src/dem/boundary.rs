@@ -67,13 +67,18 @@ impl Boundary for Periodic {
     }
 }
 
-/// d reduced to [-L/2, L/2] for |d| < 3L/2: d - L, d + L or d, exactly.
+/// d reduced to [-L/2, L/2] for |d| < 3L/2: d - L, d + L or d, exactly those bits.
+///
+/// Branch-free: which side of the seam a pair lies on changes from pair to pair, and the two
+/// nested branches this replaces were some 15 % of ph's pair loop (docs/performance.md). The
+/// selects compile to bit masks; the shift is L, -L or +0, and d - (+0) is d for every d,
+/// -0 included.
 #[inline(always)]
 fn nearest_image(d: f64, period: f64) -> f64 {
     let half = 0.5 * period;
     let up = if d > half { period } else { 0.0 };
     let down = if d < -half { period } else { 0.0 };
-    d - up + down
+    d - (up - down)
 }
 
 /// x put into [0, L) for -L <= x < 2L.
@@ -118,7 +123,7 @@ mod tests {
         ) {
             // The seams themselves and the values next to them, where a rounding would show.
             for d in [fraction * period, 0.5 * period, -0.5 * period,
-                      (0.5 * period).next_up(), (-0.5 * period).next_down(), 0.0] {
+                      (0.5 * period).next_up(), (-0.5 * period).next_down(), 0.0, -0.0] {
                 let image = nearest_image(d, period);
                 prop_assert_eq!(image.to_bits(), nearest_image_branching(d, period).to_bits(),
                     "d = {}, L = {}", d, period);
