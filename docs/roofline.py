@@ -72,7 +72,9 @@ def operand_bytes(mnemonic, operands):
         return 8
     if mnemonic.endswith("ss") or mnemonic == "movd":
         return 4
-    if re.search(r"%[a-d]l\b|%r\d+b\b", operands) or mnemonic.endswith("b"):
+    byte_mnemonic = mnemonic.startswith(("movzb", "movsb")) or mnemonic in (
+        "movb", "cmpb", "testb", "andb", "orb", "addb", "subb")
+    if byte_mnemonic or re.search(r"%[a-d]l\b|%[sd]il\b|%r\d+b\b", operands):
         return 1
     if re.search(r"%r[a-z0-9]+\b", operands) and not re.search(r"%r\d+[dw]\b", operands):
         return 8
