@@ -12,6 +12,7 @@ pub mod compare;
 pub mod contact;
 pub mod dem;
 pub mod ensemble;
+pub mod files;
 pub mod jobs;
 pub mod output;
 pub mod paper;
