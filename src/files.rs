@@ -247,6 +247,97 @@ pub fn read_tail(path: &Path, max: u64) -> io::Result<(String, u64)> {
     Ok((String::from_utf8_lossy(&bytes).into_owned(), size))
 }
 
+/// The lines of a file, read one at a time whatever its size: each line is cut to at most
+/// `max` bytes (the rest of a longer line is skipped, not kept), its line break removed, and
+/// invalid UTF-8 replaced. The iteration ends at the end of the file or at a read error. For
+/// scanning what an external program printed.
+pub struct BoundedLines {
+    reader: io::BufReader<File>,
+    max: usize,
+    line: Vec<u8>,
+}
+
+/// The [`BoundedLines`] of the regular file `path`, each at most `max` bytes.
+pub fn lines_bounded(path: &Path, max: usize) -> io::Result<BoundedLines> {
+    let (file, _) = open_regular(path)?;
+    Ok(BoundedLines {
+        reader: io::BufReader::new(file),
+        max: max.max(1),
+        line: Vec::new(),
+    })
+}
+
+impl BoundedLines {
+    /// Skips what is left of the current line, up to and including its line break.
+    fn skip_rest_of_line(&mut self) -> io::Result<()> {
+        use std::io::BufRead;
+        loop {
+            let available = self.reader.fill_buf()?;
+            if available.is_empty() {
+                return Ok(());
+            }
+            match available.iter().position(|&b| b == b'\n') {
+                Some(at) => {
+                    self.reader.consume(at + 1);
+                    return Ok(());
+                }
+                None => {
+                    let n = available.len();
+                    self.reader.consume(n);
+                }
+            }
+        }
+    }
+}
+
+impl Iterator for BoundedLines {
+    type Item = String;
+
+    fn next(&mut self) -> Option<String> {
+        use std::io::BufRead;
+        self.line.clear();
+        let n = (&mut self.reader)
+            .take(self.max as u64)
+            .read_until(b'\n', &mut self.line)
+            .ok()?;
+        if n == 0 {
+            return None;
+        }
+        if self.line.last() == Some(&b'\n') {
+            self.line.pop();
+            if self.line.last() == Some(&b'\r') {
+                self.line.pop();
+            }
+        } else if n == self.max {
+            self.skip_rest_of_line().ok()?;
+        }
+        Some(String::from_utf8_lossy(&self.line).into_owned())
+    }
+}
+
+/// Copies the regular file `from` to `to`: whole if it holds at most `keep` bytes, else its
+/// first and last `keep / 2` bytes with a line between them saying how many bytes were cut.
+/// Reads and writes in small pieces, so a copy costs little memory whatever the file's size.
+/// Returns the size of `from`.
+pub fn copy_head_and_tail(from: &Path, to: &mut impl io::Write, keep: u64) -> io::Result<u64> {
+    use std::io::{Seek, SeekFrom};
+    let (mut file, size) = open_regular(from)?;
+    if size <= keep {
+        io::copy(&mut (&mut file).take(keep), to)?;
+        return Ok(size);
+    }
+    let half = keep / 2;
+    io::copy(&mut (&mut file).take(half), to)?;
+    let cut = size - 2 * half;
+    write!(
+        to,
+        "\n[... {cut} bytes cut: the output was {size} bytes ...]\n"
+    )?;
+    file.seek(SeekFrom::Start(size - half))?;
+    io::copy(&mut file.take(half), to)?;
+    Ok(size)
+}
+
 /// Whether `c` would act on a terminal rather than show: C0 and C1 controls (ESC, BEL, CSI,
 /// OSC, DEL, ...) other than newline and tab, and the Unicode bidirectional controls that
 /// reorder what is shown.
@@ -350,6 +441,26 @@ mod tests {
         assert_eq!(read_bounded(&big, 2000, "a summary").unwrap().len(), 2000);
         let (tail, size) = read_tail(&big, 10).unwrap();
         assert_eq!((tail.len(), size), (10, 2000));
+    }
+
+    #[test]
+    fn long_lines_are_cut_and_big_files_copied_as_head_and_tail() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out");
+        let long = "y".repeat(100);
+        std::fs::write(&path, format!("ab\r\n{long}\ncd\n\nlast")).unwrap();
+        let lines: Vec<String> = lines_bounded(&path, 10).unwrap().collect();
+        assert_eq!(lines, ["ab", "yyyyyyyyyy", "cd", "", "last"]);
+        let mut copy = Vec::new();
+        assert_eq!(copy_head_and_tail(&path, &mut copy, 8).unwrap(), 113);
+        let copy = String::from_utf8(copy).unwrap();
+        assert_eq!(
+            copy,
+            "ab\r\n\n[... 105 bytes cut: the output was 113 bytes ...]\nlast"
+        );
+        let mut whole = Vec::new();
+        copy_head_and_tail(&path, &mut whole, 1000).unwrap();
+        assert_eq!(whole, std::fs::read(&path).unwrap());
     }
 
     #[test]

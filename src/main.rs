@@ -22,7 +22,14 @@ fn main() {
         if cli::is_stdout_closed(&error) {
             std::process::exit(EXIT_STDOUT_CLOSED);
         }
-        let _ = writeln!(std::io::stderr(), "error: {error:#}");
+        // The last line of defence: what an error quotes from a file or an external program
+        // is made printable at its source, and the whole message once more here.
+        let message = format!("{error:#}");
+        let _ = writeln!(
+            std::io::stderr(),
+            "error: {}",
+            bilayer::files::printable(&message)
+        );
         let status = match (
             error.downcast_ref::<cli::CouldNotJudge>(),
             error.downcast_ref::<cli::Interrupted>(),

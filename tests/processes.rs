@@ -92,7 +92,7 @@ fn assert_killed_at_limit(
     let limit = Duration::from_secs(limit_s);
     let start = Instant::now();
     let err = code
-        .run(binary, args, &fake.work_dir(), limit, "log")
+        .run(binary, args, &fake.work_dir(), limit, "log", 1 << 30)
         .unwrap_err();
     let took = start.elapsed();
     assert!(matches!(err, ExternalError::TimedOut { .. }), "{err}");
@@ -134,7 +134,14 @@ fn process_that_exits_while_a_child_holds_its_output_returns_at_once() {
     let dir = fake.work_dir();
     let start = Instant::now();
     let out = FAKE
-        .run(&fake.script, &[], &dir, Duration::from_secs(600), "log")
+        .run(
+            &fake.script,
+            &[],
+            &dir,
+            Duration::from_secs(600),
+            "log",
+            1 << 30,
+        )
         .unwrap();
     assert!(
         start.elapsed() < Duration::from_secs(5),
@@ -142,11 +149,12 @@ fn process_that_exits_while_a_child_holds_its_output_returns_at_once() {
         start.elapsed()
     );
     assert_eq!(out.status, Some(0));
-    assert_eq!(out.stdout, "finished\n");
-    assert_eq!(out.stderr, "warned\n");
+    assert_eq!(out.stdout_lines().collect::<Vec<_>>(), ["finished"]);
+    assert_eq!(out.stderr_lines().collect::<Vec<_>>(), ["warned"]);
     let log = std::fs::read_to_string(dir.join("log")).unwrap();
     assert_eq!(log, "finished\n\n--- stderr ---\nwarned\n");
-    assert!(!dir.join("log.stderr").exists());
+    drop(out);
+    assert!(!dir.join("log.stderr").exists() && !dir.join("log.stdout").exists());
     assert_all_dead(&fake.pids(Duration::ZERO));
 }
 

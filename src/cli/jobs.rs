@@ -4,6 +4,7 @@
 use super::bars::SimulatedBar;
 use super::{note, out, outln};
 use bilayer::ensemble::Code;
+use bilayer::files::printable_line;
 use bilayer::jobs::{self, local, slurm, ChunkState, Plan};
 use bilayer::output::RunOutput;
 use serde::Serialize;
@@ -303,8 +304,8 @@ fn run_locally(
                         end.chunk.index,
                         end.chunk.code.name(),
                         end.chunk.run,
-                        end.detail,
-                        end.log.display()
+                        printable_line(&end.detail),
+                        printable_line(&end.log.display().to_string())
                     )
                 });
             }
@@ -469,7 +470,7 @@ fn print_status(plan: &Plan) -> anyhow::Result<()> {
             s.chunk.code.name(),
             s.chunk.run,
             s.chunk.id,
-            describe(plan, &s.state)
+            printable_line(&describe(plan, &s.state))
         )?;
     }
     let summary: Vec<String> = ["done", "running", "failed", "missing", "refused"]

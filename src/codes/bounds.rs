@@ -16,6 +16,18 @@ pub const FRAME_SLACK: u64 = 2;
 /// Factor between the speed bound and the drive's speed scale (see [`OutputBounds::max_speed`]).
 pub const SPEED_FACTOR: f64 = 100.0;
 
+/// Bytes of one record of a run's output that [`OutputBounds::max_run_bytes`] allows: an atom
+/// line of a dump, a row of a frame file, a header line (a few hundred bytes each).
+pub const RECORD_BYTES: u64 = 1024;
+
+/// Bytes a run may write besides its records: the echoed input, thermo lines, banners,
+/// warnings and logs of a run are far smaller.
+pub const RUN_SLACK_BYTES: u64 = 64 << 20;
+
+/// Bytes an impact run may write in its directory (a frame every step of a few hundred steps
+/// per impact): far beyond that, and far below what exhausts memory or disk.
+pub const IMPACT_RUN_BYTES: u64 = 256 << 20;
+
 /// The limits a scene puts on a run's recorded frames.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutputBounds {
@@ -69,6 +81,17 @@ impl OutputBounds {
             z_min: -amplitude - d,
             z_max,
         }
+    }
+
+    /// Most bytes a run of the scene may write in its run directory (output, logs, dumps):
+    /// twice its frames at [`RECORD_BYTES`] per particle and per header line, plus
+    /// [`RUN_SLACK_BYTES`]. An external run past it is stopped.
+    pub fn max_run_bytes(&self) -> u64 {
+        let lines = (self.particles as u64).saturating_add(10);
+        self.max_frames
+            .saturating_mul(lines)
+            .saturating_mul(2 * RECORD_BYTES)
+            .saturating_add(RUN_SLACK_BYTES)
     }
 
     /// Why particle `index` at `position` (m) with `velocity` (m/s) cannot be output of a run

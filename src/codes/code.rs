@@ -44,15 +44,15 @@ impl Code {
 /// Why an ensemble produced no statistics.
 #[derive(Debug, thiserror::Error)]
 pub enum EnsembleError {
-    #[error("native run {run}: {source}")]
+    #[error("native run {run}: {cause}")]
     /// The native engine stopped.
     Native {
         /// Seed stream of the run.
         run: u64,
         /// Why.
-        source: SimError,
+        cause: SimError,
     },
-    #[error("{code} run {run}: {source}")]
+    #[error("{code} run {run}: {cause}")]
     /// An external code (LIGGGHTS, YADE) gave no usable output.
     External {
         /// The code's human name.
@@ -60,7 +60,7 @@ pub enum EnsembleError {
         /// Seed stream of the run.
         run: u64,
         /// Why.
-        source: CodeError,
+        cause: CodeError,
     },
     #[error(
         "native run {run}: the largest overlap, {:.1} % of the smaller radius, exceeds the \
@@ -99,7 +99,7 @@ impl EnsembleError {
     /// Whether the run was ended because bilayer is stopping (an external code under
     /// [`crate::codes::group::keep_finished_runs`]): an unfinished run, not a failure.
     pub fn is_stopped(&self) -> bool {
-        matches!(self, EnsembleError::External { source, .. } if source.is_stopped())
+        matches!(self, EnsembleError::External { cause: source, .. } if source.is_stopped())
     }
 }
 
@@ -133,20 +133,20 @@ pub type NotExpressible = &'static str;
 #[derive(Debug, thiserror::Error)]
 pub enum ImpactError {
     /// The native engine stopped on impact `index`.
-    #[error("native impact {index}: {source}")]
+    #[error("native impact {index}: {cause}")]
     Native {
         /// Which impact (of the slice given).
         index: usize,
         /// Why.
-        source: crate::dem::SimError,
+        cause: crate::dem::SimError,
     },
     /// LIGGGHTS failed on impact `index`.
-    #[error("LIGGGHTS impact {index}: {source}")]
+    #[error("LIGGGHTS impact {index}: {cause}")]
     Liggghts {
         /// Which impact (of the slice given).
         index: usize,
         /// Why.
-        source: super::liggghts::LiggghtsError,
+        cause: super::liggghts::LiggghtsError,
     },
     /// YADE failed (its impacts run in one process).
     #[error("YADE impacts: {0}")]

@@ -217,7 +217,7 @@ impl SimCode for Liggghts {
         .map_err(|source| EnsembleError::External {
             code: liggghts::LIGGGHTS.name,
             run: k,
-            source,
+            cause: source,
         })?;
         progress(r.steps());
         Ok(RunRecord {
@@ -256,7 +256,10 @@ impl SimCode for Liggghts {
             .map(|(index, (_, setup))| {
                 liggghts::run_impact(binary, setup)
                     .map(Ok)
-                    .map_err(|source| ImpactError::Liggghts { index, source })
+                    .map_err(|source| ImpactError::Liggghts {
+                        index,
+                        cause: source,
+                    })
             })
             .collect()
     }
@@ -294,7 +297,7 @@ impl SimCode for Yade {
                 .map_err(|source| EnsembleError::External {
                 code: yade::YADE.name,
                 run: k,
-                source,
+                cause: source,
             })?;
         progress(r.total_steps);
         Ok(RunRecord {
@@ -317,7 +320,7 @@ impl SimCode for Yade {
             .map_err(|source| EnsembleError::External {
                 code: yade::YADE.name,
                 run: k,
-                source,
+                cause: source,
             })
     }
 

@@ -31,8 +31,11 @@ impl SimCode for Native {
         progress: &mut dyn FnMut(u64),
     ) -> Result<RunRecord, EnsembleError> {
         let mut counted = Counted { sink, frames: 0 };
-        let r: NativeRun = dem::run(scene, k, &mut counted, progress)
-            .map_err(|source| EnsembleError::Native { run: k, source })?;
+        let r: NativeRun =
+            dem::run(scene, k, &mut counted, progress).map_err(|source| EnsembleError::Native {
+                run: k,
+                cause: source,
+            })?;
         let limit = scene.contact.overlap_limit();
         if r.max_overlap_ratio.is_nan() || r.max_overlap_ratio > limit {
             return Err(EnsembleError::Overlap {
@@ -71,7 +74,10 @@ impl SimCode for Native {
             .map(|(index, (scene, setup))| {
                 dem::impact::run_impact(scene, setup)
                     .map(Ok)
-                    .map_err(|source| ImpactError::Native { index, source })
+                    .map_err(|source| ImpactError::Native {
+                        index,
+                        cause: source,
+                    })
             })
             .collect()
     }

@@ -63,7 +63,7 @@ pub enum SimError {
         limit: f64,
     },
     /// The frame sink refused a frame (the run stops there).
-    #[error("{0}")]
+    #[error(transparent)]
     Refused(#[from] FrameError),
 }
 

@@ -37,6 +37,21 @@ pub struct Failure {
     pub log: Option<PathBuf>,
 }
 
+impl Failure {
+    /// The record with its error and log path made printable
+    /// ([`crate::files::printable_line`]): a failed.json is a file anyone may have edited, and
+    /// what it says is shown on a terminal.
+    pub fn printable(self) -> Failure {
+        Failure {
+            attempts: self.attempts,
+            error: crate::files::printable_line(&self.error),
+            log: self
+                .log
+                .map(|l| PathBuf::from(crate::files::printable_line(&l.to_string_lossy()))),
+        }
+    }
+}
+
 /// What became of a request to run a chunk.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ChunkOutcome {
@@ -189,7 +204,7 @@ fn state_of(plan: &Plan, chunk: &ChunkSpec) -> ChunkState {
         return ChunkState::Running(pid, host);
     }
     match read_json::<Failure>(&plan.state_file(chunk, "failed.json")) {
-        Ok(Some(f)) => ChunkState::Failed(f),
+        Ok(Some(f)) => ChunkState::Failed(f.printable()),
         Ok(None) => ChunkState::Missing,
         Err(e) => ChunkState::Failed(Failure {
             attempts: 0,
@@ -206,7 +221,7 @@ fn running(plan: &Plan, chunk: &ChunkSpec) -> Option<(u32, String)> {
     let (pid, host) = text.trim().split_once(' ')?;
     let pid: u32 = pid.parse().ok()?;
     let alive = host != host_name() || crate::output::process_alive(pid);
-    alive.then(|| (pid, host.to_string()))
+    alive.then(|| (pid, crate::files::printable_line(host)))
 }
 
 /// Runs `chunk` of `plan` in this process and stores its result, unless a result is already
@@ -224,7 +239,9 @@ pub fn run_chunk(
         return Ok(ChunkOutcome::AlreadyDone);
     }
     let failed = plan.state_file(chunk, "failed.json");
-    let previous: Option<Failure> = read_json(&failed).unwrap_or(None);
+    let previous = read_json::<Failure>(&failed)
+        .unwrap_or(None)
+        .map(Failure::printable);
     let attempts = previous.as_ref().map_or(0, |f| f.attempts);
     if attempts >= MAX_ATTEMPTS {
         return Err(JobError::Failed {

@@ -7,12 +7,12 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     /// A file or directory could not be read, written or renamed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file or directory.
         path: PathBuf,
         /// The operating system's error.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// A derived name is not a plain path component.
     #[error(transparent)]
@@ -93,6 +93,9 @@ impl OutputError {
     /// Wraps an I/O error with the path it concerns.
     pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> OutputError {
         let path = path.to_path_buf();
-        move |source| OutputError::Io { path, source }
+        move |source| OutputError::Io {
+            path,
+            cause: source,
+        }
     }
 }

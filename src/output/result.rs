@@ -122,7 +122,7 @@ impl RunOutput {
         let run_json = staged.path().join("run.json");
         write_json(&run_json, &marker).map_err(|e| OutputError::Io {
             path: run_json,
-            source: std::io::Error::other(e.to_string()),
+            cause: std::io::Error::other(e.to_string()),
         })?;
         Ok(RunOutput { staged })
     }

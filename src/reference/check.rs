@@ -37,12 +37,12 @@ pub enum Drift {
         command: String,
     },
     /// The scene or the inputs could not be made at all.
-    #[error("{dir}: {source}")]
+    #[error("{dir}: {cause}")]
     Unusable {
         /// Reference directory.
         dir: String,
         /// What failed.
-        source: Box<ReferenceError>,
+        cause: Box<ReferenceError>,
     },
 }
 
@@ -61,7 +61,7 @@ pub fn check(stored: &Stored, name: &str, code: Code) -> Result<(), Box<Drift>> 
     let unusable = |source| {
         Box::new(Drift::Unusable {
             dir: dir.clone(),
-            source: Box::new(source),
+            cause: Box::new(source),
         })
     };
     let scene = scene_for(name, p.sample_s).map_err(unusable)?;

@@ -6,12 +6,12 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum ReferenceError {
     /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     Io {
         /// The file or directory.
         path: PathBuf,
         /// The operating system's error.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// A stored JSON file does not have the expected fields.
     #[error("{path}: not a bilayer reference file ({message}); regenerate it with `bilayer reference regenerate`")]
@@ -79,6 +79,9 @@ impl ReferenceError {
     /// Wraps an I/O error with the path it concerns.
     pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> ReferenceError {
         let path = path.to_path_buf();
-        move |source| ReferenceError::Io { path, source }
+        move |source| ReferenceError::Io {
+            path,
+            cause: source,
+        }
     }
 }

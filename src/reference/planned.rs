@@ -118,7 +118,7 @@ pub fn prepare_plan(
     let path = partial.join("reference.json");
     crate::output::write_json(&path, &origin).map_err(|e| ReferenceError::Io {
         path,
-        source: std::io::Error::other(e.to_string()),
+        cause: std::io::Error::other(e.to_string()),
     })?;
     std::fs::rename(&partial, &dir).map_err(ReferenceError::io(&dir))?;
     let plan = Plan::open(&dir)?;

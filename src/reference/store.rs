@@ -169,7 +169,7 @@ pub fn ensure_replaceable(
 pub fn load(dir: &Path) -> Result<Stored, ReferenceError> {
     let provenance = read_provenance(dir)?.ok_or_else(|| ReferenceError::Io {
         path: dir.join("provenance.json"),
-        source: std::io::Error::new(std::io::ErrorKind::NotFound, "no stored reference here"),
+        cause: std::io::Error::new(std::io::ErrorKind::NotFound, "no stored reference here"),
     })?;
     let path = dir.join("summary.json");
     let text = std::fs::read_to_string(&path).map_err(ReferenceError::io(&path))?;
@@ -206,13 +206,13 @@ fn write_all(fresh: &Path, generated: &Generated) -> Result<(), ReferenceError> 
         let path = fresh.join(RECORDER_FILE);
         let bytes = serde_json::to_vec(state).map_err(|e| ReferenceError::Io {
             path: path.clone(),
-            source: std::io::Error::other(e),
+            cause: std::io::Error::other(e),
         })?;
         crate::output::write_atomic(&path, &bytes).map_err(ReferenceError::io(&path))?;
     }
     let path = fresh.join("provenance.json");
     write_json(&path, &generated.provenance).map_err(|e| ReferenceError::Io {
         path,
-        source: std::io::Error::other(e.to_string()),
+        cause: std::io::Error::other(e.to_string()),
     })
 }

@@ -25,12 +25,12 @@ pub enum ReportError {
         path: PathBuf,
     },
     /// A file exists but cannot be read.
-    #[error("{}: cannot be read ({source}); check its permissions", path.display())]
+    #[error("{}: cannot be read ({cause}); check its permissions", path.display())]
     Unreadable {
         /// The file.
         path: PathBuf,
         /// The operating system's reason.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// A file does not parse as what `bilayer run` writes.
     #[error("{}: malformed {what} ({message}); {REWRITE}", path.display())]
@@ -60,11 +60,11 @@ pub enum ReportError {
     #[error(transparent)]
     Name(#[from] crate::output::UnsafeName),
     /// A report file could not be written.
-    #[error("{}: cannot be written ({source}); check that the --out directory is writable", path.display())]
+    #[error("{}: cannot be written ({cause}); check that the --out directory is writable", path.display())]
     Write {
         /// The file.
         path: PathBuf,
         /// The operating system's reason.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
 }

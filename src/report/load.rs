@@ -162,7 +162,7 @@ fn read(path: &Path) -> Result<String, ReportError> {
         },
         _ => ReportError::Unreadable {
             path: path.to_path_buf(),
-            source,
+            cause: source,
         },
     })
 }

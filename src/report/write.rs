@@ -18,7 +18,7 @@ pub fn write_report(report: &Report, out: &Path) -> Result<Vec<PathBuf>, ReportE
     let mut put = |path: PathBuf, text: &str| -> Result<(), ReportError> {
         write_atomic(&path, text.as_bytes()).map_err(|source| ReportError::Write {
             path: path.clone(),
-            source,
+            cause: source,
         })?;
         written.push(path);
         Ok(())

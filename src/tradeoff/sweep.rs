@@ -137,7 +137,14 @@ pub struct TradeoffPoint {
 pub enum TradeoffError {
     /// The base scene does not validate.
     #[error("scene: {0}")]
-    Scene(#[from] crate::scene::SceneError),
+    Scene(crate::scene::SceneError),
+}
+
+/// The cause is shown in the message, not chained as a source (which would print it twice).
+impl From<crate::scene::SceneError> for TradeoffError {
+    fn from(e: crate::scene::SceneError) -> Self {
+        TradeoffError::Scene(e)
+    }
 }
 
 /// The scene at one sweep point: collision time `tc` (s), dt = tc / `n`, scheme `integrator`.

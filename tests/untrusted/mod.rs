@@ -8,6 +8,7 @@
 mod cli;
 mod emitters;
 mod ensemble;
+mod external_output;
 mod live;
 mod validation;
 

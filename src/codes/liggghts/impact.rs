@@ -78,7 +78,14 @@ fn run_in(
         std::fs::write(&path, text).map_err(|e| CodeError::io(&path, e))?;
     }
     let args = ["-in", DECK, "-echo", "screen", "-log", "log.liggghts"];
-    let output = LIGGGHTS.run(binary, &args, dir, Duration::from_secs(60), "screen.log")?;
+    let output = LIGGGHTS.run(
+        binary,
+        &args,
+        dir,
+        Duration::from_secs(60),
+        "screen.log",
+        crate::codes::bounds::IMPACT_RUN_BYTES,
+    )?;
     check_output(&output, &deck, dir)?;
     let log = output.log_path.display().to_string();
     let atoms = if setup.radius2.is_some() { 2 } else { 1 };

@@ -13,9 +13,12 @@ pub struct LoopTime {
     pub atoms: u64,
 }
 
-/// Every "Loop time" line of `log`, in order.
-pub fn loop_times(log: &str) -> Vec<LoopTime> {
-    log.lines().filter_map(loop_time_of_line).collect()
+/// Every "Loop time" line of a log given as its lines, in order.
+pub fn loop_times<S: AsRef<str>>(lines: impl IntoIterator<Item = S>) -> Vec<LoopTime> {
+    lines
+        .into_iter()
+        .filter_map(|line| loop_time_of_line(line.as_ref()))
+        .collect()
 }
 
 fn loop_time_of_line(line: &str) -> Option<LoopTime> {
@@ -36,20 +39,32 @@ fn loop_time_of_line(line: &str) -> Option<LoopTime> {
     }
 }
 
-/// The first `ERROR` message of LIGGGHTS's screen output `output` (run with `-echo screen`, so
-/// every input line is echoed as it is executed), and the 1-based number and text of the line
-/// of `deck` that was executing: the last deck line echoed before the error.
-pub fn deck_line_of_error(output: &str, deck: &str) -> Option<(String, usize, String)> {
+/// An `ERROR` line of LIGGGHTS and the deck line it refers to.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DeckError {
+    /// The text after `ERROR:` (as printed: the caller makes it printable).
+    pub message: String,
+    /// The 1-based number and text of the deck line that was executing; None if no deck line
+    /// had been echoed before the error.
+    pub deck_line: Option<(usize, String)>,
+}
+
+/// The first `ERROR` message of LIGGGHTS's screen output, given as its lines (run with
+/// `-echo screen`, so every input line is echoed as it is executed), and the line of `deck`
+/// that was executing: the last deck line echoed before the error. The lines are read one at
+/// a time, so the output may be any length.
+pub fn deck_line_of_error<S: AsRef<str>>(
+    output: impl IntoIterator<Item = S>,
+    deck: &str,
+) -> Option<DeckError> {
     let deck_lines: Vec<&str> = deck.lines().map(str::trim).collect();
     let mut cursor = 0;
     let mut last = None;
-    for line in output.lines() {
-        let line = line.trim();
+    for line in output {
+        let line = line.as_ref().trim();
         if let Some(message) = error_message(line) {
-            let (no, text) = last.map_or((0, String::new()), |i: usize| {
-                (i + 1, deck_lines[i].to_string())
-            });
-            return Some((message, no, text));
+            let deck_line = last.map(|i: usize| (i + 1, deck_lines[i].to_string()));
+            return Some(DeckError { message, deck_line });
         }
         if line.is_empty() {
             continue;
@@ -77,7 +92,7 @@ mod tests {
     fn loop_time_line_is_read() {
         let log =
             "x\nLoop time of 0.0018401 on 1 procs for 1000 steps with 3 atoms, finish time Sun\n";
-        let t = loop_times(log);
+        let t = loop_times(log.lines());
         assert_eq!(t.len(), 1);
         assert_eq!(
             (t[0].seconds, t[0].procs, t[0].steps, t[0].atoms),
@@ -90,9 +105,11 @@ mod tests {
         let deck = "units si\n# c\npair_coeff * * bogus\nrun 10\n";
         let out = "LIGGGHTS (Version 3.8.0)\nunits si\n# c\npair_coeff * * bogus\n\
                    ERROR: Incorrect args for pair coefficients (./src/pair_gran.cpp:208)\n";
-        let (msg, no, line) = deck_line_of_error(out, deck).unwrap();
-        assert_eq!(no, 3);
-        assert_eq!(line, "pair_coeff * * bogus");
-        assert!(msg.starts_with("Incorrect args"), "{msg}");
+        let error = deck_line_of_error(out.lines(), deck).unwrap();
+        assert_eq!(
+            error.deck_line,
+            Some((3, "pair_coeff * * bogus".to_string()))
+        );
+        assert!(error.message.starts_with("Incorrect args"), "{error:?}");
     }
 }

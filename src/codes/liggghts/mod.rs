@@ -20,7 +20,7 @@ pub use emit::{
     MAX_RUN_STEPS,
 };
 pub use impact::run_impact;
-pub use log::{deck_line_of_error, loop_times, LoopTime};
+pub use log::{deck_line_of_error, loop_times, DeckError, LoopTime};
 pub use parse::{read_dump, DumpError, DumpErrorKind, DumpFrame, DumpReader};
 pub use run::{
     expected_frames, run_scene, run_scene_with_progress, LiggghtsRun, RunOptions, SCREEN_LOG,

@@ -20,9 +20,9 @@ use std::path::Path;
 /// The columns a frame must have, in the order they are stored.
 const REQUIRED: [&str; 7] = ["id", "x", "y", "z", "vx", "vy", "vz"];
 
-/// A malformed dump: where, and what is wrong.
+/// A malformed dump: where, and what is wrong (the dump's own text it quotes made printable).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{path}:{line}: {kind}")]
+#[error("{path}:{line}: {}", crate::files::printable(&kind.to_string()))]
 pub struct DumpError {
     /// The dump file.
     pub path: String,

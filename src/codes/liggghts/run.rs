@@ -7,6 +7,7 @@ use super::{LIGGGHTS, MPIRUN};
 use crate::codes::bounds::OutputBounds;
 use crate::codes::external::CodeError;
 use crate::codes::process::{debian_version, RunOutput};
+use crate::files::printable_line;
 use crate::scene::placement::Placement;
 use crate::scene::{Frame as SceneFrame, Scene};
 use crate::trajectory::{Frame, FrameSink, TrajectoryHeader};
@@ -51,10 +52,9 @@ pub struct LiggghtsRun {
     pub frames: u64,
     /// LIGGGHTS's own timing, one entry per `run` command.
     pub loop_times: Vec<LoopTime>,
-    /// The screen log, if the run directory was kept (`keep_dir`).
+    /// The screen log (stdout then stderr, each whole up to
+    /// [`crate::codes::process::KEPT_LOG_BYTES`]), if the run directory was kept (`keep_dir`).
     pub log_path: Option<PathBuf>,
-    /// The screen log's text.
-    pub log: String,
     /// Installed Debian package version, e.g. "3.8.0+repack1-9+b2".
     pub version: Option<String>,
 }
@@ -153,11 +153,12 @@ fn run_in(
             progress(step);
         }
     };
-    let output = launch(binary, dir, opts, &mut watch)?;
+    let bounds = OutputBounds::for_scene(scene);
+    let output = launch(binary, dir, opts, bounds.max_run_bytes(), &mut watch)?;
     let deck_text = deck.file(DECK_INPUT).unwrap_or_default();
     check_output(&output, deck_text, dir)?;
     let log = output.log_path.display().to_string();
-    let times = loop_times(&output.stdout);
+    let times = loop_times(output.stdout_lines());
     if times.is_empty() {
         return Err(CodeError::Incomplete {
             code: LIGGGHTS.name,
@@ -171,21 +172,21 @@ fn run_in(
         frames,
         loop_times: times,
         log_path: Some(output.log_path.clone()),
-        log: format!("{}\n--- stderr ---\n{}", output.stdout, output.stderr),
         version: debian_version(LIGGGHTS.debian_package),
     })
 }
 
-/// Runs `liggghts -in in.bilayer -echo screen` in `dir`, through `mpirun -np N` if N > 1.
-/// `watch` is called while it runs ([`crate::codes::process::ExternalCode::run_watched`]).
+/// Runs `liggghts -in in.bilayer -echo screen` in `dir`, through `mpirun -np N` if N > 1,
+/// stopped once it has written more than `max_bytes`. `watch` is called while it runs ([`crate::codes::process::ExternalCode::run_watched`]).
 fn launch(
     binary: &Path,
     dir: &Path,
     opts: &RunOptions,
+    max_bytes: u64,
     watch: &mut dyn FnMut(),
 ) -> Result<RunOutput, CodeError> {
     let liggghts_args = ["-in", DECK_INPUT, "-echo", "screen", "-log", "log.liggghts"];
-    let limit = opts.time_limit;
+    let limit = (opts.time_limit, max_bytes);
     if opts.np <= 1 {
         return Ok(LIGGGHTS.run_watched(binary, &liggghts_args, dir, limit, SCREEN_LOG, watch)?);
     }
@@ -198,28 +199,34 @@ fn launch(
     Ok(LIGGGHTS.run_watched(&mpirun, &args, dir, limit, SCREEN_LOG, watch)?)
 }
 
-/// An `ERROR:` line (with the deck line it refers to) or a failure status is an error.
+/// An `ERROR:` line (with the deck line it refers to, where it can be traced) or a failure
+/// status is an error. The output is scanned streaming; what is quoted is made printable.
 pub(super) fn check_output(
     output: &RunOutput,
     deck_text: &str,
     dir: &Path,
 ) -> Result<(), CodeError> {
     let log = output.log_path.display().to_string();
-    if let Some((message, line_no, deck_line)) = deck_line_of_error(&output.stdout, deck_text) {
-        let deck = dir.join(DECK_INPUT);
+    if let Some(error) = deck_line_of_error(output.stdout_lines(), deck_text) {
+        let at = match error.deck_line {
+            Some((line_no, deck_line)) => format!(
+                "\n  at {}:{line_no}: {}",
+                dir.join(DECK_INPUT).display(),
+                printable_line(&deck_line)
+            ),
+            None => " (not traced to a deck line)".to_string(),
+        };
         return Err(CodeError::Rejected {
             code: LIGGGHTS.name,
             report: format!(
-                "LIGGGHTS refused the deck: {message}\n  at {}:{line_no}: {deck_line}",
-                deck.display()
+                "LIGGGHTS refused the deck: {}{at}",
+                printable_line(&error.message)
             ),
             log,
         });
     }
     if output.status != Some(0) {
-        let text = format!("{}{}", output.stdout, output.stderr);
-        let lines: Vec<&str> = text.lines().collect();
-        let tail = lines[lines.len().saturating_sub(10)..].join("\n");
+        let tail = output.last_lines(10);
         return Err(CodeError::Incomplete {
             code: LIGGGHTS.name,
             status: output.status,
@@ -273,11 +280,14 @@ fn stream_frames(
 mod tests {
     use super::*;
 
-    fn output(stdout: &str, status: i32) -> RunOutput {
+    /// A finished run that printed `stdout`, its output file in `dir`.
+    fn output(dir: &tempfile::TempDir, stdout: &str, status: i32) -> RunOutput {
+        let stdout_path = dir.path().join("screen.log.stdout");
+        std::fs::write(&stdout_path, stdout).unwrap();
         RunOutput {
             status: Some(status),
-            stdout: stdout.to_string(),
-            stderr: String::new(),
+            stdout_path,
+            stderr_path: dir.path().join("screen.log.stderr"),
             wall_seconds: 0.1,
             log_path: PathBuf::from("/run/screen.log"),
         }
@@ -286,7 +296,9 @@ mod tests {
     #[test]
     fn error_line_is_reported_with_the_deck_line() {
         let deck = "units si\nfix w all wall/gran zplanx 0\nrun 5\n";
+        let dir = tempfile::tempdir().unwrap();
         let out = output(
+            &dir,
             "units si\nfix w all wall/gran zplanx 0\nERROR: unknown primitive wall style (x.cpp:1)\n",
             1,
         );
@@ -303,8 +315,9 @@ mod tests {
 
     #[test]
     fn failure_status_without_error_line_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
         let err = check_output(
-            &output("Segmentation fault\n", 139),
+            &output(&dir, "Segmentation fault\n", 139),
             "run 5\n",
             Path::new("/r"),
         )
@@ -321,7 +334,7 @@ mod tests {
         );
         assert!(err.to_string().contains("Segmentation fault"), "{err}");
         assert!(check_output(
-            &output("Loop time of 1 on 1 procs\n", 0),
+            &output(&dir, "Loop time of 1 on 1 procs\n", 0),
             "",
             Path::new("/r")
         )

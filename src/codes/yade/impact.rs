@@ -100,15 +100,17 @@ fn run_in(
         dir,
         TIME_LIMIT,
         "yade.log",
+        crate::codes::bounds::IMPACT_RUN_BYTES,
     )?;
     check_completed(&out)?;
     let log = out.log_path.display().to_string();
+    let stdout = tagged_lines(&out);
     setups
         .iter()
         .zip(pairs)
         .enumerate()
         .map(|(k, (setup, pair))| {
-            let rows = rows_of(&out.stdout, k);
+            let rows = rows_of(&stdout, k);
             let outcome = measure(setup, &rows).ok_or_else(|| CodeError::Impact {
                 code: YADE.name,
                 pair: setup.kind.field(),
@@ -117,7 +119,7 @@ fn run_in(
             })?;
             Ok(YadeImpact {
                 outcome,
-                phys: phys_of(&out.stdout, k),
+                phys: phys_of(&stdout, k),
                 pair,
             })
         })
@@ -210,6 +212,17 @@ fn numbers(rest: &str) -> Option<Vec<f64>> {
 }
 
 /// The lines `<marker> k ...` of impact k, as numbers after k.
+/// The `IMPACT_` lines the script printed on stdout, read streaming (bounded by the run's
+/// output bound).
+fn tagged_lines(out: &crate::codes::process::RunOutput) -> String {
+    let mut text = String::new();
+    for line in out.stdout_lines().filter(|l| l.starts_with("IMPACT_")) {
+        text.push_str(&line);
+        text.push('\n');
+    }
+    text
+}
+
 fn tagged<'a>(stdout: &'a str, marker: &'a str, k: usize) -> impl Iterator<Item = Vec<f64>> + 'a {
     stdout.lines().filter_map(move |line| {
         let rest = line.strip_prefix(marker)?.trim_start();

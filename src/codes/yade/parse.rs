@@ -17,9 +17,10 @@ use std::io::BufRead;
 /// The columns a frame file must have.
 pub const COLUMNS: [&str; 9] = ["step", "time", "id", "x", "y", "z", "vx", "vy", "vz"];
 
-/// A frame file that does not parse: which file, which line, what is wrong.
+/// A frame file that does not parse: which file, which line, what is wrong (the file's own
+/// text it quotes made printable).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{file}:{line}: {problem}")]
+#[error("{file}:{line}: {}", crate::files::printable(&problem.to_string()))]
 pub struct ParseError {
     /// The file being read.
     pub file: String,

@@ -12,6 +12,7 @@ use crate::codes::bounds::{self, OutputBounds};
 use crate::codes::external::run_dir;
 use crate::codes::external::CodeError;
 use crate::codes::process::{debian_version, RunOutput};
+use crate::files::printable;
 use crate::scene::placement::Placement;
 use crate::scene::Scene;
 use crate::trajectory::{FrameSink, TrajectoryHeader};
@@ -125,12 +126,14 @@ fn execute(
             progress(step);
         }
     };
-    let out = YADE.run_watched(binary, &args, dir, opts.time_limit, LOG_FILE, &mut watch)?;
+    let bounds = OutputBounds::for_scene(scene);
+    let limits = (opts.time_limit, bounds.max_run_bytes());
+    let out = YADE.run_watched(binary, &args, dir, limits, LOG_FILE, &mut watch)?;
     check_completed(&out)?;
-    let timing =
-        marker_fields(&out.stdout, TIMING_MARKER).ok_or_else(|| bad_marker(&out, TIMING_MARKER))?;
-    let done =
-        marker_fields(&out.stdout, DONE_MARKER).ok_or_else(|| bad_marker(&out, DONE_MARKER))?;
+    let timing = marker_fields(out.stdout_lines(), TIMING_MARKER)
+        .ok_or_else(|| bad_marker(&out, TIMING_MARKER))?;
+    let done = marker_fields(out.stdout_lines(), DONE_MARKER)
+        .ok_or_else(|| bad_marker(&out, DONE_MARKER))?;
     let field = |fields: &[(String, f64)], name: &'static str, marker: &'static str| {
         fields
             .iter()
@@ -139,7 +142,6 @@ fn execute(
             .ok_or_else(|| bad_marker(&out, marker))
     };
     let frames_path = dir.join(FRAMES_FILE);
-    let bounds = OutputBounds::for_scene(scene);
     check_length(&frames_path, bounds.frames, bounds.particles)?;
     let file = std::fs::File::open(&frames_path).map_err(|e| CodeError::io(&frames_path, e))?;
     let header = trajectory_header(scene);
@@ -159,20 +161,22 @@ fn execute(
     })
 }
 
-/// A Python traceback or a missing final marker makes the run an error.
+/// A Python traceback or a missing final marker makes the run an error. The output is read
+/// streaming; the traceback quoted is made printable.
 pub(crate) fn check_completed(out: &RunOutput) -> Result<(), CodeError> {
     let log = out.log_path.display().to_string();
-    for text in [&out.stderr, &out.stdout] {
-        if let Some(at) = text.find("Traceback (most recent call last)") {
-            let traceback = text[at..].lines().take(40).collect::<Vec<_>>().join("\n");
-            return Err(CodeError::Rejected {
-                code: YADE.name,
-                report: format!("the YADE script raised a Python exception:\n{traceback}"),
-                log,
-            });
-        }
+    let traceback = traceback_in(out.stderr_lines()).or_else(|| traceback_in(out.stdout_lines()));
+    if let Some(traceback) = traceback {
+        return Err(CodeError::Rejected {
+            code: YADE.name,
+            report: format!(
+                "the YADE script raised a Python exception:\n{}",
+                printable(&traceback)
+            ),
+            log,
+        });
     }
-    if !out.stdout.lines().any(|l| l.starts_with(DONE_MARKER)) {
+    if !out.stdout_lines().any(|l| l.starts_with(DONE_MARKER)) {
         return Err(CodeError::Incomplete {
             code: YADE.name,
             status: out.status,
@@ -181,6 +185,20 @@ pub(crate) fn check_completed(out: &RunOutput) -> Result<(), CodeError> {
         });
     }
     Ok(())
+}
+
+/// The first Python traceback of `lines`: its first 40 lines.
+fn traceback_in(lines: impl Iterator<Item = String>) -> Option<String> {
+    let mut lines = lines.skip_while(|l| !l.contains("Traceback (most recent call last)"));
+    let first = lines.next()?;
+    let start = &first[first.find("Traceback (most recent call last)")?..];
+    let rest: Vec<String> = lines.take(39).collect();
+    Some(
+        std::iter::once(start.to_string())
+            .chain(rest)
+            .collect::<Vec<_>>()
+            .join("\n"),
+    )
 }
 
 /// The error of a missing or malformed report line `marker` of the script.
@@ -193,9 +211,17 @@ fn bad_marker(out: &RunOutput, marker: &str) -> CodeError {
     }
 }
 
-/// The `key=value` fields of the last stdout line starting with `marker`.
-pub(crate) fn marker_fields(stdout: &str, marker: &str) -> Option<Vec<(String, f64)>> {
-    let line = stdout.lines().rev().find(|l| l.starts_with(marker))?;
+/// The `key=value` fields of the last line of stdout (given as its lines) starting with
+/// `marker`.
+pub(crate) fn marker_fields<S: AsRef<str>>(
+    stdout: impl IntoIterator<Item = S>,
+    marker: &str,
+) -> Option<Vec<(String, f64)>> {
+    let line = stdout
+        .into_iter()
+        .filter(|l| l.as_ref().starts_with(marker))
+        .last()?;
+    let line = line.as_ref();
     line[marker.len()..]
         .split_whitespace()
         .map(|kv| {

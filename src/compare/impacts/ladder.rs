@@ -14,20 +14,20 @@ use std::path::Path;
 #[derive(Debug, thiserror::Error)]
 pub enum LadderError {
     /// The native engine failed.
-    #[error("native impact {name}: {source}")]
+    #[error("native impact {name}: {cause}")]
     Native {
         /// Benchmark name.
         name: String,
         /// What failed.
-        source: Box<SimError>,
+        cause: Box<SimError>,
     },
     /// LIGGGHTS failed.
-    #[error("LIGGGHTS impact {name}: {source}")]
+    #[error("LIGGGHTS impact {name}: {cause}")]
     Liggghts {
         /// Benchmark name.
         name: String,
         /// What failed.
-        source: Box<liggghts::LiggghtsError>,
+        cause: Box<liggghts::LiggghtsError>,
     },
     /// YADE failed.
     #[error("YADE impacts: {0}")]
@@ -88,12 +88,18 @@ pub fn run_ladder(
 ) -> Result<Vec<LadderRow>, LadderError> {
     let cases: Vec<_> = benchmarks.iter().map(|b| (&b.scene, b.setup)).collect();
     let outcomes = code.sim().impacts(binary, &cases).map_err(|e| match e {
-        ImpactError::Native { index, source } => LadderError::Native {
-            source: Box::new(source),
+        ImpactError::Native {
+            index,
+            cause: source,
+        } => LadderError::Native {
+            cause: Box::new(source),
             name: benchmarks[index].name.clone(),
         },
-        ImpactError::Liggghts { index, source } => LadderError::Liggghts {
-            source: Box::new(source),
+        ImpactError::Liggghts {
+            index,
+            cause: source,
+        } => LadderError::Liggghts {
+            cause: Box::new(source),
             name: benchmarks[index].name.clone(),
         },
         ImpactError::Yade(source) => LadderError::Yade(Box::new(source)),

@@ -66,7 +66,7 @@ pub struct MultiOutcome {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MultiImpactError {
     /// The engine stopped (blow-up or overlap beyond the bound).
-    #[error("{0}")]
+    #[error(transparent)]
     Sim(#[from] SimError),
     /// The bodies were still in contact (or about to meet) at `max_time`.
     #[error(

@@ -65,12 +65,18 @@ pub struct AccuracyRow {
     pub note: String,
 }
 
+impl From<SceneError> for AccuracyError {
+    fn from(e: SceneError) -> Self {
+        AccuracyError::Scene(e)
+    }
+}
+
 /// Why the table could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum AccuracyError {
     /// A reference scene (the multi-contact reference, the elastic variant) was refused.
     #[error("impact accuracy: {0}")]
-    Scene(#[from] SceneError),
+    Scene(SceneError),
     /// A reference run failed.
     #[error("impact accuracy, reference run of {case}: {message}")]
     Reference {
