@@ -4,7 +4,7 @@
 
 use crate::support::bilayer_in;
 use bilayer::output::{
-    join_name, recover_interrupted, Completeness, OutputError, Recovery, RunOutput,
+    join_name, recover_interrupted, Completeness, OutputError, Recovery, RunOutput, RESULT_WRITTEN,
 };
 use bilayer::scene::Scene;
 use std::collections::BTreeMap;
@@ -253,7 +253,7 @@ fn recovery_removes_only_temporaries_of_dead_owners_and_restores_a_dead_swap() {
     let dead_new = dir(format!(".run.new-{dead}"));
     let dead_old = dir(format!(".run.old-{dead}"));
     let unrelated = dir(format!(".other.new-{dead}"));
-    let mut done = recover_interrupted(&target).unwrap();
+    let mut done = recover_interrupted(&target, RESULT_WRITTEN).unwrap();
     done.sort_by_key(|r| format!("{r:?}"));
     assert_eq!(
         done,

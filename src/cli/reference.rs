@@ -145,7 +145,7 @@ fn index(args: &IndexArgs) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| args.root.join("README.md"));
     let text = bilayer::report::index::reference_index(&args.root);
-    bilayer::output::write_atomic(&out, text.as_bytes())?;
+    bilayer::output::write_text(&out, &text)?;
     note!("wrote {}", out.display());
     Ok(())
 }

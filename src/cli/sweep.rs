@@ -227,7 +227,8 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             "--extend: {} holds no sweep to extend (no sweep.json); drop --extend to start one",
             out.display()
         );
-        std::fs::create_dir_all(&out)?;
+        bilayer::files::ensure_dir(&out)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
         manifest
     };
     bilayer::output::write_json(&manifest_path, &manifest)?;
@@ -330,6 +331,9 @@ fn point_plan(
         format!("plan-runs-{}-{}", runs.start, runs.end)
     };
     let plan_dir = out.join("points").join(dir).join(name);
+    // `points/`, a point's directory or its plan linked elsewhere would put runs outside.
+    bilayer::files::ensure_dir_within(out, &plan_dir)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", plan_dir.display()))?;
     if !plan_dir.join("plan.json").exists() {
         return Ok(Plan::create_runs(&plan_dir, &point.scene, &[code], runs)?);
     }
@@ -359,7 +363,7 @@ fn write_table_and_figures(
     table::write(out, axes, rows)?;
     for k in 0..axes.len() {
         let svg = figure::svg(axes, k, rows, paper);
-        bilayer::output::write_atomic(&out.join(figure::file_name(&axes[k].path)), svg.as_bytes())?;
+        bilayer::output::write_text(&out.join(figure::file_name(&axes[k].path)), &svg)?;
     }
     Ok(())
 }

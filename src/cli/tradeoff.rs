@@ -87,7 +87,7 @@ fn observe(args: &TradeoffArgs, reference: &std::path::Path) -> anyhow::Result<(
             .unwrap_or(std::path::Path::new("."))
             .to_path_buf(),
     };
-    std::fs::create_dir_all(&out)?;
+    ensure_out_dir(&out)?;
     bilayer::output::write_csv(&out.join("observables.csv"), &rows)?;
     let points: Vec<PlotPoint> = rows
         .iter()
@@ -107,7 +107,7 @@ fn observe(args: &TradeoffArgs, reference: &std::path::Path) -> anyhow::Result<(
         "worst (|bias| + 2 sigma) / paper-grade error over lower/tracer <v^2> and F",
         &points,
     );
-    bilayer::output::write_atomic(&out.join("observables.svg"), svg.as_bytes())?;
+    bilayer::output::write_text(&out.join("observables.svg"), &svg)?;
     out!("{}", observables::table(&rows))?;
     note!(
         "wrote observables.csv and observables.svg in {}",
@@ -125,7 +125,7 @@ fn output_dir(args: &TradeoffArgs, scene: &Scene, suffix: &str) -> anyhow::Resul
             &format!("{}-{suffix}", scene.name),
         )?,
     };
-    std::fs::create_dir_all(&out)?;
+    ensure_out_dir(&out)?;
     Ok(out)
 }
 
@@ -153,7 +153,7 @@ fn impacts(args: &TradeoffArgs, scene: &Scene) -> anyhow::Result<()> {
         ),
         &rows,
     );
-    bilayer::output::write_atomic(&out.join("impacts.svg"), svg.as_bytes())?;
+    bilayer::output::write_text(&out.join("impacts.svg"), &svg)?;
     if !args.flags.print_json(&rows)? {
         out!("{}", accuracy::table(&rows))?;
     }
@@ -219,7 +219,7 @@ pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
         "worst relative restitution error over pairs and onset phases",
         &plot_points(&points),
     );
-    bilayer::output::write_atomic(&out.join("tradeoff.svg"), svg.as_bytes())?;
+    bilayer::output::write_text(&out.join("tradeoff.svg"), &svg)?;
     if !args.flags.print_json(&points)? {
         out!("{}", pareto_table(&points))?;
     }
@@ -267,4 +267,10 @@ fn pareto_table(points: &[TradeoffPoint]) -> String {
         ));
     }
     out
+}
+
+/// Makes the output directory `out` (and missing parents), refusing it if it is a symbolic
+/// link, with an error naming it.
+fn ensure_out_dir(out: &std::path::Path) -> anyhow::Result<()> {
+    bilayer::files::ensure_dir(out).map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))
 }

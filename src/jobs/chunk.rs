@@ -319,10 +319,7 @@ fn write_failure(
         error: why.to_string(),
         log: log.map(Path::to_path_buf),
     };
-    crate::output::write_json(failed, &record).map_err(|e| JobError::Io {
-        path: failed.to_path_buf(),
-        error: std::io::Error::other(e.to_string()),
-    })
+    crate::output::write_json_atomic(failed, &record).map_err(JobError::io(failed))
 }
 
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), JobError> {
@@ -339,12 +336,15 @@ fn store(
 ) -> Result<(), JobError> {
     let target = plan.chunk_dir(chunk);
     let parent = target.parent().expect("chunks/<id> has a parent");
+    // `chunks/` linked elsewhere would put the results outside the plan.
+    crate::files::ensure_dir(parent).map_err(JobError::io(parent))?;
     clean_dead_temporaries(parent, &chunk.id);
     let temp = parent.join(format!(".{}.tmp-{}", chunk.id, std::process::id()));
-    if temp.exists() {
+    if temp.symlink_metadata().is_ok() {
+        // A link is removed itself, never what it points to.
         std::fs::remove_dir_all(&temp).map_err(JobError::io(&temp))?;
     }
-    std::fs::create_dir_all(&temp).map_err(JobError::io(&temp))?;
+    std::fs::create_dir(&temp).map_err(JobError::io(&temp))?;
     let bytes = serde_json::to_vec(&recorder.state()).map_err(|e| JobError::Io {
         path: temp.join("recorder.json"),
         error: std::io::Error::other(e),
@@ -363,7 +363,7 @@ fn store(
     let mut text = serde_json::to_string_pretty(&result).expect("a chunk result serialises");
     text.push('\n');
     write_file(&temp.join("result.json"), text.as_bytes())?;
-    if let Err(e) = std::fs::rename(&temp, &target) {
+    if let Err(e) = crate::files::refuse_link(&target).and_then(|()| std::fs::rename(&temp, &target)) {
         let _ = std::fs::remove_dir_all(&temp);
         // Another runner of the same chunk may have finished first.
         if load_chunk(plan, chunk)?.is_none() {

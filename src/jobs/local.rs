@@ -77,11 +77,7 @@ fn run_child(plan: &Plan, exe: &Path, chunk: &ChunkSpec, child_args: &[String]) 
     if let Err(e) = plan.make_work_dirs() {
         return end(false, e.to_string());
     }
-    let file = match std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&log)
-    {
+    let file = match crate::files::open_for_write(&log, crate::files::WriteMode::Append) {
         Ok(f) => f,
         Err(e) => return end(false, format!("cannot open the log {}: {e}", log.display())),
     };

@@ -156,10 +156,7 @@ impl Plan {
             chunks,
         };
         make_work_dirs(dir)?;
-        crate::output::write_json(&manifest, &stored).map_err(|e| JobError::Io {
-            path: manifest.clone(),
-            error: std::io::Error::other(e.to_string()),
-        })?;
+        crate::output::write_json_atomic(&manifest, &stored).map_err(JobError::io(&manifest))?;
         Plan::open(dir)
     }
 
@@ -306,10 +303,14 @@ impl Plan {
     }
 }
 
+/// Makes the plan directory `dir` (if missing) and its `chunks/`, `state/` and `logs/`,
+/// refusing any that is a symbolic link (results, state and logs would be written wherever it
+/// points).
 fn make_work_dirs(dir: &Path) -> Result<(), JobError> {
+    crate::files::ensure_dir(dir).map_err(JobError::io(dir))?;
     for sub in ["chunks", "state", "logs"] {
         let path = dir.join(sub);
-        std::fs::create_dir_all(&path).map_err(JobError::io(&path))?;
+        crate::files::ensure_dir(&path).map_err(JobError::io(&path))?;
     }
     Ok(())
 }

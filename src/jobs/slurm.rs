@@ -216,9 +216,9 @@ pub fn submit(
         let path = path.to_path_buf();
         move |error| SlurmError::Io { path, error }
     };
-    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    crate::files::ensure_dir(&dir).map_err(io(&dir))?;
     let logs = plan_dir.join("logs");
-    std::fs::create_dir_all(&logs).map_err(io(&logs))?;
+    crate::files::ensure_dir(&logs).map_err(io(&logs))?;
     let n = std::fs::read_dir(&dir).map_err(io(&dir))?.count();
     let path = dir.join(format!("array-{n}.sh"));
     crate::output::write_atomic(

@@ -87,6 +87,25 @@ pub enum OutputError {
         /// Where the complete new result is.
         kept: PathBuf,
     },
+    /// Entries of the old directory that bilayer did not write and could not carry into the
+    /// new one (their names are taken there); they were kept, not deleted.
+    #[error(
+        "{}: replaced, but {} of the old directory, which bilayer did not write, could not be \
+         carried into it (the new set has entries of the same names); they are kept in {}: \
+         move them where you want them (the next write of this directory needs {} gone)",
+        dir.display(),
+        foreign.join(", "),
+        left_in.display(),
+        left_in.display()
+    )]
+    ForeignLeft {
+        /// The directory that was replaced.
+        dir: PathBuf,
+        /// The entries left behind.
+        foreign: Vec<String>,
+        /// Where they are.
+        left_in: PathBuf,
+    },
 }
 
 impl OutputError {

@@ -7,7 +7,8 @@
 //! the one at the path (removed or replaced meanwhile) drops it and tries again.
 
 use super::OutputError;
-use std::fs::{File, OpenOptions, TryLockError};
+use crate::files;
+use std::fs::{File, TryLockError};
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
@@ -52,18 +53,16 @@ pub struct DirLock {
 
 impl DirLock {
     /// Locks `target` (which need not exist; its parent is created); if another process holds
-    /// the lock, says which or waits for it, as `when_locked` asks.
+    /// the lock, says which or waits for it, as `when_locked` asks. The lock file is opened
+    /// without following a link (a link there, or as the parent, is refused naming it), so
+    /// the file [`Drop`] removes is always the one this lock created or took over.
     pub fn acquire(target: &Path, when_locked: WhenLocked) -> Result<DirLock, OutputError> {
         let path = sibling(target, "lock")?;
         let parent = parent_of(target);
-        std::fs::create_dir_all(&parent).map_err(OutputError::io(&parent))?;
+        files::ensure_dir(&parent).map_err(OutputError::io(&parent))?;
         loop {
-            let mut file = OpenOptions::new()
-                .read(true)
-                .write(true)
-                .create(true)
-                .truncate(false)
-                .open(&path)
+            // Never through a link: a planted `.<name>.lock` would be truncated otherwise.
+            let mut file = files::open_for_write(&path, files::WriteMode::ReadWriteKeep)
                 .map_err(OutputError::io(&path))?;
             match file.try_lock() {
                 Ok(()) => {}
@@ -122,7 +121,7 @@ fn still_at(file: &File, path: &Path) -> bool {
     #[cfg(unix)]
     {
         use std::os::unix::fs::MetadataExt;
-        match (file.metadata(), std::fs::metadata(path)) {
+        match (file.metadata(), std::fs::symlink_metadata(path)) {
             (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
             _ => false,
         }

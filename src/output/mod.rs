@@ -15,25 +15,32 @@ pub use lock::{process_alive, DirLock, WhenLocked};
 pub use name::{join_name, name_problem, UnsafeName};
 pub use result::{
     ensure_result_target, write_marked_results, write_results, Completeness, RunOutput,
-    RESULT_FILES,
+    RESULT_FILES, RESULT_WRITTEN,
 };
-pub use staged::{recover_interrupted, Recovery, StagedDir};
+pub use staged::{recover_interrupted, Recovery, StagedDir, Written};
 pub use trajectory::{
     is_vtu_frame_name, Radii, TrajectoryCsv, TrajectoryFiles, TrajectoryFormat, TrajectoryLammps,
     TrajectoryVtk, TRAJECTORY_CSV, TRAJECTORY_LAMMPS, TRAJECTORY_PVD, TRAJECTORY_VTU_DIR,
 };
 
+use anyhow::Context as _;
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
 
-/// Writes `contents` to `path` atomically, creating the directory if needed.
+/// Writes `contents` to `path` atomically, creating the directory if needed. Refuses a
+/// symbolic link at `path` or as its directory ([`crate::files::LINK_REFUSED`]): the rename
+/// would replace a link at `path` rather than write through it, but a planted link is
+/// reported, not silently replaced.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir)?;
+    // A linked directory is named: the caller's error names only the file.
+    crate::files::ensure_dir(dir)
+        .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
+    crate::files::refuse_link(path)?;
     let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
     // A temporary file is private (0600); a result file is for everyone who can read the folder.
     #[cfg(unix)]
@@ -44,24 +51,35 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     }
     tmp.write_all(contents)?;
     tmp.as_file().sync_all()?;
+    crate::files::refuse_link(path)?;
     tmp.persist(path).map_err(|e| e.error)?;
     Ok(())
 }
 
-/// Writes a value as pretty JSON, atomically.
+/// [`write_atomic`] with an error that names `path` (for callers without an error type of
+/// their own that names it).
+pub fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
+    write_atomic(path, text.as_bytes()).with_context(|| path.display().to_string())
+}
+
+/// Writes a value as pretty JSON, atomically; the error names `path`.
 pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> anyhow::Result<()> {
-    let mut text = serde_json::to_string_pretty(value)?;
+    write_json_atomic(path, value).with_context(|| path.display().to_string())
+}
+
+/// [`write_json`] with an error that does not name `path`, for callers whose error type
+/// names it.
+pub fn write_json_atomic<T: Serialize + ?Sized>(path: &Path, value: &T) -> std::io::Result<()> {
+    let mut text = serde_json::to_string_pretty(value).map_err(std::io::Error::other)?;
     text.push('\n');
-    write_atomic(path, text.as_bytes())?;
-    Ok(())
+    write_atomic(path, text.as_bytes())
 }
 
 /// Writes serialisable rows as CSV with a header from the row type's field names,
-/// atomically. Rows must be flat structs (numbers, strings, booleans, options: None is an
-/// empty cell).
+/// atomically; the error names `path`. Rows must be flat structs (numbers, strings, booleans,
+/// options: None is an empty cell).
 pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> anyhow::Result<()> {
-    write_atomic(path, csv_text(rows)?.as_bytes())?;
-    Ok(())
+    write_text(path, &csv_text(rows)?)
 }
 
 /// The CSV text of flat rows (see [`write_csv`]), written by the `csv` crate from the rows'

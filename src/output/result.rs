@@ -19,6 +19,13 @@ pub const RESULT_FILES: [&str; 8] = [
     super::TRAJECTORY_PVD,
 ];
 
+/// What `bilayer run` writes into its result directory, for [`StagedDir`]: [`RESULT_FILES`]
+/// and the frames of [`super::TRAJECTORY_VTU_DIR`].
+pub const RESULT_WRITTEN: super::Written = super::Written {
+    files: &RESULT_FILES,
+    subdir: Some((super::TRAJECTORY_VTU_DIR, super::is_vtu_frame_name)),
+};
+
 /// The completeness marker of `run.json`: `"status": "complete"`, or `"status": "partial"`
 /// with a `"reason"`.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -110,7 +117,7 @@ impl RunOutput {
     /// says what it is).
     pub fn begin(target: &Path) -> Result<RunOutput, OutputError> {
         ensure_result_target(target)?;
-        let staged = StagedDir::begin(target, WhenLocked::Refuse)?;
+        let staged = StagedDir::begin(target, WhenLocked::Refuse, RESULT_WRITTEN)?;
         // Again under the lock: another writer may have finished in between.
         ensure_result_target(target)?;
         let marker = Completeness::Partial {
@@ -120,10 +127,7 @@ impl RunOutput {
             ),
         };
         let run_json = staged.path().join("run.json");
-        write_json(&run_json, &marker).map_err(|e| OutputError::Io {
-            path: run_json,
-            source: std::io::Error::other(e.to_string()),
-        })?;
+        super::write_json_atomic(&run_json, &marker).map_err(OutputError::io(&run_json))?;
         Ok(RunOutput { staged })
     }
 
@@ -204,8 +208,9 @@ pub fn write_marked_results<P: Serialize, T: Serialize>(
     extra: Option<T>,
     completeness: Completeness,
 ) -> anyhow::Result<()> {
-    crate::output::write_statistics(summary, out)?;
-    super::write_atomic(&out.join("scene.toml"), scene.to_toml_string().as_bytes())?;
+    crate::output::write_statistics(summary, out)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
+    super::write_text(&out.join("scene.toml"), &scene.to_toml_string())?;
     write_json(
         &out.join("run.json"),
         &RunJson {

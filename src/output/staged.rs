@@ -7,10 +7,44 @@
 //! `.<name>.new-<pid>`; the next writer of the same target moves the old one back if the
 //! target is missing and removes the rest, but only what belongs to processes that are no
 //! longer running.
+//!
+//! Files and subdirectories that bilayer did not write (a `NOTES.md`, a directory of the
+//! user's) are never deleted: each directory is swapped in with the list of what bilayer
+//! writes there ([`Written`]), and whatever else the old directory holds is carried into the
+//! new one after the swap. Carrying rather than refusing: a reference is regenerated or
+//! rederived because the statistics changed, and the notes kept beside it stay true of it;
+//! refusing would make them a reason never to regenerate. The carry is a rename of each entry
+//! (nothing is copied); a writer that dies before it is done leaves them in
+//! `.<name>.old-<pid>`, and the next writer of the target finishes the carry before it removes
+//! that directory. Of an old directory only bilayer's own files are removed, so anything that
+//! cannot be carried (its name is taken in the new set) stays where it is, and is named.
 
 use super::lock::{parent_of, process_alive, sibling, DirLock, WhenLocked};
 use super::OutputError;
+use crate::files;
 use std::path::{Path, PathBuf};
+
+/// What bilayer writes into a directory it swaps in as a whole: everything else there is
+/// foreign, carried into the new directory and never deleted.
+#[derive(Debug, Clone, Copy)]
+pub struct Written {
+    /// The regular files bilayer writes at the top of the directory.
+    pub files: &'static [&'static str],
+    /// A subdirectory bilayer writes, with which of its files are bilayer's.
+    pub subdir: Option<(&'static str, fn(&str) -> bool)>,
+}
+
+impl Written {
+    /// Whether the entry `name` of kind `kind` at the top of the directory is bilayer's.
+    fn is_file(&self, name: &str, kind: std::fs::FileType) -> bool {
+        kind.is_file() && self.files.contains(&name)
+    }
+
+    /// Whether the entry `name` of kind `kind` is bilayer's subdirectory.
+    fn is_subdir(&self, name: &str, kind: std::fs::FileType) -> bool {
+        kind.is_dir() && self.subdir.is_some_and(|(dir, _)| dir == name)
+    }
+}
 
 /// A directory being written beside its target, locked; removed if dropped uncommitted.
 #[derive(Debug)]
@@ -19,17 +53,25 @@ pub struct StagedDir {
     temp: PathBuf,
     lock: DirLock,
     finished: bool,
+    written: Written,
 }
 
 impl StagedDir {
     /// Locks `target` (refusing or waiting if another process holds the lock), cleans up after
     /// dead writers of it, and creates the temporary directory. The caller checks, under the
     /// lock, that the target may be replaced.
-    pub fn begin(target: &Path, when_locked: WhenLocked) -> Result<StagedDir, OutputError> {
+    /// `written` is what bilayer writes into such a directory (anything else in the old one is
+    /// carried into the new one).
+    pub fn begin(
+        target: &Path,
+        when_locked: WhenLocked,
+        written: Written,
+    ) -> Result<StagedDir, OutputError> {
         let lock = DirLock::acquire(target, when_locked)?;
-        recover_interrupted(target)?;
+        recover_interrupted(target, written)?;
         let temp = temporary(target, Kind::New, std::process::id())?;
-        if temp.exists() {
+        if temp.symlink_metadata().is_ok() {
+            // A link is removed itself, never what it points to.
             std::fs::remove_dir_all(&temp).map_err(OutputError::io(&temp))?;
         }
         std::fs::create_dir(&temp).map_err(OutputError::io(&temp))?;
@@ -38,6 +80,7 @@ impl StagedDir {
             temp,
             lock,
             finished: false,
+            written,
         })
     }
 
@@ -68,6 +111,9 @@ impl StagedDir {
         then: impl FnOnce(&Path) -> T,
     ) -> Result<(PathBuf, T), OutputError> {
         let old = temporary(&self.target, Kind::Old, std::process::id())?;
+        for path in [&self.target, &old] {
+            files::refuse_link(path).map_err(OutputError::io(path))?;
+        }
         let had_old = self.target.symlink_metadata().is_ok();
         if had_old {
             std::fs::rename(&self.target, &old).map_err(OutputError::io(&self.target))?;
@@ -80,7 +126,7 @@ impl StagedDir {
         }
         self.finished = true;
         if had_old {
-            std::fs::remove_dir_all(&old).map_err(OutputError::io(&old))?;
+            retire_old(&old, &self.target, self.written)?;
         }
         let after = then(&self.target);
         Ok((self.target.clone(), after))
@@ -95,6 +141,7 @@ impl StagedDir {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
         let kept = parent_of(&self.target).join(format!("{name}.unsaved-{}", std::process::id()));
+        files::refuse_link(&kept).map_err(OutputError::io(&kept))?;
         std::fs::rename(&self.temp, &kept).map_err(OutputError::io(&kept))?;
         self.finished = true;
         Ok(kept)
@@ -159,7 +206,10 @@ pub enum Recovery {
 /// Cleans up after writers of `target` that died: moves a dead writer's old set back if the
 /// target is missing, removes dead writers' other temporaries, and leaves those of running
 /// processes alone. Returns what it did, in directory order.
-pub fn recover_interrupted(target: &Path) -> Result<Vec<Recovery>, OutputError> {
+pub fn recover_interrupted(
+    target: &Path,
+    written: Written,
+) -> Result<Vec<Recovery>, OutputError> {
     let parent = parent_of(target);
     let target_name = target
         .file_name()
@@ -185,12 +235,73 @@ pub fn recover_interrupted(target: &Path) -> Result<Vec<Recovery>, OutputError> 
         } else if kind == Kind::Old && target.symlink_metadata().is_err() {
             std::fs::rename(&path, target).map_err(OutputError::io(&path))?;
             done.push(Recovery::Restored(path));
+        } else if kind == Kind::Old {
+            // The dead writer swapped its set in: finish carrying the foreign entries.
+            retire_old(&path, target, written)?;
+            done.push(Recovery::Removed(path));
         } else {
             std::fs::remove_dir_all(&path).map_err(OutputError::io(&path))?;
             done.push(Recovery::Removed(path));
         }
     }
     Ok(done)
+}
+
+/// Ends the old directory `old` of a swap whose new set is at `target`: carries every entry
+/// bilayer did not write into `target`, then removes bilayer's own files and `old` itself. An
+/// entry whose name is taken in `target` stays in `old`, which is then kept and named.
+fn retire_old(old: &Path, target: &Path, written: Written) -> Result<(), OutputError> {
+    let mut stuck = Vec::new();
+    for entry in std::fs::read_dir(old).map_err(OutputError::io(old))? {
+        let entry = entry.map_err(OutputError::io(old))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let kind = entry.file_type().map_err(OutputError::io(&entry.path()))?;
+        if written.is_file(&name, kind) {
+            std::fs::remove_file(entry.path()).map_err(OutputError::io(&entry.path()))?;
+        } else if written.is_subdir(&name, kind) {
+            stuck.extend(retire_subdir(&entry.path(), &target.join(&name), written)?);
+        } else if target.join(&name).symlink_metadata().is_ok() {
+            stuck.push(name);
+        } else {
+            let to = target.join(&name);
+            std::fs::rename(entry.path(), &to).map_err(OutputError::io(&to))?;
+        }
+    }
+    if !stuck.is_empty() {
+        stuck.sort();
+        return Err(OutputError::ForeignLeft {
+            dir: target.to_path_buf(),
+            foreign: stuck,
+            left_in: old.to_path_buf(),
+        });
+    }
+    std::fs::remove_dir(old).map_err(OutputError::io(old))
+}
+
+/// [`retire_old`] of bilayer's subdirectory `old` (frames): its own files are removed, any
+/// other entry carried into `target` (the new set's subdirectory, made if missing); returns
+/// the entries that could not be carried (`<subdir>/<name>`).
+fn retire_subdir(old: &Path, target: &Path, written: Written) -> Result<Vec<String>, OutputError> {
+    let (subdir, is_ours) = written.subdir.expect("a subdirectory of `written`");
+    let mut stuck = Vec::new();
+    for entry in std::fs::read_dir(old).map_err(OutputError::io(old))? {
+        let entry = entry.map_err(OutputError::io(old))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let kind = entry.file_type().map_err(OutputError::io(&entry.path()))?;
+        let to = target.join(&name);
+        if kind.is_file() && is_ours(&name) {
+            std::fs::remove_file(entry.path()).map_err(OutputError::io(&entry.path()))?;
+        } else if to.symlink_metadata().is_ok() {
+            stuck.push(format!("{subdir}/{name}"));
+        } else {
+            files::ensure_dir(target).map_err(OutputError::io(target))?;
+            std::fs::rename(entry.path(), &to).map_err(OutputError::io(&to))?;
+        }
+    }
+    if stuck.is_empty() {
+        std::fs::remove_dir(old).map_err(OutputError::io(old))?;
+    }
+    Ok(stuck)
 }
 
 #[cfg(test)]

@@ -273,7 +273,7 @@ impl TrajectoryVtk {
     /// A series written into `result_dir` (the frames into its `trajectory_vtu/`, created
     /// now).
     pub fn new(result_dir: &Path, radii: Radii) -> std::io::Result<Self> {
-        std::fs::create_dir_all(result_dir.join(TRAJECTORY_VTU_DIR))?;
+        crate::files::ensure_dir(&result_dir.join(TRAJECTORY_VTU_DIR))?;
         Ok(TrajectoryVtk {
             dir: result_dir.to_path_buf(),
             radii,
@@ -302,7 +302,7 @@ impl TrajectoryVtk {
 
     fn write_frame(&mut self, header: &TrajectoryHeader, frame: &Frame) -> std::io::Result<()> {
         let name = format!("{TRAJECTORY_VTU_DIR}/frame_{:06}.vtu", self.frames.len());
-        let mut out = BufWriter::new(File::create(self.dir.join(&name))?);
+        let mut out = BufWriter::new(create(&self.dir.join(&name))?);
         let n = frame.positions.len();
         writeln!(
             out,
@@ -378,6 +378,11 @@ impl FrameSink for TrajectoryVtk {
     }
 }
 
+/// Creates (or truncates) the trajectory file `path`, never through a symbolic link.
+fn create(path: &Path) -> std::io::Result<File> {
+    crate::files::open_for_write(path, crate::files::WriteMode::Truncate)
+}
+
 /// The trajectory files of one run, in each format asked for; a frame sink feeding all.
 pub struct TrajectoryFiles {
     csv: Option<TrajectoryCsv<BufWriter<File>>>,
@@ -389,7 +394,7 @@ impl TrajectoryFiles {
     /// Creates the files of `formats` in `dir` (a staged result directory).
     pub fn create(dir: &Path, formats: &[TrajectoryFormat], radii: Radii) -> std::io::Result<Self> {
         let open = |name: &str| -> std::io::Result<BufWriter<File>> {
-            Ok(BufWriter::new(File::create(dir.join(name))?))
+            Ok(BufWriter::new(create(&dir.join(name))?))
         };
         Ok(TrajectoryFiles {
             csv: match formats.contains(&TrajectoryFormat::Csv) {

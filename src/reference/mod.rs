@@ -27,4 +27,5 @@ pub use provenance::{inputs_sha256, Extension, Provenance};
 pub use rederive::rederive;
 pub use store::{
     ensure_replaceable, load, reference_dir, store, Regeneration, Stored, RECORDER_FILE,
+    REFERENCE_FILES,
 };

@@ -87,6 +87,8 @@ pub fn prepare_plan(
         extends: (runs.start > 0).then_some(runs.start),
     };
     let planned = runs.end - runs.start;
+    // A plan linked elsewhere would have its chunks written wherever it points.
+    crate::files::refuse_link(&dir).map_err(ReferenceError::io(&dir))?;
     let exists = dir.symlink_metadata().is_ok();
     let mut replaced = None;
     if exists {
@@ -116,10 +118,7 @@ pub fn prepare_plan(
     }
     Plan::create_runs(&partial, scene, &[code], runs)?;
     let path = partial.join("reference.json");
-    crate::output::write_json(&path, &origin).map_err(|e| ReferenceError::Io {
-        path,
-        source: std::io::Error::other(e.to_string()),
-    })?;
+    crate::output::write_json_atomic(&path, &origin).map_err(ReferenceError::io(&path))?;
     std::fs::rename(&partial, &dir).map_err(ReferenceError::io(&dir))?;
     let plan = Plan::open(&dir)?;
     Ok((

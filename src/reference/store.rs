@@ -13,12 +13,29 @@
 use super::{Generated, Provenance, ReferenceError};
 use crate::compare::{camera_estimates_from_json, GroupEstimate};
 use crate::ensemble::Code;
-use crate::output::{join_name, write_json, StagedDir, WhenLocked};
+use crate::output::{join_name, write_json_atomic, StagedDir, WhenLocked, Written};
 use std::path::{Path, PathBuf};
 
 /// The merged accumulators of a reference (every f64 as its bit pattern): what its
 /// statistics files are finished from.
 pub const RECORDER_FILE: &str = "recorder.json";
+
+/// Every file bilayer writes into a reference directory (`recorder.json` only for a reference
+/// merged from a plan or rederived); anything else there is the user's, carried over when the
+/// reference is replaced ([`crate::output::StagedDir`]).
+pub const REFERENCE_FILES: [&str; 5] = [
+    "summary.json",
+    "stats.csv",
+    "pdf.csv",
+    RECORDER_FILE,
+    "provenance.json",
+];
+
+/// What bilayer writes into a reference directory, for [`StagedDir`].
+const REFERENCE_WRITTEN: Written = Written {
+    files: &REFERENCE_FILES,
+    subdir: None,
+};
 
 /// A reference read from disk.
 #[derive(Debug, Clone)]
@@ -58,7 +75,7 @@ impl Regeneration {
         when_locked: WhenLocked,
     ) -> Result<Regeneration, ReferenceError> {
         let dir = reference_dir(root, scene, code)?;
-        let staged = StagedDir::begin(&dir, when_locked)?;
+        let staged = StagedDir::begin(&dir, when_locked, REFERENCE_WRITTEN)?;
         ensure_replaceable(&dir, code, scene_sha256, force)?;
         Ok(Regeneration {
             staged,
@@ -211,8 +228,5 @@ fn write_all(fresh: &Path, generated: &Generated) -> Result<(), ReferenceError> 
         crate::output::write_atomic(&path, &bytes).map_err(ReferenceError::io(&path))?;
     }
     let path = fresh.join("provenance.json");
-    write_json(&path, &generated.provenance).map_err(|e| ReferenceError::Io {
-        path,
-        source: std::io::Error::other(e.to_string()),
-    })
+    write_json_atomic(&path, &generated.provenance).map_err(ReferenceError::io(&path))
 }

@@ -137,6 +137,6 @@ pub fn csv_text(axes: &[Axis], rows: &[Row]) -> Result<String, csv::Error> {
 /// Writes `sweep.csv` into `dir` atomically.
 pub fn write(dir: &Path, axes: &[Axis], rows: &[Row]) -> anyhow::Result<()> {
     let text = csv_text(axes, rows)?;
-    crate::output::write_atomic(&dir.join("sweep.csv"), text.as_bytes())?;
+    crate::output::write_text(&dir.join("sweep.csv"), &text)?;
     Ok(())
 }

@@ -9,6 +9,7 @@ mod cli;
 mod emitters;
 mod ensemble;
 mod live;
+mod planted_links;
 mod validation;
 
 use bilayer::scene::{presets, Scene};

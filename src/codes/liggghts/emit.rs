@@ -40,10 +40,11 @@ impl Deck {
     }
 }
 
-/// Writes every file of `deck` into `dir` (created if missing), each atomically: written to a
-/// temporary file in `dir`, then renamed over the target.
+/// Writes every file of `deck` into `dir` (created if missing; not a link), each atomically:
+/// written to a temporary file in `dir`, then renamed over the target (a symbolic link there
+/// is refused, naming it).
 pub fn write_deck(dir: &Path, deck: &Deck) -> Result<(), CodeError> {
-    std::fs::create_dir_all(dir).map_err(|e| CodeError::io(dir, e))?;
+    crate::files::ensure_dir(dir).map_err(|e| CodeError::io(dir, e))?;
     for (name, text) in &deck.files {
         let target = dir.join(name);
         write_atomic(&target, text.as_bytes()).map_err(|e| CodeError::io(&target, e))?;

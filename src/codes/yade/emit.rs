@@ -73,14 +73,13 @@ impl Script {
     }
 }
 
-/// Writes every file of `script` into `dir`, each atomically (temporary file, then rename).
+/// Writes every file of `script` into `dir` (created if missing; not a link), each
+/// atomically (temporary file, then rename), refusing a symbolic link at any of them.
 pub fn write_script(dir: &Path, script: &Script) -> Result<(), CodeError> {
-    std::fs::create_dir_all(dir).map_err(|e| CodeError::io(dir, e))?;
+    crate::files::ensure_dir(dir).map_err(|e| CodeError::io(dir, e))?;
     for (name, text) in &script.files {
         let path = dir.join(name);
-        let tmp = dir.join(format!(".{name}.tmp"));
-        std::fs::write(&tmp, text).map_err(|e| CodeError::io(&tmp, e))?;
-        std::fs::rename(&tmp, &path).map_err(|e| CodeError::io(&path, e))?;
+        crate::output::write_atomic(&path, text.as_bytes()).map_err(|e| CodeError::io(&path, e))?;
     }
     Ok(())
 }
