@@ -227,8 +227,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             "--extend: {} holds no sweep to extend (no sweep.json); drop --extend to start one",
             out.display()
         );
-        bilayer::files::ensure_dir(&out)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
+        bilayer::files::ensure_dir(&out).map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
         manifest
     };
     bilayer::output::write_json(&manifest_path, &manifest)?;

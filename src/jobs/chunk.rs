@@ -363,7 +363,9 @@ fn store(
     let mut text = serde_json::to_string_pretty(&result).expect("a chunk result serialises");
     text.push('\n');
     write_file(&temp.join("result.json"), text.as_bytes())?;
-    if let Err(e) = crate::files::refuse_link(&target).and_then(|()| std::fs::rename(&temp, &target)) {
+    if let Err(e) =
+        crate::files::refuse_link(&target).and_then(|()| std::fs::rename(&temp, &target))
+    {
         let _ = std::fs::remove_dir_all(&temp);
         // Another runner of the same chunk may have finished first.
         if load_chunk(plan, chunk)?.is_none() {

@@ -31,8 +31,11 @@ pub struct Written {
     /// The regular files bilayer writes at the top of the directory.
     pub files: &'static [&'static str],
     /// A subdirectory bilayer writes, with which of its files are bilayer's.
-    pub subdir: Option<(&'static str, fn(&str) -> bool)>,
+    pub subdir: Option<(&'static str, IsWrittenName)>,
 }
+
+/// Whether a file name in a [`Written::subdir`] is one bilayer writes.
+pub type IsWrittenName = fn(&str) -> bool;
 
 impl Written {
     /// Whether the entry `name` of kind `kind` at the top of the directory is bilayer's.
@@ -206,10 +209,7 @@ pub enum Recovery {
 /// Cleans up after writers of `target` that died: moves a dead writer's old set back if the
 /// target is missing, removes dead writers' other temporaries, and leaves those of running
 /// processes alone. Returns what it did, in directory order.
-pub fn recover_interrupted(
-    target: &Path,
-    written: Written,
-) -> Result<Vec<Recovery>, OutputError> {
+pub fn recover_interrupted(target: &Path, written: Written) -> Result<Vec<Recovery>, OutputError> {
     let parent = parent_of(target);
     let target_name = target
         .file_name()

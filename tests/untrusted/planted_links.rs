@@ -3,6 +3,7 @@
 //! left byte for byte as it was; replacing a reference keeps the files and directories
 //! bilayer did not write.
 
+use crate::jobs::text;
 use crate::outputs::{dead_pid, names};
 use crate::support::{bilayer_in, run_tiny};
 use bilayer::jobs::Plan;
@@ -29,15 +30,6 @@ fn plant(link: &Path, to: &Path) {
     std::os::unix::fs::symlink(to, link).unwrap();
 }
 
-fn text(out: &Output) -> String {
-    format!(
-        "status {}\nstdout:\n{}\nstderr:\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
-
 fn succeeds(out: Output) -> Output {
     assert!(out.status.success(), "{}", text(&out));
     out
@@ -60,6 +52,30 @@ fn unchanged_file(victim: &Path) {
 
 fn still_empty(victim: &Path) {
     assert_eq!(names(victim), Vec::<String>::new(), "{}", victim.display());
+}
+
+/// Plants a link at `dir/link` to a victim (a file, or an empty directory if `to_dir`), runs
+/// `command`, and checks that it refused naming the link, left the victim as it was and did
+/// not make `dir/absent`.
+fn refused_through(
+    dir: &Path,
+    link: &str,
+    to_dir: bool,
+    command: impl FnOnce() -> Output,
+    absent: &str,
+) {
+    let victim = if to_dir {
+        victim_dir(dir)
+    } else {
+        victim_file(dir)
+    };
+    plant(&dir.join(link), &victim);
+    refused_naming(&command(), Path::new(link));
+    match to_dir {
+        true => still_empty(&victim),
+        false => unchanged_file(&victim),
+    }
+    assert!(!dir.join(absent).exists(), "{absent} was made");
 }
 
 /// `tiny.toml` in `dir`: s46 with 0.02 s of settling, no transient and a 0.01 s sample.
@@ -90,6 +106,11 @@ fn tiny_reference(dir: &Path, runs: &str) -> PathBuf {
     dir.join("refs/s46/native")
 }
 
+/// `bilayer reference rederive refs/s46/native` in `dir`.
+fn rederive(dir: &Path) -> Output {
+    bilayer_in(dir, &["reference", "rederive", "refs/s46/native"])
+}
+
 fn regenerate(dir: &Path, scene: &str, runs: &str) -> Output {
     bilayer_in(
         dir,
@@ -114,26 +135,17 @@ fn regenerate(dir: &Path, scene: &str, runs: &str) -> Output {
 #[test]
 fn a_linked_merge_lock_of_jobs_merge_is_refused_and_its_victim_unchanged() {
     let dir = tempfile::tempdir().unwrap();
-    let plan = tiny_plan(dir.path());
+    tiny_plan(dir.path());
     succeeds(bilayer_in(dir.path(), &["jobs", "run", "plan"]));
-    let victim = victim_file(dir.path());
-    let lock = plan.join(".merged.lock");
-    plant(&lock, &victim);
-    let out = bilayer_in(dir.path(), &["jobs", "merge", "plan"]);
-    refused_naming(&out, Path::new("plan/.merged.lock"));
-    unchanged_file(&victim);
-    assert!(!plan.join("merged").exists());
+    let merge = || bilayer_in(dir.path(), &["jobs", "merge", "plan"]);
+    refused_through(dir.path(), "plan/.merged.lock", false, merge, "plan/merged");
 }
 
 #[test]
 fn a_linked_lock_of_run_out_is_refused_and_its_victim_unchanged() {
     let dir = tempfile::tempdir().unwrap();
-    let victim = victim_file(dir.path());
-    plant(&dir.path().join(".result.lock"), &victim);
-    let out = run_tiny(dir.path(), "result", &[]);
-    refused_naming(&out, Path::new(".result.lock"));
-    unchanged_file(&victim);
-    assert!(!dir.path().join("result").exists());
+    let run = || run_tiny(dir.path(), "result", &[]);
+    refused_through(dir.path(), ".result.lock", false, run, "result");
 }
 
 #[test]
@@ -144,13 +156,16 @@ fn a_linked_reference_lock_of_rederive_and_regenerate_is_refused_and_its_victim_
     let victim = victim_file(dir.path());
     let lock = dir.path().join("refs/s46/.native.lock");
     plant(&lock, &victim);
-    let out = bilayer_in(dir.path(), &["reference", "rederive", "refs/s46/native"]);
+    let out = rederive(dir.path());
     refused_naming(&out, Path::new("refs/s46/.native.lock"));
     unchanged_file(&victim);
     let out = regenerate(dir.path(), "tiny.toml", "2");
     refused_naming(&out, Path::new("refs/s46/.native.lock"));
     unchanged_file(&victim);
-    assert_eq!(std::fs::read(reference.join("summary.json")).unwrap(), before);
+    assert_eq!(
+        std::fs::read(reference.join("summary.json")).unwrap(),
+        before
+    );
 }
 
 #[test]
@@ -190,12 +205,14 @@ fn a_linked_plan_of_a_regeneration_is_refused_and_nothing_is_written_outside() {
     let dir = tempfile::tempdir().unwrap();
     let scene = tiny_scene(dir.path());
     std::fs::create_dir_all(dir.path().join("refs/s46")).unwrap();
-    let victim = victim_dir(dir.path());
-    plant(&dir.path().join("refs/s46/.native.plan"), &victim);
-    let out = regenerate(dir.path(), scene, "1");
-    refused_naming(&out, Path::new("refs/s46/.native.plan"));
-    still_empty(&victim);
-    assert!(!dir.path().join("refs/s46/native").exists());
+    let run = || regenerate(dir.path(), scene, "1");
+    refused_through(
+        dir.path(),
+        "refs/s46/.native.plan",
+        true,
+        run,
+        "refs/s46/native",
+    );
 }
 
 #[test]
@@ -225,16 +242,15 @@ fn a_linked_figures_folder_or_report_file_of_report_out_is_refused_and_its_victi
 #[test]
 fn a_linked_file_of_emit_out_is_refused_and_its_victim_unchanged() {
     let dir = tempfile::tempdir().unwrap();
-    let out_dir = dir.path().join("deck");
-    std::fs::create_dir(&out_dir).unwrap();
-    let victim = victim_file(dir.path());
-    plant(&out_dir.join("in.bilayer"), &victim);
-    let out = bilayer_in(
+    std::fs::create_dir(dir.path().join("deck")).unwrap();
+    let emit = || bilayer_in(dir.path(), &["liggghts", "emit", "s46", "--out", "deck"]);
+    refused_through(
         dir.path(),
-        &["liggghts", "emit", "s46", "--out", "deck"],
+        "deck/in.bilayer",
+        false,
+        emit,
+        "deck/atoms.data",
     );
-    refused_naming(&out, Path::new("deck/in.bilayer"));
-    unchanged_file(&victim);
 }
 
 /// Puts a foreign `NOTES.md` and a foreign directory `extra/` (with a file) into `dir`.
@@ -242,6 +258,14 @@ fn add_foreign(dir: &Path) {
     std::fs::write(dir.join("NOTES.md"), "made on the cluster\n").unwrap();
     std::fs::create_dir(dir.join("extra")).unwrap();
     std::fs::write(dir.join("extra/plot.py"), "print(1)\n").unwrap();
+}
+
+/// The foreign entries of [`add_foreign`] are in the reference `dir`, which holds them and a
+/// complete set, and nothing is left beside it.
+fn foreign_kept_beside_a_complete_set(dir: &Path) {
+    foreign_kept(dir);
+    assert_eq!(names(dir), REFERENCE_LISTING);
+    assert_eq!(names(dir.parent().unwrap()), ["native"]);
 }
 
 fn foreign_kept(dir: &Path) {
@@ -272,14 +296,9 @@ fn rederive_keeps_a_foreign_notes_file_and_directory_and_rewrites_the_rest() {
     let stats = std::fs::read(reference.join("stats.csv")).unwrap();
     std::fs::write(reference.join("stats.csv"), "damaged").unwrap();
     add_foreign(&reference);
-    succeeds(bilayer_in(
-        dir.path(),
-        &["reference", "rederive", "refs/s46/native"],
-    ));
-    foreign_kept(&reference);
+    succeeds(rederive(dir.path()));
+    foreign_kept_beside_a_complete_set(&reference);
     assert_eq!(std::fs::read(reference.join("stats.csv")).unwrap(), stats);
-    assert_eq!(names(&reference), REFERENCE_LISTING);
-    assert_eq!(names(&dir.path().join("refs/s46")), ["native"]);
 }
 
 #[test]
@@ -288,11 +307,9 @@ fn regenerate_keeps_a_foreign_notes_file_and_directory_and_replaces_the_referenc
     let reference = tiny_reference(dir.path(), "1");
     add_foreign(&reference);
     succeeds(regenerate(dir.path(), "tiny.toml", "2"));
-    foreign_kept(&reference);
+    foreign_kept_beside_a_complete_set(&reference);
     let stored = bilayer::reference::load(&reference).unwrap();
     assert_eq!(stored.provenance.runs, 2, "the reference was replaced");
-    assert_eq!(names(&reference), REFERENCE_LISTING);
-    assert_eq!(names(&dir.path().join("refs/s46")), ["native"]);
 }
 
 /// A regeneration that died after its swap, before it carried the foreign files over, left
@@ -302,15 +319,12 @@ fn regenerate_keeps_a_foreign_notes_file_and_directory_and_replaces_the_referenc
 fn foreign_files_left_by_a_writer_that_died_mid_swap_are_carried_in_by_the_next() {
     let dir = tempfile::tempdir().unwrap();
     let reference = tiny_reference(dir.path(), "1");
-    let old = dir.path().join(format!("refs/s46/.native.old-{}", dead_pid()));
+    let old = dir
+        .path()
+        .join(format!("refs/s46/.native.old-{}", dead_pid()));
     std::fs::create_dir(&old).unwrap();
     std::fs::write(old.join("summary.json"), "the dead writer's old set").unwrap();
     add_foreign(&old);
-    succeeds(bilayer_in(
-        dir.path(),
-        &["reference", "rederive", "refs/s46/native"],
-    ));
-    foreign_kept(&reference);
-    assert_eq!(names(&reference), REFERENCE_LISTING);
-    assert_eq!(names(&dir.path().join("refs/s46")), ["native"]);
+    succeeds(rederive(dir.path()));
+    foreign_kept_beside_a_complete_set(&reference);
 }

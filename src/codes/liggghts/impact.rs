@@ -75,7 +75,8 @@ fn run_in(
     let deck = deck(setup, steps);
     for (name, text) in [(DECK, deck.as_str()), (DATA, &data(setup, steps))] {
         let path = dir.join(name);
-        crate::files::write_nofollow(&path, text.as_bytes()).map_err(|e| CodeError::io(&path, e))?;
+        crate::files::write_nofollow(&path, text.as_bytes())
+            .map_err(|e| CodeError::io(&path, e))?;
     }
     let args = ["-in", DECK, "-echo", "screen", "-log", "log.liggghts"];
     let output = LIGGGHTS.run(binary, &args, dir, Duration::from_secs(60), "screen.log")?;
