@@ -10,6 +10,7 @@ mod emitters;
 mod ensemble;
 mod external_output;
 mod live;
+mod planted_links;
 mod validation;
 
 use bilayer::scene::{presets, Scene};
