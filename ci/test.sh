@@ -15,14 +15,14 @@ sudo_if_needed() {
 
 PATH="$PATH:/usr/sbin"
 missing=0
-for bin in liggghts yade sbatch slurmctld slurmd munged chromium; do
+for bin in liggghts yade sbatch slurmctld slurmd munged chromium cmark; do
   command -v "$bin" >/dev/null 2>&1 || missing=1
 done
 if [ "$missing" -eq 1 ]; then
-  echo "== installing liggghts, yade, slurm and chromium (Debian packages)"
+  echo "== installing liggghts, yade, slurm, chromium and cmark (Debian packages)"
   sudo_if_needed apt-get update -q
   sudo_if_needed env DEBIAN_FRONTEND=noninteractive apt-get install -y -q liggghts yade \
-    slurmctld slurmd slurm-client munge chromium
+    slurmctld slurmd slurm-client munge chromium cmark
 fi
 if ! command -v cargo >/dev/null 2>&1; then
   echo "cargo not found: install the Rust toolchain (https://rustup.rs), then rerun" >&2

@@ -8,7 +8,7 @@
 
 use crate::contact::impact::ImpactSetup;
 use crate::contact::{ContactTable, PairKind};
-use crate::scene::{invalid, Geometry, Integrator, Scene, SceneError};
+use crate::scene::{invalid, Geometry, Integrator, Scene, SceneError, MAX_SCENE_BYTES};
 use std::path::Path;
 
 /// Horizontal extent of the neighbour grid: lower corner and size (m).
@@ -151,10 +151,12 @@ impl ValidScene {
 
     /// Reads and validates a scene file.
     pub fn from_file(path: &Path) -> Result<ValidScene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = crate::files::read_text_bounded(path, MAX_SCENE_BYTES, "a scene file").map_err(
+            |e| SceneError::Io {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            },
+        )?;
         ValidScene::from_toml_str(&text, &path.display().to_string())
     }
 

@@ -1,7 +1,7 @@
 //! `bilayer report`: files, well-formed SVG with the right content, tables and comparisons,
 //! provenance, error messages; snapshots of one figure and of the tables.
 
-mod fixtures;
+pub(crate) mod fixtures;
 mod stored;
 mod xml;
 

@@ -18,6 +18,25 @@ pub fn require(code: &ExternalCode) -> Option<PathBuf> {
     }
 }
 
+/// The path of a program a test needs (`name`, installed by `install`). On a developer
+/// machine without it the test is skipped with a printed reason (returns None); when `CI` is
+/// set a missing program fails.
+pub fn require_program(name: &str, install: &str) -> Option<PathBuf> {
+    let found = std::process::Command::new("which").arg(name).output();
+    match found {
+        Ok(out) if out.status.success() => {
+            Some(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+        }
+        _ if std::env::var_os("CI").is_some() => {
+            panic!("CI is set, so this test must run: install {name} ({install})")
+        }
+        _ => {
+            eprintln!("SKIPPED (no {name}): install it with {install}");
+            None
+        }
+    }
+}
+
 /// The preset `name` with a settle of `settle` s, no transient and a sample of `sample` s
 /// (simulated), for short live runs.
 pub fn shortened(name: &str, settle: f64, sample: f64) -> bilayer::scene::Scene {

@@ -67,8 +67,9 @@ pub fn progress(bar: indicatif::ProgressBar) -> indicatif::ProgressBar {
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct RunFlags {
     /// Base seed of the seed streams (run k of an ensemble uses stream k of it), in place of
-    /// the scene's `seed`; recorded in scene.toml and run.json.
-    #[arg(long, value_name = "N")]
+    /// the scene's `seed`; recorded in scene.toml and run.json. 0 to 2^63 - 1, the range a
+    /// scene's `seed` has.
+    #[arg(long, value_name = "N", value_parser = clap::builder::RangedU64ValueParser::<u64>::new().range(0..=bilayer::scene::MAX_SEED))]
     pub seed: Option<u64>,
     /// No progress bars and no notes on stderr (errors are still reported there).
     #[arg(long)]
@@ -85,7 +86,7 @@ impl RunFlags {
         QUIET.store(self.quiet, std::sync::atomic::Ordering::Relaxed);
     }
 
-    /// Puts `--seed` into the scene (which stays valid: any u64 is a seed).
+    /// Puts `--seed` into the scene (which stays valid: --seed has the scene's range).
     pub fn apply_to(&self, scene: &mut bilayer::scene::Scene) {
         if let Some(seed) = self.seed {
             scene.seed = seed;

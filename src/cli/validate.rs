@@ -10,6 +10,7 @@ use bilayer::compare::impacts::{self, ladder_table, run_ladder, LadderRow, DEFAU
 use bilayer::compare::{camera_estimates, compare, comparison_table, GroupEstimate, Verdict};
 use bilayer::ensemble::{self, Code};
 use bilayer::stats::MIN_RUNS;
+use bilayer::valid::ValidScene;
 use std::path::PathBuf;
 
 /// Exit status when nothing disagrees but some requested groups could not be judged.
@@ -83,6 +84,11 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
     );
     let mut base = args.overrides.load(&args.scene)?;
     args.flags.apply_to(&mut base);
+    // The statistics' scene (--duration included) is checked before the ladder runs.
+    let statistics_scene = match args.impacts_only {
+        true => None,
+        false => Some(statistics_scene(&args)?),
+    };
     let mut failures = Vec::new();
     let mut known = Vec::new();
     let mut benchmarks = impacts::normal_benchmarks(&base)?;
@@ -119,8 +125,8 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
             "scene statistics: {} code(s) requested, a comparison needs two (--codes a,b)",
             args.codes.len()
         ));
-    } else if !args.impacts_only {
-        let (disagreements, not_judged, compared) = scene_statistics(&args)?;
+    } else if let Some(scene) = &statistics_scene {
+        let (disagreements, not_judged, compared) = scene_statistics(&args, scene)?;
         failures.extend(disagreements);
         unjudged = not_judged;
         comparisons = compared;
@@ -187,14 +193,27 @@ fn advice(side: &str, g: &GroupEstimate, frame_interval: f64, args: &ValidateArg
 /// The disagreements, the rows that could not be judged and the comparisons.
 type Outcome = (Vec<String>, Vec<String>, Vec<bilayer::compare::Comparison>);
 
-/// Runs the scene through each code and compares every pair; returns the disagreements and
-/// the rows that could not be judged, each with why and how long to run instead, and the
-/// comparisons.
-fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<Outcome> {
+/// The scene of the statistics: the scene with its overrides and --seed, recorded for
+/// --duration, validated (a duration beyond the scene's step bound is refused here).
+fn statistics_scene(args: &ValidateArgs) -> anyhow::Result<ValidScene> {
     let mut scene = args.overrides.load(&args.scene)?;
     args.flags.apply_to(&mut scene);
     scene.time.sample = args.duration;
-    let scene = scene.validated()?;
+    scene.validated().map_err(|e| {
+        let (plain, short) = (args.duration.to_string(), format!("{:e}", args.duration));
+        let shown = if short.len() < plain.len() {
+            short
+        } else {
+            plain
+        };
+        anyhow::anyhow!("--duration {shown}: {e}")
+    })
+}
+
+/// Runs the scene through each code and compares every pair; returns the disagreements and
+/// the rows that could not be judged, each with why and how long to run instead, and the
+/// comparisons.
+fn scene_statistics(args: &ValidateArgs, scene: &ValidScene) -> anyhow::Result<Outcome> {
     let dt = scene.frame_interval();
     let mut estimates = Vec::new();
     for &code in &args.codes {
@@ -205,9 +224,9 @@ fn scene_statistics(args: &ValidateArgs) -> anyhow::Result<Outcome> {
             args.duration,
             code.name()
         );
-        let steps = bilayer::dem::total_steps(&scene) * args.runs;
+        let steps = bilayer::dem::total_steps(scene) * args.runs;
         let bar = SimulatedBar::new(steps, scene.dt(), super::run::runs_label(code, args.runs));
-        let e = ensemble::run(&scene, code, args.runs, &|n| bar.advance(n, ""), None);
+        let e = ensemble::run(scene, code, args.runs, &|n| bar.advance(n, ""), None);
         bar.finish();
         let e = e?;
         estimates.push((code, camera_estimates(&e.summary)));

@@ -107,16 +107,37 @@ fn checked_path<'a>(what: &'static str, path: &'a Path) -> Result<&'a str, Slurm
     Ok(text)
 }
 
-fn checked_option(
-    what: &'static str,
-    value: &str,
-    allowed: fn(char) -> bool,
-) -> Result<(), SlurmError> {
-    if value.is_empty() || value.len() > 128 || !value.chars().all(allowed) {
+/// The characters an sbatch option may hold, and how a message says so.
+struct Allowed {
+    /// Whether the character is accepted.
+    accepts: fn(char) -> bool,
+    /// The rule as the refusal states it.
+    rule: &'static str,
+}
+
+/// Partition and account names.
+const NAME_CHARS: Allowed = Allowed {
+    accepts: |c| c.is_ascii_alphanumeric() || "_.,-+".contains(c),
+    rule: "1 to 128 characters, only letters, digits and `_.,-+` are accepted",
+};
+/// Slurm's time format (`minutes`, `h:mm:ss`, `days-hh:mm:ss`).
+const TIME_CHARS: Allowed = Allowed {
+    accepts: |c| c.is_ascii_digit() || ":-".contains(c),
+    rule: "1 to 128 characters, only digits and `:-` are accepted (Slurm's time format, e.g. \
+           90, 1:00:00 or 2-00:00:00)",
+};
+/// A memory size such as `2G`.
+const MEM_CHARS: Allowed = Allowed {
+    accepts: |c| c.is_ascii_alphanumeric(),
+    rule: "1 to 128 characters, only letters and digits are accepted (e.g. 2G or 500M)",
+};
+
+fn checked_option(what: &'static str, value: &str, allowed: &Allowed) -> Result<(), SlurmError> {
+    if value.is_empty() || value.len() > 128 || !value.chars().all(allowed.accepts) {
         return Err(SlurmError::Unsafe {
             what,
             value: value.to_string(),
-            why: "only letters, digits and `_.,:-+` are accepted",
+            why: allowed.rule,
         });
     }
     Ok(())
@@ -128,9 +149,6 @@ fn sbatch_args(
     chunks: &[ChunkSpec],
     o: &SlurmOptions,
 ) -> Result<Vec<String>, SlurmError> {
-    let name_char = |c: char| c.is_ascii_alphanumeric() || "_.,-+".contains(c);
-    let time_char = |c: char| c.is_ascii_digit() || ":-".contains(c);
-    let mem_char = |c: char| c.is_ascii_alphanumeric();
     let mut indices: Vec<usize> = chunks.iter().map(|c| c.index).collect();
     indices.sort_unstable();
     indices.dedup();
@@ -144,10 +162,10 @@ fn sbatch_args(
         "--cpus-per-task=1".to_string(),
     ];
     for (what, value, allowed) in [
-        ("--partition", &o.partition, name_char as fn(char) -> bool),
-        ("--time", &o.time, time_char),
-        ("--mem", &o.mem, mem_char),
-        ("--account", &o.account, name_char),
+        ("--partition", &o.partition, &NAME_CHARS),
+        ("--time", &o.time, &TIME_CHARS),
+        ("--mem", &o.mem, &MEM_CHARS),
+        ("--account", &o.account, &NAME_CHARS),
     ] {
         if let Some(v) = value {
             checked_option(what, v, allowed)?;
@@ -448,5 +466,31 @@ mod tests {
         assert!(
             args.contains(&"--time=1:00:00".to_string()) && args.contains(&"--mem=2G".to_string())
         );
+    }
+
+    #[test]
+    fn each_refused_option_states_the_characters_its_own_check_accepts() {
+        let refusal = |o: SlurmOptions| sbatch_args("/p", &[], &o).unwrap_err().to_string();
+        let time = refusal(SlurmOptions {
+            time: Some("1h".into()),
+            ..SlurmOptions::default()
+        });
+        assert!(
+            time.contains("only digits and `:-` are accepted") && !time.contains("letters"),
+            "{time}"
+        );
+        let mem = refusal(SlurmOptions {
+            mem: Some("2G;x".into()),
+            ..SlurmOptions::default()
+        });
+        assert!(
+            mem.contains("only letters and digits are accepted"),
+            "{mem}"
+        );
+        let partition = refusal(SlurmOptions {
+            partition: Some("a:b".into()),
+            ..SlurmOptions::default()
+        });
+        assert!(partition.contains("digits and `_.,-+` are"), "{partition}");
     }
 }

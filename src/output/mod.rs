@@ -66,6 +66,7 @@ pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> anyhow::Result<()> {
 
 /// The CSV text of flat rows (see [`write_csv`]), written by the `csv` crate from the rows'
 /// serde field names, so the header and the cells come from the same struct.
+/// Every cell goes through [`spreadsheet_safe`].
 pub fn csv_text<T: Serialize>(rows: &[T]) -> anyhow::Result<String> {
     let mut writer = csv::Writer::from_writer(Vec::new());
     for row in rows {
@@ -74,7 +75,31 @@ pub fn csv_text<T: Serialize>(rows: &[T]) -> anyhow::Result<String> {
     let bytes = writer
         .into_inner()
         .map_err(|e| anyhow::anyhow!("writing CSV: {}", e.error()))?;
+    let mut safe = csv::Writer::from_writer(Vec::new());
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(bytes.as_slice());
+    for record in reader.records() {
+        let record = record?;
+        safe.write_record(record.iter().map(|c| spreadsheet_safe(c).into_owned()))?;
+    }
+    let bytes = safe
+        .into_inner()
+        .map_err(|e| anyhow::anyhow!("writing CSV: {}", e.error()))?;
     Ok(String::from_utf8(bytes)?)
+}
+
+/// A CSV cell that a spreadsheet shows as text instead of running it as a formula: a cell
+/// starting with `=`, `+`, `-`, `@`, a tab or a carriage return that is not a number gets a
+/// leading `'` (names and values from data can be anything); numbers such as `-1.5e-6` stay
+/// as they are, so pandas reads them as numbers.
+pub fn spreadsheet_safe(cell: &str) -> std::borrow::Cow<'_, str> {
+    let starts_formula = cell.starts_with(['=', '+', '-', '@', '\t', '\r']);
+    if starts_formula && cell.parse::<f64>().is_err() {
+        std::borrow::Cow::Owned(format!("'{cell}"))
+    } else {
+        std::borrow::Cow::Borrowed(cell)
+    }
 }
 
 /// Writes a summary's files into `dir` (which must exist), each atomically: `summary.json`,

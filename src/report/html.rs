@@ -58,7 +58,7 @@ fn render_block(block: &Block) -> String {
 }
 
 /// Escaped text with backtick spans as `<code>`.
-fn inline(text: &str) -> String {
+pub(super) fn inline(text: &str) -> String {
     code_spans(text)
         .map(|(is_code, piece)| match is_code {
             true => format!("<code>{}</code>", escape(piece)),

@@ -19,9 +19,9 @@ pub use overrides::{Override, OverrideError};
 pub use pairs::PairKind;
 pub(crate) use validate::invalid;
 pub use validate::{
-    check_description, check_name, drive_amplitude_error, SceneError, MAX_CELL_DIAMETERS,
-    MAX_DESCRIPTION_LEN, MAX_NAME_LEN, MAX_PDF_BIN_WIDTH, MAX_STEPS, MIN_PDF_BIN_WIDTH,
-    MIN_STEPS_PER_DRIVE_PERIOD,
+    check_description, check_name, check_radial_cuts, drive_amplitude_error, SceneError,
+    MAX_CELL_DIAMETERS, MAX_DESCRIPTION_LEN, MAX_NAME_LEN, MAX_PDF_BIN_WIDTH, MAX_RADIAL_CUTS,
+    MAX_SCENE_BYTES, MAX_SEED, MAX_STEPS, MIN_PDF_BIN_WIDTH, MIN_STEPS_PER_DRIVE_PERIOD,
 };
 
 impl Scene {

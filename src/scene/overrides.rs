@@ -36,6 +36,20 @@ pub enum OverrideError {
         /// What was given.
         text: String,
     },
+    /// A control character (a line break, tab, escape, ...) in the override: the scene is
+    /// edited as TOML text, where a line break would start a line the override does not name.
+    #[error(
+        "--set {shown}: character {position} is {found:?}, a control character; an override is \
+         one line of text (give each field its own --set)"
+    )]
+    ControlCharacter {
+        /// The override as given, its control characters made visible.
+        shown: String,
+        /// Which character (1-based).
+        position: usize,
+        /// The control character.
+        found: char,
+    },
     /// A key of the path does not exist.
     #[error(
         "--set {text}: the scene has no `{path}`; the keys of `{parent}` are: {}",
@@ -98,6 +112,13 @@ impl std::str::FromStr for Override {
 
     /// Parses `PATH=VALUE` (the first `=` separates them).
     fn from_str(text: &str) -> Result<Override, OverrideError> {
+        if let Some((i, found)) = text.chars().enumerate().find(|(_, c)| c.is_control()) {
+            return Err(OverrideError::ControlCharacter {
+                shown: crate::files::printable_line(text),
+                position: i + 1,
+                found,
+            });
+        }
         let syntax = || OverrideError::Syntax {
             text: text.to_string(),
         };

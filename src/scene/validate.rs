@@ -111,6 +111,22 @@ pub const MIN_STEPS_PER_DRIVE_PERIOD: f64 = 50.0;
 /// columns; the paper's cells are 5 to 8 diameters across.
 pub const MAX_CELL_DIAMETERS: f64 = 1000.0;
 
+/// Most radial cuts r/R of a scene: 64. The paper reports five; a researcher resolving a
+/// radial profile finely could want one cut per lower-sphere diameter across the radius of the
+/// largest cell the paper uses (about eight), or a few dozen at most. Each cut adds a group to
+/// every statistic, file and figure (20000 cuts wrote 1.2 GB), so more is a mistake, not a
+/// measurement.
+pub const MAX_RADIAL_CUTS: usize = 64;
+
+/// Largest scene file read (bytes): 1 MiB. A preset is about 2 KB and a scene with every
+/// optional field and [`MAX_RADIAL_CUTS`] cuts under 5 KB; anything near the bound is not a
+/// scene, and a bound keeps a link to a device or a huge file from filling memory.
+pub const MAX_SCENE_BYTES: u64 = 1 << 20;
+
+/// Largest seed: i64::MAX. A TOML integer is a signed 64-bit number, so a scene file (and
+/// the scene.toml a run records) can hold no larger one; `--seed` takes the same range.
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
 /// Relative amplitude error (w dt)^2 / 12 of velocity Verlet driven by a sinusoid sampled
 /// `steps_per_period` times per period.
 pub fn drive_amplitude_error(steps_per_period: f64) -> f64 {
@@ -195,6 +211,38 @@ pub fn check_description(text: &str) -> Result<(), SceneError> {
     Ok(())
 }
 
+/// Checks the radial cuts r/R: at most [`MAX_RADIAL_CUTS`], each in (0, 1], in increasing
+/// order without repeats (a repeated cut would be a second group of the same name).
+pub fn check_radial_cuts(cuts: &[f64]) -> Result<(), SceneError> {
+    if cuts.len() > MAX_RADIAL_CUTS {
+        return Err(invalid(
+            "sampling.radial_cuts",
+            format!(
+                "{} cuts given; at most {MAX_RADIAL_CUTS} are supported (each cut is a group \
+                 in every statistic, file and figure): keep the cuts you will read",
+                cuts.len()
+            ),
+        ));
+    }
+    for (i, &r) in cuts.iter().enumerate() {
+        let field = format!("sampling.radial_cuts[{i}]");
+        if !(r > 0.0 && r <= 1.0) {
+            return Err(invalid(&field, format!("r/R must lie in (0, 1], got {r}")));
+        }
+        if i > 0 && r <= cuts[i - 1] {
+            return Err(invalid(
+                &field,
+                format!(
+                    "{r} follows {}: give the cuts in increasing order, each once (sort them \
+                     and remove repeats)",
+                    cuts[i - 1]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl Scene {
     /// Checks every field (ranges, units, combinations); the first problem found is returned.
     /// What needs the contact table derived from the scene belongs to the later stages, which
@@ -209,6 +257,16 @@ impl Scene {
     ) -> Result<T, SceneError> {
         check_name(&self.name)?;
         check_description(&self.description)?;
+        if self.seed > MAX_SEED {
+            return Err(invalid(
+                "seed",
+                format!(
+                    "must lie in 0..={MAX_SEED} (a TOML integer is signed 64-bit), got {}",
+                    self.seed
+                ),
+            ));
+        }
+        check_radial_cuts(&self.sampling.radial_cuts)?;
         non_negative("gravity", self.gravity, "m/s^2")?;
         positive("drive.frequency", self.drive.frequency, "Hz")?;
         self.validate_gamma()?;
@@ -579,14 +637,6 @@ impl Scene {
                     self.dt()
                 ),
             ));
-        }
-        for (i, &r) in s.radial_cuts.iter().enumerate() {
-            if !(r > 0.0 && r <= 1.0) {
-                return Err(invalid(
-                    &format!("sampling.radial_cuts[{i}]"),
-                    format!("r/R must lie in (0, 1], got {r}"),
-                ));
-            }
         }
         if self.steps_for(self.time.sample) < 2 * self.frame_stride() {
             return Err(invalid(

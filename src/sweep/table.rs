@@ -96,11 +96,17 @@ fn field(x: Option<f64>) -> String {
         .map_or(String::new(), |v| v.to_string())
 }
 
-/// The CSV text of the table.
+/// A text cell from data (a path, a swept value as given) that a spreadsheet will not run.
+fn safe(text: &str) -> String {
+    crate::output::spreadsheet_safe(text).into_owned()
+}
+
+/// The CSV text of the table; text cells from data go through
+/// [`crate::output::spreadsheet_safe`].
 pub fn csv_text(axes: &[Axis], rows: &[Row]) -> Result<String, csv::Error> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["point".to_string(), "dir".to_string()];
-    header.extend(axes.iter().map(|a| a.path.clone()));
+    header.extend(axes.iter().map(|a| safe(&a.path)));
     header.extend(["lower_coverage", "runs", "sample_s"].map(String::from));
     for species in ["tracer", "lower"] {
         for q in ["F", "F_err", "v2", "v2_err", "samples", "error_from"] {
@@ -110,8 +116,8 @@ pub fn csv_text(axes: &[Axis], rows: &[Row]) -> Result<String, csv::Error> {
     header.push("wall_s".to_string());
     w.write_record(&header)?;
     for r in rows {
-        let mut rec = vec![r.point.to_string(), r.dir.clone()];
-        rec.extend(r.values.iter().cloned());
+        let mut rec = vec![r.point.to_string(), safe(&r.dir)];
+        rec.extend(r.values.iter().map(|v| safe(v)));
         rec.extend([
             field(Some(r.lower_coverage)),
             r.runs.to_string(),

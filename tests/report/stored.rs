@@ -69,19 +69,7 @@ fn the_stored_reference_report_shows_every_scene_and_code_and_judges_honestly() 
 
 /// The path of Chromium, or None (skipped with a reason; under CI a failure).
 fn chromium() -> Option<PathBuf> {
-    for name in ["chromium", "chromium-browser"] {
-        if let Ok(out) = Command::new("which").arg(name).output() {
-            if out.status.success() {
-                return Some(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()));
-            }
-        }
-    }
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "CI is set, so the report must be rendered: install chromium (apt-get install chromium)"
-    );
-    eprintln!("skipped: chromium not found (apt-get install chromium)");
-    None
+    crate::support::require_program("chromium", "apt-get install chromium")
 }
 
 /// A headless Chromium screenshot of `page` at 1300 x `height` px; its size in bytes.

@@ -9,6 +9,7 @@ mod cli;
 mod emitters;
 mod ensemble;
 mod live;
+mod scene_and_report;
 mod validation;
 
 use bilayer::scene::{presets, Scene};
