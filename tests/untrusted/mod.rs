@@ -11,6 +11,7 @@ mod ensemble;
 mod external_output;
 mod live;
 mod planted_links;
+mod scene_and_report;
 mod validation;
 
 use bilayer::scene::{presets, Scene};
