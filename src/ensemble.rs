@@ -65,6 +65,29 @@ pub fn run_until(
     trajectory: Option<&mut (dyn FrameSink + Send)>,
     stop: &AtomicBool,
 ) -> Result<Ensemble, EnsembleError> {
+    run_merged(scene, code, runs, progress, trajectory, stop).map(|(_, ensemble)| ensemble)
+}
+
+/// [`run`], also returning the merged recorder (the exact accumulators the statistics are
+/// finished from, stored beside a reference as its recorder.json).
+pub fn run_exact(
+    scene: &ValidScene,
+    code: Code,
+    runs: u64,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Recorder, Ensemble), EnsembleError> {
+    run_merged(scene, code, runs, progress, None, &AtomicBool::new(false))
+}
+
+/// [`run_until`] with the merged recorder.
+fn run_merged(
+    scene: &ValidScene,
+    code: Code,
+    runs: u64,
+    progress: &(dyn Fn(u64) + Sync),
+    trajectory: Option<&mut (dyn FrameSink + Send)>,
+    stop: &AtomicBool,
+) -> Result<(Recorder, Ensemble), EnsembleError> {
     if !(1..=MAX_RUNS).contains(&runs) {
         return Err(EnsembleError::Runs { runs });
     }
@@ -101,11 +124,12 @@ pub fn run_until(
         return Err(error);
     }
     let merged = state.merged.ok_or(EnsembleError::Stopped { runs })?;
-    Ok(Ensemble {
+    let ensemble = Ensemble {
         code,
         summary: merged.finish(),
         runs: state.records,
-    })
+    };
+    Ok((merged, ensemble))
 }
 
 /// What the workers of one ensemble share.
@@ -156,7 +180,9 @@ impl Merge {
         while let Some((recorder, record)) = self.pending.remove(&self.next_merge) {
             match &mut self.merged {
                 None => self.merged = Some(recorder),
-                Some(merged) => merged.merge(&recorder),
+                Some(merged) => merged
+                    .merge(&recorder)
+                    .expect("recorders of live runs count far below u64::MAX"),
             }
             self.records.push(record);
             self.next_merge += 1;

@@ -46,6 +46,12 @@ pub struct ValidScene {
     domain: Domain,
 }
 
+/// The largest scene file bilayer reads (bytes): a generous fixed cap, as nothing better is
+/// known here. A scene bilayer writes is a few KB (its only list, the radial cuts, is a few
+/// numbers); this keeps a scene, and a scene copied into a plan, provenance or result, from
+/// holding memory without bound.
+pub const MAX_SCENE_BYTES: u64 = 1 << 20;
+
 impl ValidScene {
     /// Validates `scene` (every field, see [`Scene::validate`]) and keeps what it derived.
     pub fn new(scene: Scene) -> Result<ValidScene, SceneError> {
@@ -149,12 +155,14 @@ impl ValidScene {
         ValidScene::new(Scene::parse_toml(text, origin)?)
     }
 
-    /// Reads and validates a scene file.
+    /// Reads and validates a scene file (a regular file of at most [`MAX_SCENE_BYTES`]).
     pub fn from_file(path: &Path) -> Result<ValidScene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = crate::files::read_text_bounded(path, MAX_SCENE_BYTES, "a scene file").map_err(
+            |e| SceneError::Io {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            },
+        )?;
         ValidScene::from_toml_str(&text, &path.display().to_string())
     }
 

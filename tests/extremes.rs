@@ -543,7 +543,7 @@ fn neumaier_sum_of_1e10_samples_keeps_full_precision() {
     };
     assert!((moments.mean_v() - x).abs() <= 4.0 * x * f64::EPSILON);
     let other = moments.clone();
-    moments.merge(&other);
+    moments.merge(&other).unwrap();
     assert_eq!(moments.count, 2 * n);
     assert!((moments.mean_v() - x).abs() <= 4.0 * x * f64::EPSILON);
 }

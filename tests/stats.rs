@@ -403,7 +403,7 @@ fn merging_two_halves_equals_one_run_on_the_whole() {
     let mut it = velocities.iter();
     let mut first = run_periodic(3, 2048, |_, _| *it.next().unwrap());
     let second = run_periodic(3, 2048, |_, _| *it.next().unwrap());
-    first.merge(&second);
+    first.merge(&second).unwrap();
     let merged = first.finish();
     assert_eq!((merged.frames, merged.runs), (4096, 2));
     for (w, m) in whole.groups.iter().zip(&merged.groups) {
@@ -599,7 +599,8 @@ mod properties {
             let whole = run_periodic(2, 200, |_, _| *all.next().unwrap()).finish();
             let mut it = velocities.iter();
             let mut first = run_periodic(2, split, |_, _| *it.next().unwrap());
-            first.merge(&run_periodic(2, 200 - split, |_, _| *it.next().unwrap()));
+            first.merge(&run_periodic(2, 200 - split, |_, _| *it.next().unwrap()))
+                .unwrap();
             let merged = first.finish();
             for species in Species::ALL {
                 let (w, m) = (group(&whole, VelocityKind::Instantaneous, species), group(&merged, VelocityKind::Instantaneous, species));
@@ -726,7 +727,7 @@ fn the_recorder_refuses_bad_frames_naming_what_is_wrong_and_records_nothing_of_t
     assert_eq!(recorder.frames(), 1, "refused frames are not recorded");
     recorder.frame(&header, &frame(4, DT, 0.011)).unwrap();
     let mut merged = recorder.clone();
-    merged.merge(&recorder);
+    merged.merge(&recorder).unwrap();
     let err = merged
         .frame(&header, &frame(5, 2.0 * DT, 0.01))
         .unwrap_err();

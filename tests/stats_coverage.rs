@@ -81,8 +81,8 @@ fn run(seed: u64, modes: &[(f64, f64)], frames: usize) -> (Blocking, Moments) {
 fn quoted(runs: &[(Blocking, Moments)]) -> (Option<(f64, f64, f64, f64)>, ErrorSource) {
     let mut merged = runs[0].clone();
     for (b, m) in &runs[1..] {
-        merged.0.merge(b);
-        merged.1.merge(m);
+        merged.0.merge(b).unwrap();
+        merged.1.merge(m).unwrap();
     }
     let points: Vec<RunPoint> = runs
         .iter()

@@ -486,7 +486,9 @@ fn run_to_target(
             ensemble::run_batch(scene, args.code, next..next + batch, &|_| {})?
         {
             match &mut merged {
-                Some(m) => m.merge(&recorder),
+                Some(m) => m
+                    .merge(&recorder)
+                    .expect("recorders of live runs count far below u64::MAX"),
                 None => merged = Some(recorder),
             }
             records.push(record);

@@ -74,6 +74,11 @@ struct SweepJson<'a> {
 /// Version of `sweep.json`.
 const FORMAT: u32 = 1;
 
+/// The largest `sweep.json` read (bytes): a generous fixed cap, as its command line and
+/// overrides have no better bound here; at most [`sweep::MAX_POINTS`] points of a few hundred
+/// bytes each and a command line (ARG_MAX, 2 MiB) make a few MiB.
+const MAX_MANIFEST_BYTES: u64 = 64 << 20;
+
 /// `sweep.json`: what the sweep is. A second run of the same sweep must compute the same
 /// manifest; `command` (how it was last started) is not compared.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -202,7 +207,9 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     };
     let manifest_path = out.join("sweep.json");
     let manifest = if manifest_path.exists() {
-        let text = std::fs::read_to_string(&manifest_path)?;
+        let text =
+            bilayer::files::read_text_bounded(&manifest_path, MAX_MANIFEST_BYTES, "a sweep.json")
+                .map_err(|e| anyhow::anyhow!("{}: {e}", manifest_path.display()))?;
         let stored: Manifest = serde_json::from_str(&text).map_err(|e| {
             anyhow::anyhow!(
                 "{}: not a sweep manifest of this bilayer ({e}); choose another --out",

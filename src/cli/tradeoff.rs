@@ -67,7 +67,9 @@ pub struct TradeoffArgs {
 /// The load average a plan driver recorded in `<plan>/load.txt` (numbers, one per line):
 /// their mean.
 fn recorded_load(dir: &std::path::Path) -> Option<f64> {
-    let text = std::fs::read_to_string(dir.join("load.txt")).ok()?;
+    // A few load averages a line: 64 KiB is far more than a driver writes.
+    let text =
+        bilayer::files::read_text_bounded(&dir.join("load.txt"), 64 << 10, "a load.txt").ok()?;
     let loads: Vec<f64> = text
         .split_whitespace()
         .filter_map(|w| w.parse().ok())

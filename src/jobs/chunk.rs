@@ -3,7 +3,7 @@
 
 use super::{host_name, sha256_hex, ChunkSpec, JobError, Plan, FORMAT};
 use crate::ensemble::{self, RunRecord};
-use crate::stats::{Recorder, RecorderState};
+use crate::stats::{recorder_json_bound, Recorder, RecorderState};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -92,14 +92,38 @@ pub struct ChunkStatus {
     pub state: ChunkState,
 }
 
-fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Option<T>, String> {
-    match std::fs::read(path) {
+/// The largest result.json or failed.json of a chunk bilayer reads (bytes): a generous fixed
+/// cap, as their one unbounded field (a run record's code detail, a failure's message) has no
+/// better bound here; bilayer writes a few hundred bytes to a few KB.
+pub const MAX_RECORD_BYTES: u64 = 1 << 20;
+
+/// The largest `state/<id>.running` ("pid host"; a host name is at most 255 bytes) or
+/// `state/<id>.progress` (a step count) bilayer reads (bytes).
+pub const MAX_STATE_BYTES: u64 = 4096;
+
+/// `path` parsed as JSON, None when missing; a regular file of at most `limit` bytes.
+fn read_json<T: for<'de> Deserialize<'de>>(
+    path: &Path,
+    limit: u64,
+    what: &str,
+) -> Result<Option<T>, String> {
+    match crate::files::read_bounded(path, limit, what) {
         Ok(bytes) => serde_json::from_slice(&bytes)
             .map(Some)
             .map_err(|e| format!("{}: {e}", path.display())),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(format!("{}: {e}", path.display())),
     }
+}
+
+/// A chunk's failure record (`state/<id>.failed.json`), None when missing.
+fn read_failure(path: &Path) -> Result<Option<Failure>, String> {
+    read_json(path, MAX_RECORD_BYTES, "a chunk's failed.json")
+}
+
+/// The text of a small state file of a chunk, None when missing or unreadable.
+pub(crate) fn read_state(path: &Path) -> Option<String> {
+    crate::files::read_text_bounded(path, MAX_STATE_BYTES, "a chunk's state file").ok()
 }
 
 /// The stored result of `chunk`, checked: None if there is none; refused if it is corrupt,
@@ -116,9 +140,13 @@ pub fn load_chunk(
         path: dir.clone(),
         why,
     };
-    let result: ChunkResult = read_json(&dir.join("result.json"))
-        .map_err(|e| refuse(format!("unreadable result.json ({e})")))?
-        .ok_or_else(|| refuse("no result.json".to_string()))?;
+    let result: ChunkResult = read_json(
+        &dir.join("result.json"),
+        MAX_RECORD_BYTES,
+        "a chunk's result.json",
+    )
+    .map_err(|e| refuse(format!("unreadable result.json ({e})")))?
+    .ok_or_else(|| refuse("no result.json".to_string()))?;
     if result.format != FORMAT {
         return Err(refuse(format!(
             "format {} (this bilayer: {FORMAT})",
@@ -146,7 +174,8 @@ pub fn load_chunk(
         )));
     }
     let recorder_path = dir.join("recorder.json");
-    let bytes = std::fs::read(&recorder_path)
+    let bound = recorder_json_bound(Recorder::group_count(plan.scene()), 1);
+    let bytes = crate::files::read_bounded(&recorder_path, bound, "a chunk's recorder.json")
         .map_err(|e| refuse(format!("{}: {e}", recorder_path.display())))?;
     let sha = sha256_hex(&bytes);
     if sha != result.recorder_sha256 {
@@ -188,7 +217,8 @@ fn state_of(plan: &Plan, chunk: &ChunkSpec) -> ChunkState {
     if let Some((pid, host)) = running(plan, chunk) {
         return ChunkState::Running(pid, host);
     }
-    match read_json::<Failure>(&plan.state_file(chunk, "failed.json")) {
+    let failed = plan.state_file(chunk, "failed.json");
+    match read_failure(&failed) {
         Ok(Some(f)) => ChunkState::Failed(f),
         Ok(None) => ChunkState::Missing,
         Err(e) => ChunkState::Failed(Failure {
@@ -202,7 +232,7 @@ fn state_of(plan: &Plan, chunk: &ChunkSpec) -> ChunkState {
 /// The live runner of a chunk, from `state/<id>.running` ("pid host"): on this host the pid
 /// must be alive; on another host it is believed.
 fn running(plan: &Plan, chunk: &ChunkSpec) -> Option<(u32, String)> {
-    let text = std::fs::read_to_string(plan.state_file(chunk, "running")).ok()?;
+    let text = read_state(&plan.state_file(chunk, "running"))?;
     let (pid, host) = text.trim().split_once(' ')?;
     let pid: u32 = pid.parse().ok()?;
     let alive = host != host_name() || crate::output::process_alive(pid);
@@ -224,7 +254,7 @@ pub fn run_chunk(
         return Ok(ChunkOutcome::AlreadyDone);
     }
     let failed = plan.state_file(chunk, "failed.json");
-    let previous: Option<Failure> = read_json(&failed).unwrap_or(None);
+    let previous: Option<Failure> = read_failure(&failed).unwrap_or(None);
     let attempts = previous.as_ref().map_or(0, |f| f.attempts);
     if attempts >= MAX_ATTEMPTS {
         return Err(JobError::Failed {
@@ -300,7 +330,7 @@ pub fn record_lost(
     }
     let _ = std::fs::remove_file(plan.state_file(chunk, "running"));
     let failed = plan.state_file(chunk, "failed.json");
-    let attempts = read_json::<Failure>(&failed)
+    let attempts = read_failure(&failed)
         .unwrap_or(None)
         .map_or(0, |f| f.attempts);
     write_failure(&failed, attempts + 1, why, log)

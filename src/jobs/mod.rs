@@ -193,7 +193,10 @@ pub fn merge_exact_onto(
             Some((recorder, record)) => {
                 match &mut merged {
                     None => merged = Some(recorder),
-                    Some(m) => m.merge(&recorder),
+                    Some(m) => m.merge(&recorder).map_err(|e| JobError::BadChunk {
+                        path: plan.chunk_dir(chunk).join("recorder.json"),
+                        why: e.to_string(),
+                    })?,
                 }
                 records.push(record);
             }

@@ -15,6 +15,16 @@ pub const FORMAT: u32 = 1;
 /// Most chunks of one plan (as `--runs`, per code).
 pub const MAX_CHUNKS: u64 = crate::ensemble::MAX_RUNS;
 
+/// Bytes of pretty JSON one chunk of plan.json can take (index, id, code, run and three
+/// durations, every number at its longest, with keys and indentation: about 250).
+const CHUNK_ENTRY_BYTES: u64 = 512;
+
+/// The largest plan.json bilayer reads (bytes): its header, its scene's TOML (at most
+/// [`crate::valid::MAX_SCENE_BYTES`], escaped in JSON at most twice as long for its quotes
+/// and newlines) and at most three codes' [`MAX_CHUNKS`] chunks, the most a plan holds.
+pub const MAX_PLAN_BYTES: u64 =
+    4096 + 2 * crate::valid::MAX_SCENE_BYTES + 3 * MAX_CHUNKS * CHUNK_ENTRY_BYTES;
+
 /// One chunk: run `run` (seed stream) of the plan's scene with `code`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChunkSpec {
@@ -171,7 +181,8 @@ impl Plan {
             path: path.clone(),
             why,
         };
-        let text = std::fs::read_to_string(&path).map_err(JobError::io(&path))?;
+        let text = crate::files::read_text_bounded(&path, MAX_PLAN_BYTES, "a plan.json")
+            .map_err(JobError::io(&path))?;
         let value: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| bad(format!("not JSON ({e}); is this a plan directory?")))?;
         let format = value.get("format");

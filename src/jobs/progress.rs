@@ -51,8 +51,7 @@ impl Drop for ProgressFile {
 /// The steps done by the runner of `chunk`, as it last wrote them; None when no runner has
 /// written any (not started, finished, or between writes of its first second).
 pub fn steps_done(plan: &Plan, chunk: &ChunkSpec) -> Option<u64> {
-    std::fs::read_to_string(plan.state_file(chunk, "progress"))
-        .ok()?
+    super::chunk::read_state(&plan.state_file(chunk, "progress"))?
         .trim()
         .parse()
         .ok()

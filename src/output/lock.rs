@@ -154,7 +154,8 @@ const OWNER_WRITE_GRACE: std::time::Duration = std::time::Duration::from_secs(2)
 fn read_pid(file: &mut File) -> Option<u32> {
     let mut text = String::new();
     file.rewind().ok()?;
-    file.read_to_string(&mut text).ok()?;
+    // A process id is a few digits: read no more than a line's worth.
+    file.take(64).read_to_string(&mut text).ok()?;
     text.trim().parse().ok()
 }
 

@@ -7,11 +7,11 @@
 //! same git commit of a clean tree (its runs are made by that commit's engine).
 
 use super::provenance::{code_version, git_state, inputs_sha256, Extension, Provenance};
-use super::store::{read_provenance, RECORDER_FILE};
+use super::store::{read_provenance, read_recorder};
 use super::ReferenceError;
 use crate::ensemble::{Code, RunRecord};
 use crate::scene::Scene;
-use crate::stats::{Recorder, RecorderState};
+use crate::stats::Recorder;
 use std::path::Path;
 
 /// The stored runs a regeneration keeps when it extends a reference.
@@ -48,29 +48,7 @@ pub fn earlier_runs(
         refuse("there is no stored reference; regenerate without --extend".into())
     })?;
     check_same_making(&p, scene, code, runs).map_err(refuse)?;
-    let path = dir.join(RECORDER_FILE);
-    let bytes = std::fs::read(&path).map_err(|e| {
-        refuse(format!(
-            "{RECORDER_FILE}: {e} (a reference stored before references kept their \
-             accumulators cannot be extended: regenerate it whole)"
-        ))
-    })?;
-    let state: RecorderState =
-        serde_json::from_slice(&bytes).map_err(|e| ReferenceError::Format {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
-    let recorder = Recorder::restore(scene, state).map_err(|e| ReferenceError::Format {
-        path: path.clone(),
-        message: format!("does not fit the scene: {e}"),
-    })?;
-    if recorder.runs() != p.runs {
-        return Err(refuse(format!(
-            "{RECORDER_FILE} holds {} run(s), provenance.json records {}",
-            recorder.runs(),
-            p.runs
-        )));
-    }
+    let recorder = read_recorder(dir, scene, p.runs)?;
     let inputs = inputs_sha256(scene, code, p.runs)?;
     if inputs != p.inputs_sha256 {
         return Err(refuse(format!(

@@ -15,8 +15,9 @@ pub struct Generated {
     /// How it was made.
     pub provenance: Provenance,
     /// The merged accumulators the statistics were finished from, stored as `recorder.json`
-    /// so that the derived files can be rewritten ([`super::rederive`]) without rerunning
-    /// (None for an ensemble run in this process, which keeps no merged recorder).
+    /// so that the derived files can be rewritten ([`super::rederive`]) without rerunning and
+    /// checked when the reference is read ([`super::verified_summary`]); None stores none (a
+    /// reference without one is refused when read).
     pub recorder: Option<RecorderState>,
 }
 
@@ -38,13 +39,13 @@ pub fn generate(
 ) -> Result<Generated, ReferenceError> {
     let inputs = inputs_sha256(scene, code, runs)?;
     let started = std::time::Instant::now();
-    let ensemble = ensemble::run(scene, code, runs, progress, None)?;
+    let (recorder, ensemble) = ensemble::run_exact(scene, code, runs, progress)?;
     let wall_seconds = started.elapsed().as_secs_f64();
     let provenance = provenance_of(scene, &ensemble, inputs, wall_seconds);
     Ok(Generated {
         ensemble,
         provenance,
-        recorder: None,
+        recorder: Some(recorder.state()),
     })
 }
 

@@ -23,8 +23,9 @@ pub use extend::{earlier_runs, Earlier};
 pub use generate::{generate, scene_for, Generated};
 pub use plan::{default_plan, Plan, PRESETS};
 pub use planned::{generated_from_plan, plan_dir, prepare_plan, remove_plan, PlanStart};
-pub use provenance::{inputs_sha256, Extension, Provenance};
+pub use provenance::{inputs_sha256, Extension, Provenance, MAX_PROVENANCE_BYTES};
 pub use rederive::rederive;
 pub use store::{
-    ensure_replaceable, load, reference_dir, store, Regeneration, Stored, RECORDER_FILE,
+    ensure_replaceable, load, reference_dir, store, verified_summary, Regeneration, Stored,
+    RECORDER_FILE,
 };

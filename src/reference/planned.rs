@@ -34,6 +34,11 @@ pub fn plan_dir(reference_dir: &Path) -> PathBuf {
         .join(format!(".{name}.plan"))
 }
 
+/// The largest `reference.json` of a plan bilayer reads (bytes): a scene name (at most 64
+/// characters), a code, a count, a commit, a sha256 and an optional count, a few hundred
+/// bytes in all.
+const MAX_ORIGIN_BYTES: u64 = 4096;
+
 /// `reference.json` in the plan directory: what a plan must match beyond its chunks to be
 /// resumed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -164,9 +169,10 @@ fn mismatch(dir: &Path, scene: &Scene, origin: &PlanOrigin, planned: u64) -> Res
         why.push(format!("{} runs, not {planned}", plan.chunks().len()));
     }
     let path = dir.join("reference.json");
-    let recorded: Result<PlanOrigin, String> = std::fs::read(&path)
-        .map_err(|e| e.to_string())
-        .and_then(|b| serde_json::from_slice(&b).map_err(|e| e.to_string()));
+    let recorded: Result<PlanOrigin, String> =
+        crate::files::read_bounded(&path, MAX_ORIGIN_BYTES, "a plan's reference.json")
+            .map_err(|e| e.to_string())
+            .and_then(|b| serde_json::from_slice(&b).map_err(|e| e.to_string()));
     match recorded {
         Err(e) => why.push(format!(
             "{}: {e} (not a plan of `reference regenerate`)",

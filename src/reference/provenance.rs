@@ -8,6 +8,14 @@ use crate::stats::{Cut, Species, VelocityKind};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+/// The largest provenance.json or run.json bilayer reads (bytes). It holds the scene's TOML
+/// (at most [`crate::valid::MAX_SCENE_BYTES`]), one run record of a few hundred bytes per run
+/// (at most [`crate::ensemble::MAX_RUNS`]: 1 KiB each allowed) and the command line, which the
+/// system bounds (ARG_MAX, 2 MiB) but JSON escaping may grow up to six times: a generous
+/// bound, not one any reference comes near (they hold a few KB).
+pub const MAX_PROVENANCE_BYTES: u64 =
+    2 * crate::valid::MAX_SCENE_BYTES + crate::ensemble::MAX_RUNS * 1024 + (12 << 20);
+
 /// Everything recorded about how a result was made: a stored reference's `provenance.json`
 /// and a `bilayer run` result's `run.json` (which adds its completeness marker) are this one
 /// record. Both older layouts are read: run.json before this type (its `runs` a list of run

@@ -4,12 +4,11 @@
 //! The provenance is kept as it is (it describes how the data was made, which has not
 //! changed); the swap is atomic and under the reference's lock, like a regeneration.
 
-use super::store::{read_provenance, RECORDER_FILE};
+use super::store::{read_provenance, read_recorder};
 use super::{Generated, ReferenceError, Regeneration};
 use crate::ensemble::{Code, Ensemble};
 use crate::output::WhenLocked;
 use crate::scene::Scene;
-use crate::stats::{Recorder, RecorderState};
 use std::path::{Path, PathBuf};
 
 /// Rewrites the derived files of the reference in `dir` from its `recorder.json`; returns
@@ -24,19 +23,6 @@ pub fn rederive(dir: &Path) -> Result<PathBuf, ReferenceError> {
             "missing: not a stored reference".into(),
         )
     })?;
-    let recorder_path = dir.join(RECORDER_FILE);
-    let bytes = match std::fs::read(&recorder_path) {
-        Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(format(
-                recorder_path,
-                "missing: this reference was stored before references kept their \
-                 accumulators; regenerate it (`bilayer reference regenerate`)"
-                    .into(),
-            ))
-        }
-        Err(e) => return Err(ReferenceError::io(&recorder_path)(e)),
-    };
     let scene = Scene::from_toml_str(&provenance.scene_toml, "provenance.json scene_toml")?;
     if scene.hash_hex() != provenance.scene_sha256 {
         return Err(format(
@@ -57,14 +43,7 @@ pub fn rederive(dir: &Path) -> Result<PathBuf, ReferenceError> {
                 format!("unknown code `{}`", provenance.code),
             )
         })?;
-    let state: RecorderState =
-        serde_json::from_slice(&bytes).map_err(|e| format(recorder_path.clone(), e.to_string()))?;
-    let recorder = Recorder::restore(&scene, state).map_err(|e| {
-        format(
-            recorder_path.clone(),
-            format!("does not fit the scene: {e}"),
-        )
-    })?;
+    let recorder = read_recorder(dir, &scene, provenance.runs)?;
     let name = |p: Option<&Path>| {
         p.and_then(Path::file_name)
             .map(|n| n.to_string_lossy().into_owned())

@@ -10,10 +10,15 @@
 //! complete new set. Temporaries are cleaned up only when their owner is no longer running.
 //! `provenance.json`, written with the set, marks a reference complete.
 
+use super::provenance::MAX_PROVENANCE_BYTES;
 use super::{Generated, Provenance, ReferenceError};
-use crate::compare::{camera_estimates_from_json, GroupEstimate};
+use crate::compare::{camera_estimates, GroupEstimate};
 use crate::ensemble::Code;
 use crate::output::{join_name, write_json, StagedDir, WhenLocked};
+use crate::scene::Scene;
+use crate::stats::{
+    check_summary_json, recorder_json_bound, summary_json_bound, Recorder, RecorderState, Summary,
+};
 use std::path::{Path, PathBuf};
 
 /// The merged accumulators of a reference (every f64 as its bit pattern): what its
@@ -165,32 +170,89 @@ pub fn ensure_replaceable(
     }
 }
 
-/// Reads the reference in `dir`.
+/// Reads the reference in `dir`: its provenance, and its camera groups from the statistics
+/// finished from its accumulators and checked against its summary.json
+/// ([`verified_summary`]).
 pub fn load(dir: &Path) -> Result<Stored, ReferenceError> {
     let provenance = read_provenance(dir)?.ok_or_else(|| ReferenceError::Io {
         path: dir.join("provenance.json"),
         source: std::io::Error::new(std::io::ErrorKind::NotFound, "no stored reference here"),
     })?;
-    let path = dir.join("summary.json");
-    let text = std::fs::read_to_string(&path).map_err(ReferenceError::io(&path))?;
-    let estimates = camera_estimates_from_json(&text).map_err(|e| ReferenceError::Format {
-        path,
-        message: e.to_string(),
-    })?;
+    let summary = verified_summary(dir, &provenance)?;
     Ok(Stored {
         dir: dir.to_path_buf(),
+        estimates: camera_estimates(&summary),
         provenance,
-        estimates,
     })
+}
+
+/// The statistics of the stored reference in `dir`, made as `provenance` records: finished
+/// from its `recorder.json` (the exact accumulators) by the code that wrote its summary.json,
+/// and refused, naming the file, unless summary.json holds the same values
+/// ([`crate::stats::check_summary_json`]). What is shown and compared is therefore what the
+/// accumulators give, and an edited summary.json is an error rather than a result.
+pub fn verified_summary(dir: &Path, provenance: &Provenance) -> Result<Summary, ReferenceError> {
+    let scene = Scene::from_toml_str(
+        &provenance.scene_toml,
+        &format!("{} (scene_toml)", dir.join("provenance.json").display()),
+    )?;
+    let recorder = read_recorder(dir, &scene, provenance.runs)?;
+    let derived = recorder.finish();
+    let path = dir.join("summary.json");
+    let bound = summary_json_bound(Recorder::group_count(&scene), provenance.runs);
+    let text = crate::files::read_text_bounded(&path, bound, "a reference's summary.json")
+        .map_err(ReferenceError::io(&path))?;
+    check_summary_json(&derived, &text)
+        .map_err(|message| ReferenceError::Format { path, message })?;
+    Ok(derived)
+}
+
+/// The merged accumulators of the reference in `dir` (`recorder.json`) for `scene`, holding
+/// `runs` runs: read within the size the scene's groups and the runs imply, and refused,
+/// naming the file, when missing (a reference stored before references kept them), not of
+/// the scene, of another number of runs, or not counts bilayer can have recorded.
+pub(super) fn read_recorder(
+    dir: &Path,
+    scene: &Scene,
+    runs: u64,
+) -> Result<Recorder, ReferenceError> {
+    let path = dir.join(RECORDER_FILE);
+    let format = |message: String| ReferenceError::Format {
+        path: path.clone(),
+        message,
+    };
+    let bound = recorder_json_bound(Recorder::group_count(scene), runs);
+    let bytes = match crate::files::read_bounded(&path, bound, "a reference's recorder.json") {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(format(
+                "missing: this reference was stored before references kept their \
+                 accumulators; regenerate it (`bilayer reference regenerate`)"
+                    .into(),
+            ))
+        }
+        Err(e) => return Err(ReferenceError::io(&path)(e)),
+    };
+    let state: RecorderState = serde_json::from_slice(&bytes).map_err(|e| format(e.to_string()))?;
+    let recorder = Recorder::restore(scene, state)
+        .map_err(|e| format(format!("does not fit the scene: {e}")))?;
+    if recorder.runs() != runs {
+        return Err(format(format!(
+            "holds {} run(s), provenance.json records {runs}",
+            recorder.runs()
+        )));
+    }
+    Ok(recorder)
 }
 
 pub(super) fn read_provenance(dir: &Path) -> Result<Option<Provenance>, ReferenceError> {
     let path = dir.join("provenance.json");
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(ReferenceError::io(&path)(e)),
-    };
+    let text =
+        match crate::files::read_text_bounded(&path, MAX_PROVENANCE_BYTES, "a provenance.json") {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(ReferenceError::io(&path)(e)),
+        };
     serde_json::from_str(&text)
         .map(Some)
         .map_err(|e| ReferenceError::Format {

@@ -24,8 +24,9 @@ pub enum ReportError {
         /// The file that is not there.
         path: PathBuf,
     },
-    /// A file exists but cannot be read.
-    #[error("{}: cannot be read ({source}); check its permissions", path.display())]
+    /// A file exists but cannot be read (or is not a regular file, or is larger than any
+    /// bilayer writes).
+    #[error("{}: cannot be read ({source}){}", path.display(), unreadable_hint(.source))]
     Unreadable {
         /// The file.
         path: PathBuf,
@@ -59,6 +60,10 @@ pub enum ReportError {
     /// path component.
     #[error(transparent)]
     Name(#[from] crate::output::UnsafeName),
+    /// A stored reference could not be read or does not check (its summary.json against its
+    /// recorder.json).
+    #[error(transparent)]
+    Reference(#[from] crate::reference::ReferenceError),
     /// A report file could not be written.
     #[error("{}: cannot be written ({source}); check that the --out directory is writable", path.display())]
     Write {
@@ -67,4 +72,13 @@ pub enum ReportError {
         /// The operating system's reason.
         source: std::io::Error,
     },
+}
+
+/// What to do about a file that cannot be read: only a permission problem is one of
+/// permissions; a FIFO, a device or an oversized file says what is wrong itself.
+fn unreadable_hint(error: &std::io::Error) -> &'static str {
+    match error.kind() {
+        std::io::ErrorKind::PermissionDenied => "; check its permissions",
+        _ => "",
+    }
 }

@@ -45,7 +45,8 @@ pub fn committed_inputs(root: &Path, name: &str, scene_sha: &str) -> Vec<Committ
 }
 
 fn status(path: &Path, scene_sha: &str) -> InputStatus {
-    let Ok(text) = std::fs::read_to_string(path) else {
+    // An emitted deck or script is a few KB; its header lines are all that is read.
+    let Ok(text) = crate::files::read_text_bounded(path, 16 << 20, "a committed input") else {
         return InputStatus::Missing;
     };
     match recorded_sha(&text) {

@@ -12,9 +12,11 @@
 
 use super::error::ReportError;
 use crate::output::{join_name, Completeness};
-use crate::reference::Provenance;
+use crate::reference::{Provenance, MAX_PROVENANCE_BYTES};
 use crate::scene::Scene;
-use crate::stats::{errors_and_quote, MergedMoments, Summary};
+use crate::stats::integrity::implausible_summary;
+use crate::stats::{summary_json_bound, Recorder, Summary};
+use crate::valid::MAX_SCENE_BYTES;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -57,29 +59,31 @@ impl ResultDir {
             return ResultDir::load_reference(dir);
         }
         let run_path = dir.join("run.json");
-        let run_json: serde_json::Value = serde_json::from_str(&read(&run_path)?)
-            .map_err(|e| malformed(&run_path, "provenance record", e.to_string()))?;
+        let run_json: serde_json::Value =
+            serde_json::from_str(&read(&run_path, MAX_PROVENANCE_BYTES)?)
+                .map_err(|e| malformed(&run_path, "provenance record", e.to_string()))?;
         ensure_complete(dir, &run_json)?;
         let run: Provenance = serde_json::from_value(run_json)
             .map_err(|e| malformed(&run_path, "provenance record", e.to_string()))?;
-        let summary = read_summary(dir, false)?;
         let scene_path = dir.join("scene.toml");
-        let scene_toml = read(&scene_path)?;
+        let scene_toml = read(&scene_path, MAX_SCENE_BYTES)?;
         let scene = Scene::from_toml_str(&scene_toml, &scene_path.display().to_string())
             .map_err(|e| malformed(&scene_path, "scene", e.to_string()))?;
+        let summary = read_run_summary(dir, &scene, run.runs)?;
         ResultDir::checked(dir, Origin::Run, summary, run, scene, scene_toml)
     }
 
-    /// Reads a stored reference: provenance.json (its scene TOML included) and summary.json,
-    /// whose errors are quoted again by today's rules.
+    /// Reads a stored reference: provenance.json (its scene TOML included) and the statistics
+    /// finished from its recorder.json, which its summary.json must match
+    /// ([`crate::reference::verified_summary`]): errors are quoted by today's rules.
     pub fn load_reference(dir: &Path) -> Result<ResultDir, ReportError> {
         let path = dir.join("provenance.json");
-        let run: Provenance = serde_json::from_str(&read(&path)?)
+        let run: Provenance = serde_json::from_str(&read(&path, MAX_PROVENANCE_BYTES)?)
             .map_err(|e| malformed(&path, "reference provenance", e.to_string()))?;
-        let summary = read_summary(dir, true)?;
         let scene =
             Scene::from_toml_str(&run.scene_toml, &format!("{} (scene_toml)", path.display()))
                 .map_err(|e| malformed(&path, "scene_toml", e.to_string()))?;
+        let summary = crate::reference::verified_summary(dir, &run)?;
         let scene_toml = run.scene_toml.clone();
         ResultDir::checked(dir, Origin::Reference, summary, run, scene, scene_toml)
     }
@@ -111,24 +115,18 @@ impl ResultDir {
     }
 }
 
-/// summary.json of `dir`; with `requote`, every group's errors quoted again from its stored
-/// blocking curve and per-run values.
-fn read_summary(dir: &Path, requote: bool) -> Result<Summary, ReportError> {
+/// summary.json of the run directory `dir` of `scene` with `runs` runs, read within the size
+/// they imply and refused when a value is one bilayer cannot have written
+/// ([`crate::stats::integrity::implausible_summary`]).
+fn read_run_summary(dir: &Path, scene: &Scene, runs: u64) -> Result<Summary, ReportError> {
     let path = dir.join("summary.json");
-    let mut summary: Summary = serde_json::from_str(&read(&path)?)
+    let bound = summary_json_bound(Recorder::group_count(scene), runs);
+    let summary: Summary = serde_json::from_str(&read(&path, bound)?)
         .map_err(|e| malformed(&path, "statistics summary", e.to_string()))?;
-    if requote {
-        let dt = summary.frame_interval;
-        for g in &mut summary.groups {
-            let moments = MergedMoments {
-                mean_v2: g.mean_v2,
-                mean_v4: g.mean_v4,
-                flatness: g.flatness,
-            };
-            (g.errors, g.quoted) = errors_and_quote(&g.levels, &g.seeds.per_run, moments, dt);
-        }
+    match implausible_summary(&summary) {
+        Some(why) => Err(malformed(&path, "statistics summary", why)),
+        None => Ok(summary),
     }
-    Ok(summary)
 }
 
 /// Refuses `run_json` unless it carries `"status": "complete"`.
@@ -155,16 +153,19 @@ fn ensure_complete(dir: &Path, run_json: &serde_json::Value) -> Result<(), Repor
     }
 }
 
-fn read(path: &Path) -> Result<String, ReportError> {
-    std::fs::read_to_string(path).map_err(|source| match source.kind() {
-        std::io::ErrorKind::NotFound => ReportError::Missing {
-            path: path.to_path_buf(),
+/// The text of `path`, a regular file of at most `limit` bytes.
+fn read(path: &Path, limit: u64) -> Result<String, ReportError> {
+    crate::files::read_text_bounded(path, limit, "this file of a result directory").map_err(
+        |source| match source.kind() {
+            std::io::ErrorKind::NotFound => ReportError::Missing {
+                path: path.to_path_buf(),
+            },
+            _ => ReportError::Unreadable {
+                path: path.to_path_buf(),
+                source,
+            },
         },
-        _ => ReportError::Unreadable {
-            path: path.to_path_buf(),
-            source,
-        },
-    })
+    )
 }
 
 fn malformed(path: &Path, what: &'static str, message: String) -> ReportError {

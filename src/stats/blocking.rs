@@ -23,6 +23,7 @@
 //! Each bracketed term is of order 1/B while their combination is of order sigma_rel^2/B, so
 //! every sum is compensated ([`NeumaierSum`]); block totals themselves are built pairwise.
 
+use super::integrity::{add_count, CountOverflow};
 use super::moments::FrameTotals;
 use super::sum::NeumaierSum;
 
@@ -78,12 +79,21 @@ impl Level {
         self.s2_s4.add(b.s2 * b.s4);
     }
 
-    fn merge(&mut self, other: &Level) {
-        self.blocks += other.blocks;
+    fn merge(&mut self, other: &Level) -> Result<(), CountOverflow> {
+        add_count(&mut self.blocks, other.blocks, "blocks")?;
         for (mine, theirs) in self.sums_mut().into_iter().zip(other.sums()) {
             mine.merge(theirs);
         }
         self.pending = None;
+        Ok(())
+    }
+
+    /// Whether every sum and the pending block are finite numbers.
+    fn is_finite(&self) -> bool {
+        let pending = self
+            .pending
+            .is_none_or(|b| b.n.is_finite() && b.s2.is_finite() && b.s4.is_finite());
+        pending && self.sums().iter().all(|s| s.is_finite())
     }
 
     fn sums(&self) -> [&NeumaierSum; 9] {
@@ -160,8 +170,10 @@ impl Blocking {
         }
     }
 
-    /// Adds the blocks of an independent run; partial blocks of both are dropped.
-    pub fn merge(&mut self, other: &Blocking) {
+    /// Adds the blocks of an independent run; partial blocks of both are dropped. Refuses a
+    /// block count that would overflow (this blocking is then partly merged and is to be
+    /// dropped).
+    pub fn merge(&mut self, other: &Blocking) -> Result<(), CountOverflow> {
         if other.levels.len() > self.levels.len() {
             self.levels.resize(other.levels.len(), Level::default());
         }
@@ -169,8 +181,19 @@ impl Blocking {
             level.pending = None;
         }
         for (mine, theirs) in self.levels.iter_mut().zip(&other.levels) {
-            mine.merge(theirs);
+            mine.merge(theirs)?;
         }
+        Ok(())
+    }
+
+    /// Why a blocking read from a file cannot be one bilayer built, if it cannot: more
+    /// levels than a u64 frame count has, or a sum that is not finite.
+    pub fn implausible(&self) -> Option<String> {
+        if self.levels.len() as u64 > super::integrity::MAX_LEVELS {
+            return Some(format!("{} blocking levels", self.levels.len()));
+        }
+        let k = self.levels.iter().position(|l| !l.is_finite())?;
+        Some(format!("blocking level {k} holds a sum that is not finite"))
     }
 
     /// Errors at every level that has at least one completed block, shortest blocks first.
@@ -258,7 +281,7 @@ mod tests {
         let mut b = Blocking::default();
         (0..3).for_each(|_| a.push_frame(&frame(&[1.0, 2.0])));
         (0..5).for_each(|_| b.push_frame(&frame(&[3.0])));
-        a.merge(&b);
+        a.merge(&b).unwrap();
         let blocks: Vec<_> = a.level_errors().iter().map(|l| l.blocks).collect();
         assert_eq!(blocks, vec![8, 3, 1]);
         a.push_frame(&frame(&[1.0]));

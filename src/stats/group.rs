@@ -2,6 +2,7 @@
 
 use super::blocking::Blocking;
 use super::histogram::Histogram;
+use super::integrity::{add_count, CountOverflow};
 use super::moments::{FrameTotals, Moments};
 
 /// Everything streamed for one group; memory is independent of the run length.
@@ -54,11 +55,32 @@ impl GroupAccumulator {
         self.histogram.is_consistent(bin_width) && self.open_frame == FrameTotals::default()
     }
 
-    /// Adds an independent run of the same group.
-    pub fn merge(&mut self, other: &GroupAccumulator) {
-        self.moments.merge(&other.moments);
-        self.non_finite += other.non_finite;
-        self.blocking.merge(&other.blocking);
-        self.histogram.merge(&other.histogram);
+    /// Adds an independent run of the same group. Refuses a count that would overflow
+    /// (this group is then partly merged and is to be dropped).
+    pub fn merge(&mut self, other: &GroupAccumulator) -> Result<(), CountOverflow> {
+        self.moments.merge(&other.moments)?;
+        add_count(&mut self.non_finite, other.non_finite, "non-finite samples")?;
+        self.blocking.merge(&other.blocking)?;
+        self.histogram.merge(&other.histogram)
+    }
+
+    /// Why an accumulator read from a file cannot be one bilayer recorded, if it cannot:
+    /// implausible moments or blocking sums, or a histogram whose counts do not add up to
+    /// the samples.
+    pub fn implausible(&self) -> Option<String> {
+        if let Some(why) = self.moments.implausible() {
+            return Some(why);
+        }
+        if let Some(why) = self.blocking.implausible() {
+            return Some(why);
+        }
+        match self.histogram.checked_total() {
+            Some(total) if total == self.moments.count => None,
+            Some(total) => Some(format!(
+                "its histogram counts {total} samples, its moments {}",
+                self.moments.count
+            )),
+            None => Some("its histogram's counts overflow u64".into()),
+        }
     }
 }

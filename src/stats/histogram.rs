@@ -1,6 +1,7 @@
 //! Velocity histogram in fixed-width bins (growing as needed) and its rebinning to a normalised
 //! pdf of v/sigma.
 
+use super::integrity::{add_count, CountOverflow};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -12,6 +13,11 @@ pub const PDF_RANGE_SIGMA: f64 = 8.0;
 /// Most dense bins kept (512 kB of counts, +-3.3 m/s at 0.1 mm/s bins); bins that would
 /// stretch the dense range further are kept sparsely.
 const DENSE_LIMIT: usize = 1 << 16;
+
+/// Most bins of a histogram read from a file: the dense range and as many far outliers. The
+/// finest bins ([`crate::scene::MIN_PDF_BIN_WIDTH`]) span +-0.33 m/s densely, every speed of a
+/// vibrated layer, so as many bins again beyond that range are not a histogram of one.
+pub const MAX_BINS: usize = 2 * DENSE_LIMIT;
 
 /// Counts of v in bins [i w, (i + 1) w) of width w (m/s), growing as needed: a dense range of
 /// bins (fast for the bulk of the distribution) and a sparse, ordered map for far outliers, so
@@ -49,10 +55,11 @@ impl Histogram {
 
     /// Whether a histogram read from a file is one of bins of `bin_width` (m/s, bit-equal)
     /// that [`Histogram::add`] could have built: a dense range within its limit whose end
-    /// does not overflow.
+    /// does not overflow, and at most as many far outliers (see [`MAX_BINS`]).
     pub fn is_consistent(&self, bin_width: f64) -> bool {
         self.bin_width.to_bits() == bin_width.to_bits()
             && self.dense.len() <= DENSE_LIMIT
+            && self.outliers.len() <= MAX_BINS - DENSE_LIMIT
             && self
                 .first_bin
                 .checked_add(self.dense.len() as i64)
@@ -62,14 +69,17 @@ impl Histogram {
     /// Counts one finite sample v (m/s).
     #[inline]
     pub fn add(&mut self, v: f64) {
-        self.add_count((v / self.bin_width).floor() as i64, 1);
+        // One more sample than the group's count, which a run of at most 1e11 steps keeps
+        // far from u64::MAX.
+        let _ = self.add_count((v / self.bin_width).floor() as i64, 1);
     }
 
-    fn add_count(&mut self, bin: i64, n: u64) {
-        match self.dense_slot(bin) {
-            Some(slot) => self.dense[slot] += n,
-            None => *self.outliers.entry(bin).or_insert(0) += n,
-        }
+    fn add_count(&mut self, bin: i64, n: u64) -> Result<(), CountOverflow> {
+        let count = match self.dense_slot(bin) {
+            Some(slot) => &mut self.dense[slot],
+            None => self.outliers.entry(bin).or_insert(0),
+        };
+        add_count(count, n, "histogram bin")
     }
 
     /// The index of `bin` in the dense range, extending the range if it stays under the limit.
@@ -108,20 +118,27 @@ impl Histogram {
             .filter(|&(_, n)| n > 0)
     }
 
-    /// Adds the counts of another histogram with the same bin width.
-    pub fn merge(&mut self, other: &Histogram) {
+    /// Adds the counts of another histogram with the same bin width; refuses a bin count
+    /// that would overflow (this histogram is then partly merged and is to be dropped).
+    pub fn merge(&mut self, other: &Histogram) -> Result<(), CountOverflow> {
         assert_eq!(
             self.bin_width, other.bin_width,
             "histograms of different bins"
         );
-        for (bin, n) in other.bins() {
-            self.add_count(bin, n);
-        }
+        other.bins().try_for_each(|(bin, n)| self.add_count(bin, n))
     }
 
-    /// Total number of samples.
+    /// Total number of samples (at most the group's sample count, which merges keep below
+    /// u64::MAX; a sum that would overflow saturates).
     pub fn total(&self) -> u64 {
-        self.bins().map(|(_, n)| n).sum()
+        self.bins()
+            .fold(0u64, |total, (_, n)| total.saturating_add(n))
+    }
+
+    /// Total number of samples, None if it overflows u64 (a histogram read from a file).
+    pub fn checked_total(&self) -> Option<u64> {
+        self.bins()
+            .try_fold(0u64, |total, (_, n)| total.checked_add(n))
     }
 
     /// The pdf of v/sigma in bins of [`PDF_BIN_SIGMA`] over +-[`PDF_RANGE_SIGMA`], normalised by

@@ -1,5 +1,6 @@
 //! Raw moments of the pooled horizontal velocity components of one group.
 
+use super::integrity::{add_count, CountOverflow};
 use super::sum::NeumaierSum;
 
 /// Count and compensated power sums of velocity samples v (m/s).
@@ -53,12 +54,42 @@ impl Moments {
         self.sum_v4.add(totals.sum_v4);
     }
 
-    /// Adds the moments of an independent run.
-    pub fn merge(&mut self, other: &Moments) {
-        self.count += other.count;
+    /// Adds the moments of an independent run; refuses (changing nothing) a sample count
+    /// that would overflow.
+    pub fn merge(&mut self, other: &Moments) -> Result<(), CountOverflow> {
+        add_count(&mut self.count, other.count, "samples")?;
         self.sum_v.merge(&other.sum_v);
         self.sum_v2.merge(&other.sum_v2);
         self.sum_v4.merge(&other.sum_v4);
+        Ok(())
+    }
+
+    /// Why moments read from a file cannot be sums of `count` real samples, if they cannot: a
+    /// sum that is not finite, a negative sum of squares or fourth powers, or a second moment
+    /// below the square of the first (<v>^2 <= <v^2>, <v^2>^2 <= <v^4>, Cauchy-Schwarz),
+    /// allowing the few ulp by which compensated sums can round.
+    pub fn implausible(&self) -> Option<String> {
+        let sums = [&self.sum_v, &self.sum_v2, &self.sum_v4];
+        if let Some(s) = sums.iter().find(|s| !s.is_finite()) {
+            return Some(format!("a moment sum is not finite ({:?})", s));
+        }
+        let (s1, s2, s4) = (self.sum_v.value(), self.sum_v2.value(), self.sum_v4.value());
+        if s2 < 0.0 || s4 < 0.0 {
+            return Some(format!("negative sum of v^2 ({s2:e}) or v^4 ({s4:e})"));
+        }
+        if self.count == 0 && (s1, s2, s4) != (0.0, 0.0, 0.0) {
+            return Some("sums of no samples that are not zero".into());
+        }
+        let n = self.count as f64;
+        let rounding = 1.0 + 64.0 * f64::EPSILON;
+        if s1 * s1 > n * s2 * rounding || s2 * s2 > n * s4 * rounding {
+            return Some(format!(
+                "<v>^2 above <v^2> or <v^2>^2 above <v^4> (sums {s1:e}, {s2:e}, {s4:e} of \
+                 {} samples)",
+                self.count
+            ));
+        }
+        None
     }
 
     /// <v> (m/s); NaN without samples.

@@ -2,6 +2,7 @@
 
 use super::group::GroupAccumulator;
 use super::groups::{minimum_image, Cut, Species, StatsConfig, VelocityKind};
+use super::integrity::{add_count, CountOverflow};
 use super::summary::{RunRecord, Summary};
 use crate::scene::Scene;
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
@@ -57,7 +58,8 @@ impl Recorder {
     }
 
     /// A finished recorder of `scene` from stored accumulators, for merging (it takes no
-    /// further frames). Refuses accumulators that do not fit the scene's groups and bins.
+    /// further frames). Refuses accumulators that do not fit the scene's groups and bins, and
+    /// ones bilayer cannot have recorded ([`check_counts`]).
     pub fn restore(scene: &Scene, state: RecorderState) -> Result<Recorder, String> {
         let mut recorder = Recorder::new(scene);
         let n = recorder.groups.len();
@@ -76,6 +78,7 @@ impl Recorder {
         if state.runs.iter().any(|r| r.len() != n) {
             return Err(format!("a run's moments do not have {n} groups"));
         }
+        check_counts(&state)?;
         recorder.groups = state.groups;
         recorder.frames = state.frames;
         recorder.frame_interval = state.frame_interval;
@@ -101,6 +104,11 @@ impl Recorder {
             frame_interval: f64::NAN,
             runs: Vec::new(),
         }
+    }
+
+    /// The number of groups of `scene` (velocity kinds x species x cuts).
+    pub fn group_count(scene: &Scene) -> usize {
+        VelocityKind::ALL.len() * Species::ALL.len() * StatsConfig::from_scene(scene).cuts().len()
     }
 
     /// Frames received (summed over merged runs).
@@ -162,11 +170,14 @@ impl Recorder {
 
     /// Combines a finished independent run (in the caller's run order): counts, sums,
     /// histograms and correlation sums add; complete blocks of both runs are kept as
-    /// independent blocks and partial blocks are dropped.
+    /// independent blocks and partial blocks are dropped. Every count is added with checked
+    /// arithmetic: a count that would overflow u64 (only accumulators read from a tampered
+    /// file can come near) is refused, and this recorder is then partly merged and is to be
+    /// dropped.
     ///
     /// # Panics
     /// If the two recorders have different configurations.
-    pub fn merge(&mut self, other: &Recorder) {
+    pub fn merge(&mut self, other: &Recorder) -> Result<(), CountOverflow> {
         assert_eq!(
             self.config, other.config,
             "merging recorders of different configurations"
@@ -174,14 +185,15 @@ impl Recorder {
         let mut runs = self.run_moments();
         runs.extend(other.run_moments());
         for (mine, theirs) in self.groups.iter_mut().zip(&other.groups) {
-            mine.merge(theirs);
+            mine.merge(theirs)?;
         }
         if self.frame_interval.is_nan() {
             self.frame_interval = other.frame_interval;
         }
-        self.frames += other.frames;
+        add_count(&mut self.frames, other.frames, "frames")?;
         self.previous = None;
         self.runs = runs;
+        Ok(())
     }
 
     /// The moments and own errors of each run, per group.
@@ -304,7 +316,57 @@ impl Summary {
     pub fn of_runs(runs: &[Recorder]) -> Option<Summary> {
         let (first, rest) = runs.split_first()?;
         let mut ensemble = first.clone();
-        rest.iter().for_each(|r| ensemble.merge(r));
+        for r in rest {
+            ensemble
+                .merge(r)
+                .expect("recorders of live runs count far below u64::MAX");
+        }
         Some(ensemble.finish())
     }
+}
+
+/// Refuses stored accumulators that bilayer cannot have recorded: a group whose moments,
+/// blocking or histogram are implausible ([`GroupAccumulator::implausible`]), runs whose
+/// sample counts do not add up (without overflow) to the merged group's, a run's moments or
+/// own errors that are not plausible, and frames without a positive finite frame interval.
+fn check_counts(state: &RecorderState) -> Result<(), String> {
+    for (g, group) in state.groups.iter().enumerate() {
+        if let Some(why) = group.implausible() {
+            return Err(format!("group {g}: {why}"));
+        }
+    }
+    for (k, run) in state.runs.iter().enumerate() {
+        if let Some((g, why)) = run
+            .iter()
+            .enumerate()
+            .find_map(|(g, r)| Some((g, r.implausible()?)))
+        {
+            return Err(format!("run {k}, group {g}: {why}"));
+        }
+    }
+    if !state.runs.is_empty() {
+        for (g, group) in state.groups.iter().enumerate() {
+            let total = state
+                .runs
+                .iter()
+                .try_fold(0u64, |total, run| total.checked_add(run[g].moments.count));
+            if total != Some(group.moments.count) {
+                return Err(format!(
+                    "group {g}: its runs' sample counts {} the merged count {}",
+                    total.map_or("overflow u64, unlike".to_string(), |t| format!(
+                        "add up to {t}, not"
+                    )),
+                    group.moments.count
+                ));
+            }
+        }
+    }
+    let dt = state.frame_interval;
+    if state.frames > 0 && !(dt.is_finite() && dt > 0.0) {
+        return Err(format!(
+            "{} frames with a frame interval of {dt} s",
+            state.frames
+        ));
+    }
+    Ok(())
 }

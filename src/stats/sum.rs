@@ -30,6 +30,11 @@ impl NeumaierSum {
         self.add(other.compensation);
     }
 
+    /// Whether both parts are finite numbers.
+    pub fn is_finite(&self) -> bool {
+        self.sum.is_finite() && self.compensation.is_finite()
+    }
+
     /// The compensated total.
     pub fn value(&self) -> f64 {
         self.sum + self.compensation

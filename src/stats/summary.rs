@@ -165,6 +165,19 @@ pub(crate) struct RunRecord {
 }
 
 impl RunRecord {
+    /// Why a run record read from a file is not plausible, if it is not: implausible moments
+    /// ([`Moments::implausible`]) or own errors that are not positive finite numbers.
+    pub fn implausible(&self) -> Option<String> {
+        if let Some(why) = self.moments.implausible() {
+            return Some(why);
+        }
+        let bad = |e: f64| !(e.is_finite() && e >= 0.0);
+        match self.errs {
+            Some((a, b)) if bad(a) || bad(b) => Some(format!("own errors {a:e} and {b:e}")),
+            _ => None,
+        }
+    }
+
     /// The record of a group of a single run.
     pub fn of(group: &GroupAccumulator) -> RunRecord {
         let p = plateau(&group.blocking.level_errors());
