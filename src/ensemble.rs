@@ -40,14 +40,15 @@ pub fn run(
     progress: &(dyn Fn(u64) + Sync),
     trajectory: Option<&mut (dyn FrameSink + Send)>,
 ) -> Result<Ensemble, EnsembleError> {
-    run_until(
+    let (_, ensemble) = run_until(
         scene,
         code,
         runs,
         progress,
         trajectory,
         &AtomicBool::new(false),
-    )
+    )?;
+    Ok(ensemble)
 }
 
 /// [`run`], stopping early once `stop` is set (by a SIGINT handler, say): no run is claimed
@@ -56,31 +57,9 @@ pub fn run(
 /// ensemble holds runs 0..k, the longest prefix of finished runs (so it is bit-identical to a
 /// `k`-run ensemble; runs finished beyond a gap are dropped). Fewer runs than asked for in
 /// [`Ensemble::runs`] say it stopped. Stopped before any run finished, it is
-/// [`EnsembleError::Stopped`].
+/// [`EnsembleError::Stopped`]. The merged recorder (the exact accumulators the statistics are
+/// finished from, stored beside a reference as its recorder.json) is returned with it.
 pub fn run_until(
-    scene: &ValidScene,
-    code: Code,
-    runs: u64,
-    progress: &(dyn Fn(u64) + Sync),
-    trajectory: Option<&mut (dyn FrameSink + Send)>,
-    stop: &AtomicBool,
-) -> Result<Ensemble, EnsembleError> {
-    run_merged(scene, code, runs, progress, trajectory, stop).map(|(_, ensemble)| ensemble)
-}
-
-/// [`run`], also returning the merged recorder (the exact accumulators the statistics are
-/// finished from, stored beside a reference as its recorder.json).
-pub fn run_exact(
-    scene: &ValidScene,
-    code: Code,
-    runs: u64,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<(Recorder, Ensemble), EnsembleError> {
-    run_merged(scene, code, runs, progress, None, &AtomicBool::new(false))
-}
-
-/// [`run_until`] with the merged recorder.
-fn run_merged(
     scene: &ValidScene,
     code: Code,
     runs: u64,
@@ -130,6 +109,16 @@ fn run_merged(
         runs: state.records,
     };
     Ok((merged, ensemble))
+}
+
+/// [`run`] without a trajectory, also returning the merged recorder (see [`run_until`]).
+pub fn run_exact(
+    scene: &ValidScene,
+    code: Code,
+    runs: u64,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Recorder, Ensemble), EnsembleError> {
+    run_until(scene, code, runs, progress, None, &AtomicBool::new(false))
 }
 
 /// What the workers of one ensemble share.

@@ -369,11 +369,12 @@ fn run_with_progress(
     let (code, runs) = (args.code, args.runs);
     let result = if let Some(formats) = &args.trajectory {
         let mut files = TrajectoryFiles::create(out, formats, Radii::of(scene))?;
-        let r = ensemble::run_until(scene, code, runs, &progress, Some(&mut files), stop);
+        let r = ensemble::run_until(scene, code, runs, &progress, Some(&mut files), stop)
+            .map(|(_, ensemble)| ensemble);
         files.finish()?;
         r
     } else {
-        ensemble::run_until(scene, code, runs, &progress, None, stop)
+        ensemble::run_until(scene, code, runs, &progress, None, stop).map(|(_, ensemble)| ensemble)
     };
     bar.finish();
     match (result, flags.signal()) {

@@ -55,7 +55,9 @@ impl ResultDir {
                 path: dir.to_path_buf(),
             });
         }
-        if dir.join("provenance.json").is_file() {
+        // Whatever is there (a link to a device, a FIFO) makes it a reference, refused below
+        // naming provenance.json, rather than a run directory missing its run.json.
+        if dir.join("provenance.json").symlink_metadata().is_ok() {
             return ResultDir::load_reference(dir);
         }
         let run_path = dir.join("run.json");

@@ -43,9 +43,13 @@ pub fn scene_names(root: &Path, scenes: &[String]) -> Vec<String> {
         .flatten()
         .flatten()
         .filter(|e| {
-            CODES
-                .iter()
-                .any(|c| e.path().join(c.name()).join("provenance.json").is_file())
+            CODES.iter().any(|c| {
+                e.path()
+                    .join(c.name())
+                    .join("provenance.json")
+                    .symlink_metadata()
+                    .is_ok()
+            })
         })
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();

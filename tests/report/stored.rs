@@ -159,7 +159,13 @@ fn the_index_of_a_fixture_says_what_is_met_missing_and_not_judged() {
     let src = checkout().join("reference/s46/native");
     let dst = root.join("s46/native");
     std::fs::create_dir_all(&dst).unwrap();
-    for f in ["provenance.json", "summary.json", "stats.csv", "pdf.csv"] {
+    for f in [
+        "provenance.json",
+        "summary.json",
+        "recorder.json",
+        "stats.csv",
+        "pdf.csv",
+    ] {
         std::fs::copy(src.join(f), dst.join(f)).unwrap();
     }
     let index = bilayer::report::index::reference_index(&root);

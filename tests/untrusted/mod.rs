@@ -9,6 +9,7 @@ mod cli;
 mod emitters;
 mod ensemble;
 mod live;
+mod stored_files;
 mod validation;
 
 use bilayer::scene::{presets, Scene};
