@@ -40,14 +40,15 @@ pub fn run(
     progress: &(dyn Fn(u64) + Sync),
     trajectory: Option<&mut (dyn FrameSink + Send)>,
 ) -> Result<Ensemble, EnsembleError> {
-    run_until(
+    let (_, ensemble) = run_until(
         scene,
         code,
         runs,
         progress,
         trajectory,
         &AtomicBool::new(false),
-    )
+    )?;
+    Ok(ensemble)
 }
 
 /// [`run`], stopping early once `stop` is set (by a SIGINT handler, say): no run is claimed
@@ -56,7 +57,8 @@ pub fn run(
 /// ensemble holds runs 0..k, the longest prefix of finished runs (so it is bit-identical to a
 /// `k`-run ensemble; runs finished beyond a gap are dropped). Fewer runs than asked for in
 /// [`Ensemble::runs`] say it stopped. Stopped before any run finished, it is
-/// [`EnsembleError::Stopped`].
+/// [`EnsembleError::Stopped`]. The merged recorder (the exact accumulators the statistics are
+/// finished from, stored beside a reference as its recorder.json) is returned with it.
 pub fn run_until(
     scene: &ValidScene,
     code: Code,
@@ -64,7 +66,7 @@ pub fn run_until(
     progress: &(dyn Fn(u64) + Sync),
     trajectory: Option<&mut (dyn FrameSink + Send)>,
     stop: &AtomicBool,
-) -> Result<Ensemble, EnsembleError> {
+) -> Result<(Recorder, Ensemble), EnsembleError> {
     if !(1..=MAX_RUNS).contains(&runs) {
         return Err(EnsembleError::Runs { runs });
     }
@@ -101,11 +103,22 @@ pub fn run_until(
         return Err(error);
     }
     let merged = state.merged.ok_or(EnsembleError::Stopped { runs })?;
-    Ok(Ensemble {
+    let ensemble = Ensemble {
         code,
         summary: merged.finish(),
         runs: state.records,
-    })
+    };
+    Ok((merged, ensemble))
+}
+
+/// [`run`] without a trajectory, also returning the merged recorder (see [`run_until`]).
+pub fn run_exact(
+    scene: &ValidScene,
+    code: Code,
+    runs: u64,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Recorder, Ensemble), EnsembleError> {
+    run_until(scene, code, runs, progress, None, &AtomicBool::new(false))
 }
 
 /// What the workers of one ensemble share.
@@ -156,7 +169,9 @@ impl Merge {
         while let Some((recorder, record)) = self.pending.remove(&self.next_merge) {
             match &mut self.merged {
                 None => self.merged = Some(recorder),
-                Some(merged) => merged.merge(&recorder),
+                Some(merged) => merged
+                    .merge(&recorder)
+                    .expect("recorders of live runs count far below u64::MAX"),
             }
             self.records.push(record);
             self.next_merge += 1;

@@ -8,7 +8,7 @@
 
 use crate::contact::impact::ImpactSetup;
 use crate::contact::{ContactTable, PairKind};
-use crate::scene::{invalid, Geometry, Integrator, Scene, SceneError, MAX_SCENE_BYTES};
+use crate::scene::{invalid, Geometry, Integrator, Scene, SceneError};
 use std::path::Path;
 
 /// Horizontal extent of the neighbour grid: lower corner and size (m).
@@ -45,6 +45,9 @@ pub struct ValidScene {
     dt: f64,
     domain: Domain,
 }
+
+/// The largest scene file bilayer reads (bytes), defined with the scene's other bounds.
+pub use crate::scene::MAX_SCENE_BYTES;
 
 impl ValidScene {
     /// Validates `scene` (every field, see [`Scene::validate`]) and keeps what it derived.
@@ -149,7 +152,7 @@ impl ValidScene {
         ValidScene::new(Scene::parse_toml(text, origin)?)
     }
 
-    /// Reads and validates a scene file.
+    /// Reads and validates a scene file (a regular file of at most [`MAX_SCENE_BYTES`]).
     pub fn from_file(path: &Path) -> Result<ValidScene, SceneError> {
         let text = crate::files::read_text_bounded(path, MAX_SCENE_BYTES, "a scene file").map_err(
             |e| SceneError::Io {

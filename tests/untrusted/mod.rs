@@ -12,6 +12,7 @@ mod external_output;
 mod live;
 mod planted_links;
 mod scene_and_report;
+mod stored_files;
 mod validation;
 
 use bilayer::scene::{presets, Scene};
