@@ -269,7 +269,9 @@ pub fn run_chunk(
         return Ok(ChunkOutcome::AlreadyDone);
     }
     let failed = plan.state_file(chunk, "failed.json");
-    let previous = read_failure(&failed).unwrap_or(None).map(Failure::printable);
+    let previous = read_failure(&failed)
+        .unwrap_or(None)
+        .map(Failure::printable);
     let attempts = previous.as_ref().map_or(0, |f| f.attempts);
     if attempts >= MAX_ATTEMPTS {
         return Err(JobError::Failed {
