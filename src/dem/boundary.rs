@@ -11,6 +11,9 @@ pub trait Boundary: Copy + Send + Sync + 'static {
     fn separation(&self, d: Vector3<f64>) -> Vector3<f64>;
     /// Puts a position back into the primary cell.
     fn wrap(&self, p: &mut Vector3<f64>);
+    /// Puts a position any number of periods away back into the primary cell (the closed-form
+    /// arcs of [`super::free_flight`], which may cross a seam more than once).
+    fn wrap_far(&self, p: &mut Vector3<f64>);
     /// Radius of the side wall (m); infinite without one.
     fn wall_radius(&self) -> f64;
 }
@@ -39,6 +42,7 @@ impl Boundary for Circular {
     }
     #[inline(always)]
     fn wrap(&self, _: &mut Vector3<f64>) {}
+    fn wrap_far(&self, _: &mut Vector3<f64>) {}
     fn wall_radius(&self) -> f64 {
         self.radius
     }
@@ -61,6 +65,10 @@ impl Boundary for Periodic {
     fn wrap(&self, p: &mut Vector3<f64>) {
         p.x = into_period(p.x, self.lx);
         p.y = into_period(p.y, self.ly);
+    }
+    fn wrap_far(&self, p: &mut Vector3<f64>) {
+        p.x = into_period(p.x.rem_euclid(self.lx), self.lx);
+        p.y = into_period(p.y.rem_euclid(self.ly), self.ly);
     }
     fn wall_radius(&self) -> f64 {
         f64::INFINITY

@@ -5,6 +5,7 @@
 
 use super::boundary::Boundary;
 use super::forces::{self, Coefficients, Diagnostics, ForceParams, WallHistory};
+use super::free_flight::{Sleepers, Surroundings, MARGIN_PER_DIAMETER, MIN_SLEEP_STEPS};
 use super::integrator::{kick_and_drift, runaway_particle, walls_and_kick, KickReport, Pass};
 use super::neighbours::NeighbourList;
 use super::state::{reorder_tail, Particles, TRACER};
@@ -15,6 +16,7 @@ use crate::contact::PairKind;
 use crate::scene::placement::Placement;
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use crate::valid::ValidScene;
+use nalgebra::Vector3;
 use std::marker::PhantomData;
 
 /// A run that cannot go on.
@@ -61,6 +63,25 @@ pub enum SimError {
         ratio: f64,
         /// The bound it broke.
         limit: f64,
+    },
+    /// The checking mode of closed-form free flight found a sleeping sphere within reach of
+    /// something: a wake step was not conservative (a bug, never physics).
+    #[error(
+        "missed contact at step {step} (t = {time:.9} s): sleeping {species} particle {particle} \
+         is within reach of {with}; the closed-form free flight let it sleep through a contact \
+         (report this with the scene; free_flight = \"stepped\" avoids it)"
+    )]
+    MissedContact {
+        /// Step at which it was seen.
+        step: u64,
+        /// Time of that step (s).
+        time: f64,
+        /// Particle index (scene order).
+        particle: usize,
+        /// "lower" or "tracer".
+        species: &'static str,
+        /// What it touches.
+        with: String,
     },
     /// The frame sink refused a frame (the run stops there).
     #[error("{0}")]
@@ -135,6 +156,10 @@ pub struct Engine<N: NormalLaw, T: TangentialLaw, B: Boundary> {
     pub step: u64,
     diag: Diagnostics,
     plate: PlateState,
+    /// Closed-form free flight's bookkeeping; None for plain velocity Verlet.
+    sleepers: Option<Sleepers>,
+    /// The wake bounds' reach beyond contact: the law's look-ahead and the margin (m).
+    wake_reach: f64,
     laws: PhantomData<(N, T)>,
 }
 
@@ -187,7 +212,14 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         let plate_speed = drive.amplitude * drive.omega;
         // 100 times the larger of the plate speed, the free-fall speed over a diameter and 0.1 m/s.
         let v_max = 100.0 * plate_speed.max((scene.gravity * d_low).sqrt()).max(0.1);
-        let renumbering = (particles.mobile().len() >= RENUMBER_MIN_MOBILE).then(|| Renumbering {
+        let free_flight = scene.time.free_flight;
+        let sleepers = (!free_flight.is_stepped()).then(|| {
+            let checked = free_flight == crate::scene::FreeFlight::ClosedFormChecked;
+            Sleepers::new(n, particles.first_mobile, &drive, scene.dt(), checked)
+        });
+        // Closed-form free flight keeps the scene order (its bookkeeping is per index).
+        let renumber = sleepers.is_none() && particles.mobile().len() >= RENUMBER_MIN_MOBILE;
+        let renumbering = renumber.then(|| Renumbering {
             interval: 0.0,
             since: f64::INFINITY,
             gain: RENUMBER_GAIN,
@@ -218,6 +250,8 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
                 ..Diagnostics::default()
             },
             plate: drive.at(0.0),
+            sleepers,
+            wake_reach: N::lookahead(scene.dt()) + MARGIN_PER_DIAMETER * d_low,
             laws: PhantomData,
         };
         if let Some(r) = &mut engine.renumbering {
@@ -225,6 +259,9 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         }
         // The first build lists the pairs by which the scene's order is judged.
         engine.rebuild_list();
+        if let Some(s) = &mut engine.sleepers {
+            s.index_partners(&engine.list, n);
+        }
         engine.compute_forces();
         engine
     }
@@ -303,8 +340,10 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
     }
 
     fn walls_and_kick(&mut self, dt_kick: f64, pass: Pass) -> KickReport {
-        walls_and_kick::<N, T, B>(
+        let mobile = self.particles.mobile();
+        walls_and_kick::<N, T, B, _>(
             &mut self.particles,
+            mobile,
             &mut self.walls,
             &self.params,
             &self.boundary,
@@ -332,11 +371,18 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         if steps == 0 {
             return Ok(());
         }
+        if let Some(mut sleepers) = self.sleepers.take() {
+            let result = self.free_flight_steps(&mut sleepers, steps);
+            self.sleepers = Some(sleepers);
+            return result;
+        }
         let half = 0.5 * self.dt;
         // Each pass kicks and then drifts with the kicked velocities, so the travel it reports
         // is noted before the neighbour check of the step it moved into.
+        let mobile = self.particles.mobile();
         let mut report = kick_and_drift(
             &mut self.particles,
+            mobile,
             half,
             self.dt,
             self.plate.gravity_z,
@@ -365,6 +411,271 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             }
         }
         Ok(())
+    }
+
+    /// [`Engine::advance_steps`] with closed-form free flight ([`super::free_flight`]): the same
+    /// kick-drift-kick loop over the stepped spheres and their pairs; the sleepers wake at their
+    /// wake steps, and whatever breaks a wake bound's assumption recomputes it first.
+    fn free_flight_steps(&mut self, s: &mut Sleepers, steps: u64) -> Result<(), SimError> {
+        let (dt, half) = (self.dt, 0.5 * self.dt);
+        let mut report = kick_and_drift(
+            &mut self.particles,
+            s.awake.iter().map(|&i| i as usize),
+            half,
+            dt,
+            self.plate.gravity_z,
+            self.v_max,
+            T::ACTIVE,
+            &self.boundary,
+        );
+        let mobile = self.particles.mobile().len() as u64;
+        for k in 0..steps {
+            let awake_speed = report.max_speed2.sqrt();
+            self.list.note_travel(awake_speed.max(s.sleeper_speed) * dt);
+            self.step += 1;
+            self.plate = self.drive.at(self.time());
+            if awake_speed > s.speed_bound {
+                s.speed_bound = 2.0 * awake_speed;
+                self.rebound_sleepers(s, None);
+            }
+            if self.list.needs_rebuild(self.plate.z) {
+                self.materialize_sleepers(s);
+                self.rebuild_list();
+                s.index_partners(&self.list, self.particles.len());
+                s.sleeper_speed = 0.0;
+                self.rebound_sleepers(s, None);
+                s.awake_changed = true;
+            }
+            while let Some(i) = s.pop_due(self.step) {
+                self.wake_sphere(s, i);
+            }
+            if s.checked {
+                self.check_sleepers(s)?;
+            }
+            if s.awake_changed {
+                s.select_pairs(&self.list);
+            }
+            s.sphere_steps.0 += mobile;
+            s.sphere_steps.1 += s.awake.len() as u64;
+            forces::selected_pair_forces::<N, T, B>(
+                &mut self.particles,
+                &mut self.list,
+                (&s.mobile_pairs, &s.frozen_pairs),
+                &self.params,
+                &self.boundary,
+                self.plate,
+                dt,
+                &mut self.diag,
+            );
+            let last = k + 1 == steps;
+            let (dt_kick, pass) = if last {
+                (half, Pass::Close)
+            } else {
+                (dt, Pass::Continue)
+            };
+            report = walls_and_kick::<N, T, B, _>(
+                &mut self.particles,
+                s.awake.iter().map(|&i| i as usize),
+                &mut self.walls,
+                &self.params,
+                &self.boundary,
+                self.plate,
+                (dt_kick, dt),
+                self.v_max,
+                &mut self.diag,
+                pass,
+            );
+            if let Some(fault) = self.diag.fault {
+                return Err(self.overlap_error(fault));
+            }
+            if report.runaway {
+                return Err(self.runaway_error());
+            }
+            if !last {
+                self.put_free_spheres_to_sleep(s);
+            }
+        }
+        self.materialize_sleepers(s);
+        Ok(())
+    }
+
+    fn surroundings(&self) -> Surroundings<'_, B> {
+        Surroundings {
+            boundary: &self.boundary,
+            drive: &self.drive,
+            reach: self.wake_reach,
+            floor: self.params.floor.map(|(_, height)| height),
+            dt: self.dt,
+        }
+    }
+
+    /// Recomputes the wake step of every sleeper (`only`: of those listed), at the present
+    /// step; one that could touch something now is due at once.
+    fn rebound_sleepers(&self, s: &mut Sleepers, only: Option<&[u32]>) {
+        let at = self.surroundings();
+        let step = self.step;
+        let candidates: Vec<usize> = match only {
+            Some(list) => list.iter().map(|&j| j as usize).filter(|&j| s.asleep[j]).collect(),
+            None => s.sleeping().collect(),
+        };
+        for i in candidates {
+            let state = s.state_of(i, step, self.dt, &self.boundary);
+            let bound = s.first_contact_bound(&self.particles, i, state, step, &at);
+            let wake = Sleepers::wake_step(step, bound, self.dt);
+            s.reschedule(i, step, state.1, wake);
+        }
+    }
+
+    /// Wakes sleeper `i` at the present step, before its forces: its position on the arc and
+    /// the half-step velocity the stepped spheres hold there (v - g dt/2 along z); its
+    /// sleeping partners, which took it for asleep, are bounded again.
+    fn wake_sphere(&mut self, s: &mut Sleepers, i: usize) {
+        let (x, v) = s.state_of(i, self.step, self.dt, &self.boundary);
+        let p = &mut self.particles;
+        p.pos[i] = x;
+        p.vel[i] = v + Vector3::new(0.0, 0.0, 0.5 * self.plate.gravity_z * -self.dt);
+        p.force[i] = Vector3::zeros();
+        p.torque[i] = Vector3::zeros();
+        s.wake(i);
+        s.tried(i, self.step);
+        let partners = s.partners_of(i).to_vec();
+        self.rebound_sleepers(s, Some(&partners));
+    }
+
+    /// After a step's kick and drift (positions at the next step, half-step velocities), puts
+    /// to sleep every stepped sphere due for a try that cannot touch anything for at least
+    /// [`MIN_SLEEP_STEPS`]: anchored at the next step with its full-step velocity (no force
+    /// acts there), its open contacts' histories zeroed as plain Verlet zeroes them.
+    fn put_free_spheres_to_sleep(&mut self, s: &mut Sleepers) {
+        let next = self.step + 1;
+        let at = self.surroundings();
+        let candidates: Vec<usize> = s
+            .awake
+            .iter()
+            .map(|&i| i as usize)
+            .filter(|&i| s.may_try(i, self.step))
+            .collect();
+        let mut slept = Vec::new();
+        for i in candidates {
+            let p = &self.particles;
+            let v = p.vel[i] + Vector3::new(0.0, 0.0, 0.5 * self.dt * self.plate.gravity_z);
+            let state = (p.pos[i], v);
+            let bound = s.first_contact_bound(p, i, state, next, &at);
+            let wake = Sleepers::wake_step(next, bound, self.dt);
+            if wake < next + MIN_SLEEP_STEPS {
+                s.tried(i, self.step);
+                continue;
+            }
+            s.put_to_sleep(i, next, state, wake);
+            slept.push(i);
+        }
+        for &i in &slept {
+            self.forget_contacts(i);
+            let partners = s.partners_of(i).to_vec();
+            self.rebound_at(s, &partners, next);
+        }
+    }
+
+    /// [`Engine::rebound_sleepers`] of `partners` at step `step` (the next one, after a drift).
+    fn rebound_at(&self, s: &mut Sleepers, partners: &[u32], step: u64) {
+        let at = self.surroundings();
+        for &j in partners {
+            let j = j as usize;
+            if !s.asleep[j] {
+                continue;
+            }
+            let state = s.state_of(j, step, self.dt, &self.boundary);
+            let bound = s.first_contact_bound(&self.particles, j, state, step, &at);
+            let wake = Sleepers::wake_step(step, bound, self.dt);
+            s.reschedule(j, step, state.1, wake);
+        }
+    }
+
+    /// Zeroes the tangential histories of particle `i`'s contacts, all open.
+    fn forget_contacts(&mut self, i: usize) {
+        self.walls.plate[i] = Vector3::zeros();
+        self.walls.side[i] = Vector3::zeros();
+        self.walls.floor[i] = Vector3::zeros();
+        let i = i as u32;
+        for list in [&mut self.list.mobile, &mut self.list.frozen] {
+            for k in 0..list.len() {
+                if list.i[k] == i || list.j[k] == i {
+                    list.history[k] = Vector3::zeros();
+                }
+            }
+        }
+    }
+
+    /// Writes every sleeper's position and full-step velocity at the present step into the
+    /// particle arrays, for the neighbour list, the frames and any reader of the state.
+    fn materialize_sleepers(&mut self, s: &Sleepers) {
+        for i in s.sleeping() {
+            let (x, v) = s.state_of(i, self.step, self.dt, &self.boundary);
+            self.particles.pos[i] = x;
+            self.particles.vel[i] = v;
+        }
+    }
+
+    /// The checking mode: fails on the first sleeper within reach (the law's look-ahead) of the
+    /// plate, the floor, the side wall or any other sphere at the present step.
+    fn check_sleepers(&self, s: &Sleepers) -> Result<(), SimError> {
+        let p = &self.particles;
+        let lookahead = N::lookahead(self.dt);
+        let position = |j: usize| {
+            if j < p.first_mobile {
+                p.pos[j] + Vector3::new(0.0, 0.0, self.plate.z)
+            } else if s.asleep[j] {
+                s.state_of(j, self.step, self.dt, &self.boundary).0
+            } else {
+                p.pos[j]
+            }
+        };
+        for i in s.sleeping() {
+            let x = position(i);
+            let r = p.radius[i];
+            let mut touches: Option<String> = None;
+            if r - (x.z - self.plate.z) > -lookahead {
+                touches = Some("the plate".into());
+            }
+            if let Some((_, height)) = self.params.floor {
+                if p.species[i] == TRACER && r - (x.z - self.plate.z - height) > -lookahead {
+                    touches = Some("the virtual floor".into());
+                }
+            }
+            if B::HAS_SIDE_WALL
+                && x.x.hypot(x.y) + r - self.boundary.wall_radius() > -lookahead
+            {
+                touches = Some("the side wall".into());
+            }
+            for j in (0..p.len()).filter(|&j| j != i) {
+                let d = self.boundary.separation(x - position(j));
+                if d.norm() < r + p.radius[j] + lookahead {
+                    touches = Some(format!(
+                        "{} particle {}",
+                        species_name(p.species[j]),
+                        self.scene_index(j)
+                    ));
+                }
+            }
+            if let Some(with) = touches {
+                return Err(SimError::MissedContact {
+                    step: self.step,
+                    time: self.time(),
+                    particle: self.scene_index(i),
+                    species: species_name(p.species[i]),
+                    with,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Closed-form free flight's counts: mobile sphere-steps, those stepped, and wake bounds
+    /// computed; None for plain velocity Verlet.
+    pub fn free_flight_counts(&self) -> Option<(u64, u64, u64)> {
+        self.sleepers
+            .as_ref()
+            .map(|s| (s.sphere_steps.0, s.sphere_steps.1, s.bounds_computed))
     }
 
     fn runaway_error(&self) -> SimError {

@@ -182,8 +182,28 @@ pub fn pair_forces<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     dt: f64,
     diag: &mut Diagnostics,
 ) {
-    sphere_pairs::<N, T, B, false>(p, &mut list.mobile, params, boundary, plate, dt, diag);
-    sphere_pairs::<N, T, B, true>(p, &mut list.frozen, params, boundary, plate, dt, diag);
+    let (mobile, frozen) = (0..list.mobile.len(), 0..list.frozen.len());
+    sphere_pairs::<N, T, B, false, _>(p, &mut list.mobile, mobile, params, boundary, plate, dt, diag);
+    sphere_pairs::<N, T, B, true, _>(p, &mut list.frozen, frozen, params, boundary, plate, dt, diag);
+}
+
+/// [`pair_forces`] over the listed pairs whose spheres are stepped: `mobile` and `frozen`
+/// index the two lists (closed-form free flight, [`super::free_flight`]).
+#[allow(clippy::too_many_arguments)]
+pub fn selected_pair_forces<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+    p: &mut Particles,
+    list: &mut NeighbourList,
+    (mobile, frozen): (&[u32], &[u32]),
+    params: &ForceParams,
+    boundary: &B,
+    plate: PlateState,
+    dt: f64,
+    diag: &mut Diagnostics,
+) {
+    let mobile = mobile.iter().map(|&k| k as usize);
+    let frozen = frozen.iter().map(|&k| k as usize);
+    sphere_pairs::<N, T, B, false, _>(p, &mut list.mobile, mobile, params, boundary, plate, dt, diag);
+    sphere_pairs::<N, T, B, true, _>(p, &mut list.frozen, frozen, params, boundary, plate, dt, diag);
 }
 
 /// Unit normal (from j to i) and overlap (m) of spheres at separation `d` (m) whose radii sum
@@ -221,18 +241,24 @@ fn check_overlap(diag: &mut Diagnostics, delta: f64, radius: f64, i: usize, othe
 /// One list of sphere pairs. `FROZEN`: partner j is a kinematic sphere of the frozen layer,
 /// stored plate-relative, moving with the plate (no force on it, no spin). Every particle
 /// array is sliced to the same length and every pair array to the list's, so one bounds check
-/// per index covers them all.
+/// per index covers them all. `pairs` are the indices of the pairs evaluated.
 #[allow(clippy::too_many_arguments)]
 #[inline(never)]
-fn sphere_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary, const FROZEN: bool>(
+fn sphere_pairs<N, T, B, const FROZEN: bool, K>(
     p: &mut Particles,
     list: &mut PairList,
+    pairs: K,
     params: &ForceParams,
     boundary: &B,
     plate: PlateState,
     dt: f64,
     diag: &mut Diagnostics,
-) {
+) where
+    N: NormalLaw,
+    T: TangentialLaw,
+    B: Boundary,
+    K: IntoIterator<Item = usize>,
+{
     let lookahead = N::lookahead(dt);
     let np = p.pos.len();
     let (pos, vel, omega, radius) = (&p.pos[..np], &p.vel[..np], &p.omega[..np], &p.radius[..np]);
@@ -246,8 +272,9 @@ fn sphere_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary, const FROZEN: bool>
     );
     let history = &mut list.history[..m];
     let plate_v = Vector3::new(0.0, 0.0, plate.vz);
-    let mut touching = 0u64;
-    for k in 0..m {
+    let (mut touching, mut evaluated) = (0u64, 0u64);
+    for k in pairs {
+        evaluated += 1;
         let (i, j) = (is[k] as usize, js[k] as usize);
         let mut d = pos[i] - pos[j];
         if FROZEN {
@@ -287,7 +314,7 @@ fn sphere_pairs<N: NormalLaw, T: TangentialLaw, B: Boundary, const FROZEN: bool>
             }
         }
     }
-    diag.pairs_evaluated += m as u64;
+    diag.pairs_evaluated += evaluated;
     diag.pair_contacts += touching;
 }
 

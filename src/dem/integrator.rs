@@ -83,9 +83,12 @@ fn kick_one(
 /// kicked over `dt_kick` (s) by the force and torque the last step left (gravity `gravity_z`
 /// (m/s^2) along z; rotation when `rotate`), moved over `dt` (s) and wrapped, and its force and
 /// torque are zeroed for the next step's pairs. Speeds are checked against `v_max` (m/s).
+/// `spheres` are the mobile particles stepped: all of them (`first_mobile..n`) for plain
+/// Verlet, the awake ones in closed-form free flight ([`super::free_flight`]).
 #[allow(clippy::too_many_arguments)]
-pub fn kick_and_drift<B: Boundary>(
+pub fn kick_and_drift<B: Boundary, I: IntoIterator<Item = usize>>(
     p: &mut Particles,
+    spheres: I,
     dt_kick: f64,
     dt: f64,
     gravity_z: f64,
@@ -100,7 +103,7 @@ pub fn kick_and_drift<B: Boundary>(
     let (pos, vel, omega) = (&mut p.pos[..n], &mut p.vel[..n], &mut p.omega[..n]);
     let (force, torque) = (&mut p.force[..n], &mut p.torque[..n]);
     let (inv_mass, inv_inertia) = (&p.inv_mass[..n], &p.inv_inertia[..n]);
-    for i in p.first_mobile..n {
+    for i in spheres {
         let load = Load {
             force: force[i],
             torque: torque[i],
@@ -143,11 +146,12 @@ pub enum Pass {
 /// added to the pair force and torque of the step, then, as `pass` says, it is kicked over
 /// `dt_kick` (s) (gravity `plate.gravity_z`), drifted over `dt` (s) and its force zeroed.
 /// Speeds are checked against `v_max` (m/s). Fusing the walls with the kick reads each
-/// particle once per step instead of four times.
+/// particle once per step instead of four times. `spheres` as in [`kick_and_drift`].
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn walls_and_kick<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+pub fn walls_and_kick<N: NormalLaw, T: TangentialLaw, B: Boundary, I: IntoIterator<Item = usize>>(
     p: &mut Particles,
+    spheres: I,
     walls: &mut WallHistory,
     params: &ForceParams,
     boundary: &B,
@@ -167,7 +171,7 @@ pub fn walls_and_kick<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     let (inv_mass, inv_inertia) = (&p.inv_mass[..n], &p.inv_inertia[..n]);
     let (plate_xi, side_xi) = (&mut walls.plate[..n], &mut walls.side[..n]);
     let floor_xi = &mut walls.floor[..n];
-    for i in p.first_mobile..n {
+    for i in spheres {
         let sphere = Sphere {
             index: i,
             pos: pos[i],

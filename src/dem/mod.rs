@@ -7,6 +7,7 @@
 pub mod boundary;
 pub mod engine;
 pub mod forces;
+pub mod free_flight;
 pub mod impact;
 pub mod integrator;
 pub mod neighbours;
@@ -50,6 +51,27 @@ pub struct NativeRun {
     pub pair_contacts: u64,
     /// Which specialisation ran, e.g. "clipped/coulomb/circular".
     pub specialisation: String,
+    /// What closed-form free flight did (None: every sphere stepped).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub free_flight: Option<FreeFlightCounts>,
+}
+
+/// The work of closed-form free flight over a run ([`free_flight`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct FreeFlightCounts {
+    /// Mobile sphere-steps of the run (mobile spheres times steps).
+    pub sphere_steps: u64,
+    /// Those stepped at dt; the rest were advanced in closed form.
+    pub stepped: u64,
+    /// Wake bounds computed (one per sphere put to sleep or rescheduled).
+    pub wake_bounds: u64,
+}
+
+impl FreeFlightCounts {
+    /// The fraction of sphere-steps stepped at dt.
+    pub fn stepped_fraction(&self) -> f64 {
+        self.stepped as f64 / self.sphere_steps.max(1) as f64
+    }
 }
 
 /// The trajectory header every code's frames of this scene share.
@@ -222,6 +244,10 @@ fn drive<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     engine.advance_by(unrecorded, stride, progress)?;
     let intervals = scene.steps_for(scene.time.sample) / stride;
     engine.record(intervals, stride, &trajectory_header(scene), sink, progress)?;
+    if std::env::var_os("BILAYER_FF_DEBUG").is_some() {
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr(), "FFDEBUG {:?} builds {}", engine.free_flight_counts(), engine.list_builds());
+    }
     Ok(NativeRun {
         run,
         steps: engine.step,
@@ -233,6 +259,13 @@ fn drive<N: NormalLaw, T: TangentialLaw, B: Boundary>(
         pairs_evaluated: engine.pair_counts().0,
         pair_contacts: engine.pair_counts().1,
         specialisation: name.to_string(),
+        free_flight: engine
+            .free_flight_counts()
+            .map(|(sphere_steps, stepped, wake_bounds)| FreeFlightCounts {
+                sphere_steps,
+                stepped,
+                wake_bounds,
+            }),
     })
 }
 

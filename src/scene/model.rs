@@ -384,6 +384,10 @@ pub struct TimeSpec {
     /// velocity Verlet).
     #[serde(default)]
     pub integrator: Integrator,
+    /// How the native engine advances a sphere in free flight ([`FreeFlight`]); written to a
+    /// scene file only when it is not the default.
+    #[serde(default, skip_serializing_if = "FreeFlight::is_stepped")]
+    pub free_flight: FreeFlight,
     /// Settling time with the plate shaking, not recorded (s).
     pub settle: f64,
     /// Further unrecorded time to forget the initial state (s).
@@ -432,6 +436,49 @@ impl Integrator {
             Integrator::OnsetResolved => "onset_resolved",
             Integrator::VelocityVerletMatched => "velocity_verlet_matched",
         }
+    }
+}
+
+/// How the native engine advances a sphere that touches nothing (lab frame only).
+///
+/// Under constant gravity velocity Verlet is exact for a free sphere: x + v t + g t^2/2,
+/// v + g t, spin unchanged. `ClosedForm` therefore leaves a sphere that is not in contact,
+/// and provably cannot touch anything before its wake time, on that arc, and steps only the
+/// others, on the same time grid (`crate::dem::free_flight`): in exact arithmetic it is plain
+/// velocity Verlet, only rounding differs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FreeFlight {
+    /// Every mobile sphere stepped at every step (plain velocity Verlet, the baseline).
+    #[default]
+    Stepped,
+    /// Free spheres advanced in closed form between wake times.
+    ClosedForm,
+    /// `ClosedForm`, and every sleeping sphere is also checked at every step: the run fails
+    /// on the first contact that appears on one (the tests' checking mode; slow).
+    ClosedFormChecked,
+}
+
+impl FreeFlight {
+    /// Every mode, the default first.
+    pub const ALL: [FreeFlight; 3] = [
+        FreeFlight::Stepped,
+        FreeFlight::ClosedForm,
+        FreeFlight::ClosedFormChecked,
+    ];
+
+    /// The mode's name as a scene file spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            FreeFlight::Stepped => "stepped",
+            FreeFlight::ClosedForm => "closed_form",
+            FreeFlight::ClosedFormChecked => "closed_form_checked",
+        }
+    }
+
+    /// True for the default (every sphere stepped).
+    pub fn is_stepped(&self) -> bool {
+        *self == FreeFlight::Stepped
     }
 }
 

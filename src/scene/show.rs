@@ -311,6 +311,16 @@ const SECTIONS: &[Section] = &[
                 default: Def("\"velocity_verlet\""),
             },
             Field {
+                key: "free_flight",
+                doc: "How the native engine advances a sphere that touches nothing (lab frame \
+                      only): \"stepped\" (every sphere at every step, plain velocity Verlet), \
+                      \"closed_form\" (x + v t + g t^2/2 until the sphere could touch \
+                      something; only rounding differs from stepped) or \
+                      \"closed_form_checked\" (closed_form, with every sleeping sphere also \
+                      checked for contact at every step; slow, for tests).",
+                default: Def("\"stepped\""),
+            },
+            Field {
                 key: "settle",
                 doc: "Settling time with the plate shaking, not recorded (s).",
                 default: Required,

@@ -511,6 +511,17 @@ impl Scene {
             (None, Some(n)) => positive("time.steps_per_collision", n, "")?,
         }
         time_step(self)?;
+        if !t.free_flight.is_stepped() && self.drive.frame == crate::scene::Frame::Plate {
+            return Err(invalid(
+                "time.free_flight",
+                format!(
+                    "\"{}\" needs drive.frame = \"lab\": in the plate frame gravity varies with \
+                     the drive, so free flight is not a parabola; use the lab frame or \
+                     free_flight = \"stepped\"",
+                    t.free_flight.name()
+                ),
+            ));
+        }
         let dt = self.dt();
         non_negative("time.settle", t.settle, "s")?;
         non_negative("time.transient", t.transient, "s")?;
