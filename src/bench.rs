@@ -50,6 +50,12 @@ pub struct BenchRow {
     /// Sphere-pair contacts (pairs in touch) per particle-step, native runs only: the
     /// physics' share of the cost, which a larger box of the same layer can change.
     pub contacts_per_particle_step: Option<f64>,
+    /// Closed-form free flight (`time.free_flight`) only: the fraction of mobile sphere-steps
+    /// stepped at dt (the rest advanced in closed form), which bounds what the scheme can save.
+    pub stepped_fraction: Option<f64>,
+    /// Closed-form free flight only: wake bounds computed per step, the bookkeeping's share
+    /// of the cost (each is a few partners' quadratics and a short march against the plate).
+    pub wake_bounds_per_step: Option<f64>,
     /// One-minute load average of the machine when the timing ended (runnable processes;
     /// None where /proc/loadavg is unreadable). Above the core count the figures are inflated.
     pub load_average: Option<f64>,
@@ -123,6 +129,10 @@ pub fn native(
     let particle_steps = run.steps as f64 * r.mobile as f64;
     r.pairs_per_particle_step = Some(run.pairs_evaluated as f64 / particle_steps);
     r.contacts_per_particle_step = Some(run.pair_contacts as f64 / particle_steps);
+    if let Some(counts) = run.free_flight {
+        r.stepped_fraction = Some(counts.stepped_fraction());
+        r.wake_bounds_per_step = Some(counts.wake_bounds as f64 / run.steps.max(1) as f64);
+    }
     // Only when every repeat was timed, so the median is of all of them.
     if cpus.len() == walls.len() {
         r.cpu_seconds = median(&mut cpus);
@@ -260,6 +270,8 @@ fn row(code: &str, case: &str, detail: String, scene: &Scene, steps: u64, wall: 
         cpu_ns_per_particle_step: None,
         pairs_per_particle_step: None,
         contacts_per_particle_step: None,
+        stepped_fraction: None,
+        wake_bounds_per_step: None,
         load_average: load_averages().map(|l| l[0]),
     }
 }
@@ -363,7 +375,8 @@ pub fn ensemble_throughput(
 
 /// The variants whose cost difference shows what each specialisation saves: friction off
 /// (no tangential history, no rotation), virtual floor off, plate frame instead of lab frame,
-/// and, for a frozen scene, the same lattice mobile. Each is validated.
+/// closed-form free flight instead of stepping every sphere (lab frame), and, for a frozen
+/// scene, the same lattice mobile. Each is validated.
 pub fn specialisation_variants(scene: &Scene) -> Result<Vec<(String, ValidScene)>, SceneError> {
     let mut out = vec![(scene.name.clone(), scene.clone())];
     let mut frictionless = scene.clone();
@@ -384,6 +397,11 @@ pub fn specialisation_variants(scene: &Scene) -> Result<Vec<(String, ValidScene)
         format!("{} {:?} frame", scene.name, plate.drive.frame).to_lowercase(),
         plate,
     ));
+    if scene.drive.frame == Frame::Lab {
+        let mut closed_form = scene.clone();
+        closed_form.time.free_flight = crate::scene::FreeFlight::ClosedForm;
+        out.push((format!("{} closed form", scene.name), closed_form));
+    }
     if scene.lower_layer.frozen {
         let mut mobile = scene.clone();
         mobile.lower_layer.frozen = false;
@@ -397,7 +415,7 @@ pub fn specialisation_variants(scene: &Scene) -> Result<Vec<(String, ValidScene)
 /// A plain-text table of benchmark rows.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut out = format!(
-        "{:<9} {:<22} {:<40} {:>6} {:>10} {:>10} {:>12} {:>12} {:>10} {:>12} {:>6}\n",
+        "{:<9} {:<22} {:<40} {:>6} {:>10} {:>10} {:>12} {:>12} {:>10} {:>12} {:>6} {:>8} {:>8}\n",
         "code",
         "case",
         "detail",
@@ -408,7 +426,9 @@ pub fn table(rows: &[BenchRow]) -> String {
         "cpu ns/(p st)",
         "us/step",
         "wall s/sim s",
-        "load"
+        "load",
+        "stepped",
+        "wakes/st"
     );
     for r in rows {
         let load = r
@@ -417,8 +437,14 @@ pub fn table(rows: &[BenchRow]) -> String {
         let cpu = r
             .cpu_ns_per_particle_step
             .map_or_else(|| "-".to_string(), |c| format!("{c:.2}"));
+        let stepped = r
+            .stepped_fraction
+            .map_or_else(|| "-".to_string(), |f| format!("{:.1}%", 100.0 * f));
+        let wakes = r
+            .wake_bounds_per_step
+            .map_or_else(|| "-".to_string(), |w| format!("{w:.3}"));
         out.push_str(&format!(
-            "{:<9} {:<22} {:<40} {:>6} {:>10} {:>10.3} {:>12.2} {:>12} {:>10.3} {:>12.3} {:>6}\n",
+            "{:<9} {:<22} {:<40} {:>6} {:>10} {:>10.3} {:>12.2} {:>12} {:>10.3} {:>12.3} {:>6} {:>8} {:>8}\n",
             r.code,
             r.case,
             r.detail,
@@ -429,7 +455,9 @@ pub fn table(rows: &[BenchRow]) -> String {
             cpu,
             r.us_per_step,
             r.wall_per_simulated_second,
-            load
+            load,
+            stepped,
+            wakes
         ));
     }
     out

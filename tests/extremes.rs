@@ -230,6 +230,7 @@ fn a_forced_blow_up_is_reported_with_step_and_particle_never_as_nan_statistics()
             assert!(*step > 0 && *particle < n, "{err}")
         }
         SimError::Refused(e) => panic!("expected a blow-up, the sink refused a frame: {e}"),
+        SimError::MissedContact { .. } => panic!("expected a blow-up, not a missed contact: {err}"),
     }
     assert!(err.to_string().contains("blow-up at step"), "{err}");
     let ensemble = ensemble::run(&forced(&scene), Code::Native, 1, &|_| {}, None);

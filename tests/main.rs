@@ -3,6 +3,7 @@
 mod cli_flags;
 mod compare;
 mod extremes;
+mod free_flight;
 mod impact_accuracy;
 mod jobs;
 mod layering;

@@ -137,6 +137,15 @@ struct Renumbering {
     new_of_old: Vec<u32>,
 }
 
+/// Index lists closed-form free flight reuses from step to step.
+#[derive(Debug, Clone, Default)]
+struct FreeFlightScratch {
+    fast: Vec<u32>,
+    slept: Vec<u32>,
+    round: Vec<(u32, u64)>,
+    partners: Vec<u32>,
+}
+
 /// The native engine for one scene.
 pub struct Engine<N: NormalLaw, T: TangentialLaw, B: Boundary> {
     /// Particle state, in the engine's order: scene order unless renumbered
@@ -160,6 +169,8 @@ pub struct Engine<N: NormalLaw, T: TangentialLaw, B: Boundary> {
     sleepers: Option<Sleepers>,
     /// The wake bounds' reach beyond contact: the law's look-ahead and the margin (m).
     wake_reach: f64,
+    /// Closed-form free flight's scratch lists of particle indices.
+    scratch: FreeFlightScratch,
     laws: PhantomData<(N, T)>,
 }
 
@@ -252,6 +263,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             plate: drive.at(0.0),
             sleepers,
             wake_reach: N::lookahead(scene.dt()) + MARGIN_PER_DIAMETER * d_low,
+            scratch: FreeFlightScratch::default(),
             laws: PhantomData,
         };
         if let Some(r) = &mut engine.renumbering {
@@ -328,9 +340,16 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
     }
 
     fn pair_forces(&mut self) {
+        self.pair_forces_of(None);
+    }
+
+    /// The pair forces of the selected pairs (indices into the mobile and the frozen list;
+    /// None: all of them, plain Verlet).
+    fn pair_forces_of(&mut self, selection: Option<(&[u32], &[u32])>) {
         forces::pair_forces::<N, T, B>(
             &mut self.particles,
             &mut self.list,
+            selection,
             &self.params,
             &self.boundary,
             self.plate,
@@ -434,18 +453,28 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             self.list.note_travel(awake_speed.max(s.sleeper_speed) * dt);
             self.step += 1;
             self.plate = self.drive.at(self.time());
-            if awake_speed > s.speed_bound {
-                s.speed_bound = 2.0 * awake_speed;
-                self.rebound_sleepers(s, None);
+            let mut scratch = std::mem::take(&mut self.scratch);
+            s.over_bound(&self.particles.vel, &mut scratch.fast);
+            for &j in &scratch.fast {
+                scratch.partners.clear();
+                scratch
+                    .partners
+                    .extend_from_slice(s.partners_of(j as usize));
+                self.rebound_at(s, &scratch.partners, self.step);
             }
             if self.list.needs_rebuild(self.plate.z) {
                 self.materialize_sleepers(s);
                 self.rebuild_list();
-                s.index_partners(&self.list, self.particles.len());
-                s.sleeper_speed = 0.0;
-                self.rebound_sleepers(s, None);
+                s.refresh_sleeper_speed();
+                s.reindex_partners(&self.list, self.particles.len(), &mut scratch.fast);
+                self.rebound_at(s, &scratch.fast, self.step);
+                for &i in &s.awake {
+                    let i = i as usize;
+                    s.speed_bound[i] = s.speed_floor.max(2.0 * self.particles.vel[i].norm());
+                }
                 s.awake_changed = true;
             }
+            self.scratch = scratch;
             while let Some(i) = s.pop_due(self.step) {
                 self.wake_sphere(s, i);
             }
@@ -457,16 +486,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             }
             s.sphere_steps.0 += mobile;
             s.sphere_steps.1 += s.awake.len() as u64;
-            forces::selected_pair_forces::<N, T, B>(
-                &mut self.particles,
-                &mut self.list,
-                (&s.mobile_pairs, &s.frozen_pairs),
-                &self.params,
-                &self.boundary,
-                self.plate,
-                dt,
-                &mut self.diag,
-            );
+            self.pair_forces_of(Some((&s.mobile_pairs, &s.frozen_pairs)));
             let last = k + 1 == steps;
             let (dt_kick, pass) = if last {
                 (half, Pass::Close)
@@ -509,23 +529,6 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         }
     }
 
-    /// Recomputes the wake step of every sleeper (`only`: of those listed), at the present
-    /// step; one that could touch something now is due at once.
-    fn rebound_sleepers(&self, s: &mut Sleepers, only: Option<&[u32]>) {
-        let at = self.surroundings();
-        let step = self.step;
-        let candidates: Vec<usize> = match only {
-            Some(list) => list.iter().map(|&j| j as usize).filter(|&j| s.asleep[j]).collect(),
-            None => s.sleeping().collect(),
-        };
-        for i in candidates {
-            let state = s.state_of(i, step, self.dt, &self.boundary);
-            let bound = s.first_contact_bound(&self.particles, i, state, step, &at);
-            let wake = Sleepers::wake_step(step, bound, self.dt);
-            s.reschedule(i, step, state.1, wake);
-        }
-    }
-
     /// Wakes sleeper `i` at the present step, before its forces: its position on the arc and
     /// the half-step velocity the stepped spheres hold there (v - g dt/2 along z); its
     /// sleeping partners, which took it for asleep, are bounded again.
@@ -536,44 +539,85 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         p.vel[i] = v + Vector3::new(0.0, 0.0, 0.5 * self.plate.gravity_z * -self.dt);
         p.force[i] = Vector3::zeros();
         p.torque[i] = Vector3::zeros();
-        s.wake(i);
-        s.tried(i, self.step);
-        let partners = s.partners_of(i).to_vec();
-        self.rebound_sleepers(s, Some(&partners));
+        s.wake(i, self.step, p.vel[i]);
+        let mut partners = std::mem::take(&mut self.scratch.partners);
+        partners.clear();
+        partners.extend_from_slice(s.partners_of(i));
+        self.rebound_at(s, &partners, self.step);
+        self.scratch.partners = partners;
     }
 
     /// After a step's kick and drift (positions at the next step, half-step velocities), puts
-    /// to sleep every stepped sphere due for a try that cannot touch anything for at least
-    /// [`MIN_SLEEP_STEPS`]: anchored at the next step with its full-step velocity (no force
-    /// acts there), its open contacts' histories zeroed as plain Verlet zeroes them.
+    /// to sleep the stepped spheres due for a try that cannot touch anything for at least
+    /// [`MIN_SLEEP_STEPS`]: anchored at the next step with their full-step velocity (no force
+    /// acts there), their open contacts' histories zeroed as plain Verlet zeroes them.
+    ///
+    /// Two free spheres close together would keep each other awake if each bounded the other
+    /// as a stepped sphere, so the candidates are taken for asleep together: each is bounded
+    /// against the others' arcs, those that cannot sleep are dropped, and the rest are bounded
+    /// again until none is dropped; every wake step then rests on the arcs of spheres that do
+    /// sleep.
     fn put_free_spheres_to_sleep(&mut self, s: &mut Sleepers) {
         let next = self.step + 1;
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let candidates = &mut scratch.slept;
+        candidates.clear();
+        candidates.extend(
+            s.awake
+                .iter()
+                .filter(|&&i| s.may_try(i as usize, self.step)),
+        );
+        if candidates.is_empty() {
+            self.scratch = scratch;
+            return;
+        }
+        let lift = Vector3::new(0.0, 0.0, 0.5 * self.dt * self.plate.gravity_z);
+        for &i in candidates.iter() {
+            let i = i as usize;
+            s.suppose_asleep(
+                i,
+                next,
+                (self.particles.pos[i], self.particles.vel[i] + lift),
+            );
+        }
         let at = self.surroundings();
-        let candidates: Vec<usize> = s
-            .awake
-            .iter()
-            .map(|&i| i as usize)
-            .filter(|&i| s.may_try(i, self.step))
-            .collect();
-        let mut slept = Vec::new();
-        for i in candidates {
-            let p = &self.particles;
-            let v = p.vel[i] + Vector3::new(0.0, 0.0, 0.5 * self.dt * self.plate.gravity_z);
-            let state = (p.pos[i], v);
-            let bound = s.first_contact_bound(p, i, state, next, &at);
-            let wake = Sleepers::wake_step(next, bound, self.dt);
-            if wake < next + MIN_SLEEP_STEPS {
-                s.tried(i, self.step);
-                continue;
+        let round = &mut scratch.round;
+        loop {
+            round.clear();
+            let mut dropped = false;
+            for &i in candidates.iter() {
+                let i = i as usize;
+                let state = (s.arc[i].pos, s.arc[i].vel);
+                let bound = s.first_contact_bound(&self.particles, i, state, next, &at);
+                let wake = Sleepers::wake_step(next, bound, self.dt);
+                if wake < next + MIN_SLEEP_STEPS {
+                    s.keep_awake(i);
+                    s.tried(i, self.step);
+                    dropped = true;
+                } else {
+                    round.push((i as u32, wake));
+                }
             }
+            candidates.clear();
+            candidates.extend(round.iter().map(|&(i, _)| i));
+            if !dropped || candidates.is_empty() {
+                break;
+            }
+        }
+        for &(i, wake) in round.iter() {
+            let i = i as usize;
+            let state = (s.arc[i].pos, s.arc[i].vel);
             s.put_to_sleep(i, next, state, wake);
-            slept.push(i);
         }
-        for &i in &slept {
-            self.forget_contacts(i);
-            let partners = s.partners_of(i).to_vec();
-            self.rebound_at(s, &partners, next);
+        for &i in candidates.iter() {
+            self.forget_contacts(i as usize);
+            scratch.partners.clear();
+            scratch
+                .partners
+                .extend_from_slice(s.partners_of(i as usize));
+            self.rebound_at(s, &scratch.partners, next);
         }
+        self.scratch = scratch;
     }
 
     /// [`Engine::rebound_sleepers`] of `partners` at step `step` (the next one, after a drift).
@@ -642,9 +686,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
                     touches = Some("the virtual floor".into());
                 }
             }
-            if B::HAS_SIDE_WALL
-                && x.x.hypot(x.y) + r - self.boundary.wall_radius() > -lookahead
-            {
+            if B::HAS_SIDE_WALL && x.x.hypot(x.y) + r - self.boundary.wall_radius() > -lookahead {
                 touches = Some("the side wall".into());
             }
             for j in (0..p.len()).filter(|&j| j != i) {

@@ -172,38 +172,44 @@ fn contact<N: NormalLaw, T: TangentialLaw>(
 /// Accumulates the sphere-pair forces and torques of the step into `p.force` and `p.torque`
 /// (which the previous pass left zero): mobile pairs, then mobile-frozen pairs. The walls are
 /// added particle by particle in the kick ([`super::integrator::walls_and_kick`]).
+/// `selection` indexes the pairs of the two lists to evaluate: None, every pair (plain
+/// Verlet); the pairs whose spheres are stepped in closed-form free flight
+/// ([`super::free_flight`]).
 #[allow(clippy::too_many_arguments)]
-pub fn pair_forces<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+pub fn pair_forces<N, T, B>(
     p: &mut Particles,
     list: &mut NeighbourList,
+    selection: Option<(&[u32], &[u32])>,
     params: &ForceParams,
     boundary: &B,
     plate: PlateState,
     dt: f64,
     diag: &mut Diagnostics,
-) {
-    let (mobile, frozen) = (0..list.mobile.len(), 0..list.frozen.len());
-    sphere_pairs::<N, T, B, false, _>(p, &mut list.mobile, mobile, params, boundary, plate, dt, diag);
-    sphere_pairs::<N, T, B, true, _>(p, &mut list.frozen, frozen, params, boundary, plate, dt, diag);
-}
-
-/// [`pair_forces`] over the listed pairs whose spheres are stepped: `mobile` and `frozen`
-/// index the two lists (closed-form free flight, [`super::free_flight`]).
-#[allow(clippy::too_many_arguments)]
-pub fn selected_pair_forces<N: NormalLaw, T: TangentialLaw, B: Boundary>(
-    p: &mut Particles,
-    list: &mut NeighbourList,
-    (mobile, frozen): (&[u32], &[u32]),
-    params: &ForceParams,
-    boundary: &B,
-    plate: PlateState,
-    dt: f64,
-    diag: &mut Diagnostics,
-) {
-    let mobile = mobile.iter().map(|&k| k as usize);
-    let frozen = frozen.iter().map(|&k| k as usize);
-    sphere_pairs::<N, T, B, false, _>(p, &mut list.mobile, mobile, params, boundary, plate, dt, diag);
-    sphere_pairs::<N, T, B, true, _>(p, &mut list.frozen, frozen, params, boundary, plate, dt, diag);
+) where
+    N: NormalLaw,
+    T: TangentialLaw,
+    B: Boundary,
+{
+    let (mobile, frozen) = (&mut list.mobile, &mut list.frozen);
+    match selection {
+        None => {
+            sphere_pairs::<N, T, B, false, false>(
+                p,
+                mobile,
+                &[],
+                params,
+                boundary,
+                plate,
+                dt,
+                diag,
+            );
+            sphere_pairs::<N, T, B, true, false>(p, frozen, &[], params, boundary, plate, dt, diag);
+        }
+        Some((m, f)) => {
+            sphere_pairs::<N, T, B, false, true>(p, mobile, m, params, boundary, plate, dt, diag);
+            sphere_pairs::<N, T, B, true, true>(p, frozen, f, params, boundary, plate, dt, diag);
+        }
+    }
 }
 
 /// Unit normal (from j to i) and overlap (m) of spheres at separation `d` (m) whose radii sum
@@ -241,13 +247,14 @@ fn check_overlap(diag: &mut Diagnostics, delta: f64, radius: f64, i: usize, othe
 /// One list of sphere pairs. `FROZEN`: partner j is a kinematic sphere of the frozen layer,
 /// stored plate-relative, moving with the plate (no force on it, no spin). Every particle
 /// array is sliced to the same length and every pair array to the list's, so one bounds check
-/// per index covers them all. `pairs` are the indices of the pairs evaluated.
+/// per index covers them all. `SELECTED`: only the pairs `selection` indexes are evaluated
+/// (closed-form free flight); otherwise all, and `selection` is ignored.
 #[allow(clippy::too_many_arguments)]
 #[inline(never)]
-fn sphere_pairs<N, T, B, const FROZEN: bool, K>(
+fn sphere_pairs<N, T, B, const FROZEN: bool, const SELECTED: bool>(
     p: &mut Particles,
     list: &mut PairList,
-    pairs: K,
+    selection: &[u32],
     params: &ForceParams,
     boundary: &B,
     plate: PlateState,
@@ -257,7 +264,6 @@ fn sphere_pairs<N, T, B, const FROZEN: bool, K>(
     N: NormalLaw,
     T: TangentialLaw,
     B: Boundary,
-    K: IntoIterator<Item = usize>,
 {
     let lookahead = N::lookahead(dt);
     let np = p.pos.len();
@@ -272,9 +278,12 @@ fn sphere_pairs<N, T, B, const FROZEN: bool, K>(
     );
     let history = &mut list.history[..m];
     let plate_v = Vector3::new(0.0, 0.0, plate.vz);
-    let (mut touching, mut evaluated) = (0u64, 0u64);
-    for k in pairs {
-        evaluated += 1;
+    let mut touching = 0u64;
+    // Without a selection k runs over 0..m, which the indexing knows to be in bounds.
+    let count = if SELECTED { selection.len() } else { m };
+    #[allow(clippy::needless_range_loop)] // one loop for both: the plain one must stay 0..m
+    for n in 0..count {
+        let k = if SELECTED { selection[n] as usize } else { n };
         let (i, j) = (is[k] as usize, js[k] as usize);
         let mut d = pos[i] - pos[j];
         if FROZEN {
@@ -314,7 +323,7 @@ fn sphere_pairs<N, T, B, const FROZEN: bool, K>(
             }
         }
     }
-    diag.pairs_evaluated += evaluated;
+    diag.pairs_evaluated += count as u64;
     diag.pair_contacts += touching;
 }
 

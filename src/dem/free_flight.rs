@@ -108,6 +108,9 @@ pub struct Sleepers {
     generation: Vec<u32>,
     queue: BinaryHeap<Reverse<(u64, u32, u32)>>,
     retry_at: Vec<u64>,
+    retry_wait: Vec<u64>,
+    /// Each sleeper's speed bound until its wake step (m/s).
+    top_speed: Vec<f64>,
     /// The stepped mobile particles, ascending.
     pub awake: Vec<u32>,
     /// Set when `awake` changed since the pair subsets were made.
@@ -118,8 +121,12 @@ pub struct Sleepers {
     pub frozen_pairs: Vec<u32>,
     partner_start: Vec<u32>,
     partners: Vec<u32>,
-    /// Bound on a stepped sphere's speed (m/s) that the sleepers' wake steps assume.
-    pub speed_bound: f64,
+    /// Each stepped sphere's speed bound (m/s) that its sleeping partners' wake steps assume;
+    /// checked at every step ([`Sleepers::over_bound`]).
+    pub speed_bound: Vec<f64>,
+    /// The least speed bound of a stepped sphere (m/s): the plate's peak speed A w, at
+    /// least 0.02 m/s.
+    pub speed_floor: f64,
     /// Bound on every sleeper's speed until its wake step (m/s), for the list's travel.
     pub sleeper_speed: f64,
     /// g (m/s^2).
@@ -135,9 +142,8 @@ pub struct Sleepers {
 }
 
 impl Sleepers {
-    /// Everyone awake; `first_mobile..n` the mobile particles. The stepped spheres' speed bound
-    /// starts at twice the plate's peak speed (at least 0.05 m/s) and doubles past the fastest
-    /// whenever a stepped sphere exceeds it.
+    /// Everyone awake; `first_mobile..n` the mobile particles. A stepped sphere's speed bound
+    /// is the larger of [`Sleepers::speed_floor`] and twice its speed when it was set.
     pub fn new(
         n: usize,
         first_mobile: usize,
@@ -145,25 +151,44 @@ impl Sleepers {
         dt: f64,
         checked: bool,
     ) -> Sleepers {
+        let speed_floor = (drive.amplitude * drive.omega).max(0.02);
         Sleepers {
             asleep: vec![false; n],
             arc: vec![ArcStart::default(); n],
             generation: vec![0; n],
             queue: BinaryHeap::new(),
             retry_at: vec![0; n],
+            retry_wait: vec![0; n],
+            top_speed: vec![0.0; n],
             awake: (first_mobile as u32..n as u32).collect(),
             awake_changed: true,
             mobile_pairs: Vec::new(),
             frozen_pairs: Vec::new(),
             partner_start: Vec::new(),
             partners: Vec::new(),
-            speed_bound: (2.0 * drive.amplitude * drive.omega).max(0.05),
+            speed_bound: vec![speed_floor; n],
+            speed_floor,
             sleeper_speed: 0.0,
             gravity: drive.gravity,
             dt,
             checked,
             sphere_steps: (0, 0),
             bounds_computed: 0,
+        }
+    }
+
+    /// [`Sleepers::index_partners`], and into `changed` the sleepers that gained a partner
+    /// (whose wake steps were bounded without it).
+    pub fn reindex_partners(&mut self, list: &NeighbourList, n: usize, changed: &mut Vec<u32>) {
+        let old_start = std::mem::take(&mut self.partner_start);
+        let old = std::mem::take(&mut self.partners);
+        self.index_partners(list, n);
+        changed.clear();
+        for i in self.sleeping() {
+            let before = &old[old_start[i] as usize..old_start[i + 1] as usize];
+            if self.partners_of(i).iter().any(|j| !before.contains(j)) {
+                changed.push(i as u32);
+            }
         }
     }
 
@@ -245,13 +270,42 @@ impl Sleepers {
         None
     }
 
+    /// Sets stepped sphere `i`'s speed bound from its speed |v| (m/s): max(floor, 2 |v|).
+    pub fn set_speed_bound(&mut self, i: usize, v: Vector3<f64>) {
+        self.speed_bound[i] = self.speed_floor.max(2.0 * v.norm());
+    }
+
+    /// The stepped spheres whose velocity `vel` exceeds their speed bound, their bounds raised;
+    /// their sleeping partners' wake steps must be bounded again.
+    pub fn over_bound(&mut self, vel: &[Vector3<f64>], out: &mut Vec<u32>) {
+        out.clear();
+        for &i in &self.awake {
+            let v = vel[i as usize];
+            let b = self.speed_bound[i as usize];
+            if v.norm_squared() > b * b {
+                out.push(i);
+            }
+        }
+        for &i in out.iter() {
+            self.set_speed_bound(i as usize, vel[i as usize]);
+        }
+    }
+
     /// Whether stepped sphere `i` is due for an attempt to put it to sleep at `step`.
     pub fn may_try(&self, i: usize, step: u64) -> bool {
         self.retry_at[i] <= step
     }
 
-    /// Notes a failed attempt on `i` at `step`.
+    /// Notes a failed attempt on `i` at `step`: the next one waits twice as long as the last
+    /// wait, from [`RETRY_STEPS`] up to 8 times that.
     pub fn tried(&mut self, i: usize, step: u64) {
+        self.retry_wait[i] = (2 * self.retry_wait[i]).clamp(RETRY_STEPS, 8 * RETRY_STEPS);
+        self.retry_at[i] = step + self.retry_wait[i];
+    }
+
+    /// Resets the retries of `i`, which just woke, so that the first try comes soon.
+    fn reset_retries(&mut self, i: usize, step: u64) {
+        self.retry_wait[i] = 0;
         self.retry_at[i] = step + RETRY_STEPS;
     }
 
@@ -302,11 +356,7 @@ impl Sleepers {
         let r = p.radius[i];
         let t_now = step as f64 * at.dt;
         let (g, reach) = (self.gravity, at.reach);
-        let mut bound = surface_time(x.z - r - reach, v.z, t_now, at.drive, g, at.dt);
-        if let (Some(height), super::state::TRACER) = (at.floor, p.species[i]) {
-            let floor = surface_time(x.z - r - reach - height, v.z, t_now, at.drive, g, at.dt);
-            bound = bound.min(floor);
-        }
+        let mut bound = HORIZON;
         if B::HAS_SIDE_WALL {
             let clear = at.boundary.wall_radius() - r - reach;
             bound = bound.min(wall_time([x.x, x.y], [v.x, v.y], clear));
@@ -326,13 +376,22 @@ impl Sleepers {
                 let partner_speed = if j < p.first_mobile {
                     at.drive.amplitude * at.drive.omega
                 } else {
-                    self.speed_bound
+                    self.speed_bound[j]
                 };
                 bounded_time(d.norm() - contact, speed + partner_speed, g)
             };
             bound = bound.min(t);
         }
-        bound.min(HORIZON)
+        // The plate and the floor last: their march, the costly part, stops at the bound so
+        // far.
+        if bound > 0.0 {
+            bound = surface_time(x.z - r - reach, v.z, t_now, at.drive, (g, at.dt), bound);
+        }
+        if let (Some(height), super::state::TRACER, true) = (at.floor, p.species[i], bound > 0.0) {
+            let h0 = x.z - r - reach - height;
+            bound = surface_time(h0, v.z, t_now, at.drive, (g, at.dt), bound);
+        }
+        bound
     }
 
     /// The wake step of a sphere at `step` whose first contact is at least `bound` s away.
@@ -344,12 +403,42 @@ impl Sleepers {
         step + whole as u64 - 1
     }
 
-    /// Puts stepped sphere `i` to sleep on the arc (x, v) from `step` until `wake`.
-    pub fn put_to_sleep(&mut self, i: usize, step: u64, (x, v): (Vector3<f64>, Vector3<f64>), wake: u64) {
+    /// Takes stepped sphere `i` for asleep on the arc (x, v) from `step` while the spheres
+    /// that may fall asleep together are bounded ([`Sleepers::put_to_sleep`] or
+    /// [`Sleepers::keep_awake`] then settles it).
+    pub fn suppose_asleep(&mut self, i: usize, step: u64, (x, v): (Vector3<f64>, Vector3<f64>)) {
         self.asleep[i] = true;
-        self.arc[i] = ArcStart { step, pos: x, vel: v };
-        self.note_sleeper_speed(v, step, wake);
-        let k = self.awake.binary_search(&(i as u32)).expect("a stepped sphere is listed awake");
+        self.arc[i] = ArcStart {
+            step,
+            pos: x,
+            vel: v,
+        };
+    }
+
+    /// Undoes [`Sleepers::suppose_asleep`] for a sphere that cannot sleep.
+    pub fn keep_awake(&mut self, i: usize) {
+        self.asleep[i] = false;
+    }
+
+    /// Puts stepped sphere `i` to sleep on the arc (x, v) from `step` until `wake`.
+    pub fn put_to_sleep(
+        &mut self,
+        i: usize,
+        step: u64,
+        (x, v): (Vector3<f64>, Vector3<f64>),
+        wake: u64,
+    ) {
+        self.asleep[i] = true;
+        self.arc[i] = ArcStart {
+            step,
+            pos: x,
+            vel: v,
+        };
+        self.note_sleeper_speed(i, v, step, wake);
+        let k = self
+            .awake
+            .binary_search(&(i as u32))
+            .expect("a stepped sphere is listed awake");
         self.awake.remove(k);
         self.awake_changed = true;
         self.schedule(i, wake);
@@ -357,20 +446,33 @@ impl Sleepers {
 
     /// (Re)schedules sleeper `i`, whose state at `step` is (x, v), for `wake`.
     pub fn reschedule(&mut self, i: usize, step: u64, v: Vector3<f64>, wake: u64) {
-        self.note_sleeper_speed(v, step, wake);
+        self.note_sleeper_speed(i, v, step, wake);
         self.schedule(i, wake);
     }
 
     /// Raises the sleepers' speed bound to what a sleeper at speed |v| at `step` can reach by
     /// `wake`: |v| + g (wake - step) dt.
-    fn note_sleeper_speed(&mut self, v: Vector3<f64>, step: u64, wake: u64) {
+    fn note_sleeper_speed(&mut self, i: usize, v: Vector3<f64>, step: u64, wake: u64) {
         let reach = v.norm() + self.gravity * (wake - step) as f64 * self.dt;
+        self.top_speed[i] = reach;
         self.sleeper_speed = self.sleeper_speed.max(reach);
     }
 
-    /// Wakes sleeper `i`: removes it from the sleepers and lists it as stepped.
-    pub fn wake(&mut self, i: usize) {
+    /// Recomputes [`Sleepers::sleeper_speed`] from the sleepers there are now (at a list build,
+    /// from which the list's travel is counted afresh).
+    pub fn refresh_sleeper_speed(&mut self) {
+        self.sleeper_speed = self
+            .sleeping()
+            .map(|i| self.top_speed[i])
+            .fold(0.0, f64::max);
+    }
+
+    /// Wakes sleeper `i` at `step` with velocity `v`: removes it from the sleepers, lists it
+    /// as stepped and sets its speed bound.
+    pub fn wake(&mut self, i: usize, step: u64, v: Vector3<f64>) {
         self.asleep[i] = false;
+        self.set_speed_bound(i, v);
+        self.reset_retries(i, step);
         self.generation[i] = self.generation[i].wrapping_add(1);
         let k = self
             .awake
@@ -395,11 +497,23 @@ impl Sleepers {
 /// folded into h0), rising at `vz` (m/s) under gravity `g` (m/s^2), meets it; `t` (s) is the
 /// present time. March: at each tau_k, the gap f and its rate f' bound f from below by
 /// f + f' h - M h^2 / 2 (M = g + A w^2 >= |f''|), whose positive root is a safe step; the
-/// march stops within a step of `dt` (s) of the first zero, or at [`HORIZON`].
-pub fn surface_time(h0: f64, vz: f64, t: f64, drive: &PlateDrive, g: f64, dt: f64) -> f64 {
+/// march stops within a step of `dt` (s) of the first zero, or at `limit` (s), which it
+/// returns if the surface cannot be met before.
+pub fn surface_time(
+    h0: f64,
+    vz: f64,
+    t: f64,
+    drive: &PlateDrive,
+    (g, dt): (f64, f64),
+    limit: f64,
+) -> f64 {
     let (a, w, phi) = (drive.amplitude, drive.omega, drive.phase);
     let m = g + a * w * w;
-    let mut tau = 0.0;
+    // Above the plate's highest point A the gap is a parabola's: start where it comes down to A.
+    let mut tau = bounded_fall(h0 - a, vz, g);
+    if tau >= limit {
+        return limit;
+    }
     for _ in 0..MAX_MARCH {
         let (s, c) = (w * (t + tau) + phi).sin_cos();
         let f = h0 + vz * tau - 0.5 * g * tau * tau - a * s;
@@ -415,11 +529,26 @@ pub fn surface_time(h0: f64, vz: f64, t: f64, drive: &PlateDrive, g: f64, dt: f6
             2.0 * f / (disc - rate)
         };
         tau += step;
-        if step < dt || tau >= HORIZON {
-            return tau.min(HORIZON);
+        if step < dt || tau >= limit {
+            return tau.min(limit);
         }
     }
-    tau
+    tau.min(limit)
+}
+
+/// The first tau >= 0 (s) at which a height `h` (m) above a level, rising at `vz` (m/s) under
+/// gravity `g` (m/s^2), comes down to it: the positive root of h + vz tau - g tau^2 / 2; 0 if
+/// it is not above.
+fn bounded_fall(h: f64, vz: f64, g: f64) -> f64 {
+    if h <= 0.0 {
+        return 0.0;
+    }
+    let disc = (vz * vz + 2.0 * g * h).sqrt();
+    if vz > 0.0 {
+        (vz + disc) / g
+    } else {
+        2.0 * h / (disc - vz)
+    }
 }
 
 /// The first tau >= 0 (s) at which |p + u tau| reaches `clear` (m) for a horizontal position
@@ -495,9 +624,10 @@ mod tests {
             h0 in 1e-7f64..3e-3, vz in -0.3f64..0.3, t in 0.0f64..0.1,
         ) {
             let d = drive();
-            let bound = surface_time(h0, vz, t, &d, d.gravity, 8e-7);
-            let samples = 4000;
-            for k in 0..=samples {
+            let bound = surface_time(h0, vz, t, &d, (d.gravity, 8e-7), HORIZON);
+            // Sampled over [0, bound): a bound of 0 claims nothing.
+            let samples = if bound > 0.0 { 4000 } else { 0 };
+            for k in 0..samples {
                 let tau = bound * k as f64 / samples as f64;
                 let f = h0 + vz * tau - 0.5 * d.gravity * tau * tau
                     - d.amplitude * (d.omega * (t + tau) + d.phase).sin();

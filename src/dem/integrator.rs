@@ -104,6 +104,8 @@ pub fn kick_and_drift<B: Boundary, I: IntoIterator<Item = usize>>(
     let (force, torque) = (&mut p.force[..n], &mut p.torque[..n]);
     let (inv_mass, inv_inertia) = (&p.inv_mass[..n], &p.inv_inertia[..n]);
     for i in spheres {
+        // One check that lets every index below go unchecked.
+        assert!(i < n, "sphere {i} of {n}");
         let load = Load {
             force: force[i],
             torque: torque[i],
@@ -149,7 +151,12 @@ pub enum Pass {
 /// particle once per step instead of four times. `spheres` as in [`kick_and_drift`].
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn walls_and_kick<N: NormalLaw, T: TangentialLaw, B: Boundary, I: IntoIterator<Item = usize>>(
+pub fn walls_and_kick<
+    N: NormalLaw,
+    T: TangentialLaw,
+    B: Boundary,
+    I: IntoIterator<Item = usize>,
+>(
     p: &mut Particles,
     spheres: I,
     walls: &mut WallHistory,
@@ -172,6 +179,8 @@ pub fn walls_and_kick<N: NormalLaw, T: TangentialLaw, B: Boundary, I: IntoIterat
     let (plate_xi, side_xi) = (&mut walls.plate[..n], &mut walls.side[..n]);
     let floor_xi = &mut walls.floor[..n];
     for i in spheres {
+        // One check that lets every index below go unchecked.
+        assert!(i < n, "sphere {i} of {n}");
         let sphere = Sphere {
             index: i,
             pos: pos[i],

@@ -106,7 +106,12 @@ pub use crate::valid::Domain;
 /// Calls `visitor` with the engine types the scene requires.
 pub fn dispatch<V: EngineVisitor>(scene: &Scene, visitor: V) -> V::Output {
     use NormalForceSetting::{Attractive as A, Clipped as C};
-    let scheme = scene.time.integrator.name();
+    // Closed-form free flight is named after the scheme ("velocity_verlet+closed_form"); the
+    // default keeps its name, as stored references record it.
+    let scheme = match scene.time.free_flight {
+        crate::scene::FreeFlight::Stepped => scene.time.integrator.name().to_string(),
+        other => format!("{}+{}", scene.time.integrator.name(), other.name()),
+    };
     let name = |setting: &str| format!("{setting}/{scheme}");
     match (scene.contact.normal_force, scene.time.integrator) {
         (C, Integrator::VelocityVerlet) => {
@@ -244,10 +249,6 @@ fn drive<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     engine.advance_by(unrecorded, stride, progress)?;
     let intervals = scene.steps_for(scene.time.sample) / stride;
     engine.record(intervals, stride, &trajectory_header(scene), sink, progress)?;
-    if std::env::var_os("BILAYER_FF_DEBUG").is_some() {
-        use std::io::Write;
-        let _ = writeln!(std::io::stderr(), "FFDEBUG {:?} builds {}", engine.free_flight_counts(), engine.list_builds());
-    }
     Ok(NativeRun {
         run,
         steps: engine.step,

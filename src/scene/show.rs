@@ -483,6 +483,8 @@ impl Scene {
                     (None, Absent(example, _)) => {
                         out.push_str(&format!("# {} = {example}\n", field.key))
                     }
+                    // A defaulted field the scene file leaves out (written only when set).
+                    (None, Def(d)) => out.push_str(&format!("{} = {d}\n", field.key)),
                     (None, _) => {}
                 }
             }
