@@ -214,3 +214,59 @@ fn closed_form_free_flight_is_refused_in_the_plate_frame() {
     scene.time.free_flight = FreeFlight::Stepped;
     scene.validate().unwrap();
 }
+
+/// The tracer of s46 placed 15 mm higher falls freely for about 50 ms. Over the first 30 ms
+/// (37 500 steps) the closed-form arc and plain Verlet's steps, exact for constant gravity
+/// both, differ only by the steps' accumulated rounding: at most a few ulp of the height and
+/// of the speed per step.
+struct FreeFall<'a>(&'a Scene);
+
+impl EngineVisitor for FreeFall<'_> {
+    type Output = ([f64; 3], [f64; 3], u64);
+    fn visit<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+        self,
+        boundary: B,
+        domain: Domain,
+        _name: String,
+    ) -> Self::Output {
+        let plain_scene = with_free_flight(self.0, FreeFlight::Stepped);
+        let free_scene = with_free_flight(self.0, FreeFlight::ClosedForm);
+        let mut placed = placement::place(&plain_scene, 0);
+        let tracer = placed.positions.len() - 1;
+        placed.positions[tracer][2] += 0.015;
+        let make = |scene: &ValidScene| {
+            Engine::<N, T, B>::new(scene, &placed, boundary, domain.lo, domain.extent)
+        };
+        let (mut plain, mut free) = (make(&plain_scene), make(&free_scene));
+        let steps = plain_scene.steps_for(0.03);
+        plain.advance_steps(steps).unwrap();
+        free.advance_steps(steps).unwrap();
+        let (mut a, mut b) = (Frame::empty(), Frame::empty());
+        plain.fill_frame(&mut a);
+        free.fill_frame(&mut b);
+        let diff = |x: [f64; 3], y: [f64; 3]| [0, 1, 2].map(|k| (x[k] - y[k]).abs());
+        (
+            diff(a.positions[tracer], b.positions[tracer]),
+            diff(a.velocities[tracer], b.velocities[tracer]),
+            steps,
+        )
+    }
+}
+
+#[test]
+fn a_free_fall_on_the_arc_is_the_plain_steps_to_their_rounding() {
+    let scene = presets::load("s46").unwrap();
+    let (dx, dv, steps) = dem::dispatch(&scene, FreeFall(&scene));
+    // One ulp of a 2 cm height and of a 0.3 m/s speed, per step, four times over.
+    let (ulp_x, ulp_v) = (f64::EPSILON * 0.02, f64::EPSILON * 0.3);
+    let n = steps as f64;
+    eprintln!("free fall over {steps} steps: position {dx:?} m, velocity {dv:?} m/s");
+    assert!(
+        dx.iter().all(|&d| d <= 4.0 * n * ulp_x) && dv.iter().all(|&d| d <= 4.0 * n * ulp_v),
+        "closed form and steps differ by {dx:?} m, {dv:?} m/s over {steps} steps"
+    );
+    assert!(
+        dx[2] > 0.0 || dv[2] > 0.0,
+        "bit for bit alike: the tracer was stepped, not left on its arc"
+    );
+}
