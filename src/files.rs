@@ -204,7 +204,7 @@ fn too_large(size: u64, limit: u64, what: &str) -> io::Error {
     io::Error::new(
         io::ErrorKind::FileTooLarge,
         format!(
-            "{size} bytes, more than the {limit} bytes {what} can be: it is not one bilayer wrote; replace it with the original"
+            "{size} bytes, more than the {limit} bytes {what} can be, so it was not read: check that it is the right file (a copy bilayer wrote is never so large)"
         ),
     )
 }
