@@ -107,6 +107,24 @@ fn divergence(a: &Frame, b: &Frame) -> (f64, f64) {
     )
 }
 
+/// The scene stepped (plain Verlet) and in closed-form free flight.
+fn both_modes(scene: &Scene) -> (ValidScene, ValidScene) {
+    (
+        with_free_flight(scene, FreeFlight::Stepped),
+        with_free_flight(scene, FreeFlight::ClosedForm),
+    )
+}
+
+/// The engine of `scene` from `placed`.
+fn engine<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+    scene: &ValidScene,
+    placed: &placement::Placement,
+    boundary: B,
+    domain: &Domain,
+) -> Engine<N, T, B> {
+    Engine::new(scene, placed, boundary, domain.lo, domain.extent)
+}
+
 /// Three engines from one placement: plain Verlet, plain Verlet with every coordinate of
 /// every mobile sphere one ulp up, closed-form free flight; after each of `times` (s), the divergence of closed form
 /// from plain and of the nudged plain run from plain.
@@ -123,12 +141,9 @@ impl EngineVisitor for Divergences<'_> {
         domain: Domain,
         _name: String,
     ) -> Self::Output {
-        let plain_scene = with_free_flight(self.scene, FreeFlight::Stepped);
-        let free_scene = with_free_flight(self.scene, FreeFlight::ClosedForm);
+        let (plain_scene, free_scene) = both_modes(self.scene);
         let placed = placement::place(&plain_scene, 0);
-        let make = |scene: &ValidScene| {
-            Engine::<N, T, B>::new(scene, &placed, boundary, domain.lo, domain.extent)
-        };
+        let make = |scene| engine::<N, T, B>(scene, &placed, boundary, &domain);
         let (mut plain, mut nudged, mut free) =
             (make(&plain_scene), make(&plain_scene), make(&free_scene));
         // Every coordinate of every mobile sphere one ulp up: the closed form rounds every
@@ -229,14 +244,11 @@ impl EngineVisitor for FreeFall<'_> {
         domain: Domain,
         _name: String,
     ) -> Self::Output {
-        let plain_scene = with_free_flight(self.0, FreeFlight::Stepped);
-        let free_scene = with_free_flight(self.0, FreeFlight::ClosedForm);
+        let (plain_scene, free_scene) = both_modes(self.0);
         let mut placed = placement::place(&plain_scene, 0);
         let tracer = placed.positions.len() - 1;
         placed.positions[tracer][2] += 0.015;
-        let make = |scene: &ValidScene| {
-            Engine::<N, T, B>::new(scene, &placed, boundary, domain.lo, domain.extent)
-        };
+        let make = |scene| engine::<N, T, B>(scene, &placed, boundary, &domain);
         let (mut plain, mut free) = (make(&plain_scene), make(&free_scene));
         let steps = plain_scene.steps_for(0.03);
         plain.advance_steps(steps).unwrap();
