@@ -26,10 +26,14 @@
 //!
 //! The wake step is the last whole step before tau*, less one. Whatever would break an
 //! assumption recomputes the wake steps that rest on it, at the step it happens and before
-//! that step's forces: a stepped sphere faster than the bound (all sleepers), a sphere waking
-//! or falling asleep (its sleeping neighbours), a neighbour-list build (all sleepers: the list
-//! names the partners). Pairs that are not listed cannot touch before the next build, which
+//! that step's forces: a stepped sphere faster than its bound (its sleeping partners), a sphere
+//! waking or falling asleep (its sleeping partners), a neighbour-list build (the sleepers that
+//! gained a partner). Pairs that are not listed cannot touch before the next build, which
 //! counts the sleepers' speeds in its travel bound.
+//!
+//! Spheres that could sleep are put to sleep together, each bounded against the others' arcs
+//! until none drops out ([`super::engine::Engine`]'s `put_free_spheres_to_sleep`): two free
+//! spheres close together would otherwise keep each other awake through their speed bounds.
 
 use super::boundary::Boundary;
 use super::neighbours::NeighbourList;
