@@ -421,6 +421,7 @@ pub(crate) fn require_slurm() -> bool {
 /// the local executor and to `bilayer run --runs 3`; resubmitting a finished plan submits
 /// nothing.
 #[test]
+#[ignore = "needs slurm"]
 fn jobs_slurm_array_merges_bit_identically_to_local_and_run() {
     if !require_slurm() {
         return;
@@ -478,6 +479,7 @@ fn jobs_slurm_array_merges_bit_identically_to_local_and_run() {
 /// sbatch refusing the job (an unknown partition) gives sbatch's message and what to do, and
 /// leaves the chunks missing.
 #[test]
+#[ignore = "needs slurm"]
 fn jobs_slurm_submission_failure_says_what_to_do() {
     if !require_slurm() {
         return;
@@ -507,6 +509,7 @@ fn jobs_slurm_submission_failure_says_what_to_do() {
 /// A short LIGGGHTS chunk goes through the same chunk runner and merges to what the ensemble
 /// of one LIGGGHTS run gives.
 #[test]
+#[ignore = "needs liggghts"]
 fn jobs_liggghts_chunk_merges_like_run() {
     if support::require(&bilayer::codes::liggghts::LIGGGHTS).is_none() {
         return;
@@ -550,6 +553,7 @@ fn processes_marked(marker: &str) -> Vec<String> {
 /// before exiting. (With SIGKILL, the chunk died at once and its LIGGGHTS, in a session of its
 /// own, ran on as an orphan.)
 #[test]
+#[ignore = "needs liggghts"]
 fn jobs_interrupt_of_the_local_executor_leaves_no_liggghts_running() {
     if support::require(&bilayer::codes::liggghts::LIGGGHTS).is_none() {
         return;
@@ -603,6 +607,7 @@ fn jobs_interrupt_of_the_local_executor_leaves_no_liggghts_running() {
 /// how Slurm ended it and counts a failed attempt, so the chunk is neither "running" forever
 /// nor retried forever.
 #[test]
+#[ignore = "needs slurm"]
 fn jobs_slurm_task_cancelled_while_running_is_reported_with_its_slurm_state() {
     if !require_slurm() {
         return;

@@ -336,6 +336,7 @@ fn process_time_limit_option_refuses_a_non_positive_limit() {
 }
 
 #[test]
+#[ignore = "needs mpirun"]
 fn process_time_limit_kills_mpirun_ranks() {
     let Some(mpirun) = crate::support::require(&liggghts::MPIRUN) else {
         return;
@@ -475,6 +476,7 @@ fn sigint_keeps_finished_external_runs(code: &str) {
 }
 
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_sigint_during_an_ensemble_keeps_the_finished_runs_marked_partial() {
     if crate::support::require(&liggghts::LIGGGHTS).is_some() {
         sigint_keeps_finished_external_runs("liggghts");
@@ -482,6 +484,7 @@ fn liggghts_sigint_during_an_ensemble_keeps_the_finished_runs_marked_partial() {
 }
 
 #[test]
+#[ignore = "needs yade"]
 fn yade_sigint_during_an_ensemble_keeps_the_finished_runs_marked_partial() {
     if crate::support::require(&yade::YADE).is_some() {
         let _one = crate::yade::yade_lock();

@@ -3,8 +3,10 @@
 use bilayer::codes::process::ExternalCode;
 use std::path::PathBuf;
 
-/// The binary of an external code for a live test. On a developer machine without it the test
-/// is skipped with a printed reason (returns None); when `CI` is set a missing binary fails.
+/// The binary of an external code for a live test, which is `#[ignore = "needs <code>"]`
+/// (tests/live_gates.rs checks) and runs with `--include-ignored`. On a developer machine
+/// without the binary it is then skipped with a printed reason (returns None); when `CI` is set
+/// a missing binary fails.
 pub fn require(code: &ExternalCode) -> Option<PathBuf> {
     match code.locate() {
         Ok(path) => Some(path),
@@ -18,9 +20,10 @@ pub fn require(code: &ExternalCode) -> Option<PathBuf> {
     }
 }
 
-/// The path of a program a test needs (`name`, installed by `install`). On a developer
-/// machine without it the test is skipped with a printed reason (returns None); when `CI` is
-/// set a missing program fails.
+/// The path of a program a test needs (`name`, installed by `install`); the test is
+/// `#[ignore = "needs <name>"]`. Run with `--include-ignored` on a developer machine without
+/// the program, it is skipped with a printed reason (returns None); when `CI` is set a missing
+/// program fails.
 pub fn require_program(name: &str, install: &str) -> Option<PathBuf> {
     let found = std::process::Command::new("which").arg(name).output();
     match found {

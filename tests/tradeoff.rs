@@ -82,6 +82,7 @@ fn a_refused_point_keeps_its_reason_and_the_sweep_goes_on() {
 }
 
 #[test]
+#[ignore = "needs liggghts and yade"]
 fn liggghts_and_yade_live_sweep_points_have_restitution_errors_and_cost() {
     let (Some(_), Some(_)) = (
         crate::support::require(&bilayer::codes::liggghts::LIGGGHTS),

@@ -147,6 +147,7 @@ fn assert_known_tangential_difference(rows: &[LadderRow]) {
 }
 
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_contact_ladder_within_one_percent_at_a_fine_step() {
     let Some(binary) = require(&LIGGGHTS) else {
         return;
@@ -159,6 +160,7 @@ fn liggghts_contact_ladder_within_one_percent_at_a_fine_step() {
 }
 
 #[test]
+#[ignore = "needs yade"]
 fn yade_contact_ladder_within_one_percent_at_a_fine_step_clipped_only() {
     let Some(binary) = require(&YADE) else { return };
     let rows = run_ladder(Code::Yade, Some(&binary), &benchmarks()).unwrap();
@@ -350,6 +352,7 @@ fn non_rotating_closed_forms_use_the_full_mass() {
 /// Coulomb against the non-rotating closed forms; misses only where the elastic-part Coulomb
 /// test explains them, and no sphere ever spins.
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_non_rotating_contact_ladder_within_one_percent_at_a_fine_step() {
     use bilayer::scene::TangentialLawKind as L;
     let Some(binary) = require(&LIGGGHTS) else {
@@ -373,6 +376,7 @@ fn liggghts_non_rotating_contact_ladder_within_one_percent_at_a_fine_step() {
 /// no non-rotating closed form matches): restitution, contact time and overlap against the
 /// closed forms, and no spin at all.
 #[test]
+#[ignore = "needs yade"]
 fn yade_non_rotating_contact_ladder_blocks_every_spin() {
     use bilayer::scene::TangentialLawKind as L;
     let Some(binary) = require(&YADE) else { return };

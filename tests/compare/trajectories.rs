@@ -72,6 +72,7 @@ fn check(code: &str, sep: &[f64], frame_interval: f64) {
 }
 
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_short_trajectories_follow_native_then_part() {
     let Some(_) = support::require(&liggghts::LIGGGHTS) else {
         return;
@@ -90,6 +91,7 @@ fn liggghts_short_trajectories_follow_native_then_part() {
 }
 
 #[test]
+#[ignore = "needs yade"]
 fn yade_short_trajectories_follow_native_then_part() {
     let Some(_) = support::require(&yade::YADE) else {
         return;

@@ -25,6 +25,7 @@ fn short_s46() -> Scene {
 /// dt = t_c / 25), and to show that the remaining difference *is* the time step, the same
 /// impacts at dt / 8 must come within dt / (8 t_c) = 0.5 %.
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_binary_collisions_match_set_restitution() {
     let Some(binary) = support::require(&LIGGGHTS) else {
         return;
@@ -88,6 +89,7 @@ fn oblique_impact(binary: &std::path::Path, v_t: f64) -> (f64, f64, ImpactOutcom
 /// the normal one, m (v_t - v_t') = mu m (1 + e) v_n, and the torque of that force about the
 /// centre spins the solid sphere to w' r = 5/2 (v_t - v_t') (lever r - delta/2: 1e-4 off).
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_sliding_impact_obeys_coulomb() {
     let Some(binary) = support::require(&LIGGGHTS) else {
         return;
@@ -114,6 +116,7 @@ fn liggghts_sliding_impact_obeys_coulomb() {
 /// tangential impulse then exceeds the Coulomb one, mu m (1 + e) v_n, by about gamma_t v_t dt
 /// (17 % here); the rest of the contact slides at |F_t| = mu F_n.
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_sticking_step_damping_exceeds_coulomb() {
     let Some(binary) = support::require(&LIGGGHTS) else {
         return;
@@ -143,6 +146,7 @@ fn liggghts_sticking_step_damping_exceeds_coulomb() {
 /// A tracer hitting a frozen lower sphere (fz): the lower sphere is infinitely heavy and not
 /// integrated, and the restitution is still the set one (tolerance dt / t_c, as above).
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_impact_on_frozen_sphere_matches_set_restitution() {
     let Some(binary) = support::require(&LIGGGHTS) else {
         return;
@@ -169,6 +173,7 @@ fn liggghts_impact_on_frozen_sphere_matches_set_restitution() {
 }
 
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_short_s46_run_gives_frames() {
     if support::require(&LIGGGHTS).is_none() {
         return;
@@ -249,6 +254,7 @@ fn liggghts_short_s46_run_gives_frames() {
 }
 
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_time_limit_is_an_error_not_a_result() {
     if support::require(&LIGGGHTS).is_none() {
         return;
@@ -277,6 +283,7 @@ fn liggghts_time_limit_is_an_error_not_a_result() {
 /// Through `mpirun -np 2`, with no unrecorded phase: the first frame is the placement itself,
 /// at rest in the lab (the deck's plate-frame start converted back), in particle order.
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_two_processes_first_frame_is_the_placement() {
     if support::require(&LIGGGHTS).is_none() {
         return;
@@ -321,6 +328,7 @@ fn liggghts_two_processes_first_frame_is_the_placement() {
 /// lines and dump frames: more than once before the end, never beyond the run's steps, never
 /// backwards.
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_run_reports_its_progress_while_it_runs() {
     if support::require(&LIGGGHTS).is_none() {
         return;

@@ -221,6 +221,7 @@ fn a_plan_of_another_regeneration_is_refused_and_replaced_with_force() {
 }
 
 #[test]
+#[ignore = "needs slurm"]
 fn a_regeneration_through_slurm_stores_what_the_local_executor_stores() {
     if !crate::jobs::require_slurm() {
         return;
@@ -344,6 +345,7 @@ fn regenerate_scene(root: &Path, scene: &Path, code: Code, runs: u64, extra: &[&
 }
 
 #[test]
+#[ignore = "needs liggghts"]
 fn an_extended_liggghts_reference_is_bit_identical_to_a_whole_regeneration() {
     if crate::support::require(&bilayer::codes::liggghts::LIGGGHTS).is_none() {
         return;

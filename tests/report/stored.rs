@@ -95,6 +95,7 @@ fn screenshot(chromium: &Path, page: &Path, png: &Path, height: u32) -> u64 {
 }
 
 #[test]
+#[ignore = "needs chromium"]
 fn the_reference_report_renders_in_chromium_with_every_figure() {
     let Some(chromium) = chromium() else { return };
     let tmp = tempfile::tempdir().unwrap();

@@ -45,6 +45,7 @@ fn hostile_tiny(name: &str, description: &str) -> Scene {
 }
 
 #[test]
+#[ignore = "needs liggghts"]
 fn liggghts_runs_a_deck_from_a_scene_with_shell_commands_in_its_text_without_running_them() {
     let Some(binary) = support::require(&LIGGGHTS) else {
         return;
@@ -93,6 +94,7 @@ fn liggghts_runs_a_deck_from_a_scene_with_shell_commands_in_its_text_without_run
 }
 
 #[test]
+#[ignore = "needs yade"]
 fn yade_runs_a_script_from_a_scene_with_python_in_its_text_without_running_it() {
     let Some(binary) = support::require(&YADE) else {
         return;

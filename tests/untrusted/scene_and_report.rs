@@ -130,6 +130,7 @@ fn hostile_result(root: &Path) -> PathBuf {
 }
 
 #[test]
+#[ignore = "needs cmark and chromium"]
 fn report_md_rendered_by_cmark_unsafe_runs_no_script_in_headless_chromium() {
     let (Some(cmark), Some(chromium)) = (
         require_program("cmark", "apt-get install cmark"),

@@ -37,6 +37,7 @@ fn restitution_tolerance(setup: &ImpactSetup) -> f64 {
 }
 
 #[test]
+#[ignore = "needs yade"]
 fn yade_binary_collisions_match_set_restitution() {
     let Some(binary) = support::require(&YADE) else {
         return;
@@ -94,6 +95,7 @@ fn yade_binary_collisions_match_set_restitution() {
 }
 
 #[test]
+#[ignore = "needs yade"]
 fn yade_sliding_impact_obeys_coulomb() {
     let Some(binary) = support::require(&YADE) else {
         return;

@@ -17,6 +17,7 @@ fn options(limit_s: u64) -> RunOptions {
 }
 
 #[test]
+#[ignore = "needs yade"]
 fn yade_short_s46_run_gives_frames() {
     let Some(_) = support::require(&YADE) else {
         return;
@@ -91,6 +92,7 @@ fn yade_short_s46_run_gives_frames() {
 }
 
 #[test]
+#[ignore = "needs yade"]
 fn yade_short_fz_run_moves_the_frozen_layer_with_the_plate() {
     let Some(_) = support::require(&YADE) else {
         return;
@@ -137,6 +139,7 @@ fn yade_short_fz_run_moves_the_frozen_layer_with_the_plate() {
 }
 
 #[test]
+#[ignore = "needs yade"]
 fn yade_plate_frame_run_is_the_lab_run_seen_from_the_plate() {
     let Some(_) = support::require(&YADE) else {
         return;
@@ -196,6 +199,7 @@ fn yade_plate_frame_run_is_the_lab_run_seen_from_the_plate() {
 /// While YADE runs, the progress callback hears the step it has reached, from the rows of its
 /// frame file: more than once before the end, never beyond the run's steps, never backwards.
 #[test]
+#[ignore = "needs yade"]
 fn yade_run_reports_its_progress_while_it_runs() {
     let Some(_) = support::require(&YADE) else {
         return;
