@@ -66,10 +66,10 @@ fn s46_engine(scene: &Scene, placement: &Placement) -> S46Engine {
 // ---- restitution 0 and 1 ---------------------------------------------------------------
 
 #[test]
-fn restitution_near_zero_works_in_both_settings_and_both_schemes() {
+fn restitution_near_zero_works_in_both_settings_and_every_scheme() {
     // Clipped below exp(-2) is an overdamped pair (Schwager & Poeschel 2008), no longer refused.
     for setting in [NormalForceSetting::Clipped, NormalForceSetting::Attractive] {
-        for integrator in [Integrator::VelocityVerlet, Integrator::OnsetResolved] {
+        for integrator in Integrator::ALL {
             let mut scene = presets::load("s46").unwrap();
             set_all_pairs(&mut scene, Some(1e-6), None);
             scene.contact.normal_force = setting;
@@ -104,38 +104,21 @@ fn restitution_near_zero_works_in_both_settings_and_both_schemes() {
 }
 
 #[test]
-fn restitution_near_zero_in_a_dense_shaken_layer_runs_with_finite_statistics() {
+fn restitution_near_zero_keeps_a_dense_shaken_layer_still() {
     // The dense ph layer (64 spheres hexagonally packed, every sphere touching six) with every
-    // contact overdamped: a run ends with small overlaps and finite statistics.
+    // contact overdamped, in both normal-force settings (the other schemes: below).
     for setting in [NormalForceSetting::Clipped, NormalForceSetting::Attractive] {
-        let mut run = presets::load("ph").unwrap();
-        set_all_pairs(&mut run, Some(0.01), None);
-        run.contact.normal_force = setting;
-        run.time.settle = 0.05;
-        run.time.transient = 0.0;
-        run.time.sample = 20.0 * run.frame_interval();
-        let r = run_quietly(&run).expect("an e = 0.01 dense layer runs");
-        assert!(r.max_overlap_ratio < 0.1, "overlap {}", r.max_overlap_ratio);
-        let ens = ensemble::run(&forced(&run), Code::Native, 1, &|_| {}, None).unwrap();
-        for g in &ens.summary.groups {
-            assert!(
-                g.samples > 0
-                    && g.non_finite == 0
-                    && g.mean_v2.is_finite()
-                    && g.flatness.is_finite(),
-                "{setting:?} {:?} {:?}: <v^2> {} F {}",
-                g.species,
-                g.cut,
-                g.mean_v2,
-                g.flatness
-            );
-        }
+        let mut scene = presets::load("ph").unwrap();
+        set_all_pairs(&mut scene, Some(0.01), None);
+        scene.contact.normal_force = setting;
+        let shaken = shaken_statistics(scene).unwrap_or_else(|e| panic!("{setting:?}: {e}"));
+        shaken.assert_lower_layer_still(&format!("{setting:?}"));
     }
 }
 
 #[test]
 fn restitution_one_conserves_the_energy_of_an_impact() {
-    for integrator in [Integrator::VelocityVerlet, Integrator::OnsetResolved] {
+    for integrator in Integrator::ALL {
         let mut scene = presets::load("s46").unwrap();
         set_all_pairs(&mut scene, Some(1.0), Some(0.0));
         scene.time.integrator = integrator;
@@ -551,24 +534,81 @@ fn neumaier_sum_of_1e10_samples_keeps_full_precision() {
 
 // ---- many-body extremes in both schemes (issue 13) ----------------------------------------
 
+/// What a short shaken run measured: the camera groups of the species that move, the largest
+/// overlap of any contact (over the radius), the plate's peak speed A w, the collision time,
+/// the smaller radius and the tracer's mass over a lower sphere's (at least 1).
+struct Shaken {
+    groups: Vec<bilayer::stats::GroupSummary>,
+    max_overlap_ratio: f64,
+    plate_speed: f64,
+    collision_time: f64,
+    smaller_radius: f64,
+    heavy_tracer_ratio: f64,
+}
+
+impl Shaken {
+    /// The full-cell camera <v^2> of `species` (m^2/s^2).
+    fn v2(&self, species: bilayer::stats::Species) -> f64 {
+        self.groups
+            .iter()
+            .find(|g| g.species == species && g.cut == bilayer::stats::Cut::All)
+            .unwrap_or_else(|| panic!("no full-cell group of {species:?}"))
+            .mean_v2
+    }
+
+    /// A linear spring of its pair's m_eff hit at speed v overlaps by at most v t_c / pi (the
+    /// dashpot only shortens it): spheres no faster than ten times the plate's peak speed A w
+    /// keep every overlap within 10 A w t_c / (pi r) of the smaller radius r. A tracer M
+    /// times heavier than a lower sphere is stopped through the lower sphere's contact with
+    /// the plate, whose spring is the lower sphere's: that overlap is sqrt(M) times longer.
+    fn assert_overlaps_within_the_impact_bound(&self, what: &str) {
+        let bound = 10.0 * self.plate_speed * self.collision_time * self.heavy_tracer_ratio.sqrt()
+            / (std::f64::consts::PI * self.smaller_radius);
+        assert!(
+            self.max_overlap_ratio < bound,
+            "{what}: overlap {:.3e} of a radius, beyond 10 A w t_c sqrt(max(1, M)) / (pi r) = \
+             {bound:.3e}",
+            self.max_overlap_ratio
+        );
+    }
+
+    /// A close-packed layer barely moves horizontally in its first 0.05 s of shaking (ph at the
+    /// preset's restitutions: 1.4e-4 of the plate's mean square speed (A w)^2 / 2); with every
+    /// contact overdamped it must not move more, as a dashpot that reverses the approach speed
+    /// would make it: its <v^2> stays below 1e-3 (A w)^2 / 2 (2.6e-4 at most here), and its
+    /// overlaps within the impact bound.
+    fn assert_lower_layer_still(&self, what: &str) {
+        let still = 1e-3 * 0.5 * self.plate_speed * self.plate_speed;
+        let v2 = self.v2(bilayer::stats::Species::Lower);
+        assert!(
+            v2 < still,
+            "{what}: lower-layer <v^2> {v2:.3e} m^2/s^2, above 1e-3 (A w)^2/2 = {still:.3e}"
+        );
+        self.assert_overlaps_within_the_impact_bound(what);
+    }
+}
+
 /// A short shaken run of `scene` (0.05 s settling, 20 frames) through the ensemble, validated
-/// first: Ok with every group's statistics finite, or the error (validation or engine) as text.
-fn shaken_statistics(scene: Scene) -> Result<(), String> {
+/// first: its camera statistics, every group's finite, or the error (validation or engine) as
+/// text.
+fn shaken_statistics(scene: Scene) -> Result<Shaken, String> {
     shaken_statistics_over(scene, 0.05, 20.0)
 }
 
 /// [`shaken_statistics`] with `settle` seconds of settling and `frames` recorded intervals.
-fn shaken_statistics_over(mut scene: Scene, settle: f64, frames: f64) -> Result<(), String> {
+fn shaken_statistics_over(mut scene: Scene, settle: f64, frames: f64) -> Result<Shaken, String> {
     scene.time.settle = settle;
     scene.time.transient = 0.0;
     scene.time.sample = frames * scene.frame_interval();
     let valid = scene.validated().map_err(|e| e.to_string())?;
     let ens = ensemble::run(&valid, Code::Native, 1, &|_| {}, None).map_err(|e| e.to_string())?;
     // A frozen layer never moves: its <v^2> is 0 and its F 0/0, not a statistic to judge.
-    let moving = |g: &&bilayer::stats::GroupSummary| {
-        !(valid.lower_layer.frozen && g.species == bilayer::stats::Species::Lower)
+    let moving = |g: &bilayer::stats::GroupSummary| {
+        g.kind == bilayer::stats::VelocityKind::Camera
+            && !(valid.lower_layer.frozen && g.species == bilayer::stats::Species::Lower)
     };
-    for g in ens.summary.groups.iter().filter(moving) {
+    let groups: Vec<_> = ens.summary.groups.into_iter().filter(moving).collect();
+    for g in &groups {
         if !(g.samples > 0 && g.non_finite == 0 && g.mean_v2.is_finite() && g.flatness.is_finite())
         {
             return Err(format!(
@@ -577,62 +617,98 @@ fn shaken_statistics_over(mut scene: Scene, settle: f64, frames: f64) -> Result<
             ));
         }
     }
-    Ok(())
+    let drive = &valid.drive;
+    Ok(Shaken {
+        groups,
+        max_overlap_ratio: ens.runs[0]
+            .max_overlap_ratio
+            .expect("a native run's overlap"),
+        plate_speed: drive.amplitude(valid.gravity) * drive.omega(),
+        collision_time: valid.contact.collision_time,
+        smaller_radius: valid
+            .species
+            .lower
+            .radius()
+            .min(valid.species.tracer.radius()),
+        heavy_tracer_ratio: (valid.species.tracer.mass() / valid.species.lower.mass()).max(1.0),
+    })
 }
 
-const SCHEMES: [Integrator; 2] = [Integrator::VelocityVerlet, Integrator::OnsetResolved];
-
 #[test]
-fn restitution_near_zero_in_a_dense_pile_runs_in_the_onset_resolved_scheme_too() {
-    let mut scene = presets::load("ph").unwrap();
-    set_all_pairs(&mut scene, Some(0.01), None);
-    scene.time.integrator = Integrator::OnsetResolved;
-    shaken_statistics(scene).expect("an e = 0.01 dense layer runs onset-resolved");
+fn restitution_near_zero_keeps_a_dense_shaken_layer_still_in_the_other_schemes() {
+    for integrator in [Integrator::OnsetResolved, Integrator::VelocityVerletMatched] {
+        let mut scene = presets::load("ph").unwrap();
+        set_all_pairs(&mut scene, Some(0.01), None);
+        scene.time.integrator = integrator;
+        let shaken = shaken_statistics(scene).unwrap_or_else(|e| panic!("{integrator:?}: {e}"));
+        shaken.assert_lower_layer_still(&format!("{integrator:?}"));
+    }
 }
 
 #[test]
-fn a_tracer_sixty_times_heavier_or_a_hundred_times_lighter_than_before_gives_finite_statistics() {
+fn a_tracer_sixty_times_heavier_or_a_hundred_times_lighter_keeps_its_overlaps_to_t_c() {
     // s46's tracer is 0.59 times a lower sphere's mass; density x100 makes it 59 times, /100
     // 0.0059 times. The contact table derives k_n and gamma_n from each pair's m_eff, so both
-    // run at the preset's t_c and n.
+    // run at the preset's t_c and n, and the light tracer's contacts overlap no more than any
+    // other; the heavy one presses a lower sphere into the plate by sqrt(59) times more (a
+    // k_n of the wrong mass would let it sink in by up to 10 times that again).
     for factor in [100.0, 0.01] {
-        for integrator in SCHEMES {
+        for integrator in Integrator::ALL {
             let mut scene = presets::load("s46").unwrap();
             scene.species.tracer.density *= factor;
             scene.time.integrator = integrator;
+            let what = format!("density x{factor} {integrator:?}");
             shaken_statistics(scene)
-                .unwrap_or_else(|e| panic!("density x{factor} {integrator:?}: {e}"));
+                .unwrap_or_else(|e| panic!("{what}: {e}"))
+                .assert_overlaps_within_the_impact_bound(&what);
         }
     }
 }
 
 #[test]
-fn collision_times_from_1e_7_to_1e_3_give_finite_statistics_or_name_the_overlap_limit() {
-    for integrator in SCHEMES {
+fn collision_times_from_1e_7_to_1e_3_keep_overlaps_to_t_c_or_name_the_overlap_limit() {
+    for integrator in Integrator::ALL {
         // t_c = 1e-7 s (dt = 4e-9 s) in fz: the tracer on the frozen shaken lattice moves at
         // once, so 15 ms of settling and 3 frames (4.5e6 steps of one mobile sphere) give
         // statistics; in s46 the tracer would still be at rest (<v^2> = 0, F = 0/0) that soon.
+        // Overlaps shrink with t_c: 1e-6 of a radius at 1e-7 s, 6e-3 at 1e-4 s.
         for (preset, tc, settle, frames) in [("fz", 1e-7, 0.015, 3.0), ("s46", 1e-4, 0.05, 20.0)] {
             let mut scene = presets::load(preset).unwrap();
             scene.contact.collision_time = tc;
             scene.time.integrator = integrator;
+            let what = format!("{preset} t_c = {tc} {integrator:?}");
             shaken_statistics_over(scene, settle, frames)
-                .unwrap_or_else(|e| panic!("{preset} t_c = {tc} {integrator:?}: {e}"));
+                .unwrap_or_else(|e| panic!("{what}: {e}"))
+                .assert_overlaps_within_the_impact_bound(&what);
         }
         let mut soft = presets::load("s46").unwrap();
         soft.contact.collision_time = 1e-3;
         soft.time.integrator = integrator;
-        let err = shaken_statistics(soft).expect_err("t_c = 1e-3 s overlaps beyond 2 %");
+        let Err(err) = shaken_statistics(soft) else {
+            panic!("{integrator:?}: t_c = 1e-3 s overlaps beyond 2 % without an error")
+        };
         assert!(err.contains("max_overlap_ratio"), "{integrator:?}: {err}");
     }
 }
 
 #[test]
-fn gamma_ten_gives_finite_statistics_in_both_schemes() {
-    for integrator in SCHEMES {
-        let mut scene = presets::load("s46").unwrap();
-        scene.drive.gamma_rms = Some(10.0);
-        scene.time.integrator = integrator;
-        shaken_statistics(scene).unwrap_or_else(|e| panic!("Gamma = 10 {integrator:?}: {e}"));
+fn gamma_ten_shakes_the_lower_layer_harder_than_gamma_two_in_every_scheme() {
+    // The plate's peak speed is five times higher. The lower layer's 46 spheres give its
+    // <v^2> from 20 frames (about 3 times Gamma = 2's here); the one tracer's 20 frames hold
+    // too few collisions to order two drives.
+    for integrator in Integrator::ALL {
+        let lower_v2 = |gamma: f64| {
+            let mut scene = presets::load("s46").unwrap();
+            scene.drive.gamma_rms = Some(gamma);
+            scene.time.integrator = integrator;
+            shaken_statistics(scene)
+                .unwrap_or_else(|e| panic!("Gamma = {gamma} {integrator:?}: {e}"))
+                .v2(bilayer::stats::Species::Lower)
+        };
+        let (weak, strong) = (lower_v2(2.0), lower_v2(10.0));
+        assert!(
+            strong > weak,
+            "{integrator:?}: lower-layer <v^2> {strong:.3e} at Gamma = 10, {weak:.3e} at 2 m^2/s^2"
+        );
     }
 }
