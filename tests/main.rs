@@ -1,6 +1,7 @@
 //! One integration-test binary (links once); each module is one area of the suite.
 
 mod cli_flags;
+mod cli_reference;
 mod compare;
 mod extremes;
 mod free_flight;
@@ -8,6 +9,7 @@ mod impact_accuracy;
 mod jobs;
 mod layering;
 mod liggghts;
+mod live_gates;
 mod native_impacts;
 mod native_physics;
 mod native_runs;
