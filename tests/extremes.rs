@@ -104,15 +104,26 @@ fn restitution_near_zero_works_in_both_settings_and_every_scheme() {
 }
 
 #[test]
-fn restitution_near_zero_keeps_a_dense_shaken_layer_still() {
+fn restitution_near_zero_keeps_a_dense_shaken_layer_still_in_every_scheme() {
     // The dense ph layer (64 spheres hexagonally packed, every sphere touching six) with every
-    // contact overdamped, in both normal-force settings (the other schemes: below).
-    for setting in [NormalForceSetting::Clipped, NormalForceSetting::Attractive] {
+    // contact overdamped: velocity Verlet in both normal-force settings, the other schemes
+    // clipped.
+    use Integrator::{OnsetResolved, VelocityVerlet, VelocityVerletMatched};
+    use NormalForceSetting::{Attractive, Clipped};
+    for (setting, integrator) in [
+        (Clipped, VelocityVerlet),
+        (Attractive, VelocityVerlet),
+        (Clipped, OnsetResolved),
+        (Clipped, VelocityVerletMatched),
+    ] {
         let mut scene = presets::load("ph").unwrap();
         set_all_pairs(&mut scene, Some(0.01), None);
         scene.contact.normal_force = setting;
-        let shaken = shaken_statistics(scene).unwrap_or_else(|e| panic!("{setting:?}: {e}"));
-        shaken.assert_lower_layer_still(&format!("{setting:?}"));
+        scene.time.integrator = integrator;
+        let what = format!("{setting:?} {integrator:?}");
+        shaken_statistics(scene)
+            .unwrap_or_else(|e| panic!("{what}: {e}"))
+            .assert_lower_layer_still(&what);
     }
 }
 
@@ -632,17 +643,6 @@ fn shaken_statistics_over(mut scene: Scene, settle: f64, frames: f64) -> Result<
             .min(valid.species.tracer.radius()),
         heavy_tracer_ratio: (valid.species.tracer.mass() / valid.species.lower.mass()).max(1.0),
     })
-}
-
-#[test]
-fn restitution_near_zero_keeps_a_dense_shaken_layer_still_in_the_other_schemes() {
-    for integrator in [Integrator::OnsetResolved, Integrator::VelocityVerletMatched] {
-        let mut scene = presets::load("ph").unwrap();
-        set_all_pairs(&mut scene, Some(0.01), None);
-        scene.time.integrator = integrator;
-        let shaken = shaken_statistics(scene).unwrap_or_else(|e| panic!("{integrator:?}: {e}"));
-        shaken.assert_lower_layer_still(&format!("{integrator:?}"));
-    }
 }
 
 #[test]

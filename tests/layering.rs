@@ -4,7 +4,7 @@
 //! naming the `use` that closes it.
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Top-level module of a file under `src/` (`src/scene/model.rs` -> `scene`); None for the
 /// crate roots and the command line, which may import anything.
@@ -15,17 +15,6 @@ fn module_of(src: &Path, file: &Path) -> Option<String> {
     match name {
         "lib" | "main" | "cli" => None,
         _ => Some(name.to_string()),
-    }
-}
-
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    for entry in std::fs::read_dir(dir).unwrap() {
-        let path = entry.unwrap().path();
-        if path.is_dir() {
-            rust_files(&path, out);
-        } else if path.extension().is_some_and(|e| e == "rs") {
-            out.push(path);
-        }
     }
 }
 
@@ -59,7 +48,7 @@ fn references(text: &str) -> BTreeMap<String, String> {
 fn import_graph() -> BTreeMap<String, BTreeMap<String, String>> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
-    rust_files(&src, &mut files);
+    crate::support::rust_files(&src, &mut files);
     let mut graph: BTreeMap<String, BTreeMap<String, String>> = BTreeMap::new();
     for file in files {
         let Some(module) = module_of(&src, &file) else {

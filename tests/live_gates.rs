@@ -4,7 +4,7 @@
 //! suite with `--include-ignored`. This test reads `tests/` and fails on a test that asks for
 //! an external program without that gate, and on a CI script that would not run the gated ones.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The helpers a live test calls to get its external program (tests/support.rs, tests/jobs.rs
 /// and tests/report/stored.rs).
@@ -14,17 +14,6 @@ const PROGRAM_HELPERS: [&str; 4] = [
     "require_slurm()",
     "chromium()",
 ];
-
-fn test_sources(dir: &Path, out: &mut Vec<PathBuf>) {
-    for entry in std::fs::read_dir(dir).unwrap() {
-        let path = entry.unwrap().path();
-        if path.is_dir() {
-            test_sources(&path, out);
-        } else if path.extension().is_some_and(|e| e == "rs") {
-            out.push(path);
-        }
-    }
-}
 
 /// One `#[test]` function: its name, the attribute lines above it and its body's lines.
 struct TestFn<'a> {
@@ -88,7 +77,7 @@ fn ungated_live_tests(file: &Path, text: &str) -> Vec<String> {
 fn every_test_that_needs_an_external_program_is_ignored_with_the_reason() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
-    test_sources(&root.join("tests"), &mut files);
+    crate::support::rust_files(&root.join("tests"), &mut files);
     files.sort();
     let (mut live, mut ungated) = (0, Vec::new());
     // This file names the helpers in its own synthetic example.

@@ -98,3 +98,15 @@ pub fn assert_progress_heard(steps: &[u64], total: u64) {
         "{steps:?} beyond {total}"
     );
 }
+
+/// Appends every `.rs` file under `dir` (recursively) to `out`, in directory order.
+pub fn rust_files(dir: &std::path::Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
