@@ -80,3 +80,44 @@ impl SimulatedBar {
         self.bar.finish_and_clear();
     }
 }
+
+/// The progress of a plan's chunks ([`bilayer::jobs::execute::Progress`]): a
+/// [`SimulatedBar`] while chunks run, notes printed above it (or plainly between bars).
+#[derive(Default)]
+pub struct ChunkBar {
+    bar: std::sync::Mutex<Option<SimulatedBar>>,
+}
+
+impl ChunkBar {
+    /// The bar being shown, if any.
+    fn bar(&self) -> std::sync::MutexGuard<'_, Option<SimulatedBar>> {
+        self.bar.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+impl bilayer::jobs::execute::Progress for ChunkBar {
+    fn note(&self, line: &str) {
+        match &*self.bar() {
+            Some(bar) => bar.suspend(|| super::note!("{line}")),
+            None => super::note!("{line}"),
+        }
+    }
+
+    fn begin(&self, total_steps: u64, dt: f64, label: &str) {
+        let bar = SimulatedBar::new(total_steps, dt, label);
+        bar.tick_every(std::time::Duration::from_secs(1));
+        *self.bar() = Some(bar);
+    }
+
+    fn steps(&self, done: u64, message: &str) {
+        if let Some(bar) = &*self.bar() {
+            bar.set_steps(done, message);
+        }
+    }
+
+    fn end(&self) {
+        if let Some(bar) = self.bar().take() {
+            bar.finish();
+        }
+    }
+}

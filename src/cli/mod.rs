@@ -375,6 +375,42 @@ impl ExternalArgs {
     }
 }
 
+/// sbatch's options that pass through (`--executor slurm`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct SlurmArgs {
+    /// Slurm: --partition.
+    #[arg(long)]
+    partition: Option<String>,
+    /// Slurm: --time of each array task (e.g. 1:00:00).
+    #[arg(long)]
+    time: Option<String>,
+    /// Slurm: --mem (e.g. 2G).
+    #[arg(long)]
+    mem: Option<String>,
+    /// Slurm: --account.
+    #[arg(long)]
+    account: Option<String>,
+}
+
+/// How chunks run: `executor`, `jobs` at a time, with sbatch's options and each external
+/// run's time limit, by this bilayer binary.
+pub fn execution(
+    executor: bilayer::jobs::execute::Executor,
+    jobs: Option<usize>,
+    slurm: &SlurmArgs,
+    external: &ExternalArgs,
+) -> anyhow::Result<bilayer::jobs::execute::Execution> {
+    let mut execution = bilayer::jobs::execute::Execution::new(executor, jobs)?;
+    execution.slurm = bilayer::jobs::execute::SlurmSettings {
+        partition: slurm.partition.clone(),
+        time: slurm.time.clone(),
+        mem: slurm.mem.clone(),
+        account: slurm.account.clone(),
+    };
+    execution.time_limit = external.time_limit;
+    Ok(execution)
+}
+
 fn positive_seconds(text: &str) -> Result<std::time::Duration, String> {
     match text.parse::<f64>() {
         Ok(s) if s > 0.0 && s.is_finite() => {

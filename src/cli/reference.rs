@@ -1,7 +1,8 @@
 //! `bilayer reference regenerate`: rerun and rewrite the stored references.
 
-use super::jobs::{all_done, execute, Executor, SlurmArgs};
-use super::note;
+use super::bars::ChunkBar;
+use super::{note, SlurmArgs};
+use bilayer::jobs::execute::{all_done, execute, Executor};
 use bilayer::ensemble::Code;
 use bilayer::output::{OutputError, WhenLocked};
 use bilayer::reference::{self, default_plan, Plan, PlanStart, ReferenceError, PRESETS};
@@ -248,14 +249,8 @@ fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> 
         Executor::Slurm => args.jobs,
     };
     wait_for_orphaned_chunks(&jobs_plan);
-    execute(
-        &jobs_plan,
-        args.executor,
-        jobs,
-        &args.slurm,
-        false,
-        &args.external,
-    )?;
+    let execution = super::execution(args.executor, jobs, &args.slurm, &args.external)?;
+    execute(&jobs_plan, &execution, &ChunkBar::default())?;
     all_done(&jobs_plan)?;
     let generated =
         reference::generated_from_plan(&jobs_plan, code, started.elapsed().as_secs_f64(), earlier)?;

@@ -14,6 +14,7 @@
 //! - `slurm/`: the sbatch scripts submitted.
 
 mod chunk;
+pub mod execute;
 pub mod local;
 mod plan;
 pub mod progress;

@@ -10,7 +10,12 @@
 //! point be run, checked and merged with `bilayer jobs` alone.
 
 pub mod figure;
+pub mod manifest;
+pub mod merge;
+pub mod run;
 pub mod table;
+
+pub use run::{Sweep, SweepRequest};
 
 use crate::scene::overrides::{self, Override, OverrideError};
 use crate::scene::Scene;
