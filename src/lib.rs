@@ -10,6 +10,7 @@ pub mod bench;
 pub mod codes;
 pub mod compare;
 pub mod contact;
+pub mod converge;
 pub mod dem;
 pub mod ensemble;
 pub mod files;

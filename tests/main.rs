@@ -2,6 +2,7 @@
 
 mod cli_flags;
 mod compare;
+mod converge;
 mod extremes;
 mod free_flight;
 mod impact_accuracy;

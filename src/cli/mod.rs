@@ -2,6 +2,7 @@
 
 mod bars;
 mod bench;
+mod converge;
 mod emit;
 mod jobs;
 mod reference;
@@ -342,6 +343,10 @@ enum Command {
     /// or on Slurm and resumed by the same command; each point merged into a result
     /// directory, all tabulated in sweep.csv and drawn against each parameter.
     Sweep(sweep::SweepArgs),
+    /// The dt study of a scene: a ladder of time.steps_per_collision run as a sweep (or
+    /// existing results, --points); each full-cell observable fitted against dt, its bias at
+    /// the scene's own dt and a verdict; converge.json, converge.csv and converge.svg.
+    Converge(converge::ConvergeArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -464,5 +469,6 @@ pub fn main() -> anyhow::Result<()> {
         }),
         Command::Tradeoff(args) => tradeoff::run(args),
         Command::Sweep(args) => sweep::run(args),
+        Command::Converge(args) => converge::run(args),
     }
 }

@@ -2,8 +2,8 @@
 
 use super::bars::ChunkBar;
 use super::{note, SlurmArgs};
-use bilayer::jobs::execute::{all_done, execute, Executor};
 use bilayer::ensemble::Code;
+use bilayer::jobs::execute::{all_done, execute, Executor};
 use bilayer::output::{OutputError, WhenLocked};
 use bilayer::reference::{self, default_plan, Plan, PlanStart, ReferenceError, PRESETS};
 use std::path::PathBuf;

@@ -362,7 +362,9 @@ pub fn describe(plan: &Plan, state: &ChunkState) -> String {
                 ""
             },
             f.error,
-            f.log.as_deref().map_or(log_dir(plan), |l| l.display().to_string())
+            f.log
+                .as_deref()
+                .map_or(log_dir(plan), |l| l.display().to_string())
         ),
         ChunkState::Missing => "missing".to_string(),
         ChunkState::Refused(why) => format!("refused: {why}"),
@@ -373,4 +375,3 @@ pub fn describe(plan: &Plan, state: &ChunkState) -> String {
 fn log_dir(plan: &Plan) -> String {
     plan.dir().join("logs").display().to_string()
 }
-
