@@ -7,16 +7,13 @@ use bilayer::converge::fit::{fit, Sample};
 use bilayer::converge::{study, LadderPoint, Measured, Study, Tolerance, Verdict};
 use proptest::prelude::*;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// s46's collision time (s).
 const TC: f64 = 2e-5;
 
 fn bilayer(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bilayer"))
-        .args(args)
-        .output()
-        .unwrap()
+    crate::support::bilayer_in(Path::new(env!("CARGO_MANIFEST_DIR")), args)
 }
 
 fn stderr(out: &Output) -> String {
@@ -216,18 +213,15 @@ fn stored_point(dir: &Path, edit: impl Fn(&str) -> String) {
     std::fs::write(dir.join("provenance.json"), provenance.to_string()).unwrap();
 }
 
-#[test]
-fn points_whose_scenes_differ_in_another_field_are_refused_naming_the_file_and_field() {
-    let dir = tempfile::tempdir().unwrap();
-    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+/// `bilayer converge --points A B` of two stored points in `dir`, B's scene at n = 50 and
+/// edited further by `edit`, after `spoil` changed B's directory; its stderr (it must fail).
+fn refused(dir: &Path, edit: impl Fn(&str) -> String, spoil: impl Fn(&Path)) -> String {
+    let (a, b) = (dir.join("a"), dir.join("b"));
     stored_point(&a, str::to_string);
     stored_point(&b, |t| {
-        t.replace("steps_per_collision = 25.0", "steps_per_collision = 50.0")
-            .replace(
-                "[contact.lower_lower]\nrestitution = 0.3",
-                "[contact.lower_lower]\nrestitution = 0.4",
-            )
+        edit(&t.replace("steps_per_collision = 25.0", "steps_per_collision = 50.0"))
     });
+    spoil(&b);
     let o = bilayer(&[
         "converge",
         "--points",
@@ -235,11 +229,24 @@ fn points_whose_scenes_differ_in_another_field_are_refused_naming_the_file_and_f
         b.to_str().unwrap(),
     ]);
     assert!(!o.status.success());
-    let e = stderr(&o);
-    assert!(
-        e.contains(&format!("{}", b.join("provenance.json").display())),
-        "{e}"
+    stderr(&o)
+}
+
+#[test]
+fn points_whose_scenes_differ_in_another_field_are_refused_naming_the_file_and_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = refused(
+        dir.path(),
+        |t| {
+            t.replace(
+                "[contact.lower_lower]\nrestitution = 0.3",
+                "[contact.lower_lower]\nrestitution = 0.4",
+            )
+        },
+        |_| {},
     );
+    let scene_file = dir.path().join("b").join("provenance.json");
+    assert!(e.contains(&format!("{}", scene_file.display())), "{e}");
     assert!(
         e.contains("contact.lower_lower.restitution (0.4 against 0.3)"),
         "{e}"
@@ -249,22 +256,12 @@ fn points_whose_scenes_differ_in_another_field_are_refused_naming_the_file_and_f
 #[test]
 fn a_truncated_stats_csv_is_refused_naming_the_file_and_line() {
     let dir = tempfile::tempdir().unwrap();
-    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-    stored_point(&a, str::to_string);
-    stored_point(&b, |t| {
-        t.replace("steps_per_collision = 25.0", "steps_per_collision = 50.0")
+    let stats = dir.path().join("b").join("stats.csv");
+    let e = refused(dir.path(), str::to_string, |b| {
+        let stats = b.join("stats.csv");
+        let text = std::fs::read_to_string(&stats).unwrap();
+        let cut = text.find('\n').unwrap() + 60;
+        std::fs::write(&stats, &text[..cut]).unwrap();
     });
-    let stats = b.join("stats.csv");
-    let text = std::fs::read_to_string(&stats).unwrap();
-    let cut = text.find('\n').unwrap() + 60;
-    std::fs::write(&stats, &text[..cut]).unwrap();
-    let o = bilayer(&[
-        "converge",
-        "--points",
-        a.to_str().unwrap(),
-        b.to_str().unwrap(),
-    ]);
-    assert!(!o.status.success());
-    let e = stderr(&o);
     assert!(e.contains(&format!("{}: line 2", stats.display())), "{e}");
 }

@@ -4,10 +4,9 @@
 //! against dt and judged at the scene's own dt ([`bilayer::converge`]).
 
 use super::bars::ChunkBar;
-use super::{note, out, SlurmArgs};
+use super::{note, out};
 use bilayer::converge::{self, points, study, LadderPoint, Study, Tolerance};
 use bilayer::ensemble::Code;
-use bilayer::jobs::execute::Executor;
 use bilayer::scene::Scene;
 use bilayer::sweep::{Axis, Combine, Sweep, SweepRequest};
 use std::path::{Path, PathBuf};
@@ -52,16 +51,8 @@ pub struct ConvergeArgs {
     /// without it); running the same command again resumes it.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Where the chunks run.
-    #[arg(long, value_enum, default_value_t = Executor::Local)]
-    executor: Executor,
-    /// Chunks at once (local: default all cores; Slurm: the array's %N, default 64).
-    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=4096))]
-    jobs: Option<usize>,
     #[command(flatten)]
-    slurm: SlurmArgs,
-    #[command(flatten)]
-    external: super::ExternalArgs,
+    executor: super::ExecutorArgs,
     #[command(flatten)]
     flags: super::RunFlags,
 }
@@ -74,7 +65,7 @@ fn positive_number(text: &str) -> Result<f64, String> {
 }
 
 pub fn run(args: ConvergeArgs) -> anyhow::Result<()> {
-    args.external.apply();
+    args.executor.external.apply();
     args.flags.apply();
     let (study, out) = match &args.scene {
         None => {
@@ -166,7 +157,7 @@ fn run_ladder(args: &ConvergeArgs, scene: &str) -> anyhow::Result<(Study, PathBu
     };
     let progress = ChunkBar::default();
     let sweep = Sweep::open(&request, &progress)?;
-    let execution = super::execution(args.executor, args.jobs, &args.slurm, &args.external)?;
+    let execution = args.executor.execution()?;
     let rows = sweep.run(&execution, &progress)?;
     let points = rows
         .iter()

@@ -397,6 +397,28 @@ pub struct SlurmArgs {
     account: Option<String>,
 }
 
+/// Where the chunks of the commands that run plans (sweep, converge) run.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ExecutorArgs {
+    /// Where the chunks run.
+    #[arg(long, value_enum, default_value_t = bilayer::jobs::execute::Executor::Local)]
+    pub executor: bilayer::jobs::execute::Executor,
+    /// Chunks at once (local: default all cores; Slurm: the array's %N, default 64).
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=4096))]
+    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub slurm: SlurmArgs,
+    #[command(flatten)]
+    pub external: ExternalArgs,
+}
+
+impl ExecutorArgs {
+    /// How the chunks run ([`execution`]).
+    pub fn execution(&self) -> anyhow::Result<bilayer::jobs::execute::Execution> {
+        execution(self.executor, self.jobs, &self.slurm, &self.external)
+    }
+}
+
 /// How chunks run: `executor`, `jobs` at a time, with sbatch's options and each external
 /// run's time limit, by this bilayer binary.
 pub fn execution(

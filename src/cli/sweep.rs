@@ -3,9 +3,7 @@
 //! sweep.csv and drawn against each parameter ([`bilayer::sweep`]).
 
 use super::bars::ChunkBar;
-use super::SlurmArgs;
 use bilayer::ensemble::Code;
-use bilayer::jobs::execute::Executor;
 use bilayer::scene::Scene;
 use bilayer::sweep::{table, Axis, Combine, Sweep, SweepRequest};
 use serde::Serialize;
@@ -45,16 +43,8 @@ pub struct SweepArgs {
     /// resumes it.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Where the chunks run.
-    #[arg(long, value_enum, default_value_t = Executor::Local)]
-    executor: Executor,
-    /// Chunks at once (local: default all cores; Slurm: the array's %N, default 64).
-    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=4096))]
-    jobs: Option<usize>,
     #[command(flatten)]
-    slurm: SlurmArgs,
-    #[command(flatten)]
-    external: super::ExternalArgs,
+    executor: super::ExecutorArgs,
     #[command(flatten)]
     flags: super::RunFlags,
 }
@@ -72,7 +62,7 @@ struct SweepJson<'a> {
 }
 
 pub fn run(args: SweepArgs) -> anyhow::Result<()> {
-    args.external.apply();
+    args.executor.external.apply();
     args.flags.apply();
     let mut base = Scene::load(&args.scene)?;
     args.flags.apply_to(&mut base);
@@ -97,7 +87,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     };
     let progress = ChunkBar::default();
     let sweep = Sweep::open(&request, &progress)?;
-    let execution = super::execution(args.executor, args.jobs, &args.slurm, &args.external)?;
+    let execution = args.executor.execution()?;
     let rows = sweep.run(&execution, &progress)?;
     args.flags.print_json(&SweepJson {
         out: sweep.out().display().to_string(),

@@ -201,7 +201,8 @@ fn linear_fit(samples: &[Sample], h_scale: f64, order: f64) -> Option<Linear> {
         suy += w * u * p.y;
     }
     let det = s * suu - su * su;
-    if !(det.abs() > f64::EPSILON * s * suu) {
+    // A NaN determinant is singular too.
+    if det.is_nan() || det.abs() <= f64::EPSILON * s * suu {
         return None;
     }
     let limit = (suu * sy - su * suy) / det;

@@ -128,10 +128,8 @@ fn file_error(path: &Path, why: impl Into<String>) -> PointsError {
 /// Reads every directory and checks that their scenes differ only in [`MAY_DIFFER`] and
 /// that no dt repeats; the points in the order given.
 pub fn load_all(dirs: &[PathBuf]) -> Result<Vec<LadderPoint>, PointsError> {
-    let points: Vec<(LadderPoint, PathBuf)> = dirs
-        .iter()
-        .map(|d| load(d).map(|(p, scene_file)| (p, scene_file)))
-        .collect::<Result<_, _>>()?;
+    let points: Vec<(LadderPoint, PathBuf)> =
+        dirs.iter().map(|d| load(d)).collect::<Result<_, _>>()?;
     if let Some(((first, _), rest)) = points.split_first() {
         for (point, scene_file) in rest {
             check_same_scene(first, point, scene_file)?;

@@ -52,7 +52,7 @@ impl Tolerance {
     /// In words, for the table's note.
     pub fn describe(self) -> String {
         match self {
-            Tolerance::Sigmas(k) if k == 0.5 => {
+            Tolerance::Sigmas(0.5) => {
                 "half the standard error of the scene-dt point (the default)".to_string()
             }
             Tolerance::Sigmas(k) => format!("{k} standard errors of the scene-dt point"),
