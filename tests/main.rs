@@ -3,6 +3,7 @@
 mod cli_flags;
 mod cli_reference;
 mod compare;
+mod converge;
 mod extremes;
 mod free_flight;
 mod impact_accuracy;

@@ -2,6 +2,7 @@
 
 mod bars;
 mod bench;
+mod converge;
 mod emit;
 mod jobs;
 mod reference;
@@ -342,6 +343,10 @@ enum Command {
     /// or on Slurm and resumed by the same command; each point merged into a result
     /// directory, all tabulated in sweep.csv and drawn against each parameter.
     Sweep(sweep::SweepArgs),
+    /// The dt study of a scene: a ladder of time.steps_per_collision run as a sweep (or
+    /// existing results, --points); each full-cell observable fitted against dt, its bias at
+    /// the scene's own dt and a verdict; converge.json, converge.csv and converge.svg.
+    Converge(converge::ConvergeArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -373,6 +378,64 @@ impl ExternalArgs {
     pub fn apply(&self) {
         bilayer::codes::process::set_time_limit(self.time_limit);
     }
+}
+
+/// sbatch's options that pass through (`--executor slurm`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct SlurmArgs {
+    /// Slurm: --partition.
+    #[arg(long)]
+    partition: Option<String>,
+    /// Slurm: --time of each array task (e.g. 1:00:00).
+    #[arg(long)]
+    time: Option<String>,
+    /// Slurm: --mem (e.g. 2G).
+    #[arg(long)]
+    mem: Option<String>,
+    /// Slurm: --account.
+    #[arg(long)]
+    account: Option<String>,
+}
+
+/// Where the chunks of the commands that run plans (sweep, converge) run.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ExecutorArgs {
+    /// Where the chunks run.
+    #[arg(long, value_enum, default_value_t = bilayer::jobs::execute::Executor::Local)]
+    pub executor: bilayer::jobs::execute::Executor,
+    /// Chunks at once (local: default all cores; Slurm: the array's %N, default 64).
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=4096))]
+    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub slurm: SlurmArgs,
+    #[command(flatten)]
+    pub external: ExternalArgs,
+}
+
+impl ExecutorArgs {
+    /// How the chunks run ([`execution`]).
+    pub fn execution(&self) -> anyhow::Result<bilayer::jobs::execute::Execution> {
+        execution(self.executor, self.jobs, &self.slurm, &self.external)
+    }
+}
+
+/// How chunks run: `executor`, `jobs` at a time, with sbatch's options and each external
+/// run's time limit, by this bilayer binary.
+pub fn execution(
+    executor: bilayer::jobs::execute::Executor,
+    jobs: Option<usize>,
+    slurm: &SlurmArgs,
+    external: &ExternalArgs,
+) -> anyhow::Result<bilayer::jobs::execute::Execution> {
+    let mut execution = bilayer::jobs::execute::Execution::new(executor, jobs)?;
+    execution.slurm = bilayer::jobs::execute::SlurmSettings {
+        partition: slurm.partition.clone(),
+        time: slurm.time.clone(),
+        mem: slurm.mem.clone(),
+        account: slurm.account.clone(),
+    };
+    execution.time_limit = external.time_limit;
+    Ok(execution)
 }
 
 fn positive_seconds(text: &str) -> Result<std::time::Duration, String> {
@@ -428,5 +491,6 @@ pub fn main() -> anyhow::Result<()> {
         }),
         Command::Tradeoff(args) => tradeoff::run(args),
         Command::Sweep(args) => sweep::run(args),
+        Command::Converge(args) => converge::run(args),
     }
 }
