@@ -24,7 +24,7 @@ impl Domain {
     /// The square around a circular cell, or the periodic box.
     pub fn of(geometry: &Geometry) -> Domain {
         match *geometry {
-            Geometry::Circular { radius } => Domain {
+            Geometry::Circular { radius, .. } => Domain {
                 lo: [-radius, -radius],
                 extent: [2.0 * radius, 2.0 * radius],
             },

@@ -17,6 +17,7 @@ mod processes;
 mod reference;
 mod report;
 mod scene_files;
+mod side_faces;
 mod stats;
 mod stats_coverage;
 mod support;

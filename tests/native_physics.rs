@@ -257,7 +257,7 @@ fn without_rotation_spins_stay_zero_and_friction_still_acts() {
         }
         let valid = scene.validated().unwrap();
         let placement = bilayer::scene::placement::place(&valid, 0);
-        let Geometry::Circular { radius } = valid.geometry else {
+        let Geometry::Circular { radius, .. } = valid.geometry else {
             panic!("s46 is circular")
         };
         let domain = bilayer::dem::Domain::of(&valid.geometry);

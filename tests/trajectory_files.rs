@@ -15,7 +15,7 @@ const RADII: Radii = Radii {
 
 fn frames_strategy() -> impl Strategy<Value = (TrajectoryHeader, Vec<Frame>)> {
     let geometry = prop_oneof![
-        (0.005f64..0.05).prop_map(|radius| Geometry::Circular { radius }),
+        (0.005f64..0.05).prop_map(|radius| Geometry::Circular { radius, side_faces: None }),
         (0.005f64..0.05, 0.005f64..0.05).prop_map(|(lx, ly)| Geometry::Periodic { lx, ly }),
     ];
     (geometry, 0usize..6, 1usize..4).prop_flat_map(|(geometry, n_lower, n_frames)| {
@@ -82,7 +82,7 @@ proptest! {
             }
             let [x, y, z] = parsed.box_bounds;
             match header.geometry {
-                Geometry::Circular { radius } => {
+                Geometry::Circular { radius, .. } => {
                     prop_assert_eq!(x, [-radius, radius]);
                     prop_assert_eq!(y, [-radius, radius]);
                 }
@@ -146,7 +146,7 @@ fn the_vtk_series_indexes_every_frame_with_its_time_and_holds_its_particles() {
     let header = TrajectoryHeader {
         n_lower: 2,
         frame_interval: 0.001,
-        geometry: Geometry::Circular { radius: 0.0127 },
+        geometry: Geometry::Circular { radius: 0.0127, side_faces: None },
     };
     let frames: Vec<Frame> = (0..3)
         .map(|k| Frame {

@@ -102,7 +102,7 @@ impl OutputBounds {
             return Some(format!("particle {index}: {bad} is not a finite number"));
         }
         let outside = match self.geometry {
-            Geometry::Circular { radius } => x.hypot(y) > radius + self.slack,
+            Geometry::Circular { radius, .. } => x.hypot(y) > radius + self.slack,
             Geometry::Periodic { lx, ly } => {
                 let out = |c: f64, l: f64| c < -self.slack || c > l + self.slack;
                 out(x, lx) || out(y, ly)

@@ -249,7 +249,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
                 r_max,
                 (N::lookahead(scene.dt()), skin),
             ),
-            walls: WallHistory::new(n),
+            walls: WallHistory::new(n, boundary.side_faces()),
             params,
             boundary,
             drive,
@@ -637,9 +637,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
 
     /// Zeroes the tangential histories of particle `i`'s contacts, all open.
     fn forget_contacts(&mut self, i: usize) {
-        self.walls.plate[i] = Vector3::zeros();
-        self.walls.side[i] = Vector3::zeros();
-        self.walls.floor[i] = Vector3::zeros();
+        self.walls.forget(i);
         let i = i as u32;
         for list in [&mut self.list.mobile, &mut self.list.frozen] {
             for k in 0..list.len() {

@@ -6,7 +6,7 @@
 //! force on i is F = F_n n + F_t, on j it is -F, and both torques are -a n x F_t. A wall is
 //! body j with infinite mass, lever arm 0 and the wall's velocity.
 
-use super::boundary::Boundary;
+use super::boundary::{Boundary, Circular, FaceContact};
 use super::neighbours::{NeighbourList, PairList};
 use super::state::{Particles, TRACER};
 use super::walls::PlateState;
@@ -75,19 +75,37 @@ pub struct ForceParams {
 pub struct WallHistory {
     /// With the plate.
     pub plate: Vec<Vector3<f64>>,
-    /// With the side wall.
+    /// With the side wall (an exact cylinder).
     pub side: Vec<Vector3<f64>>,
     /// With the virtual floor.
     pub floor: Vec<Vector3<f64>>,
+    /// With the faces of a polygonal side wall; empty for an exact cylinder.
+    pub faces: Vec<FaceSprings>,
 }
 
+/// No face: an empty slot of [`FaceSprings`].
+pub const NO_FACE: u32 = u32::MAX;
+
+/// The tangential springs of one sphere's contacts with the faces of a polygonal side wall:
+/// up to [`FACE_SPRINGS`] faces at once, each (face index, history (m)), [`NO_FACE`] marking
+/// a free slot.
+pub type FaceSprings = [(u32, Vector3<f64>); FACE_SPRINGS];
+
+/// Faces one sphere may touch at once with a kept history. Two touch near a corner; a third
+/// needs an overlap beyond R (1 - cos(2 pi / N)) with the nearest, 15 um for R = 12.7 mm and
+/// N = 128, some 30 times the overlap limit's scale of the paper's impacts. A contact beyond
+/// the slots starts from zero history at every step.
+pub const FACE_SPRINGS: usize = 4;
+
 impl WallHistory {
-    /// Zero history for `n` particles.
-    pub fn new(n: usize) -> Self {
+    /// Zero history for `n` particles, with face springs when the side wall has `faces` > 0.
+    pub fn new(n: usize, faces: u32) -> Self {
+        let springs = if faces > 0 { n } else { 0 };
         WallHistory {
             plate: vec![Vector3::zeros(); n],
             side: vec![Vector3::zeros(); n],
             floor: vec![Vector3::zeros(); n],
+            faces: vec![[(NO_FACE, Vector3::zeros()); FACE_SPRINGS]; springs],
         }
     }
 
@@ -97,6 +115,19 @@ impl WallHistory {
         reorder_tail(&mut self.plate, first_mobile, order);
         reorder_tail(&mut self.side, first_mobile, order);
         reorder_tail(&mut self.floor, first_mobile, order);
+        if !self.faces.is_empty() {
+            reorder_tail(&mut self.faces, first_mobile, order);
+        }
+    }
+
+    /// Zeroes particle `i`'s wall histories (every wall contact open).
+    pub fn forget(&mut self, i: usize) {
+        self.plate[i] = Vector3::zeros();
+        self.side[i] = Vector3::zeros();
+        self.floor[i] = Vector3::zeros();
+        if let Some(springs) = self.faces.get_mut(i) {
+            *springs = [(NO_FACE, Vector3::zeros()); FACE_SPRINGS];
+        }
     }
 }
 
@@ -407,7 +438,16 @@ pub fn wall_contacts<N: NormalLaw, T: TangentialLaw, B: Boundary>(
         *walls.plate = Vector3::zeros();
     }
     if B::HAS_SIDE_WALL {
-        side_wall::<N, T, B>(s, walls.side, params, boundary, wall_v, dt, diag, load);
+        match walls.faces.as_deref_mut() {
+            Some(springs) if boundary.side_faces() > 0 => {
+                let cell = Circular {
+                    radius: boundary.wall_radius(),
+                    faces: boundary.side_faces(),
+                };
+                polygon_wall::<N, T>(s, springs, params, &cell, wall_v, dt, diag, load);
+            }
+            _ => side_wall::<N, T, B>(s, walls.side, params, boundary, wall_v, dt, diag, load),
+        }
     }
     if let Some((c, height)) = &params.floor {
         if s.species == TRACER {
@@ -458,6 +498,51 @@ fn side_wall<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     }
 }
 
+/// The faces of a polygonal side wall ([`Circular::face_contacts`]), each a plane contact with
+/// its own tangential spring in `springs`; the springs of faces no longer touched are freed.
+#[allow(clippy::too_many_arguments)]
+fn polygon_wall<N: NormalLaw, T: TangentialLaw>(
+    s: &Sphere,
+    springs: &mut FaceSprings,
+    params: &ForceParams,
+    cell: &Circular,
+    wall_v: Vector3<f64>,
+    dt: f64,
+    diag: &mut Diagnostics,
+    load: &mut Load,
+) {
+    let c = &params.side[s.species as usize];
+    let mut touched = [NO_FACE; FACE_SPRINGS];
+    let mut count = 0;
+    let reach = N::lookahead(dt);
+    cell.face_contacts(s.pos.x, s.pos.y, s.radius, reach, |t: FaceContact| {
+        check_overlap(diag, t.overlap, s.radius, s.index, None);
+        let mut spare = Vector3::zeros();
+        let xi = face_spring(springs, t.face).unwrap_or(&mut spare);
+        wall_contact::<N, T>(s, c, t.normal, t.overlap, wall_v, xi, dt, load);
+        if count < FACE_SPRINGS {
+            touched[count] = t.face;
+            count += 1;
+        }
+    });
+    for slot in springs.iter_mut() {
+        if slot.0 != NO_FACE && !touched.contains(&slot.0) {
+            *slot = (NO_FACE, Vector3::zeros());
+        }
+    }
+}
+
+/// The spring of `face` in `springs`, a free slot given to it if it has none (None when every
+/// slot is taken).
+fn face_spring(springs: &mut FaceSprings, face: u32) -> Option<&mut Vector3<f64>> {
+    let index = springs
+        .iter()
+        .position(|slot| slot.0 == face)
+        .or_else(|| springs.iter().position(|slot| slot.0 == NO_FACE))?;
+    springs[index].0 = face;
+    Some(&mut springs[index].1)
+}
+
 /// The wall histories of one particle, borrowed for its wall contacts.
 pub struct WallSlot<'a> {
     /// With the plate (m).
@@ -466,4 +551,6 @@ pub struct WallSlot<'a> {
     pub side: &'a mut Vector3<f64>,
     /// With the virtual floor (m).
     pub floor: &'a mut Vector3<f64>,
+    /// With the faces of a polygonal side wall, if it has faces.
+    pub faces: Option<&'a mut FaceSprings>,
 }

@@ -123,7 +123,7 @@ fn single(kind: PairKind, position: [f64; 3]) -> Placement {
 /// The scene with gravity and shaking off, in a cell wide enough for the layout.
 fn quiet_scene(scene: &Scene, setup: &ImpactSetup) -> (Scene, f64) {
     let radius = match (setup.kind, &scene.geometry) {
-        (PairKind::LowerWall | PairKind::TracerWall, Geometry::Circular { radius }) => *radius,
+        (PairKind::LowerWall | PairKind::TracerWall, Geometry::Circular { radius, .. }) => *radius,
         _ => 20.0 * (setup.radius1 + setup.radius2.unwrap_or(0.0)),
     };
     let quiet = quiet_cell(scene, setup.dt, radius, setup.kind == PairKind::TracerFloor);
@@ -141,7 +141,7 @@ fn quiet_cell(scene: &Scene, dt: f64, radius: f64, floor: bool) -> Scene {
     quiet.drive.frame = crate::scene::Frame::Lab;
     quiet.time.dt = Some(dt);
     quiet.time.steps_per_collision = None;
-    quiet.geometry = Geometry::Circular { radius };
+    quiet.geometry = Geometry::Circular { radius, side_faces: None };
     quiet.virtual_floor.enabled = floor;
     quiet
 }

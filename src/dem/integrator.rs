@@ -178,6 +178,7 @@ pub fn walls_and_kick<
     let (inv_mass, inv_inertia) = (&p.inv_mass[..n], &p.inv_inertia[..n]);
     let (plate_xi, side_xi) = (&mut walls.plate[..n], &mut walls.side[..n]);
     let floor_xi = &mut walls.floor[..n];
+    let faces_xi = &mut walls.faces[..];
     for i in spheres {
         // One check that lets every index below go unchecked.
         assert!(i < n, "sphere {i} of {n}");
@@ -197,6 +198,7 @@ pub fn walls_and_kick<
             plate: &mut plate_xi[i],
             side: &mut side_xi[i],
             floor: &mut floor_xi[i],
+            faces: faces_xi.get_mut(i),
         };
         wall_contacts::<N, T, B>(
             &sphere, &mut slot, params, boundary, plate, dt, diag, &mut load,

@@ -178,8 +178,10 @@ fn with_boundary<N: NormalLaw, T: TangentialLaw, V: EngineVisitor>(
     use crate::scene::Geometry::{Circular as C, Periodic as P};
     let domain = Domain::of(&scene.geometry);
     match scene.geometry {
-        C { radius } => {
-            visitor.visit::<N, T, Circular>(Circular { radius }, domain, format!("{name}/circular"))
+        C { radius, side_faces } => {
+            let faces = side_faces.unwrap_or(0);
+            let cell = Circular { radius, faces };
+            visitor.visit::<N, T, Circular>(cell, domain, format!("{name}/circular"))
         }
         P { lx, ly } => {
             visitor.visit::<N, T, Periodic>(Periodic { lx, ly }, domain, format!("{name}/periodic"))

@@ -199,7 +199,7 @@ impl<W: Write> TrajectoryLammps<W> {
         writeln!(out, "ITEM: NUMBER OF ATOMS\n{n}")?;
         let (zlo, zhi) = z_extent(header, frame, &self.radii);
         match header.geometry {
-            Geometry::Circular { radius } => {
+            Geometry::Circular { radius, .. } => {
                 writeln!(out, "ITEM: BOX BOUNDS ff ff ff")?;
                 writeln!(out, "{} {radius}\n{} {radius}", -radius, -radius)?;
             }

@@ -131,7 +131,7 @@ pub fn scene_blocks(g: &SceneGroup) -> Vec<Block> {
 fn scene_line(g: &SceneGroup) -> String {
     let scene = &g.results[0].result.scene;
     let cell = match scene.geometry {
-        Geometry::Circular { radius } => format!(
+        Geometry::Circular { radius, .. } => format!(
             "circular cell R = {} mm, radial cuts r/R = {}",
             radius * 1e3,
             scene

@@ -21,7 +21,8 @@ pub(crate) use validate::invalid;
 pub use validate::{
     check_description, check_name, check_radial_cuts, drive_amplitude_error, SceneError,
     MAX_CELL_DIAMETERS, MAX_DESCRIPTION_LEN, MAX_NAME_LEN, MAX_PDF_BIN_WIDTH, MAX_RADIAL_CUTS,
-    MAX_SCENE_BYTES, MAX_SEED, MAX_STEPS, MIN_PDF_BIN_WIDTH, MIN_STEPS_PER_DRIVE_PERIOD,
+    MAX_SCENE_BYTES, MAX_SEED, MAX_SIDE_FACES, MAX_STEPS, MIN_PDF_BIN_WIDTH,
+    MIN_STEPS_PER_DRIVE_PERIOD,
 };
 
 impl Scene {

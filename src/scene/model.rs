@@ -45,6 +45,12 @@ pub enum Geometry {
     Circular {
         /// Inner radius R of the side wall (m).
         radius: f64,
+        /// The side wall as this many flat faces tangent to the circle of radius R (a
+        /// regular polygon circumscribing it, at least [`MIN_SIDE_FACES`]), as YADE builds it;
+        /// absent, an exact cylinder. Native and YADE only. Omitted from the canonical TOML
+        /// when absent, so scenes written before the field existed keep their hash.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        side_faces: Option<u32>,
     },
     /// A rectangular box [0, lx) x [0, ly), periodic in x and y, no side wall. Open top.
     Periodic {
@@ -54,6 +60,9 @@ pub enum Geometry {
         ly: f64,
     },
 }
+
+/// The fewest flat faces a polygonal side wall may have (`geometry.side_faces`).
+pub const MIN_SIDE_FACES: u32 = 8;
 
 /// Sinusoidal plate motion z_p(t) = A sin(2 pi f t + phase).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -563,7 +572,15 @@ impl Scene {
     /// Radius R of a circular cell (m), or None in a periodic box.
     pub fn cell_radius(&self) -> Option<f64> {
         match self.geometry {
-            Geometry::Circular { radius } => Some(radius),
+            Geometry::Circular { radius, .. } => Some(radius),
+            Geometry::Periodic { .. } => None,
+        }
+    }
+
+    /// Flat faces of a polygonal side wall, or None for an exact cylinder or a periodic box.
+    pub fn side_faces(&self) -> Option<u32> {
+        match self.geometry {
+            Geometry::Circular { side_faces, .. } => side_faces,
             Geometry::Periodic { .. } => None,
         }
     }

@@ -114,7 +114,7 @@ fn random_stack(scene: &Scene, count: usize, plate_z0: f64, rng: &mut ChaCha8Rng
 
 fn random_horizontal(scene: &Scene, clearance: f64, rng: &mut ChaCha8Rng) -> (f64, f64) {
     match scene.geometry {
-        Geometry::Circular { radius } => {
+        Geometry::Circular { radius, .. } => {
             let reach = radius - clearance;
             loop {
                 let x = rng.gen_range(-reach..reach);

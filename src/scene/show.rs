@@ -97,6 +97,13 @@ const SECTIONS: &[Section] = &[
                 default: Required,
             },
             Field {
+                key: "side_faces",
+                doc: "Circular cells: the side wall as this many flat faces tangent to the circle \
+                      of radius R (at least 8), as YADE builds it; left out, an exact cylinder. \
+                      Native and YADE; LIGGGHTS refuses it.",
+                default: Absent("128", "an exact cylinder"),
+            },
+            Field {
                 key: "lx",
                 doc: "Periodic boxes: period along x (m).",
                 default: Required,

@@ -1,6 +1,6 @@
 //! Scene validation: every refusal names the field and says what to do.
 
-use super::{Arrangement, Geometry, PairKind, Scene};
+use super::{Arrangement, Geometry, PairKind, Scene, MIN_SIDE_FACES};
 
 /// Why a scene cannot be run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -58,6 +58,24 @@ fn positive(field: &str, value: f64, unit: &str) -> Result<(), SceneError> {
             field,
             format!("must be a positive finite number of {unit}, got {value}"),
         ))
+    }
+}
+
+/// The most faces a polygonal side wall may have: beyond it a face is narrower than any
+/// sphere's overlap could resolve, and the exact cylinder (the field left out) is the same wall.
+pub const MAX_SIDE_FACES: u32 = 100_000;
+
+/// `geometry.side_faces`, when given, is between [`MIN_SIDE_FACES`] and [`MAX_SIDE_FACES`].
+fn check_side_faces(side_faces: Option<u32>) -> Result<(), SceneError> {
+    match side_faces {
+        Some(n) if !(MIN_SIDE_FACES..=MAX_SIDE_FACES).contains(&n) => Err(invalid(
+            "geometry.side_faces",
+            format!(
+                "must be between {MIN_SIDE_FACES} and {MAX_SIDE_FACES} flat faces, got {n}; \
+                 leave it out for an exact cylinder"
+            ),
+        )),
+        _ => Ok(()),
     }
 }
 
@@ -326,8 +344,9 @@ impl Scene {
         let d_lower = self.species.lower.diameter;
         let d_max = d_lower.max(self.species.tracer.diameter);
         let (field, across) = match self.geometry {
-            Geometry::Circular { radius } => {
+            Geometry::Circular { radius, side_faces } => {
                 positive("geometry.radius", radius, "m")?;
+                check_side_faces(side_faces)?;
                 ("geometry.radius", 2.0 * radius)
             }
             Geometry::Periodic { lx, ly } => {
@@ -362,7 +381,7 @@ impl Scene {
         let count = self.lower_count();
         let lower_area = count as f64 * std::f64::consts::PI * 0.25 * d_lower * d_lower;
         match self.geometry {
-            Geometry::Circular { radius } => {
+            Geometry::Circular { radius, .. } => {
                 positive("geometry.radius", radius, "m")?;
                 if self.species.tracer.diameter >= 2.0 * radius {
                     return Err(invalid(
@@ -464,7 +483,7 @@ impl Scene {
                     ));
                 }
             }
-            Geometry::Circular { radius } => {
+            Geometry::Circular { radius, .. } => {
                 let half_x = 0.5 * ((nx as f64 - 0.5) * spacing);
                 let half_y = 0.5 * ((ny as f64 - 1.0) * row);
                 let reach =

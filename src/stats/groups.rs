@@ -122,7 +122,7 @@ impl StatsConfig {
     /// The full cell, then each radial cut of a circular cell in the scene's order.
     pub fn cuts(&self) -> Vec<Cut> {
         let radial = match self.geometry {
-            Geometry::Circular { radius } => self
+            Geometry::Circular { radius, .. } => self
                 .radial_cuts
                 .iter()
                 .map(|&f| Cut::Within {
@@ -157,7 +157,7 @@ mod tests {
             (dx + 0.1).abs() < 1e-15 && (dy - 0.5).abs() < 1e-15,
             "{dx} {dy}"
         );
-        let cell = Geometry::Circular { radius: 1.0 };
+        let cell = Geometry::Circular { radius: 1.0, side_faces: None };
         assert_eq!(minimum_image(&cell, 0.9, -1.5), (0.9, -1.5));
     }
 }

@@ -58,7 +58,7 @@ pub fn write_deck(dir: &Path, deck: &Deck) -> Result<(), CodeError> {
 pub const MAX_RUN_STEPS: u64 = i32::MAX as u64;
 
 /// Refuses scenes whose physics LIGGGHTS 3.8 cannot express: a native-only scheme
-/// (`time.integrator`), a strict Coulomb test on the total tangential force (`tangential
+/// (`time.integrator`), a polygonal side wall (`geometry.side_faces`), a strict Coulomb test on the total tangential force (`tangential
 /// history` tests the elastic part only), or a frame interval beyond [`MAX_RUN_STEPS`] steps.
 pub fn check_supported(scene: &Scene) -> Result<(), CodeError> {
     LIGGGHTS.check_integrator(scene)?;
@@ -68,6 +68,12 @@ pub fn check_supported(scene: &Scene) -> Result<(), CodeError> {
              Coulomb on the elastic shear force only; use \"elastic_part\""
                 .to_string(),
         ));
+    }
+    if let Some(faces) = scene.side_faces() {
+        return Err(LIGGGHTS.unsupported(format!(
+            "geometry.side_faces = {faces}: this deck's side wall is the exact cylinder of a \
+             primitive zcylinder wall; leave side_faces out (native and YADE run polygonal walls)"
+        )));
     }
     super::materials::liggghts_tangential(scene.contact.tangential_law)
         .map_err(|m| LIGGGHTS.unsupported(m))?;
@@ -203,7 +209,7 @@ fn forces_and_walls(s: &mut String, scene: &Scene, table: &ContactTable) {
         );
     };
     wall(s, "plate", "mobile", PLATE, "zplane 0.0".to_string());
-    if let Geometry::Circular { radius } = scene.geometry {
+    if let Geometry::Circular { radius, .. } = scene.geometry {
         wall(
             s,
             "side",
@@ -350,7 +356,7 @@ fn box_bounds(scene: &Scene, placement: &Placement, z_p: f64) -> ([f64; 3], [f64
     let z_lo = -0.5 * scene.species.lower.diameter;
     let z_hi = top + scene.species.tracer.diameter;
     match scene.geometry {
-        Geometry::Circular { radius } => (
+        Geometry::Circular { radius, .. } => (
             [-radius - margin, -radius - margin, z_lo],
             [radius + margin, radius + margin, z_hi],
         ),

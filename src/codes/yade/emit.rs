@@ -8,8 +8,9 @@
 //!   and recorded with z and vz relative to the plate body.
 //! * **Plate and floor**: an infinite `Wall` in a circular cell; in a periodic cell (where a
 //!   Wall fails the collider) a tiling of [`PLANE_TILES`]^2 squares of two facets each.
-//! * **Side wall**: [`SIDE_FACES`] flat faces whose planes are tangent to the circle of radius
-//!   R (a face's centre line is at R, not the chord).
+//! * **Side wall**: [`SIDE_FACES`] flat faces (or the scene's `geometry.side_faces`) whose
+//!   planes are tangent to the circle of radius R (a face's centre line is at R, not the
+//!   chord), face k centred at angle 2 pi k / N as the native polygonal wall's.
 //! * **Virtual floor**: its mask bit is shared by the tracer only.
 //! * **Masks** (`scene_body.py`): only pairs with a contact to compute become interactions
 //!   (no wall-wall, facet-facet, or frozen sphere-sphere and sphere-wall pairs), and
@@ -31,8 +32,9 @@ use crate::scene::{Frame, Scene};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Flat faces of the polygonal side wall. With R = 12.7 mm a face's corner lies
-/// R (1/cos(pi/N) - 1) = 3.8 um beyond the circle.
+/// Flat faces of the polygonal side wall when the scene leaves `geometry.side_faces` out (its
+/// stand-in for the exact cylinder); the scene's count otherwise. With R = 12.7 mm a face's
+/// corner lies R (1/cos(pi/N) - 1) = 3.8 um beyond the circle.
 pub const SIDE_FACES: usize = 128;
 /// Tiles per period and axis of a periodic plate: each facet must be under half the period.
 pub const PLANE_TILES: usize = 3;
@@ -278,7 +280,8 @@ fn geometry(s: &mut String, scene: &Scene) {
         "CELL_RADIUS = {}  # side wall radius R (m)",
         py_option(scene.cell_radius())
     );
-    let _ = writeln!(s, "SIDE_FACES = {SIDE_FACES}");
+    let faces = scene.side_faces().map_or(SIDE_FACES, |n| n as usize);
+    let _ = writeln!(s, "SIDE_FACES = {faces}");
     let min_radius = scene
         .species
         .lower
