@@ -57,7 +57,10 @@ fn s46_engine(scene: &Scene, placement: &Placement) -> S46Engine {
     Engine::new(
         &forced(scene),
         placement,
-        Circular { radius: r },
+        Circular {
+            radius: r,
+            faces: 0,
+        },
         [-r, -r],
         [2.0 * r, 2.0 * r],
     )

@@ -264,7 +264,7 @@ fn without_rotation_spins_stay_zero_and_friction_still_acts() {
         let mut engine = Engine::<AtStep<Clipped>, CoulombHistory<ElasticPart>, Circular>::new(
             &valid,
             &placement,
-            Circular { radius },
+            Circular { radius, faces: 0 },
             domain.lo,
             domain.extent,
         );

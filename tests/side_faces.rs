@@ -124,11 +124,11 @@ fn a_sphere_in_a_corner_touches_both_faces_each_along_its_own_normal() {
 fn a_sphere_near_a_corner_but_clear_of_one_face_touches_only_the_other() {
     let faces = 8;
     let cell = Circular { radius: R, faces };
-    // Against face 1 near its corner with face 0, its foot point on face 1: face 0's plane is
-    // beyond reach there.
+    // Against face 1, half way from its centre to its corner with face 2 (2.6 mm away): the
+    // sphere clears face 2's plane by 1.4 mm, and the exact cylinder would push it radially.
     let (n, sector) = (face_normal(1, faces), 2.0 * PI / f64::from(faces));
     let tangent = Vector3::new(-n.y, n.x, 0.0);
-    let centre = -n * (R - RADIUS + OVERLAP) - tangent * (0.9 * R * (0.5 * sector).tan());
+    let centre = -n * (R - RADIUS + OVERLAP) - tangent * (0.5 * R * (0.5 * sector).tan());
     let force = side_force(cell, centre.x, centre.y, RADIUS);
     assert_close(force, n * (KN * OVERLAP), "near the corner, on face 1");
 }
@@ -167,7 +167,11 @@ proptest! {
 
 fn s46_with(edit: &str) -> Result<Scene, String> {
     let text = presets::text("s46").expect("s46 is a preset");
-    let text = text.replacen("radius = 0.0127\n", &format!("radius = 0.0127\n{edit}\n"), 1);
+    let text = text.replacen(
+        "radius = 0.0127\n",
+        &format!("radius = 0.0127\n{edit}\n"),
+        1,
+    );
     let valid = ValidScene::from_toml_str(&text, "my.toml").map_err(|e| e.to_string())?;
     Ok(valid.into_scene())
 }
@@ -193,7 +197,7 @@ fn an_absent_side_faces_leaves_the_canonical_scene_and_its_hash_alone() {
 #[test]
 fn liggghts_refuses_a_polygonal_side_wall_and_yade_builds_the_scenes_count() {
     let faceted = s46_with("side_faces = 64").unwrap();
-    let err = bilayer::codes::liggghts::emit::check_supported(&faceted).unwrap_err();
+    let err = bilayer::codes::liggghts::check_supported(&faceted).unwrap_err();
     assert!(err.to_string().contains("geometry.side_faces"), "{err}");
     let script = |scene: &Scene| {
         let script = bilayer::codes::yade::emit::emit(scene, &place(scene, 0)).unwrap();
@@ -216,7 +220,16 @@ fn closed_form_free_flight_misses_no_contact_in_the_corners_of_eight_faces() {
     scene.time.free_flight = bilayer::scene::FreeFlight::ClosedFormChecked;
     let valid = ValidScene::new(scene).unwrap();
     let mut sink = |_: &bilayer::trajectory::TrajectoryHeader, _: &bilayer::trajectory::Frame| {};
-    let run = bilayer::dem::run(&valid, 0, &mut sink, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
-    let slept = 1.0 - run.free_flight.expect("closed-form counts").stepped_fraction();
-    assert!(slept > 0.01, "only {:.1} % of sphere-steps slept", 100.0 * slept);
+    let run =
+        bilayer::dem::run(&valid, 0, &mut sink, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let slept = 1.0
+        - run
+            .free_flight
+            .expect("closed-form counts")
+            .stepped_fraction();
+    assert!(
+        slept > 0.01,
+        "only {:.1} % of sphere-steps slept",
+        100.0 * slept
+    );
 }

@@ -331,7 +331,10 @@ fn camera_velocity_of_uniform_motion_is_that_velocity_across_the_periodic_bounda
 #[test]
 fn radial_cuts_count_particle_centres_within_r_and_camera_samples_at_midpoints() {
     let config = StatsConfig {
-        geometry: Geometry::Circular { radius: 2.0, side_faces: None },
+        geometry: Geometry::Circular {
+            radius: 2.0,
+            side_faces: None,
+        },
         radial_cuts: vec![0.25, 0.4],
         pdf_bin_width: 0.01,
     };
@@ -507,7 +510,10 @@ fn gaussian_pdf_matches_the_gaussian_within_counting_error() {
 /// uniform random velocities (m/s): short, but long enough for quoted errors.
 fn small_fixed_summary() -> Summary {
     let config = StatsConfig {
-        geometry: Geometry::Circular { radius: 0.01, side_faces: None },
+        geometry: Geometry::Circular {
+            radius: 0.01,
+            side_faces: None,
+        },
         radial_cuts: vec![0.5],
         pdf_bin_width: 0.01,
     };

@@ -15,7 +15,10 @@ const RADII: Radii = Radii {
 
 fn frames_strategy() -> impl Strategy<Value = (TrajectoryHeader, Vec<Frame>)> {
     let geometry = prop_oneof![
-        (0.005f64..0.05).prop_map(|radius| Geometry::Circular { radius, side_faces: None }),
+        (0.005f64..0.05).prop_map(|radius| Geometry::Circular {
+            radius,
+            side_faces: None
+        }),
         (0.005f64..0.05, 0.005f64..0.05).prop_map(|(lx, ly)| Geometry::Periodic { lx, ly }),
     ];
     (geometry, 0usize..6, 1usize..4).prop_flat_map(|(geometry, n_lower, n_frames)| {
@@ -146,7 +149,10 @@ fn the_vtk_series_indexes_every_frame_with_its_time_and_holds_its_particles() {
     let header = TrajectoryHeader {
         n_lower: 2,
         frame_interval: 0.001,
-        geometry: Geometry::Circular { radius: 0.0127, side_faces: None },
+        geometry: Geometry::Circular {
+            radius: 0.0127,
+            side_faces: None,
+        },
     };
     let frames: Vec<Frame> = (0..3)
         .map(|k| Frame {

@@ -35,7 +35,13 @@ fn small_bounds() -> OutputBounds {
         frames: 2,
         max_speed: 10.0,
         slack: 0.01,
-        ..lenient_bounds(2, Geometry::Circular { radius: 1.0, side_faces: None })
+        ..lenient_bounds(
+            2,
+            Geometry::Circular {
+                radius: 1.0,
+                side_faces: None,
+            },
+        )
     }
 }
 
@@ -396,7 +402,13 @@ fn impossible_dump_values_are_refused_with_the_atom_line() {
 fn yade_error(frames: &[Frame]) -> ParseError {
     parse(
         &frames_csv(frames),
-        &header(1, Geometry::Circular { radius: 0.01, side_faces: None }),
+        &header(
+            1,
+            Geometry::Circular {
+                radius: 0.01,
+                side_faces: None,
+            },
+        ),
     )
     .unwrap_err()
 }
@@ -488,7 +500,17 @@ fn yade_time_going_backwards_or_repeated_is_refused() {
         Problem::NotIncreasing { .. }
     ));
     let text = frames_csv(&two_particle_frames()).replacen("10,1e-5,1,", "10,0.5,1,", 1);
-    let err = parse(&text, &header(1, Geometry::Circular { radius: 0.01, side_faces: None })).unwrap_err();
+    let err = parse(
+        &text,
+        &header(
+            1,
+            Geometry::Circular {
+                radius: 0.01,
+                side_faces: None,
+            },
+        ),
+    )
+    .unwrap_err();
     assert!(matches!(err.problem, Problem::TimeChanged { .. }), "{err}");
 }
 
@@ -501,7 +523,13 @@ fn yade_file_with_more_frames_than_the_run_writes_is_refused() {
             ..two_particle_frames()[0].clone()
         })
         .collect();
-    let header = header(1, Geometry::Circular { radius: 0.01, side_faces: None });
+    let header = header(
+        1,
+        Geometry::Circular {
+            radius: 0.01,
+            side_faces: None,
+        },
+    );
     let bounds = OutputBounds {
         frames: 2,
         max_frames: 4,
@@ -528,7 +556,13 @@ fn yade_file_with_more_frames_than_the_run_writes_is_refused() {
 
 #[test]
 fn endless_or_binary_yade_line_is_refused() {
-    let header = header(1, Geometry::Circular { radius: 0.01, side_faces: None });
+    let header = header(
+        1,
+        Geometry::Circular {
+            radius: 0.01,
+            side_faces: None,
+        },
+    );
     let bounds = lenient_bounds(2, header.geometry.clone());
     let mut sink = |_: &TrajectoryHeader, _: &Frame| {};
     let endless = "step,time,id,x,y,z,vx,vy,vz\n"

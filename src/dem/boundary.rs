@@ -80,7 +80,14 @@ impl Circular {
     /// nearer, so a corner is never a contact of its own: near a corner a sphere touches
     /// either face, or both, each along its own normal. Also valid beyond the cylinder of
     /// radius R (the polygon's corners lie R / cos(pi/N) from the axis).
-    pub fn face_contacts(&self, x: f64, y: f64, r: f64, reach: f64, mut touch: impl FnMut(FaceContact)) {
+    pub fn face_contacts(
+        &self,
+        x: f64,
+        y: f64,
+        r: f64,
+        reach: f64,
+        mut touch: impl FnMut(FaceContact),
+    ) {
         let n = self.faces;
         let rho = x.hypot(y);
         let within = self.radius - r - reach;
@@ -109,7 +116,11 @@ impl Circular {
             let overlap = r - (self.radius - (x * cos + y * sin));
             if overlap > -reach {
                 let normal = Vector3::new(-cos, -sin, 0.0);
-                touch(FaceContact { face, normal, overlap });
+                touch(FaceContact {
+                    face,
+                    normal,
+                    overlap,
+                });
             }
         }
     }

@@ -141,7 +141,10 @@ fn quiet_cell(scene: &Scene, dt: f64, radius: f64, floor: bool) -> Scene {
     quiet.drive.frame = crate::scene::Frame::Lab;
     quiet.time.dt = Some(dt);
     quiet.time.steps_per_collision = None;
-    quiet.geometry = Geometry::Circular { radius, side_faces: None };
+    quiet.geometry = Geometry::Circular {
+        radius,
+        side_faces: None,
+    };
     quiet.virtual_floor.enabled = floor;
     quiet
 }

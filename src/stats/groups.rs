@@ -157,7 +157,10 @@ mod tests {
             (dx + 0.1).abs() < 1e-15 && (dy - 0.5).abs() < 1e-15,
             "{dx} {dy}"
         );
-        let cell = Geometry::Circular { radius: 1.0, side_faces: None };
+        let cell = Geometry::Circular {
+            radius: 1.0,
+            side_faces: None,
+        };
         assert_eq!(minimum_image(&cell, 0.9, -1.5), (0.9, -1.5));
     }
 }

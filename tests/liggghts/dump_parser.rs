@@ -183,7 +183,10 @@ fn read_dump_gives_timed_frames_in_id_order_and_checks_the_scene_count() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("d");
     std::fs::write(&path, two_frames()).unwrap();
-    let geometry = Geometry::Circular { radius: 1.0, side_faces: None };
+    let geometry = Geometry::Circular {
+        radius: 1.0,
+        side_faces: None,
+    };
     let header = |n_lower| TrajectoryHeader {
         n_lower,
         frame_interval: 1e-3,

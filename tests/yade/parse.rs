@@ -59,7 +59,10 @@ fn trajectory_strategy() -> impl Strategy<Value = (TrajectoryHeader, Vec<Frame>)
             let geometry = if periodic {
                 Geometry::Periodic { lx, ly }
             } else {
-                Geometry::Circular { radius: lx, side_faces: None }
+                Geometry::Circular {
+                    radius: lx,
+                    side_faces: None,
+                }
             };
             let frames = prop::collection::vec(frame_strategy(n_lower + 1, lx, ly), 0..5)
                 // Steps and times increase from frame to frame, as the script writes them.
@@ -95,7 +98,17 @@ pub(crate) fn two_particle_frames() -> Vec<Frame> {
 }
 
 fn parse_error(text: &str) -> ParseError {
-    parse(text, &header(1, Geometry::Circular { radius: 0.01, side_faces: None })).unwrap_err()
+    parse(
+        text,
+        &header(
+            1,
+            Geometry::Circular {
+                radius: 0.01,
+                side_faces: None,
+            },
+        ),
+    )
+    .unwrap_err()
 }
 
 #[test]
