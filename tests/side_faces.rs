@@ -91,18 +91,27 @@ const R: f64 = 0.0127;
 const RADIUS: f64 = 0.0016;
 const OVERLAP: f64 = 1e-6;
 
+/// Asserts that a sphere of radius RADIUS overlapping face `k` of `faces` by OVERLAP, its foot
+/// point `fraction` of the way from the face's centre to a corner (signed), is pushed along
+/// that face's normal only.
+fn assert_pushed_by_face_alone(k: u32, faces: u32, fraction: f64) {
+    let (n, sector) = (face_normal(k, faces), 2.0 * PI / f64::from(faces));
+    let tangent = Vector3::new(-n.y, n.x, 0.0);
+    let along = fraction * R * (0.5 * sector).tan();
+    let centre = -n * (R - RADIUS + OVERLAP) + tangent * along;
+    let force = side_force(Circular { radius: R, faces }, centre.x, centre.y, RADIUS);
+    assert_close(
+        force,
+        n * (KN * OVERLAP),
+        &format!("on face {k} of {faces}"),
+    );
+}
+
 #[test]
 fn a_sphere_resting_on_a_face_off_its_centre_is_pushed_along_the_face_normal() {
-    let faces = 16;
-    let cell = Circular { radius: R, faces };
-    // Face 3, 0.6 of the way from its centre to its corner, at distance r - overlap from its
-    // plane: the exact cylinder would push it radially, 0.6 pi/16 = 6.75 degrees away.
-    let (n, sector) = (face_normal(3, faces), 2.0 * PI / f64::from(faces));
-    let tangent = Vector3::new(-n.y, n.x, 0.0);
-    let along = 0.6 * R * (0.5 * sector).tan();
-    let centre = -n * (R - RADIUS + OVERLAP) + tangent * along;
-    let force = side_force(cell, centre.x, centre.y, RADIUS);
-    assert_close(force, n * (KN * OVERLAP), "on face 3");
+    // Face 3 of 16, 0.6 of the way from its centre to its corner: the exact cylinder would
+    // push it radially, 0.6 pi/16 = 6.75 degrees away.
+    assert_pushed_by_face_alone(3, 16, 0.6);
 }
 
 #[test]
@@ -122,15 +131,9 @@ fn a_sphere_in_a_corner_touches_both_faces_each_along_its_own_normal() {
 
 #[test]
 fn a_sphere_near_a_corner_but_clear_of_one_face_touches_only_the_other() {
-    let faces = 8;
-    let cell = Circular { radius: R, faces };
-    // Against face 1, half way from its centre to its corner with face 2 (2.6 mm away): the
+    // Face 1 of 8, half way from its centre to its corner with face 2 (2.6 mm away): the
     // sphere clears face 2's plane by 1.4 mm, and the exact cylinder would push it radially.
-    let (n, sector) = (face_normal(1, faces), 2.0 * PI / f64::from(faces));
-    let tangent = Vector3::new(-n.y, n.x, 0.0);
-    let centre = -n * (R - RADIUS + OVERLAP) - tangent * (0.5 * R * (0.5 * sector).tan());
-    let force = side_force(cell, centre.x, centre.y, RADIUS);
-    assert_close(force, n * (KN * OVERLAP), "near the corner, on face 1");
+    assert_pushed_by_face_alone(1, 8, -0.5);
 }
 
 proptest! {
