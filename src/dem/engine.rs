@@ -5,7 +5,10 @@
 
 use super::boundary::Boundary;
 use super::forces::{self, Coefficients, Diagnostics, ForceParams, WallHistory};
-use super::free_flight::{Sleepers, Surroundings, MARGIN_PER_DIAMETER, MIN_SLEEP_STEPS};
+use super::free_flight::{
+    Sleepers, Surroundings, FIRST_PAUSE_WINDOWS, GATE_WINDOW_STEPS, MARGIN_PER_DIAMETER,
+    MAX_PAUSE_WINDOWS, MIN_SLEEP_STEPS, PAUSE_ABOVE_STEPPED,
+};
 use super::integrator::{kick_and_drift, runaway_particle, walls_and_kick, KickReport, Pass};
 use super::neighbours::NeighbourList;
 use super::state::{reorder_tail, Particles, TRACER};
@@ -226,7 +229,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         let free_flight = scene.time.free_flight;
         let sleepers = (!free_flight.is_stepped()).then(|| {
             let checked = free_flight == crate::scene::FreeFlight::ClosedFormChecked;
-            Sleepers::new(n, particles.first_mobile, &drive, scene.dt(), checked)
+            Sleepers::new(&particles, 0, &drive, scene.dt(), checked)
         });
         // Closed-form free flight keeps the scene order (its bookkeeping is per index).
         let renumber = sleepers.is_none() && particles.mobile().len() >= RENUMBER_MIN_MOBILE;
@@ -391,10 +394,15 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             return Ok(());
         }
         if let Some(mut sleepers) = self.sleepers.take() {
-            let result = self.free_flight_steps(&mut sleepers, steps);
+            let result = self.gated_free_flight_steps(&mut sleepers, steps);
             self.sleepers = Some(sleepers);
             return result;
         }
+        self.plain_steps(steps)
+    }
+
+    /// Plain velocity Verlet over every mobile sphere for `steps` steps (at least 1).
+    fn plain_steps(&mut self, steps: u64) -> Result<(), SimError> {
         let half = 0.5 * self.dt;
         // Each pass kicks and then drifts with the kicked velocities, so the travel it reports
         // is noted before the neighbour check of the step it moved into.
@@ -432,6 +440,80 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         Ok(())
     }
 
+    /// Closed-form free flight in windows of [`GATE_WINDOW_STEPS`]: a window in which more than
+    /// [`PAUSE_ABOVE_STEPPED`] of the sphere-steps were stepped anyway (a dense layer, where
+    /// the bookkeeping costs more than the sleeps save) pauses the scheme for some windows,
+    /// every sphere awake and stepped by the plain loop; the pause doubles while the scheme
+    /// keeps failing, up to [`MAX_PAUSE_WINDOWS`]. The checking mode never pauses.
+    fn gated_free_flight_steps(&mut self, s: &mut Sleepers, steps: u64) -> Result<(), SimError> {
+        let mobile = self.particles.mobile().len() as u64;
+        let mut left = steps;
+        while left > 0 {
+            let now = left.min(s.gate.window_left);
+            if s.gate.paused_windows > 0 {
+                self.plain_steps(now)?;
+                s.sphere_steps.0 += mobile * now;
+                s.sphere_steps.1 += mobile * now;
+            } else {
+                self.free_flight_steps(s, now)?;
+            }
+            left -= now;
+            s.gate.window_left -= now;
+            if s.gate.window_left == 0 {
+                self.close_gate_window(s);
+            }
+        }
+        Ok(())
+    }
+
+    /// At the end of a gate window: pauses the scheme if it stepped too much, or resumes it
+    /// when a pause is over.
+    fn close_gate_window(&mut self, s: &mut Sleepers) {
+        let gate = &mut s.gate;
+        gate.window_left = GATE_WINDOW_STEPS;
+        if gate.paused_windows > 0 {
+            gate.paused_windows -= 1;
+            if gate.paused_windows == 0 {
+                self.resume_free_flight(s);
+            }
+            return;
+        }
+        let (all, stepped) = (
+            s.sphere_steps.0 - gate.counted.0,
+            s.sphere_steps.1 - gate.counted.1,
+        );
+        gate.counted = s.sphere_steps;
+        if !s.checked && stepped as f64 > PAUSE_ABOVE_STEPPED * all as f64 {
+            gate.paused_windows = gate.pause;
+            gate.pause = (2 * gate.pause).min(MAX_PAUSE_WINDOWS);
+            self.pause_free_flight(s);
+        } else {
+            gate.pause = FIRST_PAUSE_WINDOWS;
+        }
+    }
+
+    /// Wakes every sleeper (between calls: full-step velocities, the sleepers' materialized)
+    /// for a pause of the scheme; free, they carry no force.
+    fn pause_free_flight(&mut self, s: &mut Sleepers) {
+        let sleeping: Vec<usize> = s.sleeping().collect();
+        for i in sleeping {
+            self.particles.force[i] = Vector3::zeros();
+            self.particles.torque[i] = Vector3::zeros();
+            s.wake(i, self.step, (self.particles.pos[i], self.particles.vel[i]));
+        }
+    }
+
+    /// Resumes the scheme after a pause: every sphere anchored where it is, the partners
+    /// indexed from the list the plain steps may have rebuilt.
+    fn resume_free_flight(&mut self, s: &mut Sleepers) {
+        for i in self.particles.mobile() {
+            s.anchor(i, self.step, (self.particles.pos[i], self.particles.vel[i]));
+        }
+        s.lower_deviation_bounds();
+        s.index_partners(&self.list, self.particles.len());
+        s.awake_changed = true;
+    }
+
     /// [`Engine::advance_steps`] with closed-form free flight ([`super::free_flight`]): the same
     /// kick-drift-kick loop over the stepped spheres and their pairs; the sleepers wake at their
     /// wake steps, and whatever breaks a wake bound's assumption recomputes it first.
@@ -448,13 +530,23 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             &self.boundary,
         );
         let mobile = self.particles.mobile().len() as u64;
-        for k in 0..steps {
+        let mut k = 0;
+        while k < steps {
+            let idle = self.idle_steps(s, steps - k);
+            if idle > 0 {
+                self.step += idle;
+                k += idle;
+                s.sphere_steps.0 += mobile * idle;
+                continue;
+            }
             let awake_speed = report.max_speed2.sqrt();
             self.list.note_travel(awake_speed.max(s.sleeper_speed) * dt);
             self.step += 1;
-            self.plate = self.drive.at(self.time());
+            self.plate = s.clock.at(&self.drive, self.step);
             let mut scratch = std::mem::take(&mut self.scratch);
-            s.over_bound(&self.particles.vel, &mut scratch.fast);
+            let lift = Vector3::new(0.0, 0.0, half * self.plate.gravity_z);
+            let state = (&self.particles.pos[..], &self.particles.vel[..]);
+            s.off_their_arcs(state, self.step, lift, &mut scratch.fast);
             for &j in &scratch.fast {
                 scratch.partners.clear();
                 scratch
@@ -468,10 +560,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
                 s.refresh_sleeper_speed();
                 s.reindex_partners(&self.list, self.particles.len(), &mut scratch.fast);
                 self.rebound_at(s, &scratch.fast, self.step);
-                for &i in &s.awake {
-                    let i = i as usize;
-                    s.speed_bound[i] = s.speed_floor.max(2.0 * self.particles.vel[i].norm());
-                }
+                s.lower_deviation_bounds();
                 s.awake_changed = true;
             }
             self.scratch = scratch;
@@ -514,9 +603,27 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             if !last {
                 self.put_free_spheres_to_sleep(s);
             }
+            k += 1;
         }
         self.materialize_sleepers(s);
         Ok(())
+    }
+
+    /// With every mobile sphere asleep (and nothing frozen, nor the checking mode), the steps
+    /// of the `remaining` that can pass without any work: none wakes and the list stays valid
+    /// through them; their travel is noted. The last step is always left to the loop (its
+    /// closing half kick). 0 when some sphere is stepped.
+    fn idle_steps(&mut self, s: &Sleepers, remaining: u64) -> u64 {
+        if !s.awake.is_empty() || s.checked || self.particles.first_mobile > 0 {
+            return 0;
+        }
+        let per_step = s.sleeper_speed * self.dt;
+        let mut idle = (remaining - 1).min(self.list.steps_before_rebuild(per_step));
+        if let Some(wake) = s.next_wake() {
+            idle = idle.min(wake.saturating_sub(self.step + 1));
+        }
+        self.list.note_travel(per_step * idle as f64);
+        idle
     }
 
     fn surroundings(&self) -> Surroundings<'_, B> {
@@ -539,7 +646,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         p.vel[i] = v + Vector3::new(0.0, 0.0, 0.5 * self.plate.gravity_z * -self.dt);
         p.force[i] = Vector3::zeros();
         p.torque[i] = Vector3::zeros();
-        s.wake(i, self.step, p.vel[i]);
+        s.wake(i, self.step, (x, v));
         let mut partners = std::mem::take(&mut self.scratch.partners);
         partners.clear();
         partners.extend_from_slice(s.partners_of(i));

@@ -20,13 +20,20 @@
 //! - the side wall: the horizontal motion is a straight line, |p + u tau| = R - r (a quadratic);
 //! - another sleeping sphere: both fall under the same gravity, so their separation moves on a
 //!   straight line, |d + w tau| = C (a quadratic, [`linear_time`]);
-//! - a stepped sphere, or the frozen layer: their speed is bounded (by [`Sleepers::speed_bound`],
-//!   checked at every step, or by the plate speed A w), so the gap closes no faster than
-//!   |v_i| + V + g tau ([`bounded_time`]).
+//! - a stepped sphere: it is measured against a free arc of its own (its *anchor*, gravity only,
+//!   [`Sleepers::stepped_arc`]), and its half-step velocity may leave that arc's by at most
+//!   [`Sleepers::deviation_bound`] beta, checked at every step. Gravity then cancels between
+//!   the two arcs: with d the separation from the anchor arc's position, u the velocities'
+//!   difference and delta the present deviation, a contact needs |d + u tau| <= C + |delta| +
+//!   beta tau ([`receding_time`], a quadratic), so a sphere moving away from a stepped one
+//!   sleeps long however fast that one moves, as long as it moves freely;
+//! - the frozen layer: its speed is at most the plate's A w, so the gap closes no faster than
+//!   |v_i| + A w + g tau ([`bounded_time`]).
 //!
 //! The wake step is the last whole step before tau*, less one. Whatever would break an
 //! assumption recomputes the wake steps that rest on it, at the step it happens and before
-//! that step's forces: a stepped sphere faster than its bound (its sleeping partners), a sphere
+//! that step's forces: a stepped sphere off its anchor arc by more than beta (it is anchored
+//! again, beta doubled, and its sleeping partners bounded again), a sphere
 //! waking or falling asleep (its sleeping partners), a neighbour-list build (the sleepers that
 //! gained a partner). Pairs that are not listed cannot touch before the next build, which
 //! counts the sleepers' speeds in its travel bound.
@@ -38,7 +45,7 @@
 use super::boundary::Boundary;
 use super::neighbours::NeighbourList;
 use super::state::Particles;
-use super::walls::PlateDrive;
+use super::walls::{PlateClock, PlateDrive};
 use nalgebra::Vector3;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -51,6 +58,41 @@ pub const MARGIN_PER_DIAMETER: f64 = 1e-6;
 /// A sphere is put to sleep only when it could stay asleep for at least this many steps; a
 /// shorter sleep costs more in bookkeeping than the steps it saves.
 pub const MIN_SLEEP_STEPS: u64 = 16;
+
+/// The least deviation bound of a stepped sphere ([`Sleepers::deviation_bound`]) as a fraction
+/// of the plate's peak speed A w: small enough that a freely moving neighbour costs a sleeper
+/// little (1 um over a sleep of 0.1 s at s46's A w = 0.063 m/s ... a sleep is rarely longer
+/// than a few ms), large against the rounding of a free stepped sphere's velocity (~1e-13
+/// m/s over 1e6 steps).
+pub const DEVIATION_FLOOR_PER_PLATE_SPEED: f64 = 0.01;
+
+/// The gate's window (steps): the scheme's use is judged over each.
+pub const GATE_WINDOW_STEPS: u64 = 4096;
+
+/// A window in which more than this fraction of the sphere-steps were stepped pauses the
+/// scheme: where nearly every sphere is in contact or within reach (a close-packed layer),
+/// its bookkeeping costs more than its sleeps save. A compromise between scenes whose
+/// windows straddle it (docs/performance.md has the measurements).
+pub const PAUSE_ABOVE_STEPPED: f64 = 0.5;
+
+/// The first pause (windows); it doubles while the scheme keeps failing.
+pub const FIRST_PAUSE_WINDOWS: u64 = 8;
+
+/// The longest pause (windows).
+pub const MAX_PAUSE_WINDOWS: u64 = 256;
+
+/// Whether the scheme runs or pauses, window by window ([`GATE_WINDOW_STEPS`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Gate {
+    /// Steps left in the present window.
+    pub window_left: u64,
+    /// Windows left in the present pause (0: the scheme runs).
+    pub paused_windows: u64,
+    /// The next pause's length (windows).
+    pub pause: u64,
+    /// [`Sleepers::sphere_steps`] at the start of the present window.
+    pub counted: (u64, u64),
+}
 
 /// After a failed attempt, a stepped sphere is tried again this many steps later.
 pub const RETRY_STEPS: u64 = 8;
@@ -125,12 +167,16 @@ pub struct Sleepers {
     pub frozen_pairs: Vec<u32>,
     partner_start: Vec<u32>,
     partners: Vec<u32>,
-    /// Each stepped sphere's speed bound (m/s) that its sleeping partners' wake steps assume;
-    /// checked at every step ([`Sleepers::over_bound`]).
-    pub speed_bound: Vec<f64>,
-    /// The least speed bound of a stepped sphere (m/s): the plate's peak speed A w, at
-    /// least 0.02 m/s.
-    pub speed_floor: f64,
+    /// Each stepped sphere's anchor: the free arc (gravity only) its motion is measured
+    /// against, from the step it was last anchored (its position and full-step velocity
+    /// there, as a free sphere would have it).
+    pub stepped_arc: Vec<ArcStart>,
+    /// Each stepped sphere's deviation bound beta (m/s): the most by which its half-step
+    /// velocity may differ from its anchor arc's, which its sleeping partners' wake steps
+    /// assume; checked at every step ([`Sleepers::off_their_arcs`]).
+    pub deviation_bound: Vec<f64>,
+    /// The least deviation bound (m/s): [`DEVIATION_FLOOR_PER_PLATE_SPEED`] A w.
+    pub deviation_floor: f64,
     /// Bound on every sleeper's speed until its wake step (m/s), for the list's travel.
     pub sleeper_speed: f64,
     /// g (m/s^2).
@@ -139,6 +185,10 @@ pub struct Sleepers {
     pub dt: f64,
     /// Also check every sleeper at every step (the tests' checking mode).
     pub checked: bool,
+    /// The plate's phase, advanced a step at a time.
+    pub clock: PlateClock,
+    /// Whether the scheme runs or pauses.
+    pub gate: Gate,
     /// Sphere-steps of mobile spheres, and those stepped (not in closed form).
     pub sphere_steps: (u64, u64),
     /// Wake bounds computed.
@@ -146,16 +196,18 @@ pub struct Sleepers {
 }
 
 impl Sleepers {
-    /// Everyone awake; `first_mobile..n` the mobile particles. A stepped sphere's speed bound
-    /// is the larger of [`Sleepers::speed_floor`] and twice its speed when it was set.
-    pub fn new(
-        n: usize,
-        first_mobile: usize,
-        drive: &PlateDrive,
-        dt: f64,
-        checked: bool,
-    ) -> Sleepers {
-        let speed_floor = (drive.amplitude * drive.omega).max(0.02);
+    /// Everyone awake, each stepped sphere anchored at its state in `p` (full-step velocities)
+    /// at step `step`, with the least deviation bound.
+    pub fn new(p: &Particles, step: u64, drive: &PlateDrive, dt: f64, checked: bool) -> Sleepers {
+        let (n, first_mobile) = (p.len(), p.first_mobile);
+        let deviation_floor = DEVIATION_FLOOR_PER_PLATE_SPEED * drive.amplitude * drive.omega;
+        let stepped_arc = (0..n)
+            .map(|i| ArcStart {
+                step,
+                pos: p.pos[i],
+                vel: p.vel[i],
+            })
+            .collect();
         Sleepers {
             asleep: vec![false; n],
             arc: vec![ArcStart::default(); n],
@@ -170,12 +222,20 @@ impl Sleepers {
             frozen_pairs: Vec::new(),
             partner_start: Vec::new(),
             partners: Vec::new(),
-            speed_bound: vec![speed_floor; n],
-            speed_floor,
+            stepped_arc,
+            deviation_bound: vec![deviation_floor; n],
+            deviation_floor,
             sleeper_speed: 0.0,
             gravity: drive.gravity,
             dt,
             checked,
+            clock: PlateClock::new(drive, step, dt),
+            gate: Gate {
+                window_left: GATE_WINDOW_STEPS,
+                paused_windows: 0,
+                pause: FIRST_PAUSE_WINDOWS,
+                counted: (0, 0),
+            },
             sphere_steps: (0, 0),
             bounds_computed: 0,
         }
@@ -274,24 +334,60 @@ impl Sleepers {
         None
     }
 
-    /// Sets stepped sphere `i`'s speed bound from its speed |v| (m/s): max(floor, 2 |v|).
-    pub fn set_speed_bound(&mut self, i: usize, v: Vector3<f64>) {
-        self.speed_bound[i] = self.speed_floor.max(2.0 * v.norm());
+    /// The earliest scheduled wake step (perhaps of a superseded schedule: never later than
+    /// the first real one).
+    pub fn next_wake(&self) -> Option<u64> {
+        self.queue.peek().map(|&Reverse((wake, _, _))| wake)
     }
 
-    /// The stepped spheres whose velocity `vel` exceeds their speed bound, their bounds raised;
-    /// their sleeping partners' wake steps must be bounded again.
-    pub fn over_bound(&mut self, vel: &[Vector3<f64>], out: &mut Vec<u32>) {
+    /// Anchors stepped sphere `i` at `step` on the free arc through (x, v), a full-step
+    /// velocity.
+    pub fn anchor(&mut self, i: usize, step: u64, (x, v): (Vector3<f64>, Vector3<f64>)) {
+        self.stepped_arc[i] = ArcStart {
+            step,
+            pos: x,
+            vel: v,
+        };
+    }
+
+    /// The stepped spheres whose half-step velocities `vel` (those of step - 1/2: after a
+    /// drift to `step`) leave their anchor arcs' by more than their deviation bounds. Each is
+    /// anchored again at `step` (at `pos`, its velocity lifted to the full step by `lift`,
+    /// g dt / 2 along z) with its bound doubled (at least twice the deviation); their
+    /// sleeping partners' wake steps must be bounded again.
+    pub fn off_their_arcs(
+        &mut self,
+        (pos, vel): (&[Vector3<f64>], &[Vector3<f64>]),
+        step: u64,
+        lift: Vector3<f64>,
+        out: &mut Vec<u32>,
+    ) {
         out.clear();
+        let g = Vector3::new(0.0, 0.0, -self.gravity);
         for &i in &self.awake {
-            let v = vel[i as usize];
-            let b = self.speed_bound[i as usize];
-            if v.norm_squared() > b * b {
+            let arc = &self.stepped_arc[i as usize];
+            let tau = ((step - arc.step) as f64 - 0.5) * self.dt;
+            let off = vel[i as usize] - (arc.vel + g * tau);
+            let b = self.deviation_bound[i as usize];
+            if off.norm_squared() > b * b {
                 out.push(i);
             }
         }
         for &i in out.iter() {
-            self.set_speed_bound(i as usize, vel[i as usize]);
+            let i = i as usize;
+            let arc = &self.stepped_arc[i];
+            let tau = ((step - arc.step) as f64 - 0.5) * self.dt;
+            let off = (vel[i] - (arc.vel + g * tau)).norm();
+            self.deviation_bound[i] = 2.0 * self.deviation_bound[i].max(off);
+            self.anchor(i, step, (pos[i], vel[i] + lift));
+        }
+    }
+
+    /// Lowers every stepped sphere's deviation bound to the floor (safe without bounding
+    /// anything again: a lower bound is only checked more strictly).
+    pub fn lower_deviation_bounds(&mut self) {
+        for &i in &self.awake {
+            self.deviation_bound[i as usize] = self.deviation_floor;
         }
     }
 
@@ -373,16 +469,17 @@ impl Sleepers {
             let j = j as usize;
             let d = at.boundary.separation(x - self.partner_pos(p, j, step, at));
             let contact = r + p.radius[j] + reach;
-            let t = if j >= p.first_mobile && self.asleep[j] {
+            let t = if j < p.first_mobile {
+                let plate_speed = at.drive.amplitude * at.drive.omega;
+                bounded_time(d.norm() - contact, speed + plate_speed, g)
+            } else if self.asleep[j] {
                 let (_, vj) = self.arc[j].at(step, at.dt, g);
                 linear_time(d, v - vj, contact)
             } else {
-                let partner_speed = if j < p.first_mobile {
-                    at.drive.amplitude * at.drive.omega
-                } else {
-                    self.speed_bound[j]
-                };
-                bounded_time(d.norm() - contact, speed + partner_speed, g)
+                let (xa, va) = self.stepped_arc[j].at(step, at.dt, g);
+                let off = at.boundary.separation(p.pos[j] - xa).norm();
+                let d = at.boundary.separation(x - xa);
+                receding_time(d, v - va, contact + off, self.deviation_bound[j])
             };
             bound = bound.min(t);
         }
@@ -471,11 +568,13 @@ impl Sleepers {
             .fold(0.0, f64::max);
     }
 
-    /// Wakes sleeper `i` at `step` with velocity `v`: removes it from the sleepers, lists it
-    /// as stepped and sets its speed bound.
-    pub fn wake(&mut self, i: usize, step: u64, v: Vector3<f64>) {
+    /// Wakes sleeper `i` at `step` in state (x, v) (its arc's, full-step velocity): removes it
+    /// from the sleepers, lists it as stepped and anchors it there with the least deviation
+    /// bound.
+    pub fn wake(&mut self, i: usize, step: u64, (x, v): (Vector3<f64>, Vector3<f64>)) {
         self.asleep[i] = false;
-        self.set_speed_bound(i, v);
+        self.anchor(i, step, (x, v));
+        self.deviation_bound[i] = self.deviation_floor;
         self.reset_retries(i, step);
         self.generation[i] = self.generation[i].wrapping_add(1);
         let k = self
@@ -594,6 +693,31 @@ pub fn linear_time(d: Vector3<f64>, w: Vector3<f64>, contact: f64) -> f64 {
     excess / (disc.sqrt() - b)
 }
 
+/// The first tau >= 0 (s) at which |d + u tau| can fall to `contact` + `spread` tau: when a
+/// body at separation `d` (m) from a point moving at the constant relative velocity `u` (m/s)
+/// may come within `contact` (m) of a partner that strays from that point by at most
+/// `spread` (m/s) times tau. 0 if already within, infinite if never. The smallest root of
+/// (|u|^2 - s^2) tau^2 + 2 (d.u - C s) tau + |d|^2 - C^2 = 0.
+pub fn receding_time(d: Vector3<f64>, u: Vector3<f64>, contact: f64, spread: f64) -> f64 {
+    let excess = d.norm_squared() - contact * contact;
+    if excess <= 0.0 {
+        return 0.0;
+    }
+    let a = u.norm_squared() - spread * spread;
+    let b = d.dot(&u) - contact * spread;
+    let disc = b * b - a * excess;
+    if a > 0.0 && (b >= 0.0 || disc < 0.0) {
+        return f64::INFINITY;
+    }
+    // a <= 0: one root is positive (the product of the roots is excess / a < 0), or the
+    // equation is linear; a > 0 and b < 0: the smaller root. Both are excess / (sqrt - b).
+    let denominator = disc.max(0.0).sqrt() - b;
+    if denominator <= 0.0 {
+        return f64::INFINITY;
+    }
+    excess / denominator
+}
+
 /// A lower bound (s) on the time a gap `gap` (m) takes to close when one side moves at speed
 /// at most `speed` + g tau (m/s) and the other at most its share of `speed`: the positive root
 /// of g tau^2 / 2 + speed tau = gap; 0 if there is no gap.
@@ -636,6 +760,36 @@ mod tests {
                 let f = h0 + vz * tau - 0.5 * d.gravity * tau * tau
                     - d.amplitude * (d.omega * (t + tau) + d.phase).sin();
                 prop_assert!(f > -1e-15, "gap {f:e} at {tau:e} s before the bound {bound:e} s");
+            }
+        }
+
+        /// A partner straying at most `spread` tau from a point on a straight line comes no
+        /// closer than the contact before the receding bound, and at it can.
+        #[test]
+        fn the_receding_bound_is_the_first_time_a_straying_partner_can_touch(
+            d in prop::array::uniform3(-5e-3f64..5e-3), u in prop::array::uniform3(-0.3f64..0.3),
+            spread in 0.0f64..0.3,
+        ) {
+            let (d, u) = (Vector3::from(d), Vector3::from(u));
+            let contact = 3.2e-3;
+            let t = receding_time(d, u, contact, spread);
+            // The partner strays towards the body at full speed: the closest it can be.
+            let gap = |tau: f64| (d + u * tau).norm() - spread * tau - contact;
+            if d.norm() <= contact {
+                prop_assert_eq!(t, 0.0);
+            } else if t.is_finite() {
+                prop_assert!(gap(t).abs() < 1e-9, "gap {:e} at the bound", gap(t));
+                for k in 0..100 {
+                    prop_assert!(gap(t * k as f64 / 100.0) >= -contact * 1e-12);
+                }
+            } else {
+                for k in 0..100 {
+                    prop_assert!(gap(k as f64 * 1e-3) > -contact * 1e-12);
+                }
+            }
+            // A partner that cannot stray gives the straight-line bound.
+            if spread == 0.0 {
+                prop_assert_eq!(t, linear_time(d, u, contact));
             }
         }
 

@@ -305,6 +305,21 @@ impl NeighbourList {
         self.travel += distance;
     }
 
+    /// How many more steps, each noting a travel of `per_step` (m), certainly leave the list
+    /// valid when nothing is frozen ([`NeighbourList::needs_rebuild`] false after them, two
+    /// steps spared for rounding); 0 if that cannot be said.
+    pub fn steps_before_rebuild(&self, per_step: f64) -> u64 {
+        if self.builds == 0 || per_step <= 0.0 {
+            return 0;
+        }
+        let steps = ((0.5 * self.skin - self.travel) / per_step).floor() - 2.0;
+        if steps >= 1.0 {
+            steps.min(u64::MAX as f64 / 2.0) as u64
+        } else {
+            0
+        }
+    }
+
     /// Whether some pair may have come within contact since the last build: the largest
     /// distance d a mobile particle can have travelled (the sum over steps of the largest
     /// speed times dt, a bound) plus the larger of d and the frozen layer's shift with the

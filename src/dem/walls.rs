@@ -49,6 +49,12 @@ impl PlateDrive {
     #[inline]
     pub fn at(&self, t: f64) -> PlateState {
         let (s, c) = (self.omega * t + self.phase).sin_cos();
+        self.state_of_phase(s, c)
+    }
+
+    /// Plate state at the phase whose sine and cosine are `s` and `c`.
+    #[inline]
+    fn state_of_phase(&self, s: f64, c: f64) -> PlateState {
         match self.frame {
             Frame::Lab => PlateState {
                 z: self.amplitude * s,
@@ -66,5 +72,82 @@ impl PlateDrive {
     /// Lab-frame plate height at time `t` (s), whatever the integration frame.
     pub fn lab_height(&self, t: f64) -> f64 {
         self.amplitude * (self.omega * t + self.phase).sin()
+    }
+}
+
+/// The plate's phase w t + phi on a time grid of step dt, advanced a step at a time by the
+/// angle-addition rule (sin(a + b) = sin a cos b + cos a sin b, and so for cos) instead of a
+/// sine and a cosine per step, and evaluated afresh every [`PlateClock::RESYNC_STEPS`] steps,
+/// so that the rounding it accumulates stays below ~1e-13 of the amplitude. Its states differ
+/// from [`PlateDrive::at`]'s by rounding only.
+#[derive(Debug, Clone, Copy)]
+pub struct PlateClock {
+    step: u64,
+    sin: f64,
+    cos: f64,
+    sin_dt: f64,
+    cos_dt: f64,
+    dt: f64,
+}
+
+impl PlateClock {
+    /// Steps between two evaluations of the phase afresh.
+    pub const RESYNC_STEPS: u64 = 256;
+
+    /// The clock at `step` of the grid of step `dt` (s).
+    pub fn new(drive: &PlateDrive, step: u64, dt: f64) -> PlateClock {
+        let (sin_dt, cos_dt) = (drive.omega * dt).sin_cos();
+        let (sin, cos) = (drive.omega * step as f64 * dt + drive.phase).sin_cos();
+        PlateClock {
+            step,
+            sin,
+            cos,
+            sin_dt,
+            cos_dt,
+            dt,
+        }
+    }
+
+    /// The plate state at `step`: one rotation from the last step asked for, or afresh.
+    #[inline]
+    pub fn at(&mut self, drive: &PlateDrive, step: u64) -> PlateState {
+        if step == self.step + 1 && step % Self::RESYNC_STEPS != 0 {
+            let sin = self.sin * self.cos_dt + self.cos * self.sin_dt;
+            self.cos = self.cos * self.cos_dt - self.sin * self.sin_dt;
+            self.sin = sin;
+            self.step = step;
+        } else if step != self.step {
+            *self = PlateClock::new(drive, step, self.dt);
+        }
+        drive.state_of_phase(self.sin, self.cos)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_clock_follows_the_sinusoid_to_rounding() {
+        let drive = PlateDrive {
+            amplitude: 1.43e-4,
+            omega: 2.0 * std::f64::consts::PI * 70.0,
+            phase: 0.3,
+            gravity: 9.81,
+            frame: Frame::Lab,
+        };
+        let dt = 8e-7;
+        let mut clock = PlateClock::new(&drive, 7, dt);
+        let mut worst: f64 = 0.0;
+        for step in 8..20_000 {
+            let exact = drive.at(step as f64 * dt);
+            let clocked = clock.at(&drive, step);
+            worst = worst.max((exact.z - clocked.z).abs() / drive.amplitude);
+            worst = worst.max((exact.vz - clocked.vz).abs() / (drive.amplitude * drive.omega));
+        }
+        assert!(worst < 1e-13, "relative deviation {worst:e}");
+        // A jump is evaluated afresh.
+        let exact = drive.at(123_456.0 * dt);
+        assert_eq!(clock.at(&drive, 123_456), exact);
     }
 }
