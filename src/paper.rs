@@ -186,14 +186,40 @@ impl PaperValue {
     }
 
     /// z = (value - published) / combined error, with `err` bilayer's standard error of F;
-    /// None when there is no error on bilayer's side (the published error alone would call a
-    /// noisy estimate precise).
+    /// None when either side has no error: without bilayer's the published error alone would
+    /// call a noisy estimate precise, and without the published one (the experiment's
+    /// averages) bilayer's small error would turn any difference into hundreds of sigma. Show
+    /// [`PaperValue::difference`] instead.
     pub fn z(&self, flatness: f64, err: Option<f64>) -> Option<f64> {
         let err = err.filter(|e| e.is_finite() && *e > 0.0)?;
-        let combined = (err * err + self.flatness_err.unwrap_or(0.0).powi(2)).sqrt();
+        let published_err = self.flatness_err?;
+        let combined = (err * err + published_err * published_err).sqrt();
         flatness
             .is_finite()
             .then(|| (flatness - self.flatness) / combined)
+    }
+
+    /// (bilayer - published, (bilayer - published) / published): the difference to show
+    /// where no z can be formed; None for a non-finite `flatness`.
+    pub fn difference(&self, flatness: f64) -> Option<(f64, f64)> {
+        let diff = flatness - self.flatness;
+        diff.is_finite().then(|| (diff, diff / self.flatness))
+    }
+
+    /// z against the published value ("z = +1.23"), or where the published value has no error
+    /// the difference ("diff -4.150 (-50.9 %), no z: no error quoted"), or why neither.
+    pub fn z_or_difference(&self, flatness: f64, err: Option<f64>) -> String {
+        if let Some(z) = self.z(flatness, err) {
+            return format!("z = {z:+.2}");
+        }
+        match (self.flatness_err, self.difference(flatness)) {
+            (None, Some((diff, rel))) => format!(
+                "diff {diff:+.3} ({:+.1} %), no z: no error quoted for the {}",
+                100.0 * rel,
+                self.source.name()
+            ),
+            _ => "z not judged (no error on bilayer's side)".to_string(),
+        }
     }
 }
 
@@ -212,7 +238,8 @@ pub fn beside(scene: &str, summary: &Summary) -> String {
     }
     let mut out = format!(
         "paper (Combs, Olafsen, Burdeau, Viot), scene {scene}; z = (bilayer - paper) / combined \
-         error, the simulation's +-1 % read as one standard error:\n"
+         error, the simulation's +-1 % read as one standard error; against a value without an \
+         error (the experiment's) the difference, never a z:\n"
     );
     for v in &values {
         let group = v.group(summary);
@@ -227,11 +254,8 @@ pub fn beside(scene: &str, summary: &Summary) -> String {
                     Some(e) => format!("F = {:.3} +- {e:.3}", g.flatness),
                     None => format!("F = {:.3} (no error)", g.flatness),
                 };
-                let z = v.z(g.flatness, g.quoted.flatness_err).map_or(
-                    "z not judged (no error on bilayer's side)".to_string(),
-                    |z| format!("z = {z:+.2}"),
-                );
-                format!("{value}  {z}")
+                let verdict = v.z_or_difference(g.flatness, g.quoted.flatness_err);
+                format!("{value}  {verdict}")
             }
         };
         out.push_str(&format!(
@@ -277,5 +301,24 @@ mod tests {
         assert!((z - expected).abs() < 1e-12, "z = {z}, expected {expected}");
         assert_eq!(v.z(3.3, None), None);
         assert_eq!(v.z(f64::NAN, Some(0.1)), None);
+    }
+
+    /// The experiment's lower-layer 8.15 has no error: a run's 4.0 +- 0.05 was z = -83; it is
+    /// a difference of -4.15 (-50.9 %), and no z anywhere.
+    #[test]
+    fn a_value_without_an_error_gets_a_difference_not_a_z() {
+        let lower = VALUES
+            .iter()
+            .find(|v| v.source == Source::Experiment && v.species == Species::Lower)
+            .unwrap();
+        assert_eq!(lower.z(4.0, Some(0.05)), None);
+        let (diff, rel) = lower.difference(4.0).unwrap();
+        assert!((diff + 4.15).abs() < 1e-12 && (rel + 4.15 / 8.15).abs() < 1e-12);
+        let shown = lower.z_or_difference(4.0, Some(0.05));
+        assert_eq!(
+            shown,
+            "diff -4.150 (-50.9 %), no z: no error quoted for the experiment"
+        );
+        assert!(!shown.contains("z ="), "{shown}");
     }
 }

@@ -312,23 +312,21 @@ fn codes_of_one_scene_are_compared_with_combined_errors_and_flagged_z() {
     let tmp = tempfile::tempdir().unwrap();
     let report = build(&two_codes(tmp.path()), tmp.path());
     let md = bilayer::report::markdown::render(&report.blocks);
-    // The report's verdicts are `bilayer::compare`'s: 24 judged rows, per-test tail 4.2e-4,
-    // 23 + 23 dof (Welch 46): critical |t| 3.80. Lower layer: dF = -0.3, combined error
-    // 0.05 sqrt 2 = 0.0707, z = -4.24 (disagree); tracer: 0.2 sqrt 2 = 0.28, z = -1.06.
-    assert!(
-        md.contains(
-            "| lower | 0.409 | F | −0.300 | 0.071 | **−4.24** | 46 | 3.80 | **disagree** |"
-        ),
-        "{md}"
-    );
-    assert!(
-        md.contains("| tracer | 0.409 | F | −0.30 | 0.28 | −1.06 | 46 | 3.80 | agree |"),
-        "{md}"
-    );
-    assert!(
-        md.contains("6 of 24 judged differences disagree (bold), 18 agree; 0 not judged"),
-        "{md}"
-    );
+    // The report's verdicts are `bilayer::compare`'s, in two families: the 4 full-cell rows
+    // (per-test tail 2.5e-3) and 20 judged cut rows (5.0e-4); 23 + 23 dof (Welch 46):
+    // critical |t| 3.20 and 3.74. Lower layer: dF = -0.3, combined error 0.05 sqrt 2 =
+    // 0.0707, z = -4.24 (disagree); tracer: 0.2 sqrt 2 = 0.28, z = -1.06.
+    for expected in [
+        "| primary | lower | full_cell | F | −0.300 | 0.071 | **−4.24** | 46 | 3.20 | **disagree** |",
+        "| primary | tracer | full_cell | F | −0.30 | 0.28 | −1.06 | 46 | 3.20 | agree |",
+        "| cuts | lower | 0.409 | F | −0.300 | 0.071 | **−4.24** | 46 | 3.74 | **disagree** |",
+        "| cuts | tracer | 0.409 | F | −0.30 | 0.28 | −1.06 | 46 | 3.74 | agree |",
+        "Primary family (full cell): 1 of 4 judged differences disagree (bold), 3 agree; 0 not judged",
+        "Cuts family (radial cuts): 5 of 20 judged differences disagree (bold), 15 agree; 0 not judged",
+        "Sidak-corrected on its own at 1 % family-wise",
+    ] {
+        assert!(md.contains(expected), "missing {expected:?}:\n{md}");
+    }
 }
 
 #[test]

@@ -1,9 +1,6 @@
 //! Group-by-group comparison of two sets of camera statistics.
 
-use super::threshold::{
-    critical_value, effective_tests, per_test_tail, sidak_z, welch_dof, FAMILY_FALSE_ALARM,
-    MIN_JUDGED_DOF,
-};
+use super::threshold::{welch_dof, Family, FamilyThreshold, FAMILY_FALSE_ALARM, MIN_JUDGED_DOF};
 use super::GroupEstimate;
 use crate::stats::Species;
 use serde::Serialize;
@@ -50,6 +47,8 @@ pub struct Row {
     pub cut: Option<f64>,
     /// Which statistic.
     pub quantity: Quantity,
+    /// The family it is judged in: primary (full cell) or cuts.
+    pub family: Family,
     /// Value of side a (m^2/s^2 for <v^2>, dimensionless for F).
     pub a: f64,
     /// Its standard error, if reliable.
@@ -68,8 +67,8 @@ pub struct Row {
     pub z: Option<f64>,
     /// Welch-Satterthwaite degrees of freedom of the combined error (None: infinite).
     pub dof: Option<f64>,
-    /// |z| above which this row disagrees: the Student-t quantile at `dof` for the
-    /// comparison's per-test tail; None when not judged.
+    /// |z| above which this row disagrees: the Student-t quantile at `dof` for its family's
+    /// per-test tail; None when not judged.
     pub critical: Option<f64>,
     /// The verdict.
     pub verdict: Verdict,
@@ -82,13 +81,11 @@ pub struct Comparison {
     pub a: String,
     /// Name of side b (e.g. "liggghts (reference)").
     pub b: String,
-    /// |z| above which a row with exactly known errors would disagree (Gaussian); each row's
-    /// own `critical` value is larger for finite degrees of freedom.
-    pub z_threshold: f64,
-    /// Independent tests the threshold was corrected for: every judged row.
-    pub effective_tests: usize,
-    /// Two-sided tail per test (Sidak) at the family-wise [`FAMILY_FALSE_ALARM`].
-    pub per_test_tail: f64,
+    /// Family-wise false-alarm probability of each family.
+    pub family_wise: f64,
+    /// The correction of each family, primary first: its judged rows, Sidak's per-test tail
+    /// at the family-wise probability and the Gaussian critical |z|.
+    pub families: Vec<FamilyThreshold>,
     /// Rows, in side a's group order; groups missing on side b are left out.
     pub rows: Vec<Row>,
 }
@@ -109,6 +106,24 @@ impl Comparison {
         self.rows.iter().filter(|r| r.verdict != Verdict::NotJudged)
     }
 
+    /// The family-wise probability in percent, rounded to nine decimals for printing.
+    pub fn family_wise_percent(&self) -> f64 {
+        (100.0 * self.family_wise * 1e9).round() / 1e9
+    }
+
+    /// The correction of `family`.
+    pub fn family(&self, family: Family) -> &FamilyThreshold {
+        self.families
+            .iter()
+            .find(|f| f.family == family)
+            .expect("a comparison corrects every family")
+    }
+
+    /// The rows of `family`.
+    pub fn rows_of(&self, family: Family) -> impl Iterator<Item = &Row> {
+        self.rows.iter().filter(move |r| r.family == family)
+    }
+
     /// The row of `species`, `cut` (None: full cell) and `quantity`.
     pub fn row(&self, species: Species, cut: Option<f64>, quantity: Quantity) -> Option<&Row> {
         self.rows
@@ -117,10 +132,24 @@ impl Comparison {
     }
 }
 
-/// Compares the groups of `a` with the matching groups (species and cut) of `b`: every row
-/// both sides can judge is a test, at a per-test tail corrected (Sidak) for their number and
-/// a Student-t critical value for each row's degrees of freedom (see [`super::threshold`]).
+/// Compares the groups of `a` with the matching groups (species and cut) of `b` at the
+/// family-wise [`FAMILY_FALSE_ALARM`] ([`compare_at`]).
 pub fn compare(a_name: &str, a: &[GroupEstimate], b_name: &str, b: &[GroupEstimate]) -> Comparison {
+    compare_at(FAMILY_FALSE_ALARM, a_name, a, b_name, b)
+}
+
+/// Compares the groups of `a` with the matching groups (species and cut) of `b`: every row
+/// both sides can judge is a test of its family (primary: the full cell; cuts), at a per-test
+/// tail corrected (Sidak) for the family's judged rows at family-wise probability `alpha`,
+/// and a Student-t critical value for each row's degrees of freedom (see
+/// [`super::threshold`]).
+pub fn compare_at(
+    alpha: f64,
+    a_name: &str,
+    a: &[GroupEstimate],
+    b_name: &str,
+    b: &[GroupEstimate],
+) -> Comparison {
     let mut rows: Vec<Row> = a
         .iter()
         .filter_map(|ga| {
@@ -130,11 +159,16 @@ pub fn compare(a_name: &str, a: &[GroupEstimate], b_name: &str, b: &[GroupEstima
         })
         .flat_map(|(ga, gb)| [Quantity::MeanV2, Quantity::Flatness].map(|q| row(ga, gb, q)))
         .collect();
-    let tests = effective_tests(rows.iter().filter(|r| r.z.is_some()).count());
-    let tail = per_test_tail(FAMILY_FALSE_ALARM, tests);
+    let families: Vec<FamilyThreshold> = Family::ALL
+        .map(|f| {
+            let judged = rows.iter().filter(|r| r.family == f && r.z.is_some());
+            FamilyThreshold::new(f, judged.count(), alpha)
+        })
+        .to_vec();
     for r in &mut rows {
-        if let Some(z) = r.z {
-            let critical = critical_value(tail, r.dof);
+        let threshold = families.iter().find(|f| f.family == r.family);
+        if let (Some(z), Some(threshold)) = (r.z, threshold) {
+            let critical = threshold.critical(r.dof);
             r.critical = Some(critical);
             r.verdict = if z.abs() <= critical {
                 Verdict::Agree
@@ -146,9 +180,8 @@ pub fn compare(a_name: &str, a: &[GroupEstimate], b_name: &str, b: &[GroupEstima
     Comparison {
         a: a_name.to_string(),
         b: b_name.to_string(),
-        z_threshold: sidak_z(FAMILY_FALSE_ALARM, tests),
-        effective_tests: tests,
-        per_test_tail: tail,
+        family_wise: alpha,
+        families,
         rows,
     }
 }
@@ -172,6 +205,7 @@ fn row(a: &GroupEstimate, b: &GroupEstimate, quantity: Quantity) -> Row {
         species: a.species,
         cut: a.cut,
         quantity,
+        family: Family::of_cut(a.cut),
         a: va,
         err_a: ea,
         b: vb,

@@ -1,6 +1,6 @@
 //! A comparison as a text table and as CSV rows.
 
-use super::{Comparison, Quantity, Row, Verdict};
+use super::{Comparison, Family, Quantity, Row, Verdict};
 use serde::Serialize;
 use std::fmt::Write;
 
@@ -17,6 +17,8 @@ pub struct CsvRow {
     pub cut: Option<f64>,
     /// mean_v2 or flatness.
     pub quantity: Quantity,
+    /// primary (full cell) or cuts: the family the row is judged in.
+    pub family: Family,
     /// Side a's value.
     pub value_a: f64,
     /// Side a's standard error.
@@ -51,6 +53,7 @@ pub fn csv_rows(c: &Comparison) -> Vec<CsvRow> {
             species: r.species.name(),
             cut: r.cut,
             quantity: r.quantity,
+            family: r.family,
             value_a: r.a,
             err_a: r.err_a,
             value_b: r.b,
@@ -66,41 +69,70 @@ pub fn csv_rows(c: &Comparison) -> Vec<CsvRow> {
         .collect()
 }
 
-/// A human-readable table of `c`, one line per row, with a closing count of verdicts.
+/// A human-readable table of `c`: the correction of each family, one line per row (with its
+/// family), and a closing count of verdicts per family.
 pub fn comparison_table(c: &Comparison) -> String {
     let mut out = format!(
-        "{} vs {}: {} judged rows are the tests, per-test two-sided tail {:.2e} (Sidak, 1 % \
-         family-wise); |z| critical = Student t at the row's dof ({:.2} for exact errors)\n\
-         {:<7} {:>6} {:>6} {:>24} {:>24} {:>8} {:>7} {:>6} {:>6}  {}\n",
+        "{} vs {}: two families, each Sidak-corrected at {} % family-wise; |z| critical = \
+         Student t at the row's dof\n",
         c.a,
         c.b,
-        c.effective_tests,
-        c.per_test_tail,
-        c.z_threshold,
-        "species",
-        "r/R",
-        "stat",
-        &c.a,
-        &c.b,
-        "rel diff",
-        "z",
-        "dof",
-        "crit",
-        "verdict"
+        c.family_wise_percent()
     );
+    for f in &c.families {
+        writeln!(
+            out,
+            "  {:<7} {}: {} test(s), per-test two-sided tail {:.2e} ({:.2} for exact errors)",
+            f.family.name(),
+            family_scope(f.family),
+            f.tests,
+            f.per_test_tail,
+            f.z_threshold
+        )
+        .expect("String write");
+    }
+    writeln!(
+        out,
+        "{:<7} {:<7} {:>6} {:>6} {:>24} {:>24} {:>8} {:>7} {:>6} {:>6}  {}",
+        "family", "species", "r/R", "stat", &c.a, &c.b, "rel diff", "z", "dof", "crit", "verdict"
+    )
+    .expect("String write");
     for r in &c.rows {
         line(&mut out, r);
     }
-    let count = |v| c.rows.iter().filter(|r| r.verdict == v).count();
+    let counts: Vec<String> = Family::ALL
+        .iter()
+        .map(|&f| format!("{}: {}", f.name(), verdict_counts(c.rows_of(f))))
+        .collect();
     writeln!(
         out,
-        "{} agree, {} disagree, {} not judged",
-        count(Verdict::Agree),
-        count(Verdict::Disagree),
-        count(Verdict::NotJudged)
+        "{}; all: {}",
+        counts.join("; "),
+        verdict_counts(c.rows.iter())
     )
     .expect("String write");
     out
+}
+
+/// What a family holds, in words.
+pub fn family_scope(family: Family) -> &'static str {
+    match family {
+        Family::Primary => "(full cell: lower and tracer <v^2> and F)",
+        Family::Cuts => "(radial cuts: nested discs, correlated)",
+    }
+}
+
+/// "A agree, D disagree, N not judged" of `rows`.
+fn verdict_counts<'a>(rows: impl Iterator<Item = &'a Row>) -> String {
+    let mut n = [0usize; 3];
+    for r in rows {
+        n[match r.verdict {
+            Verdict::Agree => 0,
+            Verdict::Disagree => 1,
+            Verdict::NotJudged => 2,
+        }] += 1;
+    }
+    format!("{} agree, {} disagree, {} not judged", n[0], n[1], n[2])
 }
 
 fn line(out: &mut String, r: &Row) {
@@ -117,7 +149,8 @@ fn line(out: &mut String, r: &Row) {
     };
     writeln!(
         out,
-        "{:<7} {:>6} {:>6} {:>24} {:>24} {:>+7.1}% {:>7} {:>6} {:>6}  {}",
+        "{:<7} {:<7} {:>6} {:>6} {:>24} {:>24} {:>+7.1}% {:>7} {:>6} {:>6}  {}",
+        r.family.name(),
         r.species.name(),
         cut,
         r.quantity.name(),

@@ -1,10 +1,22 @@
 //! The |z| above which a difference counts as a disagreement.
 //!
-//! One comparison tests every species x cut x quantity (<v^2>, F) that both sides can judge.
-//! The radial cuts are nested discs, so their differences are strongly but not fully
-//! correlated; rather than guess the effective number of independent tests we count every
-//! judged row as a test. Sidak's correction for a family-wise false-alarm probability
-//! [`FAMILY_FALSE_ALARM`] over n independent tests gives the per-test two-sided tail
+//! One comparison tests every species x cut x quantity (<v^2>, F) that both sides can judge,
+//! in two families ([`Family`]), each corrected on its own for a family-wise false-alarm
+//! probability [`FAMILY_FALSE_ALARM`]:
+//!
+//! * **primary**: the four full-cell observables (lower and tracer <v^2> and F), the numbers
+//!   a user reads off a run and the paper quotes;
+//! * **cuts**: the radial cuts. They are nested discs, so their differences are strongly but
+//!   not fully correlated with each other and with the full cell's; rather than guess the
+//!   effective number of independent tests we count every judged cut row as a test.
+//!
+//! Judged as one family of 28 rows, the headline observables paid for the cuts: the critical
+//! |z| was about 4 and a 3.6-sigma difference in the tracer's F "agreed". Split, the primary
+//! critical value is Sidak's for at most four tests (3.0 for exact errors at 1 %), and the
+//! cuts keep their own correction. The price: the false-alarm probability of a whole
+//! comparison is at most 1 - (1 - alpha)^2 (about 2 % for alpha = 1 %), alpha per family.
+//!
+//! Sidak's correction over n independent tests gives the per-test two-sided tail
 //! 1 - (1 - alpha)^(1/n); for correlated tests that is conservative (the family-wise rate is
 //! at most alpha).
 //!
@@ -24,9 +36,73 @@ pub const FAMILY_FALSE_ALARM: f64 = 0.01;
 /// Combined degrees of freedom below which a row is not judged (K = 4 runs give 3).
 pub const MIN_JUDGED_DOF: f64 = 3.0;
 
-/// Effective independent tests of a comparison: every judged row counts.
+/// Effective independent tests of a family: every judged row of it counts.
 pub fn effective_tests(judged_rows: usize) -> usize {
     judged_rows.max(1)
+}
+
+/// The family a row is judged in (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Family {
+    /// The full-cell observables: lower and tracer <v^2> and F.
+    Primary,
+    /// The radial cuts.
+    Cuts,
+}
+
+impl Family {
+    /// Both families, primary first.
+    pub const ALL: [Family; 2] = [Family::Primary, Family::Cuts];
+
+    /// The family of a row of cut `cut` (None: the full cell).
+    pub fn of_cut(cut: Option<f64>) -> Family {
+        match cut {
+            None => Family::Primary,
+            Some(_) => Family::Cuts,
+        }
+    }
+
+    /// "primary" or "cuts", as in tables and files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::Primary => "primary",
+            Family::Cuts => "cuts",
+        }
+    }
+}
+
+/// The correction of one family: its tests, the Sidak per-test tail and the Gaussian
+/// critical |z| at a family-wise probability.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct FamilyThreshold {
+    /// Which family.
+    pub family: Family,
+    /// Its judged rows (at least 1), the tests the tail is corrected for.
+    pub tests: usize,
+    /// Two-sided tail per test (Sidak).
+    pub per_test_tail: f64,
+    /// |z| above which a row with exactly known errors disagrees; a row's own critical value
+    /// is Student t's at its degrees of freedom, larger.
+    pub z_threshold: f64,
+}
+
+impl FamilyThreshold {
+    /// The correction of `family` with `judged_rows` judged rows at family-wise `alpha`.
+    pub fn new(family: Family, judged_rows: usize, alpha: f64) -> FamilyThreshold {
+        let tests = effective_tests(judged_rows);
+        FamilyThreshold {
+            family,
+            tests,
+            per_test_tail: per_test_tail(alpha, tests),
+            z_threshold: sidak_z(alpha, tests),
+        }
+    }
+
+    /// The critical |z| of a row of this family with `dof` degrees of freedom.
+    pub fn critical(&self, dof: Option<f64>) -> f64 {
+        critical_value(self.per_test_tail, dof)
+    }
 }
 
 /// Per-test two-sided tail for `tests` independent tests at family-wise probability `alpha`

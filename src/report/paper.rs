@@ -3,7 +3,7 @@
 //! the published value.
 
 use super::document::{Block, Cell, Table};
-use super::format::{value_pm, z_score};
+use super::format::{significant, value_pm, z_score};
 use super::group::SceneGroup;
 use crate::paper::{values_for, PaperValue};
 use crate::stats::Species;
@@ -25,7 +25,7 @@ pub fn paper_table(g: &SceneGroup) -> Vec<Block> {
     ];
     for r in &g.results {
         header.push(format!("{} F", r.label));
-        header.push(format!("z ({})", r.label));
+        header.push(format!("z or difference ({})", r.label));
     }
     let mut table = Table {
         left: (0..header.len()).map(|i| i < 3).collect(),
@@ -43,11 +43,7 @@ pub fn paper_table(g: &SceneGroup) -> Vec<Block> {
             match v.group(&r.result.summary).filter(|g| g.samples > 0) {
                 Some(grp) => {
                     row.push(value_pm(grp.flatness, grp.quoted.flatness_err).into());
-                    row.push(
-                        v.z(grp.flatness, grp.quoted.flatness_err)
-                            .map_or("— (no error)".to_string(), z_score)
-                            .into(),
-                    );
+                    row.push(z_or_difference(v, grp.flatness, grp.quoted.flatness_err).into());
                 }
                 None => {
                     row.push("no such cut".into());
@@ -64,11 +60,30 @@ pub fn paper_table(g: &SceneGroup) -> Vec<Block> {
              standard error) and the experiment's layer averages over the radial cuts (Figure \
              5's caption, no error quoted; compared with the full cell). z = (code − published) \
              / √(err_code² + err_published²); a z is not a verdict (the paper does not say what \
-             its ±1 % is). The paper gives no <v²> and no simulated lower-layer F: those have no \
+             its ±1 % is). Against the experiment, which quotes no error, the table gives the \
+             difference Δ = code − published and its size relative to the published value: a z \
+             over the code's error alone would read hundreds of σ from a difference whose \
+             uncertainty (the experiment's) is unknown. The paper gives no <v²> and no simulated lower-layer F: those have no \
              counterpart."
                 .to_string(),
         ),
     ]
+}
+
+/// The z against `v`, or against a value without an error the difference ("Δ −4.15,
+/// −51 %"), never a z; "— (no error)" without bilayer's error.
+fn z_or_difference(v: &PaperValue, flatness: f64, err: Option<f64>) -> String {
+    if let Some(z) = v.z(flatness, err) {
+        return z_score(z);
+    }
+    match (v.flatness_err, v.difference(flatness)) {
+        (None, Some((diff, rel))) => format!(
+            "Δ {}, {} % (no z: no error quoted)",
+            significant(diff, 3),
+            significant(100.0 * rel, 2)
+        ),
+        _ => "— (no error)".to_string(),
+    }
 }
 
 fn species_name(s: Species) -> &'static str {

@@ -5,7 +5,7 @@ use super::document::{Cell, Table};
 use super::format::{scientific, significant, to_decimals_of, value_pm, z_score};
 use super::load::{Origin, ResultDir};
 use super::runs::sci_pm;
-use crate::compare::{Comparison, Quantity, Verdict};
+use crate::compare::{Comparison, Family, Quantity, Verdict};
 use crate::stats::{Cut, ErrorSource, ErrorStatus, GroupSummary, Species};
 
 /// Camera-velocity statistics of one result: per species and cut, samples, <v^2> and F with
@@ -61,11 +61,12 @@ pub fn statistics_table(result: &ResultDir) -> Table {
     table
 }
 
-/// The rows of a comparison: per species, cut and quantity the difference a - b, its combined
-/// error, z, the degrees of freedom, the critical |z| and the verdict; disagreements are
-/// emphasised.
+/// The rows of a comparison: per family, species, cut and quantity the difference a - b, its
+/// combined error, z, the degrees of freedom, the critical |z| and the verdict; disagreements
+/// are emphasised.
 pub fn comparison_table(c: &Comparison) -> Table {
     let mut table = Table::new(&[
+        "family",
         "species",
         "r/R",
         "quantity",
@@ -76,7 +77,7 @@ pub fn comparison_table(c: &Comparison) -> Table {
         "critical |z|",
         "verdict",
     ])
-    .with_text_columns(&[2, 8]);
+    .with_text_columns(&[1, 3, 9]);
     for r in &c.rows {
         let (diff, err) = (r.diff, r.combined_err);
         let value = match (r.quantity, err.filter(|e| *e > 0.0)) {
@@ -86,6 +87,7 @@ pub fn comparison_table(c: &Comparison) -> Table {
         };
         let disagree = r.verdict == Verdict::Disagree;
         table.push(vec![
+            r.family.name().into(),
             species_cell(r.species),
             cut_cell_of(r.cut),
             match r.quantity {
@@ -121,29 +123,50 @@ pub fn comparison_table(c: &Comparison) -> Table {
     table
 }
 
-/// One sentence on a comparison: how many rows were judged, how many disagree, at which
-/// family-wise false-alarm rate.
+/// A paragraph on a comparison: per family how many rows were judged and how many disagree,
+/// at which per-test tail, and why the full cell and the cuts are judged apart.
 pub fn comparison_verdict(c: &Comparison) -> String {
-    let count = |v| c.rows.iter().filter(|r| r.verdict == v).count();
-    let (agree, disagree, unjudged) = (
-        count(Verdict::Agree),
-        count(Verdict::Disagree),
-        count(Verdict::NotJudged),
-    );
-    let judged = agree + disagree;
+    let judged = c.judged().count();
     if judged == 0 {
         return format!(
             "Nothing judged: none of the {} differences has a reliable error on both sides.",
             c.rows.len()
         );
     }
+    let families: Vec<String> = Family::ALL.iter().map(|&f| family_sentence(c, f)).collect();
     format!(
-        "{disagree} of {judged} judged differences disagree (bold), {agree} agree; {unjudged} not \
-         judged (no reliable error on one side). Every judged row is a test: per-test two-sided \
-         tail {} (Sidak, 1 % family-wise), critical |z| from Student t at the row's degrees of \
-         freedom ({} for exact errors).",
-        significant(c.per_test_tail, 2),
-        significant(c.z_threshold, 3)
+        "{} Each family is Sidak-corrected on its own at {} % family-wise; the critical |z| is \
+         Student t's at the row's degrees of freedom. The four full-cell observables are the \
+         primary family because they are the numbers a run is read for: judged together with the \
+         radial cuts (nested discs, strongly correlated, yet counted as independent tests) as \
+         one family of 28 rows in a circular cell, their critical |z| was about 4 and a 3.6σ \
+         difference in the tracer's F agreed.",
+        families.join(" "),
+        c.family_wise_percent()
+    )
+}
+
+/// "Primary family (full cell): D of J judged differences disagree (bold), A agree; N not
+/// judged; per-test tail P (Z for exact errors)."
+fn family_sentence(c: &Comparison, family: Family) -> String {
+    let count = |v| c.rows_of(family).filter(|r| r.verdict == v).count();
+    let (agree, disagree, unjudged) = (
+        count(Verdict::Agree),
+        count(Verdict::Disagree),
+        count(Verdict::NotJudged),
+    );
+    let f = c.family(family);
+    let name = match family {
+        Family::Primary => "Primary family (full cell)",
+        Family::Cuts => "Cuts family (radial cuts)",
+    };
+    format!(
+        "{name}: {disagree} of {} judged differences disagree (bold), {agree} agree; {unjudged} \
+         not judged (no reliable error on one side); per-test two-sided tail {} ({} for exact \
+         errors).",
+        agree + disagree,
+        significant(f.per_test_tail, 2),
+        significant(f.z_threshold, 3)
     )
 }
 

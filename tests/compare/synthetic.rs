@@ -3,9 +3,12 @@
 use bilayer::compare::threshold::{
     critical_value, effective_tests, per_test_tail, sidak_z, FAMILY_FALSE_ALARM,
 };
-use bilayer::compare::{compare, comparison_table, csv_rows, GroupEstimate, Quantity, Verdict};
+use bilayer::compare::{
+    compare, compare_at, comparison_table, csv_rows, Family, GroupEstimate, Quantity, Verdict,
+};
 use bilayer::output::csv_text;
 use bilayer::stats::{ErrorSource, Species};
+use proptest::prelude::*;
 
 fn group(
     species: Species,
@@ -121,11 +124,12 @@ fn groups_are_matched_by_species_and_cut_and_unmatched_ones_left_out() {
         .is_none());
 }
 
+/// Radial cuts only: every judged row is a test of the cuts family.
 #[test]
 fn every_judged_row_is_a_test_and_few_degrees_of_freedom_raise_the_critical_value() {
     assert_eq!(effective_tests(12), 12);
     assert_eq!(effective_tests(0), 1);
-    let cuts: Vec<GroupEstimate> = [None, Some(0.409), Some(0.5)]
+    let cuts: Vec<GroupEstimate> = [Some(0.3), Some(0.409), Some(0.5)]
         .iter()
         .flat_map(|&cut| {
             [Species::Lower, Species::Tracer]
@@ -133,9 +137,14 @@ fn every_judged_row_is_a_test_and_few_degrees_of_freedom_raise_the_critical_valu
         })
         .collect();
     let c = compare("a", &cuts, "b", &cuts);
-    assert_eq!(c.effective_tests, 12, "2 species x 3 cuts x 2 quantities");
-    assert!((c.z_threshold - sidak_z(FAMILY_FALSE_ALARM, 12)).abs() < 1e-12);
-    assert!((c.z_threshold - 3.34).abs() < 0.01, "{}", c.z_threshold);
+    let family = c.family(Family::Cuts);
+    assert_eq!(family.tests, 12, "2 species x 3 cuts x 2 quantities");
+    assert!((family.z_threshold - sidak_z(FAMILY_FALSE_ALARM, 12)).abs() < 1e-12);
+    assert!(
+        (family.z_threshold - 3.34).abs() < 0.01,
+        "{}",
+        family.z_threshold
+    );
     // Eight runs a side: 7 dof each, 14 combined: the t quantile, larger than the Gaussian.
     let runs: Vec<GroupEstimate> = cuts
         .iter()
@@ -148,7 +157,10 @@ fn every_judged_row_is_a_test_and_few_degrees_of_freedom_raise_the_critical_valu
     let row = &c.rows[0];
     assert!((row.dof.unwrap() - 14.0).abs() < 1e-9);
     let t14 = critical_value(per_test_tail(FAMILY_FALSE_ALARM, 12), Some(14.0));
-    assert!((row.critical.unwrap() - t14).abs() < 1e-12 && t14 > c.z_threshold + 0.5);
+    assert!(
+        (row.critical.unwrap() - t14).abs() < 1e-12
+            && t14 > c.family(Family::Cuts).z_threshold + 0.5
+    );
     // One degree of freedom a side (two runs' scatter): not judged at all.
     let two: Vec<GroupEstimate> = cuts
         .iter()
@@ -162,11 +174,12 @@ fn every_judged_row_is_a_test_and_few_degrees_of_freedom_raise_the_critical_valu
 }
 
 /// A difference of 4 combined errors with 14 degrees of freedom is no disagreement at the
-/// 1 % family-wise rate over 12 tests (t quantile 4.23), while with exact errors (3.34) it is.
+/// 1 % family-wise rate over 12 tests of the cuts (t quantile 4.23), while with exact errors
+/// (3.34) it is.
 #[test]
 fn student_t_decides_where_the_gaussian_would_cry_wolf() {
     let side = |v2: f64, dof: Option<f64>| {
-        [None, Some(0.409), Some(0.5)]
+        [Some(0.3), Some(0.409), Some(0.5)]
             .iter()
             .flat_map(|&cut| {
                 [Species::Lower, Species::Tracer].map(|s| GroupEstimate {
@@ -193,6 +206,141 @@ fn student_t_decides_where_the_gaussian_would_cry_wolf() {
     );
 }
 
+/// The groups of a circular cell: the full cell and seven radial cuts per species, every
+/// value 1 (<v^2>) and 3 (F) with error 0.1 and `dof`.
+fn circular_cell(dof: Option<f64>) -> Vec<GroupEstimate> {
+    let cuts = [0.3, 0.409, 0.5, 0.591, 0.682, 0.773, 0.864];
+    std::iter::once(None)
+        .chain(cuts.map(Some))
+        .flat_map(|cut| {
+            [Species::Lower, Species::Tracer].map(|s| GroupEstimate {
+                dof,
+                ..group(s, cut, (1.0, Some(0.1)), (3.0, Some(0.1)))
+            })
+        })
+        .collect()
+}
+
+/// The full cell's four observables are the primary family, the cuts a second one; each row
+/// says which, and each family is corrected for its own judged rows.
+#[test]
+fn the_full_cell_is_the_primary_family_and_the_cuts_a_second_one() {
+    let c = compare("a", &circular_cell(None), "b", &circular_cell(None));
+    assert_eq!(c.rows.len(), 32);
+    for r in &c.rows {
+        let expected = if r.cut.is_none() {
+            Family::Primary
+        } else {
+            Family::Cuts
+        };
+        assert_eq!(r.family, expected, "{r:?}");
+    }
+    let (primary, cuts) = (c.family(Family::Primary), c.family(Family::Cuts));
+    assert_eq!((primary.tests, cuts.tests), (4, 28));
+    assert!((primary.z_threshold - sidak_z(FAMILY_FALSE_ALARM, 4)).abs() < 1e-12);
+    assert!((primary.z_threshold - 3.02).abs() < 0.01, "{primary:?}");
+    assert!((cuts.z_threshold - sidak_z(FAMILY_FALSE_ALARM, 28)).abs() < 1e-12);
+    let table = comparison_table(&c);
+    assert!(table.contains("primary (full cell"), "{table}");
+    assert!(
+        table.contains("primary: 4 agree, 0 disagree, 0 not judged"),
+        "{table}"
+    );
+    assert!(
+        table.contains("cuts: 28 agree, 0 disagree, 0 not judged"),
+        "{table}"
+    );
+    let text = csv_text(&csv_rows(&c)).unwrap();
+    assert!(text.lines().next().unwrap().contains(",family,"), "{text}");
+    assert!(text.contains(",flatness,primary,"), "{text}");
+    let json = serde_json::to_value(&c).unwrap();
+    assert_eq!(json["rows"][0]["family"], "primary", "{json}");
+    assert_eq!(json["families"][1]["family"], "cuts", "{json}");
+}
+
+/// A 3.6-sigma difference in the tracer's F (the s46 tension's LIGGGHTS 2.814 +- 0.023 against
+/// YADE 2.950 +- 0.030) with 32 runs a side (62 Welch degrees of freedom): among the four
+/// primary rows its critical value is 3.1 and it disagrees; judged in one family with every
+/// cut of a circular cell (32 rows) it would be 3.8 and the difference would "agree". With the
+/// stored references' 16 and 8 runs (15 degrees of freedom) the critical value is 3.61: the
+/// difference agrees, beyond the family's 3.02 for exact errors (a tension, see
+/// `tests/reference/stored_pairs.rs`).
+#[test]
+fn a_three_point_six_sigma_tracer_flatness_difference_disagrees_in_the_primary_family() {
+    let with_tracer_flatness = |f: f64, err: f64, dof: f64| {
+        let mut groups = circular_cell(Some(dof));
+        groups[1].flatness = f;
+        groups[1].flatness_err = Some(err);
+        groups
+    };
+    let tension = |dof_a: f64, dof_b: f64| {
+        compare(
+            "liggghts",
+            &with_tracer_flatness(2.814, 0.023, dof_a),
+            "yade",
+            &with_tracer_flatness(2.950, 0.030, dof_b),
+        )
+    };
+    let c = tension(31.0, 31.0);
+    let row = c.row(Species::Tracer, None, Quantity::Flatness).unwrap();
+    assert!((row.z.unwrap() + 3.6).abs() < 0.05, "{row:?}");
+    assert_eq!(row.verdict, Verdict::Disagree, "{}", comparison_table(&c));
+    let one_family = critical_value(per_test_tail(FAMILY_FALSE_ALARM, 32), row.dof);
+    assert!(
+        one_family > 3.7 && row.critical.unwrap() < 3.2,
+        "{one_family}, {row:?}"
+    );
+    let stored = tension(15.0, 7.0);
+    let row = stored
+        .row(Species::Tracer, None, Quantity::Flatness)
+        .unwrap();
+    assert_eq!(row.verdict, Verdict::Agree, "{row:?}");
+    assert!(row.z.unwrap().abs() > stored.family(Family::Primary).z_threshold);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+
+    /// Splitting rows into families never raises a critical value above that of one family of
+    /// every judged row, and the primary family of the four full-cell rows with exact errors
+    /// has Sidak's critical |z| for four tests, here at alpha = 0.05.
+    #[test]
+    fn families_never_raise_the_critical_value(
+        cut_mask in 0u8..128,
+        dofs in proptest::collection::vec(prop_oneof![Just(None), (3.0f64..60.0).prop_map(Some)], 16),
+        alpha in prop_oneof![Just(0.05), 0.001f64..0.2],
+    ) {
+        let cuts = [0.3, 0.409, 0.5, 0.591, 0.682, 0.773, 0.864];
+        let chosen = cuts.iter().enumerate().filter(|(i, _)| cut_mask >> i & 1 == 1);
+        let groups: Vec<GroupEstimate> = std::iter::once(None)
+            .chain(chosen.map(|(_, &c)| Some(c)))
+            .flat_map(|cut| [Species::Lower, Species::Tracer].map(|s| (cut, s)))
+            .zip(&dofs)
+            .map(|((cut, s), &dof)| GroupEstimate {
+                dof,
+                ..group(s, cut, (1.0, Some(0.1)), (3.0, Some(0.1)))
+            })
+            .collect();
+        let c = compare_at(alpha, "a", &groups, "b", &groups);
+        let judged = c.judged().count();
+        let full_cell = &circular_cell(None)[..2];
+        let exact = compare_at(alpha, "a", full_cell, "b", full_cell);
+        let primary = exact.family(Family::Primary);
+        prop_assert_eq!(primary.tests, 4);
+        prop_assert!((primary.z_threshold - sidak_z(alpha, 4)).abs() < 1e-12);
+        for r in exact.rows_of(Family::Primary) {
+            prop_assert!((r.critical.unwrap() - sidak_z(alpha, 4)).abs() < 1e-9);
+        }
+        if alpha == 0.05 {
+            prop_assert!((primary.z_threshold - 2.4909).abs() < 1e-3, "{:?}", primary);
+        }
+        for r in c.judged() {
+            let one_family = critical_value(per_test_tail(alpha, judged), r.dof);
+            prop_assert!(r.critical.unwrap() <= one_family + 1e-12, "{:?} vs {}", r, one_family);
+        }
+    }
+}
+
 #[test]
 fn csv_rows_carry_every_column() {
     let a = [group(
@@ -206,7 +354,7 @@ fn csv_rows_carry_every_column() {
     let mut lines = text.lines();
     let header = lines.next().unwrap();
     assert!(
-        header.starts_with("a,b,species,cut,quantity,value_a"),
+        header.starts_with("a,b,species,cut,quantity,family,value_a"),
         "{header}"
     );
     let first = lines.next().unwrap();

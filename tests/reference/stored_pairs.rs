@@ -1,10 +1,11 @@
-//! The stored references of one scene compared with each other (no simulation: instant),
-//! so `cargo test` states how far the codes' long runs agree. Measured disagreements are
-//! listed in [`KNOWN`] with their z; an entry that stops disagreeing fails, as does any
-//! disagreement not listed.
+//! The stored references of one scene compared with each other, every pair of codes for
+//! every preset (no simulation: instant), so `cargo test` states how far the codes' long runs
+//! agree. Measured disagreements are listed in [`KNOWN`] and open tensions in [`TENSIONS`],
+//! each with its z; an entry that stops being one fails, as does any disagreement or tension
+//! not listed.
 
 use super::root;
-use bilayer::compare::{compare, comparison_table, Quantity, Verdict};
+use bilayer::compare::{compare, comparison_table, Comparison, Quantity, Row, Verdict};
 use bilayer::ensemble::Code;
 use bilayer::reference::{load, reference_dir, PRESETS};
 use bilayer::stats::Species;
@@ -20,18 +21,101 @@ type Known = (
     f64,
 );
 
-/// Disagreements between stored references beyond the statistics. (Before main's switch of
-/// the native engine to the elastic-part Coulomb test, s46 and s52 native-vs-LIGGGHTS lower-layer
-/// rows disagreed at |z| ~ 4; with the shared law they agree, |z| < 1.3.)
+/// Disagreements between stored references beyond the statistics: none. (Before main's switch
+/// of the native engine to the elastic-part Coulomb test, s46 and s52 native-vs-LIGGGHTS
+/// lower-layer rows disagreed at |z| ~ 4; with the shared law they agree, |z| < 1.3.)
 ///
 /// Under the plateau rules (`bilayer::stats::plateau`: 64 blocks whose error the 2L and 4L
-/// levels confirm) the 2 x 12 s and 1 x 24 s references quote errors for only a few groups,
-/// and every pair listed here before is now not judged: s52 native-vs-YADE lower-layer <v^2>
+/// levels confirm) the 2 x 12 s and 1 x 24 s references quoted errors for only a few groups,
+/// and the pairs listed here then were not judged: s52 native-vs-YADE lower-layer <v^2>
 /// (z = 9.3, 7.2, 7.1 with the errors of that time; 5.6 for the 0.773 cut with 16-block
 /// plateaus) and s46 native-vs-YADE tracer <v^2> in the 0.773 cut (z = 3.8 with 16-block
-/// plateaus; native 16-29 % above YADE in every cut). Deciding them needs references of at
-/// least 8 runs on both sides (see `bilayer::reference::default_plan`).
+/// plateaus). The references of 8 to 80 runs judge every row and none of these disagrees.
 const KNOWN: &[Known] = &[];
+
+/// Open tensions: rows whose |z| is beyond their family's critical value for exact errors
+/// (Gaussian, e.g. 3.02 for the four primary rows) but within the row's Student-t critical
+/// value, so they agree only because the errors have few degrees of freedom.
+///
+/// s46 LIGGGHTS (16 x 24 s) against YADE (8 x 12 s), tracer F in the full cell: 2.8145 +-
+/// 0.0234 against 2.9497 +- 0.0297, z = -3.57 with 16 Welch degrees of freedom, where the
+/// primary family's critical value is 3.60. It is a documented open tension (see
+/// reference/README.md): another helper is investigating its cause, the side wall first
+/// (LIGGGHTS's cylinder region, YADE's 128 facets, the native exact cylinder). A longer YADE
+/// reference raises the degrees of freedom and will turn it into a disagreement (move it to
+/// [`KNOWN`]) or make it vanish (remove it): either way this test fails until the list says so.
+/// The tracer's 0.864 cut holds the full cell's samples (its centre never passes that radius),
+/// so the same difference is a tension of the cuts family too (critical 3.53 for exact errors,
+/// 4.46 at its degrees of freedom).
+const TENSIONS: &[Known] = &[
+    (
+        "s46",
+        Code::Liggghts,
+        Code::Yade,
+        Species::Tracer,
+        None,
+        Quantity::Flatness,
+        -3.57,
+    ),
+    (
+        "s46",
+        Code::Liggghts,
+        Code::Yade,
+        Species::Tracer,
+        Some(0.864),
+        Quantity::Flatness,
+        -3.57,
+    ),
+];
+
+/// Whether `r` is a tension: agreeing, with |z| beyond its family's exact-error critical value.
+fn is_tension(c: &Comparison, r: &Row) -> bool {
+    r.verdict == Verdict::Agree
+        && r.z
+            .is_some_and(|z| z.abs() > c.family(r.family).z_threshold)
+}
+
+/// Whether `list` names `r` of `scene`, `a` against `b`.
+fn listed(list: &[Known], scene: &str, a: Code, b: Code, r: &Row) -> bool {
+    list.iter()
+        .any(|k| (k.0, k.1, k.2, k.3, k.4, k.5) == (scene, a, b, r.species, r.cut, r.quantity))
+}
+
+/// "s46 liggghts vs yade: tracer None F z = -3.57 (critical 3.60)".
+fn described(scene: &str, a: Code, b: Code, r: &Row) -> String {
+    format!(
+        "{scene} {} vs {}: {} {:?} {} z = {:+.2} (critical {:.2})",
+        a.name(),
+        b.name(),
+        r.species.name(),
+        r.cut,
+        r.quantity.name(),
+        r.z.unwrap_or(f64::NAN),
+        r.critical.unwrap_or(f64::NAN)
+    )
+}
+
+/// The listed entries of `list` for this pair that `still` no longer holds for.
+fn stale(
+    list: &[Known],
+    (scene, a, b): (&str, Code, Code),
+    c: &Comparison,
+    still: impl Fn(&Row) -> bool,
+    what: &str,
+) -> Vec<String> {
+    list.iter()
+        .filter(|k| (k.0, k.1, k.2) == (scene, a, b))
+        .filter_map(|k| {
+            let now = c.row(k.3, k.4, k.5);
+            (!now.is_some_and(&still)).then(|| {
+                format!(
+                    "listed {what} {k:?} is now {:?}: update the list",
+                    now.map(|r| (r.verdict, r.z, r.critical))
+                )
+            })
+        })
+        .collect()
+}
 
 #[test]
 fn stored_references_compared_pairwise() {
@@ -65,11 +149,6 @@ fn stored_references_compared_pairwise() {
                 &sb.estimates,
             );
             println!("{scene}: {}", comparison_table(&c));
-            let known = |r: &bilayer::compare::Row| {
-                KNOWN.iter().any(|k| {
-                    (k.0, k.1, k.2, k.3, k.4, k.5) == (scene, a, b, r.species, r.cut, r.quantity)
-                })
-            };
             println!(
                 "{scene} {} vs {}: {} of {} rows judged{}",
                 a.name(),
@@ -83,27 +162,17 @@ fn stored_references_compared_pairwise() {
                 }
             );
             judged_anything |= c.judged().count() > 0;
-            for r in c.disagreements().filter(|r| !known(r)) {
-                problems.push(format!(
-                    "{scene} {} vs {}: {} {:?} {} z = {:+.2} (critical {:.2})",
-                    a.name(),
-                    b.name(),
-                    r.species.name(),
-                    r.cut,
-                    r.quantity.name(),
-                    r.z.unwrap_or(f64::NAN),
-                    r.critical.unwrap_or(f64::NAN)
-                ));
+            for r in c.disagreements().filter(|r| !listed(KNOWN, scene, a, b, r)) {
+                problems.push(format!("disagreement {}", described(scene, a, b, r)));
             }
-            for k in KNOWN.iter().filter(|k| (k.0, k.1, k.2) == (scene, a, b)) {
-                let now = c.row(k.3, k.4, k.5);
-                if !now.is_some_and(|r| r.verdict == Verdict::Disagree) {
-                    problems.push(format!(
-                        "known disagreement {k:?} is now {:?}: remove it from KNOWN",
-                        now.map(|r| (r.verdict, r.z))
-                    ));
-                }
+            let tensions = c.rows.iter().filter(|r| is_tension(&c, r));
+            for r in tensions.filter(|r| !listed(TENSIONS, scene, a, b, r)) {
+                problems.push(format!("tension {}", described(scene, a, b, r)));
             }
+            let pair = (scene, a, b);
+            let disagrees = |r: &Row| r.verdict == Verdict::Disagree;
+            problems.extend(stale(KNOWN, pair, &c, disagrees, "disagreement"));
+            problems.extend(stale(TENSIONS, pair, &c, |r| is_tension(&c, r), "tension"));
         }
     }
     assert!(
