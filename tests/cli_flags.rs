@@ -83,18 +83,18 @@ fn validate_json_quiet_gives_the_verdict_as_json() {
     assert_eq!(json["scene"], "s46");
     assert_eq!(json["disagreements"].as_array().unwrap().len(), 0);
 
+    // The default 1 % target is checked at the resolving t_c/400; the scene's t_c/25 misses
+    // it, listed as discretisation (information), not as a disagreement.
     let strict = validate(&[]);
-    assert_eq!(strict.status.code(), Some(1));
+    assert_eq!(strict.status.code(), Some(0));
     let json = json_of(&strict);
-    assert_eq!(json["verdict"], "disagree", "{json}");
-    let listed = json["disagreements"].as_array().unwrap().len();
-    assert!(listed > 0);
-    let stderr = String::from_utf8_lossy(&strict.stderr);
-    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert_eq!(json["verdict"], "agree", "{json}");
+    assert_eq!(json["implementation_steps_per_collision"], 400.0, "{json}");
     assert!(
-        stderr.contains(&format!("{listed} disagreement(s)")),
-        "{stderr}"
+        !json["discretisation"].as_array().unwrap().is_empty(),
+        "{json}"
     );
+    assert_eq!(json["disagreements"].as_array().unwrap().len(), 0);
 }
 
 #[test]

@@ -1,12 +1,23 @@
-//! `bilayer validate`: the contact ladder, then scene statistics through each code, compared
-//! pairwise. Exit status 0 only when every requested comparison was judged and agrees; 1 on
-//! a disagreement (ladder or statistics); [`NOT_JUDGED_EXIT`] when nothing disagrees but some
-//! groups could not be judged (which, and how long to run instead, is printed).
+//! `bilayer validate`: three questions, answered apart.
+//!
+//! (a) **Verification**: do the codes agree with each other at the scene's dt? The scene's
+//!     statistics through each code, compared pairwise in two families (the four full-cell
+//!     observables, then the radial cuts), with what the runs could have detected.
+//! (b) **Implementation**: does each code's contact law match the closed forms at a dt that
+//!     resolves the contact (the ladder at t_c / [`resolving_steps`]), where Verlet's error is
+//!     well below the tolerance? A miss here is a failure of the code.
+//! (c) **Discretisation**: the ladder at the scene's own dt, its errors against the closed forms
+//!     as information, never a failure (`bilayer converge` measures the statistics' dt bias).
+//!
+//! Exit status 0 when (a) agrees and (b) passes; 1 on a disagreement of (a) or a failure of
+//! (b); [`NOT_JUDGED_EXIT`] when nothing disagrees or fails but some groups could not be
+//! judged (which, and how long to run instead, is printed).
 
 use super::bars::SimulatedBar;
 use super::{note, out, outln};
 use anyhow::Context;
 use bilayer::compare::impacts::{self, ladder_table, run_ladder, LadderRow, DEFAULT_TOLERANCE};
+use bilayer::compare::power::power_statement;
 use bilayer::compare::{camera_estimates, compare, comparison_table, GroupEstimate, Verdict};
 use bilayer::ensemble::{self, Code};
 use bilayer::stats::MIN_RUNS;
@@ -44,7 +55,9 @@ pub struct ValidateArgs {
     #[arg(long, default_value_t = 8, value_parser = super::runs_parser())]
     pub runs: u64,
     /// Accuracy target of the contact ladder: largest relative error of restitution, contact
-    /// time, peak overlap and spin (and absolute error of the tangential ratio) that passes.
+    /// time, peak overlap and spin (and absolute error of the tangential ratio) that passes at
+    /// the resolving dt t_c/(4/tolerance) (at least 1e-4); at the scene's dt the errors are
+    /// information.
     #[arg(long, default_value_t = DEFAULT_TOLERANCE)]
     pub tolerance: f64,
     /// Run only the contact ladder.
@@ -60,17 +73,94 @@ pub struct ValidateArgs {
     pub overrides: super::SetArgs,
 }
 
-/// `bilayer validate --json`: the verdict and every comparison.
+/// `bilayer validate --json`: the verdict and its three parts.
 #[derive(serde::Serialize)]
 struct ValidateJson<'a> {
     scene: &'a str,
     /// "agree", "disagree" or "not_judged" (the exit status says the same).
     verdict: &'static str,
+    /// (a) and (b)'s failures: disagreements of the codes, closed-form misses at the
+    /// resolving dt.
     disagreements: &'a [String],
     not_judged: &'a [String],
     /// Ladder misses that are known and explained, not failures.
     known: &'a [String],
+    /// (b): steps per collision of the resolving ladder.
+    implementation_steps_per_collision: f64,
+    /// (c): the ladder's misses at the scene's dt, information only.
+    discretisation: &'a [String],
+    /// (a): the comparisons at the scene's dt.
     comparisons: &'a [bilayer::compare::Comparison],
+}
+
+/// Steps per collision of the implementation ladder: Verlet's impact errors are about
+/// 0.2 / n to 2 / n (measured: at most 0.25 % at n = 400, 0.05 % at 4000), so n = 4 /
+/// tolerance keeps them below the tolerance with a margin, and never coarser than the scene.
+pub fn resolving_steps(tolerance: f64, scene_steps: f64) -> f64 {
+    (4.0 / tolerance).ceil().max(scene_steps)
+}
+
+/// The finest ladder run: a tolerance below 4 / MAX_RESOLVING_STEPS is refused.
+const MAX_RESOLVING_STEPS: f64 = 40_000.0;
+
+/// The ladder of `base` (every normal and oblique impact) through every code.
+fn ladder(args: &ValidateArgs, base: &bilayer::scene::Scene) -> anyhow::Result<Vec<LadderRow>> {
+    let mut benchmarks = impacts::normal_benchmarks(base)?;
+    benchmarks.extend(impacts::oblique_benchmarks(base)?);
+    let mut rows = Vec::new();
+    for &code in &args.codes {
+        let binary = binary_of(code)?;
+        rows.extend(run_ladder(code, binary.as_deref(), &benchmarks)?);
+    }
+    Ok(rows)
+}
+
+/// "native plate e=0.5 clipped: restitution error +0.0218 beyond 0.0100" per miss of `rows`,
+/// with the known model difference if any.
+fn misses(rows: &[LadderRow], tolerance: f64) -> Vec<(String, Option<&'static str>)> {
+    rows.iter()
+        .flat_map(|row| {
+            impacts::outside_tolerance(row, tolerance)
+                .into_iter()
+                .map(move |miss| {
+                    let what = format!(
+                        "{} {}: {} error {:+.4} beyond {:.4}",
+                        row.code.name(),
+                        row.benchmark.name,
+                        miss.check,
+                        miss.error,
+                        miss.tolerance
+                    );
+                    (what, miss.known)
+                })
+        })
+        .collect()
+}
+
+/// The worst relative error of restitution, contact time and peak overlap of `rows`
+/// (information on the scene dt's discretisation), as "restitution +2.94 % (native plate
+/// e=0.5 attractive)".
+fn worst_error(rows: &[LadderRow]) -> String {
+    let mut worst: Option<(f64, String)> = None;
+    for row in rows {
+        let Ok(m) = &row.result else { continue };
+        for (check, e) in [
+            ("restitution", m.restitution_err),
+            ("contact time", m.contact_time_err),
+            ("peak overlap", m.overlap_err),
+        ] {
+            if e.is_finite() && worst.as_ref().is_none_or(|(w, _)| e.abs() > w.abs()) {
+                let what = format!(
+                    "{check} {:+.2} % ({} {})",
+                    100.0 * e,
+                    row.code.name(),
+                    row.benchmark.name
+                );
+                worst = Some((e, what));
+            }
+        }
+    }
+    worst.map_or("no impact ran".to_string(), |(_, w)| w)
 }
 
 pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
@@ -78,8 +168,10 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
     args.flags.apply();
     args.threads.apply()?;
     anyhow::ensure!(
-        args.tolerance > 0.0 && args.tolerance.is_finite(),
-        "--tolerance must be a positive number, got {}",
+        args.tolerance.is_finite() && args.tolerance >= 4.0 / MAX_RESOLVING_STEPS,
+        "--tolerance must be a number of at least {} (the ladder that checks it runs at \
+         t_c/{MAX_RESOLVING_STEPS} at the finest), got {}",
+        4.0 / MAX_RESOLVING_STEPS,
         args.tolerance
     );
     let mut base = args.overrides.load(&args.scene)?;
@@ -89,34 +181,49 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
         true => None,
         false => Some(statistics_scene(&args)?),
     };
+    let scene_steps = base.contact.collision_time / base.dt();
+    let steps = resolving_steps(args.tolerance, scene_steps);
+    let mut fine = base.clone();
+    fine.time.dt = None;
+    fine.time.steps_per_collision = Some(steps);
+    let implementation = ladder(&args, &fine)?;
+    let discretisation = ladder(&args, &base)?;
+    let text = !args.flags.json;
+    if text {
+        outln!(
+            "(b) implementation: each code's contact law against the closed forms at a \
+             resolving dt = t_c/{steps:.0} (a miss here is a failure of the code)"
+        )?;
+        out!("{}", ladder_table(&implementation, args.tolerance))?;
+    }
     let mut failures = Vec::new();
     let mut known = Vec::new();
-    let mut benchmarks = impacts::normal_benchmarks(&base)?;
-    benchmarks.extend(impacts::oblique_benchmarks(&base)?);
-    let mut rows: Vec<LadderRow> = Vec::new();
-    for &code in &args.codes {
-        let binary = binary_of(code)?;
-        rows.extend(run_ladder(code, binary.as_deref(), &benchmarks)?);
-    }
-    if !args.flags.json {
-        out!("{}", ladder_table(&rows, args.tolerance))?;
-    }
-    for row in &rows {
-        for miss in impacts::outside_tolerance(row, args.tolerance) {
-            let what = format!(
-                "{} {}: {} error {:+.4} beyond {:.4}",
-                row.code.name(),
-                row.benchmark.name,
-                miss.check,
-                miss.error,
-                miss.tolerance
-            );
-            match miss.known {
-                Some(reason) if args.flags.json => known.push(format!("{what} ({reason})")),
-                Some(reason) => outln!("KNOWN {what} ({reason})")?,
-                None => failures.push(what),
-            }
+    for (what, why) in misses(&implementation, args.tolerance) {
+        match why {
+            Some(reason) if text => outln!("KNOWN {what} ({reason})")?,
+            Some(reason) => known.push(format!("{what} ({reason})")),
+            None => failures.push(format!("implementation: {what}")),
         }
+    }
+    let coarse: Vec<String> = misses(&discretisation, args.tolerance)
+        .into_iter()
+        .filter(|(_, why)| why.is_none())
+        .map(|(what, _)| what)
+        .collect();
+    if text {
+        outln!(
+            "\n(c) discretisation at the scene's own dt = t_c/{scene_steps:.0} (information, \
+             never a failure): {} check(s) beyond {:.2} %, worst {}; the statistics' dt bias: \
+             `bilayer converge {}`",
+            coarse.len(),
+            100.0 * args.tolerance,
+            worst_error(&discretisation),
+            args.scene
+        )?;
+        out!(
+            "{}",
+            bilayer::compare::impacts::errors_table(&discretisation, args.tolerance)
+        )?;
     }
     let mut unjudged = Vec::new();
     let mut comparisons = Vec::new();
@@ -141,6 +248,8 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
         disagreements: &failures,
         not_judged: &unjudged,
         known: &known,
+        implementation_steps_per_collision: steps,
+        discretisation: &coarse,
         comparisons: &comparisons,
     })?;
     for f in &failures {
@@ -160,9 +269,10 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    if !args.flags.json {
+    if text {
         outln!(
-            "validate {}: every requested comparison was judged and agrees",
+            "validate {}: every requested comparison was judged and agrees, and every code \
+             matches the closed forms at t_c/{steps:.0}",
             args.scene
         )?;
     }
@@ -238,7 +348,14 @@ fn scene_statistics(args: &ValidateArgs, scene: &ValidScene) -> anyhow::Result<O
         for (cb, b) in &estimates[i + 1..] {
             let c = compare(ca.name(), a, cb.name(), b);
             if !args.flags.json {
+                outln!(
+                    "\n(a) verification: do {} and {} agree at the scene's dt? (decides the exit \
+                     status)",
+                    ca.name(),
+                    cb.name()
+                )?;
                 out!("{}", comparison_table(&c))?;
+                out!("{}", power_statement(&c, args.runs, args.duration))?;
             }
             for r in &c.rows {
                 let label = format!(
@@ -258,7 +375,8 @@ fn scene_statistics(args: &ValidateArgs, scene: &ValidScene) -> anyhow::Result<O
                 match r.verdict {
                     Verdict::Agree => {}
                     Verdict::Disagree => failures.push(format!(
-                        "{label} z = {:+.2} beyond {:.2}",
+                        "verification: {label} ({}) z = {:+.2} beyond {:.2}",
+                        r.family.name(),
                         r.z.unwrap_or(f64::NAN),
                         r.critical.unwrap_or(f64::NAN)
                     )),

@@ -8,6 +8,7 @@
 
 mod estimate;
 pub mod impacts;
+pub mod power;
 mod summaries;
 mod table;
 pub mod threshold;

@@ -36,19 +36,26 @@ fn text(o: &Output) -> String {
     )
 }
 
-/// The presets' dt = t_c / 25 misses the 1 % restitution target: exit 1, with FAIL rows.
+/// The presets' dt = t_c / 25 misses the 1 % restitution target: information on the scene
+/// dt's discretisation, not a failure; at the resolving t_c/400 the native law passes: exit 0.
 #[test]
-fn a_coarse_step_fails_the_ladder_with_exit_status_one() {
+fn a_coarse_step_is_information_and_the_resolving_ladder_decides() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tiny_scene(tmp.path(), false);
     let o = validate(&[&scene, "--codes", "native", "--impacts-only"]);
     let t = text(&o);
-    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert_eq!(o.status.code(), Some(0), "{t}");
     assert!(
-        t.contains("FAIL") && t.contains("DISAGREE native plate"),
+        t.contains("(b) implementation") && t.contains("t_c/400"),
         "{t}"
     );
-    assert!(t.contains("within 1.00 %") && t.contains("legend:"), "{t}");
+    assert!(
+        t.contains("(c) discretisation") && t.contains("beyond"),
+        "{t}"
+    );
+    assert!(t.contains("bilayer converge"), "{t}");
+    assert!(!t.lines().any(|l| l.ends_with("FAIL")), "{t}");
+    assert!(!t.contains("DISAGREE"), "{t}");
 }
 
 /// Four runs of 0.5 s on each side: the runs' scatter (3 dof) judges every group; identical

@@ -178,12 +178,39 @@ fn row_verdict(row: &LadderRow, tolerance: f64) -> &'static str {
 /// for the tangential ratio and degrees for the rebound angle), the verdict at `tolerance`,
 /// then the target and a legend of the columns.
 pub fn ladder_table(rows: &[LadderRow], tolerance: f64) -> String {
-    let mut out = format!(
+    let head = format!(
         "contact ladder: every check within {:.2} % of the closed form (restitution, contact time, \
          overlap, spin relative; tangential ratio absolute {:.4})\n",
         100.0 * tolerance,
         tolerance
     );
+    table(rows, head, |row| row_verdict(row, tolerance), LEGEND)
+}
+
+/// The ladder's errors as information (the discretisation of a coarse dt, never a verdict):
+/// the columns of [`ladder_table`], the last one "within" or "beyond" `tolerance`.
+pub fn errors_table(rows: &[LadderRow], tolerance: f64) -> String {
+    let head = format!(
+        "contact ladder errors against the closed forms (information: \"beyond\" marks a check \
+         beyond {:.2} %)\n",
+        100.0 * tolerance
+    );
+    let beyond = |row: &LadderRow| match row.result {
+        Err(_) => "not run",
+        Ok(_) if outside_tolerance(row, tolerance).is_empty() => "within",
+        Ok(_) => "beyond",
+    };
+    table(rows, head, beyond, INFO_LEGEND)
+}
+
+/// The rows under `head`, the last column from `verdict`, then `legend`.
+fn table(
+    rows: &[LadderRow],
+    head: String,
+    verdict: impl Fn(&LadderRow) -> &'static str,
+    legend: &str,
+) -> String {
+    let mut out = head;
     out += &format!(
         "{:<9} {:<24} {:>7} {:>7} {:>7} {:>7} | {:>7} {:>7} {:>8} {:>6} {:>7} {:>7}  {}\n",
         "code",
@@ -231,13 +258,13 @@ pub fn ladder_table(rows: &[LadderRow], tolerance: f64) -> String {
                     opt(m.spin_err, 100.0, 1),
                     m.rebound_deg.map_or("-".into(), |a| format!("{a:.1}")),
                     opt(m.rebound_err_deg, 1.0, 1),
-                    row_verdict(row, tolerance),
+                    verdict(row),
                 )
                 .expect("String write");
             }
         }
     }
-    out.push_str(LEGEND);
+    out.push_str(legend);
     out
 }
 
@@ -249,6 +276,13 @@ measured (rad/s), dw its relative error (%); angle measured rebound angle from t
 dang its error (deg); verdict: pass (every check within the target), FAIL (a check beyond it), \
 KNOWN (beyond it only where a documented model difference explains it), not run (the code \
 cannot express the impact)\n";
+
+/// The columns of [`errors_table`].
+const INFO_LEGEND: &str =
+    "legend: e measured restitution; de, dtc, dov: relative error of restitution, \
+contact time, peak overlap (%); u'/u0 measured tangential ratio, du' its absolute error; spin \
+measured (rad/s), dw its relative error (%); angle measured rebound angle from the normal (deg), \
+dang its error (deg); last column: within or beyond the target, information only\n";
 
 /// One check of a ladder row beyond the accuracy target.
 #[derive(Debug, Clone, PartialEq)]

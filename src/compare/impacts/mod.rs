@@ -17,6 +17,6 @@ pub use benchmarks::{
 };
 pub use closed_form::{Expected, Oblique, Regime};
 pub use ladder::{
-    ladder_table, outside_tolerance, run_ladder, LadderError, LadderRow, Measured,
+    errors_table, ladder_table, outside_tolerance, run_ladder, LadderError, LadderRow, Measured,
     DEFAULT_TOLERANCE,
 };
