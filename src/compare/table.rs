@@ -93,8 +93,8 @@ pub fn comparison_table(c: &Comparison) -> String {
     }
     writeln!(
         out,
-        "{:<7} {:<7} {:>6} {:>6} {:>24} {:>24} {:>8} {:>7} {:>6} {:>6}  {}",
-        "family", "species", "r/R", "stat", &c.a, &c.b, "rel diff", "z", "dof", "crit", "verdict"
+        "{:<7} {:<7} {:>6} {:>6} {:>24} {:>24} {:>8} {:>7} {:>6} {:>6}  verdict",
+        "family", "species", "r/R", "stat", &c.a, &c.b, "rel diff", "z", "dof", "crit"
     )
     .expect("String write");
     for r in &c.rows {

@@ -109,14 +109,11 @@ fn native_against_stored(scene_name: &str) {
                     && k.quantity == row.quantity
             });
             if !listed {
-                problems.push(format!(
-                    "{scene_name} native vs {}: {} {:?} {} z = {:+.2} (critical {:.2})",
-                    code.name(),
-                    row.species.name(),
-                    row.cut,
-                    row.quantity.name(),
-                    row.z.unwrap_or(f64::NAN),
-                    row.critical.unwrap_or(f64::NAN)
+                problems.push(super::stored_pairs::described(
+                    scene_name,
+                    Code::Native,
+                    code,
+                    row,
                 ));
             }
         }

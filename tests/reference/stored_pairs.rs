@@ -82,7 +82,7 @@ fn listed(list: &[Known], scene: &str, a: Code, b: Code, r: &Row) -> bool {
 }
 
 /// "s46 liggghts vs yade: tracer None F z = -3.57 (critical 3.60)".
-fn described(scene: &str, a: Code, b: Code, r: &Row) -> String {
+pub(super) fn described(scene: &str, a: Code, b: Code, r: &Row) -> String {
     format!(
         "{scene} {} vs {}: {} {:?} {} z = {:+.2} (critical {:.2})",
         a.name(),
