@@ -3,12 +3,10 @@
 //! `--extend`), or existing results given with `--points`; each full-cell observable fitted
 //! against dt and judged at the scene's own dt ([`bilayer::converge`]).
 
-use super::bars::ChunkBar;
 use super::{note, out};
 use bilayer::converge::{self, points, study, LadderPoint, Study, Tolerance};
-use bilayer::ensemble::Code;
 use bilayer::scene::Scene;
-use bilayer::sweep::{Axis, Combine, Sweep, SweepRequest};
+use bilayer::sweep::{Axis, Combine};
 use std::path::{Path, PathBuf};
 
 /// Options of `bilayer converge`.
@@ -35,18 +33,8 @@ pub struct ConvergeArgs {
     /// K standard errors of the scene-dt point (default: 0.5sigma, half its standard error).
     #[arg(long, default_value = "0.5sigma")]
     tolerance: Tolerance,
-    /// Independent runs per rung, 1 to 10000.
-    #[arg(long, default_value_t = 2, value_parser = super::runs_parser())]
-    runs: u64,
-    /// Add runs to the stored study in --out (as `bilayer sweep --extend`).
-    #[arg(long)]
-    extend: bool,
-    /// Recorded (sample) duration of each run in simulated seconds (default: the scene's).
-    #[arg(long, value_parser = super::seconds)]
-    duration: Option<f64>,
-    /// Which code simulates the rungs.
-    #[arg(long, value_enum, default_value_t = Code::Native)]
-    code: Code,
+    #[command(flatten)]
+    plans: super::PlanRunsArgs,
     /// The study directory (default: out/converge-<scene>; with --points, nothing is written
     /// without it); running the same command again resumes it.
     #[arg(long)]
@@ -144,21 +132,9 @@ fn run_ladder(args: &ConvergeArgs, scene: &str) -> anyhow::Result<(Study, PathBu
         Some(out) => out.clone(),
         None => bilayer::output::join_name(Path::new("out"), &format!("converge-{}", base.name))?,
     };
-    let request = SweepRequest {
-        base,
-        axes,
-        combine: Combine::Grid,
-        runs: args.runs,
-        duration: args.duration,
-        code: args.code,
-        out,
-        extend: args.extend,
-        command: std::env::args().collect::<Vec<_>>().join(" "),
-    };
-    let progress = ChunkBar::default();
-    let sweep = Sweep::open(&request, &progress)?;
-    let execution = args.executor.execution()?;
-    let rows = sweep.run(&execution, &progress)?;
+    let (sweep, rows) =
+        args.plans
+            .run_sweep((base, axes, Combine::Grid), out.clone(), &args.executor)?;
     let points = rows
         .iter()
         .zip(sweep.points())
@@ -167,5 +143,5 @@ fn run_ladder(args: &ConvergeArgs, scene: &str) -> anyhow::Result<(Study, PathBu
             LadderPoint::of_row(row, &point.scene, &dir)
         })
         .collect();
-    Ok((Study::of(points, own, args.tolerance)?, request.out))
+    Ok((Study::of(points, own, args.tolerance)?, out))
 }

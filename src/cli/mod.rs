@@ -397,6 +397,58 @@ pub struct SlurmArgs {
     account: Option<String>,
 }
 
+/// The runs of the commands that run one plan per point (sweep; converge, whose points are
+/// the rungs of its ladder).
+#[derive(Debug, Clone, clap::Args)]
+pub struct PlanRunsArgs {
+    /// Independent runs (chunks) per point, 1 to 10000.
+    #[arg(long, default_value_t = 2, value_parser = runs_parser())]
+    pub runs: u64,
+    /// Add runs to the stored sweep or study in --out: with a --runs above its own, every
+    /// point keeps the runs it has and gets a plan of the new ones (seed streams R..N), merged
+    /// after them into the result N runs give, bit for bit. Everything else must be the
+    /// stored one's.
+    #[arg(long)]
+    pub extend: bool,
+    /// Recorded (sample) duration of each run in simulated seconds (default: the scene's).
+    #[arg(long, value_parser = seconds)]
+    pub duration: Option<f64>,
+    /// Which code simulates the points.
+    #[arg(long, value_enum, default_value_t = bilayer::ensemble::Code::Native)]
+    pub code: bilayer::ensemble::Code,
+}
+
+impl PlanRunsArgs {
+    /// Opens the sweep of `base` along `axes` in `out` (created, resumed or extended) and runs
+    /// its plans where `executor` says, with a bar over the chunks; its points' rows.
+    pub fn run_sweep(
+        &self,
+        (base, axes, combine): (
+            bilayer::scene::Scene,
+            Vec<bilayer::sweep::Axis>,
+            bilayer::sweep::Combine,
+        ),
+        out: std::path::PathBuf,
+        executor: &ExecutorArgs,
+    ) -> anyhow::Result<(bilayer::sweep::Sweep, Vec<bilayer::sweep::table::Row>)> {
+        let request = bilayer::sweep::SweepRequest {
+            base,
+            axes,
+            combine,
+            runs: self.runs,
+            duration: self.duration,
+            code: self.code,
+            out,
+            extend: self.extend,
+            command: std::env::args().collect::<Vec<_>>().join(" "),
+        };
+        let progress = bars::ChunkBar::default();
+        let sweep = bilayer::sweep::Sweep::open(&request, &progress)?;
+        let rows = sweep.run(&executor.execution()?, &progress)?;
+        Ok((sweep, rows))
+    }
+}
+
 /// Where the chunks of the commands that run plans (sweep, converge) run.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ExecutorArgs {

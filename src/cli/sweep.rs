@@ -2,10 +2,8 @@
 //! job plan per point, run locally or on Slurm, resumed, merged per point, tabulated in
 //! sweep.csv and drawn against each parameter ([`bilayer::sweep`]).
 
-use super::bars::ChunkBar;
-use bilayer::ensemble::Code;
 use bilayer::scene::Scene;
-use bilayer::sweep::{table, Axis, Combine, Sweep, SweepRequest};
+use bilayer::sweep::{table, Axis, Combine};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -24,21 +22,8 @@ pub struct SweepArgs {
     /// The k-th values of every --set together (equal lengths).
     #[arg(long)]
     zip: bool,
-    /// Independent runs (chunks) per point, 1 to 10000.
-    #[arg(long, default_value_t = 2, value_parser = super::runs_parser())]
-    runs: u64,
-    /// Add runs to the stored sweep in --out: with a --runs above its own, every point keeps
-    /// the runs it has and gets a plan of the new ones (seed streams R..N), merged after them
-    /// into the result a sweep of N runs gives, bit for bit. Everything else must be the
-    /// stored sweep's.
-    #[arg(long)]
-    extend: bool,
-    /// Recorded (sample) duration of each run in simulated seconds (default: the scene's).
-    #[arg(long, value_parser = super::seconds)]
-    duration: Option<f64>,
-    /// Which code simulates the points.
-    #[arg(long, value_enum, default_value_t = Code::Native)]
-    code: Code,
+    #[command(flatten)]
+    plans: super::PlanRunsArgs,
     /// The sweep directory (default: out/sweep-<scene>); running the same command again
     /// resumes it.
     #[arg(long)]
@@ -70,29 +55,19 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         Some(out) => out.clone(),
         None => bilayer::output::join_name(Path::new("out"), &format!("sweep-{}", base.name))?,
     };
-    let request = SweepRequest {
-        base,
-        axes: args.set.clone(),
-        combine: if args.zip {
-            Combine::Zip
-        } else {
-            Combine::Grid
-        },
-        runs: args.runs,
-        duration: args.duration,
-        code: args.code,
-        out,
-        extend: args.extend,
-        command: std::env::args().collect::<Vec<_>>().join(" "),
+    let combine = if args.zip {
+        Combine::Zip
+    } else {
+        Combine::Grid
     };
-    let progress = ChunkBar::default();
-    let sweep = Sweep::open(&request, &progress)?;
-    let execution = args.executor.execution()?;
-    let rows = sweep.run(&execution, &progress)?;
+    let name = base.name.clone();
+    let (sweep, rows) =
+        args.plans
+            .run_sweep((base, args.set.clone(), combine), out, &args.executor)?;
     args.flags.print_json(&SweepJson {
         out: sweep.out().display().to_string(),
-        scene: &request.base.name,
-        code: args.code.name(),
+        scene: &name,
+        code: args.plans.code.name(),
         axes: args.set.iter().map(|a| a.path.as_str()).collect(),
         points: &rows,
     })?;
