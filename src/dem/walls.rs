@@ -111,7 +111,7 @@ impl PlateClock {
     /// The plate state at `step`: one rotation from the last step asked for, or afresh.
     #[inline]
     pub fn at(&mut self, drive: &PlateDrive, step: u64) -> PlateState {
-        if step == self.step + 1 && step % Self::RESYNC_STEPS != 0 {
+        if step == self.step + 1 && !step.is_multiple_of(Self::RESYNC_STEPS) {
             let sin = self.sin * self.cos_dt + self.cos * self.sin_dt;
             self.cos = self.cos * self.cos_dt - self.sin * self.sin_dt;
             self.sin = sin;
