@@ -474,6 +474,8 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         if gate.paused_windows > 0 {
             gate.paused_windows -= 1;
             if gate.paused_windows == 0 {
+                // The next window is judged on its own steps, not the pause's.
+                gate.counted = s.sphere_steps;
                 self.resume_free_flight(s);
             }
             return;
