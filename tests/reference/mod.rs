@@ -6,6 +6,7 @@ mod native_vs_stored;
 mod plans;
 mod provenance;
 mod race;
+mod scheme_equivalence;
 mod store;
 mod stored_pairs;
 

@@ -69,7 +69,7 @@ const TENSIONS: &[Known] = &[
 ];
 
 /// Whether `r` is a tension: agreeing, with |z| beyond its family's exact-error critical value.
-fn is_tension(c: &Comparison, r: &Row) -> bool {
+pub(super) fn is_tension(c: &Comparison, r: &Row) -> bool {
     r.verdict == Verdict::Agree
         && r.z
             .is_some_and(|z| z.abs() > c.family(r.family).z_threshold)
