@@ -175,9 +175,8 @@ impl ValidScene {
         }
         Err(SceneError::UnknownScene {
             name: name_or_path.to_string(),
-            presets: crate::scene::presets::NAMES
-                .iter()
-                .map(|s| s.to_string())
+            presets: crate::scene::presets::all_names()
+                .map(str::to_string)
                 .collect(),
         })
     }

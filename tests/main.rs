@@ -16,6 +16,7 @@ mod native_physics;
 mod native_runs;
 mod normal_laws;
 mod outputs;
+mod physics_set;
 mod processes;
 mod reference;
 mod report;

@@ -8,7 +8,7 @@ use clap::Subcommand;
 
 #[derive(Debug, Subcommand)]
 pub enum SceneAction {
-    /// List the built-in presets.
+    /// List the built-in scenes: the verification presets, then their physics siblings.
     List,
     /// Print a scene as self-documenting TOML: every field, defaulted ones included, with its
     /// meaning, unit and default as a comment (copy it to start a scene file of your own).
@@ -26,9 +26,9 @@ pub enum SceneAction {
 pub fn run(action: SceneAction) -> anyhow::Result<()> {
     match action {
         SceneAction::List => {
-            for name in presets::NAMES {
+            for name in presets::all_names() {
                 let scene = presets::load(name).expect("preset");
-                outln!("{name:<5} {}", scene.description)?;
+                outln!("{name:<12} {}", scene.description)?;
             }
         }
         SceneAction::Show { name } => out!("{}", Scene::load(&name)?.documented_toml())?,

@@ -1,15 +1,59 @@
 //! Built-in scenes, embedded TOML files (`bilayer scene show NAME` prints one to copy and edit).
+//!
+//! Two sets. The *verification set* ([`NAMES`]) is the paper's model as the three codes share
+//! it, at the dt every stored cross-code reference uses: it tests that the codes agree, and it
+//! stays as it is. The *physics set* ([`PHYSICS`]) holds, for a preset, a sibling named
+//! `<preset>-physics` that differs from it only where the physics needs it: a tangential law
+//! that respects Coulomb at every step, and a dt at which the measured bias of every judged
+//! observable is below half a paper-grade standard error (docs/physics.md says how each was
+//! chosen).
 
-/// Names of the presets, in the order the paper discusses them.
+/// Names of the verification presets, in the order the paper discusses them.
 pub const NAMES: [&str; 4] = ["s46", "s52", "ph", "fz"];
 
-/// The TOML text of a preset, or None for an unknown name.
+/// A physics sibling: its name, the verification preset it is the sibling of, and the stored
+/// dt study its time step was chosen from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Sibling {
+    /// The sibling's name, `<of>-physics`.
+    pub name: &'static str,
+    /// The verification preset it differs from.
+    pub of: &'static str,
+    /// The `bilayer converge` study of the sibling's law (a directory of the repository,
+    /// holding `converge.json`) whose largest converged dt the sibling takes.
+    pub study: &'static str,
+}
+
+/// The physics set: the verification presets that have a sibling so far (the others need
+/// their dt ladder under the Coulomb-respecting law first: docs/physics.md).
+pub const PHYSICS: [Sibling; 1] = [Sibling {
+    name: "s46-physics",
+    of: "s46",
+    study: "reference/converge/capped_s46",
+}];
+
+/// The fields in which a physics sibling may differ from its verification preset (TOML
+/// paths), besides its name and description.
+pub const SIBLING_MAY_DIFFER: [&str; 3] = [
+    "contact.tangential_damping_ratio",
+    "time.steps_per_collision",
+    "time.free_flight",
+];
+
+/// Every built-in scene: the verification presets, then the physics siblings.
+pub fn all_names() -> impl Iterator<Item = &'static str> {
+    NAMES.into_iter().chain(PHYSICS.iter().map(|s| s.name))
+}
+
+/// The TOML text of a built-in scene (a verification preset or a physics sibling), or None
+/// for an unknown name.
 pub fn text(name: &str) -> Option<&'static str> {
     match name {
         "s46" => Some(include_str!("presets/s46.toml")),
         "s52" => Some(include_str!("presets/s52.toml")),
         "ph" => Some(include_str!("presets/ph.toml")),
         "fz" => Some(include_str!("presets/fz.toml")),
+        "s46-physics" => Some(include_str!("presets/s46-physics.toml")),
         _ => None,
     }
 }
