@@ -4,8 +4,9 @@
 //! nothing about time. `BILAYER_BENCH_SECONDS` sets the simulated seconds per case (default 0.2).
 
 use bilayer::bench::{self, BenchRow};
-use bilayer::codes::{liggghts::LIGGGHTS, yade::YADE};
+use bilayer::codes::Code;
 use bilayer::scene::presets;
+use bilayer::valid::ValidScene;
 
 fn main() -> anyhow::Result<()> {
     let seconds: f64 = match std::env::var("BILAYER_BENCH_SECONDS") {
@@ -19,14 +20,12 @@ fn main() -> anyhow::Result<()> {
             rows.push(bench::native(&variant, &case, seconds, 1)?);
         }
     }
-    let s46 = presets::load("s46").expect("preset").validated()?;
-    match LIGGGHTS.locate() {
-        Ok(_) => rows.push(bench::liggghts(&s46, "s46", seconds)?),
-        Err(e) => eprintln!("LIGGGHTS not timed: {e}"),
-    }
-    match YADE.locate() {
-        Ok(_) => rows.push(bench::yade(&s46, "s46", seconds)?),
-        Err(e) => eprintln!("YADE not timed: {e}"),
+    let s46 = ValidScene::load("s46")?;
+    for code in [Code::Liggghts, Code::Yade] {
+        match code.sim().locate() {
+            Ok(_) => rows.push(bench::external(code, &s46, "s46", seconds)?),
+            Err(e) => eprintln!("{} not timed: {e}", code.name()),
+        }
     }
     print!("{}", bench::table(&rows));
     let native = rows.iter().find(|r| r.code == "native" && r.case == "s46");

@@ -8,10 +8,10 @@
 //! n x n lower spheres, close-packed or at random, so the cost per particle-step can be read
 //! against the system size.
 
-use crate::codes::{liggghts, yade};
+use crate::codes::{Code, EnsembleError};
 use crate::dem;
-use crate::ensemble::{self, Code, EnsembleError};
-use crate::scene::{placement, Frame, Scene, SceneError};
+use crate::ensemble;
+use crate::scene::{Frame, Scene, SceneError};
 use crate::trajectory::{Frame as TrajFrame, TrajectoryHeader};
 use crate::valid::ValidScene;
 use serde::Serialize;
@@ -276,51 +276,26 @@ fn row(code: &str, case: &str, detail: String, scene: &Scene, steps: u64, wall: 
     }
 }
 
-/// Times LIGGGHTS on `scene` for `seconds` simulated seconds (its own loop time, start-up
-/// excluded), single process.
-pub fn liggghts(
+/// Times an external code (LIGGGHTS, YADE) on `scene` for `seconds` simulated seconds,
+/// through its [`crate::codes::SimCode`] run: its own loop time, start-up excluded (LIGGGHTS:
+/// its loop time, single process; YADE: its wall time from building the scene to the last
+/// frame, one thread).
+pub fn external(
+    code: Code,
     scene: &ValidScene,
     case: &str,
     seconds: f64,
-) -> Result<BenchRow, liggghts::LiggghtsError> {
+) -> Result<BenchRow, EnsembleError> {
     let timed = timing_scene(scene, seconds);
     let mut sink = |_: &TrajectoryHeader, _: &TrajFrame| {};
-    let run = liggghts::run_scene(
-        &timed,
-        &placement::place(&timed, 0),
-        &liggghts::RunOptions::default(),
-        &mut sink,
-    )?;
-    let detail = format!("LIGGGHTS {}", run.version.as_deref().unwrap_or("?"));
+    let run = code.sim().run(&timed, 0, &mut sink, &mut |_| {})?;
     Ok(row(
-        "liggghts",
+        code.name(),
         case,
-        detail,
+        run.detail,
         &timed,
-        run.steps(),
-        run.loop_seconds(),
-    ))
-}
-
-/// Times YADE on `scene` for `seconds` simulated seconds (its own wall time from building the
-/// scene to the last frame, interpreter start-up excluded), one thread.
-pub fn yade(scene: &ValidScene, case: &str, seconds: f64) -> Result<BenchRow, yade::YadeError> {
-    let timed = timing_scene(scene, seconds);
-    let mut sink = |_: &TrajectoryHeader, _: &TrajFrame| {};
-    let opts = yade::RunOptions {
-        binary: None,
-        time_limit: std::time::Duration::from_secs(3600),
-        keep_dir: false,
-    };
-    let run = yade::run_scene(&timed, &placement::place(&timed, 0), &opts, &mut sink)?;
-    let detail = format!("YADE {}", run.version.as_deref().unwrap_or("?"));
-    Ok(row(
-        "yade",
-        case,
-        detail,
-        &timed,
-        run.total_steps,
-        run.total_wall_seconds,
+        run.steps,
+        run.wall_seconds,
     ))
 }
 

@@ -2,9 +2,7 @@
 //! 0..runs), in parallel, and merging their statistics in run order, so the result does not
 //! depend on the number of threads.
 
-/// The codes, what one run reports and why it fails belong to the codes ([`crate::codes::code`]);
-/// re-exported here, where ensembles of runs are run and merged.
-pub use crate::codes::code::{Code, EnsembleError, RunRecord, MAX_RUNS};
+use crate::codes::{Code, EnsembleError, RunRecord, MAX_RUNS};
 use crate::stats::{Recorder, Summary};
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use crate::valid::ValidScene;

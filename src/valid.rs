@@ -196,21 +196,6 @@ impl Scene {
     pub fn validated(&self) -> Result<ValidScene, SceneError> {
         ValidScene::new(self.clone())
     }
-
-    /// Parses and validates a scene from TOML text. `origin` names the source in messages.
-    pub fn from_toml_str(text: &str, origin: &str) -> Result<Scene, SceneError> {
-        Ok(ValidScene::from_toml_str(text, origin)?.into_scene())
-    }
-
-    /// Reads and validates a scene file.
-    pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
-        Ok(ValidScene::from_file(path)?.into_scene())
-    }
-
-    /// Resolves a command-line scene argument: a preset name, or a path to a TOML file.
-    pub fn load(name_or_path: &str) -> Result<Scene, SceneError> {
-        Ok(ValidScene::load(name_or_path)?.into_scene())
-    }
 }
 
 /// The contact table derived from the scene; an error names the field at fault.

@@ -3,7 +3,7 @@
 //! reaches scene.toml and run.json; `scene show` prints a scene that parses back.
 
 use crate::support::{bilayer_in, run_tiny};
-use bilayer::scene::{presets, Scene};
+use bilayer::scene::presets;
 use std::process::Output;
 
 fn json_of(out: &Output) -> serde_json::Value {
@@ -29,7 +29,7 @@ fn run_json_quiet_prints_only_json_leaves_stderr_empty_and_records_the_seed() {
             .unwrap();
     assert_eq!(run_json["seed"], 7);
     assert_eq!(run_json["status"], "complete");
-    let scene = Scene::from_file(&dir.path().join("r/scene.toml")).unwrap();
+    let scene = bilayer::valid::ValidScene::from_file(&dir.path().join("r/scene.toml")).unwrap();
     assert_eq!(scene.seed, 7);
     // Another seed is another placement, so other statistics.
     let other = run_tiny(dir.path(), "r2", &["--seed", "8", "--quiet", "--json"]);
@@ -104,7 +104,7 @@ fn scene_show_output_parses_back_to_the_preset() {
         let out = bilayer_in(dir.path(), &["scene", "show", name]);
         assert!(out.status.success());
         let text = String::from_utf8(out.stdout).unwrap();
-        let shown = Scene::from_toml_str(&text, "scene show").unwrap();
+        let shown = bilayer::valid::ValidScene::from_toml_str(&text, "scene show").unwrap();
         assert_eq!(
             shown.hash_hex(),
             presets::load(name).unwrap().hash_hex(),

@@ -3,13 +3,14 @@
 //! starting overlapped or against the wall, 1e9 steps, and statistics over 1e10 samples.
 //! Each test either gets the physics right or is refused with an error that says why.
 
+use bilayer::codes::Code;
 use bilayer::contact::normal::{AtStep, Clipped, OnsetResolved};
 use bilayer::contact::tangential::{CoulombHistory, ElasticPart};
 use bilayer::contact::{ContactTable, PairKind};
 use bilayer::dem::boundary::Circular;
 use bilayer::dem::impact::run_impact;
 use bilayer::dem::{self, Engine, SimError};
-use bilayer::ensemble::{self, Code};
+use bilayer::ensemble;
 use bilayer::scene::placement::{self, Placement};
 use bilayer::scene::{presets, Integrator, NormalForceSetting, Scene};
 use bilayer::stats::moments::Moments;

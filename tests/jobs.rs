@@ -2,7 +2,8 @@
 //! and refuse what is not theirs.
 
 use crate::support;
-use bilayer::ensemble::{self, Code};
+use bilayer::codes::Code;
+use bilayer::ensemble;
 use bilayer::jobs::{self, ChunkState, Plan};
 use bilayer::scene::Scene;
 use std::path::{Path, PathBuf};

@@ -1,7 +1,8 @@
 //! Whole native runs: determinism across thread counts, a stable summary, and the lab and
 //! plate frames agreeing.
 
-use bilayer::ensemble::{self, Code};
+use bilayer::codes::Code;
+use bilayer::ensemble;
 use bilayer::scene::{presets, Frame as DriveFrame, Scene};
 use bilayer::trajectory::{Frame, TrajectoryHeader};
 

@@ -6,7 +6,6 @@ use crate::support::bilayer_in;
 use bilayer::output::{
     join_name, recover_interrupted, Completeness, OutputError, Recovery, RunOutput, RESULT_WRITTEN,
 };
-use bilayer::scene::Scene;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
@@ -69,7 +68,7 @@ pub fn names(dir: &Path) -> Vec<String> {
 
 /// s46 with a settle and transient of a few hundredths of a second, as a scene file.
 fn tiny_scene_file(dir: &Path) -> PathBuf {
-    let mut tiny = Scene::load("s46").unwrap();
+    let mut tiny = bilayer::scene::presets::load("s46").unwrap();
     tiny.time.settle = 0.05;
     tiny.time.transient = 0.02;
     let path = dir.join("tiny.toml");
@@ -109,7 +108,7 @@ fn a_name_with_a_path_is_refused_for_every_derived_path() {
             "{err}"
         );
         let reference =
-            bilayer::reference::reference_dir(root.path(), bad, bilayer::ensemble::Code::Native);
+            bilayer::reference::reference_dir(root.path(), bad, bilayer::codes::Code::Native);
         assert!(
             reference.is_err(),
             "reference dir of {bad:?}: {reference:?}"
@@ -301,7 +300,7 @@ fn a_scene_named_like_a_path_writes_nothing_outside_out() {
     let tmp = tempfile::tempdir().unwrap();
     let work = tmp.path().join("a/b/c");
     std::fs::create_dir_all(&work).unwrap();
-    let mut scene = Scene::load("s46").unwrap();
+    let mut scene = bilayer::scene::presets::load("s46").unwrap();
     scene.name = "../../../escape".to_string();
     scene.time.settle = 0.05;
     scene.time.transient = 0.02;

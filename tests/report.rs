@@ -53,7 +53,7 @@ fn bilayer(args: &[&str]) -> std::process::Output {
 #[test]
 fn a_tiny_native_run_gives_a_report_with_html_markdown_and_figures() {
     let tmp = tempfile::tempdir().unwrap();
-    let mut tiny = Scene::load("s46").unwrap();
+    let mut tiny = bilayer::scene::presets::load("s46").unwrap();
     tiny.time.settle = 0.05;
     tiny.time.transient = 0.02;
     let scene_file = tmp.path().join("tiny.toml");
@@ -147,7 +147,7 @@ fn the_html_is_self_contained_and_inlines_every_figure() {
 fn every_figure_is_well_formed_xml() {
     let tmp = tempfile::tempdir().unwrap();
     let mut all = two_codes(tmp.path());
-    let fz = Scene::load("fz").unwrap();
+    let fz = bilayer::valid::ValidScene::load("fz").unwrap();
     all.extend(results(
         &tmp.path().join("fz"),
         &fz,
@@ -293,7 +293,7 @@ fn flatness_figure_has_an_error_bar_per_point_with_an_error_and_open_symbols_wit
 #[test]
 fn a_periodic_scene_has_no_radial_figures_and_plots_the_full_cell() {
     let tmp = tempfile::tempdir().unwrap();
-    let fz = Scene::load("fz").unwrap();
+    let fz = bilayer::valid::ValidScene::load("fz").unwrap();
     let all = results(tmp.path(), &fz, &[("native", 0.0, true)]);
     let labels = labels(&all);
     let groups = group_by_scene(&all, &labels);
@@ -342,7 +342,7 @@ fn runs_of_one_scene_with_other_durations_are_compared_and_other_scenes_are_not(
     ));
     all.extend(results(
         &tmp.path().join("c"),
-        &Scene::load("fz").unwrap(),
+        &bilayer::valid::ValidScene::load("fz").unwrap(),
         &[("native", 0.0, true)],
     ));
     let labels = labels(&all);
@@ -386,8 +386,11 @@ fn provenance_lists_versions_durations_scene_and_committed_inputs() {
 #[test]
 fn the_committed_inputs_of_the_preset_are_recognised_as_its_scene() {
     let tmp = tempfile::tempdir().unwrap();
-    let mut preset = Scene::load("s46").unwrap();
-    preset.sampling.radial_cuts = Scene::load("s46").unwrap().sampling.radial_cuts;
+    let mut preset = bilayer::scene::presets::load("s46").unwrap();
+    preset.sampling.radial_cuts = bilayer::scene::presets::load("s46")
+        .unwrap()
+        .sampling
+        .radial_cuts;
     let all = results(tmp.path(), &preset, &[("liggghts", 0.0, true)]);
     let report = build(&all, Path::new(env!("CARGO_MANIFEST_DIR")));
     let md = bilayer::report::markdown::render(&report.blocks);

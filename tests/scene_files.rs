@@ -32,7 +32,7 @@ fn s46_with(from: &str, to: &str) -> String {
 
 /// The error message of a scene text that must be refused.
 fn refusal(text: &str) -> String {
-    match Scene::from_toml_str(text, "test.toml") {
+    match bilayer::valid::ValidScene::from_toml_str(text, "test.toml") {
         Ok(_) => panic!("scene was accepted"),
         Err(e) => e.to_string(),
     }
@@ -103,7 +103,9 @@ fn a_time_step_beyond_the_stability_limit_names_the_largest_allowed() {
 
 #[test]
 fn an_unknown_scene_lists_the_presets() {
-    let message = Scene::load("s64").unwrap_err().to_string();
+    let message = bilayer::valid::ValidScene::load("s64")
+        .unwrap_err()
+        .to_string();
     for name in presets::NAMES {
         assert!(message.contains(name), "{message}");
     }
@@ -158,9 +160,9 @@ fn documented_toml_parses_back_to_the_same_scene() {
     scenes.push(sliding);
     for scene in scenes {
         let text = scene.documented_toml();
-        let back = Scene::from_toml_str(&text, "documented")
+        let back = bilayer::valid::ValidScene::from_toml_str(&text, "documented")
             .unwrap_or_else(|e| panic!("{}: {e}\n{text}", scene.name));
-        assert_eq!(back, scene, "{}:\n{text}", scene.name);
+        assert_eq!(*back, scene, "{}:\n{text}", scene.name);
         assert_eq!(back.hash_hex(), scene.hash_hex(), "{}", scene.name);
         assert_eq!(scene.undocumented_fields(), Vec::<String>::new());
     }

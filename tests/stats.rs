@@ -644,13 +644,13 @@ mod properties {
 /// and a group whose runs do not all have samples says how many did.
 #[test]
 fn merged_and_per_run_statistics_of_a_real_short_ensemble_agree() {
-    let mut scene = bilayer::scene::Scene::load("s46").unwrap();
+    let mut scene = bilayer::scene::presets::load("s46").unwrap();
     scene.time.settle = 0.2;
     scene.time.transient = 0.05;
     scene.time.sample = 1.0;
     let e = bilayer::ensemble::run(
         &scene.validated().unwrap(),
-        bilayer::ensemble::Code::Native,
+        bilayer::codes::Code::Native,
         4,
         &|_| {},
         None,

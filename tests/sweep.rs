@@ -129,7 +129,7 @@ fn run_set_records_the_overridden_scene() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let scene = bilayer::scene::Scene::from_file(&out.join("scene.toml")).unwrap();
+    let scene = bilayer::valid::ValidScene::from_file(&out.join("scene.toml")).unwrap();
     assert_eq!(scene.contact.lower_lower.friction, 0.2);
     assert_eq!(
         scene.drive.gamma_kind,
@@ -216,7 +216,7 @@ fn a_small_sweep_is_tabulated_drawn_and_resumed() {
         ] {
             assert!(result.join(f).exists(), "{p}: no {f}");
         }
-        let s = bilayer::scene::Scene::from_file(&result.join("scene.toml")).unwrap();
+        let s = bilayer::valid::ValidScene::from_file(&result.join("scene.toml")).unwrap();
         assert_eq!(s.contact.lower_lower.friction, mu);
         assert_eq!(s.contact.lower_tracer.friction, 0.3);
     }

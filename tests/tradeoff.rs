@@ -2,7 +2,7 @@
 //! scheme beats velocity Verlet at the same dt, every point has a measured cost, the front is
 //! marked. No timing is asserted, only that a cost was measured.
 
-use bilayer::ensemble::Code;
+use bilayer::codes::Code;
 use bilayer::jobs::{self, Plan};
 use bilayer::scene::{presets, Integrator};
 use bilayer::tradeoff::{self, observables, SweepConfig, TradeoffPoint};

@@ -3,14 +3,14 @@
 
 use super::{note, out, outln};
 use bilayer::bench::{self, BenchRow};
-use bilayer::scene::Scene;
+use bilayer::codes::Code;
 use bilayer::valid::ValidScene;
 use std::path::Path;
 
 /// What `bilayer bench` measures.
 pub struct BenchArgs<'a> {
     pub scenes: &'a [String],
-    pub codes: &'a [String],
+    pub codes: &'a [Code],
     pub seconds: f64,
     pub repeats: usize,
     pub variants: bool,
@@ -29,7 +29,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     args.threads.apply()?;
     let mut scenes = Vec::with_capacity(args.scenes.len());
     for name in args.scenes {
-        let mut scene = Scene::load(name)?;
+        let mut scene = ValidScene::load(name)?.into_scene();
         args.flags.apply_to(&mut scene);
         let scene = ValidScene::new(scene)?;
         // The timed scene (settle = --seconds) must itself be a valid scene: bounded steps.
@@ -134,26 +134,23 @@ fn time_scene(
         vec![(scene.name.clone(), scene.clone())]
     };
     let s = args.seconds;
-    for code in args.codes {
-        match code.as_str() {
-            "native" => {
-                for (case, variant) in &cases {
-                    note!(
-                        "timing native {case} for {s} simulated s x {} ...",
-                        args.repeats
-                    );
-                    rows.push(bench::native(variant, case, s, args.repeats)?);
-                }
+    for &code in args.codes {
+        if code.capabilities().in_process {
+            for (case, variant) in &cases {
+                note!(
+                    "timing {} {case} for {s} simulated s x {} ...",
+                    code.name(),
+                    args.repeats
+                );
+                rows.push(bench::native(variant, case, s, args.repeats)?);
             }
-            "liggghts" => {
-                note!("timing LIGGGHTS {} for {s} simulated s ...", scene.name);
-                rows.push(bench::liggghts(scene, &scene.name, s)?);
-            }
-            "yade" => {
-                note!("timing YADE {} for {s} simulated s ...", scene.name);
-                rows.push(bench::yade(scene, &scene.name, s)?);
-            }
-            other => anyhow::bail!("unknown code '{other}' in --codes; use native, liggghts, yade"),
+        } else {
+            note!(
+                "timing {} {} for {s} simulated s ...",
+                code.name(),
+                scene.name
+            );
+            rows.push(bench::external(code, scene, &scene.name, s)?);
         }
     }
     Ok(())
@@ -187,18 +184,25 @@ fn time_scaling(args: &BenchArgs) -> anyhow::Result<Vec<BenchRow>> {
     Ok(rows)
 }
 
-/// Prints native / other code cost ratios for the unmodified scene `case`.
+/// Prints the cost ratios of the in-process engine to every other code for the unmodified
+/// scene `case`.
 fn print_ratios(rows: &[BenchRow], case: &str) -> anyhow::Result<()> {
-    let find = |code: &str| rows.iter().find(|r| r.code == code && r.case == case);
-    let Some(native) = find("native") else {
-        return Ok(());
+    let find = |code: Code| {
+        rows.iter()
+            .find(|r| r.code == code.name() && r.case == case)
     };
-    for other in ["liggghts", "yade"] {
-        if let Some(o) = find(other) {
+    let (own, others): (Vec<Code>, Vec<Code>) = Code::ALL
+        .into_iter()
+        .partition(|c| c.capabilities().in_process);
+    for own in own {
+        let Some(mine) = find(own) else { continue };
+        for other in others.iter().filter_map(|&c| find(c)) {
             outln!(
-                "{case}: native/{other} cost ratio (wall s per simulated s): {:.4} ({:.1}x faster)",
-                bench::ratio(native, o),
-                1.0 / bench::ratio(native, o)
+                "{case}: {}/{} cost ratio (wall s per simulated s): {:.4} ({:.1}x faster)",
+                own.name(),
+                other.code,
+                bench::ratio(mine, other),
+                1.0 / bench::ratio(mine, other)
             )?;
         }
     }

@@ -5,8 +5,8 @@
 
 use super::{note, out};
 use bilayer::converge::{self, points, study, LadderPoint, Study, Tolerance};
-use bilayer::scene::Scene;
 use bilayer::sweep::{Axis, Combine};
+use bilayer::valid::ValidScene;
 use std::path::{Path, PathBuf};
 
 /// Options of `bilayer converge`.
@@ -106,7 +106,7 @@ fn ladder(args: &ConvergeArgs, own: f64) -> Vec<f64> {
 /// Runs (or resumes, or extends) the ladder as a sweep in the study directory and reads its
 /// points back.
 fn run_ladder(args: &ConvergeArgs, scene: &str) -> anyhow::Result<(Study, PathBuf)> {
-    let mut base = Scene::load(scene)?;
+    let mut base = ValidScene::load(scene)?.into_scene();
     args.flags.apply_to(&mut base);
     let own = base.time.steps_per_collision.ok_or_else(|| {
         anyhow::anyhow!(

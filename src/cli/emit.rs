@@ -1,39 +1,29 @@
-//! `bilayer liggghts emit` / `bilayer yade emit`: the input files of a scene for another code.
+//! `bilayer liggghts emit` / `bilayer yade emit`: the input files of a scene for another code,
+//! one path for every code through [`bilayer::codes::SimCode::inputs`].
 
 use super::note;
-use bilayer::codes::{liggghts, yade};
-use bilayer::scene::{placement, Scene};
+use bilayer::codes::shared::write_inputs;
+use bilayer::codes::Code;
+use bilayer::valid::ValidScene;
 use std::path::Path;
 
-/// Writes the LIGGGHTS deck of `scene` (ensemble member `run`) into `out`.
-pub fn liggghts_deck(scene: &str, run: u64, out: &Path) -> anyhow::Result<()> {
-    let scene = Scene::load(scene)?;
-    liggghts::check_supported(&scene)?;
-    let deck = liggghts::emit(&scene, &placement::place(&scene, run));
-    liggghts::write_deck(out, &deck)?;
-    for (name, _) in &deck.files {
+/// Writes the input files `code` is given for ensemble member `run` of `scene` into `out`,
+/// and says how to run them by hand.
+pub fn inputs(code: Code, scene: &str, run: u64, out: &Path) -> anyhow::Result<()> {
+    let scene = ValidScene::load(scene)?;
+    let sim = code.sim();
+    let Some(files) = sim.inputs(&scene, run)? else {
+        anyhow::bail!(
+            "{} is given no input files: it runs in bilayer's own process",
+            code.name()
+        );
+    };
+    write_inputs(out, &files)?;
+    for (name, _) in &files {
         note!("wrote {}", out.join(name).display());
     }
-    note!(
-        "run it with: cd {} && liggghts -in {}",
-        out.display(),
-        liggghts::DECK_INPUT
-    );
-    Ok(())
-}
-
-/// Writes the YADE script of `scene` (ensemble member `run`) into `out`.
-pub fn yade_script(scene: &str, run: u64, out: &Path) -> anyhow::Result<()> {
-    let scene = Scene::load(scene)?;
-    let script = yade::emit(&scene, &placement::place(&scene, run))?;
-    yade::write_script(out, &script)?;
-    for (name, _) in &script.files {
-        note!("wrote {}", out.join(name).display());
+    if let Some(command) = files.first().and_then(|(entry, _)| sim.run_command(entry)) {
+        note!("run it with: cd {} && {command}", out.display());
     }
-    note!(
-        "run it with: cd {} && yade -n -j1 -x {}",
-        out.display(),
-        script.main_file()
-    );
     Ok(())
 }

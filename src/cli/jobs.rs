@@ -3,7 +3,7 @@
 
 use super::bars::ChunkBar;
 use super::{note, out, outln, SlurmArgs};
-use bilayer::ensemble::Code;
+use bilayer::codes::Code;
 use bilayer::files::printable_line;
 use bilayer::jobs::execute::{all_done, describe, execute, Executed, Executor};
 use bilayer::jobs::{self, Plan};

@@ -132,7 +132,7 @@ impl SetArgs {
     /// The scene `name` (preset or file) with the overrides applied; an override that names
     /// no field, or gives a value the field refuses, is an error naming its path.
     pub fn load(&self, name: &str) -> anyhow::Result<bilayer::scene::Scene> {
-        let scene = bilayer::scene::Scene::load(name)?;
+        let scene = bilayer::valid::ValidScene::load(name)?;
         Ok(bilayer::scene::overrides::apply(&scene, &self.set)?)
     }
 }
@@ -239,9 +239,9 @@ pub fn short_seconds(text: &str) -> Result<f64, String> {
     }
 }
 
-/// `--runs`: 1 to `bilayer::ensemble::MAX_RUNS`.
+/// `--runs`: 1 to `bilayer::codes::MAX_RUNS`.
 fn runs_parser() -> clap::builder::RangedU64ValueParser<u64> {
-    clap::builder::RangedU64ValueParser::<u64>::new().range(1..=bilayer::ensemble::MAX_RUNS)
+    clap::builder::RangedU64ValueParser::<u64>::new().range(1..=bilayer::codes::MAX_RUNS)
 }
 
 /// bilayer: a DEM of one tracer on a vibrated granular monolayer, cross-checked against
@@ -298,9 +298,9 @@ enum Command {
         /// this one run.
         #[arg(default_value = "s46", value_delimiter = ',')]
         scene: Vec<String>,
-        /// Codes to time, comma-separated: native, liggghts, yade.
-        #[arg(long, default_value = "native", value_delimiter = ',')]
-        codes: Vec<String>,
+        /// Codes to time, comma-separated.
+        #[arg(long, value_enum, default_value = "native", value_delimiter = ',')]
+        codes: Vec<bilayer::codes::Code>,
         /// Simulated seconds per timing run.
         #[arg(long, default_value_t = 2.0, value_parser = short_seconds)]
         seconds: f64,
@@ -324,7 +324,7 @@ enum Command {
         /// Native runs of an ensemble timed for the throughput line (0: skip).
         #[arg(long, default_value_t = 2,
               value_parser = clap::builder::RangedU64ValueParser::<u64>::new()
-                  .range(0..=bilayer::ensemble::MAX_RUNS))]
+                  .range(0..=bilayer::codes::MAX_RUNS))]
         throughput_runs: u64,
         /// Directory for bench.csv and bench.json.
         #[arg(long)]
@@ -362,6 +362,15 @@ enum EmitAction {
         #[arg(long, default_value_t = 0)]
         run: u64,
     },
+}
+
+impl EmitAction {
+    /// Runs the action for `code` (the command it was given under).
+    fn run(self, code: bilayer::codes::Code) -> anyhow::Result<()> {
+        match self {
+            EmitAction::Emit { scene, out, run } => emit::inputs(code, &scene, run, &out),
+        }
+    }
 }
 
 /// Options of the commands that run external codes (LIGGGHTS, YADE).
@@ -414,8 +423,8 @@ pub struct PlanRunsArgs {
     #[arg(long, value_parser = seconds)]
     pub duration: Option<f64>,
     /// Which code simulates the points.
-    #[arg(long, value_enum, default_value_t = bilayer::ensemble::Code::Native)]
-    pub code: bilayer::ensemble::Code,
+    #[arg(long, value_enum, default_value_t = bilayer::codes::Code::Native)]
+    pub code: bilayer::codes::Code,
 }
 
 impl PlanRunsArgs {
@@ -506,12 +515,8 @@ pub fn main() -> anyhow::Result<()> {
         Command::Report(args) => report::run(args),
         Command::Jobs { action } => jobs::run(action),
         Command::Scene { action } => scene::run(action),
-        Command::Liggghts {
-            action: EmitAction::Emit { scene, out, run },
-        } => emit::liggghts_deck(&scene, run, &out),
-        Command::Yade {
-            action: EmitAction::Emit { scene, out, run },
-        } => emit::yade_script(&scene, run, &out),
+        Command::Liggghts { action } => action.run(bilayer::codes::Code::Liggghts),
+        Command::Yade { action } => action.run(bilayer::codes::Code::Yade),
         Command::Validate(args) => validate::run(args),
         Command::Reference { action } => reference::run(action),
         Command::Bench {

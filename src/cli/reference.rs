@@ -2,7 +2,7 @@
 
 use super::bars::ChunkBar;
 use super::{note, SlurmArgs};
-use bilayer::ensemble::Code;
+use bilayer::codes::Code;
 use bilayer::jobs::execute::{all_done, execute, Executor};
 use bilayer::output::{OutputError, WhenLocked};
 use bilayer::reference::{self, default_plan, Plan, PlanStart, ReferenceError, PRESETS};
@@ -160,7 +160,7 @@ fn regenerate(args: &RegenerateArgs) -> anyhow::Result<()> {
     };
     let codes = match args.code {
         Some(c) => vec![c],
-        None => vec![Code::Native, Code::Liggghts, Code::Yade],
+        None => Code::ALL.to_vec(),
     };
     for name in &scenes {
         for &code in &codes {

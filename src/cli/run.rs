@@ -2,7 +2,8 @@
 
 use super::bars::SimulatedBar;
 use super::{note, out};
-use bilayer::ensemble::{self, Code, Ensemble};
+use bilayer::codes::Code;
+use bilayer::ensemble::{self, Ensemble};
 use bilayer::output::{
     join_name, Completeness, Radii, RunOutput, TrajectoryFiles, TrajectoryFormat,
 };
@@ -378,7 +379,7 @@ fn run_with_progress(
     };
     bar.finish();
     match (result, flags.signal()) {
-        (Err(e @ ensemble::EnsembleError::Stopped { .. }), Some(signal)) => {
+        (Err(e @ bilayer::codes::EnsembleError::Stopped { .. }), Some(signal)) => {
             Err(super::Interrupted {
                 signal,
                 message: e.to_string(),
@@ -424,8 +425,9 @@ fn stop_on_signal(code: Code) -> anyhow::Result<StopFlags> {
         stop: Arc::new(AtomicBool::new(false)),
         signal: Arc::new(AtomicUsize::new(0)),
     };
+    let in_process = code.capabilities().in_process;
     for signal in [SIGINT, SIGTERM] {
-        if code == Code::Native {
+        if in_process {
             // Registered first, so it sees the flag the first signal set only at the second.
             signal_hook::flag::register_conditional_shutdown(
                 signal,
@@ -436,7 +438,7 @@ fn stop_on_signal(code: Code) -> anyhow::Result<StopFlags> {
         signal_hook::flag::register_usize(signal, Arc::clone(&flags.signal), signal as usize)?;
         signal_hook::flag::register(signal, Arc::clone(&flags.stop))?;
     }
-    if code != Code::Native {
+    if !in_process {
         bilayer::codes::group::keep_finished_runs();
     }
     Ok(flags)

@@ -2,7 +2,7 @@
 
 use super::{out, outln};
 use bilayer::contact::PairKind;
-use bilayer::scene::{presets, Scene};
+use bilayer::scene::presets;
 use bilayer::valid::ValidScene;
 use clap::Subcommand;
 
@@ -31,7 +31,7 @@ pub fn run(action: SceneAction) -> anyhow::Result<()> {
                 outln!("{name:<5} {}", scene.description)?;
             }
         }
-        SceneAction::Show { name } => out!("{}", Scene::load(&name)?.documented_toml())?,
+        SceneAction::Show { name } => out!("{}", ValidScene::load(&name)?.documented_toml())?,
         SceneAction::Check { name } => {
             let scene = ValidScene::load(&name)?;
             out!("{}", contact_table_text(&scene))?;

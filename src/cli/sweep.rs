@@ -2,8 +2,8 @@
 //! job plan per point, run locally or on Slurm, resumed, merged per point, tabulated in
 //! sweep.csv and drawn against each parameter ([`bilayer::sweep`]).
 
-use bilayer::scene::Scene;
 use bilayer::sweep::{table, Axis, Combine};
+use bilayer::valid::ValidScene;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -49,7 +49,7 @@ struct SweepJson<'a> {
 pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     args.executor.external.apply();
     args.flags.apply();
-    let mut base = Scene::load(&args.scene)?;
+    let mut base = ValidScene::load(&args.scene)?.into_scene();
     args.flags.apply_to(&mut base);
     let out = match &args.out {
         Some(out) => out.clone(),

@@ -1,9 +1,10 @@
 //! `bilayer tradeoff`: the speed/accuracy sweep, written as tradeoff.csv and tradeoff.svg.
 
 use super::{note, out};
-use bilayer::ensemble::Code;
+use bilayer::codes::Code;
 use bilayer::scene::{Integrator, Scene};
 use bilayer::tradeoff::{self, PlotPoint, SweepConfig, TradeoffPoint};
+use bilayer::valid::ValidScene;
 use std::path::PathBuf;
 
 /// Options of `bilayer tradeoff` (durations in simulated seconds).
@@ -37,7 +38,7 @@ pub struct TradeoffArgs {
     /// Runs per short ensemble, up to 10000 (0 skips the ensembles).
     #[arg(long, default_value_t = 2,
           value_parser = clap::builder::RangedU64ValueParser::<u64>::new()
-              .range(0..=bilayer::ensemble::MAX_RUNS))]
+              .range(0..=bilayer::codes::MAX_RUNS))]
     pub ensemble_runs: u64,
     /// External codes to sweep at the scene's t_c, comma-separated (liggghts, yade; "none").
     #[arg(long, value_delimiter = ',', default_value = "liggghts,yade")]
@@ -174,11 +175,11 @@ fn external_codes(names: &[String]) -> anyhow::Result<Vec<Code>> {
         .iter()
         .filter(|n| n.as_str() != "none")
         .map(|n| match <Code as clap::ValueEnum>::from_str(n, true) {
-            Ok(Code::Native) | Err(_) => anyhow::bail!(
+            Ok(code) if !code.capabilities().in_process => Ok(code),
+            _ => anyhow::bail!(
                 "unknown external code '{n}' in --codes; use liggghts, yade or none (the native \
                  engine is always swept)"
             ),
-            Ok(code) => Ok(code),
         })
         .collect()
 }
@@ -190,7 +191,7 @@ pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
     if let Some(reference) = &args.reference {
         return observe(&args, reference);
     }
-    let mut scene = Scene::load(&args.scene)?;
+    let mut scene = ValidScene::load(&args.scene)?.into_scene();
     args.flags.apply_to(&mut scene);
     if args.impacts {
         return impacts(&args, &scene);

@@ -16,13 +16,13 @@
 use super::bars::SimulatedBar;
 use super::{note, out, outln};
 use anyhow::Context;
+use bilayer::codes::Code;
 use bilayer::compare::impacts::{self, ladder_table, run_ladder, LadderRow, DEFAULT_TOLERANCE};
 use bilayer::compare::power::power_statement;
 use bilayer::compare::{camera_estimates, compare, comparison_table, GroupEstimate, Verdict};
-use bilayer::ensemble::{self, Code};
+use bilayer::ensemble;
 use bilayer::stats::MIN_RUNS;
 use bilayer::valid::ValidScene;
-use std::path::PathBuf;
 
 /// Exit status when nothing disagrees but some requested groups could not be judged.
 pub const NOT_JUDGED_EXIT: i32 = 2;
@@ -109,8 +109,8 @@ fn ladder(args: &ValidateArgs, base: &bilayer::scene::Scene) -> anyhow::Result<V
     benchmarks.extend(impacts::oblique_benchmarks(base)?);
     let mut rows = Vec::new();
     for &code in &args.codes {
-        let binary = binary_of(code)?;
-        rows.extend(run_ladder(code, binary.as_deref(), &benchmarks)?);
+        check_binary(code)?;
+        rows.extend(run_ladder(code, &benchmarks)?);
     }
     Ok(rows)
 }
@@ -279,9 +279,11 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn binary_of(code: Code) -> anyhow::Result<Option<PathBuf>> {
+/// Refuses, before any impact runs, a code whose binary is missing (the error says how to
+/// install or point to it).
+fn check_binary(code: Code) -> anyhow::Result<()> {
     let context = || format!("bilayer validate --codes {}", code.name());
-    code.sim().locate().with_context(context)
+    code.sim().locate().map(drop).with_context(context)
 }
 
 /// Why a group of one side has no usable error, and what would give it one.

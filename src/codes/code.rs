@@ -1,19 +1,22 @@
 //! The one interface every code (the native engine, LIGGGHTS, YADE) offers the rest of
 //! bilayer: run a validated scene into a frame sink for a seed stream, list the input files it
-//! generates, say its version and how many frames a run delivers, and find its binary.
+//! generates, say its version, what it can do and how many frames a run delivers, run impacts,
+//! and find its binary.
 //!
 //! [`Code`] (the command-line selector) yields the implementation once, at the top of a job
-//! ([`Code::sim`]); the hot loop stays generic inside each implementation (the native engine
-//! picks its monomorphised specialisation in [`crate::dem::dispatch`]).
+//! ([`Code::sim`], in `select.rs`); the hot loop stays generic inside each
+//! implementation (the native engine picks its monomorphised specialisation in
+//! [`crate::dem::dispatch`]). Nothing outside `codes/` decides anything by matching on the
+//! code: it asks the implementation.
 
-use super::external::CodeError;
+use super::bounds::OutputBounds;
+use super::error::{CodeError, EnsembleError, ImpactError};
+use super::process::ExternalError;
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
-use crate::dem::SimError;
-use crate::scene::Scene;
 use crate::trajectory::FrameSink;
 use crate::valid::ValidScene;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The codes a scene can be run with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -41,68 +44,6 @@ impl Code {
     }
 }
 
-/// Why an ensemble produced no statistics.
-#[derive(Debug, thiserror::Error)]
-pub enum EnsembleError {
-    #[error("native run {run}: {cause}")]
-    /// The native engine stopped.
-    Native {
-        /// Seed stream of the run.
-        run: u64,
-        /// Why.
-        cause: SimError,
-    },
-    #[error("{code} run {run}: {cause}")]
-    /// An external code (LIGGGHTS, YADE) gave no usable output.
-    External {
-        /// The code's human name.
-        code: &'static str,
-        /// Seed stream of the run.
-        run: u64,
-        /// Why.
-        cause: CodeError,
-    },
-    #[error(
-        "native run {run}: the largest overlap, {:.1} % of the smaller radius, exceeds the \
-         limit of {:.1} % (contact.max_overlap_ratio{}): the springs are too soft for the hard \
-         spheres the scene describes. Lower contact.collision_time (the overlap falls in \
-         proportion), or accept the overlap by setting contact.max_overlap_ratio (overlap / \
-         smaller radius, below 0.5) above {:.3}",
-        100.0 * ratio, 100.0 * limit, if *opted_in { "" } else { ", default" }, ratio
-    )]
-    /// A native run overlapped beyond the scene's limit ([`crate::scene::ContactSpec::overlap_limit`]).
-    Overlap {
-        /// Seed stream of the run.
-        run: u64,
-        /// The largest overlap / smaller radius measured.
-        ratio: f64,
-        /// The limit.
-        limit: f64,
-        /// Whether the scene set the limit itself.
-        opted_in: bool,
-    },
-    #[error("stopped (SIGINT or SIGTERM) before any of the {runs} runs finished: no results")]
-    /// Stopped before the first run finished ([`crate::ensemble::run_until`]).
-    Stopped {
-        /// Runs asked for.
-        runs: u64,
-    },
-    #[error("an ensemble of {runs} runs was asked for (--runs); it needs 1 to {MAX_RUNS}")]
-    /// Zero runs, or more than [`MAX_RUNS`].
-    Runs {
-        /// The number asked for.
-        runs: u64,
-    },
-}
-
-impl EnsembleError {
-    /// Whether the run was ended because bilayer is stopping (an external code under
-    /// [`crate::codes::group::keep_finished_runs`]): an unfinished run, not a failure.
-    pub fn is_stopped(&self) -> bool {
-        matches!(self, EnsembleError::External { cause: source, .. } if source.is_stopped())
-    }
-}
-
 /// What one run of the ensemble reports about itself.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
@@ -120,46 +61,32 @@ pub struct RunRecord {
     pub max_overlap_ratio: Option<f64>,
 }
 
-/// Most runs of one ensemble: 10000. Runs are merged as they finish, so memory no longer
-/// grows by a recorder (~3 MB) per run; what does grow is the per-run record and the moments
-/// each run keeps for the seed scatter (~2 kB per run, 20 MB at the bound). Beyond it an
-/// ensemble is a mistake rather than a measurement: 10000 runs of s46 are a week of one core.
-pub const MAX_RUNS: u64 = 10_000;
-
 /// One impact a code cannot express, and why (e.g. an attractive normal force in YADE).
 pub type NotExpressible = &'static str;
 
-/// Why a code's impacts gave no outcomes.
-#[derive(Debug, thiserror::Error)]
-pub enum ImpactError {
-    /// The native engine stopped on impact `index`.
-    #[error("native impact {index}: {cause}")]
-    Native {
-        /// Which impact (of the slice given).
-        index: usize,
-        /// Why.
-        cause: crate::dem::SimError,
-    },
-    /// LIGGGHTS failed on impact `index`.
-    #[error("LIGGGHTS impact {index}: {cause}")]
-    Liggghts {
-        /// Which impact (of the slice given).
-        index: usize,
-        /// Why.
-        cause: super::liggghts::LiggghtsError,
-    },
-    /// YADE failed (its impacts run in one process).
-    #[error("YADE impacts: {0}")]
-    Yade(super::yade::YadeError),
-    /// An external code was asked for impacts without its binary.
-    #[error("no {0} binary given")]
-    NoBinary(&'static str),
+/// What a code is and can do, for the callers that treat codes differently.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Capabilities {
+    /// Runs inside bilayer's own process (the native engine): on a stop signal its runs in
+    /// progress finish; an external code's processes are ended instead
+    /// ([`super::group::keep_finished_runs`]).
+    pub in_process: bool,
+    /// Its results are those of one git commit of bilayer (the native engine): runs added to a
+    /// stored reference must come from the same clean commit.
+    pub results_follow_the_commit: bool,
+    /// Its impacts depend on where in a step the contact starts, so a sweep runs them at
+    /// several contact phases (LIGGGHTS's harness always starts the contact mid-step: one
+    /// phase suffices).
+    pub impacts_depend_on_phase: bool,
 }
 
 /// What a code does with a scene.
 pub trait SimCode: Sync {
     /// Which code this is.
     fn code(&self) -> Code;
+
+    /// What the code is and can do.
+    fn capabilities(&self) -> Capabilities;
 
     /// Runs member `k` (seed stream `k`) of `scene`'s ensemble into `sink`; `progress` is told
     /// the steps done so far. Everything the result depends on is the scene, the code (and
@@ -173,10 +100,18 @@ pub trait SimCode: Sync {
         progress: &mut dyn FnMut(u64),
     ) -> Result<RunRecord, EnsembleError>;
 
-    /// The input files (name, text) the code is given for run `k` of `scene`, in emit order;
-    /// None when the code generates none (the native engine).
-    fn inputs(&self, scene: &Scene, k: u64)
-        -> Result<Option<Vec<(String, String)>>, EnsembleError>;
+    /// The input files (name, text) the code is given for run `k` of `scene`, in emit order
+    /// (the entry point first); None when the code generates none (the native engine). A
+    /// scene the code cannot express is an error saying what to change.
+    fn inputs(
+        &self,
+        scene: &ValidScene,
+        k: u64,
+    ) -> Result<Option<Vec<(String, String)>>, CodeError>;
+
+    /// The command that runs the inputs by hand, in the directory they were written to, given
+    /// the entry point (the first of [`SimCode::inputs`]); None for the native engine.
+    fn run_command(&self, entry_point: &str) -> Option<String>;
 
     /// The version of the code: the Debian package of an external code, bilayer's own version
     /// for the native engine.
@@ -184,35 +119,24 @@ pub trait SimCode: Sync {
 
     /// The frames one run of `scene` delivers: one at the start of the sample phase, then one
     /// per frame stride.
-    fn expected_frames(&self, scene: &Scene) -> u64 {
-        super::external::expected_frames(scene)
+    fn expected_frames(&self, scene: &ValidScene) -> u64 {
+        OutputBounds::for_scene(scene).frames
     }
 
-    /// Runs each impact of `cases` (the validated scene it belongs to and its setup);
-    /// `binary` is the external code's executable (unused by the native engine). One outcome
-    /// per case, in order, or why the code cannot express that case.
+    /// Runs each impact of `cases` (the validated scene it belongs to and its setup), with the
+    /// code's own binary ([`SimCode::locate`]). One outcome per case, in order, or why the
+    /// code cannot express that case.
     fn impacts(
         &self,
-        binary: Option<&Path>,
         cases: &[(&ValidScene, ImpactSetup)],
     ) -> Result<Vec<Result<ImpactOutcome, NotExpressible>>, ImpactError>;
 
     /// Whether the code tests Coulomb's limit on the elastic shear force only (the dashpot is
     /// uncapped while sticking) rather than on the total tangential force, for `scene`.
-    fn coulomb_on_elastic_part(&self, scene: &Scene) -> bool;
+    fn coulomb_on_elastic_part(&self, scene: &ValidScene) -> bool;
 
     /// The binary that would run, None for the native engine (it runs in process); an error
-    /// says how to install or point to it.
-    fn locate(&self) -> Result<Option<PathBuf>, super::process::ExternalError>;
-}
-
-impl Code {
-    /// The implementation of this code.
-    pub fn sim(self) -> &'static dyn SimCode {
-        match self {
-            Code::Native => &super::native::Native,
-            Code::Liggghts => &super::external::Liggghts,
-            Code::Yade => &super::external::Yade,
-        }
-    }
+    /// says how to install or point to it. Each implementation owns where its binary comes
+    /// from.
+    fn locate(&self) -> Result<Option<PathBuf>, ExternalError>;
 }

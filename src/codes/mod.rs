@@ -1,36 +1,27 @@
 //! External codes: each turns a [`crate::scene::Scene`] into trajectory frames by an *emit*
 //! step (pure text generation), a *run* step (the Debian binary in a temp dir, time-limited,
-//! log kept) and a *parse* step (its output -> [`crate::trajectory::Frame`]s).
+//! log kept) and a *parse* step (its output -> [`crate::trajectory::Frame`]s); the native
+//! engine runs in process. All three are reached through [`SimCode`].
+//!
+//! The files form layers, each importing only those before it: `process`, `bounds`, `group`
+//! and `progress` (running and bounding a binary) -> `error` (every error of a code) ->
+//! `code` (the [`Code`] selector and the [`SimCode`] interface) -> `shared` (what LIGGGHTS
+//! and YADE share) -> `liggghts/` and `yade/` (emit, run, parse) -> `external` and `native`
+//! (the implementations of [`SimCode`]) -> `select` (which implementation each code is).
 
 pub mod bounds;
 pub mod code;
+pub mod error;
 pub mod external;
 pub mod group;
 pub mod liggghts;
 pub mod native;
 pub mod process;
 pub mod progress;
+mod select;
+pub mod shared;
 pub mod yade;
 
-pub use code::SimCode;
-
-/// Scene text (a name or a description) made safe to write into a one-line comment of a
-/// LIGGGHTS deck or a YADE script, whatever the scene holds (validation is not relied on).
-///
-/// Every character other than an ASCII letter, digit, space or one of `-_.,()/+` becomes `?`.
-/// So no line break of any kind (`\n`, `\r`, form feed, U+2028, ...) can end the comment and
-/// start a command (`shell ...` in LIGGGHTS, Python in YADE), no `&` can make LIGGGHTS join
-/// the next line to the comment, no `coding:` or `coding=` can set a Python source encoding
-/// on the script's first lines, and no quote, `$` or `#` reaches the text. Identity on every
-/// valid scene name.
-pub fn comment_safe(text: &str) -> String {
-    text.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || " -_.,()/+".contains(c) {
-                c
-            } else {
-                '?'
-            }
-        })
-        .collect()
-}
+pub use code::{Capabilities, Code, NotExpressible, RunRecord, SimCode};
+pub use error::{CodeError, EnsembleError, ImpactError, MAX_RUNS};
+pub use shared::comment_safe;

@@ -6,11 +6,12 @@
 //! directly by tests and benches. This adapter is all the code interface needs of it: run a
 //! validated scene into a frame sink and refuse a run that overlapped beyond the scene's limit.
 
-use super::code::{Code, EnsembleError, RunRecord};
-use super::code::{ImpactError, NotExpressible, SimCode};
+use super::code::{Capabilities, Code, NotExpressible, RunRecord, SimCode};
+use super::error::{CodeError, EnsembleError, ImpactError};
+use super::process::ExternalError;
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::dem::{self, NativeRun};
-use crate::scene::{CoulombTest, Scene};
+use crate::scene::CoulombTest;
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use crate::valid::ValidScene;
 
@@ -21,6 +22,14 @@ pub struct Native;
 impl SimCode for Native {
     fn code(&self) -> Code {
         Code::Native
+    }
+
+    fn capabilities(&self) -> Capabilities {
+        Capabilities {
+            in_process: true,
+            results_follow_the_commit: true,
+            impacts_depend_on_phase: true,
+        }
     }
 
     fn run(
@@ -55,8 +64,12 @@ impl SimCode for Native {
         })
     }
 
-    fn inputs(&self, _: &Scene, _: u64) -> Result<Option<Vec<(String, String)>>, EnsembleError> {
+    fn inputs(&self, _: &ValidScene, _: u64) -> Result<Option<Vec<(String, String)>>, CodeError> {
         Ok(None)
+    }
+
+    fn run_command(&self, _: &str) -> Option<String> {
+        None
     }
 
     fn version(&self) -> Option<String> {
@@ -65,7 +78,6 @@ impl SimCode for Native {
 
     fn impacts(
         &self,
-        _: Option<&std::path::Path>,
         cases: &[(&ValidScene, ImpactSetup)],
     ) -> Result<Vec<Result<ImpactOutcome, NotExpressible>>, ImpactError> {
         cases
@@ -82,11 +94,11 @@ impl SimCode for Native {
             .collect()
     }
 
-    fn coulomb_on_elastic_part(&self, scene: &Scene) -> bool {
+    fn coulomb_on_elastic_part(&self, scene: &ValidScene) -> bool {
         scene.contact.coulomb_test == CoulombTest::ElasticPart
     }
 
-    fn locate(&self) -> Result<Option<std::path::PathBuf>, super::process::ExternalError> {
+    fn locate(&self) -> Result<Option<std::path::PathBuf>, ExternalError> {
         Ok(None)
     }
 }

@@ -2,7 +2,8 @@
 //! state of every chunk of a plan.
 
 use super::{host_name, sha256_hex, ChunkSpec, JobError, Plan, FORMAT};
-use crate::ensemble::{self, RunRecord};
+use crate::codes::RunRecord;
+use crate::ensemble;
 use crate::stats::{recorder_json_bound, Recorder, RecorderState};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};

@@ -114,10 +114,7 @@ pub fn host_name() -> String {
 
 /// Merges the stored chunks of `code` in run order into the ensemble `bilayer run --runs K`
 /// gives for the same runs; every chunk of the code must be done.
-pub fn merge(
-    plan: &Plan,
-    code: crate::ensemble::Code,
-) -> Result<crate::ensemble::Ensemble, JobError> {
+pub fn merge(plan: &Plan, code: crate::codes::Code) -> Result<crate::ensemble::Ensemble, JobError> {
     merge_exact(plan, code).map(|(_, ensemble)| ensemble)
 }
 
@@ -127,7 +124,7 @@ pub fn merge(
 /// each plan's runs must start where the previous plan's end.
 pub fn merge_stages(
     plans: &[Plan],
-    code: crate::ensemble::Code,
+    code: crate::codes::Code,
 ) -> Result<crate::ensemble::Ensemble, JobError> {
     let runs_of = |plan: &Plan| {
         let runs = plan
@@ -168,7 +165,7 @@ pub fn merge_stages(
 /// finished from, e.g. to store beside a reference).
 pub fn merge_exact(
     plan: &Plan,
-    code: crate::ensemble::Code,
+    code: crate::codes::Code,
 ) -> Result<(crate::stats::Recorder, crate::ensemble::Ensemble), JobError> {
     merge_exact_onto(plan, code, None)
 }
@@ -179,8 +176,8 @@ pub fn merge_exact(
 /// chunk in one plan: the merge is a left fold in run order.
 pub fn merge_exact_onto(
     plan: &Plan,
-    code: crate::ensemble::Code,
-    earlier: Option<(crate::stats::Recorder, Vec<crate::ensemble::RunRecord>)>,
+    code: crate::codes::Code,
+    earlier: Option<(crate::stats::Recorder, Vec<crate::codes::RunRecord>)>,
 ) -> Result<(crate::stats::Recorder, crate::ensemble::Ensemble), JobError> {
     let mut chunks: Vec<&ChunkSpec> = plan.chunks().iter().filter(|c| c.code == code).collect();
     chunks.sort_by_key(|c| c.run);

@@ -2,7 +2,7 @@
 //! determines each chunk's result.
 
 use super::{sha256_hex, JobError};
-use crate::ensemble::Code;
+use crate::codes::Code;
 use crate::scene::Scene;
 use crate::valid::ValidScene;
 use serde::{Deserialize, Serialize};
@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 pub const FORMAT: u32 = 1;
 
 /// Most chunks of one plan (as `--runs`, per code).
-pub const MAX_CHUNKS: u64 = crate::ensemble::MAX_RUNS;
+pub const MAX_CHUNKS: u64 = crate::codes::MAX_RUNS;
 
 /// Bytes of pretty JSON one chunk of plan.json can take (index, id, code, run and three
 /// durations, every number at its longest, with keys and indentation: about 250).

@@ -69,7 +69,7 @@ mod tests {
         let plan = Plan::create(
             &dir.path().join("plan"),
             &scene,
-            &[crate::ensemble::Code::Native],
+            &[crate::codes::Code::Native],
             2,
         )
         .unwrap();

@@ -1,7 +1,7 @@
 //! Whether a stored reference still describes the current scene and the current generator.
 
 use super::{inputs_sha256, scene_for, ReferenceError, Stored};
-use crate::ensemble::Code;
+use crate::codes::Code;
 
 /// How a stored reference differs from what the current code would make.
 #[derive(Debug, thiserror::Error)]

@@ -69,7 +69,7 @@ pub enum ReferenceError {
     Scene(#[from] crate::scene::SceneError),
     /// The ensemble failed.
     #[error(transparent)]
-    Ensemble(#[from] crate::ensemble::EnsembleError),
+    Ensemble(#[from] crate::codes::EnsembleError),
     /// The YADE script could not be emitted (for the input hash).
     #[error(transparent)]
     Yade(#[from] crate::codes::yade::YadeError),

@@ -9,9 +9,10 @@
 use super::provenance::{code_version, git_state, inputs_sha256, Extension, Provenance};
 use super::store::{read_provenance, read_recorder};
 use super::ReferenceError;
-use crate::ensemble::{Code, RunRecord};
+use crate::codes::{Code, RunRecord};
 use crate::scene::Scene;
 use crate::stats::Recorder;
+use crate::valid::ValidScene;
 use std::path::Path;
 
 /// The stored runs a regeneration keeps when it extends a reference.
@@ -36,7 +37,7 @@ impl Earlier {
 /// with `code` can keep, or why it cannot (naming what differs and what to do instead).
 pub fn earlier_runs(
     dir: &Path,
-    scene: &Scene,
+    scene: &ValidScene,
     code: Code,
     runs: u64,
 ) -> Result<Earlier, ReferenceError> {
@@ -112,7 +113,7 @@ fn check_same_making(p: &Provenance, scene: &Scene, code: Code, runs: u64) -> Re
             version.as_deref().unwrap_or("unknown")
         ));
     }
-    if code == Code::Native {
+    if code.capabilities().results_follow_the_commit {
         let (commit, dirty) = git_state();
         let clean = |d: Option<bool>| d == Some(false);
         if commit.is_none() || p.git_commit != commit || !clean(p.git_dirty) || !clean(dirty) {

@@ -2,7 +2,8 @@
 
 use super::provenance::{inputs_sha256, Provenance};
 use super::ReferenceError;
-use crate::ensemble::{self, Code, Ensemble};
+use crate::codes::Code;
+use crate::ensemble::{self, Ensemble};
 use crate::scene::Scene;
 use crate::stats::RecorderState;
 use crate::valid::ValidScene;
@@ -21,12 +22,12 @@ pub struct Generated {
     pub recorder: Option<RecorderState>,
 }
 
-/// The scene `name` (preset or TOML path) with its recorded time set to `sample_s` (s).
-pub fn scene_for(name: &str, sample_s: f64) -> Result<Scene, ReferenceError> {
-    let mut scene = Scene::load(name)?;
+/// The scene `name` (preset or TOML path) with its recorded time set to `sample_s` (s),
+/// validated.
+pub fn scene_for(name: &str, sample_s: f64) -> Result<ValidScene, ReferenceError> {
+    let mut scene = ValidScene::load(name)?.into_scene();
     scene.time.sample = sample_s;
-    scene.validate()?;
-    Ok(scene)
+    Ok(scene.validated()?)
 }
 
 /// Runs `runs` runs of `scene` with `code` and records the provenance; `progress` is told of

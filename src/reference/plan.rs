@@ -17,7 +17,7 @@
 //! (s46) to ~1.5 h (ph). `bilayer reference index` says which stored references meet their
 //! targets.
 
-use crate::ensemble::Code;
+use crate::codes::Code;
 
 /// The presets that have stored references.
 pub const PRESETS: [&str; 4] = ["s46", "s52", "ph", "fz"];

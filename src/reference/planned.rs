@@ -16,9 +16,10 @@
 use super::generate::provenance_of;
 use super::provenance::git_state;
 use super::{inputs_sha256, Earlier, Generated, ReferenceError, Regeneration};
-use crate::ensemble::Code;
+use crate::codes::Code;
 use crate::jobs::{self, Plan};
 use crate::scene::Scene;
+use crate::valid::ValidScene;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -77,7 +78,7 @@ pub enum PlanStart {
 /// `regeneration` means holding the reference's lock.
 pub fn prepare_plan(
     regeneration: &Regeneration,
-    scene: &Scene,
+    scene: &ValidScene,
     code: Code,
     runs: std::ops::Range<u64>,
     force: bool,

@@ -2,19 +2,21 @@
 //! when the scene or the code's generated input has changed since.
 
 use super::ReferenceError;
-use crate::ensemble::{Code, Ensemble, RunRecord};
+use crate::codes::{Code, RunRecord};
+use crate::ensemble::Ensemble;
 use crate::scene::Scene;
 use crate::stats::{Cut, Species, VelocityKind};
+use crate::valid::ValidScene;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 /// The largest provenance.json or run.json bilayer reads (bytes). It holds the scene's TOML
 /// (at most [`crate::valid::MAX_SCENE_BYTES`]), one run record of a few hundred bytes per run
-/// (at most [`crate::ensemble::MAX_RUNS`]: 1 KiB each allowed) and the command line, which the
+/// (at most [`crate::codes::MAX_RUNS`]: 1 KiB each allowed) and the command line, which the
 /// system bounds (ARG_MAX, 2 MiB) but JSON escaping may grow up to six times: a generous
 /// bound, not one any reference comes near (they hold a few KB).
 pub const MAX_PROVENANCE_BYTES: u64 =
-    2 * crate::valid::MAX_SCENE_BYTES + crate::ensemble::MAX_RUNS * 1024 + (12 << 20);
+    2 * crate::valid::MAX_SCENE_BYTES + crate::codes::MAX_RUNS * 1024 + (12 << 20);
 
 /// Everything recorded about how a result was made: a stored reference's `provenance.json`
 /// and a `bilayer run` result's `run.json` (which adds its completeness marker) are this one
@@ -211,7 +213,7 @@ impl From<ProvenanceFile> for Provenance {
 impl Provenance {
     /// The provenance of a `bilayer run` (or merged plan) result: [`Provenance::of_ensemble`]
     /// with the inputs hashed here (None when the code's inputs cannot be generated).
-    pub fn of_run(scene: &Scene, ensemble: &Ensemble, wall_seconds: f64) -> Provenance {
+    pub fn of_run(scene: &ValidScene, ensemble: &Ensemble, wall_seconds: f64) -> Provenance {
         let inputs = inputs_sha256(scene, ensemble.code, ensemble.runs.len() as u64)
             .ok()
             .flatten();
@@ -293,7 +295,7 @@ fn host_name() -> Option<String> {
 /// sha256 (hex) of the input files a code is given for runs 0..runs of `scene`: each file's
 /// name and text, in emit order. None for the native engine.
 pub fn inputs_sha256(
-    scene: &Scene,
+    scene: &ValidScene,
     code: Code,
     runs: u64,
 ) -> Result<Option<String>, ReferenceError> {

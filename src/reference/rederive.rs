@@ -6,9 +6,10 @@
 
 use super::store::{read_provenance, read_recorder};
 use super::{Generated, ReferenceError, Regeneration};
-use crate::ensemble::{Code, Ensemble};
+use crate::codes::Code;
+use crate::ensemble::Ensemble;
 use crate::output::WhenLocked;
-use crate::scene::Scene;
+use crate::valid::ValidScene;
 use std::path::{Path, PathBuf};
 
 /// Rewrites the derived files of the reference in `dir` from its `recorder.json`; returns
@@ -23,7 +24,7 @@ pub fn rederive(dir: &Path) -> Result<PathBuf, ReferenceError> {
             "missing: not a stored reference".into(),
         )
     })?;
-    let scene = Scene::from_toml_str(&provenance.scene_toml, "provenance.json scene_toml")?;
+    let scene = ValidScene::from_toml_str(&provenance.scene_toml, "provenance.json scene_toml")?;
     if scene.hash_hex() != provenance.scene_sha256 {
         return Err(format(
             dir.join("provenance.json"),

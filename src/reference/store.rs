@@ -12,13 +12,14 @@
 
 use super::provenance::MAX_PROVENANCE_BYTES;
 use super::{Generated, Provenance, ReferenceError};
+use crate::codes::Code;
 use crate::compare::{camera_estimates, GroupEstimate};
-use crate::ensemble::Code;
 use crate::output::{join_name, write_json_atomic, StagedDir, WhenLocked, Written};
 use crate::scene::Scene;
 use crate::stats::{
     check_summary_json, recorder_json_bound, summary_json_bound, Recorder, RecorderState, Summary,
 };
+use crate::valid::ValidScene;
 use std::path::{Path, PathBuf};
 
 /// The merged accumulators of a reference (every f64 as its bit pattern): what its
@@ -209,7 +210,7 @@ pub fn load(dir: &Path) -> Result<Stored, ReferenceError> {
 /// ([`crate::stats::check_summary_json`]). What is shown and compared is therefore what the
 /// accumulators give, and an edited summary.json is an error rather than a result.
 pub fn verified_summary(dir: &Path, provenance: &Provenance) -> Result<Summary, ReferenceError> {
-    let scene = Scene::from_toml_str(
+    let scene = ValidScene::from_toml_str(
         &provenance.scene_toml,
         &format!("{} (scene_toml)", dir.join("provenance.json").display()),
     )?;

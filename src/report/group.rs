@@ -29,7 +29,7 @@ pub struct Labelled<'a> {
 
 /// The physics key of a result: the SHA-256 of its scene with `time.sample` and `seed` zeroed.
 pub fn physics_key(result: &ResultDir) -> String {
-    let mut scene = result.scene.clone();
+    let mut scene = result.scene.scene().clone();
     scene.time.sample = 0.0;
     scene.seed = 0;
     scene.hash_hex()

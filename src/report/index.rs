@@ -13,7 +13,7 @@ use super::format::{significant, value_pm};
 use super::load::ResultDir;
 use super::markdown::table_markdown;
 use super::reference::{scene_names, CODES};
-use crate::ensemble::Code;
+use crate::codes::Code;
 use crate::stats::{Cut, GroupSummary, Species};
 use std::path::Path;
 

@@ -16,6 +16,7 @@ use crate::reference::{Provenance, MAX_PROVENANCE_BYTES};
 use crate::scene::Scene;
 use crate::stats::integrity::implausible_summary;
 use crate::stats::{summary_json_bound, Recorder, Summary};
+use crate::valid::ValidScene;
 use crate::valid::MAX_SCENE_BYTES;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -41,7 +42,7 @@ pub struct ResultDir {
     /// Its provenance (run.json or provenance.json).
     pub run: Provenance,
     /// The scene that ran.
-    pub scene: Scene,
+    pub scene: ValidScene,
     /// The scene file's text, as written by the run (scene.toml) or recorded in provenance.json.
     pub scene_toml: String,
 }
@@ -69,7 +70,7 @@ impl ResultDir {
             .map_err(|e| malformed(&run_path, "provenance record", e.to_string()))?;
         let scene_path = dir.join("scene.toml");
         let scene_toml = read(&scene_path, MAX_SCENE_BYTES)?;
-        let scene = Scene::from_toml_str(&scene_toml, &scene_path.display().to_string())
+        let scene = ValidScene::from_toml_str(&scene_toml, &scene_path.display().to_string())
             .map_err(|e| malformed(&scene_path, "scene", e.to_string()))?;
         let summary = read_run_summary(dir, &scene, run.runs)?;
         ResultDir::checked(dir, Origin::Run, summary, run, scene, scene_toml)
@@ -83,7 +84,7 @@ impl ResultDir {
         let run: Provenance = serde_json::from_str(&read(&path, MAX_PROVENANCE_BYTES)?)
             .map_err(|e| malformed(&path, "reference provenance", e.to_string()))?;
         let scene =
-            Scene::from_toml_str(&run.scene_toml, &format!("{} (scene_toml)", path.display()))
+            ValidScene::from_toml_str(&run.scene_toml, &format!("{} (scene_toml)", path.display()))
                 .map_err(|e| malformed(&path, "scene_toml", e.to_string()))?;
         let summary = crate::reference::verified_summary(dir, &run)?;
         let scene_toml = run.scene_toml.clone();
@@ -95,7 +96,7 @@ impl ResultDir {
         origin: Origin,
         summary: Summary,
         run: Provenance,
-        scene: Scene,
+        scene: ValidScene,
         scene_toml: String,
     ) -> Result<ResultDir, ReportError> {
         // The scene names become file names (figures) and paths (committed inputs).

@@ -13,8 +13,8 @@ use super::group::{group_by_scene, labels};
 use super::load::ResultDir;
 use super::paper::paper_table;
 use super::runs::runs_table;
+use crate::codes::Code;
 use crate::compare::impacts::{self, ladder_table, run_ladder, DEFAULT_TOLERANCE};
-use crate::ensemble::Code;
 use crate::reference::PRESETS;
 use std::path::{Path, PathBuf};
 
@@ -166,12 +166,12 @@ pub fn scene_report(refs: &SceneReferences, inputs_root: &Path) -> Vec<Block> {
 /// `bilayer validate --ladder-only` prints it; LIGGGHTS and YADE are run by `bilayer validate`.
 fn ladder_blocks() -> Vec<Block> {
     let mut blocks = vec![heading(2, "Contact-level ladder")];
-    let table = crate::scene::Scene::load("s46")
+    let table = crate::valid::ValidScene::load("s46")
         .map_err(|e| e.to_string())
         .and_then(|base| {
             let mut benchmarks = impacts::normal_benchmarks(&base).map_err(|e| e.to_string())?;
             benchmarks.extend(impacts::oblique_benchmarks(&base).map_err(|e| e.to_string())?);
-            run_ladder(Code::Native, None, &benchmarks).map_err(|e| e.to_string())
+            run_ladder(Code::Native, &benchmarks).map_err(|e| e.to_string())
         });
     match table {
         Ok(rows) => {

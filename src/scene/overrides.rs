@@ -295,7 +295,7 @@ mod tests {
     use proptest::prelude::*;
 
     fn s46() -> Scene {
-        Scene::load("s46").unwrap()
+        crate::scene::presets::load("s46").unwrap()
     }
 
     fn one(text: &str) -> Result<Scene, OverrideError> {

@@ -16,7 +16,7 @@ pub fn text(name: &str) -> Option<&'static str> {
 
 /// A preset, parsed and validated.
 pub fn load(name: &str) -> Option<super::Scene> {
-    let scene = super::Scene::from_toml_str(text(name)?, name);
+    let scene = super::Scene::parse_toml(text(name)?, name).and_then(|s| s.validate().map(|()| s));
     Some(scene.unwrap_or_else(|e| panic!("built-in preset {name} is invalid: {e}")))
 }
 

@@ -2,7 +2,8 @@
 //! in run.json: `bilayer jobs merge`, and each sweep point's result (its first plan and the
 //! plans that extended it).
 
-use crate::ensemble::{Code, Ensemble};
+use crate::codes::Code;
+use crate::ensemble::Ensemble;
 use crate::jobs::Plan;
 use crate::output::RunOutput;
 use serde::Serialize;

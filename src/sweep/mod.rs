@@ -256,7 +256,7 @@ mod tests {
     use super::*;
 
     fn s46() -> Scene {
-        Scene::load("s46").unwrap()
+        crate::scene::presets::load("s46").unwrap()
     }
 
     #[test]

@@ -4,7 +4,7 @@
 
 use super::manifest::{Manifest, PointRecord, FORMAT};
 use super::{figure, table, Axis, Combine, Point};
-use crate::ensemble::Code;
+use crate::codes::Code;
 use crate::jobs::execute::{all_done, execute, Execution, Progress};
 use crate::jobs::Plan;
 use crate::scene::Scene;

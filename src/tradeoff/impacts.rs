@@ -177,10 +177,7 @@ mod tests {
 
     #[test]
     fn errors_are_relative_to_the_set_restitution_and_grouped_by_pair() {
-        let scene = crate::scene::presets::load("s46")
-            .unwrap()
-            .validated()
-            .unwrap();
+        let scene = ValidScene::load("s46").unwrap();
         let setups = setups(&scene, 2);
         let measured: Vec<f64> = setups
             .iter()

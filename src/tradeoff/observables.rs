@@ -20,7 +20,7 @@
 //! error is the cost times the recorded simulated time the point needs for tracer F +- 0.03,
 //! (err_F / 0.03)^2 times what it recorded (errors fall as 1/sqrt(time)), plus its settling.
 
-use crate::ensemble::Code;
+use crate::codes::Code;
 use crate::jobs::{self, JobError, Plan};
 use crate::stats::{Cut, Species, VelocityKind};
 use serde::Serialize;

@@ -5,8 +5,9 @@
 use super::impacts::{self, ImpactErrors};
 use super::pareto::mark_pareto_front;
 use crate::bench;
+use crate::codes::Code;
 use crate::contact::impact::ImpactSetup;
-use crate::ensemble::{self, Code};
+use crate::ensemble;
 use crate::scene::{Integrator, Scene};
 use crate::stats::{Cut, Species, VelocityKind};
 use crate::valid::ValidScene;
@@ -415,12 +416,13 @@ fn external_point(scene: &Scene, config: &SweepConfig, code: Code, n: f64) -> Tr
     point
 }
 
-/// Contact phases of an external code's impacts: LIGGGHTS's harness always starts the
-/// contact mid-step, so one phase suffices; YADE's are swept like the native engine's.
+/// Contact phases of a code's impacts: the sweep's, or one where the code's harness always
+/// starts the contact at the same point of a step ([`crate::codes::Capabilities`]).
 fn impact_phases(code: Code, config: &SweepConfig) -> usize {
-    match code {
-        Code::Liggghts => 1,
-        Code::Native | Code::Yade => config.phases,
+    if code.capabilities().impacts_depend_on_phase {
+        config.phases
+    } else {
+        1
     }
 }
 
@@ -431,12 +433,8 @@ fn external_restitutions(
     scene: &ValidScene,
     setups: &[ImpactSetup],
 ) -> Result<Vec<f64>, String> {
-    let sim = code.sim();
-    let binary = sim.locate().map_err(|e| e.to_string())?;
     let cases: Vec<(&ValidScene, ImpactSetup)> = setups.iter().map(|&u| (scene, u)).collect();
-    let outcomes = sim
-        .impacts(binary.as_deref(), &cases)
-        .map_err(|e| e.to_string())?;
+    let outcomes = code.sim().impacts(&cases).map_err(|e| e.to_string())?;
     outcomes
         .into_iter()
         .zip(setups)

@@ -5,12 +5,12 @@
 //! is what says a time step is too coarse.
 
 use crate::support::require;
+use bilayer::codes::Code;
 use bilayer::codes::{liggghts::LIGGGHTS, yade::YADE};
 use bilayer::compare::impacts::{
     ladder_table, normal_benchmarks, oblique_benchmarks, outside_tolerance, run_ladder, Benchmark,
     LadderRow, Regime, DEFAULT_TOLERANCE,
 };
-use bilayer::ensemble::Code;
 use bilayer::scene::{presets, CoulombTest, NormalForceSetting};
 
 /// Steps per collision of the contact-law checks: first-order errors ~2 / FINE = 0.5 %.
@@ -79,7 +79,6 @@ fn ladder_has_both_settings_and_every_oblique_regime() {
 fn native_total_force_contact_ladder_within_one_percent_at_a_fine_step() {
     let rows = run_ladder(
         Code::Native,
-        None,
         &benchmarks_with(CoulombTest::TotalForce, Some(FINE)),
     )
     .unwrap();
@@ -99,7 +98,6 @@ fn native_total_force_contact_ladder_within_one_percent_at_a_fine_step() {
 fn the_presets_coarse_step_fails_the_one_percent_restitution_target() {
     let rows = run_ladder(
         Code::Native,
-        None,
         &benchmarks_with(CoulombTest::TotalForce, None),
     )
     .unwrap();
@@ -118,7 +116,7 @@ fn the_presets_coarse_step_fails_the_one_percent_restitution_target() {
 /// same known difference as LIGGGHTS and YADE.
 #[test]
 fn native_elastic_part_contact_ladder_within_one_percent_but_known_difference() {
-    let rows = run_ladder(Code::Native, None, &benchmarks()).unwrap();
+    let rows = run_ladder(Code::Native, &benchmarks()).unwrap();
     print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
     let misses = unexplained(&rows);
     assert!(misses.is_empty(), "{misses:#?}");
@@ -149,10 +147,10 @@ fn assert_known_tangential_difference(rows: &[LadderRow]) {
 #[test]
 #[ignore = "needs liggghts"]
 fn liggghts_contact_ladder_within_one_percent_at_a_fine_step() {
-    let Some(binary) = require(&LIGGGHTS) else {
+    if require(&LIGGGHTS).is_none() {
         return;
-    };
-    let rows = run_ladder(Code::Liggghts, Some(&binary), &benchmarks()).unwrap();
+    }
+    let rows = run_ladder(Code::Liggghts, &benchmarks()).unwrap();
     print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
     let misses = unexplained(&rows);
     assert!(misses.is_empty(), "{misses:#?}");
@@ -162,8 +160,10 @@ fn liggghts_contact_ladder_within_one_percent_at_a_fine_step() {
 #[test]
 #[ignore = "needs yade"]
 fn yade_contact_ladder_within_one_percent_at_a_fine_step_clipped_only() {
-    let Some(binary) = require(&YADE) else { return };
-    let rows = run_ladder(Code::Yade, Some(&binary), &benchmarks()).unwrap();
+    if require(&YADE).is_none() {
+        return;
+    }
+    let rows = run_ladder(Code::Yade, &benchmarks()).unwrap();
     print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
     let not_run = rows.iter().filter(|r| r.result.is_err()).count();
     assert_eq!(not_run, 8, "YADE runs exactly the clipped benchmarks");
@@ -211,7 +211,7 @@ fn assert_native_closed_forms(
             "{label}: no {regime:?} in {found:?}"
         );
     }
-    let rows = run_ladder(Code::Native, None, obliques).unwrap();
+    let rows = run_ladder(Code::Native, obliques).unwrap();
     print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
     let misses: Vec<_> = rows
         .iter()
@@ -355,12 +355,12 @@ fn non_rotating_closed_forms_use_the_full_mass() {
 #[ignore = "needs liggghts"]
 fn liggghts_non_rotating_contact_ladder_within_one_percent_at_a_fine_step() {
     use bilayer::scene::TangentialLawKind as L;
-    let Some(binary) = require(&LIGGGHTS) else {
+    if require(&LIGGGHTS).is_none() {
         return;
-    };
+    }
     for (law, matched) in [(L::SpringHistory, true), (L::ViscousCoulomb, false)] {
         let obliques = non_rotating_obliques(law, CoulombTest::ElasticPart, matched);
-        let rows = run_ladder(Code::Liggghts, Some(&binary), &obliques).unwrap();
+        let rows = run_ladder(Code::Liggghts, &obliques).unwrap();
         print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
         let misses = unexplained(&rows);
         assert!(misses.is_empty(), "{law:?}: {misses:#?}");
@@ -379,9 +379,11 @@ fn liggghts_non_rotating_contact_ladder_within_one_percent_at_a_fine_step() {
 #[ignore = "needs yade"]
 fn yade_non_rotating_contact_ladder_blocks_every_spin() {
     use bilayer::scene::TangentialLawKind as L;
-    let Some(binary) = require(&YADE) else { return };
+    if require(&YADE).is_none() {
+        return;
+    }
     let obliques = non_rotating_obliques(L::SpringHistory, CoulombTest::ElasticPart, false);
-    let rows = run_ladder(Code::Yade, Some(&binary), &obliques).unwrap();
+    let rows = run_ladder(Code::Yade, &obliques).unwrap();
     print!("{}", ladder_table(&rows, DEFAULT_TOLERANCE));
     let misses = unexplained(&rows);
     assert!(misses.is_empty(), "{misses:#?}");

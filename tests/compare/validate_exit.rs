@@ -3,13 +3,12 @@
 //! s46 (short settle) keeps each call to seconds; the statistics compare the native engine
 //! with itself (bit-identical, so z = 0 wherever an error exists).
 
-use bilayer::scene::Scene;
 use std::process::{Command, Output};
 
 /// s46 with a short settle; `outer_cuts_only` keeps the radial cuts the tracer visits in
 /// every 0.5 s run (a run without samples in a cut leaves that cut fewer runs).
 fn tiny_scene(dir: &std::path::Path, outer_cuts_only: bool) -> String {
-    let mut s = Scene::load("s46").unwrap();
+    let mut s = bilayer::scene::presets::load("s46").unwrap();
     s.time.settle = 0.05;
     s.time.transient = 0.02;
     if outer_cuts_only {

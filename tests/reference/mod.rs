@@ -9,7 +9,7 @@ mod race;
 mod store;
 mod stored_pairs;
 
-use bilayer::ensemble::Code;
+use bilayer::codes::Code;
 use std::path::PathBuf;
 
 /// The committed `reference/` directory.

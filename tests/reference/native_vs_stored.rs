@@ -5,8 +5,9 @@
 //! and an entry that stops disagreeing fails the test too, so the list stays true.
 
 use super::root;
+use bilayer::codes::Code;
 use bilayer::compare::{camera_estimates, compare, comparison_table, Quantity, Verdict};
-use bilayer::ensemble::{self, Code};
+use bilayer::ensemble;
 use bilayer::reference::{load, reference_dir, scene_for};
 use bilayer::stats::Species;
 

@@ -3,7 +3,7 @@
 //! another regeneration refused (or replaced with --force).
 
 use crate::outputs::names;
-use bilayer::ensemble::Code;
+use bilayer::codes::Code;
 use bilayer::output::WhenLocked;
 use bilayer::reference::{self, load, plan_dir, reference_dir, scene_for, Regeneration};
 use std::path::{Path, PathBuf};

@@ -62,11 +62,11 @@ fn stored_provenance_records_code_version_and_durations() {
 
 #[test]
 fn a_changed_generator_or_scene_is_reported_with_the_regeneration_command() {
-    let dir = reference_dir(&root(), "s46", bilayer::ensemble::Code::Liggghts).unwrap();
+    let dir = reference_dir(&root(), "s46", bilayer::codes::Code::Liggghts).unwrap();
     let stored = load(&dir).unwrap_or_else(|e| panic!("{e}"));
     let mut changed_deck = stored.clone();
     changed_deck.provenance.inputs_sha256 = Some("0".repeat(64));
-    let msg = check(&changed_deck, "s46", bilayer::ensemble::Code::Liggghts)
+    let msg = check(&changed_deck, "s46", bilayer::codes::Code::Liggghts)
         .unwrap_err()
         .to_string();
     assert!(
@@ -76,7 +76,7 @@ fn a_changed_generator_or_scene_is_reported_with_the_regeneration_command() {
     );
     let mut changed_scene = stored;
     changed_scene.provenance.scene_sha256 = "f".repeat(64);
-    let msg = check(&changed_scene, "s46", bilayer::ensemble::Code::Liggghts)
+    let msg = check(&changed_scene, "s46", bilayer::codes::Code::Liggghts)
         .unwrap_err()
         .to_string();
     assert!(

@@ -3,7 +3,7 @@
 //! complete and consistent.
 
 use crate::outputs::names;
-use bilayer::ensemble::Code;
+use bilayer::codes::Code;
 use bilayer::reference::{load, reference_dir, scene_for};
 use std::path::Path;
 use std::process::Output;

@@ -3,7 +3,7 @@
 //! or of a directory that is not a reference, and no scene name leading out of the root.
 
 use crate::outputs::{dead_pid, names, Live};
-use bilayer::ensemble::Code;
+use bilayer::codes::Code;
 use bilayer::reference::{
     generate, load, reference_dir, scene_for, store, Generated, ReferenceError,
 };
@@ -11,7 +11,7 @@ use bilayer::reference::{
 /// A native "reference" of s46 cut down to a fraction of a second (runs in well under a
 /// second): enough to exercise the files.
 fn tiny(sample_s: f64) -> Generated {
-    let mut scene = scene_for("s46", sample_s).unwrap();
+    let mut scene = scene_for("s46", sample_s).unwrap().into_scene();
     scene.time.settle = 0.01;
     scene.time.transient = 0.01;
     scene.validate().unwrap();

@@ -5,8 +5,8 @@
 //! not listed.
 
 use super::root;
+use bilayer::codes::Code;
 use bilayer::compare::{compare, comparison_table, Comparison, Quantity, Row, Verdict};
-use bilayer::ensemble::Code;
 use bilayer::reference::{load, reference_dir, PRESETS};
 use bilayer::stats::Species;
 

@@ -15,7 +15,7 @@ const RADIUS: f64 = 0.0127;
 
 /// The s46 preset sampled for 2 s with the paper's five cuts.
 pub fn scene() -> Scene {
-    let mut scene = Scene::load("s46").expect("s46 preset");
+    let mut scene = bilayer::scene::presets::load("s46").expect("s46 preset");
     scene.time.sample = 2.0;
     scene.sampling.radial_cuts = CUTS.to_vec();
     scene

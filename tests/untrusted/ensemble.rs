@@ -3,7 +3,8 @@
 //! refused unless the scene opts in.
 
 use super::tiny;
-use bilayer::ensemble::{self, Code, EnsembleError, MAX_RUNS};
+use bilayer::codes::{Code, EnsembleError, MAX_RUNS};
+use bilayer::ensemble;
 use bilayer::scene::{presets, Scene};
 use bilayer::stats::{Recorder, Summary};
 

@@ -247,7 +247,7 @@ fn every_float_field_that_is_nan_or_infinite_is_refused_naming_it() {
                 let mut v = base.clone();
                 *leaf_mut(&mut v, path) = toml::Value::Float(bad);
                 let text = toml::to_string(&v).unwrap();
-                match Scene::from_toml_str(&text, "test.toml") {
+                match bilayer::valid::ValidScene::from_toml_str(&text, "test.toml") {
                     Ok(_) => panic!("{path} = {bad} was accepted"),
                     Err(SceneError::Invalid { field, message }) => {
                         let expected = field_of(path);
@@ -308,7 +308,7 @@ fn huge_counts_are_refused_without_overflow() {
         let mut v: toml::Value = toml::from_str(presets::text(name).unwrap()).unwrap();
         *leaf_mut(&mut v, path) = toml::Value::Integer(value);
         let text = toml::to_string(&v).unwrap();
-        let message = Scene::from_toml_str(&text, "test.toml")
+        let message = bilayer::valid::ValidScene::from_toml_str(&text, "test.toml")
             .unwrap_err()
             .to_string();
         assert!(message.contains("lower_layer"), "{path}: {message}");

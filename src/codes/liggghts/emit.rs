@@ -8,9 +8,8 @@
 
 use super::materials::{self, number, FLOOR, LOWER, PLATE, SIDE_WALL, TRACER, TYPE_COUNT};
 use super::LIGGGHTS;
-use crate::codes::external::CodeError;
+use crate::codes::error::CodeError;
 use crate::contact::ContactTable;
-use crate::output::write_atomic;
 use crate::scene::placement::Placement;
 use crate::scene::{Frame, Geometry, Scene};
 use std::fmt::Write as _;
@@ -44,12 +43,7 @@ impl Deck {
 /// written to a temporary file in `dir`, then renamed over the target (a symbolic link there
 /// is refused, naming it).
 pub fn write_deck(dir: &Path, deck: &Deck) -> Result<(), CodeError> {
-    crate::files::ensure_dir(dir).map_err(|e| CodeError::io(dir, e))?;
-    for (name, text) in &deck.files {
-        let target = dir.join(name);
-        write_atomic(&target, text.as_bytes()).map_err(|e| CodeError::io(&target, e))?;
-    }
-    Ok(())
+    crate::codes::shared::write_inputs(dir, &deck.files)
 }
 
 /// Largest N LIGGGHTS 3.8 accepts in `run N` and as a dump or thermo interval, 2^31 - 1

@@ -14,7 +14,7 @@
 use super::materials::{self, number};
 use super::run::check_output;
 use super::{DumpFrame, DumpReader, LIGGGHTS};
-use crate::codes::external::CodeError;
+use crate::codes::error::CodeError;
 use crate::contact::formulas::collision_of;
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::contact::NormalCoefficients;

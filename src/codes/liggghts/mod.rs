@@ -13,8 +13,8 @@ pub mod materials;
 mod parse;
 mod run;
 
-/// LIGGGHTS's errors are the external codes' one [`CodeError`](crate::codes::external::CodeError).
-pub use crate::codes::external::CodeError as LiggghtsError;
+/// LIGGGHTS's errors are the external codes' one [`CodeError`](crate::codes::error::CodeError).
+pub use crate::codes::error::CodeError as LiggghtsError;
 pub use emit::{
     check_supported, emit, plate_motion, write_deck, Deck, DATA_FILE, DECK_INPUT, DUMP_FILE,
     MAX_RUN_STEPS,

@@ -13,6 +13,7 @@
 //! velocity by what the scene allows ([`OutputBounds`]).
 
 use crate::codes::bounds::{self, LineError, OutputBounds};
+use crate::codes::error::CodeError;
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use std::io::BufRead;
 use std::path::Path;
@@ -30,6 +31,12 @@ pub struct DumpError {
     pub line: usize,
     /// What is wrong.
     pub kind: DumpErrorKind,
+}
+
+impl From<DumpError> for CodeError {
+    fn from(e: DumpError) -> CodeError {
+        CodeError::Malformed(Box::new(e))
+    }
 }
 
 /// What is wrong with a dump line.

@@ -5,7 +5,7 @@ use super::log::{deck_line_of_error, loop_times, LoopTime};
 use super::parse::read_dump;
 use super::{LIGGGHTS, MPIRUN};
 use crate::codes::bounds::OutputBounds;
-use crate::codes::external::CodeError;
+use crate::codes::error::CodeError;
 use crate::codes::process::{debian_version, RunOutput};
 use crate::files::printable_line;
 use crate::scene::placement::Placement;
@@ -105,7 +105,7 @@ pub fn run_scene_with_progress(
     let (dir, temp) = match &opts.keep_dir {
         Some(dir) => (dir.clone(), None),
         None => {
-            let temp = crate::codes::external::run_dir("bilayer-liggghts-")
+            let temp = crate::codes::shared::run_dir("bilayer-liggghts-")
                 .map_err(|(tmp, e)| CodeError::io(&tmp, e))?;
             (temp.path().to_path_buf(), Some(temp))
         }
@@ -239,7 +239,7 @@ pub(super) fn check_output(
 
 /// Number of frames the sample phase writes: one at its start, then one every stride.
 pub fn expected_frames(scene: &Scene) -> u64 {
-    crate::codes::external::expected_frames(scene)
+    crate::codes::shared::expected_frames(scene)
 }
 
 fn stream_frames(

@@ -26,7 +26,7 @@
 
 use super::pairs::{scene_pairs, Material, YadePair, WALL_MASS};
 use super::YADE;
-use crate::codes::external::CodeError;
+use crate::codes::error::CodeError;
 use crate::scene::placement::Placement;
 use crate::scene::{Frame, Scene};
 use std::fmt::Write as _;
@@ -78,12 +78,7 @@ impl Script {
 /// Writes every file of `script` into `dir` (created if missing; not a link), each
 /// atomically (temporary file, then rename), refusing a symbolic link at any of them.
 pub fn write_script(dir: &Path, script: &Script) -> Result<(), CodeError> {
-    crate::files::ensure_dir(dir).map_err(|e| CodeError::io(dir, e))?;
-    for (name, text) in &script.files {
-        let path = dir.join(name);
-        crate::output::write_atomic(&path, text.as_bytes()).map_err(|e| CodeError::io(&path, e))?;
-    }
-    Ok(())
+    crate::codes::shared::write_inputs(dir, &script.files)
 }
 
 /// The YADE script of `scene` started from `placement`. Refused: a native-only scheme

@@ -13,7 +13,7 @@ use super::emit::{Script, DONE_MARKER};
 use super::pairs::{check_setting, reduced_mass, yade_pair, YadePair};
 use super::run::check_completed;
 use super::{write_script, YADE};
-use crate::codes::external::CodeError;
+use crate::codes::error::CodeError;
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::contact::PairKind;
 use std::fmt::Write as _;

@@ -12,8 +12,8 @@ pub mod pairs;
 pub mod parse;
 pub mod run;
 
-/// YADE's errors are the external codes' one [`CodeError`](crate::codes::external::CodeError).
-pub use crate::codes::external::CodeError as YadeError;
+/// YADE's errors are the external codes' one [`CodeError`](crate::codes::error::CodeError).
+pub use crate::codes::error::CodeError as YadeError;
 pub use emit::{emit, write_script, Script};
 pub use impact::{run_impact, run_impacts, YadeImpact, YadePhys};
 

@@ -14,7 +14,7 @@
 //! give our gamma_t, and a scene whose k_t then differs from YADE's k_s is refused.
 
 use super::YADE;
-use crate::codes::external::CodeError;
+use crate::codes::error::CodeError;
 use crate::contact::formulas::textbook_parameters;
 use crate::contact::{ContactTable, NormalCoefficients, PairKind, PairParams};
 use crate::scene::{NormalForceSetting, Scene};

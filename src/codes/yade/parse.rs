@@ -10,6 +10,7 @@
 //! every position and velocity must be one a run of the scene can produce ([`OutputBounds`]).
 
 use crate::codes::bounds::{self, LineError, OutputBounds};
+use crate::codes::error::CodeError;
 use crate::scene::Geometry;
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use std::io::BufRead;
@@ -28,6 +29,12 @@ pub struct ParseError {
     pub line: u64,
     /// What is wrong there.
     pub problem: Problem,
+}
+
+impl From<ParseError> for CodeError {
+    fn from(e: ParseError) -> CodeError {
+        CodeError::Malformed(Box::new(e))
+    }
 }
 
 /// What is wrong with a line of a frame file.

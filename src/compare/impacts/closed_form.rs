@@ -211,11 +211,11 @@ pub fn rebound_angle_deg(r: f64, w: f64, u0: f64, vn_after: f64, radius: f64) ->
 mod tests {
     use super::*;
     use crate::contact::PairKind;
-    use crate::scene::presets;
+    use crate::valid::ValidScene;
 
     #[test]
     fn peak_overlap_of_an_undamped_contact_is_v0_over_w() {
-        let scene = presets::load("s46").unwrap().validated().unwrap();
+        let scene = ValidScene::load("s46").unwrap();
         let mut setup = scene.impact_setup(PairKind::LowerPlate, 0.1, 0.0);
         setup.params.gamma_n = 0.0;
         let ex = expected(&setup, true).unwrap();
@@ -226,7 +226,7 @@ mod tests {
 
     #[test]
     fn sliding_impulse_conserves_angular_momentum_about_the_contact_point() {
-        let scene = presets::load("s46").unwrap().validated().unwrap();
+        let scene = ValidScene::load("s46").unwrap();
         let setup = scene.impact_setup(PairKind::LowerPlate, 0.05, 0.2);
         let ex = expected(&setup, true).unwrap();
         let ob = ex.oblique.unwrap();

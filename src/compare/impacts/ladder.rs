@@ -2,13 +2,12 @@
 
 use super::closed_form::rebound_angle_deg;
 use super::Benchmark;
-use crate::codes::code::ImpactError;
-use crate::codes::{liggghts, yade};
+use crate::codes::error::impact_label;
+use crate::codes::Code;
+use crate::codes::{CodeError, ImpactError};
 use crate::contact::impact::ImpactOutcome;
 use crate::dem::SimError;
-use crate::ensemble::Code;
 use std::fmt::Write as _;
-use std::path::Path;
 
 /// Why a code's impacts could not be run.
 #[derive(Debug, thiserror::Error)]
@@ -21,20 +20,17 @@ pub enum LadderError {
         /// What failed.
         cause: Box<SimError>,
     },
-    /// LIGGGHTS failed.
-    #[error("LIGGGHTS impact {name}: {cause}")]
-    Liggghts {
-        /// Benchmark name.
-        name: String,
+    /// An external code (LIGGGHTS, YADE) failed on one benchmark, or on all of them (None:
+    /// they run in one process).
+    #[error("{code} {}: {cause}", impact_label(.name.as_deref()))]
+    External {
+        /// The code's human name.
+        code: &'static str,
+        /// Benchmark name, None for all of them.
+        name: Option<String>,
         /// What failed.
-        cause: Box<liggghts::LiggghtsError>,
+        cause: Box<CodeError>,
     },
-    /// YADE failed.
-    #[error("YADE impacts: {0}")]
-    Yade(Box<yade::YadeError>),
-    /// An external code was asked for without its binary.
-    #[error("{0} impacts need the code's binary")]
-    NoBinary(&'static str),
 }
 
 /// The errors of one impact against its closed form.
@@ -80,30 +76,19 @@ pub struct LadderRow {
 /// t_c/200 is needed. `bilayer validate --tolerance` changes the target.
 pub const DEFAULT_TOLERANCE: f64 = 0.01;
 
-/// Runs `benchmarks` through `code` (`binary` for LIGGGHTS and YADE).
-pub fn run_ladder(
-    code: Code,
-    binary: Option<&Path>,
-    benchmarks: &[Benchmark],
-) -> Result<Vec<LadderRow>, LadderError> {
+/// Runs `benchmarks` through `code` (an external code with its own binary).
+pub fn run_ladder(code: Code, benchmarks: &[Benchmark]) -> Result<Vec<LadderRow>, LadderError> {
     let cases: Vec<_> = benchmarks.iter().map(|b| (&b.scene, b.setup)).collect();
-    let outcomes = code.sim().impacts(binary, &cases).map_err(|e| match e {
-        ImpactError::Native {
-            index,
-            cause: source,
-        } => LadderError::Native {
-            cause: Box::new(source),
+    let outcomes = code.sim().impacts(&cases).map_err(|e| match e {
+        ImpactError::Native { index, cause } => LadderError::Native {
+            cause: Box::new(cause),
             name: benchmarks[index].name.clone(),
         },
-        ImpactError::Liggghts {
-            index,
-            cause: source,
-        } => LadderError::Liggghts {
-            cause: Box::new(source),
-            name: benchmarks[index].name.clone(),
+        ImpactError::External { code, index, cause } => LadderError::External {
+            code,
+            name: index.map(|i| benchmarks[i].name.clone()),
+            cause: Box::new(cause),
         },
-        ImpactError::Yade(source) => LadderError::Yade(Box::new(source)),
-        ImpactError::NoBinary(name) => LadderError::NoBinary(name),
     })?;
     Ok(benchmarks
         .iter()
