@@ -73,7 +73,7 @@ fn names_at(text: &str) -> Vec<String> {
 /// Module -> (imported module -> an example line, with its file).
 fn import_graph() -> BTreeMap<String, BTreeMap<String, String>> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    graph_of(&src, |file| module_of(&src, file), |text| references(text))
+    graph_of(&src, |file| module_of(&src, file), references)
 }
 
 /// The graph of the Rust files under `dir`: `node_of` says which node a file belongs to

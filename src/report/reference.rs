@@ -19,7 +19,7 @@ use crate::reference::PRESETS;
 use std::path::{Path, PathBuf};
 
 /// The codes a scene's references are stored for, in report order.
-pub const CODES: [Code; 3] = [Code::Native, Code::Liggghts, Code::Yade];
+pub const CODES: [Code; 3] = Code::ALL;
 
 /// What was found for one scene under the reference root.
 #[derive(Debug)]
