@@ -10,7 +10,7 @@ mod scheme_equivalence;
 mod store;
 mod stored_pairs;
 
-use bilayer::ensemble::Code;
+use bilayer::codes::Code;
 use std::path::PathBuf;
 
 /// The committed `reference/` directory.
