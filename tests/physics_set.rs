@@ -26,7 +26,7 @@ fn leaves(prefix: &str, value: &toml::Value, out: &mut BTreeMap<String, toml::Va
 
 /// The leaves of a scene as bilayer writes it back with every default filled in.
 fn scene_leaves(text: &str, what: &str) -> BTreeMap<String, toml::Value> {
-    let scene = bilayer::scene::Scene::from_toml_str(text, what).unwrap();
+    let scene = bilayer::valid::ValidScene::from_toml_str(text, what).unwrap();
     let value: toml::Value = toml::from_str(&scene.documented_toml()).unwrap();
     let mut out = BTreeMap::new();
     leaves("", &value, &mut out);

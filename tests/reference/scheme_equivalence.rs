@@ -9,7 +9,7 @@
 use super::root;
 use super::stored_pairs::{described, is_tension};
 use bilayer::compare::{compare, comparison_table, Verdict};
-use bilayer::ensemble::Code;
+use bilayer::codes::Code;
 use bilayer::reference::{load, reference_dir};
 
 /// The presets whose closed-form ensemble is stored.
