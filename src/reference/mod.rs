@@ -13,6 +13,7 @@ mod extend;
 mod generate;
 mod plan;
 mod planned;
+mod plans_file;
 mod provenance;
 mod rederive;
 mod store;
@@ -23,6 +24,7 @@ pub use extend::{earlier_runs, Earlier};
 pub use generate::{generate, scene_for, Generated};
 pub use plan::{default_plan, Plan, PRESETS};
 pub use planned::{generated_from_plan, plan_dir, prepare_plan, remove_plan, PlanStart};
+pub use plans_file::{plans, PlanEntry, PlansFile, PlansFileError, DEFAULT_TABLE, PLANS_FILE};
 pub use provenance::{inputs_sha256, Extension, Provenance, MAX_PROVENANCE_BYTES};
 pub use rederive::rederive;
 pub use store::{
