@@ -15,15 +15,17 @@
 //!   is compared with mu |F_n|:
 //!   sliding (|F_s| > mu |F_n|): F_t = mu |F_n| F_s / |F_s| and xi <- -F_t / k_t (no dashpot);
 //!   sticking: F_t = F_s - gamma_t v_t (the dashpot may exceed mu |F_n|).
-//!   At the start of a fast oblique impact the spring is still short while the dashpot
-//!   already pulls with gamma_t v_t, so the tangential impulse exceeds Coulomb's mu times the
-//!   normal one (by ~20% for s46's plate at v_t = 1 m/s, v_n = 0.1 m/s, mu = 0.3), in every
-//!   code using this test, once dt resolves that sticking phase (~0.4 us there; at a coarser
-//!   dt the first step already slides): the excess converges to a finite value as dt -> 0.
-//!   That holds for one impact. A contact's stick phase lasts mu |F_n| / (k_t |v_t|), which
+//!   A contact that starts to slip at speed |v_t| sticks for t_s = mu |F_n| / (k_t |v_t|):
+//!   the spring is still short while the dashpot already pulls with gamma_t |v_t|, so once dt
+//!   resolves t_s the tangential impulse exceeds Coulomb's mu times the normal one, by
+//!   mu |F_n| (gamma_t / k_t - t_s / 2) under a constant load (the unit test
+//!   `the_elastic_part_excess_appears_only_once_the_step_resolves_the_stick_phase`), in every
+//!   code using this test; at a dt longer than t_s the first step already slides and there
+//!   is no excess. For one impact the excess converges to a finite value as dt -> 0. t_s
 //!   vanishes with the load, so in a layer of barely loaded contacts that restart often (ph's
-//!   close-packed layer) no dt resolves them all, and its statistics keep moving as dt falls
-//!   (lower-layer <v^2> -20 % from t_c/25 to t_c/200; `reference/tradeoff/README.md`).
+//!   close-packed layer) no dt resolves them all, and its statistics keep moving as dt falls.
+//!   The sizes measured (a fast oblique impact's excess, ph's lower-layer <v^2> against dt)
+//!   are in `docs/results.md`, "The elastic-part Coulomb test".
 //! * [`TotalForce`], strict Coulomb: the whole force F = F_s - gamma_t v_t is capped; if
 //!   |F| > mu |F_n|, F <- mu |F_n| F / |F| and xi <- -(F + gamma_t v_t) / k_t (the history
 //!   rewound so spring + dashpot give F).

@@ -271,16 +271,14 @@ pub struct ContactSpec {
 ///
 /// Why 2 %: the linear spring-dashpot stands for hard steel and Delrin spheres, whose
 /// Hertzian overlaps at the drive's impact speeds (~0.1 m/s) are ~1e-3 of a radius; the
-/// presets' springs (t_c = 2e-5 s) reproduce that (0.07-0.11 % measured). The contact law
-/// fixes restitution and contact time whatever the stiffness, but the geometry assumes the
-/// overlap is negligible: centre distances, the heights of spheres on each other and on the
-/// virtual floor, the lever arm r - delta/2 of friction torques are all off by delta/2r to
-/// delta/r. The statistics notice early: s46 with t_c = 1e-4 s (overlap 0.5 %) moves the
-/// lower layer's flatness from 4.52 +- 0.02 to 4.60 +- 0.03 (reference/paper_ordering), while
-/// the stored references resolve ~1 %; extrapolated linearly, 2 % overlap shifts it by ~7 %.
-/// So the limit marks where a run is plainly no longer the scene it claims to be, not where
-/// softness stops mattering (for that, rerun with a smaller t_c and compare). For scale:
-/// t_c = 1e-4 s gives 0.5 %, t_c = 1e-3 s about 6 %, Gamma_rms = 1000 about 17 %.
+/// presets' springs (t_c = 2e-5 s) are chosen to give overlaps of that size
+/// (`docs/scenes.md`). The contact law fixes restitution and contact time whatever the
+/// stiffness, but the geometry assumes the overlap is negligible: centre distances, the
+/// heights of spheres on each other and on the virtual floor, the lever arm r - delta/2 of
+/// friction torques are all off by delta/2r to delta/r. The statistics notice overlaps well
+/// below 2 % (`docs/results.md`, "Soft springs and the overlap limit"), so the limit marks
+/// where a run is plainly no longer the scene it claims to be, not where softness stops
+/// mattering (for that, rerun with a smaller t_c and compare).
 pub const DEFAULT_MAX_OVERLAP_RATIO: f64 = 0.02;
 
 /// Largest overlap / smaller radius (dimensionless) before a contact counts as a blow-up: the

@@ -74,10 +74,9 @@ pub struct LadderRow {
 ///
 /// The target does not depend on dt: the ladder answers "is this time step accurate enough
 /// for the contact law?", so a coarse step fails it. Velocity Verlet errs by up to about
-/// 2 dt / t_c on impacts (a contact starts and, clipped, ends between steps; the native sweep
-/// over onset phases in `tests/native_impacts.rs` measured ~8 % at t_c/25 and ~2 % at
-/// t_c/100), so the presets' dt = t_c/25 misses 1 % on restitution and contact time; about
-/// t_c/200 is needed. `bilayer validate --tolerance` changes the target.
+/// 2 dt / t_c on impacts (a contact starts and, clipped, ends between steps; the sweep over
+/// onset phases in `tests/native_impacts.rs` checks it), so the presets' dt = t_c/25 misses
+/// 1 % on restitution and contact time; about t_c/200 is needed. `bilayer validate --tolerance` changes the target.
 pub const DEFAULT_TOLERANCE: f64 = 0.01;
 
 /// Runs `benchmarks` through `code` (`binary` for LIGGGHTS and YADE).
@@ -332,8 +331,8 @@ pub fn outside_tolerance(row: &LadderRow, tolerance: f64) -> Vec<Miss> {
 /// the elastic shear force only, so the tangential dashpot is uncapped while the spring is
 /// below the limit. At the onset of an oblique impact the dashpot force (2/7) gamma_n u0 then
 /// exceeds mu F_n = mu gamma_n v0 whenever u0 / v0 > 7/2 mu, and the extra tangential impulse
-/// shows as more spin and a lower tangential ratio than the Coulomb impulse model (measured:
-/// +16 % spin at 65 degrees). The closed form caps the total force, |F_t| <= mu |F_n|, which
+/// shows as more spin and a lower tangential ratio than the Coulomb impulse model
+/// (`docs/results.md`, "The elastic-part Coulomb test"). The closed form caps the total force, |F_t| <= mu |F_n|, which
 /// only the native engine's `coulomb_test = "total_force"` does.
 pub fn known_model_difference(row: &LadderRow, check: &str) -> Option<&'static str> {
     let tangential = matches!(check, "tangential ratio" | "spin");
