@@ -53,7 +53,7 @@ pub fn run(
 
 /// [`run`], stopping early once `stop` is set (by a SIGINT handler, say): no run is claimed
 /// after that, the runs in progress finish (native) or are ended (external codes under
-/// [`crate::codes::group::keep_finished_runs`], which return a stopped error), and the
+/// [`crate::codes::process_group::keep_finished_runs`], which return a stopped error), and the
 /// ensemble holds runs 0..k, the longest prefix of finished runs (so it is bit-identical to a
 /// `k`-run ensemble; runs finished beyond a gap are dropped). Fewer runs than asked for in
 /// [`Ensemble::runs`] say it stopped. Stopped before any run finished, it is

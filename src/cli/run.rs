@@ -417,7 +417,7 @@ impl StopFlags {
 /// Sets up [`StopFlags`]. Native runs in progress finish; a second signal ends the process
 /// at once with 128 + its number and no result (the staged directory is never swapped in).
 /// An external code's live runs are ended at the first signal by its handler
-/// ([`bilayer::codes::group::keep_finished_runs`]), which also exits at the second.
+/// ([`bilayer::codes::process_group::keep_finished_runs`]), which also exits at the second.
 fn stop_on_signal(code: Code) -> anyhow::Result<StopFlags> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let flags = StopFlags {
@@ -437,7 +437,7 @@ fn stop_on_signal(code: Code) -> anyhow::Result<StopFlags> {
         signal_hook::flag::register(signal, Arc::clone(&flags.stop))?;
     }
     if code != Code::Native {
-        bilayer::codes::group::keep_finished_runs();
+        bilayer::codes::process_group::keep_finished_runs();
     }
     Ok(flags)
 }

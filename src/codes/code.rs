@@ -97,7 +97,7 @@ pub enum EnsembleError {
 
 impl EnsembleError {
     /// Whether the run was ended because bilayer is stopping (an external code under
-    /// [`crate::codes::group::keep_finished_runs`]): an unfinished run, not a failure.
+    /// [`crate::codes::process_group::keep_finished_runs`]): an unfinished run, not a failure.
     pub fn is_stopped(&self) -> bool {
         matches!(self, EnsembleError::External { cause: source, .. } if source.is_stopped())
     }

@@ -115,7 +115,7 @@ pub enum CodeError {
 
 impl CodeError {
     /// Whether the run was ended because bilayer is stopping (SIGINT or SIGTERM under
-    /// [`super::group::keep_finished_runs`]): no result and no failure.
+    /// [`super::process_group::keep_finished_runs`]): no result and no failure.
     pub fn is_stopped(&self) -> bool {
         matches!(self, CodeError::External(ExternalError::Stopped { .. }))
     }

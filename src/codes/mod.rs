@@ -5,10 +5,10 @@
 pub mod bounds;
 pub mod code;
 pub mod external;
-pub mod group;
 pub mod liggghts;
 pub mod native;
 pub mod process;
+pub mod process_group;
 pub mod progress;
 pub mod yade;
 

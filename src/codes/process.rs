@@ -1,7 +1,7 @@
 //! Finding and running an external code's binary, with a wall-clock limit and its output kept;
 //! the run is a session of its own ([`group`]), ended whole.
 
-use super::group;
+use super::process_group;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -68,7 +68,7 @@ pub enum ExternalError {
         log: String,
     },
     #[error("{name} was ended by {signal}: bilayer is stopping and keeps only runs that finished")]
-    /// bilayer received SIGINT or SIGTERM under [`group::keep_finished_runs`]: the run was
+    /// bilayer received SIGINT or SIGTERM under [`process_group::keep_finished_runs`]: the run was
     /// ended (or never started), and is neither a result nor a failure.
     Stopped {
         /// Human name of the code.
@@ -253,14 +253,16 @@ impl ExternalCode {
         let mut watched = start;
         let stopped = |signal| ExternalError::Stopped {
             name: self.name,
-            signal: group::signal_name(signal),
+            signal: process_group::signal_name(signal),
         };
-        let (mut child, session) = match group::spawn(&mut command) {
+        let (mut child, session) = match process_group::spawn(&mut command) {
             Ok(started) => started,
-            Err(e) => return Err(group::stopped_by().map_or_else(|| spawn_error(e), stopped)),
+            Err(e) => {
+                return Err(process_group::stopped_by().map_or_else(|| spawn_error(e), stopped))
+            }
         };
         let finished = loop {
-            match group::has_exited(&child) {
+            match process_group::has_exited(&child) {
                 Ok(true) => break Ok(()),
                 Ok(false) if start.elapsed() > limit => break Err(Ended::TimedOut),
                 Ok(false) if bytes_in(dir) > max_bytes => break Err(Ended::TooMuchOutput),
@@ -274,7 +276,7 @@ impl ExternalCode {
         };
         // Ends what is left: everything after a limit, stray children after an exit.
         drop(session);
-        let stopped_by = group::stopped_by();
+        let stopped_by = process_group::stopped_by();
         let status = child.wait();
         let written = bytes_in(dir);
         let mut output = keep_bounded_log(log_path, stderr_path);

@@ -47,7 +47,7 @@ pub fn run(
 ) -> Vec<Finished> {
     // SIGINT/SIGTERM then exit with 130/143 (not death by the signal), and the children
     // learn of it through their parent-death signal.
-    crate::codes::group::install_signal_handler();
+    crate::codes::process_group::install_signal_handler();
     let next = AtomicUsize::new(0);
     let ends = Mutex::new(Vec::new());
     std::thread::scope(|s| {

@@ -57,7 +57,7 @@ pub fn run_impact(binary: &Path, setup: &ImpactSetup) -> Result<ImpactOutcome, C
         .prefix("bilayer-impact-")
         .tempdir()
         .map_err(|e| CodeError::io(&std::env::temp_dir(), e))?;
-    let removed_on_exit = crate::codes::group::remove_on_exit(temp.path());
+    let removed_on_exit = crate::codes::process_group::remove_on_exit(temp.path());
     let result = run_in(binary, setup, steps, temp.path());
     drop(removed_on_exit);
     if result.is_err() {

@@ -112,7 +112,7 @@ pub fn run_scene_with_progress(
     };
     let removed_on_exit = temp
         .as_ref()
-        .map(|t| crate::codes::group::remove_on_exit(t.path()));
+        .map(|t| crate::codes::process_group::remove_on_exit(t.path()));
     let result = run_in(scene, placement, opts, &binary, &dir, sink, progress);
     drop(removed_on_exit);
     match (result, temp) {

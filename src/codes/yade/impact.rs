@@ -77,7 +77,7 @@ pub fn run_impacts(binary: &Path, setups: &[ImpactSetup]) -> Result<Vec<YadeImpa
         .prefix("bilayer-yade-impact-")
         .tempdir()
         .map_err(|e| CodeError::io(&std::env::temp_dir(), e))?;
-    let removed_on_exit = crate::codes::group::remove_on_exit(dir.path());
+    let removed_on_exit = crate::codes::process_group::remove_on_exit(dir.path());
     let result = run_in(binary, dir.path(), &script, setups, pairs);
     drop(removed_on_exit);
     if result.is_err() {

@@ -98,7 +98,7 @@ pub fn run_scene_with_progress(
         None => YADE.locate()?,
     };
     let dir = run_dir("bilayer-yade-").map_err(|(tmp, e)| CodeError::io(&tmp, e))?;
-    let removed_on_exit = crate::codes::group::remove_on_exit(dir.path());
+    let removed_on_exit = crate::codes::process_group::remove_on_exit(dir.path());
     let result = execute(scene, &binary, dir.path(), &script, opts, sink, progress);
     drop(removed_on_exit);
     // A run stopped by SIGINT or SIGTERM is no failure to look into: its directory goes.
