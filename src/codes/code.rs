@@ -69,7 +69,7 @@ pub type NotExpressible = &'static str;
 pub struct Capabilities {
     /// Runs inside bilayer's own process (the native engine): on a stop signal its runs in
     /// progress finish; an external code's processes are ended instead
-    /// ([`super::group::keep_finished_runs`]).
+    /// ([`super::process_group::keep_finished_runs`]).
     pub in_process: bool,
     /// Its results are those of one git commit of bilayer (the native engine): runs added to a
     /// stored reference must come from the same clean commit.

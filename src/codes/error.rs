@@ -105,7 +105,7 @@ pub enum CodeError {
 
 impl CodeError {
     /// Whether the run was ended because bilayer is stopping (SIGINT or SIGTERM under
-    /// [`super::group::keep_finished_runs`]): no result and no failure.
+    /// [`super::process_group::keep_finished_runs`]): no result and no failure.
     pub fn is_stopped(&self) -> bool {
         matches!(self, CodeError::External(ExternalError::Stopped { .. }))
     }
@@ -183,7 +183,7 @@ pub enum EnsembleError {
 
 impl EnsembleError {
     /// Whether the run was ended because bilayer is stopping (an external code under
-    /// [`crate::codes::group::keep_finished_runs`]): an unfinished run, not a failure.
+    /// [`crate::codes::process_group::keep_finished_runs`]): an unfinished run, not a failure.
     pub fn is_stopped(&self) -> bool {
         matches!(self, EnsembleError::External { cause: source, .. } if source.is_stopped())
     }

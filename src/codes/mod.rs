@@ -3,7 +3,7 @@
 //! log kept) and a *parse* step (its output -> [`crate::trajectory::Frame`]s); the native
 //! engine runs in process. All three are reached through [`SimCode`].
 //!
-//! The files form layers, each importing only those before it: `process`, `bounds`, `group`
+//! The files form layers, each importing only those before it: `process`, `bounds`, `process_group`
 //! and `progress` (running and bounding a binary) -> `error` (every error of a code) ->
 //! `code` (the [`Code`] selector and the [`SimCode`] interface) -> `shared` (what LIGGGHTS
 //! and YADE share) -> `liggghts/` and `yade/` (emit, run, parse) -> `external` and `native`
@@ -13,10 +13,10 @@ pub mod bounds;
 pub mod code;
 pub mod error;
 pub mod external;
-pub mod group;
 pub mod liggghts;
 pub mod native;
 pub mod process;
+pub mod process_group;
 pub mod progress;
 mod select;
 pub mod shared;
