@@ -4,7 +4,9 @@
 
 use super::study::Study;
 use super::Observable;
-use crate::report::svg::{series, Anchor, Frame, Label, Panel, Scale, Shape, Stroke, Svg};
+use crate::report::svg::{
+    render, text, Anchor, Area, DrawError, Frame, Panel, Scale, Shape, Stroke,
+};
 
 const POINTS: &str = "#1f5fa8";
 const FIT: &str = "#c0392b";
@@ -14,25 +16,17 @@ const CURVE_SAMPLES: usize = 200;
 
 /// The SVG of the study: a row of four panels.
 pub fn svg(study: &Study) -> String {
-    let (w, h) = (1580.0, 470.0);
-    let mut svg = Svg::new(w, h);
-    for (k, observable) in Observable::ALL.into_iter().enumerate() {
-        let frame = Frame::in_row(k, (120.0, 10.0), 40.0, (260.0, 300.0));
-        panel(&mut svg, frame, study, observable);
-    }
-    svg.text(
-        (120.0, 440.0),
-        15.0,
-        Anchor::Start,
-        &Label::new(
-            format!(
-                "dt study of {}: points with their standard errors, the fit y = L + c h^p where one holds",
-                study.scene
-            ),
-            "title",
-        ),
+    let title = format!(
+        "dt study of {}: points with their standard errors, the fit y = L + c h^p where one holds",
+        study.scene
     );
-    svg.finish()
+    render((1580.0, 470.0), |root| {
+        for (k, observable) in Observable::ALL.into_iter().enumerate() {
+            let frame = Frame::in_row(k, (120.0, 10.0), 40.0, (260.0, 300.0));
+            panel(root, frame, study, observable)?;
+        }
+        text(root, (120.0, 440.0), 15.0, Anchor::Start, &title)
+    })
 }
 
 /// The (x = dt / t_c, y, err) of each point for `observable`.
@@ -52,7 +46,7 @@ fn points_of(study: &Study, observable: Observable) -> Vec<(f64, f64, f64)> {
         .collect()
 }
 
-fn panel(svg: &mut Svg, frame: Frame, study: &Study, observable: Observable) {
+fn panel(root: &Area, frame: Frame, study: &Study, observable: Observable) -> Result<(), DrawError> {
     let points = points_of(study, observable);
     let fit = study.fits[observable.index()].as_ref();
     let x_hi = points.iter().map(|p| p.0).fold(0.0, f64::max) * 1.1;
@@ -82,7 +76,7 @@ fn panel(svg: &mut Svg, frame: Frame, study: &Study, observable: Observable) {
             None => format!("{}: no fit holds", observable.label()),
         },
     };
-    p.draw_axes(svg);
+    let mut chart = p.draw(root)?;
     if let Some(f) = fit {
         let curve: Vec<(f64, f64)> = (0..=CURVE_SAMPLES)
             .map(|k| {
@@ -95,12 +89,11 @@ fn panel(svg: &mut Svg, frame: Frame, study: &Study, observable: Observable) {
             width: 1.5,
             dashed: false,
         };
-        svg.path(&series::line_data(&p, &curve), &stroke, "fit");
+        chart.line(&curve, &stroke)?;
     }
     for (x, y, e) in points {
-        series::error_bar(svg, &p, x, y, e, POINTS);
-        if let Some(at) = p.to_px(x, y) {
-            svg.raw(series::marker(Shape::Circle, at, POINTS, true));
-        }
+        chart.error_bar(x, y, e, POINTS)?;
+        chart.marker(Shape::Circle, (x, y), POINTS, true)?;
     }
+    Ok(())
 }

@@ -2,7 +2,14 @@
 //! resource).
 
 use super::document::{code_spans, Block, Table};
-use super::svg::doc::escape;
+
+/// `&`, `<`, `>` and `"` as HTML entities.
+pub fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
 
 /// The page's style sheet.
 const STYLE: &str = "body{font-family:sans-serif;max-width:1280px;margin:2em auto;padding:0 1em;\
@@ -94,4 +101,14 @@ pub fn table_html(table: &Table) -> String {
     }
     out.push_str("</tbody>\n</table>\n");
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn text_is_escaped() {
+        assert_eq!(escape("<v^2> & \"F\""), "&lt;v^2&gt; &amp; &quot;F&quot;");
+    }
 }

@@ -7,7 +7,8 @@ use super::table::{Observables, Row};
 use super::{numeric, Axis};
 use crate::paper::{PaperValue, Region, Source};
 use crate::report::svg::{
-    legend, series, Anchor, Entry, Frame, Label, Panel, Scale, Shape, Stroke, Svg, Symbol,
+    legend, render, text, Anchor, Area, Chart, DrawError, Entry, Frame, Panel, Scale, Shape,
+    Stroke, Symbol,
 };
 use crate::stats::Species;
 
@@ -56,15 +57,15 @@ fn covering(values: impl Iterator<Item = f64> + Clone) -> Scale {
 }
 
 /// One panel of `quantity` (F or <v^2>) for both species against `xs`.
-fn panel(
-    svg: &mut Svg,
+fn panel<'c, 'a>(
+    root: &'c Area<'a>,
     frame: Frame,
     xs: &[f64],
     x_label: &str,
     rows: &[Row],
     flatness: bool,
     paper: &[PaperValue],
-) {
+) -> Result<Chart<'c, 'a>, DrawError> {
     let get = |o: &Observables| {
         if flatness {
             (o.flatness, o.flatness_err.unwrap_or(0.0))
@@ -119,22 +120,16 @@ fn panel(
             "<v^2>".to_string()
         },
     };
-    p.draw_axes(svg);
+    let mut chart = p.draw(root)?;
     if flatness {
-        let Scale::Linear { lo, hi } = p.x else {
-            unreachable!("linear x axis")
-        };
         for v in paper {
-            let colour = paper_colour(v);
-            if let (Some(a), Some(b)) = (p.to_px(lo, v.flatness), p.to_px(hi, v.flatness)) {
-                // The paper's simulation solid, the experiment dashed.
-                let stroke = Stroke {
-                    colour,
-                    width: 1.5,
-                    dashed: v.source == Source::Experiment,
-                };
-                svg.line(a, b, &stroke);
-            }
+            // The paper's simulation solid, the experiment dashed.
+            let stroke = Stroke {
+                colour: paper_colour(v),
+                width: 1.5,
+                dashed: v.source == Source::Experiment,
+            };
+            chart.hline(v.flatness, &stroke)?;
         }
     }
     for (tracer, colour, shape) in [
@@ -143,12 +138,11 @@ fn panel(
     ] {
         for (r, &x) in rows.iter().zip(xs) {
             let (y, err) = get(if tracer { &r.tracer } else { &r.lower });
-            series::error_bar(svg, &p, x, y, err, colour);
-            if let Some(at) = p.to_px(x, y) {
-                svg.raw(series::marker(shape, at, colour, true));
-            }
+            chart.error_bar(x, y, err, colour)?;
+            chart.marker(shape, (x, y), colour, true)?;
         }
     }
+    Ok(chart)
 }
 
 /// A published value's legend: "paper simulation, tracer (full cell)", "experiment, lower
@@ -184,8 +178,6 @@ pub fn paper_values(name: &str) -> Vec<PaperValue> {
 
 /// The SVG of swept parameter `k`: F (left) and <v^2> (right) against it.
 pub fn svg(axes: &[Axis], k: usize, rows: &[Row], paper: &[PaperValue]) -> String {
-    let (w, h) = (1100.0, 580.0);
-    let mut svg = Svg::new(w, h);
     let (xs, x_label) = x_values(axes, k, rows);
     let frame = |x| Frame {
         x,
@@ -193,8 +185,6 @@ pub fn svg(axes: &[Axis], k: usize, rows: &[Row], paper: &[PaperValue]) -> Strin
         w: 400.0,
         h: 330.0,
     };
-    panel(&mut svg, frame(90.0), &xs, &x_label, rows, true, paper);
-    panel(&mut svg, frame(620.0), &xs, &x_label, rows, false, &[]);
     let mut entries = vec![
         Entry {
             label: "tracer".into(),
@@ -220,17 +210,13 @@ pub fn svg(axes: &[Axis], k: usize, rows: &[Row], paper: &[PaperValue]) -> Strin
             dashed: v.source == Source::Experiment,
         },
     }));
-    svg.text(
-        (560.0, 470.0),
-        15.0,
-        Anchor::Start,
-        &Label::new(
-            format!("sweep of {} (errors: quoted standard errors)", axes[k].path),
-            "title",
-        ),
-    );
-    legend::draw(&mut svg, (90.0, 450.0), &entries);
-    svg.finish()
+    let title = format!("sweep of {} (errors: quoted standard errors)", axes[k].path);
+    render((1100.0, 580.0), |root| {
+        panel(root, frame(90.0), &xs, &x_label, rows, true, paper)?;
+        panel(root, frame(620.0), &xs, &x_label, rows, false, &[])?;
+        text(root, (560.0, 470.0), 15.0, Anchor::Start, &title)?;
+        legend::draw(root, (90.0, 450.0), &entries)
+    })
 }
 
 /// The figure's file name for parameter `path`: `sweep_<path with . as _>.svg`.

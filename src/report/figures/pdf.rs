@@ -8,8 +8,7 @@ use crate::report::comparison::camera_groups;
 use crate::report::group::SceneGroup;
 use crate::report::svg::legend::{self, Entry, Symbol};
 use crate::report::svg::panel::LABEL_FONT;
-use crate::report::svg::series::line_data;
-use crate::report::svg::{Anchor, Frame, Label, Panel, Scale, Stroke, Svg};
+use crate::report::svg::{render, text, Anchor, Area, Chart, DrawError, Frame, Panel, Scale, Stroke};
 use crate::stats::{Cut, GroupSummary, Species, Summary};
 
 /// Plot area of one panel (px).
@@ -27,6 +26,8 @@ const MIN_HALF_RANGE: f64 = 3.0;
 const MAX_HALF_RANGE: f64 = 8.0;
 /// Points of the Gaussian curve per unit v/sigma.
 const GAUSSIAN_DENSITY: f64 = 20.0;
+/// Radius of the dot on an isolated tail bin (px).
+const TAIL_BIN: f64 = 2.6;
 
 /// One curve: a cut's pdf points (v/sigma, P) and its colour and legend label.
 struct Curve<'a> {
@@ -56,22 +57,24 @@ pub fn pdf_figure(group: &SceneGroup, species: Species) -> Figure {
     let entries = legend_entries(curves.iter().find(|c| !c.is_empty()).map(Vec::as_slice));
     let n = group.results.len() as f64;
     let legend_x = n * (LEFT + PANEL_W + RIGHT) + 4.0;
-    let mut svg = Svg::new(
+    let size = (
         legend_x + legend::width(&entries) + 12.0,
         TOP + PANEL_H + BOTTOM,
     );
-    for (k, (r, cs)) in group.results.iter().zip(&curves).enumerate() {
-        let panel = Panel {
-            frame: Frame::in_row(k, (LEFT, RIGHT), TOP, (PANEL_W, PANEL_H)),
-            x,
-            y,
-            x_label: "v/σ  (camera vx, vy; σ = √<v²> of the cut)".to_string(),
-            y_label: "P(v/σ)  (per unit v/σ)".to_string(),
-            title: format!("{}: {}", r.label, species_title(species)),
-        };
-        draw_panel(&mut svg, &panel, cs);
-    }
-    legend::draw(&mut svg, (legend_x, TOP), &entries);
+    let svg = render(size, |root| {
+        for (k, (r, cs)) in group.results.iter().zip(&curves).enumerate() {
+            let panel = Panel {
+                frame: Frame::in_row(k, (LEFT, RIGHT), TOP, (PANEL_W, PANEL_H)),
+                x,
+                y,
+                x_label: "v/σ  (camera vx, vy; σ = √<v²> of the cut)".to_string(),
+                y_label: "P(v/σ)  (per unit v/σ)".to_string(),
+                title: format!("{}: {}", r.label, species_title(species)),
+            };
+            draw_panel(root, &panel, cs)?;
+        }
+        legend::draw(root, (legend_x, TOP), &entries)
+    });
     Figure {
         file_name: format!("{}-pdf-{}.svg", group.id, species.name()),
         caption: format!(
@@ -80,7 +83,7 @@ pub fn pdf_figure(group: &SceneGroup, species: Species) -> Figure {
             group.scene_name,
             species_title(species)
         ),
-        svg: svg.finish(),
+        svg,
     }
 }
 
@@ -148,8 +151,12 @@ fn visible(group: &GroupSummary, half_range: f64) -> impl Iterator<Item = f64> +
 /// visible over the larger ones they nearly coincide with), a marker on every isolated tail
 /// bin (a non-zero bin between empty ones, which a line cannot show), then the Gaussian on
 /// top.
-fn draw_panel(svg: &mut Svg, panel: &Panel, curves: &[Curve]) {
-    panel.draw_axes(svg);
+fn draw_panel<'c, 'a>(
+    root: &'c Area<'a>,
+    panel: &Panel,
+    curves: &[Curve],
+) -> Result<Chart<'c, 'a>, DrawError> {
+    let mut chart = panel.draw(root)?;
     for c in curves.iter().rev() {
         let points: Vec<(f64, f64)> = c
             .group
@@ -162,23 +169,23 @@ fn draw_panel(svg: &mut Svg, panel: &Panel, curves: &[Curve]) {
             width: 1.8,
             dashed: false,
         };
-        svg.path(&line_data(panel, &points), &stroke, "pdf");
-        for (x, y) in isolated(&points) {
-            if let Some(at) = panel.to_px(x, y).filter(|&q| panel.inside(q)) {
-                svg.raw(small_marker(at, c.colour));
-            }
+        chart.line(&points, &stroke)?;
+        for at in isolated(&points) {
+            chart.dot(at, TAIL_BIN, c.colour)?;
         }
     }
-    draw_gaussian(svg, panel);
+    draw_gaussian(&mut chart, panel)?;
     if curves.iter().all(|c| c.group.samples == 0) {
         let f = panel.frame;
-        svg.text(
+        text(
+            root,
             (f.x + f.w / 2.0, f.y + f.h / 2.0),
             LABEL_FONT,
             Anchor::Middle,
-            &Label::new("no samples", "note"),
-        );
+            "no samples",
+        )?;
     }
+    Ok(chart)
 }
 
 /// The points with a positive pdf whose neighbours on both sides are zero or absent.
@@ -192,16 +199,9 @@ fn isolated(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// A small filled circle for an isolated tail bin.
-fn small_marker((x, y): (f64, f64), colour: &str) -> String {
-    format!(
-        r#"<circle class="tail-bin" cx="{x:.2}" cy="{y:.2}" r="2.6" fill="{colour}" stroke="none"/>"#
-    )
-}
-
-fn draw_gaussian(svg: &mut Svg, panel: &Panel) {
+fn draw_gaussian(chart: &mut Chart, panel: &Panel) -> Result<(), DrawError> {
     let Scale::Linear { lo, hi } = panel.x else {
-        return;
+        return Ok(());
     };
     let n = ((hi - lo) * GAUSSIAN_DENSITY).round() as usize;
     let points: Vec<(f64, f64)> = (0..=n)
@@ -218,7 +218,7 @@ fn draw_gaussian(svg: &mut Svg, panel: &Panel) {
         width: 1.5,
         dashed: true,
     };
-    svg.path(&line_data(panel, &points), &stroke, "gaussian");
+    chart.line(&points, &stroke)
 }
 
 fn legend_entries(curves: Option<&[Curve]>) -> Vec<Entry> {

@@ -11,8 +11,7 @@ use crate::paper::{values_for, Source};
 use crate::report::comparison::camera_groups;
 use crate::report::group::SceneGroup;
 use crate::report::svg::legend::{self, Entry, Symbol};
-use crate::report::svg::series::{error_bar, marker};
-use crate::report::svg::{Frame, Panel, Scale, Shape, Stroke, Svg, Tick};
+use crate::report::svg::{render, Area, Chart, DrawError, Frame, Panel, Scale, Shape, Stroke, Tick};
 use crate::stats::{GroupSummary, Species};
 
 /// Plot area of one panel (px).
@@ -119,28 +118,29 @@ pub fn radial_figure(group: &SceneGroup, quantity: Quantity) -> Option<Figure> {
     entries.extend(mark_entries(&marks));
     let legend_x = panels.len() as f64 * (LEFT + PANEL_W + RIGHT) + 4.0;
     let width = legend_x + legend::width(&entries) + 12.0;
-    let mut svg = Svg::new(width, TOP + PANEL_H + BOTTOM);
-    for (k, species) in panels.iter().enumerate() {
-        let shown: Vec<&Series> = series
-            .iter()
-            .filter(|s| species.contains(&s.species))
-            .collect();
-        let panel = Panel {
-            frame: Frame::in_row(k, (LEFT, RIGHT), TOP, (PANEL_W, PANEL_H)),
-            x,
-            y: y_scale(&shown, quantity, &marks),
-            x_label: "r/R  (cut radius / cell radius)".to_string(),
-            y_label: quantity.axis_label().to_string(),
-            title: panel_title(group, species),
-        };
-        draw_panel(&mut svg, &panel, &shown, quantity, group.results.len());
-        draw_marks(&mut svg, &panel, &marks, species);
-    }
-    legend::draw(&mut svg, (legend_x, TOP), &entries);
+    let svg = render((width, TOP + PANEL_H + BOTTOM), |root| {
+        for (k, species) in panels.iter().enumerate() {
+            let shown: Vec<&Series> = series
+                .iter()
+                .filter(|s| species.contains(&s.species))
+                .collect();
+            let panel = Panel {
+                frame: Frame::in_row(k, (LEFT, RIGHT), TOP, (PANEL_W, PANEL_H)),
+                x,
+                y: y_scale(&shown, quantity, &marks),
+                x_label: "r/R  (cut radius / cell radius)".to_string(),
+                y_label: quantity.axis_label().to_string(),
+                title: panel_title(group, species),
+            };
+            let mut chart = draw_panel(root, &panel, &shown, quantity, group.results.len())?;
+            draw_marks(&mut chart, &marks, species)?;
+        }
+        legend::draw(root, (legend_x, TOP), &entries)
+    });
     Some(Figure {
         file_name: format!("{}-{}-vs-r.svg", group.id, quantity.name()),
         caption: caption(group, quantity),
-        svg: svg.finish(),
+        svg,
     })
 }
 
@@ -196,17 +196,15 @@ fn mark_colour(source: Source) -> &'static str {
     }
 }
 
-fn draw_marks(svg: &mut Svg, panel: &Panel, marks: &[Mark], species: &[Species]) {
+fn draw_marks(chart: &mut Chart, marks: &[Mark], species: &[Species]) -> Result<(), DrawError> {
     for m in marks.iter().filter(|m| species.contains(&m.species)) {
-        let colour = mark_colour(m.source);
-        if let Some(at) = panel.to_px(m.r, m.value).filter(|&q| panel.inside(q)) {
-            let shape = match m.source {
-                Source::Simulation => Shape::Square,
-                Source::Experiment => Shape::Diamond,
-            };
-            svg.raw(marker(shape, at, colour, true));
-        }
+        let shape = match m.source {
+            Source::Simulation => Shape::Square,
+            Source::Experiment => Shape::Diamond,
+        };
+        chart.marker(shape, (m.r, m.value), mark_colour(m.source), true)?;
     }
+    Ok(())
 }
 
 fn mark_entries(marks: &[Mark]) -> Vec<Entry> {
@@ -281,13 +279,13 @@ fn y_scale(series: &[&Series], quantity: Quantity, marks: &[Mark]) -> Scale {
 }
 
 /// Draws the series; the `results` results of the scene are set side by side at each cut.
-fn draw_panel(
-    svg: &mut Svg,
+fn draw_panel<'c, 'a>(
+    root: &'c Area<'a>,
     panel: &Panel,
     series: &[&Series],
     quantity: Quantity,
     results: usize,
-) {
+) -> Result<Chart<'c, 'a>, DrawError> {
     let mut ticks: Vec<Tick> = panel
         .x
         .ticks(8)
@@ -299,46 +297,31 @@ fn draw_panel(
         text: crate::stats::FULL_CELL.to_string(),
         exponent: None,
     });
-    panel.draw_axes_with(svg, &ticks);
+    let mut chart = panel.draw_with(root, &ticks)?;
     if quantity == Quantity::Flatness {
-        draw_gaussian_flatness(svg, panel);
+        let stroke = Stroke {
+            colour: GAUSSIAN,
+            width: 1.5,
+            dashed: true,
+        };
+        chart.hline(3.0, &stroke)?;
     }
     let n = results as f64;
     let dx = |s: &Series| (s.result as f64 - (n - 1.0) / 2.0) * DODGE;
     for s in series {
         for p in &s.points {
             if let Some(err) = p.err {
-                error_bar(svg, panel, p.r + dx(s), p.value, err, s.colour);
+                chart.error_bar(p.r + dx(s), p.value, err, s.colour)?;
             }
         }
     }
     for s in series {
-        let dx = dx(s);
         for p in &s.points {
-            if let Some(at) = panel.to_px(p.r + dx, p.value).filter(|&q| panel.inside(q)) {
-                svg.raw(marker(
-                    species_shape(s.species),
-                    at,
-                    s.colour,
-                    p.err.is_some(),
-                ));
-            }
+            let at = (p.r + dx(s), p.value);
+            chart.marker(species_shape(s.species), at, s.colour, p.err.is_some())?;
         }
     }
-}
-
-fn draw_gaussian_flatness(svg: &mut Svg, panel: &Panel) {
-    let Scale::Linear { lo, hi } = panel.x else {
-        return;
-    };
-    if let (Some(a), Some(b)) = (panel.to_px(lo, 3.0), panel.to_px(hi, 3.0)) {
-        let stroke = Stroke {
-            colour: GAUSSIAN,
-            width: 1.5,
-            dashed: true,
-        };
-        svg.line(a, b, &stroke);
-    }
+    Ok(chart)
 }
 
 fn legend_entries(series: &[Series], quantity: Quantity) -> Vec<Entry> {

@@ -7,8 +7,7 @@ use super::Figure;
 use crate::report::comparison::camera_groups;
 use crate::report::group::SceneGroup;
 use crate::report::svg::legend::{self, Entry, Symbol};
-use crate::report::svg::series::{error_bar, marker};
-use crate::report::svg::{Frame, Panel, Scale, Svg, Tick};
+use crate::report::svg::{render, Area, Chart, DrawError, Frame, Panel, Scale, Tick};
 use crate::stats::{Cut, GroupSummary, Species};
 
 const PANEL_W: f64 = 360.0;
@@ -60,11 +59,6 @@ impl What {
 
 /// The figure of a scene whose results have at least two runs each; None otherwise.
 pub fn runs_figure(group: &SceneGroup) -> Option<Figure> {
-    let full = |r: &crate::report::group::Labelled, s: Species| {
-        camera_groups(&r.result.summary)
-            .find(|g| g.species == s && g.cut == Cut::All && g.samples > 0)
-            .cloned()
-    };
     if !group.results.iter().any(|r| {
         Species::ALL
             .iter()
@@ -72,7 +66,6 @@ pub fn runs_figure(group: &SceneGroup) -> Option<Figure> {
     }) {
         return None;
     }
-    let colours = group_colours(group);
     let n = group.results.len() as f64;
     let ticks: Vec<Tick> = group
         .results
@@ -109,61 +102,27 @@ pub fn runs_figure(group: &SceneGroup) -> Option<Figure> {
         .collect();
     let panels = [What::Flatness, What::RelativeV2];
     let legend_x = panels.len() as f64 * (LEFT + PANEL_W + RIGHT) + 4.0;
-    let mut svg = Svg::new(
+    let size = (
         legend_x + legend::width(&entries) + 12.0,
         TOP + PANEL_H + BOTTOM,
     );
-    for (k, what) in panels.into_iter().enumerate() {
-        let mut values = Vec::new();
-        for r in &group.results {
-            for s in Species::ALL {
-                if let Some(g) = full(r, s) {
-                    let (m, e, runs) = what.values(&g);
-                    values.extend([m - e.unwrap_or(0.0), m + e.unwrap_or(0.0)]);
-                    values.extend(runs);
-                }
-            }
+    let svg = render(size, |root| {
+        for (k, what) in panels.into_iter().enumerate() {
+            let panel = Panel {
+                frame: Frame::in_row(k, (LEFT, RIGHT), TOP, (PANEL_W, PANEL_H)),
+                x: Scale::Linear {
+                    lo: -0.5,
+                    hi: n - 0.5,
+                },
+                y: y_scale(group, what),
+                x_label: "code".to_string(),
+                y_label: what.label().to_string(),
+                title: format!("{}: runs, full cell", group.scene_name),
+            };
+            draw_panel(root, &panel, &ticks, group, what)?;
         }
-        let finite = values.iter().copied().filter(|v| v.is_finite());
-        let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-        let panel = Panel {
-            frame: Frame::in_row(k, (LEFT, RIGHT), TOP, (PANEL_W, PANEL_H)),
-            x: Scale::Linear {
-                lo: -0.5,
-                hi: n - 0.5,
-            },
-            y: if lo <= hi {
-                Scale::linear_covering(lo, hi)
-            } else {
-                Scale::Linear { lo: 0.0, hi: 1.0 }
-            },
-            x_label: "code".to_string(),
-            y_label: what.label().to_string(),
-            title: format!("{}: runs, full cell", group.scene_name),
-        };
-        panel.draw_axes_with(&mut svg, &ticks);
-        for (i, (r, colour)) in group.results.iter().zip(&colours).enumerate() {
-            for (j, s) in Species::ALL.into_iter().enumerate() {
-                let Some(g) = full(r, s) else { continue };
-                let (m, e, runs) = what.values(&g);
-                let x = i as f64 + (j as f64 - 0.5) * 2.0 * SPECIES_DX;
-                for v in runs {
-                    if let Some(at) = panel.to_px(x + RUNS_DX, v).filter(|&q| panel.inside(q)) {
-                        svg.raw(marker(species_shape(s), at, colour, false));
-                    }
-                }
-                if let Some(err) = e {
-                    error_bar(&mut svg, &panel, x, m, err, colour);
-                }
-                if let Some(at) = panel.to_px(x, m).filter(|&q| panel.inside(q)) {
-                    svg.raw(marker(species_shape(s), at, colour, e.is_some()));
-                }
-            }
-        }
-    }
-    legend::draw(&mut svg, (legend_x, TOP), &entries);
+        legend::draw(root, (legend_x, TOP), &entries)
+    });
     Some(Figure {
         file_name: format!("{}-runs.svg", group.id),
         caption: format!(
@@ -172,6 +131,63 @@ pub fn runs_figure(group: &SceneGroup) -> Option<Figure> {
              the error of the mean rests on.",
             group.scene_name
         ),
-        svg: svg.finish(),
+        svg,
     })
+}
+
+/// The full-cell summary of species `s` in result `r`, when it has samples.
+fn full(r: &crate::report::group::Labelled, s: Species) -> Option<GroupSummary> {
+    camera_groups(&r.result.summary)
+        .find(|g| g.species == s && g.cut == Cut::All && g.samples > 0)
+        .cloned()
+}
+
+/// A linear scale over every merged value +- its error and every run's value.
+fn y_scale(group: &SceneGroup, what: What) -> Scale {
+    let mut values = Vec::new();
+    for r in &group.results {
+        for s in Species::ALL {
+            if let Some(g) = full(r, s) {
+                let (m, e, runs) = what.values(&g);
+                values.extend([m - e.unwrap_or(0.0), m + e.unwrap_or(0.0)]);
+                values.extend(runs);
+            }
+        }
+    }
+    let finite = values.iter().copied().filter(|v| v.is_finite());
+    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if lo <= hi {
+        Scale::linear_covering(lo, hi)
+    } else {
+        Scale::Linear { lo: 0.0, hi: 1.0 }
+    }
+}
+
+/// One panel: per code and species, every run (open, offset) and the merged value ± error.
+fn draw_panel<'c, 'a>(
+    root: &'c Area<'a>,
+    panel: &Panel,
+    ticks: &[Tick],
+    group: &SceneGroup,
+    what: What,
+) -> Result<Chart<'c, 'a>, DrawError> {
+    let mut chart = panel.draw_with(root, ticks)?;
+    let colours = group_colours(group);
+    for (i, (r, colour)) in group.results.iter().zip(&colours).enumerate() {
+        for (j, s) in Species::ALL.into_iter().enumerate() {
+            let Some(g) = full(r, s) else { continue };
+            let (m, e, runs) = what.values(&g);
+            let x = i as f64 + (j as f64 - 0.5) * 2.0 * SPECIES_DX;
+            for v in runs {
+                chart.marker(species_shape(s), (x + RUNS_DX, v), colour, false)?;
+            }
+            if let Some(err) = e {
+                chart.error_bar(x, m, err, colour)?;
+            }
+            chart.marker(species_shape(s), (x, m), colour, e.is_some())?;
+        }
+    }
+    Ok(chart)
 }

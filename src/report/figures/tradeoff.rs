@@ -4,8 +4,7 @@
 
 use super::Figure;
 use crate::report::svg::legend::{self, Entry, Symbol};
-use crate::report::svg::series::{line_data, marker};
-use crate::report::svg::{Frame, Panel, Scale, Shape, Stroke, Svg};
+use crate::report::svg::{render, Chart, DrawError, Frame, Panel, Scale, Shape, Stroke};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -36,6 +35,10 @@ const TOP: f64 = 36.0;
 const BOTTOM: f64 = 62.0;
 /// Most decades shown on either axis.
 const MAX_DECADES: i32 = 8;
+/// Colour of the Pareto front's line and rings.
+const FRONT: &str = "#888888";
+/// Radius of the ring around a point on the front (px).
+const RING: f64 = 8.0;
 /// Series colours, in order of first appearance.
 const COLOURS: [&str; 6] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
@@ -71,11 +74,11 @@ pub fn error_cost_svg(title: &str, y_label: &str, points: &[PlotPoint]) -> Strin
         .collect();
     entries.push(Entry {
         label: "Pareto front (ringed, joined)".to_string(),
-        colour: "#888888".to_string(),
+        colour: FRONT.to_string(),
         symbol: Symbol::Line { dashed: false },
     });
     let legend_x = LEFT + PANEL_W + RIGHT + 4.0;
-    let mut svg = Svg::new(
+    let size = (
         legend_x + legend::width(&entries) + 12.0,
         TOP + PANEL_H + BOTTOM,
     );
@@ -92,36 +95,39 @@ pub fn error_cost_svg(title: &str, y_label: &str, points: &[PlotPoint]) -> Strin
         y_label: y_label.to_string(),
         title: title.to_string(),
     };
-    panel.draw_axes(&mut svg);
-    let mut front: Vec<(f64, f64)> = finite
+    render(size, |root| {
+        let mut chart = panel.draw(root)?;
+        draw_points(&mut chart, &finite, &series)?;
+        legend::draw(root, (legend_x, TOP), &entries)
+    })
+}
+
+/// The Pareto front (joined in grey, its points ringed), then every point in its series'
+/// colour.
+fn draw_points(chart: &mut Chart, points: &[&PlotPoint], series: &[String]) -> Result<(), DrawError> {
+    let shown = |p: &PlotPoint| p.error.max(ERROR_FLOOR);
+    let mut front: Vec<(f64, f64)> = points
         .iter()
         .filter(|p| p.pareto)
         .map(|p| (p.cost, shown(p)))
         .collect();
     front.sort_by(|a, b| a.0.total_cmp(&b.0));
     let grey = Stroke {
-        colour: "#888888",
+        colour: FRONT,
         width: 1.5,
         dashed: false,
     };
-    svg.path(&line_data(&panel, &front), &grey, "pareto");
+    chart.line(&front, &grey)?;
     for (k, name) in series.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
-        for p in finite.iter().filter(|p| &p.series == name) {
-            let Some(at) = panel.to_px(p.cost, shown(p)).filter(|&q| panel.inside(q)) else {
-                continue;
-            };
+        for p in points.iter().filter(|p| &p.series == name) {
             if p.pareto {
-                svg.raw(format!(
-                    r##"<circle class="ring" cx="{:.1}" cy="{:.1}" r="8" fill="none" stroke="#888888" stroke-width="1.5"/>"##,
-                    at.0, at.1
-                ));
+                chart.ring((p.cost, shown(p)), RING, FRONT)?;
             }
-            svg.raw(marker(Shape::Circle, at, colour, true));
+            chart.marker(Shape::Circle, (p.cost, shown(p)), colour, true)?;
         }
     }
-    legend::draw(&mut svg, (legend_x, TOP), &entries);
-    svg.finish()
+    Ok(())
 }
 
 /// The distinct series names in order of first appearance.

@@ -1,4 +1,10 @@
 //! Axis scales (linear, or logarithmic over whole decades) and their ticks.
+//!
+//! The ticks are chosen here, not by plotters: a log axis gets a tick at every power of ten
+//! and a linear one round steps of 1, 2 or 5, and a figure may name its own ticks (the codes of
+//! the runs figure, the full cell right of the cuts), which plotters' automatic key points
+//! cannot do. A log axis is drawn by plotters as a linear axis over log10 of the value
+//! ([`Scale::to_axis`]), so every panel has the same coordinate type whatever its scales.
 
 /// How data values map onto an axis.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,7 +26,7 @@ pub enum Scale {
 }
 
 /// A tick: its value (data units) and its label, a mantissa text with an optional exponent
-/// shown as a superscript ("10" with "-3" for 10^-3).
+/// shown as a superscript ("10" with "-3" for 10^-3, drawn "10⁻³").
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tick {
     /// Position (data units).
@@ -31,7 +37,49 @@ pub struct Tick {
     pub exponent: Option<String>,
 }
 
+impl Tick {
+    /// The label as drawn: the text, then the exponent in Unicode superscript characters
+    /// (plotters writes a label as one plain `<text>`, without a raised `<tspan>`).
+    pub fn label(&self) -> String {
+        let exponent: String = self.exponent.iter().flat_map(|e| e.chars()).map(superscript).collect();
+        format!("{}{exponent}", self.text)
+    }
+}
+
+/// The superscript form of a digit or minus sign (other characters unchanged).
+fn superscript(c: char) -> char {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    match c {
+        '0'..='9' => DIGITS[c as usize - '0' as usize],
+        '-' | '\u{2212}' => '⁻',
+        other => other,
+    }
+}
+
 impl Scale {
+    /// The position of `value` in axis units, the coordinates plotters draws in: the value on a
+    /// linear axis, its log10 on a log one (None where [`Scale::fraction`] is None).
+    pub fn to_axis(&self, value: f64) -> Option<f64> {
+        if !value.is_finite() {
+            return None;
+        }
+        match self {
+            Scale::Linear { .. } => Some(value),
+            Scale::Log { .. } => (value > 0.0).then(|| value.log10()),
+        }
+    }
+
+    /// The start and end of the axis in axis units.
+    pub fn axis_range(&self) -> (f64, f64) {
+        match *self {
+            Scale::Linear { lo, hi } => (lo, hi),
+            Scale::Log {
+                lo_decade,
+                hi_decade,
+            } => (lo_decade as f64, hi_decade as f64),
+        }
+    }
+
     /// The fraction 0..1 of the axis at which `value` lies (outside 0..1 when off the axis;
     /// None for a non-positive value on a log axis or a non-finite value).
     pub fn fraction(&self, value: f64) -> Option<f64> {
@@ -176,6 +224,17 @@ mod tests {
             })
         );
         assert_eq!(Scale::log_covering([0.0, -1.0].into_iter(), 5), None);
+    }
+
+    #[test]
+    fn a_decade_label_has_a_superscript_exponent() {
+        let ticks = Scale::Log {
+            lo_decade: -3,
+            hi_decade: 0,
+        }
+        .ticks(8);
+        let labels: Vec<String> = ticks.iter().map(Tick::label).collect();
+        assert_eq!(labels, ["10⁻³", "10⁻²", "10⁻¹", "10⁰"]);
     }
 
     #[test]

@@ -4,8 +4,10 @@
 
 use super::{AccuracyRow, ORDER_FLOOR};
 use crate::report::svg::legend::{self, Entry, Symbol};
-use crate::report::svg::series::{line_data, marker};
-use crate::report::svg::{Frame, Panel, Scale, Shape, Stroke, Svg};
+use crate::report::svg::panel::LABEL_FONT;
+use crate::report::svg::{
+    render, text, Anchor, Area, Chart, DrawError, Frame, Panel, Scale, Shape, Stroke,
+};
 
 /// Plot area of one panel (px), its margins, and panels per row.
 const PANEL_W: f64 = 300.0;
@@ -37,22 +39,18 @@ pub fn impacts_svg(title: &str, rows: &[AccuracyRow]) -> String {
     let rows_of_panels = cases.len().div_ceil(COLUMNS).max(1);
     let legend_y = TITLE_H + rows_of_panels as f64 * (TOP + PANEL_H + BOTTOM);
     let entries = legend_entries();
-    let mut svg = Svg::new(
+    let size = (
         COLUMNS as f64 * (LEFT + PANEL_W + RIGHT),
         legend_y + 22.0 * entries.len() as f64 + 10.0,
     );
-    svg.text(
-        (LEFT, 20.0),
-        crate::report::svg::panel::LABEL_FONT,
-        crate::report::svg::Anchor::Start,
-        &crate::report::svg::Label::new(title, "title"),
-    );
-    for (k, case) in cases.iter().enumerate() {
-        let of_case: Vec<&AccuracyRow> = rows.iter().filter(|r| &r.case == case).collect();
-        draw_case(&mut svg, panel_frame(k), x, case, &of_case);
-    }
-    legend::draw(&mut svg, (LEFT, legend_y), &entries);
-    svg.finish()
+    render(size, |root| {
+        text(root, (LEFT, 20.0), LABEL_FONT, Anchor::Start, title)?;
+        for (k, case) in cases.iter().enumerate() {
+            let of_case: Vec<&AccuracyRow> = rows.iter().filter(|r| &r.case == case).collect();
+            draw_case(root, panel_frame(k), x, case, &of_case)?;
+        }
+        legend::draw(root, (LEFT, legend_y), &entries)
+    })
 }
 
 /// Where panel `k` goes: [`COLUMNS`] to a row.
@@ -66,7 +64,13 @@ fn panel_frame(k: usize) -> Frame {
     }
 }
 
-fn draw_case(svg: &mut Svg, frame: Frame, x: Scale, case: &str, rows: &[&AccuracyRow]) {
+fn draw_case<'c, 'a>(
+    root: &'c Area<'a>,
+    frame: Frame,
+    x: Scale,
+    case: &str,
+    rows: &[&AccuracyRow],
+) -> Result<Chart<'c, 'a>, DrawError> {
     let observables = distinct(rows.iter().map(|r| r.observable.to_string()));
     let shown = |e: f64| e.max(ORDER_FLOOR);
     let y = Scale::log_covering(rows.iter().filter_map(|r| r.error).map(shown), MAX_DECADES)
@@ -82,7 +86,7 @@ fn draw_case(svg: &mut Svg, frame: Frame, x: Scale, case: &str, rows: &[&Accurac
         y_label: format!("error: {}", observables.join(", dashed ")),
         title: case.to_string(),
     };
-    panel.draw_axes(svg);
+    let mut chart = panel.draw(root)?;
     for (o, observable) in observables.iter().enumerate() {
         for (scheme, colour) in COLOURS {
             let points: Vec<(f64, f64)> = rows
@@ -95,14 +99,13 @@ fn draw_case(svg: &mut Svg, frame: Frame, x: Scale, case: &str, rows: &[&Accurac
                 width: 1.5,
                 dashed: o > 0,
             };
-            svg.path(&line_data(&panel, &points), &stroke, "series");
-            for &(n, e) in &points {
-                if let Some(at) = panel.to_px(n, e).filter(|&q| panel.inside(q)) {
-                    svg.raw(marker(Shape::Circle, at, colour, o == 0));
-                }
+            chart.line(&points, &stroke)?;
+            for &at in &points {
+                chart.marker(Shape::Circle, at, colour, o == 0)?;
             }
         }
     }
+    Ok(chart)
 }
 
 fn legend_entries() -> Vec<Entry> {
