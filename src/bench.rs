@@ -77,12 +77,6 @@ pub fn thread_cpu_seconds() -> Option<f64> {
     Some(ns as f64 * 1e-9)
 }
 
-/// The median of `values` (sorted in place); None when empty.
-fn median(values: &mut [f64]) -> Option<f64> {
-    values.sort_by(f64::total_cmp);
-    values.get(values.len() / 2).copied()
-}
-
 /// The scene reduced to `seconds` of unrecorded running (settle only), for timing. Only the
 /// durations change, so the contact table, dt and domain are the scene's; whether the durations
 /// are in bounds is the caller's to check (`validate`).
@@ -115,7 +109,7 @@ pub fn native(
         walls.push(run.wall_seconds);
         last = Some(run);
     }
-    let wall = median(&mut walls).expect("at least one repeat");
+    let wall = crate::stats::median(&walls).expect("at least one repeat");
     let run = last.expect("at least one repeat");
     debug_assert_eq!(run.mobile, mobile_count(&timed));
     let mut r = row(
@@ -135,7 +129,7 @@ pub fn native(
     }
     // Only when every repeat was timed, so the median is of all of them.
     if cpus.len() == walls.len() {
-        r.cpu_seconds = median(&mut cpus);
+        r.cpu_seconds = crate::stats::median(&cpus);
         r.cpu_ns_per_particle_step = r
             .cpu_seconds
             .map(|cpu| cpu * 1e9 / (run.steps as f64 * r.mobile as f64));

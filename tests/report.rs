@@ -179,66 +179,53 @@ fn the_xml_check_rejects_malformed_markup() {
     }
 }
 
+/// The `<polyline>`s (line pieces) drawn in `colour` (plotters writes `#RRGGBB`).
+fn polylines(svg: &str, colour: &str) -> usize {
+    let stroke = format!(r#"stroke="{}""#, colour.to_uppercase());
+    svg.lines()
+        .filter(|l| l.starts_with("<polyline") && l.contains(&stroke))
+        .count()
+}
+
+/// The error bars of an SVG: plotters draws each as three lines and an open ring of radius 3
+/// at its middle.
+fn error_bars(svg: &str) -> usize {
+    svg.lines()
+        .filter(|l| {
+            l.starts_with("<circle") && l.contains(r#"r="3""#) && l.contains(r#"fill="none""#)
+        })
+        .count()
+}
+
 #[test]
-fn a_pdf_figure_has_one_path_per_cut_and_a_dashed_gaussian_per_panel() {
+fn a_pdf_figure_has_one_curve_per_cut_and_a_dashed_gaussian_per_panel() {
     let tmp = tempfile::tempdir().unwrap();
     let all = two_codes(tmp.path());
     let labels = labels(&all);
     let groups = group_by_scene(&all, &labels);
     let svg = pdf_figure(&groups[0], bilayer::stats::Species::Tracer).svg;
-    assert_eq!(
-        count(&svg, r#"<path class="pdf""#),
-        2 * CUTS.len(),
-        "two panels x five cuts"
-    );
-    assert_eq!(count(&svg, r#"<path class="gaussian""#), 2);
-    assert_eq!(
-        count(&svg, r#"class="gaussian" d="M"#),
-        2,
-        "the Gaussian is drawn"
-    );
-    assert_eq!(
-        count(&svg, r#"class="pdf" d="M"#),
-        10,
-        "every curve is drawn"
-    );
     for colour in ["#f28e1c", "#2ca02c", "#d62728", "#1f4fd6", "#000000"] {
-        let curves = svg.lines().filter(|l| {
-            l.contains(r#"class="pdf""#) && l.contains(&format!(r#"stroke="{colour}""#))
-        });
-        assert_eq!(
-            curves.count(),
-            2,
-            "one curve of paper colour {colour} per panel"
+        // Two panels, each curve broken once by the empty bin at v/sigma = -4.1.
+        assert!(
+            polylines(&svg, colour) >= 4,
+            "a broken curve of paper colour {colour} per panel"
         );
     }
-    assert!(svg.contains("stroke-dasharray"), "the Gaussian is dashed");
-    let pieces = svg
-        .lines()
-        .filter(|l| l.contains(r#"class="pdf""#))
-        .map(|l| count(l, " M") + 1)
-        .min()
-        .unwrap();
+    let min_pieces = ["#f28e1c", "#2ca02c", "#d62728", "#1f4fd6", "#000000"]
+        .iter()
+        .map(|c| polylines(&svg, c))
+        .min();
     assert_eq!(
-        pieces, 2,
-        "the empty bin at v/sigma = -4.1 breaks each curve once"
+        min_pieces,
+        Some(4),
+        "the gap breaks each curve once, no more"
     );
-}
-
-/// The exponents of the vertical tick labels of an SVG.
-fn y_tick_exponents(svg: &str) -> Vec<String> {
-    svg.lines()
-        .filter(|l| l.contains(r#"class="tick-y""#))
-        .map(|l| {
-            let text = &l[l.find('>').unwrap() + 1..];
-            assert!(
-                text.starts_with("10<tspan"),
-                "tick label not a power of ten: {l}"
-            );
-            let exp = &text[text.find('>').unwrap() + 1..text.find("</tspan>").unwrap()];
-            exp.replace('\u{2212}', "-")
-        })
-        .collect()
+    // Dashed: plotters draws a dashed line as one short piece per dash, 2 x 10 sigma long.
+    assert!(
+        polylines(&svg, "#555555") > 2 * 40,
+        "the Gaussian is dashed in both panels"
+    );
+    assert_eq!(count(&svg, "r/R = 0.409"), 1, "one legend entry per cut");
 }
 
 #[test]
@@ -269,14 +256,10 @@ fn flatness_figure_has_an_error_bar_per_point_with_an_error_and_open_symbols_wit
     let groups = group_by_scene(&all, &labels);
     let svg = radial_figure(&groups[0], Quantity::Flatness).unwrap().svg;
     let points = 2 * (CUTS.len() + 1);
-    assert_eq!(
-        count(&svg, r#"class="error-bar""#),
-        points,
-        "native's points only"
-    );
-    let open = svg
-        .lines()
-        .filter(|l| l.contains(r#"class="marker""#) && l.contains(r#"fill="white""#));
+    assert_eq!(error_bars(&svg), points, "native's points only");
+    let open = svg.lines().filter(|l| {
+        (l.starts_with("<polygon") || l.starts_with("<circle")) && l.contains(r##"fill="#FFFFFF""##)
+    });
     assert_eq!(
         open.count(),
         points + 1,
@@ -299,12 +282,11 @@ fn a_periodic_scene_has_no_radial_figures_and_plots_the_full_cell() {
     let groups = group_by_scene(&all, &labels);
     assert!(radial_figure(&groups[0], Quantity::Flatness).is_none());
     let svg = pdf_figure(&groups[0], bilayer::stats::Species::Tracer).svg;
-    assert_eq!(
-        count(&svg, r#"<path class="pdf""#),
-        1,
-        "one curve: the full cell"
-    );
-    assert!(svg.contains("full cell"));
+    assert!(polylines(&svg, "#7f7f7f") >= 1, "one curve: the full cell");
+    assert_eq!(count(&svg, "\nfull cell\n"), 1, "its legend entry");
+    for colour in ["#f28e1c", "#2ca02c", "#d62728", "#1f4fd6"] {
+        assert_eq!(polylines(&svg, colour), 0, "no cut's curve");
+    }
 }
 
 #[test]

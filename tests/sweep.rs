@@ -223,11 +223,14 @@ fn a_small_sweep_is_tabulated_drawn_and_resumed() {
     let svg = std::fs::read_to_string(out.join("sweep_contact_lower_lower_friction.svg")).unwrap();
     assert!(svg.contains("sweep of contact.lower_lower.friction"));
     assert!(svg.contains("experiment, lower layer F = 8.15"));
-    assert_eq!(
-        svg.matches("class=\"error-bar\"").count(),
-        8,
-        "2 points x 2 species x 2 panels"
-    );
+    // plotters draws an error bar as three lines and an open ring of radius 3 at its middle.
+    let error_bars = svg
+        .lines()
+        .filter(|l| {
+            l.starts_with("<circle") && l.contains(r#"r="3""#) && l.contains(r#"fill="none""#)
+        })
+        .count();
+    assert_eq!(error_bars, 8, "2 points x 2 species x 2 panels");
 
     // The same command resumes: nothing runs again and the table is the same.
     let again = bilayer(&args);

@@ -46,7 +46,12 @@ fn points_of(study: &Study, observable: Observable) -> Vec<(f64, f64, f64)> {
         .collect()
 }
 
-fn panel(root: &Area, frame: Frame, study: &Study, observable: Observable) -> Result<(), DrawError> {
+fn panel(
+    root: &Area,
+    frame: Frame,
+    study: &Study,
+    observable: Observable,
+) -> Result<(), DrawError> {
     let points = points_of(study, observable);
     let fit = study.fits[observable.index()].as_ref();
     let x_hi = points.iter().map(|p| p.0).fold(0.0, f64::max) * 1.1;

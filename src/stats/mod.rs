@@ -14,6 +14,7 @@ mod group;
 mod groups;
 pub mod histogram;
 pub mod integrity;
+mod median;
 pub mod moments;
 pub mod output;
 pub mod plateau;
@@ -23,6 +24,7 @@ mod summary;
 
 pub use groups::{minimum_image, Cut, Species, StatsConfig, VelocityKind, FULL_CELL};
 pub use integrity::{check_summary_json, recorder_json_bound, summary_json_bound, CountOverflow};
+pub use median::median;
 pub use output::{table, table_of};
 pub use plateau::{ErrorSource, MergedMoments, Quoted, BLOCK_OVER_TAU, MIN_BLOCKS, MIN_RUNS};
 pub use recorder::{Recorder, RecorderState};

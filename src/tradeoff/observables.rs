@@ -147,18 +147,6 @@ fn full_cell(summary: &crate::stats::Summary, species: Species) -> Option<[f64; 
     ])
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n == 0 {
-        f64::NAN
-    } else if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 /// Statistics and chunk costs of one finished plan of native runs.
 struct Measured {
     scene: crate::scene::Scene,
@@ -235,7 +223,7 @@ pub fn observe(
         } else {
             Verdict::Unresolved
         };
-        let cost = median(m.costs.clone());
+        let cost = crate::stats::median(&m.costs).unwrap_or(f64::NAN);
         let load_average = load_of(dir);
         let s = &m.scene;
         // Recorded time for tracer F +- 0.03, in runs of the plan's own length.
@@ -371,12 +359,5 @@ mod tests {
         let (b, s) = ratio_bias(1.1, 0.011, 1.0, 0.01);
         assert!((b - 0.1).abs() < 1e-12);
         assert!((s - 1.1 * (2.0f64 * 1e-4).sqrt()).abs() < 1e-12);
-    }
-
-    #[test]
-    fn median_of_odd_and_even_counts() {
-        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), 2.5);
-        assert!(median(vec![]).is_nan());
     }
 }

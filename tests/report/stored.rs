@@ -113,7 +113,7 @@ fn the_reference_report_renders_in_chromium_with_every_figure() {
         let svg = std::fs::read_to_string(out.join("figures").join(name))
             .unwrap_or_else(|e| panic!("figure {name} linked but not written: {e}"));
         assert!(
-            svg.contains("<path") || svg.contains("<circle"),
+            svg.contains("<polyline") || svg.contains("<circle"),
             "figure {name} draws nothing"
         );
     }

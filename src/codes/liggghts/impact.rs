@@ -19,6 +19,7 @@ use crate::contact::formulas::collision_of;
 use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::contact::NormalCoefficients;
 use crate::scene::NormalForceSetting;
+use nalgebra::Vector3;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Duration;
@@ -228,7 +229,7 @@ struct Sample {
     /// Gap between the surfaces (m); negative = overlap.
     gap: f64,
     /// Unit normal from sphere 2 (or the wall) to sphere 1.
-    normal: [f64; 3],
+    normal: Vector3<f64>,
     /// Force on sphere 1 along the normal (N).
     normal_force: f64,
     /// Any force at all on sphere 1.
@@ -236,21 +237,21 @@ struct Sample {
 }
 
 fn sample(setup: &ImpactSetup, f: &DumpFrame) -> Sample {
-    let p1 = f.positions[0];
+    let p1 = Vector3::from(f.positions[0]);
     let (gap, normal) = match setup.radius2 {
-        None => (p1[2] - setup.radius1, [0.0, 0.0, 1.0]),
+        None => (p1.z - setup.radius1, Vector3::z()),
         Some(r2) => {
-            let d = sub(p1, f.positions[1]);
-            let len = dot(d, d).sqrt();
-            (len - setup.radius1 - r2, d.map(|c| c / len))
+            let d = p1 - Vector3::from(f.positions[1]);
+            let len = d.norm();
+            (len - setup.radius1 - r2, d / len)
         }
     };
-    let force = [f.extra[0], f.extra[1], f.extra[2]];
+    let force = Vector3::new(f.extra[0], f.extra[1], f.extra[2]);
     Sample {
         gap,
         normal,
-        normal_force: dot(force, normal),
-        touching: force != [0.0; 3],
+        normal_force: force.dot(&normal),
+        touching: force != Vector3::zeros(),
     }
 }
 
@@ -285,12 +286,11 @@ fn measure(setup: &ImpactSetup, frames: &[DumpFrame]) -> Result<ImpactOutcome, S
     let n_end = samples[samples.len() - 1].normal;
     let v_before = relative_velocity(setup, f0);
     let v_after = relative_velocity(setup, fe);
-    let restitution = -dot(v_after, n_end) / dot(v_before, [0.0, 0.0, 1.0]);
-    let tangent = [1.0, 0.0, 0.0];
+    let restitution = -v_after.dot(&n_end) / v_before.z;
     let slip_after = contact_point_velocity(setup, fe, n_end);
-    let slip_after = sub(slip_after, n_end.map(|c| c * dot(slip_after, n_end)));
+    let slip_after = slip_after - n_end * slip_after.dot(&n_end);
     let tangential_ratio = if setup.tangential_speed > 0.0 {
-        dot(slip_after, tangent) / setup.tangential_speed
+        slip_after.x / setup.tangential_speed
     } else {
         f64::NAN
     };
@@ -313,42 +313,25 @@ fn crossing(a: f64, b: f64) -> f64 {
     }
 }
 
-fn relative_velocity(setup: &ImpactSetup, f: &DumpFrame) -> [f64; 3] {
+fn relative_velocity(setup: &ImpactSetup, f: &DumpFrame) -> Vector3<f64> {
+    let v1 = Vector3::from(f.velocities[0]);
     match setup.radius2 {
-        None => f.velocities[0],
-        Some(_) => sub(f.velocities[0], f.velocities[1]),
+        None => v1,
+        Some(_) => v1 - Vector3::from(f.velocities[1]),
     }
 }
 
 /// Velocity of sphere 1's contact point relative to sphere 2's (or the wall's) (m/s).
-fn contact_point_velocity(setup: &ImpactSetup, f: &DumpFrame, n: [f64; 3]) -> [f64; 3] {
+fn contact_point_velocity(setup: &ImpactSetup, f: &DumpFrame, n: Vector3<f64>) -> Vector3<f64> {
     let spin = |atom: usize| {
         let k = EXTRA.len() * atom;
-        [f.extra[k + 3], f.extra[k + 4], f.extra[k + 5]]
+        Vector3::new(f.extra[k + 3], f.extra[k + 4], f.extra[k + 5])
     };
     let mut v = relative_velocity(setup, f);
     // sphere 1's contact point is at -r1 n, sphere 2's at +r2 n.
-    let w1 = cross(spin(0), n);
-    v = sub(v, w1.map(|c| c * setup.radius1));
+    v -= spin(0).cross(&n) * setup.radius1;
     if let Some(r2) = setup.radius2 {
-        let w2 = cross(spin(1), n);
-        v = sub(v, w2.map(|c| c * r2));
+        v -= spin(1).cross(&n) * r2;
     }
     v
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }

@@ -8,7 +8,9 @@ use crate::report::comparison::camera_groups;
 use crate::report::group::SceneGroup;
 use crate::report::svg::legend::{self, Entry, Symbol};
 use crate::report::svg::panel::LABEL_FONT;
-use crate::report::svg::{render, text, Anchor, Area, Chart, DrawError, Frame, Panel, Scale, Stroke};
+use crate::report::svg::{
+    render, text, Anchor, Area, Chart, DrawError, Frame, Panel, Scale, Stroke,
+};
 use crate::stats::{Cut, GroupSummary, Species, Summary};
 
 /// Plot area of one panel (px).

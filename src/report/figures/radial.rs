@@ -11,7 +11,9 @@ use crate::paper::{values_for, Source};
 use crate::report::comparison::camera_groups;
 use crate::report::group::SceneGroup;
 use crate::report::svg::legend::{self, Entry, Symbol};
-use crate::report::svg::{render, Area, Chart, DrawError, Frame, Panel, Scale, Shape, Stroke, Tick};
+use crate::report::svg::{
+    render, Area, Chart, DrawError, Frame, Panel, Scale, Shape, Stroke, Tick,
+};
 use crate::stats::{GroupSummary, Species};
 
 /// Plot area of one panel (px).

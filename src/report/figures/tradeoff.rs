@@ -104,7 +104,11 @@ pub fn error_cost_svg(title: &str, y_label: &str, points: &[PlotPoint]) -> Strin
 
 /// The Pareto front (joined in grey, its points ringed), then every point in its series'
 /// colour.
-fn draw_points(chart: &mut Chart, points: &[&PlotPoint], series: &[String]) -> Result<(), DrawError> {
+fn draw_points(
+    chart: &mut Chart,
+    points: &[&PlotPoint],
+    series: &[String],
+) -> Result<(), DrawError> {
     let shown = |p: &PlotPoint| p.error.max(ERROR_FLOOR);
     let mut front: Vec<(f64, f64)> = points
         .iter()

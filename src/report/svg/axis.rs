@@ -41,7 +41,12 @@ impl Tick {
     /// The label as drawn: the text, then the exponent in Unicode superscript characters
     /// (plotters writes a label as one plain `<text>`, without a raised `<tspan>`).
     pub fn label(&self) -> String {
-        let exponent: String = self.exponent.iter().flat_map(|e| e.chars()).map(superscript).collect();
+        let exponent: String = self
+            .exponent
+            .iter()
+            .flat_map(|e| e.chars())
+            .map(superscript)
+            .collect();
         format!("{}{exponent}", self.text)
     }
 }

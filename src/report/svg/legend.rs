@@ -4,8 +4,8 @@
 //! names conventions such as "open: no reliable error"), so each is given to plotters as an
 //! empty series carrying its label and symbol.
 
-use super::canvas::{font, rgb, DrawError, INK};
 use super::canvas::Area;
+use super::canvas::{font, rgb, DrawError, INK};
 use super::panel::TICK_FONT;
 use super::series::{Marker, Shape};
 use plotters::chart::SeriesLabelPosition;
@@ -57,7 +57,10 @@ pub fn width(entries: &[Entry]) -> f64 {
 
 /// The symbol of an entry, its left end at `(x, y)` (px).
 /// (A `'static` element: plotters can place only those in a legend.)
-fn symbol<DB: DrawingBackend>(entry: &Entry, (x, y): (i32, i32)) -> DynElement<'static, DB, (i32, i32)> {
+fn symbol<DB: DrawingBackend>(
+    entry: &Entry,
+    (x, y): (i32, i32),
+) -> DynElement<'static, DB, (i32, i32)> {
     let colour = rgb(&entry.colour);
     let span = vec![(x, y), (x + SYMBOL_W - 4, y)];
     match entry.symbol {

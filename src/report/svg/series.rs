@@ -173,7 +173,12 @@ impl Chart<'_, '_> {
         self.circle(at, radius, rgb(colour).stroke_width(2))
     }
 
-    fn circle(&mut self, (x, y): (f64, f64), radius: f64, style: ShapeStyle) -> Result<(), DrawError> {
+    fn circle(
+        &mut self,
+        (x, y): (f64, f64),
+        radius: f64,
+        style: ShapeStyle,
+    ) -> Result<(), DrawError> {
         let Some(at) = self.place(x, y) else {
             return Ok(());
         };
@@ -199,7 +204,14 @@ impl Chart<'_, '_> {
             return Ok(());
         }
         // plotters rings the middle (radius CAP / 2): the marker drawn after covers it.
-        let bar = ErrorBar::new_vertical(ax, lo, mid.clamp(lo, hi), hi, rgb(colour).stroke_width(1), CAP);
+        let bar = ErrorBar::new_vertical(
+            ax,
+            lo,
+            mid.clamp(lo, hi),
+            hi,
+            rgb(colour).stroke_width(1),
+            CAP,
+        );
         self.context.plotting_area().draw(&bar)
     }
 
@@ -218,5 +230,46 @@ impl Chart<'_, '_> {
     /// Where (x, y) (data units) goes in axis units, if it lies in the panel.
     fn place(&self, x: f64, y: f64) -> Option<(f64, f64)> {
         self.panel.to_axis(x, y).filter(|&p| self.panel.inside(p))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::svg::{render, Frame, Panel, Scale};
+
+    #[test]
+    fn a_gap_splits_the_line_and_a_lone_point_is_a_dot() {
+        let panel = Panel {
+            frame: Frame {
+                x: 70.0,
+                y: 10.0,
+                w: 100.0,
+                h: 100.0,
+            },
+            x: Scale::Linear { lo: 0.0, hi: 10.0 },
+            y: Scale::Log {
+                lo_decade: -2,
+                hi_decade: 0,
+            },
+            x_label: String::new(),
+            y_label: String::new(),
+            title: String::new(),
+        };
+        // 0 cannot be placed on the log axis, 1e-3 lies below it.
+        let points = [(1.0, 0.1), (2.0, 0.0), (3.0, 0.1), (4.0, 1.0), (5.0, 1e-3)];
+        let stroke = Stroke {
+            colour: "#123456",
+            width: 2.0,
+            dashed: false,
+        };
+        let svg = render((200.0, 170.0), |root| {
+            panel.draw(root)?.line(&points, &stroke)
+        });
+        let drawn: Vec<&str> = svg.lines().filter(|l| l.contains("#123456")).collect();
+        assert_eq!(drawn.len(), 2, "{svg}");
+        assert!(drawn[0].starts_with("<circle"), "{}", drawn[0]);
+        assert!(drawn[1].starts_with("<polyline"), "{}", drawn[1]);
+        assert_eq!(drawn[1].matches(',').count(), 2, "{}", drawn[1]);
     }
 }
