@@ -205,9 +205,10 @@ fn a_pdf_figure_has_one_curve_per_cut_and_a_dashed_gaussian_per_panel() {
     let groups = group_by_scene(&all, &labels);
     let svg = pdf_figure(&groups[0], bilayer::stats::Species::Tracer).svg;
     for colour in ["#f28e1c", "#2ca02c", "#d62728", "#1f4fd6", "#000000"] {
-        // Two panels, each curve broken once by the empty bin at v/sigma = -4.1.
+        // Two panels, each curve broken once by the empty bin at v/sigma = -4.1, and the
+        // legend's line.
         assert!(
-            polylines(&svg, colour) >= 4,
+            polylines(&svg, colour) >= 5,
             "a broken curve of paper colour {colour} per panel"
         );
     }
@@ -217,7 +218,7 @@ fn a_pdf_figure_has_one_curve_per_cut_and_a_dashed_gaussian_per_panel() {
         .min();
     assert_eq!(
         min_pieces,
-        Some(4),
+        Some(5),
         "the gap breaks each curve once, no more"
     );
     // Dashed: plotters draws a dashed line as one short piece per dash, 2 x 10 sigma long.
@@ -226,6 +227,23 @@ fn a_pdf_figure_has_one_curve_per_cut_and_a_dashed_gaussian_per_panel() {
         "the Gaussian is dashed in both panels"
     );
     assert_eq!(count(&svg, "r/R = 0.409"), 1, "one legend entry per cut");
+}
+
+/// The exponents of the power-of-ten tick labels of an SVG ("10⁻³", in superscript digits).
+fn y_tick_exponents(svg: &str) -> Vec<String> {
+    const SUPERSCRIPT: &str = "⁰¹²³⁴⁵⁶⁷⁸⁹";
+    svg.lines()
+        .filter_map(|l| l.strip_prefix("10"))
+        .filter(|e| !e.is_empty() && e.chars().all(|c| c == '⁻' || SUPERSCRIPT.contains(c)))
+        .map(|e| {
+            e.chars()
+                .map(|c| match SUPERSCRIPT.chars().position(|d| d == c) {
+                    Some(d) => char::from(b'0' + d as u8),
+                    None => '-',
+                })
+                .collect()
+        })
+        .collect()
 }
 
 #[test]
@@ -282,7 +300,10 @@ fn a_periodic_scene_has_no_radial_figures_and_plots_the_full_cell() {
     let groups = group_by_scene(&all, &labels);
     assert!(radial_figure(&groups[0], Quantity::Flatness).is_none());
     let svg = pdf_figure(&groups[0], bilayer::stats::Species::Tracer).svg;
-    assert!(polylines(&svg, "#7f7f7f") >= 1, "one curve: the full cell");
+    assert!(
+        polylines(&svg, "#7f7f7f") >= 2,
+        "one curve: the full cell (and its legend line)"
+    );
     assert_eq!(count(&svg, "\nfull cell\n"), 1, "its legend entry");
     for colour in ["#f28e1c", "#2ca02c", "#d62728", "#1f4fd6"] {
         assert_eq!(polylines(&svg, colour), 0, "no cut's curve");
