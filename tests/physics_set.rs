@@ -142,3 +142,49 @@ fn a_sibling_takes_a_dt_its_stored_study_shows_converged() {
         }
     }
 }
+
+#[test]
+fn a_siblings_native_reference_is_stored_and_meets_its_targets() {
+    use bilayer::codes::Code;
+    use bilayer::stats::Species;
+    for s in PHYSICS {
+        let dir =
+            bilayer::reference::reference_dir(&repo().join("reference"), s.name, Code::Native)
+                .unwrap();
+        let stored =
+            bilayer::reference::load(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        let scene = presets::load(s.name).unwrap();
+        assert_eq!(
+            stored.provenance.scene_sha256,
+            scene.hash_hex(),
+            "{}: the stored reference is of another scene: regenerate it",
+            dir.display()
+        );
+        let targets = bilayer::report::index::targets(s.name, Code::Native, false);
+        let full = |species: Species| {
+            stored
+                .estimates
+                .iter()
+                .find(|g| g.species == species && g.cut.is_none())
+                .unwrap_or_else(|| panic!("{}: no full-cell {species:?} group", dir.display()))
+        };
+        let tracer = full(Species::Tracer);
+        let tracer_err = tracer.flatness_err.expect("the tracer's F has an error");
+        assert!(
+            tracer_err <= targets.tracer_flatness_err,
+            "{}: tracer F +- {tracer_err} beyond its target {}",
+            s.name,
+            targets.tracer_flatness_err
+        );
+        let lower = full(Species::Lower);
+        let lower_rel = lower.mean_v2_err.expect("the lower <v^2> has an error") / lower.mean_v2;
+        let lower_target = targets
+            .lower_v2_rel_err
+            .expect("a mobile lower layer has a target");
+        assert!(
+            lower_rel <= lower_target,
+            "{}: lower <v^2> +- {lower_rel} beyond its target {lower_target}",
+            s.name
+        );
+    }
+}
