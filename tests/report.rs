@@ -609,3 +609,57 @@ fn a_figure_name_that_is_a_path_is_refused_before_anything_is_written() {
     assert!(err.to_string().contains("outside.svg"), "{err}");
     assert!(!out.exists() && !tmp.path().join("outside.svg").exists());
 }
+
+/// The cells of the row of `table_of` (the Markdown after `### <preset>`) whose first cell is
+/// `label`.
+fn row_cells(markdown: &str, preset: &str, label: &str) -> Vec<String> {
+    let section = markdown
+        .split(&format!("### {preset}\n"))
+        .nth(1)
+        .unwrap_or_else(|| panic!("no section for {preset}"));
+    let row = section
+        .lines()
+        .find(|l| l.starts_with(&format!("| {label} |")))
+        .unwrap_or_else(|| panic!("{preset}: no row {label}"));
+    row.trim_matches('|')
+        .split(" | ")
+        .map(|c| c.trim().to_string())
+        .collect()
+}
+
+/// The stored references' report opens with what the data say: per preset the verification
+/// values, the dt bias of the stored study, the physics sibling's values, the paper's.
+#[test]
+fn the_reference_report_opens_with_what_the_data_say() {
+    use bilayer::report::format::value_pm;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference");
+    let md = bilayer::report::markdown::render(&bilayer::report::physics::what_the_data_say(&root));
+    let tracer_f = |dir: &str| {
+        let stored = bilayer::reference::load(&root.join(dir)).unwrap();
+        let g = stored
+            .estimates
+            .iter()
+            .find(|g| g.species == bilayer::stats::Species::Tracer && g.cut.is_none())
+            .unwrap()
+            .clone();
+        value_pm(g.flatness, g.flatness_err)
+    };
+    let s46 = row_cells(&md, "s46", "tracer F");
+    // observable, native, liggghts, yade, dt bias, physics native, physics liggghts, paper, experiment
+    assert_eq!(s46.len(), 9, "{s46:?}");
+    assert_eq!(s46[1], tracer_f("s46/native"), "{s46:?}");
+    assert_eq!(s46[3], tracer_f("s46/yade"), "{s46:?}");
+    assert_eq!(s46[5], tracer_f("s46-physics/native"), "{s46:?}");
+    assert_eq!(s46[7], "3.250 ± 0.033", "the paper's full-cell value");
+    assert_eq!(s46[8], "3.420", "the experiment's, with no error");
+    let lower = row_cells(&md, "s46", "lower &lt;v²&gt; (m²/s²)");
+    assert!(
+        lower[4].starts_with("-1.79 ± 0.45 %") && lower[4].contains("not converged"),
+        "the stored study's bias at the presets' dt: {lower:?}"
+    );
+    let ph = row_cells(&md, "ph", "tracer &lt;v²&gt; (m²/s²)");
+    assert!(ph[4].starts_with("no fit; finest point"), "{ph:?}");
+    let s52 = row_cells(&md, "s52", "tracer F");
+    assert_eq!(s52[4], "no study stored", "{s52:?}");
+    assert_eq!(s52[5], "no sibling yet", "{s52:?}");
+}

@@ -20,6 +20,7 @@ pub mod inputs;
 pub mod load;
 pub mod markdown;
 pub mod paper;
+pub mod physics;
 pub mod reference;
 pub mod runs;
 pub mod svg;

@@ -1,5 +1,6 @@
 //! The reproducibility report of the stored references (`bilayer report --reference`): every
-//! `<root>/<scene>/<code>/` that is there, per scene the statistics, the paper's values with
+//! `<root>/<scene>/<code>/` that is there: first what the data say (which numbers are physics,
+//! [`super::physics`]), then per scene the statistics, the paper's values with
 //! each code's z against them, the distribution over runs, the cross-code comparison, the
 //! figures and the provenance; then the contact ladder and the speed/accuracy trade-off.
 //!
@@ -94,6 +95,7 @@ pub fn build_reference(root: &Path, scenes: &[String], inputs_root: &Path, ladde
     let names = scene_names(root, scenes);
     let title = format!("bilayer reproducibility report: {}", names.join(", "));
     let mut blocks = vec![heading(1, &title), Block::Paragraph(preamble(root))];
+    blocks.extend(super::physics::what_the_data_say(root));
     for name in &names {
         let refs = load_scene(root, name);
         blocks.extend(scene_report(&refs, inputs_root));
