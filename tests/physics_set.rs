@@ -153,13 +153,11 @@ fn a_siblings_native_reference_is_stored_and_meets_its_targets() {
                 .unwrap();
         let stored =
             bilayer::reference::load(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
-        let scene = presets::load(s.name).unwrap();
-        assert_eq!(
-            stored.provenance.scene_sha256,
-            scene.hash_hex(),
-            "{}: the stored reference is of another scene: regenerate it",
-            dir.display()
-        );
+        // Of the sibling as it is now (its scene at the recorded length), by this commit's
+        // engine where that matters: the check the verification references pass.
+        if let Err(drift) = bilayer::reference::check(&stored, s.name, Code::Native) {
+            panic!("{}: {drift}", dir.display());
+        }
         let targets = bilayer::report::index::targets(s.name, Code::Native, false);
         let full = |species: Species| {
             stored
