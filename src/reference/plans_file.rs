@@ -105,15 +105,18 @@ fn invalid(field: impl Into<String>, problem: impl Into<String>) -> PlansFileErr
 }
 
 fn check_table_names(raw: &RawTables) -> Result<(), PlansFileError> {
-    let known = || PRESETS.iter().copied().chain([DEFAULT_TABLE]);
+    // Every built-in scene may have a table (a physics sibling too); each verification preset
+    // and [default] must.
+    let known = || crate::scene::presets::all_names().chain([DEFAULT_TABLE]);
     if let Some(unknown) = raw.keys().find(|k| !known().any(|n| n == k.as_str())) {
         let names: Vec<&str> = known().collect();
         return Err(invalid(
             unknown.as_str(),
-            format!("not a preset; the tables are {}", names.join(", ")),
+            format!("not a built-in scene; the tables are {}", names.join(", ")),
         ));
     }
-    match known().find(|n| !raw.contains_key(*n)) {
+    let required = || PRESETS.iter().copied().chain([DEFAULT_TABLE]);
+    match required().find(|n| !raw.contains_key(*n)) {
         Some(missing) => Err(invalid(missing, "missing table; add it")),
         None => Ok(()),
     }
@@ -219,7 +222,7 @@ mod tests {
         let m = message(&edited("\nyade = { runs = 16,", "\nyda = { runs = 16,"));
         assert!(m.contains("`fz.yda`: not a code"), "{m}");
         let m = message(&edited("[s52]", "[s25]"));
-        assert!(m.contains("`s25`: not a preset"), "{m}");
+        assert!(m.contains("`s25`: not a built-in scene"), "{m}");
     }
 
     #[test]

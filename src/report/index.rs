@@ -12,7 +12,7 @@ use super::format::{significant, value_pm};
 use super::load::ResultDir;
 use super::markdown::table_markdown;
 use super::reference::{scene_names, CODES};
-use crate::codes::Code;
+use crate::codes::{Code, CodeError};
 use crate::stats::{Cut, GroupSummary, Species};
 use std::path::Path;
 
@@ -83,6 +83,69 @@ pub fn judge(r: &ResultDir, code: Code) -> (Met, Option<Met>) {
     (tracer, lower)
 }
 
+/// Why a scene has no usable reference through a code.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Absence {
+    /// The code cannot express the scene (the reason, as the code's emitter gives it): no
+    /// reference can exist, and none is expected.
+    CannotExpress(String),
+    /// An interrupted regeneration's plan is on disk: `done` of its `runs` runs are finished
+    /// (`reference regenerate` with the same arguments resumes it).
+    UnderWay {
+        /// Finished runs.
+        done: usize,
+        /// Runs of the plan.
+        runs: usize,
+        /// The plan directory, as found under the index's root.
+        plan: String,
+    },
+    /// Nothing is stored: why it could not be loaded.
+    Missing(String),
+}
+
+impl Absence {
+    /// Looks at `dir` (`<root>/<scene>/<code>`, whose reference failed to load with
+    /// `load_error`): a plan beside it, else whether the code can express the scene (the
+    /// scene as the other codes' references of it record it, or the preset of that name).
+    pub fn of(root: &Path, scene: &str, code: Code, dir: &Path, load_error: &str) -> Absence {
+        let plan_dir = crate::reference::plan_dir(dir);
+        if let Ok(plan) = crate::jobs::Plan::open(&plan_dir) {
+            let states = crate::jobs::status(&plan);
+            return Absence::UnderWay {
+                done: states
+                    .iter()
+                    .filter(|s| matches!(s.state, crate::jobs::ChunkState::Done))
+                    .count(),
+                runs: states.len(),
+                plan: plan_dir.display().to_string(),
+            };
+        }
+        let recorded = CODES
+            .iter()
+            .filter(|&&other| other != code)
+            .find_map(|other| ResultDir::load_reference(&root.join(scene).join(other.name())).ok())
+            .map(|r| r.scene)
+            .or_else(|| crate::valid::ValidScene::load(scene).ok());
+        match recorded.map(|s| code.sim().inputs(&s, 0)) {
+            Some(Err(why @ (CodeError::Unsupported { .. } | CodeError::Pair { .. }))) => {
+                Absence::CannotExpress(why.to_string())
+            }
+            _ => Absence::Missing(load_error.to_string()),
+        }
+    }
+
+    /// The index's line for it.
+    fn words(&self) -> String {
+        match self {
+            Absence::CannotExpress(why) => format!("none can exist ({why})"),
+            Absence::UnderWay { done, runs, plan } => format!(
+                "under way: {done} of {runs} runs done in {plan} (the regenerate command resumes it)"
+            ),
+            Absence::Missing(why) => format!("no usable reference ({why})"),
+        }
+    }
+}
+
 /// The index of the references of every scene under `root`, as Markdown.
 pub fn reference_index(root: &Path) -> String {
     let mut table = Table::new(&[
@@ -111,13 +174,14 @@ pub fn reference_index(root: &Path) -> String {
             let r = match ResultDir::load_reference(&dir) {
                 Ok(r) => r,
                 Err(e) => {
-                    remaining.push(format!(
-                        "{scene} {}: no usable reference ({e})",
-                        code.name()
-                    ));
+                    let absence = Absence::of(root, &scene, code, &dir, &e.to_string());
+                    remaining.push(format!("{scene} {}: {}", code.name(), absence.words()));
                     let mut row: Vec<Cell> = vec![scene.as_str().into(), code.name().into()];
                     row.extend((0..9).map(|_| Cell::from("—")));
-                    row.push(command.into());
+                    row.push(match absence {
+                        Absence::CannotExpress(_) => "— (the code cannot express the scene)".into(),
+                        _ => command.into(),
+                    });
                     table.push(row);
                     continue;
                 }

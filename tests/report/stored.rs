@@ -145,18 +145,8 @@ fn the_index_of_a_fixture_says_what_is_met_missing_and_not_judged() {
     let tmp = tempfile::tempdir().unwrap();
     let root = tmp.path().join("reference");
     // s46 native: the repository's stored reference; s46 liggghts, yade: absent.
-    let src = checkout().join("reference/s46/native");
     let dst = root.join("s46/native");
-    std::fs::create_dir_all(&dst).unwrap();
-    for f in [
-        "provenance.json",
-        "summary.json",
-        "recorder.json",
-        "stats.csv",
-        "pdf.csv",
-    ] {
-        std::fs::copy(src.join(f), dst.join(f)).unwrap();
-    }
+    copy_stored_reference("s46/native", &dst);
     let index = bilayer::report::index::reference_index(&root);
     let loaded = bilayer::report::ResultDir::load_reference(&dst).unwrap();
     let tracer = loaded
@@ -203,5 +193,63 @@ fn the_index_of_a_fixture_says_what_is_met_missing_and_not_judged() {
     assert!(
         !index.contains("Every reference meets its targets."),
         "{index}"
+    );
+}
+
+/// Copies the files of the stored reference `reference/<which>` into `dst` (created).
+fn copy_stored_reference(which: &str, dst: &Path) {
+    let src = checkout().join("reference").join(which);
+    std::fs::create_dir_all(dst).unwrap();
+    for f in [
+        "provenance.json",
+        "summary.json",
+        "recorder.json",
+        "stats.csv",
+        "pdf.csv",
+    ] {
+        std::fs::copy(src.join(f), dst.join(f)).unwrap();
+    }
+}
+
+#[test]
+fn the_index_tells_a_reference_no_code_can_make_from_one_under_way() {
+    use bilayer::codes::Code;
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path().join("reference");
+    // s46-physics: the stored native reference; a LIGGGHTS plan with no chunk done; YADE
+    // cannot express the capped spring without a dashpot.
+    copy_stored_reference("s46-physics/native", &root.join("s46-physics/native"));
+    let scene = bilayer::valid::ValidScene::load("s46-physics").unwrap();
+    let plan_dir = root.join("s46-physics/.liggghts.plan");
+    bilayer::jobs::Plan::create(&plan_dir, &scene, &[Code::Liggghts], 16).unwrap();
+    let index = bilayer::report::index::reference_index(&root);
+    let line = |code: &str| {
+        let head = format!("- s46-physics {code}: ");
+        index
+            .lines()
+            .find(|l| l.starts_with(&head))
+            .unwrap_or_else(|| panic!("no line for {code}:\n{index}"))
+            .to_string()
+    };
+    let yade = line("yade");
+    assert!(
+        yade.contains("none can exist (YADE cannot express contact.lower_lower"),
+        "{yade}"
+    );
+    let liggghts = line("liggghts");
+    assert!(
+        liggghts.contains(&format!(
+            "under way: 0 of 16 runs done in {}",
+            plan_dir.display()
+        )),
+        "{liggghts}"
+    );
+    let yade_row = index
+        .lines()
+        .find(|l| l.starts_with("| s46-physics | yade |"))
+        .unwrap();
+    assert!(
+        yade_row.ends_with("| — (the code cannot express the scene) |"),
+        "{yade_row}"
     );
 }
