@@ -2,7 +2,8 @@
 //! same scene in LIGGGHTS and YADE and compares their velocity statistics.
 //!
 //! The pipeline: [`scene`] (one validated description) -> a code ([`dem`] native,
-//! [`codes::liggghts`], [`codes::yade`]) -> [`trajectory`] frames -> [`stats`].
+//! [`codes::liggghts`], [`codes::yade`]) -> [`trajectory`] frames -> [`stats`]. The
+//! contact-level checks (single impacts in every code against closed forms) are [`impact`].
 
 #![warn(missing_docs)]
 
@@ -14,6 +15,7 @@ pub mod converge;
 pub mod dem;
 pub mod ensemble;
 pub mod files;
+pub mod impact;
 pub mod jobs;
 pub mod output;
 pub mod paper;

@@ -6,8 +6,8 @@
 //! table derived from them) in the pipeline: the checks that need the table (the contact
 //! formulas' limits, the time step's stability) are made here.
 
-use crate::contact::impact::ImpactSetup;
 use crate::contact::{ContactTable, PairKind};
+use crate::impact::setup::ImpactSetup;
 use crate::scene::{invalid, Geometry, Integrator, Scene, SceneError};
 use std::path::Path;
 

@@ -2,10 +2,10 @@
 //! two native schemes on head-on, oblique and multi-contact impacts, the energy read after the
 //! last half kick, the multi-contact runner's own checks, and the CLI's table and figure.
 
-use bilayer::dem::impact::multi::{run_multi_impact, MultiImpactError};
+use bilayer::impact::accuracy::{self, multi::Case, scheme_scene, AccuracyRow};
+use bilayer::impact::native::multi::{run_multi_impact, MultiImpactError};
+use bilayer::impact::restitution::{elastic_frictionless, setups};
 use bilayer::scene::{presets, Integrator};
-use bilayer::tradeoff::accuracy::{self, multi::Case, scheme_scene, AccuracyRow};
-use bilayer::tradeoff::impacts::{elastic_frictionless, setups};
 
 fn rows_of(schemes: &[Integrator], steps: &[f64]) -> Vec<AccuracyRow> {
     let scene = presets::load("s46").unwrap();
@@ -65,7 +65,7 @@ fn mean_restitution_errors(scheme: Integrator, n: f64, phases: usize) -> Vec<f64
     let scene = presets::load("s46").unwrap();
     let s = scheme_scene(&scene, scheme, n).unwrap();
     let set = setups(&s, phases);
-    let e = bilayer::tradeoff::impacts::native_restitutions(&s, &set).unwrap();
+    let e = bilayer::impact::restitution::native_restitutions(&s, &set).unwrap();
     set.chunks(phases)
         .zip(e.chunks(phases))
         .map(|(group, measured)| {
@@ -95,8 +95,8 @@ fn matched_coefficients_remove_the_mean_restitution_bias_of_velocity_verlet() {
     let s = scheme_scene(&scene, Integrator::VelocityVerletMatched, 25.0).unwrap();
     let elastic = elastic_frictionless(&s).unwrap();
     let e =
-        bilayer::tradeoff::impacts::native_restitutions(&elastic, &setups(&elastic, 4)).unwrap();
-    let error = bilayer::tradeoff::impacts::energy_error(&e);
+        bilayer::impact::restitution::native_restitutions(&elastic, &setups(&elastic, 4)).unwrap();
+    let error = bilayer::impact::restitution::energy_error(&e);
     assert!(error < 1e-9, "elastic energy error {error}");
 }
 
@@ -174,9 +174,9 @@ fn onset_resolved_elastic_energy_is_read_after_the_last_half_kick() {
     for n in [10.0, 20.0] {
         let s = scheme_scene(&scene, Integrator::OnsetResolved, n).unwrap();
         let elastic = elastic_frictionless(&s).unwrap();
-        let e = bilayer::tradeoff::impacts::native_restitutions(&elastic, &setups(&elastic, 4))
+        let e = bilayer::impact::restitution::native_restitutions(&elastic, &setups(&elastic, 4))
             .unwrap();
-        worst.push(bilayer::tradeoff::impacts::energy_error(&e));
+        worst.push(bilayer::impact::restitution::energy_error(&e));
     }
     assert!(worst[0] < 1e-3, "n = 10: energy error {}", worst[0]);
     let order = (worst[0] / worst[1]).log2();

@@ -4,27 +4,79 @@
 //! naming the `use` that closes it. Inside `codes/` the submodules form layers the same way
 //! (`process` -> `error` -> `code` -> `external` -> the implementations -> `select`), and
 //! outside it nothing decides by matching on the code: it asks the code's implementation.
+//!
+//! `impact/` (single impacts, every code against the closed forms) is one folder whose stages
+//! sit at their own places in the pipeline: its setup and native runner before `codes/`
+//! (whose `SimCode` runs impacts with them), its comparison after it. So each stage of
+//! `impact/` is a node of the graph of its own (`impact::setup`, `impact::ladder`, ...): the
+//! check then covers the stages' imports of each other too, and every use of `impact/` names
+//! its stage (its `mod.rs` re-exports nothing).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-/// Top-level module of a file under `src/` (`src/scene/model.rs` -> `scene`); None for the
-/// crate roots and the command line, which may import anything.
+/// The top-level folder whose stages are nodes of their own (module documentation).
+const STAGED: &str = "impact";
+
+/// Top-level module of a file under `src/` (`src/scene/model.rs` -> `scene`), or its stage of
+/// [`STAGED`] (`src/impact/native/multi.rs` -> `impact::native`); None for the crate roots,
+/// the command line, which may import anything, and `impact/mod.rs`, the module tree itself.
 fn module_of(src: &Path, file: &Path) -> Option<String> {
     let rel = file.strip_prefix(src).ok()?;
-    let first = rel.components().next()?.as_os_str().to_str()?;
+    let mut parts = rel
+        .components()
+        .map(|c| c.as_os_str().to_str().unwrap_or(""));
+    let first = parts.next()?;
     let name = first.strip_suffix(".rs").unwrap_or(first);
     match name {
         "lib" | "main" | "cli" => None,
+        STAGED => {
+            let stage = parts.next()?;
+            let stage = stage.strip_suffix(".rs").unwrap_or(stage);
+            (stage != "mod").then(|| format!("{STAGED}::{stage}"))
+        }
         _ => Some(name.to_string()),
     }
 }
 
 /// `crate::<module>` references in code (whole-line comments and doc comments skipped; a
-/// trailing comment counts, erring towards a cycle reported): the module
-/// and one line that makes the reference, per module referenced.
+/// trailing comment counts, erring towards a cycle reported): the module, or the stage of
+/// [`STAGED`] (`crate::impact::ladder::x` -> `impact::ladder`), and one line that makes the
+/// reference, per module referenced. `crate::impact` without a stage stays `impact`.
 fn references(text: &str) -> BTreeMap<String, String> {
-    references_after(text, "crate::")
+    let mut found = references_after(text, "crate::");
+    let staged = references_after(text, &format!("crate::{STAGED}::"));
+    if !staged.is_empty() {
+        found.remove(STAGED);
+    }
+    for (stage, line) in staged {
+        found.entry(format!("{STAGED}::{stage}")).or_insert(line);
+    }
+    found
+}
+
+/// The references of a file of [`STAGED`] at `depth` (1: `impact/x.rs`, 2: `impact/x/y.rs`):
+/// those of [`references`], and its sibling stages named relatively (`super::x` at depth 1,
+/// `super::super::x` at depth 2).
+fn stage_references(text: &str, depth: usize) -> BTreeMap<String, String> {
+    let mut found = references(text);
+    for (stage, line) in relative_references(text, depth) {
+        found.entry(format!("{STAGED}::{stage}")).or_insert(line);
+    }
+    found
+}
+
+/// The siblings a file at `depth` below a folder names relatively: `super::x` at depth 1,
+/// `super::super::x` at depth 2.
+fn relative_references(text: &str, depth: usize) -> BTreeMap<String, String> {
+    let relative = if depth == 1 {
+        "super::"
+    } else {
+        "super::super::"
+    };
+    let mut found = references_after(text, relative);
+    found.remove("super");
+    found
 }
 
 /// The names that follow `prefix` in code (`crate::` -> `scene`; `use super::{a, b}` -> `a`
@@ -70,10 +122,30 @@ fn names_at(text: &str) -> Vec<String> {
     names.into_iter().filter(|n| !n.is_empty()).collect()
 }
 
-/// Module -> (imported module -> an example line, with its file).
+/// Module (or stage of [`STAGED`]) -> (imported module or stage -> an example line, with its
+/// file).
 fn import_graph() -> BTreeMap<String, BTreeMap<String, String>> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    graph_of(&src, |file| module_of(&src, file), references)
+    let staged = src.join(STAGED);
+    let depth = |file: &Path| {
+        file.strip_prefix(&staged)
+            .map_or(0, |r| r.components().count())
+    };
+    let mut graph = graph_of(
+        &src,
+        |file| module_of(&src, file).filter(|_| depth(file) == 0),
+        references,
+    );
+    // Files of a stage name a sibling stage as super::x, files one folder down as super::super::x.
+    for nested in [1, 2] {
+        let part = graph_of(
+            &staged,
+            |file| module_of(&src, file).filter(|_| depth(file) == nested),
+            |text| stage_references(text, nested),
+        );
+        merge(&mut graph, part);
+    }
+    graph
 }
 
 /// The graph of the Rust files under `dir`: `node_of` says which node a file belongs to
@@ -134,6 +206,48 @@ fn top_level_modules_import_each_other_in_one_direction_only() {
     assert_no_cycle(&import_graph(), ("valid", "contact"), "top-level modules");
 }
 
+#[test]
+fn the_stages_of_impact_import_each_other_in_one_direction_only() {
+    let graph = import_graph();
+    // The graph is read stage by stage: the stages sit on both sides of codes/.
+    for (from, to) in [
+        ("codes", "impact::setup"),
+        ("codes", "impact::native"),
+        ("impact::ladder", "codes"),
+        ("impact::ladder", "impact::benchmarks"),
+        ("impact::accuracy", "impact::native"),
+    ] {
+        assert!(
+            graph.get(from).is_some_and(|m| m.contains_key(to)),
+            "the import graph has no edge {from} -> {to}: {graph:?}"
+        );
+    }
+    let unstaged: Vec<&String> = graph
+        .values()
+        .filter_map(|targets| targets.get(STAGED))
+        .collect();
+    assert!(
+        unstaged.is_empty(),
+        "uses of {STAGED}/ that name no stage (name it, e.g. crate::impact::ladder):\n{unstaged:?}"
+    );
+    let stages: BTreeMap<String, BTreeMap<String, String>> = graph
+        .into_iter()
+        .filter(|(module, _)| module.starts_with("impact::"))
+        .map(|(module, targets)| {
+            let inside = targets
+                .into_iter()
+                .filter(|(t, _)| t.starts_with("impact::"))
+                .collect();
+            (module, inside)
+        })
+        .collect();
+    assert_no_cycle(
+        &stages,
+        ("impact::ladder", "impact::benchmarks"),
+        "stages of impact/",
+    );
+}
+
 /// Fails on any cycle of `graph` (of `what`), after checking that it holds the edge `known`
 /// (else the graph was read wrong and would find no cycle either).
 fn assert_no_cycle(
@@ -182,15 +296,8 @@ fn codes_submodule(codes: &Path, file: &Path) -> Option<String> {
 /// `super::x` in `codes/*.rs`, `super::super::x` in `codes/*/*.rs`.
 fn codes_references(text: &str, depth: usize) -> BTreeMap<String, String> {
     let mut found = references_after(text, "crate::codes::");
-    let relative = if depth == 1 {
-        "super::"
-    } else {
-        "super::super::"
-    };
-    for (name, line) in references_after(text, relative) {
-        if name != "super" {
-            found.entry(name).or_insert(line);
-        }
+    for (name, line) in relative_references(text, depth) {
+        found.entry(name).or_insert(line);
     }
     found
 }
@@ -346,5 +453,16 @@ fn the_cycle_check_sees_a_cycle() {
             .cloned()
             .collect::<Vec<_>>(),
         vec!["dem".to_string(), "scene".to_string(), "stats".to_string()]
+    );
+    assert_eq!(
+        references("use crate::impact::{ladder::Row, setup};\nx(crate::scene::f)")
+            .keys()
+            .cloned()
+            .collect::<Vec<_>>(),
+        vec![
+            "impact::ladder".to_string(),
+            "impact::setup".to_string(),
+            "scene".to_string()
+        ]
     );
 }

@@ -1,7 +1,7 @@
 //! Binary impacts in the native engine against the closed form of the contact formulas.
 
 use bilayer::contact::PairKind;
-use bilayer::dem::impact::run_impact;
+use bilayer::impact::native::run_impact;
 use bilayer::scene::{presets, Integrator, NormalForceSetting, Scene};
 
 /// s46 with every pair's restitution set to `e`, the normal-force `setting` and dt = t_c / n.

@@ -4,8 +4,8 @@ use bilayer::contact::normal::{AtStep, Clipped};
 use bilayer::contact::tangential::{CoulombHistory, ElasticPart, Frictionless};
 use bilayer::contact::PairKind;
 use bilayer::dem::boundary::{Boundary, Periodic};
-use bilayer::dem::impact::run_impact;
 use bilayer::dem::Engine;
+use bilayer::impact::native::run_impact;
 use bilayer::scene::{
     placement::Placement, presets, CoulombTest, Geometry, Integrator, NormalForceSetting, Scene,
 };

@@ -134,7 +134,7 @@ fn output_dir(args: &TradeoffArgs, scene: &Scene, suffix: &str) -> anyhow::Resul
 
 /// `bilayer tradeoff --impacts`: impact accuracy beyond binary.
 fn impacts(args: &TradeoffArgs, scene: &Scene) -> anyhow::Result<()> {
-    use bilayer::tradeoff::accuracy;
+    use bilayer::impact::accuracy;
     let steps = args
         .steps_per_collision
         .clone()

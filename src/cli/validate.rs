@@ -17,10 +17,11 @@ use super::bars::SimulatedBar;
 use super::{note, out, outln};
 use anyhow::Context;
 use bilayer::codes::Code;
-use bilayer::compare::impacts::{self, ladder_table, run_ladder, LadderRow, DEFAULT_TOLERANCE};
 use bilayer::compare::power::power_statement;
 use bilayer::compare::{camera_estimates, compare, comparison_table, GroupEstimate, Verdict};
 use bilayer::ensemble;
+use bilayer::impact::benchmarks::{normal_benchmarks, oblique_benchmarks};
+use bilayer::impact::ladder::{self, ladder_table, run_ladder, LadderRow, DEFAULT_TOLERANCE};
 use bilayer::stats::MIN_RUNS;
 use bilayer::valid::ValidScene;
 
@@ -105,8 +106,8 @@ const MAX_RESOLVING_STEPS: f64 = 40_000.0;
 
 /// The ladder of `base` (every normal and oblique impact) through every code.
 fn ladder(args: &ValidateArgs, base: &bilayer::scene::Scene) -> anyhow::Result<Vec<LadderRow>> {
-    let mut benchmarks = impacts::normal_benchmarks(base)?;
-    benchmarks.extend(impacts::oblique_benchmarks(base)?);
+    let mut benchmarks = normal_benchmarks(base)?;
+    benchmarks.extend(oblique_benchmarks(base)?);
     let mut rows = Vec::new();
     for &code in &args.codes {
         check_binary(code)?;
@@ -120,7 +121,7 @@ fn ladder(args: &ValidateArgs, base: &bilayer::scene::Scene) -> anyhow::Result<V
 fn misses(rows: &[LadderRow], tolerance: f64) -> Vec<(String, Option<&'static str>)> {
     rows.iter()
         .flat_map(|row| {
-            impacts::outside_tolerance(row, tolerance)
+            ladder::outside_tolerance(row, tolerance)
                 .into_iter()
                 .map(move |miss| {
                     let what = format!(
@@ -220,10 +221,7 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<()> {
             worst_error(&discretisation),
             args.scene
         )?;
-        out!(
-            "{}",
-            bilayer::compare::impacts::errors_table(&discretisation, args.tolerance)
-        )?;
+        out!("{}", ladder::errors_table(&discretisation, args.tolerance))?;
     }
     let mut unjudged = Vec::new();
     let mut comparisons = Vec::new();

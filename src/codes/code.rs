@@ -12,7 +12,7 @@
 use super::bounds::OutputBounds;
 use super::error::{CodeError, EnsembleError, ImpactError};
 use super::process::ExternalError;
-use crate::contact::impact::{ImpactOutcome, ImpactSetup};
+use crate::impact::setup::{ImpactOutcome, ImpactSetup};
 use crate::trajectory::FrameSink;
 use crate::valid::ValidScene;
 use serde::{Deserialize, Serialize};

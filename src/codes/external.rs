@@ -8,7 +8,7 @@ use super::error::{CodeError, EnsembleError, ImpactError};
 use super::process::ExternalError;
 use super::shared::{time_limit, SinkRef};
 use super::{liggghts, yade};
-use crate::contact::impact::{ImpactOutcome, ImpactSetup};
+use crate::impact::setup::{ImpactOutcome, ImpactSetup};
 use crate::scene::{placement, NormalForceSetting};
 use crate::trajectory::FrameSink;
 use crate::valid::ValidScene;

@@ -1,16 +1,16 @@
 //! The native engine behind the [`SimCode`] interface.
 //!
 //! The engine itself stays in [`crate::dem`]: it is bilayer's own DEM (state, neighbours,
-//! forces, integrator, step loop, and the single-impact harness the contact tests use), a
-//! subsystem of its own rather than a wrapper around a binary, and its modules are imported
+//! forces, integrator, step loop; the single-impact harness the contact tests use is
+//! [`crate::impact::native`]), a subsystem of its own rather than a wrapper around a binary, and its modules are imported
 //! directly by tests and benches. This adapter is all the code interface needs of it: run a
 //! validated scene into a frame sink and refuse a run that overlapped beyond the scene's limit.
 
 use super::code::{Capabilities, Code, NotExpressible, RunRecord, SimCode};
 use super::error::{CodeError, EnsembleError, ImpactError};
 use super::process::ExternalError;
-use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::dem::{self, NativeRun};
+use crate::impact::setup::{ImpactOutcome, ImpactSetup};
 use crate::scene::CoulombTest;
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use crate::valid::ValidScene;
@@ -84,7 +84,7 @@ impl SimCode for Native {
             .iter()
             .enumerate()
             .map(|(index, (scene, setup))| {
-                dem::impact::run_impact(scene, setup)
+                crate::impact::native::run_impact(scene, setup)
                     .map(Ok)
                     .map_err(|source| ImpactError::Native {
                         index,

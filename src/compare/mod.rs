@@ -4,10 +4,9 @@
 //! verdict at a threshold corrected for the number of tests of its family: the four full-cell
 //! observables are the primary family, the radial cuts a second one ([`threshold`]). A group without a reliable error bar on either side is reported as such.
 //!
-//! The contact-level ladder (single impacts against closed forms) is in [`impacts`].
+//! The contact-level ladder (single impacts against closed forms) is in [`crate::impact`].
 
 mod estimate;
-pub mod impacts;
 pub mod power;
 mod summaries;
 mod table;

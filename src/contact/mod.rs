@@ -2,7 +2,6 @@
 //! per-pair table derived from a scene, and the force laws of the native engine.
 
 pub mod formulas;
-pub mod impact;
 pub mod normal;
 mod table;
 pub mod tangential;

@@ -8,7 +8,6 @@ pub mod boundary;
 pub mod engine;
 pub mod forces;
 pub mod free_flight;
-pub mod impact;
 pub mod integrator;
 pub mod neighbours;
 pub mod state;

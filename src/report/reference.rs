@@ -15,7 +15,8 @@ use super::load::ResultDir;
 use super::paper::paper_table;
 use super::runs::runs_table;
 use crate::codes::Code;
-use crate::compare::impacts::{self, ladder_table, run_ladder, DEFAULT_TOLERANCE};
+use crate::impact::benchmarks::{normal_benchmarks, oblique_benchmarks};
+use crate::impact::ladder::{ladder_table, run_ladder, DEFAULT_TOLERANCE};
 use crate::reference::PRESETS;
 use std::path::{Path, PathBuf};
 
@@ -171,8 +172,8 @@ fn ladder_blocks() -> Vec<Block> {
     let table = crate::valid::ValidScene::load("s46")
         .map_err(|e| e.to_string())
         .and_then(|base| {
-            let mut benchmarks = impacts::normal_benchmarks(&base).map_err(|e| e.to_string())?;
-            benchmarks.extend(impacts::oblique_benchmarks(&base).map_err(|e| e.to_string())?);
+            let mut benchmarks = normal_benchmarks(&base).map_err(|e| e.to_string())?;
+            benchmarks.extend(oblique_benchmarks(&base).map_err(|e| e.to_string())?);
             run_ladder(Code::Native, &benchmarks).map_err(|e| e.to_string())
         });
     match table {

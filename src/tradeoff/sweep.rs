@@ -2,12 +2,12 @@
 //! and the same dt sweep for LIGGGHTS and YADE at the scene's collision time, each with its
 //! errors and its measured cost.
 
-use super::impacts::{self, ImpactErrors};
 use super::pareto::mark_pareto_front;
 use crate::bench;
 use crate::codes::Code;
-use crate::contact::impact::ImpactSetup;
 use crate::ensemble;
+use crate::impact::restitution::{self, ImpactErrors};
+use crate::impact::setup::ImpactSetup;
 use crate::scene::{Integrator, Scene};
 use crate::stats::{Cut, Species, VelocityKind};
 use crate::valid::ValidScene;
@@ -284,19 +284,19 @@ fn native_point(
         }
     };
     point.dt = s.dt();
-    let setups = impacts::setups(&s, config.phases);
-    match impacts::native_restitutions(&s, &setups) {
-        Ok(e) => set_impact_errors(&mut point, &impacts::restitution_errors(&setups, &e)),
+    let setups = restitution::setups(&s, config.phases);
+    match restitution::native_restitutions(&s, &setups) {
+        Ok(e) => set_impact_errors(&mut point, &restitution::restitution_errors(&setups, &e)),
         Err(e) => note(&mut point, "impact", e),
     }
-    let elastic = impacts::elastic_frictionless(&s)
+    let elastic = restitution::elastic_frictionless(&s)
         .map_err(|e| e.to_string())
         .and_then(|elastic| {
-            let setups = impacts::setups(&elastic, config.phases);
-            impacts::native_restitutions(&elastic, &setups).map_err(|e| e.to_string())
+            let setups = restitution::setups(&elastic, config.phases);
+            restitution::native_restitutions(&elastic, &setups).map_err(|e| e.to_string())
         });
     match elastic {
-        Ok(e) => point.energy_error = Some(impacts::energy_error(&e)),
+        Ok(e) => point.energy_error = Some(restitution::energy_error(&e)),
         Err(e) => note(&mut point, "elastic impact", e),
     }
     point.load_average = load_average();
@@ -404,9 +404,9 @@ fn external_point(scene: &Scene, config: &SweepConfig, code: Code, n: f64) -> Tr
     };
     point.dt = s.dt();
     point.load_average = load_average();
-    let setups = impacts::setups(&s, impact_phases(code, config));
+    let setups = restitution::setups(&s, impact_phases(code, config));
     match external_restitutions(code, &s, &setups) {
-        Ok(e) => set_impact_errors(&mut point, &impacts::restitution_errors(&setups, &e)),
+        Ok(e) => set_impact_errors(&mut point, &restitution::restitution_errors(&setups, &e)),
         Err(e) => note(&mut point, "impact", e),
     }
     match external_cost(code, &s, config.external_cost_seconds) {

@@ -7,9 +7,10 @@
 use crate::support::require;
 use bilayer::codes::Code;
 use bilayer::codes::{liggghts::LIGGGHTS, yade::YADE};
-use bilayer::compare::impacts::{
-    ladder_table, normal_benchmarks, oblique_benchmarks, outside_tolerance, run_ladder, Benchmark,
-    LadderRow, Regime, DEFAULT_TOLERANCE,
+use bilayer::impact::benchmarks::{normal_benchmarks, oblique_benchmarks, Benchmark};
+use bilayer::impact::closed_form::Regime;
+use bilayer::impact::ladder::{
+    ladder_table, outside_tolerance, run_ladder, LadderRow, DEFAULT_TOLERANCE,
 };
 use bilayer::scene::{presets, CoulombTest, NormalForceSetting};
 

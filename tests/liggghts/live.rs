@@ -5,8 +5,8 @@ use bilayer::codes::liggghts::{
     expected_frames, plate_motion, run_impact, run_scene, LiggghtsError, RunOptions, LIGGGHTS,
 };
 use bilayer::codes::process::ExternalError;
-use bilayer::contact::impact::ImpactOutcome;
 use bilayer::contact::PairKind;
+use bilayer::impact::setup::ImpactOutcome;
 use bilayer::scene::{placement, presets, Scene};
 use bilayer::trajectory::{Frame, TrajectoryHeader};
 use std::time::Duration;

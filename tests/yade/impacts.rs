@@ -3,8 +3,8 @@
 use super::{preset, yade_lock};
 use crate::support;
 use bilayer::codes::yade::{self, YADE};
-use bilayer::contact::impact::ImpactSetup;
 use bilayer::contact::PairKind;
+use bilayer::impact::setup::ImpactSetup;
 use bilayer::scene::Scene;
 
 /// Onset phases tried per pair: the contact begins this fraction of a step after a step.

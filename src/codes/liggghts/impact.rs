@@ -1,5 +1,7 @@
 //! The binary-impact benchmark in LIGGGHTS: two spheres, or a sphere and a primitive plane
-//! wall, no gravity, a frame dumped every step, the outcome measured from the frames.
+//! wall, no gravity, a frame dumped every step, the outcome measured from the frames. One of
+//! the runners of the contact ladder ([`crate::impact`]), which reaches it through
+//! [`crate::codes::SimCode::impacts`].
 //!
 //! Geometry: the normal n is +z (sphere 2 or the wall z = 0 below sphere 1), the tangent t is
 //! +x; sphere 1 starts 3.5 steps' travel above contact moving at (v_t, 0, -v_n), sphere 2 at
@@ -16,8 +18,8 @@ use super::run::check_output;
 use super::{DumpFrame, DumpReader, LIGGGHTS};
 use crate::codes::error::CodeError;
 use crate::contact::formulas::collision_of;
-use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::contact::NormalCoefficients;
+use crate::impact::setup::{ImpactOutcome, ImpactSetup};
 use crate::scene::NormalForceSetting;
 use nalgebra::Vector3;
 use std::fmt::Write as _;

@@ -2,7 +2,7 @@
 //!
 //! The pipeline is `emit` (Scene + Placement -> [`Deck`], pure text) -> `run` (the binary in a
 //! directory, time-limited, log kept) -> `parse` (`dump custom` text -> trajectory frames).
-//! `impact` runs the single-contact benchmark of [`crate::contact::impact`] in LIGGGHTS;
+//! `impact` runs the single-contact benchmark of [`crate::impact::setup`] in LIGGGHTS;
 //! `materials` maps the scene's contact table onto LIGGGHTS atom types and documents exactly
 //! which force law LIGGGHTS applies.
 

@@ -1,5 +1,7 @@
-//! The binary-impact benchmark ([`crate::contact::impact`]) in YADE: every setup in one YADE
-//! process (start-up takes seconds), each a fresh scene without gravity.
+//! The binary-impact benchmark ([`crate::impact::setup`]) in YADE: every setup in one YADE
+//! process (start-up takes seconds), each a fresh scene without gravity. One of the runners
+//! of the contact ladder ([`crate::impact`]), which reaches it through
+//! [`crate::codes::SimCode::impacts`].
 //!
 //! Body 2 sits below with its surface at z = 0 (a sphere, an infinite `Wall` for the plate and
 //! the floor as in a circular cell, a large facet for the side wall); sphere 1 starts a gap of
@@ -14,8 +16,8 @@ use super::pairs::{check_setting, reduced_mass, yade_pair, YadePair};
 use super::run::check_completed;
 use super::{write_script, YADE};
 use crate::codes::error::CodeError;
-use crate::contact::impact::{ImpactOutcome, ImpactSetup};
 use crate::contact::PairKind;
+use crate::impact::setup::{ImpactOutcome, ImpactSetup};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Duration;

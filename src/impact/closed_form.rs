@@ -47,7 +47,7 @@
 //!   acts near the end, where F_n -> 0): no closed form here, measured values only.
 
 use crate::contact::formulas::{collision_of, peak_overlap, NormalCoefficients};
-use crate::contact::impact::ImpactSetup;
+use crate::impact::setup::ImpactSetup;
 
 /// Closed-form outcome of one impact.
 #[derive(Debug, Clone, Copy, PartialEq)]

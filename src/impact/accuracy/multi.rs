@@ -12,10 +12,10 @@
 //! The reference of each is the same scheme at n = [`super::REFERENCE_N`].
 
 use super::{scheme_scene, AccuracyError, Measurement, PHASES, REFERENCE_N};
-use crate::dem::impact::multi::V3;
-use crate::dem::impact::multi::{run_multi_impact, MultiBody, MultiImpact, MultiOutcome};
+use crate::impact::native::multi::V3;
+use crate::impact::native::multi::{run_multi_impact, MultiBody, MultiImpact, MultiOutcome};
+use crate::impact::restitution::{elastic_frictionless, IMPACT_SPEED, SPEED_SPREAD};
 use crate::scene::{Integrator, Scene};
-use crate::tradeoff::impacts::{elastic_frictionless, IMPACT_SPEED, SPEED_SPREAD};
 use crate::valid::ValidScene;
 use nalgebra::Vector3;
 

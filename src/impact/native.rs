@@ -1,14 +1,14 @@
-//! The native engine on a single binary impact ([`crate::contact::impact`]): the same
+//! The native engine on a single binary impact ([`crate::impact::setup`]): the same
 //! `Engine` as a full run (same specialisation and scheme), with gravity and shaking off, two
 //! bodies set on a collision course.
 
-use super::boundary::Boundary;
-use super::engine::{Engine, SimError};
-use super::{dispatch, Domain, EngineVisitor};
-use crate::contact::impact::{ImpactOutcome, ImpactSetup};
+use super::setup::{ImpactOutcome, ImpactSetup};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
 use crate::contact::PairKind;
+use crate::dem::boundary::Boundary;
+use crate::dem::engine::{Engine, SimError};
+use crate::dem::{dispatch, Domain, EngineVisitor};
 use crate::scene::{placement::Placement, Geometry, NormalForceSetting, Scene};
 use crate::valid::ValidScene;
 use nalgebra::Vector3;
@@ -245,7 +245,7 @@ fn impact<N: NormalLaw, T: TangentialLaw, B: Boundary>(
 
 /// True when particle `i` feels no contact force or torque at the current step, so its
 /// velocities are final: the opening half kick of the next step would change nothing.
-pub(crate) fn force_free(p: &super::state::Particles, i: usize) -> bool {
+pub(crate) fn force_free(p: &crate::dem::state::Particles, i: usize) -> bool {
     p.force[i] == Vector3::zeros() && p.torque[i] == Vector3::zeros()
 }
 

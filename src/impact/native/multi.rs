@@ -8,13 +8,13 @@
 //! has been applied (the onset-resolved law keeps pushing within the kick window after the
 //! surfaces part).
 
-use super::super::boundary::Boundary;
-use super::super::engine::{Engine, SimError};
-use super::super::state::Particles;
-use super::super::{dispatch, Domain, EngineVisitor};
 use super::{force_free, quiet_cell};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
+use crate::dem::boundary::Boundary;
+use crate::dem::engine::{Engine, SimError};
+use crate::dem::state::Particles;
+use crate::dem::{dispatch, Domain, EngineVisitor};
 use crate::scene::placement::Placement;
 use crate::valid::ValidScene;
 use nalgebra::Vector3;

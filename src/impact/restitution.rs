@@ -6,8 +6,8 @@
 //! speed: a linear spring-dashpot's restitution does not depend on the impact speed, so a
 //! spread of speeds changes only when, between two steps, the bodies first touch.
 
-use crate::contact::impact::ImpactSetup;
 use crate::contact::PairKind;
+use crate::impact::setup::ImpactSetup;
 use crate::scene::{Geometry, Scene};
 use crate::valid::ValidScene;
 use serde::Serialize;
@@ -167,7 +167,7 @@ pub fn native_restitutions(
 ) -> Result<Vec<f64>, crate::dem::SimError> {
     setups
         .iter()
-        .map(|s| crate::dem::impact::run_impact(scene, s).map(|o| o.restitution))
+        .map(|s| crate::impact::native::run_impact(scene, s).map(|o| o.restitution))
         .collect()
 }
 

@@ -2,12 +2,12 @@
 //! n of steps per collision (dt = t_c / n), case by case, with the measured order of accuracy.
 //!
 //! * **Head-on**, every pair the scene uses at [`PHASES`] onset phases
-//!   ([`crate::tradeoff::impacts`]): the worst relative restitution error against the set
+//!   ([`crate::impact::restitution`]): the worst relative restitution error against the set
 //!   restitution, and the worst energy error |1 - e^2| of the same impact made elastic and
 //!   frictionless (exactly 0 in the continuous law).
-//! * **Oblique** on the plate ([`crate::compare::impacts::oblique_benchmarks`], mu = 0.3,
+//! * **Oblique** on the plate ([`crate::impact::benchmarks::oblique_benchmarks`], mu = 0.3,
 //!   Coulomb tested on the total force so that the closed forms of
-//!   [`crate::compare::impacts::closed_form`] hold): the worst absolute error of the contact
+//!   [`crate::impact::closed_form`] hold): the worst absolute error of the contact
 //!   point's tangential restitution and the worst relative error of the spin, over the
 //!   incidences of the sticking and of the sliding regime.
 //! * **Multi-contact** ([`multi`]): a resting stack hit from above, a three-sphere chain and a

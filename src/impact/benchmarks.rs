@@ -1,8 +1,8 @@
 //! The impacts of the ladder, built from a scene.
 
 use super::closed_form::{expected, slip_mass_ratio, Expected};
-use crate::contact::impact::ImpactSetup;
 use crate::contact::PairKind;
+use crate::impact::setup::ImpactSetup;
 use crate::scene::{NormalForceSetting, PairSpec, Scene, SceneError};
 use crate::valid::ValidScene;
 

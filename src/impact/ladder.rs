@@ -1,12 +1,12 @@
 //! Running the ladder through one code and measuring the errors against the closed forms.
 
+use super::benchmarks::Benchmark;
 use super::closed_form::rebound_angle_deg;
-use super::Benchmark;
 use crate::codes::error::impact_label;
 use crate::codes::Code;
 use crate::codes::{CodeError, ImpactError};
-use crate::contact::impact::ImpactOutcome;
 use crate::dem::SimError;
+use crate::impact::setup::ImpactOutcome;
 use std::fmt::Write as _;
 
 /// Why a code's impacts could not be run.

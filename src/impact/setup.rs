@@ -3,7 +3,7 @@
 //! a set normal and tangential speed without gravity; the outcome is measured from the
 //! velocities after separation.
 
-use super::{PairKind, PairParams};
+use crate::contact::{PairKind, PairParams};
 use crate::scene::{NormalForceSetting, TangentialLawKind};
 
 /// Everything a code needs to simulate one impact; SI units.

@@ -2,11 +2,12 @@
 //! phases, and oblique impacts on the plate in the two regimes with a closed form.
 
 use super::{Measurement, PHASES};
-use crate::compare::impacts::{oblique_benchmarks, Benchmark, Regime};
-use crate::contact::impact::ImpactSetup;
-use crate::dem::impact::run_impact;
+use crate::impact::benchmarks::{oblique_benchmarks, Benchmark};
+use crate::impact::closed_form::Regime;
+use crate::impact::native::run_impact;
+use crate::impact::restitution::{elastic_frictionless, pairs_in, setups};
+use crate::impact::setup::ImpactSetup;
 use crate::scene::{CoulombTest, Scene};
-use crate::tradeoff::impacts::{elastic_frictionless, pairs_in, setups};
 use crate::valid::ValidScene;
 
 /// The oblique regimes with a closed form and their case names; both run with Coulomb tested
