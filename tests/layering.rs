@@ -370,7 +370,7 @@ fn code_decisions(text: &str) -> Vec<String> {
 
 /// Files whose matches on the code are data about each code (reference plan sizes, accuracy
 /// targets), not decisions: they are to move into a data file.
-const CODE_DATA_FILES: [&str; 2] = ["src/reference/plan.rs", "src/report/index.rs"];
+const CODE_DATA_FILES: [&str; 2] = ["src/reference/sizes.rs", "src/report/index.rs"];
 
 #[test]
 fn nothing_outside_codes_matches_on_the_code() {

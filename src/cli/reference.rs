@@ -5,7 +5,7 @@ use super::{note, SlurmArgs};
 use bilayer::codes::Code;
 use bilayer::jobs::execute::{all_done, execute, Executor};
 use bilayer::output::{OutputError, WhenLocked};
-use bilayer::reference::{self, default_plan, Plan, PlanStart, ReferenceError, PRESETS};
+use bilayer::reference::{self, default_size, PlanStart, ReferenceError, ReferenceSize, PRESETS};
 use std::path::PathBuf;
 
 /// What `bilayer reference` can do.
@@ -164,19 +164,24 @@ fn regenerate(args: &RegenerateArgs) -> anyhow::Result<()> {
     };
     for name in &scenes {
         for &code in &codes {
-            let default = default_plan(name, code);
-            let plan = Plan {
+            let default = default_size(name, code);
+            let size = ReferenceSize {
                 sample_s: args.duration.unwrap_or(default.sample_s),
                 runs: args.runs.unwrap_or(default.runs),
             };
-            regenerate_one(name, code, plan, args)?;
+            regenerate_one(name, code, size, args)?;
         }
     }
     Ok(())
 }
 
-fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> anyhow::Result<()> {
-    let scene = reference::scene_for(name, plan.sample_s)?;
+fn regenerate_one(
+    name: &str,
+    code: Code,
+    size: ReferenceSize,
+    args: &RegenerateArgs,
+) -> anyhow::Result<()> {
+    let scene = reference::scene_for(name, size.sample_s)?;
     // Locked and checked before the long run; a concurrent regeneration of the same
     // reference refuses (or, with --wait, waits for us).
     let begin = |when_locked| {
@@ -215,7 +220,7 @@ fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> 
             regeneration.dir(),
             &scene,
             code,
-            plan.runs,
+            size.runs,
         )?),
         false => None,
     };
@@ -224,13 +229,13 @@ fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> 
         note!(
             "{}: keeping its {first} stored run(s), adding runs {first}..{}",
             regeneration.dir().display(),
-            plan.runs
+            size.runs
         );
     }
     let (jobs_plan, start) =
-        reference::prepare_plan(&regeneration, &scene, code, first..plan.runs, args.force)?;
+        reference::prepare_plan(&regeneration, &scene, code, first..size.runs, args.force)?;
     let dir = jobs_plan.dir().display().to_string();
-    let planned = plan.runs - first;
+    let planned = size.runs - first;
     match &start {
         PlanStart::Created => note!("{dir}: plan {} of {planned} run(s)", jobs_plan.id()),
         PlanStart::Resumed { done } => note!(
@@ -258,8 +263,8 @@ fn regenerate_one(name: &str, code: Code, plan: Plan, args: &RegenerateArgs) -> 
     note!(
         "{name} {}: {} run(s) x {} s recorded in {:.0} s wall -> {}",
         code.name(),
-        plan.runs,
-        plan.sample_s,
+        size.runs,
+        size.sample_s,
         generated.provenance.wall_seconds,
         dir.display()
     );

@@ -11,22 +11,22 @@ mod check;
 mod error;
 mod extend;
 mod generate;
-mod plan;
-mod planned;
+mod job_plan;
 mod plans_file;
 mod provenance;
 mod rederive;
+mod sizes;
 mod store;
 
 pub use check::{check, Drift};
 pub use error::ReferenceError;
 pub use extend::{earlier_runs, Earlier};
 pub use generate::{generate, scene_for, Generated};
-pub use plan::{default_plan, Plan, PRESETS};
-pub use planned::{generated_from_plan, plan_dir, prepare_plan, remove_plan, PlanStart};
+pub use job_plan::{generated_from_plan, plan_dir, prepare_plan, remove_plan, PlanStart};
 pub use plans_file::{plans, PlanEntry, PlansFile, PlansFileError, DEFAULT_TABLE, PLANS_FILE};
 pub use provenance::{inputs_sha256, Extension, Provenance, MAX_PROVENANCE_BYTES};
 pub use rederive::rederive;
+pub use sizes::{default_size, ReferenceSize, PRESETS};
 pub use store::{
     ensure_replaceable, load, reference_dir, store, verified_summary, Regeneration, Stored,
     RECORDER_FILE, REFERENCE_FILES,

@@ -1,9 +1,9 @@
 //! The plans and targets of the stored references, `reference/plans.toml`: per preset (and a
 //! `[default]` table for any other scene) and per code, the runs and recorded time of a
 //! reference and the largest errors it may quote. The file is embedded in the binary, parsed
-//! and checked once ([`plans`]); [`super::default_plan`] and `report::index::targets` read it.
+//! and checked once ([`plans`]); [`super::default_size`] and `report::index::targets` read it.
 
-use super::plan::PRESETS;
+use super::sizes::PRESETS;
 use crate::codes::Code;
 use serde::Deserialize;
 use std::collections::BTreeMap;

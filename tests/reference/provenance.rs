@@ -2,7 +2,7 @@
 //! that regenerates them.
 
 use super::{root, CODES};
-use bilayer::reference::{check, default_plan, load, reference_dir, PRESETS};
+use bilayer::reference::{check, default_size, load, reference_dir, PRESETS};
 
 #[test]
 fn stored_references_match_current_scenes_and_generators() {
@@ -17,12 +17,12 @@ fn stored_references_match_current_scenes_and_generators() {
                     }
                 }
                 Err(e) => {
-                    let plan = default_plan(scene, code);
+                    let size = default_size(scene, code);
                     problems.push(format!(
                         "{e}; make it with `cargo run --release -- reference regenerate --scene {scene} --code {} --duration {} --runs {}`",
                         code.name(),
-                        plan.sample_s,
-                        plan.runs
+                        size.sample_s,
+                        size.runs
                     ));
                 }
             }

@@ -1,5 +1,5 @@
-//! How long, and over how many runs, each stored reference is simulated: the plans of
-//! `reference/plans.toml`.
+//! How long, and over how many runs, each stored reference is simulated: its size, as the
+//! plans of `reference/plans.toml` give it (the job plan that runs it is `job_plan.rs`).
 //!
 //! Every reference is an ensemble of independent runs: its error bars are then the runs'
 //! scatter with runs - 1 degrees of freedom (`crate::stats::plateau`), which holds whatever the
@@ -16,21 +16,21 @@ pub const PRESETS: [&str; 4] = ["s46", "s52", "ph", "fz"];
 
 /// Recorded duration and number of runs of one reference.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Plan {
+pub struct ReferenceSize {
     /// Recorded (sample) time per run (s, simulated); settle and transient are the scene's.
     pub sample_s: f64,
     /// Independent runs (seed streams 0..runs).
     pub runs: u64,
 }
 
-/// The plan for the reference of `scene` (a preset name; any other scene gets the `[default]`
-/// table's) with `code`, from `reference/plans.toml` ([`super::plans`]). A plan that grows
+/// The size of the reference of `scene` (a preset name; any other scene gets the `[default]`
+/// table's) with `code`, from its plan in `reference/plans.toml` ([`super::plans`]). A plan that grows
 /// reuses the stored runs with `reference regenerate --extend` ([`super::earlier_runs`]) when
 /// the stored reference has its accumulators and run records and, for native, the same clean
 /// commit.
-pub fn default_plan(scene: &str, code: Code) -> Plan {
+pub fn default_size(scene: &str, code: Code) -> ReferenceSize {
     let entry = plans().entry(scene, code);
-    Plan {
+    ReferenceSize {
         sample_s: entry.sample_s,
         runs: entry.runs,
     }
