@@ -5,10 +5,10 @@
 use bilayer::codes::Code;
 use bilayer::jobs::{self, Plan};
 use bilayer::scene::{presets, Integrator};
-use bilayer::tradeoff::{self, observables, SweepConfig, TradeoffPoint};
+use bilayer::tradeoff::{self, observables, GridConfig, TradeoffPoint};
 
-fn small_config(external: Vec<Code>) -> SweepConfig {
-    SweepConfig {
+fn small_config(external: Vec<Code>) -> GridConfig {
+    GridConfig {
         steps_per_collision: vec![10.0, 50.0],
         collision_times: vec![2e-5],
         integrators: vec![Integrator::VelocityVerlet, Integrator::OnsetResolved],

@@ -3,7 +3,7 @@
 use super::{note, out};
 use bilayer::codes::Code;
 use bilayer::scene::{Integrator, Scene};
-use bilayer::tradeoff::{self, PlotPoint, SweepConfig, TradeoffPoint};
+use bilayer::tradeoff::{self, GridConfig, PlotPoint, TradeoffPoint};
 use bilayer::valid::ValidScene;
 use std::path::PathBuf;
 
@@ -196,7 +196,7 @@ pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
     if args.impacts {
         return impacts(&args, &scene);
     }
-    let config = SweepConfig {
+    let config = GridConfig {
         steps_per_collision: args
             .steps_per_collision
             .clone()

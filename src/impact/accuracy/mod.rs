@@ -123,7 +123,7 @@ pub fn measure(
 ) -> Result<Vec<AccuracyRow>, AccuracyError> {
     let mut rows = Vec::new();
     for &integrator in schemes {
-        let scheme = crate::tradeoff::sweep::scheme_name(integrator);
+        let scheme = crate::tradeoff::grid::scheme_name(integrator);
         let references = multi::references(scene, integrator)?;
         for &n in steps {
             progress(&format!("{scheme} n = {n}"));

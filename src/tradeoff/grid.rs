@@ -1,6 +1,6 @@
-//! The sweep: every (collision time, steps per collision, scheme) point of the native engine,
-//! and the same dt sweep for LIGGGHTS and YADE at the scene's collision time, each with its
-//! errors and its measured cost.
+//! The trade-off's sweep over its grid: every (collision time, steps per collision, scheme)
+//! point of the native engine, and the same dt sweep for LIGGGHTS and YADE at the scene's
+//! collision time, each with its errors and its measured cost.
 
 use super::pareto::mark_pareto_front;
 use crate::bench;
@@ -15,7 +15,7 @@ use serde::Serialize;
 
 /// What to sweep and for how long; durations in simulated seconds.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SweepConfig {
+pub struct GridConfig {
     /// n of dt = t_c / n.
     pub steps_per_collision: Vec<f64>,
     /// Collision times t_c (s); each gets its own k_n, gamma_n from the same restitutions.
@@ -39,12 +39,12 @@ pub struct SweepConfig {
     pub external_cost_seconds: f64,
 }
 
-impl Default for SweepConfig {
+impl Default for GridConfig {
     /// The default sweep (a few minutes on s46): n in 5, 10, 15, 25, 50, 100; t_c in 1e-4,
     /// 2e-5, 5e-6 s; every native scheme; 4 phases; 0.1 s cost runs; 2 ensembles of 0.2 + 0.5 s;
     /// LIGGGHTS and YADE with 0.05 s cost runs.
     fn default() -> Self {
-        SweepConfig {
+        GridConfig {
             steps_per_collision: vec![5.0, 10.0, 15.0, 25.0, 50.0, 100.0],
             collision_times: vec![1e-4, 2e-5, 5e-6],
             integrators: Integrator::ALL.to_vec(),
@@ -224,7 +224,7 @@ fn set_impact_errors(point: &mut TradeoffPoint, errors: &ImpactErrors) {
 /// in its `note` and the sweep goes on.
 pub fn run(
     scene: &Scene,
-    config: &SweepConfig,
+    config: &GridConfig,
     log: &mut dyn FnMut(&str),
 ) -> Result<Vec<TradeoffPoint>, TradeoffError> {
     scene.validate()?;
@@ -270,7 +270,7 @@ pub fn run(
 
 fn native_point(
     scene: &Scene,
-    config: &SweepConfig,
+    config: &GridConfig,
     tc: f64,
     n: f64,
     integrator: Integrator,
@@ -310,7 +310,7 @@ fn native_point(
     point
 }
 
-fn short_ensemble(point: &mut TradeoffPoint, scene: &Scene, config: &SweepConfig) {
+fn short_ensemble(point: &mut TradeoffPoint, scene: &Scene, config: &GridConfig) {
     let mut s = scene.clone();
     s.time.settle = config.ensemble_settle;
     s.time.transient = 0.0;
@@ -392,7 +392,7 @@ fn ratio_minus_one(
     (Some(a / b - 1.0), e)
 }
 
-fn external_point(scene: &Scene, config: &SweepConfig, code: Code, n: f64) -> TradeoffPoint {
+fn external_point(scene: &Scene, config: &GridConfig, code: Code, n: f64) -> TradeoffPoint {
     let tc = scene.contact.collision_time;
     let mut point = empty_point(code.name(), "velocity_verlet", tc, n);
     let s = match point_scene(scene, tc, n, Integrator::VelocityVerlet) {
@@ -418,7 +418,7 @@ fn external_point(scene: &Scene, config: &SweepConfig, code: Code, n: f64) -> Tr
 
 /// Contact phases of a code's impacts: the sweep's, or one where the code's harness always
 /// starts the contact at the same point of a step ([`crate::codes::Capabilities`]).
-fn impact_phases(code: Code, config: &SweepConfig) -> usize {
+fn impact_phases(code: Code, config: &GridConfig) -> usize {
     if code.capabilities().impacts_depend_on_phase {
         config.phases
     } else {
