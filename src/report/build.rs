@@ -99,7 +99,7 @@ fn preamble(results: &[ResultDir]) -> Vec<Block> {
 fn scene_section(g: &SceneGroup, inputs_root: &Path) -> Vec<Block> {
     let mut blocks = scene_blocks(g);
     blocks.push(heading(3, "The paper's values"));
-    blocks.extend(super::paper::paper_table(g));
+    blocks.extend(super::paper_table::paper_table(g));
     blocks.push(heading(3, "Figures"));
     blocks.extend(figures_of(g).into_iter().map(Block::Figure));
     blocks.push(heading(3, "Provenance"));

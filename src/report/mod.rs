@@ -19,7 +19,7 @@ pub mod index;
 pub mod inputs;
 pub mod load;
 pub mod markdown;
-pub mod paper;
+pub mod paper_table;
 pub mod physics;
 pub mod reference;
 pub mod runs;

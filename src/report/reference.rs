@@ -12,7 +12,7 @@ use super::document::Block;
 use super::figures::tradeoff::tradeoff_figure;
 use super::group::{group_by_scene, labels};
 use super::load::ResultDir;
-use super::paper::paper_table;
+use super::paper_table::paper_table;
 use super::runs::runs_table;
 use crate::codes::Code;
 use crate::impact::benchmarks::{normal_benchmarks, oblique_benchmarks};
