@@ -3,9 +3,9 @@
 //! native/LIGGGHTS and native/YADE ratios, and the ensemble throughput. Prints a table; asserts
 //! nothing about time. `BILAYER_BENCH_SECONDS` sets the simulated seconds per case (default 0.2).
 
-use bilayer::bench::{self, BenchRow};
 use bilayer::codes::Code;
 use bilayer::scene::presets;
+use bilayer::timing::{self, BenchRow};
 use bilayer::valid::ValidScene;
 
 fn main() -> anyhow::Result<()> {
@@ -16,29 +16,29 @@ fn main() -> anyhow::Result<()> {
     let mut rows: Vec<BenchRow> = Vec::new();
     for name in ["s46", "fz"] {
         let scene = presets::load(name).expect("preset");
-        for (case, variant) in bench::specialisation_variants(&scene)? {
-            rows.push(bench::native(&variant, &case, seconds, 1)?);
+        for (case, variant) in timing::specialisation_variants(&scene)? {
+            rows.push(timing::native(&variant, &case, seconds, 1)?);
         }
     }
     let s46 = ValidScene::load("s46")?;
     for code in [Code::Liggghts, Code::Yade] {
         match code.sim().locate() {
-            Ok(_) => rows.push(bench::external(code, &s46, "s46", seconds)?),
+            Ok(_) => rows.push(timing::external(code, &s46, "s46", seconds)?),
             Err(e) => eprintln!("{} not timed: {e}", code.name()),
         }
     }
-    print!("{}", bench::table(&rows));
+    print!("{}", timing::table(&rows));
     let native = rows.iter().find(|r| r.code == "native" && r.case == "s46");
     for other in rows.iter().filter(|r| r.code != "native") {
         if let Some(n) = native {
             println!(
                 "native/{} cost ratio: {:.4}",
                 other.code,
-                bench::ratio(n, other)
+                timing::ratio(n, other)
             );
         }
     }
-    let t = bench::ensemble_throughput(&s46, seconds, 2)?;
+    let t = timing::ensemble_throughput(&s46, seconds, 2)?;
     println!(
         "ensemble of {} on {} threads: {:.2} simulated s per wall s, speed-up {:.2} over one after another",
         t.runs, t.threads, t.simulated_per_wall_second, t.speedup

@@ -7,7 +7,6 @@
 
 #![warn(missing_docs)]
 
-pub mod bench;
 pub mod codes;
 pub mod compare;
 pub mod contact;
@@ -24,6 +23,7 @@ pub mod report;
 pub mod scene;
 pub mod stats;
 pub mod sweep;
+pub mod timing;
 pub mod tradeoff;
 pub mod trajectory;
 pub mod valid;

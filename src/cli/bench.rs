@@ -2,8 +2,8 @@
 //! the saving of each specialisation and the ensemble throughput.
 
 use super::{note, out, outln};
-use bilayer::bench::{self, BenchRow};
 use bilayer::codes::Code;
+use bilayer::timing::{self, BenchRow};
 use bilayer::valid::ValidScene;
 use std::path::Path;
 
@@ -15,7 +15,7 @@ pub struct BenchArgs<'a> {
     pub repeats: usize,
     pub variants: bool,
     pub scaling: &'a [usize],
-    pub scaling_layout: bench::ScalingLayout,
+    pub scaling_layout: timing::ScalingLayout,
     pub throughput_runs: u64,
     pub out: Option<&'a Path>,
     pub external: super::ExternalArgs,
@@ -33,13 +33,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         args.flags.apply_to(&mut scene);
         let scene = ValidScene::new(scene)?;
         // The timed scene (settle = --seconds) must itself be a valid scene: bounded steps.
-        bench::timing_scene(&scene, args.seconds).validate()?;
+        timing::timing_scene(&scene, args.seconds).validate()?;
         scenes.push(scene);
     }
     let Some(first) = scenes.first() else {
         anyhow::bail!("no scene to time; name at least one preset or scene file");
     };
-    let load_start = bench::load_averages();
+    let load_start = timing::load_averages();
     let mut rows: Vec<BenchRow> = Vec::new();
     for scene in &scenes {
         time_scene(&args, scene, &mut rows)?;
@@ -52,7 +52,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             args.throughput_runs,
             first.name
         );
-        Some(bench::ensemble_throughput(
+        Some(timing::ensemble_throughput(
             first,
             args.seconds,
             args.throughput_runs,
@@ -60,7 +60,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     } else {
         None
     };
-    let load_end = bench::load_averages();
+    let load_end = timing::load_averages();
     if let Some(dir) = args.out {
         if let Some(t) = &throughput {
             bilayer::output::write_json(&dir.join("throughput.json"), t)?;
@@ -86,13 +86,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     if args.flags.print_json(&summary)? {
         return Ok(());
     }
-    out!("{}", bench::table(&rows))?;
+    out!("{}", timing::table(&rows))?;
     if !scaling.is_empty() {
         out!(
             "scaling series ({}, {} simulated s each):\n{}",
             args.scaling_layout.describe(),
             args.seconds,
-            bench::scaling_table(&scaling)
+            timing::scaling_table(&scaling)
         )?;
     }
     outln!(
@@ -129,7 +129,7 @@ fn time_scene(
     rows: &mut Vec<BenchRow>,
 ) -> anyhow::Result<()> {
     let cases = if args.variants {
-        bench::specialisation_variants(scene)?
+        timing::specialisation_variants(scene)?
     } else {
         vec![(scene.name.clone(), scene.clone())]
     };
@@ -142,7 +142,7 @@ fn time_scene(
                     code.name(),
                     args.repeats
                 );
-                rows.push(bench::native(variant, case, s, args.repeats)?);
+                rows.push(timing::native(variant, case, s, args.repeats)?);
             }
         } else {
             note!(
@@ -150,7 +150,7 @@ fn time_scene(
                 code.name(),
                 scene.name
             );
-            rows.push(bench::external(code, scene, &scene.name, s)?);
+            rows.push(timing::external(code, scene, &scene.name, s)?);
         }
     }
     Ok(())
@@ -160,9 +160,9 @@ fn time_scene(
 fn time_scaling(args: &BenchArgs) -> anyhow::Result<Vec<BenchRow>> {
     let mut boxes = Vec::with_capacity(args.scaling.len());
     for &n in args.scaling {
-        let scene = bench::scaling_box(args.scaling_layout, n)
+        let scene = timing::scaling_box(args.scaling_layout, n)
             .map_err(|e| anyhow::anyhow!("--scaling {n}: {e}"))?;
-        bench::timing_scene(&scene, args.seconds).validate()?;
+        timing::timing_scene(&scene, args.seconds).validate()?;
         boxes.push(scene);
     }
     let mut rows = Vec::with_capacity(boxes.len());
@@ -170,11 +170,11 @@ fn time_scaling(args: &BenchArgs) -> anyhow::Result<Vec<BenchRow>> {
         note!(
             "timing native {} ({} spheres) for {} simulated s x {} ...",
             scene.name,
-            bench::mobile_count(scene),
+            timing::mobile_count(scene),
             args.seconds,
             args.repeats
         );
-        rows.push(bench::native(
+        rows.push(timing::native(
             scene,
             &scene.name,
             args.seconds,
@@ -201,8 +201,8 @@ fn print_ratios(rows: &[BenchRow], case: &str) -> anyhow::Result<()> {
                 "{case}: {}/{} cost ratio (wall s per simulated s): {:.4} ({:.1}x faster)",
                 own.name(),
                 other.code,
-                bench::ratio(mine, other),
-                1.0 / bench::ratio(mine, other)
+                timing::ratio(mine, other),
+                1.0 / timing::ratio(mine, other)
             )?;
         }
     }

@@ -320,7 +320,7 @@ enum Command {
         /// keeps its particles' row order; `random`, a fluid layer at coverage 0.5 whose
         /// particles start in random order.
         #[arg(long, value_enum, default_value = "lattice")]
-        scaling_layout: bilayer::bench::ScalingLayout,
+        scaling_layout: bilayer::timing::ScalingLayout,
         /// Native runs of an ensemble timed for the throughput line (0: skip).
         #[arg(long, default_value_t = 2,
               value_parser = clap::builder::RangedU64ValueParser::<u64>::new()

@@ -3,13 +3,13 @@
 //! collision time, each with its errors and its measured cost.
 
 use super::pareto::mark_pareto_front;
-use crate::bench;
 use crate::codes::Code;
 use crate::ensemble;
 use crate::impact::restitution::{self, ImpactErrors};
 use crate::impact::setup::ImpactSetup;
 use crate::scene::{Integrator, Scene};
 use crate::stats::{Cut, Species, VelocityKind};
+use crate::timing;
 use crate::valid::ValidScene;
 use serde::Serialize;
 
@@ -300,7 +300,7 @@ fn native_point(
         Err(e) => note(&mut point, "elastic impact", e),
     }
     point.load_average = load_average();
-    match bench::native(&s, &s.name, config.cost_seconds, 1) {
+    match timing::native(&s, &s.name, config.cost_seconds, 1) {
         Ok(row) => point.cost = Some(row.wall_per_simulated_second),
         Err(e) => note(&mut point, "cost run", e),
     }
@@ -449,7 +449,7 @@ fn external_restitutions(
 /// Wall seconds per simulated second of one run of `scene` by `code`, `seconds` simulated
 /// seconds long (the code's own timing of its step loop, [`bench::timing_scene`]).
 fn external_cost(code: Code, scene: &ValidScene, seconds: f64) -> Result<f64, String> {
-    let timed = bench::timing_scene(scene, seconds);
+    let timed = timing::timing_scene(scene, seconds);
     let mut sink = |_: &crate::trajectory::TrajectoryHeader, _: &crate::trajectory::Frame| {};
     let record = code
         .sim()

@@ -1,5 +1,7 @@
 //! Benchmarks of whole runs: cost per particle-step and per simulated second, and the saving of
-//! each specialisation (the same scene with a feature switched on and off).
+//! each specialisation (the same scene with a feature switched on and off). The timing
+//! `bilayer bench` (`cli/bench.rs`), `cargo bench` (`benches/specialisations.rs`) and the
+//! trade-off's measured cost share.
 //!
 //! Wall time is measured around the step loop only; the first run of a binary also pays for
 //! page faults, so each figure is the median of `repeats` runs. Native rows also carry the CPU
