@@ -3,7 +3,7 @@
 use super::{note, out};
 use bilayer::codes::Code;
 use bilayer::scene::{Integrator, Scene};
-use bilayer::tradeoff::{self, PlotPoint, SweepConfig, TradeoffPoint};
+use bilayer::tradeoff::{self, GridConfig, PlotPoint, TradeoffPoint};
 use bilayer::valid::ValidScene;
 use std::path::PathBuf;
 
@@ -134,7 +134,7 @@ fn output_dir(args: &TradeoffArgs, scene: &Scene, suffix: &str) -> anyhow::Resul
 
 /// `bilayer tradeoff --impacts`: impact accuracy beyond binary.
 fn impacts(args: &TradeoffArgs, scene: &Scene) -> anyhow::Result<()> {
-    use bilayer::tradeoff::accuracy;
+    use bilayer::impact::accuracy;
     let steps = args
         .steps_per_collision
         .clone()
@@ -196,7 +196,7 @@ pub fn run(args: TradeoffArgs) -> anyhow::Result<()> {
     if args.impacts {
         return impacts(&args, &scene);
     }
-    let config = SweepConfig {
+    let config = GridConfig {
         steps_per_collision: args
             .steps_per_collision
             .clone()

@@ -1,21 +1,21 @@
-//! The sweep: every (collision time, steps per collision, scheme) point of the native engine,
-//! and the same dt sweep for LIGGGHTS and YADE at the scene's collision time, each with its
-//! errors and its measured cost.
+//! The trade-off's sweep over its grid: every (collision time, steps per collision, scheme)
+//! point of the native engine, and the same dt sweep for LIGGGHTS and YADE at the scene's
+//! collision time, each with its errors and its measured cost.
 
-use super::impacts::{self, ImpactErrors};
 use super::pareto::mark_pareto_front;
-use crate::bench;
 use crate::codes::Code;
-use crate::contact::impact::ImpactSetup;
 use crate::ensemble;
+use crate::impact::restitution::{self, ImpactErrors};
+use crate::impact::setup::ImpactSetup;
 use crate::scene::{Integrator, Scene};
 use crate::stats::{Cut, Species, VelocityKind};
+use crate::timing;
 use crate::valid::ValidScene;
 use serde::Serialize;
 
 /// What to sweep and for how long; durations in simulated seconds.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SweepConfig {
+pub struct GridConfig {
     /// n of dt = t_c / n.
     pub steps_per_collision: Vec<f64>,
     /// Collision times t_c (s); each gets its own k_n, gamma_n from the same restitutions.
@@ -39,12 +39,12 @@ pub struct SweepConfig {
     pub external_cost_seconds: f64,
 }
 
-impl Default for SweepConfig {
+impl Default for GridConfig {
     /// The default sweep (a few minutes on s46): n in 5, 10, 15, 25, 50, 100; t_c in 1e-4,
     /// 2e-5, 5e-6 s; every native scheme; 4 phases; 0.1 s cost runs; 2 ensembles of 0.2 + 0.5 s;
     /// LIGGGHTS and YADE with 0.05 s cost runs.
     fn default() -> Self {
-        SweepConfig {
+        GridConfig {
             steps_per_collision: vec![5.0, 10.0, 15.0, 25.0, 50.0, 100.0],
             collision_times: vec![1e-4, 2e-5, 5e-6],
             integrators: Integrator::ALL.to_vec(),
@@ -224,7 +224,7 @@ fn set_impact_errors(point: &mut TradeoffPoint, errors: &ImpactErrors) {
 /// in its `note` and the sweep goes on.
 pub fn run(
     scene: &Scene,
-    config: &SweepConfig,
+    config: &GridConfig,
     log: &mut dyn FnMut(&str),
 ) -> Result<Vec<TradeoffPoint>, TradeoffError> {
     scene.validate()?;
@@ -270,7 +270,7 @@ pub fn run(
 
 fn native_point(
     scene: &Scene,
-    config: &SweepConfig,
+    config: &GridConfig,
     tc: f64,
     n: f64,
     integrator: Integrator,
@@ -284,23 +284,23 @@ fn native_point(
         }
     };
     point.dt = s.dt();
-    let setups = impacts::setups(&s, config.phases);
-    match impacts::native_restitutions(&s, &setups) {
-        Ok(e) => set_impact_errors(&mut point, &impacts::restitution_errors(&setups, &e)),
+    let setups = restitution::setups(&s, config.phases);
+    match restitution::native_restitutions(&s, &setups) {
+        Ok(e) => set_impact_errors(&mut point, &restitution::restitution_errors(&setups, &e)),
         Err(e) => note(&mut point, "impact", e),
     }
-    let elastic = impacts::elastic_frictionless(&s)
+    let elastic = restitution::elastic_frictionless(&s)
         .map_err(|e| e.to_string())
         .and_then(|elastic| {
-            let setups = impacts::setups(&elastic, config.phases);
-            impacts::native_restitutions(&elastic, &setups).map_err(|e| e.to_string())
+            let setups = restitution::setups(&elastic, config.phases);
+            restitution::native_restitutions(&elastic, &setups).map_err(|e| e.to_string())
         });
     match elastic {
-        Ok(e) => point.energy_error = Some(impacts::energy_error(&e)),
+        Ok(e) => point.energy_error = Some(restitution::energy_error(&e)),
         Err(e) => note(&mut point, "elastic impact", e),
     }
     point.load_average = load_average();
-    match bench::native(&s, &s.name, config.cost_seconds, 1) {
+    match timing::native(&s, &s.name, config.cost_seconds, 1) {
         Ok(row) => point.cost = Some(row.wall_per_simulated_second),
         Err(e) => note(&mut point, "cost run", e),
     }
@@ -310,7 +310,7 @@ fn native_point(
     point
 }
 
-fn short_ensemble(point: &mut TradeoffPoint, scene: &Scene, config: &SweepConfig) {
+fn short_ensemble(point: &mut TradeoffPoint, scene: &Scene, config: &GridConfig) {
     let mut s = scene.clone();
     s.time.settle = config.ensemble_settle;
     s.time.transient = 0.0;
@@ -392,7 +392,7 @@ fn ratio_minus_one(
     (Some(a / b - 1.0), e)
 }
 
-fn external_point(scene: &Scene, config: &SweepConfig, code: Code, n: f64) -> TradeoffPoint {
+fn external_point(scene: &Scene, config: &GridConfig, code: Code, n: f64) -> TradeoffPoint {
     let tc = scene.contact.collision_time;
     let mut point = empty_point(code.name(), "velocity_verlet", tc, n);
     let s = match point_scene(scene, tc, n, Integrator::VelocityVerlet) {
@@ -404,9 +404,9 @@ fn external_point(scene: &Scene, config: &SweepConfig, code: Code, n: f64) -> Tr
     };
     point.dt = s.dt();
     point.load_average = load_average();
-    let setups = impacts::setups(&s, impact_phases(code, config));
+    let setups = restitution::setups(&s, impact_phases(code, config));
     match external_restitutions(code, &s, &setups) {
-        Ok(e) => set_impact_errors(&mut point, &impacts::restitution_errors(&setups, &e)),
+        Ok(e) => set_impact_errors(&mut point, &restitution::restitution_errors(&setups, &e)),
         Err(e) => note(&mut point, "impact", e),
     }
     match external_cost(code, &s, config.external_cost_seconds) {
@@ -418,7 +418,7 @@ fn external_point(scene: &Scene, config: &SweepConfig, code: Code, n: f64) -> Tr
 
 /// Contact phases of a code's impacts: the sweep's, or one where the code's harness always
 /// starts the contact at the same point of a step ([`crate::codes::Capabilities`]).
-fn impact_phases(code: Code, config: &SweepConfig) -> usize {
+fn impact_phases(code: Code, config: &GridConfig) -> usize {
     if code.capabilities().impacts_depend_on_phase {
         config.phases
     } else {
@@ -449,7 +449,7 @@ fn external_restitutions(
 /// Wall seconds per simulated second of one run of `scene` by `code`, `seconds` simulated
 /// seconds long (the code's own timing of its step loop, [`bench::timing_scene`]).
 fn external_cost(code: Code, scene: &ValidScene, seconds: f64) -> Result<f64, String> {
-    let timed = bench::timing_scene(scene, seconds);
+    let timed = timing::timing_scene(scene, seconds);
     let mut sink = |_: &crate::trajectory::TrajectoryHeader, _: &crate::trajectory::Frame| {};
     let record = code
         .sim()
