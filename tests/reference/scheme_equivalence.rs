@@ -13,7 +13,7 @@ use bilayer::compare::{compare, comparison_table, Verdict};
 use bilayer::reference::{load, reference_dir};
 
 /// The presets whose closed-form ensemble is stored.
-const STORED: &[&str] = &["s46"];
+const STORED: &[&str] = &["s46", "ph"];
 
 #[test]
 fn closed_form_agrees_with_plain_verlet_at_paper_grade() {
