@@ -346,7 +346,8 @@ pub fn ensemble_throughput(
 
 /// The variants whose cost difference shows what each specialisation saves: friction off
 /// (no tangential history, no rotation), virtual floor off, plate frame instead of lab frame,
-/// closed-form free flight instead of stepping every sphere (lab frame), and, for a frozen
+/// in the lab frame the other free-flight mode (every sphere stepped, plain velocity Verlet,
+/// for a scene in closed form, the default; closed form for a stepped one), and, for a frozen
 /// scene, the same lattice mobile. Each is validated.
 pub fn specialisation_variants(scene: &Scene) -> Result<Vec<(String, ValidScene)>, SceneError> {
     let mut out = vec![(scene.name.clone(), scene.clone())];
@@ -369,9 +370,14 @@ pub fn specialisation_variants(scene: &Scene) -> Result<Vec<(String, ValidScene)
         plate,
     ));
     if scene.drive.frame == Frame::Lab {
-        let mut closed_form = scene.clone();
-        closed_form.time.free_flight = crate::scene::FreeFlight::ClosedForm;
-        out.push((format!("{} closed form", scene.name), closed_form));
+        use crate::scene::FreeFlight::{ClosedForm, Stepped};
+        let (other, label) = match scene.free_flight() {
+            Stepped => (ClosedForm, "closed form"),
+            _ => (Stepped, "stepped"),
+        };
+        let mut flipped = scene.clone();
+        flipped.time.free_flight = Some(other);
+        out.push((format!("{} {label}", scene.name), flipped));
     }
     if scene.lower_layer.frozen {
         let mut mobile = scene.clone();

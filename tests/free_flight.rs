@@ -13,7 +13,7 @@ use bilayer::valid::ValidScene;
 
 fn with_free_flight(scene: &Scene, mode: FreeFlight) -> ValidScene {
     let mut s = scene.clone();
-    s.time.free_flight = mode;
+    s.time.free_flight = Some(mode);
     ValidScene::unchecked(s).unwrap()
 }
 
@@ -221,12 +221,12 @@ fn closed_form_free_flight_diverges_from_plain_verlet_as_rounding_does() {
 fn closed_form_free_flight_is_refused_in_the_plate_frame() {
     let mut scene = presets::load("s46").unwrap();
     scene.drive.frame = bilayer::scene::Frame::Plate;
-    scene.time.free_flight = FreeFlight::ClosedForm;
+    scene.time.free_flight = Some(FreeFlight::ClosedForm);
     let err = scene
         .validate()
         .expect_err("the plate frame has no parabolas");
     assert!(err.to_string().contains("time.free_flight"), "{err}");
-    scene.time.free_flight = FreeFlight::Stepped;
+    scene.time.free_flight = Some(FreeFlight::Stepped);
     scene.validate().unwrap();
 }
 

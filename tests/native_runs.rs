@@ -129,36 +129,46 @@ fn lab_and_plate_frames_give_the_same_horizontal_statistics() {
 
 /// The golden runs: a short fixed-seed run of every preset, its camera frames (positions and
 /// velocities, every bit) hashed with SHA-256, and the run's counts and largest overlap
-/// (printed in full). An optimisation of the engine must leave the
-/// hashes as they are; a deliberate change of its arithmetic (a different order of the force
-/// sums, a new formula) updates the snapshot, and its commit says why. The hashes are those of
-/// this platform's IEEE arithmetic and libm (the plate's sin and cos): another libm may differ.
+/// (printed in full), once with every sphere stepped (plain velocity Verlet: the hashes these
+/// lines had before closed-form free flight became the default, kept) and once as the preset
+/// runs by default (closed form, `time.free_flight`). An optimisation of the engine must leave
+/// the hashes as they are; a deliberate change of its arithmetic (a different order of the
+/// force sums, a new formula) updates the snapshot, and its commit says why. The hashes are
+/// those of this platform's IEEE arithmetic and libm (the plate's sin and cos): another libm
+/// may differ.
 #[test]
 fn golden_runs_of_every_preset_keep_their_bits() {
+    use bilayer::scene::FreeFlight;
     use sha2::{Digest, Sha256};
     let mut text = String::new();
     for name in presets::NAMES {
-        let scene = short(name, 0.05, 0.02).validated().unwrap();
-        let mut hash = Sha256::new();
-        let mut frames = 0;
-        let mut sink = |_: &TrajectoryHeader, f: &Frame| {
-            frames += 1;
-            hash.update(f.step.to_le_bytes());
-            for x in f.positions.iter().chain(&f.velocities).flatten() {
-                hash.update(x.to_bits().to_le_bytes());
-            }
-        };
-        let run = bilayer::dem::run(&scene, 0, &mut sink, &mut |_| {}).unwrap();
-        let digest: String = hash.finalize().iter().map(|b| format!("{b:02x}")).collect();
-        text.push_str(&format!(
-            "{name} frames {frames} sha256 {digest}\n  steps {} list builds {} pairs {} \
-             contacts {} largest overlap ratio {:e}\n",
-            run.steps,
-            run.list_builds,
-            run.pairs_evaluated,
-            run.pair_contacts,
-            run.max_overlap_ratio
-        ));
+        for mode in [Some(FreeFlight::Stepped), None] {
+            let mut scene = short(name, 0.05, 0.02);
+            scene.time.free_flight = mode;
+            let label = scene.free_flight().name();
+            let scene = scene.validated().unwrap();
+            let mut hash = Sha256::new();
+            let mut frames = 0;
+            let mut sink = |_: &TrajectoryHeader, f: &Frame| {
+                frames += 1;
+                hash.update(f.step.to_le_bytes());
+                for x in f.positions.iter().chain(&f.velocities).flatten() {
+                    hash.update(x.to_bits().to_le_bytes());
+                }
+            };
+            let run = bilayer::dem::run(&scene, 0, &mut sink, &mut |_| {}).unwrap();
+            let digest: String = hash.finalize().iter().map(|b| format!("{b:02x}")).collect();
+            let default = if mode.is_none() { " (default)" } else { "" };
+            text.push_str(&format!(
+                "{name} {label}{default} frames {frames} sha256 {digest}\n  steps {} list builds \
+                 {} pairs {} contacts {} largest overlap ratio {:e}\n",
+                run.steps,
+                run.list_builds,
+                run.pairs_evaluated,
+                run.pair_contacts,
+                run.max_overlap_ratio
+            ));
+        }
     }
     insta::assert_snapshot!("golden_runs", text);
 }

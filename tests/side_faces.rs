@@ -220,7 +220,7 @@ fn closed_form_free_flight_misses_no_contact_in_the_corners_of_eight_faces() {
     scene.time.settle = 0.1;
     scene.time.transient = 0.0;
     scene.time.sample = 2.0 * scene.frame_interval();
-    scene.time.free_flight = bilayer::scene::FreeFlight::ClosedFormChecked;
+    scene.time.free_flight = Some(bilayer::scene::FreeFlight::ClosedFormChecked);
     let valid = ValidScene::new(scene).unwrap();
     let mut sink = |_: &bilayer::trajectory::TrajectoryHeader, _: &bilayer::trajectory::Frame| {};
     let run =

@@ -74,6 +74,11 @@ pub struct Capabilities {
     /// Its results are those of one git commit of bilayer (the native engine): runs added to a
     /// stored reference must come from the same clean commit.
     pub results_follow_the_commit: bool,
+    /// Its run records name the native scheme (`crate::dem::scheme_name`) as the second
+    /// `/`-field of their detail: a stored run of another scheme does not describe the scene,
+    /// even where the scene's text is unchanged (the free-flight default changed on
+    /// 2026-12-22, `crate::scene::FreeFlight`).
+    pub records_the_scheme: bool,
     /// Its impacts depend on where in a step the contact starts, so a sweep runs them at
     /// several contact phases (LIGGGHTS's harness always starts the contact mid-step: one
     /// phase suffices).

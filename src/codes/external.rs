@@ -18,6 +18,7 @@ use std::path::PathBuf;
 const LIGGGHTS_CAN: Capabilities = Capabilities {
     in_process: false,
     results_follow_the_commit: false,
+    records_the_scheme: false,
     impacts_depend_on_phase: false,
 };
 

@@ -28,6 +28,7 @@ impl SimCode for Native {
         Capabilities {
             in_process: true,
             results_follow_the_commit: true,
+            records_the_scheme: true,
             impacts_depend_on_phase: true,
         }
     }

@@ -226,7 +226,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         let plate_speed = drive.amplitude * drive.omega;
         // 100 times the larger of the plate speed, the free-fall speed over a diameter and 0.1 m/s.
         let v_max = 100.0 * plate_speed.max((scene.gravity * d_low).sqrt()).max(0.1);
-        let free_flight = scene.time.free_flight;
+        let free_flight = scene.free_flight();
         let sleepers = (!free_flight.is_stepped()).then(|| {
             let checked = free_flight == crate::scene::FreeFlight::ClosedFormChecked;
             Sleepers::new(&particles, 0, &drive, scene.dt(), checked)

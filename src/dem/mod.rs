@@ -102,15 +102,21 @@ pub trait EngineVisitor {
 
 pub use crate::valid::Domain;
 
+/// The native scheme `scene` runs, as a run's record names it (the second field of
+/// `clipped/velocity_verlet+closed_form/coulomb_elastic_part/circular`): the integrator, then
+/// `+` and the free-flight mode unless every sphere is stepped. Plain velocity Verlet keeps the
+/// bare name stored references made before closed-form free flight record.
+pub fn scheme_name(scene: &Scene) -> String {
+    match scene.free_flight() {
+        crate::scene::FreeFlight::Stepped => scene.time.integrator.name().to_string(),
+        other => format!("{}+{}", scene.time.integrator.name(), other.name()),
+    }
+}
+
 /// Calls `visitor` with the engine types the scene requires.
 pub fn dispatch<V: EngineVisitor>(scene: &Scene, visitor: V) -> V::Output {
     use NormalForceSetting::{Attractive as A, Clipped as C};
-    // Closed-form free flight is named after the scheme ("velocity_verlet+closed_form"); the
-    // default keeps its name, as stored references record it.
-    let scheme = match scene.time.free_flight {
-        crate::scene::FreeFlight::Stepped => scene.time.integrator.name().to_string(),
-        other => format!("{}+{}", scene.time.integrator.name(), other.name()),
-    };
+    let scheme = scheme_name(scene);
     let name = |setting: &str| format!("{setting}/{scheme}");
     match (scene.contact.normal_force, scene.time.integrator) {
         (C, Integrator::VelocityVerlet) => {

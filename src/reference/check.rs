@@ -20,6 +20,21 @@ pub enum Drift {
         /// The command that regenerates the reference.
         command: String,
     },
+    /// The native scheme the runs record is not the one the scene now runs (a scene file
+    /// without `time.free_flight` was stepped before 2026-12-22 and is closed form since).
+    #[error("{dir}: its runs were made with the native scheme {stored}, the {scene} scene now runs {current}; regenerate with `{command}`")]
+    Scheme {
+        /// Reference directory.
+        dir: String,
+        /// Scene name.
+        scene: String,
+        /// The scheme(s) the run records name ("none recorded" for a reference without them).
+        stored: String,
+        /// The scheme the scene runs now ([`crate::dem::scheme_name`]).
+        current: String,
+        /// The command that regenerates the reference.
+        command: String,
+    },
     /// The emitted deck or script changed.
     #[error("{dir}: the {code} input generated for {scene} changed (stored sha256 {stored}, now {current}); regenerate with `{command}`")]
     Inputs {
@@ -75,6 +90,18 @@ pub fn check(stored: &Stored, name: &str, code: Code) -> Result<(), Box<Drift>> 
             command,
         }));
     }
+    if code.capabilities().records_the_scheme {
+        let current = crate::dem::scheme_name(&scene);
+        if let Some(stored) = recorded_scheme_other_than(p, &current) {
+            return Err(Box::new(Drift::Scheme {
+                dir,
+                scene: name.to_string(),
+                stored,
+                current,
+                command,
+            }));
+        }
+    }
     let inputs = inputs_sha256(&scene, code, p.runs).map_err(unusable)?;
     if inputs != p.inputs_sha256 {
         let show = |h: &Option<String>| h.clone().unwrap_or_else(|| "none".to_string());
@@ -88,4 +115,22 @@ pub fn check(stored: &Stored, name: &str, code: Code) -> Result<(), Box<Drift>> 
         }));
     }
     Ok(())
+}
+
+/// The schemes `p`'s run records name (the second `/`-field of their detail), joined, when
+/// they are not all `scheme`; "none recorded" when it keeps no run records (it cannot show
+/// which scheme made it).
+fn recorded_scheme_other_than(p: &super::Provenance, scheme: &str) -> Option<String> {
+    let mut named: Vec<&str> = p
+        .run_records
+        .iter()
+        .map(|r| r.detail.split('/').nth(1).unwrap_or(""))
+        .collect();
+    named.sort_unstable();
+    named.dedup();
+    match named.as_slice() {
+        [only] if *only == scheme => None,
+        [] => Some("none recorded".to_string()),
+        _ => Some(named.join(", ")),
+    }
 }

@@ -391,10 +391,11 @@ pub struct TimeSpec {
     /// velocity Verlet).
     #[serde(default)]
     pub integrator: Integrator,
-    /// How the native engine advances a sphere in free flight ([`FreeFlight`]); written to a
-    /// scene file only when it is not the default.
-    #[serde(default, skip_serializing_if = "FreeFlight::is_stepped")]
-    pub free_flight: FreeFlight,
+    /// How the native engine advances a sphere in free flight ([`FreeFlight`]); None (the
+    /// field absent from the file): the engine's default for the scene's frame,
+    /// [`Scene::free_flight`]. Written to a scene file only when given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_flight: Option<FreeFlight>,
     /// Settling time with the plate shaking, not recorded (s).
     pub settle: f64,
     /// Further unrecorded time to forget the initial state (s).
@@ -448,18 +449,24 @@ impl Integrator {
 
 /// How the native engine advances a sphere that touches nothing (lab frame only).
 ///
+/// The default ([`Scene::free_flight`]) is `ClosedForm` in the lab frame and `Stepped` in the
+/// plate frame. Until 2026-12-22 it was `Stepped` everywhere: a stored scene without the
+/// field that was run before then was stepped, and its run records name the scheme
+/// (`velocity_verlet`, not `velocity_verlet+closed_form`; see `crate::reference::check`).
+///
 /// Under constant gravity velocity Verlet is exact for a free sphere: x + v t + g t^2/2,
 /// v + g t, spin unchanged. `ClosedForm` therefore leaves a sphere that is not in contact,
 /// and provably cannot touch anything before its wake time, on that arc, and steps only the
 /// others, on the same time grid (`crate::dem::free_flight`): in exact arithmetic it is plain
 /// velocity Verlet, only rounding differs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FreeFlight {
-    /// Every mobile sphere stepped at every step (plain velocity Verlet, the baseline).
-    #[default]
+    /// Every mobile sphere stepped at every step (plain velocity Verlet, the baseline of every
+    /// engine comparison; the default in the plate frame).
     Stepped,
-    /// Free spheres advanced in closed form between wake times.
+    /// Free spheres advanced in closed form between wake times (the default in the lab
+    /// frame).
     ClosedForm,
     /// `ClosedForm`, and every sleeping sphere is also checked at every step: the run fails
     /// on the first contact that appears on one (the tests' checking mode; slow).
@@ -467,7 +474,7 @@ pub enum FreeFlight {
 }
 
 impl FreeFlight {
-    /// Every mode, the default first.
+    /// Every mode, the baseline first.
     pub const ALL: [FreeFlight; 3] = [
         FreeFlight::Stepped,
         FreeFlight::ClosedForm,
@@ -483,7 +490,7 @@ impl FreeFlight {
         }
     }
 
-    /// True for the default (every sphere stepped).
+    /// True for plain velocity Verlet (every sphere stepped).
     pub fn is_stepped(&self) -> bool {
         *self == FreeFlight::Stepped
     }
@@ -532,6 +539,16 @@ impl Drive {
 }
 
 impl Scene {
+    /// How the native engine advances free spheres: `time.free_flight` when given, else the
+    /// default, closed form in the lab frame and stepped in the plate frame (where gravity
+    /// follows the drive and a free path is no parabola).
+    pub fn free_flight(&self) -> FreeFlight {
+        self.time.free_flight.unwrap_or(match self.drive.frame {
+            Frame::Lab => FreeFlight::ClosedForm,
+            Frame::Plate => FreeFlight::Stepped,
+        })
+    }
+
     /// The time step dt (s).
     pub fn dt(&self) -> f64 {
         match (self.time.dt, self.time.steps_per_collision) {

@@ -325,7 +325,11 @@ const SECTIONS: &[Section] = &[
                       something; only rounding differs from stepped) or \
                       \"closed_form_checked\" (closed_form, with every sleeping sphere also \
                       checked for contact at every step; slow, for tests).",
-                default: Def("\"stepped\""),
+                default: Absent(
+                    "\"stepped\"",
+                    "\"closed_form\" in the lab frame, \"stepped\" in the plate frame (until \
+                     2026-12-22 \"stepped\" in both)",
+                ),
             },
             Field {
                 key: "settle",

@@ -588,16 +588,19 @@ impl Scene {
             (None, Some(n)) => positive("time.steps_per_collision", n, "")?,
         }
         time_step(self)?;
-        if !t.free_flight.is_stepped() && self.drive.frame == crate::scene::Frame::Plate {
-            return Err(invalid(
-                "time.free_flight",
-                format!(
-                    "\"{}\" needs drive.frame = \"lab\": in the plate frame gravity varies with \
-                     the drive, so free flight is not a parabola; use the lab frame or \
-                     free_flight = \"stepped\"",
-                    t.free_flight.name()
-                ),
-            ));
+        if let Some(mode) = t.free_flight.filter(|m| !m.is_stepped()) {
+            if self.drive.frame == crate::scene::Frame::Plate {
+                return Err(invalid(
+                    "time.free_flight",
+                    format!(
+                        "\"{}\" needs drive.frame = \"lab\": in the plate frame gravity varies \
+                         with the drive, so free flight is not a parabola; use the lab frame, \
+                         free_flight = \"stepped\" or no free_flight line (the plate frame's \
+                         default is stepped)",
+                        mode.name()
+                    ),
+                ));
+            }
         }
         let dt = self.dt();
         non_negative("time.settle", t.settle, "s")?;

@@ -1,34 +1,60 @@
-//! Issue 29's paper-grade equivalence: the closed-form free flight (`time.free_flight =
-//! "closed_form"`) against the plain velocity Verlet reference of the same scene, dt and
-//! ensemble size. In exact arithmetic the two schemes are the same map, so their paper-grade
-//! statistics must agree on every judged row (Student t per row, Sidak per family, as the
-//! verification pairs are judged), with no tension either. The closed-form ensembles are stored
-//! under `reference/equivalence/<preset>-closed-form/native/` (see its README.md for the
-//! commands); no simulation runs here.
+//! Issue 29's paper-grade equivalence: the closed-form free flight, the native default since
+//! 2026-12-22 (`time.free_flight`), against plain velocity Verlet (every sphere stepped) at the
+//! same scene, dt and ensemble size. In exact arithmetic the two schemes are the same map, so
+//! their paper-grade statistics must agree on every judged row (Student t per row, Sidak per
+//! family, as the verification pairs are judged), with no tension either. The closed-form
+//! ensembles are the stored native references `reference/<preset>/native/`; the plain ones are
+//! the references they replaced, kept under `reference/equivalence/<preset>-stepped/native/`
+//! (see its README.md); no simulation runs here.
 
 use super::root;
 use super::stored_pairs::{described, is_tension};
 use bilayer::codes::Code;
 use bilayer::compare::{compare, comparison_table, Verdict};
-use bilayer::reference::{load, reference_dir};
+use bilayer::reference::{load, reference_dir, Provenance};
 
-/// The presets whose closed-form ensemble is stored.
-const STORED: &[&str] = &["s46", "ph"];
+/// The presets whose plain-Verlet reference is kept beside the closed-form default's.
+const STORED: &[&str] = &["s46", "s52", "ph", "fz"];
+
+/// The schemes `p`'s run records name (the second `/`-field of their detail), deduplicated.
+fn recorded_schemes(p: &Provenance) -> Vec<String> {
+    let mut named: Vec<String> = p
+        .run_records
+        .iter()
+        .map(|r| r.detail.split('/').nth(1).unwrap_or("").to_string())
+        .collect();
+    named.sort();
+    named.dedup();
+    named
+}
 
 #[test]
 fn closed_form_agrees_with_plain_verlet_at_paper_grade() {
     let mut problems = Vec::new();
     for preset in STORED {
-        let plain = load(&reference_dir(&root(), preset, Code::Native).unwrap())
-            .unwrap_or_else(|e| panic!("{preset}: plain Verlet reference: {e}"));
-        let closed_name = format!("{preset}-closed-form");
-        let dir = reference_dir(&root().join("equivalence"), &closed_name, Code::Native).unwrap();
-        let closed = load(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        let closed = load(&reference_dir(&root(), preset, Code::Native).unwrap())
+            .unwrap_or_else(|e| panic!("{preset}: the stored native reference: {e}"));
+        let plain_name = format!("{preset}-stepped");
+        let dir = reference_dir(&root().join("equivalence"), &plain_name, Code::Native).unwrap();
+        let plain = load(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
         let (p, c) = (&plain.provenance, &closed.provenance);
         assert_eq!(
-            (p.runs, p.sample_s, p.dt_s),
-            (c.runs, c.sample_s, c.dt_s),
-            "{preset}: the closed-form ensemble must have the plain reference's runs, length and dt"
+            recorded_schemes(c),
+            ["velocity_verlet+closed_form"],
+            "{preset}: the stored native reference must be the closed-form default's"
+        );
+        // s52's plain reference keeps no run records (made on 2026-12-15, before the records
+        // and before closed-form free flight existed); the others must name plain Verlet.
+        assert!(
+            recorded_schemes(p).iter().all(|s| s == "velocity_verlet"),
+            "{}: the baseline must be plain velocity Verlet, its runs name {:?}",
+            dir.display(),
+            recorded_schemes(p)
+        );
+        assert_eq!(
+            (p.runs, p.sample_s, p.dt_s, &p.scene_sha256),
+            (c.runs, c.sample_s, c.dt_s, &c.scene_sha256),
+            "{preset}: both ensembles must have the same scene text, runs, length and dt"
         );
         let cmp = compare(
             "plain Verlet",
