@@ -685,3 +685,39 @@ fn a_plan_without_its_state_and_logs_folders_resumes() {
         text(&o)
     );
 }
+
+/// A second process on the same plan: a chunk another live process started after this
+/// executor listed its chunks is left to it (its end says so), not failed as "already
+/// running"; the chunks nobody holds run, and the plan merges once the other process's chunk
+/// is done.
+#[test]
+fn a_chunk_taken_by_another_process_after_the_listing_is_skipped_not_failed() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan_dir = make_plan(dir.path(), "p", &tiny_s46(), 2);
+    let plan = Plan::open(&plan_dir).unwrap();
+    let listed = jobs::local::runnable(&plan);
+    assert_eq!(listed.len(), 2, "a new plan's chunks are all runnable");
+    // Another process (this test's, alive) takes chunk 0 after the listing.
+    plan.make_work_dirs().unwrap();
+    let taken = &listed[0];
+    let marker = plan.state_file(taken, "running");
+    let line = format!("{} {}\n", std::process::id(), jobs::host_name());
+    std::fs::write(&marker, line).unwrap();
+    let ends = jobs::local::run(&plan, Path::new(BIN), &listed, 1, &[], &|_| {});
+    let end_of = |index: usize| ends.iter().find(|e| e.chunk.index == index).unwrap();
+    let skipped = end_of(taken.index);
+    assert_eq!(skipped.skipped, Some("running"), "{skipped:?}");
+    assert!(skipped.ok, "a chunk left to another process is no failure: {skipped:?}");
+    let other = end_of(listed[1].index);
+    assert!(other.ok && other.skipped.is_none(), "{other:?}");
+    let states: Vec<&'static str> = jobs::status(&plan).iter().map(|s| s.state.word()).collect();
+    assert_eq!(states, ["running", "done"]);
+    assert!(
+        !jobs::state_of(&plan, taken).runnable(),
+        "the taken chunk stays the other process's"
+    );
+    // The other process ends without a result; the chunk is runnable again and completes.
+    std::fs::remove_file(&marker).unwrap();
+    ok(&["jobs", "run", s(&plan_dir)]);
+    ok(&["jobs", "merge", s(&plan_dir), "--out", s(&dir.path().join("merged"))]);
+}

@@ -224,7 +224,8 @@ pub fn status(plan: &Plan) -> Vec<ChunkStatus> {
         .collect()
 }
 
-fn state_of(plan: &Plan, chunk: &ChunkSpec) -> ChunkState {
+/// Where `chunk` of `plan` stands now.
+pub fn state_of(plan: &Plan, chunk: &ChunkSpec) -> ChunkState {
     match load_chunk(plan, chunk) {
         Ok(Some(_)) => return ChunkState::Done,
         Ok(None) => {}

@@ -211,7 +211,15 @@ fn run_locally(plan: &Plan, execution: &Execution, todo: &[ChunkSpec], progress:
             }
         });
         local::run(plan, &execution.exe, todo, workers, &child_args, &|end| {
-            if !end.ok {
+            if let Some(word) = end.skipped {
+                progress.note(&format!(
+                    "chunk {} ({} run {}) was {word} by another process when its turn came: \
+                     not run here",
+                    end.chunk.index,
+                    end.chunk.code.name(),
+                    end.chunk.run
+                ));
+            } else if !end.ok {
                 progress.note(&format!(
                     "chunk {} ({} run {}) failed: {}; log {}",
                     end.chunk.index,

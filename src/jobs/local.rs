@@ -22,6 +22,9 @@ pub struct Finished {
     pub log: PathBuf,
     /// Exit status or the spawn error.
     pub detail: String,
+    /// Not run here: when its turn came the chunk was no longer runnable (another process on
+    /// the same plan had finished it or was running it); its state then, as one word.
+    pub skipped: Option<&'static str>,
 }
 
 /// The chunks the executor will run: those not done, not running and not failed
@@ -36,7 +39,9 @@ pub fn runnable(plan: &Plan) -> Vec<ChunkSpec> {
 
 /// Runs `chunks` of `plan` with the bilayer binary `exe`, at most `jobs` at a time, calling
 /// `finished` as each ends (from worker threads); `child_args` are added to each child's
-/// command line (e.g. `--time-limit`). Returns every end, in completion order.
+/// command line (e.g. `--time-limit`). A chunk that is no longer runnable when its turn comes
+/// (done or running by another process on the plan) is skipped, and its end says so. Returns
+/// every end, in completion order.
 pub fn run(
     plan: &Plan,
     exe: &Path,
@@ -57,7 +62,19 @@ pub fn run(
                 let Some(chunk) = chunks.get(i) else {
                     return;
                 };
-                let end = run_child(plan, exe, chunk, child_args);
+                // Another executor or `jobs run` on the same plan may have taken the chunk since
+                // `chunks` was listed: it is left to them, not failed here.
+                let state = super::state_of(plan, chunk);
+                let end = match state.runnable() {
+                    true => run_child(plan, exe, chunk, child_args),
+                    false => Finished {
+                        chunk: chunk.clone(),
+                        ok: true,
+                        log: plan.log_file(chunk),
+                        detail: format!("{} by another process; not run here", state.word()),
+                        skipped: Some(state.word()),
+                    },
+                };
                 finished(&end);
                 ends.lock().unwrap_or_else(|e| e.into_inner()).push(end);
             });
@@ -73,6 +90,7 @@ fn run_child(plan: &Plan, exe: &Path, chunk: &ChunkSpec, child_args: &[String]) 
         ok,
         log: log.clone(),
         detail,
+        skipped: None,
     };
     if let Err(e) = plan.make_work_dirs() {
         return end(false, e.to_string());

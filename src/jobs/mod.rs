@@ -21,8 +21,8 @@ pub mod progress;
 pub mod slurm;
 
 pub use chunk::{
-    load_chunk, record_lost, run_chunk, status, ChunkOutcome, ChunkState, ChunkStatus, Failure,
-    MAX_ATTEMPTS,
+    load_chunk, record_lost, run_chunk, state_of, status, ChunkOutcome, ChunkState, ChunkStatus,
+    Failure, MAX_ATTEMPTS,
 };
 pub use plan::{ChunkSpec, Plan, FORMAT};
 

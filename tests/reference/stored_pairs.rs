@@ -1,6 +1,7 @@
 //! The stored references of one scene compared with each other, every pair of codes for
-//! every preset (no simulation: instant), so `cargo test` states how far the codes' long runs
-//! agree. Measured disagreements are listed in [`KNOWN`] and open tensions in [`TENSIONS`],
+//! every preset and physics sibling (no simulation: instant), so `cargo test` states how far
+//! the codes' long runs agree. A pair with a code that cannot express the scene is not
+//! expected; one whose reference is still being made is listed in [`AWAITED`]. Measured disagreements are listed in [`KNOWN`] and open tensions in [`TENSIONS`],
 //! each with its z; an entry that stops being one fails, as does any disagreement or tension
 //! not listed.
 
@@ -8,6 +9,8 @@ use super::root;
 use bilayer::codes::Code;
 use bilayer::compare::{compare, comparison_table, Comparison, Quantity, Row, Verdict};
 use bilayer::reference::{load, reference_dir, PRESETS};
+use bilayer::report::index::Absence;
+use bilayer::scene::presets;
 use bilayer::stats::Species;
 
 /// (scene, code a, code b, species, cut, quantity, z measured when listed).
@@ -68,6 +71,15 @@ const TENSIONS: &[Known] = &[
     ),
 ];
 
+/// References of a physics sibling still being made (scene, code, what makes it): their pairs
+/// are said, not judged, while the plan is on disk. An entry whose reference loads, or whose
+/// plan is gone, fails the test, so the list stays true.
+///
+/// s46-physics LIGGGHTS (16 x 24 s at t_c/400, about 35 min a run on a free core): `bilayer
+/// reference regenerate --scene s46-physics --code liggghts --jobs 2 --time-limit 20000`,
+/// each chunk committed as it finishes.
+const AWAITED: &[(&str, Code)] = &[("s46-physics", Code::Liggghts)];
+
 /// Whether `r` is a tension: agreeing, with |z| beyond its family's exact-error critical value.
 pub(super) fn is_tension(c: &Comparison, r: &Row) -> bool {
     r.verdict == Verdict::Agree
@@ -126,18 +138,41 @@ fn stored_references_compared_pairwise() {
         (Code::Native, Code::Yade),
         (Code::Liggghts, Code::Yade),
     ];
-    for scene in PRESETS {
+    let siblings = presets::PHYSICS.iter().map(|s| s.name);
+    for scene in PRESETS.iter().copied().chain(siblings) {
         for (a, b) in pairs {
-            let (Ok(sa), Ok(sb)) = (
-                load(&reference_dir(&root(), scene, a).unwrap()),
-                load(&reference_dir(&root(), scene, b).unwrap()),
-            ) else {
-                problems.push(format!(
-                    "{scene}: {} or {} reference missing",
-                    a.name(),
-                    b.name()
-                ));
-                continue;
+            let loaded = |code: Code| {
+                let dir = reference_dir(&root(), scene, code).unwrap();
+                load(&dir).map_err(|e| Absence::of(&root(), scene, code, &dir, &e.to_string()))
+            };
+            let (sa, sb) = match (loaded(a), loaded(b)) {
+                (Ok(sa), Ok(sb)) => (sa, sb),
+                (la, lb) => {
+                    for (code, absence) in [(a, la.err()), (b, lb.err())] {
+                        let Some(absence) = absence else { continue };
+                        let awaited = AWAITED.contains(&(scene, code));
+                        match absence {
+                            Absence::CannotExpress(why) => println!(
+                                "{scene} {} vs {}: none expected, {} cannot express it ({why})",
+                                a.name(),
+                                b.name(),
+                                code.name()
+                            ),
+                            Absence::UnderWay { done, runs, plan } if awaited => println!(
+                                "{scene} {} vs {}: NOT JUDGED, the {} reference is under way \
+                                 ({done} of {runs} runs in {plan})",
+                                a.name(),
+                                b.name(),
+                                code.name()
+                            ),
+                            other => problems.push(format!(
+                                "{scene}: the {} reference is missing: {other:?}",
+                                code.name()
+                            )),
+                        }
+                    }
+                    continue;
+                }
             };
             let label = |c: Code, p: &bilayer::reference::Provenance| {
                 format!("{} ({} x {} s)", c.name(), p.runs, p.sample_s)
@@ -173,6 +208,14 @@ fn stored_references_compared_pairwise() {
             let disagrees = |r: &Row| r.verdict == Verdict::Disagree;
             problems.extend(stale(KNOWN, pair, &c, disagrees, "disagreement"));
             problems.extend(stale(TENSIONS, pair, &c, |r| is_tension(&c, r), "tension"));
+        }
+    }
+    for &(scene, code) in AWAITED {
+        if load(&reference_dir(&root(), scene, code).unwrap()).is_ok() {
+            problems.push(format!(
+                "{scene} {} is stored now: remove it from AWAITED so its pairs are judged",
+                code.name()
+            ));
         }
     }
     assert!(
