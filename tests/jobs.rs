@@ -707,7 +707,10 @@ fn a_chunk_taken_by_another_process_after_the_listing_is_skipped_not_failed() {
     let end_of = |index: usize| ends.iter().find(|e| e.chunk.index == index).unwrap();
     let skipped = end_of(taken.index);
     assert_eq!(skipped.skipped, Some("running"), "{skipped:?}");
-    assert!(skipped.ok, "a chunk left to another process is no failure: {skipped:?}");
+    assert!(
+        skipped.ok,
+        "a chunk left to another process is no failure: {skipped:?}"
+    );
     let other = end_of(listed[1].index);
     assert!(other.ok && other.skipped.is_none(), "{other:?}");
     let states: Vec<&'static str> = jobs::status(&plan).iter().map(|s| s.state.word()).collect();
@@ -719,5 +722,11 @@ fn a_chunk_taken_by_another_process_after_the_listing_is_skipped_not_failed() {
     // The other process ends without a result; the chunk is runnable again and completes.
     std::fs::remove_file(&marker).unwrap();
     ok(&["jobs", "run", s(&plan_dir)]);
-    ok(&["jobs", "merge", s(&plan_dir), "--out", s(&dir.path().join("merged"))]);
+    ok(&[
+        "jobs",
+        "merge",
+        s(&plan_dir),
+        "--out",
+        s(&dir.path().join("merged")),
+    ]);
 }

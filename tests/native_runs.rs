@@ -55,21 +55,32 @@ fn same_seed_gives_bit_identical_frames() {
 /// its snapshot holds only what a legitimate reordering of floating-point sums cannot change
 /// (the chaotic trajectory moves every moment and every radial count): the groups, the frame
 /// count and the full-cell sample counts. The moments are checked to be finite and plausible.
+/// The snapshot is plain velocity Verlet's (every sphere stepped); the default, closed-form
+/// free flight, is checked bit-identical when repeated too (its trajectory is another one: in
+/// its 0.5 s the tracer never enters the innermost cut).
 #[test]
 fn short_s46_summary_is_stable() {
+    use bilayer::scene::FreeFlight;
     use bilayer::stats::{Cut, Species};
-    let scene = short("s46", 0.3, 0.5);
-    let scene = scene.validated().unwrap();
-    let run = || {
-        ensemble::run(&scene, Code::Native, 1, &|_| {}, None)
-            .unwrap()
-            .summary
+    let run_twice = |mode: Option<FreeFlight>| {
+        let mut scene = short("s46", 0.3, 0.5);
+        scene.time.free_flight = mode;
+        let scene = scene.validated().unwrap();
+        let run = || {
+            ensemble::run(&scene, Code::Native, 1, &|_| {}, None)
+                .unwrap()
+                .summary
+        };
+        let (a, b) = (run(), run());
+        assert!(
+            serde_json::to_string(&a).unwrap() == serde_json::to_string(&b).unwrap(),
+            "two runs of the same scene and seed differ ({})",
+            mode.map_or("default", FreeFlight::name)
+        );
+        a
     };
-    let (a, b) = (run(), run());
-    assert!(
-        serde_json::to_string(&a).unwrap() == serde_json::to_string(&b).unwrap(),
-        "two runs of the same scene and seed differ"
-    );
+    run_twice(None);
+    let a = run_twice(Some(FreeFlight::Stepped));
     let mut text = format!("frames {} runs {}\n", a.frames, a.runs);
     for g in &a.groups {
         let cut = match g.cut {

@@ -23,6 +23,7 @@ pub mod paper_table;
 pub mod physics;
 pub mod reference;
 pub mod runs;
+pub mod sensitivity;
 pub mod svg;
 pub mod tables;
 pub mod write;

@@ -97,6 +97,7 @@ pub fn build_reference(root: &Path, scenes: &[String], inputs_root: &Path, ladde
     let title = format!("bilayer reproducibility report: {}", names.join(", "));
     let mut blocks = vec![heading(1, &title), Block::Paragraph(preamble(root))];
     blocks.extend(super::physics::what_the_data_say(root));
+    blocks.extend(super::sensitivity::sensitivity_findings(root));
     for name in &names {
         let refs = load_scene(root, name);
         blocks.extend(scene_report(&refs, inputs_root));

@@ -4,25 +4,9 @@
 
 use super::{lower_coverage, Axis, Point};
 use crate::ensemble::Ensemble;
-use crate::stats::{Cut, Species, VelocityKind};
+pub use crate::report::figures::sweep::Observables;
+use crate::stats::Species;
 use std::path::Path;
-
-/// The full-cell camera statistics of one species at one point.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Observables {
-    /// Flatness F (dimensionless).
-    pub flatness: f64,
-    /// Its quoted standard error.
-    pub flatness_err: Option<f64>,
-    /// <v^2> (m^2/s^2).
-    pub mean_v2: f64,
-    /// Its quoted standard error (m^2/s^2).
-    pub mean_v2_err: Option<f64>,
-    /// Samples (vx and vy pooled).
-    pub samples: u64,
-    /// Where the error comes from: "runs", "blocking" or "none".
-    pub error_from: &'static str,
-}
 
 /// One point's row (serialised with the field names below by `bilayer sweep --json`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -47,34 +31,6 @@ pub struct Row {
     pub wall_s: f64,
 }
 
-fn observables(ensemble: &Ensemble, species: Species) -> Observables {
-    match ensemble
-        .summary
-        .group(VelocityKind::Camera, species, Cut::All)
-    {
-        Some(g) => Observables {
-            flatness: g.flatness,
-            flatness_err: g.quoted.flatness_err,
-            mean_v2: g.mean_v2,
-            mean_v2_err: g.quoted.mean_v2_err,
-            samples: g.samples,
-            error_from: match g.quoted.source {
-                crate::stats::ErrorSource::Runs => "runs",
-                crate::stats::ErrorSource::Blocking => "blocking",
-                crate::stats::ErrorSource::None => "none",
-            },
-        },
-        None => Observables {
-            flatness: f64::NAN,
-            flatness_err: None,
-            mean_v2: f64::NAN,
-            mean_v2_err: None,
-            samples: 0,
-            error_from: "none",
-        },
-    }
-}
-
 /// The row of `point` from its merged ensemble.
 pub fn row(point: &Point, dir: &str, ensemble: &Ensemble) -> Row {
     Row {
@@ -84,8 +40,8 @@ pub fn row(point: &Point, dir: &str, ensemble: &Ensemble) -> Row {
         lower_coverage: lower_coverage(&point.scene),
         runs: ensemble.runs.len(),
         sample_s: point.scene.time.sample,
-        tracer: observables(ensemble, Species::Tracer),
-        lower: observables(ensemble, Species::Lower),
+        tracer: Observables::of(&ensemble.summary, Species::Tracer),
+        lower: Observables::of(&ensemble.summary, Species::Lower),
         wall_s: ensemble.runs.iter().map(|r| r.wall_seconds).sum(),
     }
 }

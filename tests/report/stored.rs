@@ -1,7 +1,8 @@
 //! The report and the index of the stored references: built from the repository's
 //! `reference/` as it is, rendered in headless Chromium, and the index of a fixture.
 
-use bilayer::report::{build_reference, write_report};
+use bilayer::report::{build_reference, write_report, ResultDir};
+use bilayer::stats::Species;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -251,5 +252,103 @@ fn the_index_tells_a_reference_no_code_can_make_from_one_under_way() {
     assert!(
         yade_row.ends_with("| — (the code cannot express the scene) |"),
         "{yade_row}"
+    );
+}
+
+/// The reference report shows the sensitivity studies the paper's open questions need: each
+/// point's values against the preset's stored native reference, the difference in the tracer's
+/// F with its z, the figure of a numeric sweep and the command that made each study.
+#[test]
+fn the_reference_report_shows_the_sensitivity_findings_with_their_commands() {
+    use bilayer::report::document::Block;
+    use bilayer::report::sensitivity::sensitivity_findings;
+    let root = checkout().join("reference");
+    let blocks = sensitivity_findings(&root);
+    let md = bilayer::report::markdown::render(&blocks);
+    for study in [
+        "peak_s46_16x24",
+        "friction_tracer_16x24",
+        "peak_friction_tracer_16x24",
+        "coverage_curve",
+    ] {
+        let section = md
+            .split(&format!("### {study}\n"))
+            .nth(1)
+            .unwrap_or_else(|| panic!("no section for {study}:\n{md}"));
+        let section = section.split("\n### ").next().unwrap();
+        assert!(!section.contains("Not shown"), "{study}: {section}");
+        assert!(
+            section.contains("Made with `")
+                && section.contains(" sweep ")
+                && section.contains(&format!("--out reference/sensitivity/{study}")),
+            "{study}: the command that made it: {section}"
+        );
+    }
+    // The peak point, read from its own result, against the stored s46 reference.
+    let peak = ResultDir::load(&root.join("sensitivity/peak_s46_16x24/points/p00/result")).unwrap();
+    let base = ResultDir::load(&root.join("s46/native")).unwrap();
+    let tracer_f = |r: &ResultDir| {
+        let o = bilayer::report::figures::sweep::Observables::of(&r.summary, Species::Tracer);
+        (o.flatness, o.flatness_err.unwrap())
+    };
+    let ((f, e), (f0, e0)) = (tracer_f(&peak), tracer_f(&base));
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| drive.gamma_kind=peak |"))
+        .expect("the peak point's row");
+    let cells: Vec<&str> = row.trim_matches('|').split(" | ").map(str::trim).collect();
+    assert_eq!(
+        cells[2],
+        bilayer::report::format::value_pm(f, Some(e)),
+        "{row}"
+    );
+    let z = (f - f0) / e.hypot(e0);
+    assert!(
+        cells[3].starts_with(&format!("{:+.3} (z ", f - f0))
+            && cells[3].contains(&bilayer::report::format::z_score(z)),
+        "{row}"
+    );
+    let figures: Vec<&str> = blocks
+        .iter()
+        .filter_map(|b| match b {
+            Block::Figure(f) => Some(f.file_name.as_str()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        figures,
+        ["sensitivity-coverage_curve.svg"],
+        "one numeric sweep of three or more points"
+    );
+}
+
+/// A stored study is untrusted: a point directory that is not a plain name is refused in the
+/// study's place, naming the point, and nothing outside the study is read.
+#[test]
+fn a_sensitivity_study_naming_a_point_outside_itself_is_refused_in_its_place() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path().join("reference");
+    copy_stored_reference("s46/native", &root.join("s46/native"));
+    let study = root.join("sensitivity/peak_s46_16x24");
+    std::fs::create_dir_all(&study).unwrap();
+    let stored = checkout().join("reference/sensitivity/peak_s46_16x24/sweep.json");
+    let mut manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(stored).unwrap()).unwrap();
+    manifest["points"][0]["dir"] = "../../s46".into();
+    std::fs::write(study.join("sweep.json"), manifest.to_string()).unwrap();
+    let md = bilayer::report::markdown::render(
+        &bilayer::report::sensitivity::sensitivity_findings(&root),
+    );
+    let section = md.split("### peak_s46_16x24\n").nth(1).unwrap();
+    let section = section.split("\n### ").next().unwrap();
+    assert!(
+        section.contains("Not shown: point 0 of its sweep.json names the directory")
+            && section.contains("not a plain name"),
+        "{section}"
+    );
+    let other = md.split("### coverage_curve\n").nth(1).unwrap();
+    assert!(
+        other.contains("Not shown: `"),
+        "an absent study says so: {other}"
     );
 }

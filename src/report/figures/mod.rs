@@ -5,6 +5,7 @@ pub mod pdf;
 pub mod radial;
 pub mod runs;
 pub mod style;
+pub mod sweep;
 pub mod tradeoff;
 
 /// A finished figure.
