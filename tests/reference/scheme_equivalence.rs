@@ -10,8 +10,9 @@
 use super::root;
 use super::stored_pairs::{described, is_tension};
 use bilayer::codes::Code;
-use bilayer::compare::{compare, comparison_table, Verdict};
-use bilayer::reference::{load, reference_dir, Provenance};
+use bilayer::compare::{compare, comparison_table, Row, Verdict};
+use bilayer::reference::{load, reference_dir, scene_for, Provenance};
+use bilayer::stats::Species;
 
 /// The presets whose plain-Verlet reference is kept beside the closed-form default's.
 const STORED: &[&str] = &["s46", "s52", "ph", "fz"];
@@ -65,7 +66,15 @@ fn closed_form_agrees_with_plain_verlet_at_paper_grade() {
         println!("{preset}: {}", comparison_table(&cmp));
         let judged = cmp.judged().count();
         println!("{preset}: {judged} of {} rows judged", cmp.rows.len());
-        for r in cmp.rows.iter().filter(|r| r.verdict == Verdict::NotJudged) {
+        // A frozen lower layer moves with the plate: its horizontal <v^2> is zero and its F
+        // undefined in both ensembles, so its rows cannot be judged (fz); every other row must.
+        let frozen = scene_for(preset, p.sample_s).unwrap().lower_layer.frozen;
+        let unjudgeable = |r: &&Row| frozen && r.species == Species::Lower;
+        for r in cmp
+            .rows
+            .iter()
+            .filter(|r| r.verdict == Verdict::NotJudged && !unjudgeable(r))
+        {
             problems.push(format!(
                 "not judged {}: every row of two paper-grade ensembles must be",
                 described(preset, Code::Native, Code::Native, r)
