@@ -114,7 +114,9 @@ pub const SKIN_PER_DIAMETER: f64 = 0.04;
 /// order was shuffled (docs/performance.md): +4 % per particle-step at 1025 spheres, within
 /// the noise, +16 % at 4097 and +43 % at 16385 against the lattice order. 2048 spheres fill
 /// about 440 kB of particle arrays and wall histories (217 bytes each), near a core's 512 KiB
-/// L2 cache.
+/// L2 cache. Closed-form free flight (the default in the lab frame) keeps the scene order, its
+/// bookkeeping being per index: a large lab-frame scene renumbers only with `free_flight =
+/// "stepped"` (the plate frame always steps).
 pub const RENUMBER_MIN_MOBILE: usize = 2048;
 
 /// The cell order replaces the present one only when it brings the listed pairs' summed
@@ -1124,10 +1126,12 @@ mod tests {
 
     /// From [`RENUMBER_MIN_MOBILE`] spheres on, the engine keeps a lattice's own row order (as
     /// local as the cell order) and renumbers the same lattice placed in a scrambled order, at
-    /// its first build; either way its frames are in scene order.
+    /// its first build; either way its frames are in scene order. Every sphere stepped: with
+    /// closed-form free flight (the default) the engine does not renumber.
     #[test]
     fn a_large_box_is_renumbered_only_when_its_order_is_far_from_local() {
-        let scene = crate::scene::presets::ph_hexagonal_box(46);
+        let mut scene = crate::scene::presets::ph_hexagonal_box(46);
+        scene.time.free_flight = Some(crate::scene::FreeFlight::Stepped);
         let scene = scene.validated().expect("a 46 x 46 box of ph is valid");
         let mut placement = placement::place(&scene, 0);
         assert!(placement.positions.len() >= RENUMBER_MIN_MOBILE);
