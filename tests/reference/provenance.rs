@@ -84,3 +84,30 @@ fn a_changed_generator_or_scene_is_reported_with_the_regeneration_command() {
         "{msg}"
     );
 }
+
+/// A native reference made with another scheme than the scene runs now does not describe it,
+/// even where the scene's text is unchanged: the plain-Verlet s46 reference (stepped, made
+/// before closed-form free flight became the default; its scene has no free_flight line) is
+/// refused against the s46 preset, naming both schemes and the regeneration command, and one
+/// that keeps no run records cannot show its scheme and is refused too. The stored s46
+/// reference (closed form) checks.
+#[test]
+fn a_native_reference_of_another_scheme_is_reported_with_the_regeneration_command() {
+    use bilayer::codes::Code;
+    let stored = load(&root().join("equivalence/s46-stepped/native")).unwrap();
+    let msg = check(&stored, "s46", Code::Native).unwrap_err().to_string();
+    assert!(
+        msg.contains("made with the native scheme velocity_verlet,")
+            && msg.contains("now runs velocity_verlet+closed_form")
+            && msg.contains("reference regenerate --scene s46 --code native"),
+        "{msg}"
+    );
+    let mut unrecorded = stored;
+    unrecorded.provenance.run_records.clear();
+    let msg = check(&unrecorded, "s46", Code::Native)
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("native scheme none recorded"), "{msg}");
+    let current = load(&reference_dir(&root(), "s46", Code::Native).unwrap()).unwrap();
+    check(&current, "s46", Code::Native).unwrap();
+}
