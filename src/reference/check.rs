@@ -121,13 +121,7 @@ pub fn check(stored: &Stored, name: &str, code: Code) -> Result<(), Box<Drift>> 
 /// they are not all `scheme`; "none recorded" when it keeps no run records (it cannot show
 /// which scheme made it).
 fn recorded_scheme_other_than(p: &super::Provenance, scheme: &str) -> Option<String> {
-    let mut named: Vec<&str> = p
-        .run_records
-        .iter()
-        .map(|r| r.detail.split('/').nth(1).unwrap_or(""))
-        .collect();
-    named.sort_unstable();
-    named.dedup();
+    let named = p.recorded_schemes();
     match named.as_slice() {
         [only] if *only == scheme => None,
         [] => Some("none recorded".to_string()),

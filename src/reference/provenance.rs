@@ -90,6 +90,22 @@ pub struct Provenance {
     pub extends: Option<Extension>,
 }
 
+impl Provenance {
+    /// The native schemes its run records name (the second `/`-field of their detail, e.g.
+    /// `velocity_verlet+closed_form`), sorted and deduplicated; empty when it keeps no run
+    /// records.
+    pub fn recorded_schemes(&self) -> Vec<&str> {
+        let mut named: Vec<&str> = self
+            .run_records
+            .iter()
+            .map(|r| r.detail.split('/').nth(1).unwrap_or(""))
+            .collect();
+        named.sort_unstable();
+        named.dedup();
+        named
+    }
+}
+
 /// What a reference extended from an earlier one records of it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Extension {

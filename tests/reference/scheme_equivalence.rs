@@ -11,23 +11,11 @@ use super::root;
 use super::stored_pairs::{described, is_tension};
 use bilayer::codes::Code;
 use bilayer::compare::{compare, comparison_table, Row, Verdict};
-use bilayer::reference::{load, reference_dir, scene_for, Provenance};
+use bilayer::reference::{load, reference_dir, scene_for};
 use bilayer::stats::Species;
 
 /// The presets whose plain-Verlet reference is kept beside the closed-form default's.
 const STORED: &[&str] = &["s46", "s52", "ph", "fz"];
-
-/// The schemes `p`'s run records name (the second `/`-field of their detail), deduplicated.
-fn recorded_schemes(p: &Provenance) -> Vec<String> {
-    let mut named: Vec<String> = p
-        .run_records
-        .iter()
-        .map(|r| r.detail.split('/').nth(1).unwrap_or("").to_string())
-        .collect();
-    named.sort();
-    named.dedup();
-    named
-}
 
 #[test]
 fn closed_form_agrees_with_plain_verlet_at_paper_grade() {
@@ -40,17 +28,17 @@ fn closed_form_agrees_with_plain_verlet_at_paper_grade() {
         let plain = load(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
         let (p, c) = (&plain.provenance, &closed.provenance);
         assert_eq!(
-            recorded_schemes(c),
+            c.recorded_schemes(),
             ["velocity_verlet+closed_form"],
             "{preset}: the stored native reference must be the closed-form default's"
         );
         // s52's plain reference keeps no run records (made on 2026-12-15, before the records
         // and before closed-form free flight existed); the others must name plain Verlet.
         assert!(
-            recorded_schemes(p).iter().all(|s| s == "velocity_verlet"),
+            p.recorded_schemes().iter().all(|s| *s == "velocity_verlet"),
             "{}: the baseline must be plain velocity Verlet, its runs name {:?}",
             dir.display(),
-            recorded_schemes(p)
+            p.recorded_schemes()
         );
         assert_eq!(
             (p.runs, p.sample_s, p.dt_s, &p.scene_sha256),
