@@ -4,8 +4,10 @@
 //! has exactly the eigenvalues of the physical damped oscillation.
 
 use bilayer::contact::normal::{
-    discrete_exact, AtStep, Attractive, Clipped, NormalLaw, OnsetResolved,
+    discrete_exact, AtStep, Attractive, Clipped, LinearNormal, NormalLaw, OnsetResolved,
 };
+use bilayer::contact::ContactGeom;
+use nalgebra::Vector3;
 use proptest::prelude::*;
 
 /// A pair: (k_n N/m, gamma_n N s/m, m_eff kg, dt s) from a mass, a collision time, a
@@ -18,9 +20,22 @@ fn pair() -> impl Strategy<Value = (f64, f64, f64, f64)> {
     })
 }
 
-fn force<L: NormalLaw>(p: (f64, f64, f64, f64), delta: f64, delta_dot: f64) -> f64 {
+fn force<L: NormalLaw<Params = LinearNormal>>(
+    p: (f64, f64, f64, f64),
+    delta: f64,
+    delta_dot: f64,
+) -> f64 {
     let (kn, gamma_n, m, dt) = p;
-    L::force(kn, gamma_n, m, delta, delta_dot, dt)
+    let law = LinearNormal {
+        kn,
+        gamma_n,
+        m_eff: m,
+    };
+    let z = Vector3::z();
+    // The normal law reads the overlap and its rate; the contact approaches along -z.
+    let g = ContactGeom::new(z, delta, z * -delta_dot);
+    assert_eq!(g.delta_dot, delta_dot);
+    L::force(&law, &g, dt)
 }
 
 proptest! {

@@ -3,12 +3,13 @@
 //! face's normal, one in a corner along both faces' normals, and with many faces the wall is
 //! the exact cylinder.
 
-use bilayer::contact::normal::{AtStep, Clipped};
+use bilayer::contact::normal::{AtStep, Clipped, LinearNormal};
 use bilayer::contact::tangential::Frictionless;
+use bilayer::contact::LawParams;
 use bilayer::dem::boundary::Circular;
 use bilayer::dem::forces::{
-    wall_contacts, Coefficients, Diagnostics, FaceSprings, ForceParams, Load, Sphere, WallSlot,
-    FACE_SPRINGS, NO_FACE,
+    wall_contacts, Diagnostics, FaceSprings, ForceParams, Load, Sphere, WallSlot, FACE_SPRINGS,
+    NO_FACE,
 };
 use bilayer::dem::walls::PlateState;
 use bilayer::scene::placement::place;
@@ -28,16 +29,21 @@ type Law = AtStep<Clipped>;
 /// The force (N) of the side wall `cell` on a sphere of radius `r` (m) at rest at (x, y), far
 /// above the plate.
 fn side_force(cell: Circular, x: f64, y: f64, r: f64) -> Vector3<f64> {
-    let wall = Coefficients {
-        kn: KN,
-        m_eff: 1e-3,
-        ..Coefficients::default()
+    let wall = LawParams::<Law, Frictionless> {
+        normal: LinearNormal {
+            kn: KN,
+            gamma_n: 0.0,
+            m_eff: 1e-3,
+        },
+        tangential: (),
     };
     let params = ForceParams {
-        pair: [Coefficients::default(); 2],
-        plate: [Coefficients::default(); 2],
-        side: [wall; 2],
-        floor: None,
+        pair: vec![LawParams::default(); 4],
+        plate: vec![LawParams::default(); 2],
+        side: vec![wall; 2],
+        floor: vec![None; 2],
+        floor_height: None,
+        feels_floor: vec![false; 2],
     };
     let sphere = Sphere {
         index: 0,

@@ -3,25 +3,72 @@
 //! with the contact's start and end resolved within the step ([`OnsetResolved`]). A law is a
 //! type parameter of the engine, so the choice is made once per run, not per contact.
 
-/// Magnitude of the normal force (N, positive = repulsive) from overlap `delta` (m) and its
-/// rate `delta_dot` (m/s, positive while approaching), for a step `dt` (s).
+use super::geometry::{ContactGeom, NormalStep};
+use super::PairParams;
+
+/// Magnitude of the normal force (N, positive = repulsive) of a contact ([`ContactGeom`]:
+/// overlap delta (m) and its rate d(delta)/dt (m/s, positive while approaching)), for a step
+/// `dt` (s), from the parameters the law derived for the pair ([`NormalLaw::Params`]).
 pub trait NormalLaw: Copy + Send + Sync + 'static {
-    /// The (k_n, gamma_n) the force loop uses for a pair of effective mass `m_eff` (kg) at
-    /// step `dt` (s), given the physical ones (N/m, N s/m).
-    fn step_coefficients(kn: f64, gamma_n: f64, m_eff: f64, dt: f64) -> (f64, f64);
+    /// What the law reads for a pair, derived once before the run.
+    type Params: Copy + Default + std::fmt::Debug + Send + Sync + 'static;
+    /// The parameters the force loop uses for a pair at step `dt` (s), from its physical ones.
+    fn params(pair: &PairParams, dt: f64) -> Self::Params;
+    /// The stiffness and damping at the step, to which the tangential laws keep their ratios.
+    fn step(p: &Self::Params) -> NormalStep;
     /// How far apart (m) two surfaces may still be and feel a force this step: 0 for a law
     /// evaluated at the step.
     fn lookahead(dt: f64) -> f64;
-    /// F_n for stiffness `kn` (N/m) and damping `gamma_n` (N s/m).
-    /// `m_eff` (kg) is the pair's effective mass, used to estimate how fast the force changes.
-    fn force(kn: f64, gamma_n: f64, m_eff: f64, delta: f64, delta_dot: f64, dt: f64) -> f64;
-    /// The fraction of the step's kick window (0..=1) during which the surfaces touch, for
-    /// overlap `delta` (m) changing at `delta_dot` (m/s, positive while approaching): 1 for a
-    /// law evaluated at the step. The tangential law acts over the same fraction, so that its
-    /// Coulomb cap meets the normal force of the time in contact, not its window average.
+    /// F_n (N) of contact `g` over a step `dt` (s).
+    fn force(p: &Self::Params, g: &ContactGeom, dt: f64) -> f64;
+    /// The fraction of the step's kick window (0..=1) during which the surfaces of contact `g`
+    /// touch: 1 for a law evaluated at the step. The tangential law acts over the same
+    /// fraction, so that its Coulomb cap meets the normal force of the time in contact, not its
+    /// window average.
     #[inline(always)]
-    fn window_fraction(_delta: f64, _delta_dot: f64, _dt: f64) -> f64 {
+    fn window_fraction(_g: &ContactGeom, _dt: f64) -> f64 {
         1.0
+    }
+}
+
+/// The linear spring-dashpot's parameters at the step, F_n = k_n delta + gamma_n d(delta)/dt
+/// (every law of this module).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LinearNormal {
+    /// k_n (N/m).
+    pub kn: f64,
+    /// gamma_n (N s/m).
+    pub gamma_n: f64,
+    /// The pair's effective mass m_eff (kg), which estimates how fast the force changes.
+    pub m_eff: f64,
+}
+
+impl LinearNormal {
+    /// The physical coefficients of a pair, unchanged.
+    pub fn physical(pair: &PairParams) -> LinearNormal {
+        LinearNormal {
+            kn: pair.kn,
+            gamma_n: pair.gamma_n,
+            m_eff: pair.m_eff,
+        }
+    }
+
+    /// The coefficients matched to velocity Verlet's discrete map at `dt` (s),
+    /// [`discrete_exact`].
+    pub fn matched(pair: &PairParams, dt: f64) -> LinearNormal {
+        let (kn, gamma_n) = discrete_exact(pair.kn, pair.gamma_n, pair.m_eff, dt);
+        LinearNormal {
+            kn,
+            gamma_n,
+            m_eff: pair.m_eff,
+        }
+    }
+
+    fn step(&self) -> NormalStep {
+        NormalStep {
+            kn: self.kn,
+            gamma_n: self.gamma_n,
+        }
     }
 }
 
@@ -80,16 +127,20 @@ impl Clipping for Clipped {
 pub struct AtStep<C: Clipping>(C);
 
 impl<C: Clipping> NormalLaw for AtStep<C> {
-    fn step_coefficients(kn: f64, gamma_n: f64, _m_eff: f64, _dt: f64) -> (f64, f64) {
-        (kn, gamma_n)
+    type Params = LinearNormal;
+    fn params(pair: &PairParams, _dt: f64) -> LinearNormal {
+        LinearNormal::physical(pair)
+    }
+    fn step(p: &LinearNormal) -> NormalStep {
+        p.step()
     }
     #[inline(always)]
     fn lookahead(_dt: f64) -> f64 {
         0.0
     }
     #[inline(always)]
-    fn force(kn: f64, gamma_n: f64, _m: f64, delta: f64, delta_dot: f64, _dt: f64) -> f64 {
-        C::clip(kn * delta + gamma_n * delta_dot)
+    fn force(p: &LinearNormal, g: &ContactGeom, _dt: f64) -> f64 {
+        C::clip(p.kn * g.delta + p.gamma_n * g.delta_dot)
     }
 }
 
@@ -127,8 +178,12 @@ pub struct OnsetResolved<C: Clipping>(C);
 pub const LOOKAHEAD_SPEED: f64 = 10.0;
 
 impl<C: Clipping> NormalLaw for OnsetResolved<C> {
-    fn step_coefficients(kn: f64, gamma_n: f64, m_eff: f64, dt: f64) -> (f64, f64) {
-        discrete_exact(kn, gamma_n, m_eff, dt)
+    type Params = LinearNormal;
+    fn params(pair: &PairParams, dt: f64) -> LinearNormal {
+        LinearNormal::matched(pair, dt)
+    }
+    fn step(p: &LinearNormal) -> NormalStep {
+        p.step()
     }
     /// Surfaces closing at up to [`LOOKAHEAD_SPEED`] meet within the kick window.
     #[inline(always)]
@@ -136,7 +191,9 @@ impl<C: Clipping> NormalLaw for OnsetResolved<C> {
         0.5 * LOOKAHEAD_SPEED * dt
     }
     #[inline(always)]
-    fn force(kn: f64, gamma_n: f64, m_eff: f64, delta: f64, delta_dot: f64, dt: f64) -> f64 {
+    fn force(p: &LinearNormal, g: &ContactGeom, dt: f64) -> f64 {
+        let (kn, gamma_n, m_eff) = (p.kn, p.gamma_n, p.m_eff);
+        let (delta, delta_dot) = (g.delta, g.delta_dot);
         let speed = delta_dot.abs();
         let half = 0.5 * dt;
         if delta >= speed * half {
@@ -155,7 +212,8 @@ impl<C: Clipping> NormalLaw for OnsetResolved<C> {
     /// u / dt where the contact starts or ends inside the window (u as in [`Self::force`]),
     /// else 1.
     #[inline(always)]
-    fn window_fraction(delta: f64, delta_dot: f64, dt: f64) -> f64 {
+    fn window_fraction(g: &ContactGeom, dt: f64) -> f64 {
+        let (delta, delta_dot) = (g.delta, g.delta_dot);
         let speed = delta_dot.abs();
         let half = 0.5 * dt;
         if delta >= speed * half {
@@ -171,16 +229,20 @@ impl<C: Clipping> NormalLaw for OnsetResolved<C> {
 pub struct Matched<C: Clipping>(C);
 
 impl<C: Clipping> NormalLaw for Matched<C> {
-    fn step_coefficients(kn: f64, gamma_n: f64, m_eff: f64, dt: f64) -> (f64, f64) {
-        discrete_exact(kn, gamma_n, m_eff, dt)
+    type Params = LinearNormal;
+    fn params(pair: &PairParams, dt: f64) -> LinearNormal {
+        LinearNormal::matched(pair, dt)
+    }
+    fn step(p: &LinearNormal) -> NormalStep {
+        p.step()
     }
     #[inline(always)]
     fn lookahead(dt: f64) -> f64 {
         AtStep::<C>::lookahead(dt)
     }
     #[inline(always)]
-    fn force(kn: f64, gamma_n: f64, m_eff: f64, delta: f64, delta_dot: f64, dt: f64) -> f64 {
-        AtStep::<C>::force(kn, gamma_n, m_eff, delta, delta_dot, dt)
+    fn force(p: &LinearNormal, g: &ContactGeom, dt: f64) -> f64 {
+        AtStep::<C>::force(p, g, dt)
     }
 }
 

@@ -1,6 +1,7 @@
 //! The per-pair contact table derived from a scene: what every code is handed.
 
 use super::formulas::{normal_coefficients, verlet_stability_limit, FormulaError};
+use super::species::SpeciesTable;
 use super::tangential::TANGENTIAL_MASS_FRACTION;
 use crate::scene::{NormalForceSetting, PairKind, Scene};
 
@@ -38,6 +39,7 @@ pub struct ContactTable {
     /// Collision time t_c (s).
     pub collision_time: f64,
     params: [PairParams; 7],
+    species: SpeciesTable,
 }
 
 impl ContactTable {
@@ -75,11 +77,19 @@ impl ContactTable {
                 restitution: spec.restitution,
             });
         }
+        let species = SpeciesTable::of(scene);
+        debug_assert!(species.missing_pairs().is_empty(), "{species:?}");
         Ok(ContactTable {
             setting: c.normal_force,
             collision_time: c.collision_time,
             params: params.map(|p| p.expect("every kind filled")),
+            species,
         })
+    }
+
+    /// The scene's species and the pair kind of each pair and surface contact.
+    pub fn species(&self) -> &SpeciesTable {
+        &self.species
     }
 
     /// Parameters of one pair kind.

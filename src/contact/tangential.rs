@@ -50,6 +50,8 @@
 //!   feel exactly mu |F_n| and a contact whose slip would reverse within the step stops
 //!   instead (a discrete stick); as dt -> 0 it tends to the ideal Coulomb law.
 
+use super::geometry::{ContactGeom, NormalStep};
+use super::PairParams;
 use nalgebra::Vector3;
 
 /// A 3-vector of f64 (units of whatever it holds).
@@ -62,23 +64,55 @@ pub trait TangentialLaw: Copy + Send + Sync + 'static {
     /// True when the law keeps a history per contact (the engine then zeroes it when the
     /// contact opens); false: the history is neither read nor written.
     const HISTORY: bool;
+    /// What the law reads for a pair, derived once before the run.
+    type Params: Copy + Default + std::fmt::Debug + Send + Sync + 'static;
 
-    /// The tangential force on body 1 (N) from the contact-point tangential velocity `v_t`
-    /// (m/s), the unit normal `n` (from body 2 to body 1), the normal force magnitude `f_n`
-    /// (N), the pair's tangential effective mass `m_t` (kg, [`crate::contact::PairParams::m_t`])
-    /// and the history `xi` (m), updated in place, over a step `dt` (s).
-    #[allow(clippy::too_many_arguments)]
-    fn force(
-        kt: f64,
-        gamma_t: f64,
-        mu: f64,
-        f_n: f64,
-        m_t: f64,
-        n: V3,
-        v_t: V3,
-        xi: &mut V3,
-        dt: f64,
-    ) -> V3;
+    /// The parameters for a pair's physical ones, given the normal law's coefficients at the
+    /// step (to which k_t and gamma_t keep their ratios, [`NormalStep::tangential`]).
+    fn params(pair: &PairParams, normal: NormalStep) -> Self::Params;
+
+    /// The tangential force on body 1 (N) of contact `g` (its normal and contact-point
+    /// tangential velocity) under the normal force magnitude `f_n` (N), with the history `xi`
+    /// (m), updated in place, over a step `dt` (s).
+    fn force(p: &Self::Params, g: &ContactGeom, f_n: f64, xi: &mut V3, dt: f64) -> V3;
+}
+
+impl NormalStep {
+    /// (k_t (N/m), gamma_t (N s/m)) at the step: the pair's physical ones scaled as the normal
+    /// law scaled k_n and gamma_n (unchanged for a law evaluated with the physical ones).
+    pub fn tangential(self, pair: &PairParams) -> (f64, f64) {
+        let kt = if pair.kn > 0.0 {
+            pair.kt * self.kn / pair.kn
+        } else {
+            pair.kt
+        };
+        let gamma_t = if pair.gamma_n > 0.0 {
+            pair.gamma_t * self.gamma_n / pair.gamma_n
+        } else {
+            pair.gamma_t
+        };
+        (kt, gamma_t)
+    }
+}
+
+/// [`ViscousCoulomb`]'s coefficients at the step (SI).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ViscousParams {
+    /// gamma_t (N s/m), the force per unit slip speed below the cap.
+    pub gamma_t: f64,
+    /// Coulomb coefficient mu.
+    pub mu: f64,
+}
+
+/// The spring-with-history law's coefficients at the step (SI).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SpringParams {
+    /// k_t (N/m).
+    pub kt: f64,
+    /// gamma_t (N s/m).
+    pub gamma_t: f64,
+    /// Coulomb coefficient mu.
+    pub mu: f64,
 }
 
 /// Viscous dynamic friction capped by Coulomb, no spring, no history (module documentation).
@@ -108,38 +142,43 @@ fn capped_viscous(v_t: V3, per_speed: f64, cap: f64) -> V3 {
 impl TangentialLaw for ViscousCoulomb {
     const ACTIVE: bool = true;
     const HISTORY: bool = false;
-    #[inline(always)]
-    fn force(
-        _: f64,
-        gamma_t: f64,
-        mu: f64,
-        f_n: f64,
-        _: f64,
-        _: V3,
-        v_t: V3,
-        _: &mut V3,
-        _: f64,
-    ) -> V3 {
-        capped_viscous(v_t, gamma_t, mu * f_n.abs())
+    type Params = ViscousParams;
+    fn params(pair: &PairParams, normal: NormalStep) -> ViscousParams {
+        ViscousParams {
+            gamma_t: normal.tangential(pair).1,
+            mu: pair.mu,
+        }
     }
+    #[inline(always)]
+    fn force(p: &ViscousParams, g: &ContactGeom, f_n: f64, _: &mut V3, _: f64) -> V3 {
+        capped_viscous(g.v_t, p.gamma_t, p.mu * f_n.abs())
+    }
+}
+
+/// [`Sliding`]'s coefficients: the tangential effective mass m_t (kg) and mu. Its force per
+/// unit slip speed, m_t / dt, depends on the step it is evaluated over (a fraction of dt where
+/// an onset-resolved contact starts or ends), so it is formed in the force, not here.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SlidingParams {
+    /// Tangential effective mass m_t (kg), [`PairParams::m_t`].
+    pub m_t: f64,
+    /// Coulomb coefficient mu.
+    pub mu: f64,
 }
 
 impl TangentialLaw for Sliding {
     const ACTIVE: bool = true;
     const HISTORY: bool = false;
+    type Params = SlidingParams;
+    fn params(pair: &PairParams, _: NormalStep) -> SlidingParams {
+        SlidingParams {
+            m_t: pair.m_t,
+            mu: pair.mu,
+        }
+    }
     #[inline(always)]
-    fn force(
-        _: f64,
-        _: f64,
-        mu: f64,
-        f_n: f64,
-        m_t: f64,
-        _: V3,
-        v_t: V3,
-        _: &mut V3,
-        dt: f64,
-    ) -> V3 {
-        capped_viscous(v_t, m_t / dt, mu * f_n.abs())
+    fn force(p: &SlidingParams, g: &ContactGeom, f_n: f64, _: &mut V3, dt: f64) -> V3 {
+        capped_viscous(g.v_t, p.m_t / dt, p.mu * f_n.abs())
     }
 }
 
@@ -204,8 +243,10 @@ impl CoulombTest for TotalForce {
 impl TangentialLaw for Frictionless {
     const ACTIVE: bool = false;
     const HISTORY: bool = false;
+    type Params = ();
+    fn params(_: &PairParams, _: NormalStep) {}
     #[inline(always)]
-    fn force(_: f64, _: f64, _: f64, _: f64, _: f64, _: V3, _: V3, _: &mut V3, _: f64) -> V3 {
+    fn force(_: &(), _: &ContactGeom, _: f64, _: &mut V3, _: f64) -> V3 {
         V3::zeros()
     }
 }
@@ -217,18 +258,18 @@ pub struct CoulombHistory<C: CoulombTest>(C);
 impl<C: CoulombTest> TangentialLaw for CoulombHistory<C> {
     const ACTIVE: bool = true;
     const HISTORY: bool = true;
+    type Params = SpringParams;
+    fn params(pair: &PairParams, normal: NormalStep) -> SpringParams {
+        let (kt, gamma_t) = normal.tangential(pair);
+        SpringParams {
+            kt,
+            gamma_t,
+            mu: pair.mu,
+        }
+    }
     #[inline(always)]
-    fn force(
-        kt: f64,
-        gamma_t: f64,
-        mu: f64,
-        f_n: f64,
-        _: f64,
-        n: V3,
-        v_t: V3,
-        xi: &mut V3,
-        dt: f64,
-    ) -> V3 {
+    fn force(p: &SpringParams, g: &ContactGeom, f_n: f64, xi: &mut V3, dt: f64) -> V3 {
+        let (kt, gamma_t, mu, n, v_t) = (p.kt, p.gamma_t, p.mu, g.n, g.v_t);
         if f_n == 0.0 {
             // No normal force, no contact: nothing to stick to and nothing to remember. The
             // onset-resolved law looks ahead of the contact with F_n = 0; the total-force test
@@ -273,20 +314,37 @@ mod tests {
         v * (1.0 / v.norm())
     }
 
+    /// A contact of normal `n` slipping at `v_t` (m/s); the laws here read no overlap.
+    fn slipping(n: V3, v_t: V3) -> ContactGeom {
+        ContactGeom {
+            n,
+            delta: 0.0,
+            delta_dot: 0.0,
+            v_t,
+        }
+    }
+
+    /// The spring law's force (N) with k_t (N/m), gamma_t (N s/m) and mu.
+    fn spring<C: CoulombTest>(
+        (kt, gamma_t, mu): (f64, f64, f64),
+        f_n: f64,
+        g: &ContactGeom,
+        xi: &mut V3,
+        dt: f64,
+    ) -> V3 {
+        CoulombHistory::<C>::force(&SpringParams { kt, gamma_t, mu }, g, f_n, xi, dt)
+    }
+
     #[test]
     fn no_normal_force_leaves_no_tangential_force_and_no_history_in_either_test() {
         let (n, v_t) = (V3::new(0.0, 0.0, 1.0), V3::new(0.3, 0.0, 0.0));
         for strict in [false, true] {
             let mut xi = V3::new(2e-6, 1e-6, 0.0);
-            let args = (1e5, 2.0, 0.3, 0.0, 1e-4);
+            let (law, g) = ((1e5, 2.0, 0.3), slipping(n, v_t));
             let f = if strict {
-                CoulombHistory::<TotalForce>::force(
-                    args.0, args.1, args.2, args.3, args.4, n, v_t, &mut xi, 1e-6,
-                )
+                spring::<TotalForce>(law, 0.0, &g, &mut xi, 1e-6)
             } else {
-                CoulombHistory::<ElasticPart>::force(
-                    args.0, args.1, args.2, args.3, args.4, n, v_t, &mut xi, 1e-6,
-                )
+                spring::<ElasticPart>(law, 0.0, &g, &mut xi, 1e-6)
             };
             // Without the guard the total-force test rewinds xi to -gamma_t v_t / k_t.
             assert_eq!((f, xi), (V3::zeros(), V3::zeros()), "strict = {strict}");
@@ -297,19 +355,17 @@ mod tests {
     /// and slides at `speed` (m/s) under a steady load `f_n` (N) for `duration` (s), stepped
     /// at `dt` (s), with the Coulomb test `C`.
     fn starting_contact_impulse<C: CoulombTest>(
-        (kt, gamma_t, mu): (f64, f64, f64),
+        law: (f64, f64, f64),
         f_n: f64,
         speed: f64,
         duration: f64,
         dt: f64,
     ) -> f64 {
-        let (n, v_t) = (V3::z(), V3::new(speed, 0.0, 0.0));
+        let g = slipping(V3::z(), V3::new(speed, 0.0, 0.0));
         let mut xi = V3::zeros();
         let steps = (duration / dt).round() as usize;
         (0..steps)
-            .map(|_| {
-                -CoulombHistory::<C>::force(kt, gamma_t, mu, f_n, 1e-4, n, v_t, &mut xi, dt).x * dt
-            })
+            .map(|_| -spring::<C>(law, f_n, &g, &mut xi, dt).x * dt)
             .sum()
     }
 
@@ -377,12 +433,13 @@ mod tests {
             let v_t = v - n * v.dot(&n);
             let xi0 = V3::from(xi0);
             let mut xi = xi0;
-            let f = CoulombHistory::<ElasticPart>::force(kt, gamma_t, mu, f_n, 1e-4, n, v_t, &mut xi, 1e-6);
+            let g = slipping(n, v_t);
+            let f = spring::<ElasticPart>((kt, gamma_t, mu), f_n, &g, &mut xi, 1e-6);
             let cap = mu * f_n;
             prop_assert!(kt * xi.norm() <= cap * (1.0 + 1e-9),
                 "spring {} > mu F_n {cap}", kt * xi.norm());
             let mut xi_strict = xi0;
-            let strict = CoulombHistory::<TotalForce>::force(kt, gamma_t, mu, f_n, 1e-4, n, v_t, &mut xi_strict, 1e-6);
+            let strict = spring::<TotalForce>((kt, gamma_t, mu), f_n, &g, &mut xi_strict, 1e-6);
             prop_assert!(strict.norm() <= cap * (1.0 + 1e-9) + 1e-12, "strict |F_t| {} > {cap}", strict.norm());
             prop_assert!(xi_strict.dot(&n).abs() <= 1e-9 * xi_strict.norm() + 1e-18);
             prop_assert!(xi.dot(&n).abs() <= 1e-9 * xi.norm() + 1e-18, "history leaves the plane");
@@ -401,9 +458,11 @@ mod tests {
             let v_t = V3::from(v_t);
             let speed = v_t.norm();
             let cap = mu * f_n.abs();
+            let g = slipping(V3::z(), v_t);
+            let (viscous, sliding) = (ViscousParams { gamma_t, mu }, SlidingParams { m_t, mu });
             for (f, per_speed) in [
-                (ViscousCoulomb::force(1.0, gamma_t, mu, f_n, m_t, V3::z(), v_t, &mut V3::zeros(), dt), gamma_t),
-                (Sliding::force(1.0, gamma_t, mu, f_n, m_t, V3::z(), v_t, &mut V3::zeros(), dt), m_t / dt),
+                (ViscousCoulomb::force(&viscous, &g, f_n, &mut V3::zeros(), dt), gamma_t),
+                (Sliding::force(&sliding, &g, f_n, &mut V3::zeros(), dt), m_t / dt),
             ] {
                 let magnitude = f.norm();
                 prop_assert!(magnitude <= cap * (1.0 + 1e-12), "{magnitude} > {cap}");
@@ -412,7 +471,7 @@ mod tests {
                 prop_assert!((magnitude - expected).abs() <= 1e-12 * expected.max(1e-300), "{magnitude} vs {expected}");
             }
             let mut xi = V3::new(1e-6, 0.0, 0.0);
-            ViscousCoulomb::force(1.0, gamma_t, mu, f_n, m_t, V3::z(), v_t, &mut xi, dt);
+            ViscousCoulomb::force(&viscous, &g, f_n, &mut xi, dt);
             prop_assert_eq!(xi, V3::new(1e-6, 0.0, 0.0));
         }
     }

@@ -4,18 +4,18 @@
 //! so a frictionless periodic scene runs a loop with no tangential, rotation or side-wall code.
 
 use super::boundary::Boundary;
-use super::forces::{self, Coefficients, Diagnostics, ForceParams, WallHistory};
+use super::forces::{self, Diagnostics, ForceParams, WallHistory};
 use super::free_flight::{
     Sleepers, Surroundings, FIRST_PAUSE_WINDOWS, GATE_WINDOW_STEPS, MARGIN_PER_DIAMETER,
     MAX_PAUSE_WINDOWS, MIN_SLEEP_STEPS, PAUSE_ABOVE_STEPPED,
 };
 use super::integrator::{kick_and_drift, runaway_particle, walls_and_kick, KickReport, Pass};
 use super::neighbours::NeighbourList;
-use super::state::{reorder_tail, Particles, TRACER};
+use super::state::{reorder_tail, Particles};
 use super::walls::{PlateDrive, PlateState};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
-use crate::contact::PairKind;
+use crate::contact::SpeciesTable;
 use crate::scene::placement::Placement;
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use crate::valid::ValidScene;
@@ -161,7 +161,9 @@ pub struct Engine<N: NormalLaw, T: TangentialLaw, B: Boundary> {
     renumbering: Option<Renumbering>,
     list: NeighbourList,
     walls: WallHistory,
-    params: ForceParams,
+    params: ForceParams<N, T>,
+    /// The scene's species (names, for messages).
+    species: SpeciesTable,
     boundary: B,
     drive: PlateDrive,
     dt: f64,
@@ -179,15 +181,12 @@ pub struct Engine<N: NormalLaw, T: TangentialLaw, B: Boundary> {
     laws: PhantomData<(N, T)>,
 }
 
-fn species_name(s: u8) -> &'static str {
-    if s == TRACER {
-        "tracer"
-    } else {
-        "lower"
-    }
-}
-
 impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
+    /// The name of species `s` ("lower", "tracer"), for messages.
+    fn species_name(&self, s: u8) -> &'static str {
+        self.species.species()[s as usize].name
+    }
+
     /// Sets up the engine from a validated scene (its contact table and dt) and its placement.
     pub fn new(
         scene: &ValidScene,
@@ -198,18 +197,11 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
     ) -> Self {
         let table = scene.table();
         let drive = PlateDrive::of(scene);
-        let particles = Particles::new(scene, placement, &drive);
+        let species = table.species().clone();
+        let particles = Particles::new(scene, &species, placement, &drive);
         let dt = scene.dt();
-        let c = |kind| Coefficients::for_step::<N>(table.get(kind), dt);
-        let params = ForceParams {
-            pair: [c(PairKind::LowerLower), c(PairKind::LowerTracer)],
-            plate: [c(PairKind::LowerPlate), c(PairKind::TracerPlate)],
-            side: [c(PairKind::LowerWall), c(PairKind::TracerWall)],
-            floor: scene
-                .virtual_floor
-                .enabled
-                .then(|| (c(PairKind::TracerFloor), scene.floor_offset())),
-        };
+        let floor_height = scene.virtual_floor.enabled.then(|| scene.floor_offset());
+        let params = ForceParams::for_step(table, floor_height, dt);
         let r_max = scene
             .species
             .lower
@@ -256,6 +248,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             ),
             walls: WallHistory::new(n, boundary.side_faces()),
             params,
+            species,
             boundary,
             drive,
             dt: scene.dt(),
@@ -635,7 +628,8 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             boundary: &self.boundary,
             drive: &self.drive,
             reach: self.wake_reach,
-            floor: self.params.floor.map(|(_, height)| height),
+            floor: self.params.floor_height,
+            feels_floor: &self.params.feels_floor,
             dt: self.dt,
         }
     }
@@ -790,8 +784,9 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             if r - (x.z - self.plate.z) > -lookahead {
                 touches = Some("the plate".into());
             }
-            if let Some((_, height)) = self.params.floor {
-                if p.species[i] == TRACER && r - (x.z - self.plate.z - height) > -lookahead {
+            if let Some(height) = self.params.floor_height {
+                let feels = self.params.feels_floor[p.species[i] as usize];
+                if feels && r - (x.z - self.plate.z - height) > -lookahead {
                     touches = Some("the virtual floor".into());
                 }
             }
@@ -803,7 +798,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
                 if d.norm() < r + p.radius[j] + lookahead {
                     touches = Some(format!(
                         "{} particle {}",
-                        species_name(p.species[j]),
+                        self.species_name(p.species[j]),
                         self.scene_index(j)
                     ));
                 }
@@ -813,7 +808,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
                     step: self.step,
                     time: self.time(),
                     particle: self.scene_index(i),
-                    species: species_name(p.species[i]),
+                    species: self.species_name(p.species[i]),
                     with,
                 });
             }
@@ -836,7 +831,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             step: self.step,
             time: self.time(),
             particle: self.scene_index(i),
-            species: species_name(self.particles.species[i]),
+            species: self.species_name(self.particles.species[i]),
             speed: self.particles.vel[i].norm(),
             limit: self.v_max,
         }
@@ -846,7 +841,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         let with = match fault.other {
             Some(j) => format!(
                 "{} particle {}",
-                species_name(self.particles.species[j]),
+                self.species_name(self.particles.species[j]),
                 self.scene_index(j)
             ),
             None => "a wall".to_string(),
@@ -855,7 +850,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             step: self.step,
             time: self.time(),
             particle: self.scene_index(fault.particle),
-            species: species_name(self.particles.species[fault.particle]),
+            species: self.species_name(self.particles.species[fault.particle]),
             with,
             ratio: fault.ratio,
             limit: OVERLAP_LIMIT,

@@ -8,66 +8,78 @@
 
 use super::boundary::{Boundary, Circular, FaceContact};
 use super::neighbours::{NeighbourList, PairList};
-use super::state::{Particles, TRACER};
+use super::state::Particles;
 use super::walls::PlateState;
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
-use crate::contact::PairParams;
+use crate::contact::{ContactGeom, ContactTable, LawParams, Surface};
 use nalgebra::Vector3;
 
-/// Coefficients of one kind of contact as the force loop reads them (SI).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Coefficients {
-    /// k_n (N/m).
-    pub kn: f64,
-    /// gamma_n (N s/m).
-    pub gamma_n: f64,
-    /// k_t (N/m).
-    pub kt: f64,
-    /// gamma_t (N s/m).
-    pub gamma_t: f64,
-    /// mu.
-    pub mu: f64,
-    /// Effective mass m_eff (kg).
-    pub m_eff: f64,
-    /// Tangential effective mass m_t (kg), [`PairParams::m_t`].
-    pub m_t: f64,
+/// Every coefficient the loop needs, by species: laws `N` and `T`'s parameters for each pair
+/// of species and for each species against each surface, laid out as the scene's
+/// [`crate::contact::SpeciesTable`] says.
+pub struct ForceParams<N: NormalLaw, T: TangentialLaw> {
+    /// Sphere pairs at [a * n + b] for species a, b of n ([`crate::contact::SpeciesTable::pair_index`], the
+    /// index [`super::neighbours::PairList::kind`] holds). A pair that cannot occur (two
+    /// tracers in a scene with one) has zero coefficients.
+    pub pair: Vec<LawParams<N, T>>,
+    /// Plate contacts by species.
+    pub plate: Vec<LawParams<N, T>>,
+    /// Side-wall contacts by species.
+    pub side: Vec<LawParams<N, T>>,
+    /// Virtual-floor contacts by species; None for a species that does not feel the floor.
+    pub floor: Vec<Option<LawParams<N, T>>>,
+    /// The virtual floor's height above the plate (m), if enabled.
+    pub floor_height: Option<f64>,
+    /// Whether each species feels the virtual floor (`floor[s].is_some()`).
+    pub feels_floor: Vec<bool>,
 }
 
-impl Coefficients {
-    /// The coefficients law `N` uses at step `dt` (s) for a pair's physical parameters; the
-    /// tangential ones keep their ratios to the normal ones.
-    pub fn for_step<N: NormalLaw>(p: &PairParams, dt: f64) -> Self {
-        let (kn, gamma_n) = N::step_coefficients(p.kn, p.gamma_n, p.m_eff, dt);
-        let kt = if p.kn > 0.0 { p.kt * kn / p.kn } else { p.kt };
-        let gamma_t = if p.gamma_n > 0.0 {
-            p.gamma_t * gamma_n / p.gamma_n
-        } else {
-            p.gamma_t
+impl<N: NormalLaw, T: TangentialLaw> ForceParams<N, T> {
+    /// The coefficients of every pair and surface contact of `table`'s species at step `dt`
+    /// (s), the virtual floor at `floor_height` (m) above the plate if it is enabled.
+    pub fn for_step(table: &ContactTable, floor_height: Option<f64>, dt: f64) -> Self {
+        let species = table.species();
+        let n = species.len() as u8;
+        let law = |kind: Option<_>| {
+            kind.map(|kind| LawParams::<N, T>::for_step(table.get(kind), dt))
+                .unwrap_or_default()
         };
-        Coefficients {
-            kn,
-            gamma_n,
-            kt,
-            gamma_t,
-            mu: p.mu,
-            m_eff: p.m_eff,
-            m_t: p.m_t,
+        let pair = (0..n)
+            .flat_map(|a| (0..n).map(move |b| (a, b)))
+            .map(|(a, b)| law(species.pair(a, b)))
+            .collect();
+        let surface = |surface| (0..n).map(|s| law(species.surface(s, surface))).collect();
+        let floor: Vec<_> = (0..n)
+            .map(|s| {
+                let kind = species
+                    .surface(s, Surface::Floor)
+                    .filter(|_| floor_height.is_some());
+                kind.map(|kind| LawParams::for_step(table.get(kind), dt))
+            })
+            .collect();
+        ForceParams {
+            pair,
+            plate: surface(Surface::Plate),
+            side: surface(Surface::SideWall),
+            feels_floor: floor.iter().map(Option::is_some).collect(),
+            floor,
+            floor_height,
         }
     }
 }
 
-/// Every coefficient the loop needs, indexed by species.
-#[derive(Debug, Clone, Copy)]
-pub struct ForceParams {
-    /// Sphere pairs by species_i + species_j: [lower-lower, lower-tracer].
-    pub pair: [Coefficients; 2],
-    /// Plate contacts by species.
-    pub plate: [Coefficients; 2],
-    /// Side-wall contacts by species.
-    pub side: [Coefficients; 2],
-    /// Tracer-floor contact and the floor's height above the plate (m), if enabled.
-    pub floor: Option<(Coefficients, f64)>,
+impl<N: NormalLaw, T: TangentialLaw> Clone for ForceParams<N, T> {
+    fn clone(&self) -> Self {
+        ForceParams {
+            pair: self.pair.clone(),
+            plate: self.plate.clone(),
+            side: self.side.clone(),
+            floor: self.floor.clone(),
+            floor_height: self.floor_height,
+            feels_floor: self.feels_floor.clone(),
+        }
+    }
 }
 
 /// Tangential history of each particle's wall contacts (m).
@@ -158,44 +170,32 @@ pub struct Diagnostics {
     pub pair_contacts: u64,
 }
 
-/// Force on body 1 and its tangential part, from the normal, overlap and contact velocity.
+/// Force on body 1 and its tangential part (N), from the contact `g` and the pair's
+/// coefficients `c`.
 #[inline(always)]
 fn contact<N: NormalLaw, T: TangentialLaw>(
-    c: &Coefficients,
-    n: Vector3<f64>,
-    delta: f64,
-    v_rel: Vector3<f64>,
+    c: &LawParams<N, T>,
+    g: &ContactGeom,
     xi: &mut Vector3<f64>,
     dt: f64,
 ) -> (Vector3<f64>, Vector3<f64>) {
-    let vn = v_rel.dot(&n);
-    let f_n = N::force(c.kn, c.gamma_n, c.m_eff, delta, -vn, dt);
-    let f = n * f_n;
+    let f_n = N::force(&c.normal, g, dt);
+    let f = g.n * f_n;
     if !T::ACTIVE {
         return (f, Vector3::zeros());
     }
-    let v_t = v_rel - n * vn;
-    let fraction = N::window_fraction(delta, -vn, dt);
+    let fraction = N::window_fraction(g, dt);
+    let t = &c.tangential;
     let f_t = if fraction == 1.0 {
-        T::force(c.kt, c.gamma_t, c.mu, f_n, c.m_t, n, v_t, xi, dt)
+        T::force(t, g, f_n, xi, dt)
     } else if fraction > 0.0 {
         // The contact starts or ends inside the kick window (onset-resolved law): the
         // tangential law acts over the time in contact, fraction * dt, against the normal
         // force of that time, f_n / fraction, and its impulse is spread over the window like
         // the normal one's.
-        T::force(
-            c.kt,
-            c.gamma_t,
-            c.mu,
-            f_n / fraction,
-            c.m_t,
-            n,
-            v_t,
-            xi,
-            dt * fraction,
-        ) * fraction
+        T::force(t, g, f_n / fraction, xi, dt * fraction) * fraction
     } else {
-        T::force(c.kt, c.gamma_t, c.mu, 0.0, c.m_t, n, v_t, xi, dt)
+        T::force(t, g, 0.0, xi, dt)
     };
     (f + f_t, f_t)
 }
@@ -211,7 +211,7 @@ pub fn pair_forces<N, T, B>(
     p: &mut Particles,
     list: &mut NeighbourList,
     selection: Option<(&[u32], &[u32])>,
-    params: &ForceParams,
+    params: &ForceParams<N, T>,
     boundary: &B,
     plate: PlateState,
     dt: f64,
@@ -286,7 +286,7 @@ fn sphere_pairs<N, T, B, const FROZEN: bool, const SELECTED: bool>(
     p: &mut Particles,
     list: &mut PairList,
     selection: &[u32],
-    params: &ForceParams,
+    params: &ForceParams<N, T>,
     boundary: &B,
     plate: PlateState,
     dt: f64,
@@ -341,7 +341,8 @@ fn sphere_pairs<N, T, B, const FROZEN: bool, const SELECTED: bool>(
             v_rel -= spin.cross(&n);
         }
         let c = &params.pair[kinds[k] as usize];
-        let (f, f_t) = contact::<N, T>(c, n, delta, v_rel, &mut history[k], dt);
+        let g = ContactGeom::new(n, delta, v_rel);
+        let (f, f_t) = contact::<N, T>(c, &g, &mut history[k], dt);
         force[i] += f;
         if !FROZEN {
             force[j] -= f;
@@ -364,7 +365,7 @@ fn sphere_pairs<N, T, B, const FROZEN: bool, const SELECTED: bool>(
 #[inline(always)]
 fn wall_contact<N: NormalLaw, T: TangentialLaw>(
     s: &Sphere,
-    c: &Coefficients,
+    c: &LawParams<N, T>,
     n: Vector3<f64>,
     delta: f64,
     wall_v: Vector3<f64>,
@@ -377,7 +378,7 @@ fn wall_contact<N: NormalLaw, T: TangentialLaw>(
     if T::ACTIVE {
         v_rel -= (s.omega * arm).cross(&n);
     }
-    let (f, f_t) = contact::<N, T>(c, n, delta, v_rel, xi, dt);
+    let (f, f_t) = contact::<N, T>(c, &ContactGeom::new(n, delta, v_rel), xi, dt);
     load.force += f;
     if T::ACTIVE {
         load.torque += n.cross(&f_t) * -arm;
@@ -411,14 +412,14 @@ pub struct Load {
 }
 
 /// The wall contacts of one mobile sphere, added to `load` in a fixed order: plate, side wall
-/// (a circular cell), virtual floor (tracers, when enabled). A history is zeroed when its
+/// (a circular cell), virtual floor (the species that feel it, when enabled). A history is zeroed when its
 /// contact is open.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn wall_contacts<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     s: &Sphere,
     walls: &mut WallSlot,
-    params: &ForceParams,
+    params: &ForceParams<N, T>,
     boundary: &B,
     plate: PlateState,
     dt: f64,
@@ -449,15 +450,13 @@ pub fn wall_contacts<N: NormalLaw, T: TangentialLaw, B: Boundary>(
             _ => side_wall::<N, T, B>(s, walls.side, params, boundary, wall_v, dt, diag, load),
         }
     }
-    if let Some((c, height)) = &params.floor {
-        if s.species == TRACER {
-            let delta = r - (s.pos.z - plate.z - height);
-            if delta > -lookahead {
-                check_overlap(diag, delta, r, s.index, None);
-                wall_contact::<N, T>(s, c, Vector3::z(), delta, wall_v, walls.floor, dt, load);
-            } else if T::HISTORY {
-                *walls.floor = Vector3::zeros();
-            }
+    if let (Some(height), Some(c)) = (params.floor_height, &params.floor[kind]) {
+        let delta = r - (s.pos.z - plate.z - height);
+        if delta > -lookahead {
+            check_overlap(diag, delta, r, s.index, None);
+            wall_contact::<N, T>(s, c, Vector3::z(), delta, wall_v, walls.floor, dt, load);
+        } else if T::HISTORY {
+            *walls.floor = Vector3::zeros();
         }
     }
 }
@@ -468,7 +467,7 @@ pub fn wall_contacts<N: NormalLaw, T: TangentialLaw, B: Boundary>(
 fn side_wall<N: NormalLaw, T: TangentialLaw, B: Boundary>(
     s: &Sphere,
     xi: &mut Vector3<f64>,
-    params: &ForceParams,
+    params: &ForceParams<N, T>,
     boundary: &B,
     wall_v: Vector3<f64>,
     dt: f64,
@@ -504,7 +503,7 @@ fn side_wall<N: NormalLaw, T: TangentialLaw, B: Boundary>(
 fn polygon_wall<N: NormalLaw, T: TangentialLaw>(
     s: &Sphere,
     springs: &mut FaceSprings,
-    params: &ForceParams,
+    params: &ForceParams<N, T>,
     cell: &Circular,
     wall_v: Vector3<f64>,
     dt: f64,

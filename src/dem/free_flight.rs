@@ -138,8 +138,10 @@ pub struct Surroundings<'a, B: Boundary> {
     pub drive: &'a PlateDrive,
     /// The normal law's look-ahead plus the margin (m).
     pub reach: f64,
-    /// The virtual floor's height above the plate (m), if the tracers have one.
+    /// The virtual floor's height above the plate (m), if enabled.
     pub floor: Option<f64>,
+    /// Whether each species feels the virtual floor.
+    pub feels_floor: &'a [bool],
     /// Time step (s).
     pub dt: f64,
 }
@@ -488,7 +490,8 @@ impl Sleepers {
         if bound > 0.0 {
             bound = surface_time(x.z - r - reach, v.z, t_now, at.drive, (g, at.dt), bound);
         }
-        if let (Some(height), super::state::TRACER, true) = (at.floor, p.species[i], bound > 0.0) {
+        let feels_floor = at.feels_floor[p.species[i] as usize];
+        if let (Some(height), true, true) = (at.floor, feels_floor, bound > 0.0) {
             let h0 = x.z - r - reach - height;
             bound = surface_time(h0, v.z, t_now, at.drive, (g, at.dt), bound);
         }

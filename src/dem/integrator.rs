@@ -160,7 +160,7 @@ pub fn walls_and_kick<
     p: &mut Particles,
     spheres: I,
     walls: &mut WallHistory,
-    params: &ForceParams,
+    params: &ForceParams<N, T>,
     boundary: &B,
     plate: PlateState,
     (dt_kick, dt): (f64, f64),

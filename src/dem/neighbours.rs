@@ -20,7 +20,8 @@ pub struct PairList {
     pub j: Vec<u32>,
     /// Contact distance r_i + r_j (m).
     pub contact: Vec<f64>,
-    /// Pair-coefficient index species_i + species_j (0 lower-lower, 1 lower-tracer).
+    /// Pair-coefficient index species_i * n + species_j for n species
+    /// ([`crate::contact::SpeciesTable::pair_index`]).
     pub kind: Vec<u8>,
     /// Tangential history of each pair (m), carried over builds while the pair stays listed.
     pub history: Vec<Vector3<f64>>,
@@ -87,7 +88,8 @@ impl PairList {
             self.i.push(i);
             self.j.push(j);
             self.contact.push(p.radius[iu] + p.radius[ju]);
-            self.kind.push(p.species[iu] + p.species[ju]);
+            self.kind
+                .push(p.species[iu] * p.species_count + p.species[ju]);
             self.history.push(if kept {
                 old.history[k]
             } else {
@@ -400,6 +402,7 @@ mod tests {
             inv_mass: vec![1.0; n],
             inv_inertia: vec![1.0; n],
             species: vec![0; n],
+            species_count: 1,
             first_mobile: 0,
         }
     }

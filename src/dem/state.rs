@@ -5,13 +5,9 @@
 //! force loop adds the plate height and velocity when a mobile sphere meets one.
 
 use super::walls::PlateDrive;
-use crate::scene::{placement::Placement, Frame, Scene, Species};
+use crate::contact::SpeciesTable;
+use crate::scene::{placement::Placement, Frame, Scene};
 use nalgebra::Vector3;
-
-/// Species index of a lower-layer sphere.
-pub const LOWER: u8 = 0;
-/// Species index of the tracer.
-pub const TRACER: u8 = 1;
 
 /// All per-particle arrays.
 #[derive(Debug, Clone)]
@@ -34,8 +30,10 @@ pub struct Particles {
     /// inertia) when the scene's `contact.rotation` is false, so that the kick
     /// w += dt T / I leaves every angular velocity exactly zero.
     pub inv_inertia: Vec<f64>,
-    /// Species index, [`LOWER`] or [`TRACER`].
+    /// Species index into the scene's [`SpeciesTable`].
     pub species: Vec<u8>,
+    /// Number of species n: the pair coefficients of species a, b are at a * n + b.
+    pub species_count: u8,
     /// Index of the first integrated particle.
     pub first_mobile: usize,
 }
@@ -44,7 +42,13 @@ impl Particles {
     /// Builds the state from a lab-frame placement at rest at t = 0. In a plate-frame run every
     /// z is made plate-relative and every velocity gets -v_p(0); frozen positions are always
     /// stored plate-relative.
-    pub fn new(scene: &Scene, placement: &Placement, drive: &PlateDrive) -> Particles {
+    /// Each sphere's radius, mass and moment of inertia are its species' (`species`).
+    pub fn new(
+        scene: &Scene,
+        species: &SpeciesTable,
+        placement: &Placement,
+        drive: &PlateDrive,
+    ) -> Particles {
         let n = placement.positions.len();
         let frozen = scene.lower_layer.frozen;
         let lab_z0 = drive.lab_height(0.0);
@@ -62,23 +66,30 @@ impl Particles {
             inv_mass: Vec::with_capacity(n),
             inv_inertia: Vec::with_capacity(n),
             species: Vec::with_capacity(n),
+            species_count: species.len() as u8,
             first_mobile: if frozen { placement.n_lower } else { 0 },
         };
         for (i, &x) in placement.positions.iter().enumerate() {
-            let (species, kind) = if i < placement.n_lower {
-                (&scene.species.lower, LOWER)
+            let kind = if i < placement.n_lower {
+                SpeciesTable::LOWER
             } else {
-                (&scene.species.tracer, TRACER)
+                SpeciesTable::TRACER
             };
+            let props = &species.species()[kind as usize];
             let shift = if frozen && i < placement.n_lower {
                 lab_z0
             } else {
                 shift_mobile
             };
             p.pos.push(Vector3::new(x[0], x[1], x[2] - shift));
-            p.radius.push(species.radius());
-            p.inv_mass.push(1.0 / species.mass());
-            p.inv_inertia.push(inverse_inertia(scene, species));
+            p.radius.push(props.radius);
+            p.inv_mass.push(1.0 / props.mass);
+            p.inv_inertia.push(if scene.contact.rotation {
+                1.0 / props.inertia
+            } else {
+                // I infinite: torques are not integrated (`contact.rotation = false`).
+                0.0
+            });
             p.species.push(kind);
         }
         p
@@ -125,16 +136,6 @@ impl Particles {
     /// Indices of the integrated particles.
     pub fn mobile(&self) -> std::ops::Range<usize> {
         self.first_mobile..self.len()
-    }
-}
-
-/// 1 / I of a sphere of `species` (1/(kg m^2)): 1 / (2/5 m r^2), or 0 when the scene's
-/// spheres do not rotate (`contact.rotation = false`: I infinite, torques not integrated).
-fn inverse_inertia(scene: &Scene, species: &Species) -> f64 {
-    if scene.contact.rotation {
-        1.0 / species.inertia()
-    } else {
-        0.0
     }
 }
 
