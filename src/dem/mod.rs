@@ -10,6 +10,7 @@ pub mod forces;
 pub mod free_flight;
 pub mod integrator;
 pub mod neighbours;
+pub mod rigid;
 pub mod state;
 pub mod walls;
 
