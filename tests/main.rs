@@ -4,6 +4,7 @@ mod cli_flags;
 mod cli_reference;
 mod compare;
 mod converge;
+mod dimers;
 mod extremes;
 mod free_flight;
 mod impact_accuracy;

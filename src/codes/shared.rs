@@ -36,6 +36,21 @@ impl ExternalCode {
             ))),
         }
     }
+
+    /// Refuses a lower layer of bodies (`lower_layer.body`) until the code's deck carries
+    /// them (LIGGGHTS `fix multisphere`, YADE clumps: `docs/dimers.md`, section 1): emitted as
+    /// spheres they would run another model than the scene states.
+    pub fn check_bodies(&self, scene: &Scene) -> Result<(), CodeError> {
+        match scene.lower_layer.body {
+            None => Ok(()),
+            Some(body) => Err(self.unsupported(format!(
+                "lower_layer.body = \"{}\": bilayer does not yet write {}'s rigid bodies \
+                 (docs/dimers.md says how it can); run the scene with the native code",
+                body.name(),
+                self.name
+            ))),
+        }
+    }
 }
 
 /// Number of frames the sample phase writes: one at its start, then one every frame stride.

@@ -11,12 +11,14 @@ use super::free_flight::{
 };
 use super::integrator::{kick_and_drift, runaway_particle, walls_and_kick, KickReport, Pass};
 use super::neighbours::NeighbourList;
+use super::rigid::Dimers;
 use super::state::{reorder_tail, Particles};
 use super::walls::{PlateDrive, PlateState};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
 use crate::contact::SpeciesTable;
 use crate::scene::placement::Placement;
+use crate::scene::LowerBody;
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use crate::valid::ValidScene;
 use nalgebra::Vector3;
@@ -178,6 +180,8 @@ pub struct Engine<N: NormalLaw, T: TangentialLaw, B: Boundary> {
     wake_reach: f64,
     /// Closed-form free flight's scratch lists of particle indices.
     scratch: FreeFlightScratch,
+    /// The lower layer's rigid dimers, if its spheres form them (`lower_layer.body`).
+    dimers: Option<Dimers>,
     laws: PhantomData<(N, T)>,
 }
 
@@ -220,13 +224,23 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         let plate_speed = drive.amplitude * drive.omega;
         // 100 times the larger of the plate speed, the free-fall speed over a diameter and 0.1 m/s.
         let v_max = 100.0 * plate_speed.max((scene.gravity * d_low).sqrt()).max(0.1);
+        let dimers = match scene.lower_layer.body {
+            Some(LowerBody::RigidDimer { separation }) if particles.dimer_members > 0 => Some(
+                Dimers::of_members(&particles, particles.dimer_members / 2, separation),
+            ),
+            _ => None,
+        };
         let free_flight = scene.free_flight();
-        let sleepers = (!free_flight.is_stepped()).then(|| {
+        // Closed-form free flight keeps no bodies (validation refuses the pair).
+        let sleepers = (!free_flight.is_stepped() && dimers.is_none()).then(|| {
             let checked = free_flight == crate::scene::FreeFlight::ClosedFormChecked;
             Sleepers::new(&particles, 0, &drive, scene.dt(), checked)
         });
         // Closed-form free flight keeps the scene order (its bookkeeping is per index).
-        let renumber = sleepers.is_none() && particles.mobile().len() >= RENUMBER_MIN_MOBILE;
+        // Nor does renumbering (a dimer's members are particles 2k and 2k + 1).
+        let renumber = sleepers.is_none()
+            && dimers.is_none()
+            && particles.mobile().len() >= RENUMBER_MIN_MOBILE;
         let renumbering = renumber.then(|| Renumbering {
             interval: 0.0,
             since: f64::INFINITY,
@@ -262,6 +276,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             sleepers,
             wake_reach: N::lookahead(scene.dt()) + MARGIN_PER_DIAMETER * d_low,
             scratch: FreeFlightScratch::default(),
+            dimers,
             laws: PhantomData,
         };
         if let Some(r) = &mut engine.renumbering {
@@ -356,11 +371,37 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         );
     }
 
+    /// The wall contacts and the kick of `pass` over the mobile spheres; with dimers, their
+    /// members' walls, then the free spheres' pass, then the dimers' kick (and drift).
     fn walls_and_kick(&mut self, dt_kick: f64, pass: Pass) -> KickReport {
         let mobile = self.particles.mobile();
+        let Some(mut dimers) = self.dimers.take() else {
+            return self.walls_pass(mobile, dt_kick, pass);
+        };
+        let members = dimers.members();
+        let free = members.end.max(mobile.start)..mobile.end;
+        self.walls_pass(members, dt_kick, Pass::WallsOnly);
+        let mut report = self.walls_pass(free, dt_kick, pass);
+        if pass != Pass::WallsOnly {
+            let timing = (dt_kick, (pass == Pass::Continue).then_some(self.dt));
+            let g = self.plate.gravity_z;
+            let bodies = dimers.kick_and_drift(&mut self.particles, timing, g, self.v_max);
+            report = report.merged(bodies);
+        }
+        self.dimers = Some(dimers);
+        report
+    }
+
+    /// [`walls_and_kick`] over `spheres`.
+    fn walls_pass(
+        &mut self,
+        spheres: std::ops::Range<usize>,
+        dt_kick: f64,
+        pass: Pass,
+    ) -> KickReport {
         walls_and_kick::<N, T, B, _>(
             &mut self.particles,
-            mobile,
+            spheres,
             &mut self.walls,
             &self.params,
             &self.boundary,
@@ -370,6 +411,34 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             &mut self.diag,
             pass,
         )
+    }
+
+    /// The opening half kick and the drift of the mobile spheres (and dimers) from the forces
+    /// they hold, before the first step of [`Self::plain_steps`].
+    fn kick_and_drift_mobile(&mut self, half: f64) -> KickReport {
+        let mobile = self.particles.mobile();
+        let free = match &self.dimers {
+            Some(d) => d.members().end.max(mobile.start)..mobile.end,
+            None => mobile,
+        };
+        let report = kick_and_drift(
+            &mut self.particles,
+            free,
+            half,
+            self.dt,
+            self.plate.gravity_z,
+            self.v_max,
+            T::ACTIVE,
+            &self.boundary,
+        );
+        match &mut self.dimers {
+            Some(d) => {
+                let timing = (half, Some(self.dt));
+                let g = self.plate.gravity_z;
+                report.merged(d.kick_and_drift(&mut self.particles, timing, g, self.v_max))
+            }
+            None => report,
+        }
     }
 
     /// Time of the current state (s), computed as step * dt so the plate phase stays exact.
@@ -401,17 +470,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
         let half = 0.5 * self.dt;
         // Each pass kicks and then drifts with the kicked velocities, so the travel it reports
         // is noted before the neighbour check of the step it moved into.
-        let mobile = self.particles.mobile();
-        let mut report = kick_and_drift(
-            &mut self.particles,
-            mobile,
-            half,
-            self.dt,
-            self.plate.gravity_z,
-            self.v_max,
-            T::ACTIVE,
-            &self.boundary,
-        );
+        let mut report = self.kick_and_drift_mobile(half);
         for k in 0..steps {
             self.list.note_travel(report.max_speed2.sqrt() * self.dt);
             self.step += 1;

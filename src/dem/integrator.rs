@@ -15,12 +15,22 @@ use crate::contact::tangential::TangentialLaw;
 use nalgebra::Vector3;
 
 /// What a kick saw: the largest speed squared, and whether some speed left the bound.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KickReport {
     /// Largest |v|^2 of a mobile particle after the kick (m^2/s^2).
     pub max_speed2: f64,
     /// True when some speed is NaN or not below the bound.
     pub runaway: bool,
+}
+
+impl KickReport {
+    /// The report of two kicks together.
+    pub fn merged(self, other: KickReport) -> KickReport {
+        KickReport {
+            max_speed2: self.max_speed2.max(other.max_speed2),
+            runaway: self.runaway || other.runaway,
+        }
+    }
 }
 
 /// The largest speed and the runaway test of a kick, accumulated particle by particle.

@@ -349,6 +349,10 @@ impl NeighbourList {
                     if !frozen_j && j <= i {
                         continue;
                     }
+                    if j < p.dimer_members && j / 2 == i / 2 {
+                        // The two members of one rigid dimer never touch each other.
+                        continue;
+                    }
                     let mut d = p.pos[i] - p.pos[j];
                     if frozen_j {
                         d.z -= plate_z;
@@ -403,6 +407,7 @@ mod tests {
             inv_inertia: vec![1.0; n],
             species: vec![0; n],
             species_count: 1,
+            dimer_members: 0,
             first_mobile: 0,
         }
     }

@@ -40,6 +40,8 @@
 //! **Loads**: F = sum F_i, T = sum (x_i - X) x F_i + sum tau_i over the member spheres'
 //! contact forces F_i (N) and torques tau_i (N m) about their own centres ([`BodyLoad::of`]).
 
+use super::integrator::KickReport;
+use super::state::Particles;
 use nalgebra::Vector3;
 
 /// A 3-vector of f64 (units of whatever it holds).
@@ -193,6 +195,99 @@ fn precessed(axis: V3, l: V3, d: &DimerInertia, tau: f64) -> V3 {
     let (sin, cos) = (size * tau / d.perpendicular).sin_cos();
     let turned = axis * cos + k.cross(&axis) * sin + k * (k.dot(&axis) * (1.0 - cos));
     turned / turned.norm()
+}
+
+/// The rigid dimers of a lower layer, as the engine steps them: dimer k's members are
+/// particles 2k (at X - (s/2) e3) and 2k + 1, which the force loop treats as spheres; their
+/// forces and torques are gathered into the body's load, and their positions, velocities and
+/// spins are written from the body after every kick.
+#[derive(Debug, Clone)]
+pub struct Dimers {
+    /// Mass properties (every dimer alike).
+    pub inertia: DimerInertia,
+    /// Each dimer's state.
+    pub states: Vec<RigidState>,
+}
+
+impl Dimers {
+    /// `count` dimers made of the particles 0..2 count as placed: centre at their midpoint,
+    /// axis from 2k to 2k + 1, velocity their mean, no spin. `separation` (m) must be the
+    /// members' distance, as placement makes it.
+    pub fn of_members(p: &Particles, count: usize, separation: f64) -> Dimers {
+        let mass = 1.0 / p.inv_mass[0];
+        let inertia = DimerInertia::of(mass, p.radius[0], separation);
+        let states = (0..count)
+            .map(|k| {
+                let (a, b) = (2 * k, 2 * k + 1);
+                RigidState::new(
+                    (p.pos[a] + p.pos[b]) * 0.5,
+                    (p.vel[a] + p.vel[b]) * 0.5,
+                    p.pos[b] - p.pos[a],
+                    V3::zeros(),
+                    &inertia,
+                )
+            })
+            .collect();
+        let dimers = Dimers { inertia, states };
+        debug_assert!((p.pos[1] - p.pos[0]).norm() - separation < 1e-12);
+        dimers
+    }
+
+    /// The particles that are members: 0..2 count.
+    pub fn members(&self) -> std::ops::Range<usize> {
+        0..2 * self.states.len()
+    }
+
+    /// Kicks every dimer by `dt_kick` (s) with its members' present load (under gravity
+    /// `gravity_z` (m/s^2) along z) and, with `drift = Some(dt)`, drifts it over dt and zeroes
+    /// the members' forces (the next step's are accumulated there); without, the forces are
+    /// kept (the step is closed). The members are then written from their bodies. The report
+    /// covers the members' speeds against `v_max` (m/s).
+    pub fn kick_and_drift(
+        &mut self,
+        p: &mut Particles,
+        (dt_kick, drift): (f64, Option<f64>),
+        gravity_z: f64,
+        v_max: f64,
+    ) -> KickReport {
+        let g = V3::new(0.0, 0.0, gravity_z);
+        let d = self.inertia;
+        let mut report = KickReport {
+            max_speed2: 0.0,
+            runaway: false,
+        };
+        for (k, body) in self.states.iter_mut().enumerate() {
+            let (a, b) = (2 * k, 2 * k + 1);
+            let load = BodyLoad::of(
+                body.centre,
+                [p.pos[a], p.pos[b]],
+                [p.force[a], p.force[b]],
+                [p.torque[a], p.torque[b]],
+            );
+            body.kick(&load, &d, g, dt_kick);
+            if let Some(dt) = drift {
+                body.drift(&d, dt);
+                for i in [a, b] {
+                    p.force[i] = V3::zeros();
+                    p.torque[i] = V3::zeros();
+                }
+            }
+            let (x, v, w) = (
+                body.members(&d),
+                body.member_velocities(&d),
+                body.angular_velocity(&d),
+            );
+            for (m, i) in [a, b].into_iter().enumerate() {
+                (p.pos[i], p.vel[i], p.omega[i]) = (x[m], v[m], w);
+                let v2 = v[m].norm_squared();
+                #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN speed is a runaway
+                let outside = !(v2 < v_max * v_max);
+                report.runaway |= outside;
+                report.max_speed2 = report.max_speed2.max(v2);
+            }
+        }
+        report
+    }
 }
 
 #[cfg(test)]

@@ -34,6 +34,9 @@ pub struct Particles {
     pub species: Vec<u8>,
     /// Number of species n: the pair coefficients of species a, b are at a * n + b.
     pub species_count: u8,
+    /// Particles 0..dimer_members are the members of rigid dimers, 2k and 2k + 1 one body
+    /// ([`super::rigid::Dimers`]); 0 without dimers.
+    pub dimer_members: usize,
     /// Index of the first integrated particle.
     pub first_mobile: usize,
 }
@@ -67,6 +70,10 @@ impl Particles {
             inv_inertia: Vec::with_capacity(n),
             species: Vec::with_capacity(n),
             species_count: species.len() as u8,
+            dimer_members: match scene.lower_layer.body {
+                Some(crate::scene::LowerBody::RigidDimer { .. }) => placement.n_lower,
+                None => 0,
+            },
             first_mobile: if frozen { placement.n_lower } else { 0 },
         };
         for (i, &x) in placement.positions.iter().enumerate() {

@@ -170,6 +170,38 @@ pub struct LowerLayer {
     /// A frozen layer moves rigidly with the plate (kinematic) and is never integrated.
     #[serde(default)]
     pub frozen: bool,
+    /// How the lower layer's spheres are joined into bodies ([`LowerBody`]); None (the field
+    /// absent from the file): every lower sphere is a body of its own. Written to a scene file
+    /// only when given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<LowerBody>,
+}
+
+/// The bodies the lower layer's spheres form. The experiment's layer is of dimers, "two
+/// spheres each of diameter d = 3.2 mm and loosely connected by a metal rod that allowed the
+/// two spheres to separate up to 1.6 mm" (Combs et al.); the paper's simulation replaced them by
+/// single spheres and a virtual floor. The physics and the numerics are in `docs/dimers.md`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LowerBody {
+    /// Spheres 2k and 2k + 1 of the lower layer form rigid dimer k: their centres are held
+    /// `separation` (m) apart, an axisymmetric rigid body (`crate::dem::rigid`). The loose
+    /// dimer's limit at a fixed separation; s = d + play / 2 = 4.0 mm is the experiment's
+    /// middle, d and d + play its bounds. `lower_layer.arrangement.count` counts spheres (46
+    /// for 23 dimers) and must be even.
+    RigidDimer {
+        /// Distance of the two centres, s (m), at least the lower spheres' diameter.
+        separation: f64,
+    },
+}
+
+impl LowerBody {
+    /// The scene's name of the body kind.
+    pub fn name(self) -> &'static str {
+        match self {
+            LowerBody::RigidDimer { .. } => "rigid_dimer",
+        }
+    }
 }
 
 /// Initial arrangement of the lower layer.
@@ -543,10 +575,13 @@ impl Scene {
     /// default, closed form in the lab frame and stepped in the plate frame (where gravity
     /// follows the drive and a free path is no parabola).
     pub fn free_flight(&self) -> FreeFlight {
-        self.time.free_flight.unwrap_or(match self.drive.frame {
-            Frame::Lab => FreeFlight::ClosedForm,
-            Frame::Plate => FreeFlight::Stepped,
-        })
+        self.time
+            .free_flight
+            .unwrap_or(match (self.drive.frame, self.lower_layer.body) {
+                // Closed-form free flight keeps no bodies yet (docs/dimers.md, commit 6).
+                (_, Some(_)) | (Frame::Plate, None) => FreeFlight::Stepped,
+                (Frame::Lab, None) => FreeFlight::ClosedForm,
+            })
     }
 
     /// The time step dt (s).

@@ -6,7 +6,7 @@
 //! addition in 3D), so any coverage a monolayer allows is reachable; the settle phase lets the
 //! stack collapse.
 
-use super::{Arrangement, Geometry, Scene};
+use super::{Arrangement, Geometry, LowerBody, Scene};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -43,9 +43,14 @@ pub fn place(scene: &Scene, run: u64) -> Placement {
     let mut rng = rng_for_run(scene.seed, run);
     let plate_z0 = scene.drive.amplitude(scene.gravity) * scene.drive.phase.sin();
     let r_low = scene.species.lower.radius();
-    let mut positions = match scene.lower_layer.arrangement {
-        Arrangement::Random { count } => random_stack(scene, count, plate_z0, &mut rng),
-        Arrangement::Hexagonal { nx, ny, spacing } => hexagonal(scene, nx, ny, spacing, plate_z0),
+    let mut positions = match (&scene.lower_layer.arrangement, scene.lower_layer.body) {
+        (Arrangement::Random { count }, Some(LowerBody::RigidDimer { separation })) => {
+            dimer_stack(scene, *count / 2, separation, plate_z0, &mut rng)
+        }
+        (Arrangement::Random { count }, None) => random_stack(scene, *count, plate_z0, &mut rng),
+        (Arrangement::Hexagonal { nx, ny, spacing }, _) => {
+            hexagonal(scene, *nx, *ny, *spacing, plate_z0)
+        }
     };
     let r_tr = scene.species.tracer.radius();
     let top = positions
@@ -108,6 +113,43 @@ fn random_stack(scene: &Scene, count: usize, plate_z0: f64, rng: &mut ChaCha8Rng
             }
         }
         out.push([x, y, z]);
+    }
+    out
+}
+
+/// A random stack of `count` horizontal dimers (spheres 2k and 2k + 1, centres `separation`
+/// (m) apart), each at a random centre and in-plane direction, kept at the first height,
+/// rising from the plate, where neither sphere overlaps any placed before (the dimer version
+/// of [`random_stack`]; "23 horizontally oriented dimers", Combs et al.).
+fn dimer_stack(
+    scene: &Scene,
+    count: usize,
+    separation: f64,
+    plate_z0: f64,
+    rng: &mut ChaCha8Rng,
+) -> Vec<[f64; 3]> {
+    let r = scene.species.lower.radius();
+    let contact = 2.0 * r * (1.0 + GAP);
+    let half = 0.5 * separation;
+    let mut out: Vec<[f64; 3]> = Vec::with_capacity(2 * count);
+    for _ in 0..count {
+        let (x, y) = random_horizontal(scene, half + r * (1.0 + GAP), rng);
+        let angle = rng.gen_range(0.0..std::f64::consts::PI);
+        let (dx, dy) = (half * angle.cos(), half * angle.sin());
+        let members = [(x - dx, y - dy), (x + dx, y + dy)];
+        let mut z = plate_z0 + r * (1.0 + GAP);
+        // Raise the dimer past each sphere either member overlaps until neither overlaps any.
+        while let Some(clear) = out.iter().find_map(|p| {
+            members.iter().find_map(|&(mx, my)| {
+                let (hx, hy) = (mx - p[0], my - p[1]);
+                let (h2, dz) = (hx * hx + hy * hy, z - p[2]);
+                (h2 + dz * dz < contact * contact)
+                    .then(|| p[2] + (contact * contact - h2).max(0.0).sqrt() + 1e-9)
+            })
+        }) {
+            z = clear;
+        }
+        out.extend(members.map(|(mx, my)| [mx, my, z]));
     }
     out
 }

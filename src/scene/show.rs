@@ -172,6 +172,18 @@ const SECTIONS: &[Section] = &[
                       row, ny even in a periodic box, which must hold the lattice exactly.",
                 default: Required,
             },
+            Field {
+                key: "body",
+                doc: "How the lower spheres are joined: { kind = \"rigid_dimer\", separation = \
+                      s } makes spheres 2k and 2k + 1 a rigid dimer whose centres stay s (m) \
+                      apart, d <= s <= 2 d (the experiment's dimers: d to d + 1.6 mm; \
+                      docs/dimers.md). Native code only, for now: a random, mobile layer of an \
+                      even count in a circular cell, velocity_verlet, stepped free flight.",
+                default: Absent(
+                    "{ kind = \"rigid_dimer\", separation = 0.004 }",
+                    "every lower sphere a body of its own",
+                ),
+            },
         ],
     },
     Section {
@@ -327,8 +339,8 @@ const SECTIONS: &[Section] = &[
                       checked for contact at every step; slow, for tests).",
                 default: Absent(
                     "\"stepped\"",
-                    "\"closed_form\" in the lab frame, \"stepped\" in the plate frame (until \
-                     2026-12-22 \"stepped\" in both)",
+                    "\"closed_form\" in the lab frame, \"stepped\" in the plate frame and \
+                     with lower_layer.body (until 2026-12-22 \"stepped\" everywhere)",
                 ),
             },
             Field {

@@ -1,6 +1,6 @@
 //! Scene validation: every refusal names the field and says what to do.
 
-use super::{Arrangement, Geometry, PairKind, Scene, MIN_SIDE_FACES};
+use super::{Arrangement, Geometry, LowerBody, PairKind, Scene, MIN_SIDE_FACES};
 
 /// Why a scene cannot be run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -311,6 +311,7 @@ impl Scene {
             "kg/m^3",
         )?;
         self.validate_geometry()?;
+        self.validate_bodies()?;
         self.validate_contact()?;
         let derived = derive(self)?;
         self.validate_time(|scene| time_step(scene, &derived))?;
@@ -458,6 +459,79 @@ impl Scene {
                 }
                 self.validate_lattice_fits(nx, ny, spacing)?;
             }
+        }
+        Ok(())
+    }
+
+    /// Dimers (`lower_layer.body`) where the engine carries them: a random, mobile, even
+    /// layer in a circular cell, plain velocity Verlet with rotation, stepped free flight, and
+    /// a separation of at least one diameter and at most two.
+    fn validate_bodies(&self) -> Result<(), SceneError> {
+        let Some(body) = self.lower_layer.body else {
+            return Ok(());
+        };
+        let LowerBody::RigidDimer { separation } = body;
+        let d = self.species.lower.diameter;
+        positive("lower_layer.body.separation", separation, "m")?;
+        if !(separation >= d * (1.0 - 1e-12) && separation <= 2.0 * d) {
+            return Err(invalid(
+                "lower_layer.body.separation",
+                format!(
+                    "{separation} m must lie between the lower diameter {d} m (spheres                      touching) and twice it (the experiment's dimers: d to d + 1.6 mm)"
+                ),
+            ));
+        }
+        let refuse = |field: &str, why: &str| {
+            Err(invalid(
+                field,
+                format!("with lower_layer.body = \"{}\": {why}", body.name()),
+            ))
+        };
+        match self.lower_layer.arrangement {
+            Arrangement::Random { count } if count % 2 == 0 => {}
+            Arrangement::Random { count } => {
+                return refuse(
+                    "lower_layer.arrangement.count",
+                    &format!("{count} spheres do not pair into dimers; give an even count"),
+                )
+            }
+            Arrangement::Hexagonal { .. } => {
+                return refuse(
+                    "lower_layer.arrangement",
+                    "dimers are placed as a random stack; use arrangement.kind = \"random\"",
+                )
+            }
+        }
+        if self.lower_layer.frozen {
+            return refuse("lower_layer.frozen", "a frozen layer has no bodies to move");
+        }
+        if let Geometry::Periodic { .. } = self.geometry {
+            return refuse(
+                "geometry",
+                "a dimer straddling a periodic boundary is not carried yet; use a circular cell",
+            );
+        }
+        if self.time.integrator != crate::scene::Integrator::VelocityVerlet {
+            return refuse(
+                "time.integrator",
+                "the onset-resolved and matched schemes are binary-contact fixes, which a \
+                 dimer's contacts are not; use \"velocity_verlet\"",
+            );
+        }
+        if !self.contact.rotation {
+            return refuse(
+                "contact.rotation",
+                "a rigid dimer turns under any off-centre force",
+            );
+        }
+        if let Some(mode) = self.time.free_flight.filter(|m| !m.is_stepped()) {
+            return refuse(
+                "time.free_flight",
+                &format!(
+                    "\"{}\" keeps no bodies yet; use \"stepped\" or no free_flight line",
+                    mode.name()
+                ),
+            );
         }
         Ok(())
     }

@@ -56,6 +56,7 @@ pub const MAX_RUN_STEPS: u64 = i32::MAX as u64;
 /// history` tests the elastic part only), or a frame interval beyond [`MAX_RUN_STEPS`] steps.
 pub fn check_supported(scene: &Scene) -> Result<(), CodeError> {
     LIGGGHTS.check_integrator(scene)?;
+    LIGGGHTS.check_bodies(scene)?;
     if scene.contact.coulomb_test != crate::scene::CoulombTest::ElasticPart {
         return Err(LIGGGHTS.unsupported(
             "contact.coulomb_test = \"total_force\": LIGGGHTS's tangential history model tests \

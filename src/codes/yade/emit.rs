@@ -88,6 +88,7 @@ pub fn write_script(dir: &Path, script: &Script) -> Result<(), CodeError> {
 pub fn emit(scene: &Scene, placement: &Placement) -> Result<Script, CodeError> {
     check_placement(scene, placement)?;
     YADE.check_integrator(scene)?;
+    YADE.check_bodies(scene)?;
     if scene.contact.coulomb_test != crate::scene::CoulombTest::ElasticPart {
         return Err(YADE.unsupported(
             "contact.coulomb_test = \"total_force\": YADE's ViscEl law tests Coulomb on the \

@@ -1,0 +1,243 @@
+//! Rigid dimers in the native engine (`lower_layer.body = { kind = "rigid_dimer" }`, issue 32):
+//! placement, rigidity through a driven run, a flat landing that is two spheres' landing, the
+//! fields validation refuses, and the external codes refusing what they cannot yet write.
+
+use bilayer::codes::Code;
+use bilayer::contact::normal::NormalLaw;
+use bilayer::contact::tangential::TangentialLaw;
+use bilayer::dem::boundary::Boundary;
+use bilayer::dem::{self, Domain, Engine, EngineVisitor};
+use bilayer::scene::placement::{self, Placement};
+use bilayer::scene::{presets, Arrangement, FreeFlight, Geometry, Integrator, LowerBody, Scene};
+use bilayer::valid::ValidScene;
+use nalgebra::Vector3;
+
+/// Centre distance of the main case, d + play / 2 (m).
+const SEPARATION: f64 = 4.0e-3;
+
+/// The s46 cell with its 46 lower spheres as 23 rigid dimers and no virtual floor.
+fn d23() -> Scene {
+    let mut scene = presets::load("s46").unwrap();
+    scene.name = "d23-rigid".into();
+    scene.lower_layer.body = Some(LowerBody::RigidDimer {
+        separation: SEPARATION,
+    });
+    scene.virtual_floor.enabled = false;
+    scene
+}
+
+/// The positions and velocities of every particle after `steps` steps of the engine of
+/// `scene` from `placed`.
+struct Advance<'a> {
+    scene: &'a ValidScene,
+    placed: &'a Placement,
+    steps: u64,
+}
+
+type State = (Vec<Vector3<f64>>, Vec<Vector3<f64>>, Vec<Vector3<f64>>);
+
+impl EngineVisitor for Advance<'_> {
+    type Output = Vec<State>;
+    fn visit<N: NormalLaw, T: TangentialLaw, B: Boundary>(
+        self,
+        boundary: B,
+        domain: Domain,
+        _name: String,
+    ) -> Vec<State> {
+        let mut engine: Engine<N, T, B> =
+            Engine::new(self.scene, self.placed, boundary, domain.lo, domain.extent);
+        let mut states = Vec::new();
+        for _ in 0..self.steps {
+            engine.advance().unwrap();
+            let p = &engine.particles;
+            states.push((p.pos.clone(), p.vel.clone(), p.omega.clone()));
+        }
+        states
+    }
+}
+
+fn advance(scene: &ValidScene, placed: &Placement, steps: u64) -> Vec<State> {
+    dem::dispatch(
+        scene,
+        Advance {
+            scene,
+            placed,
+            steps,
+        },
+    )
+}
+
+#[test]
+fn rigid_dimers_are_placed_flat_at_their_separation_inside_the_cell_without_overlap() {
+    let scene = ValidScene::new(d23()).unwrap();
+    let (r, cell) = (scene.species.lower.radius(), scene.cell_radius().unwrap());
+    for run in 0..3 {
+        let placed = placement::place(&scene, run);
+        assert_eq!(placed.n_lower, 46);
+        let x: Vec<Vector3<f64>> = placed.positions.iter().map(|&p| p.into()).collect();
+        for k in 0..23 {
+            let (a, b) = (x[2 * k], x[2 * k + 1]);
+            assert!(
+                ((a - b).norm() / SEPARATION - 1.0).abs() < 1e-12,
+                "dimer {k}"
+            );
+            assert_eq!(a.z, b.z, "dimer {k} is not horizontal");
+        }
+        for i in 0..46 {
+            assert!(x[i].xy().norm() + r <= cell, "sphere {i} outside the cell");
+            for j in (i + 1)..46 {
+                if j / 2 != i / 2 {
+                    assert!(
+                        (x[i] - x[j]).norm() >= 2.0 * r,
+                        "spheres {i} and {j} overlap"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn rigid_dimers_stay_rigid_and_move_as_rigid_bodies_through_a_driven_run() {
+    let mut scene = d23();
+    scene.time.settle = 0.0;
+    let scene = ValidScene::new(scene).unwrap();
+    let placed = placement::place(&scene, 0);
+    // 0.2 s: the stack collapses onto the driven plate.
+    let steps = (0.2 / scene.dt()).round() as u64;
+    let states = advance(&scene, &placed, steps);
+    let (x, v, w) = states.last().unwrap();
+    let mut moved = 0.0f64;
+    for k in 0..23 {
+        let (a, b) = (2 * k, 2 * k + 1);
+        let arm = x[b] - x[a];
+        assert!(
+            ((arm.norm() / SEPARATION) - 1.0).abs() < 1e-12,
+            "dimer {k}: {}",
+            arm.norm()
+        );
+        // One angular velocity, and the members' relative velocity is its rigid one.
+        assert_eq!(w[a], w[b], "dimer {k}");
+        let rigid = w[a].cross(&arm);
+        assert!(
+            (v[b] - v[a] - rigid).norm() <= 1e-12 * (1.0 + rigid.norm()),
+            "dimer {k}"
+        );
+        moved = moved.max((x[a] - Vector3::from(placed.positions[a])).norm());
+    }
+    assert!(moved > 1e-3, "the layer hardly moved ({moved} m)");
+    let r = scene.species.lower.radius();
+    let cell = scene.cell_radius().unwrap();
+    for (i, xi) in x.iter().enumerate().take(46) {
+        assert!(
+            xi.xy().norm() + r <= cell * (1.0 + 1e-3),
+            "sphere {i} left the cell"
+        );
+        assert!(xi.z > -0.01, "sphere {i} fell through the plate");
+    }
+}
+
+/// One dimer dropped flat (axis along x) onto the plate at rest, the tracer resting far from
+/// it: by symmetry no torque acts, so each member must move as a lone sphere of its mass does
+/// (the same spheres without the body), and the dimer must not turn.
+#[test]
+fn a_dimer_landing_flat_on_a_still_plate_moves_as_two_spheres_and_does_not_turn() {
+    let mut scene = presets::load("s46").unwrap();
+    scene.lower_layer.arrangement = Arrangement::Random { count: 2 };
+    scene.virtual_floor.enabled = false;
+    scene.drive.gamma_rms = Some(0.0);
+    let (r, r_t) = (scene.species.lower.radius(), scene.species.tracer.radius());
+    let placed = Placement {
+        positions: vec![
+            [-0.5 * SEPARATION, 0.0, r + 1e-3],
+            [0.5 * SEPARATION, 0.0, r + 1e-3],
+            [8e-3, 0.0, r_t],
+        ],
+        n_lower: 2,
+    };
+    let spheres = ValidScene::new(scene.clone()).unwrap();
+    scene.lower_layer.body = Some(LowerBody::RigidDimer {
+        separation: SEPARATION,
+    });
+    let dimer = ValidScene::new(scene).unwrap();
+    // 20 ms: the fall (14 ms), the bounce and the start of the rebound.
+    let steps = (0.02 / dimer.dt()).round() as u64;
+    let (lone, joined) = (
+        advance(&spheres, &placed, steps),
+        advance(&dimer, &placed, steps),
+    );
+    let mut bounced = false;
+    for ((x, v, _), (y, u, w)) in lone.iter().zip(&joined) {
+        for i in 0..2 {
+            assert!((x[i] - y[i]).norm() < 1e-12, "{:?} vs {:?}", x[i], y[i]);
+            assert!((v[i] - u[i]).norm() < 1e-9, "{:?} vs {:?}", v[i], u[i]);
+            assert!(w[i].norm() < 1e-9, "the dimer turns: {:?}", w[i]);
+        }
+        bounced |= u[0].z > 0.0;
+    }
+    assert!(bounced, "the dimer never rebounded");
+}
+
+#[test]
+fn validation_refuses_dimers_where_the_engine_does_not_carry_them_naming_the_field() {
+    let refused = |change: &dyn Fn(&mut Scene), field: &str| {
+        let mut scene = d23();
+        change(&mut scene);
+        let error = ValidScene::new(scene).unwrap_err().to_string();
+        assert!(error.contains(field), "{field}: {error}");
+    };
+    refused(
+        &|s| s.lower_layer.arrangement = Arrangement::Random { count: 45 },
+        "lower_layer.arrangement.count",
+    );
+    refused(
+        &|s| s.lower_layer.body = Some(LowerBody::RigidDimer { separation: 3.0e-3 }),
+        "lower_layer.body.separation",
+    );
+    refused(
+        &|s| {
+            s.lower_layer.body = Some(LowerBody::RigidDimer {
+                separation: f64::NAN,
+            })
+        },
+        "lower_layer.body.separation",
+    );
+    refused(
+        &|s| s.time.integrator = Integrator::OnsetResolved,
+        "time.integrator",
+    );
+    refused(
+        &|s| s.time.free_flight = Some(FreeFlight::ClosedForm),
+        "time.free_flight",
+    );
+    refused(&|s| s.contact.rotation = false, "contact.rotation");
+    refused(
+        &|s| s.geometry = Geometry::Periodic { lx: 0.03, ly: 0.03 },
+        "geometry",
+    );
+    // Accepted: the default free flight resolves to stepped for bodies.
+    let scene = ValidScene::new(d23()).unwrap();
+    assert_eq!(scene.free_flight(), FreeFlight::Stepped);
+}
+
+#[test]
+fn the_external_codes_refuse_a_dimer_layer_they_cannot_yet_write() {
+    let scene = ValidScene::new(d23()).unwrap();
+    for code in [Code::Liggghts, Code::Yade] {
+        let error = code.sim().inputs(&scene, 0).unwrap_err().to_string();
+        assert!(error.contains("lower_layer.body"), "{error}");
+    }
+}
+
+#[test]
+fn a_dimer_scene_keeps_its_field_through_the_scene_file_and_the_presets_keep_their_text() {
+    let scene = d23();
+    let text = toml::to_string(&scene).unwrap();
+    assert!(text.contains("rigid_dimer"), "{text}");
+    let back: Scene = toml::from_str(&text).unwrap();
+    assert_eq!(back, scene);
+    for name in presets::NAMES {
+        let text = toml::to_string(&presets::load(name).unwrap()).unwrap();
+        assert!(!text.contains("body"), "{name}: {text}");
+    }
+}
