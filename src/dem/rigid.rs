@@ -228,9 +228,14 @@ impl Dimers {
                 )
             })
             .collect();
-        let dimers = Dimers { inertia, states };
-        debug_assert!((p.pos[1] - p.pos[0]).norm() - separation < 1e-12);
-        dimers
+        debug_assert!(
+            (0..count).all(|k| {
+                let gap = (p.pos[2 * k + 1] - p.pos[2 * k]).norm();
+                (gap - separation).abs() <= 1e-12 * separation
+            }),
+            "members not at the separation"
+        );
+        Dimers { inertia, states }
     }
 
     /// The particles that are members: 0..2 count.
