@@ -1,8 +1,8 @@
 //! Rigid dimers in the native engine (`lower_layer.body = { kind = "rigid_dimer" }`, issue 32):
 //! placement, rigidity through a driven run, a flat landing that is two spheres' landing, the
-//! fields validation refuses, and the external codes refusing what they cannot yet write.
+//! fields validation refuses, and the external codes' decks carrying the bodies.
 
-use bilayer::codes::Code;
+use bilayer::codes::{liggghts, yade, Code};
 use bilayer::contact::normal::NormalLaw;
 use bilayer::contact::tangential::TangentialLaw;
 use bilayer::dem::boundary::Boundary;
@@ -221,12 +221,60 @@ fn validation_refuses_dimers_where_the_engine_does_not_carry_them_naming_the_fie
 }
 
 #[test]
-fn the_external_codes_refuse_a_dimer_layer_they_cannot_yet_write() {
+fn the_external_codes_write_rigid_dimers_as_their_own_rigid_bodies() {
     let scene = ValidScene::new(d23()).unwrap();
     for code in [Code::Liggghts, Code::Yade] {
-        let error = code.sim().inputs(&scene, 0).unwrap_err().to_string();
-        assert!(error.contains("lower_layer.body"), "{error}");
+        code.sim().inputs(&scene, 0).unwrap();
     }
+    let placed = placement::place(&scene, 0);
+    // LIGGGHTS: one fix rigid body per molecule, the tracer alone integrated as a sphere.
+    let deck = liggghts::emit(&scene, &placed);
+    let input = deck.file(liggghts::DECK_INPUT).unwrap();
+    for line in [
+        "atom_style hybrid granular molecular",
+        "neigh_modify exclude molecule lower",
+        "fix integrate tracer nve/sphere",
+        "fix dimers lower rigid molecule",
+    ] {
+        assert!(input.lines().any(|l| l == line), "no `{line}` in\n{input}");
+    }
+    assert!(!input.contains("integrate mobile"), "{input}");
+    let data = deck.file(liggghts::DATA_FILE).unwrap();
+    let atoms: Vec<Vec<&str>> = data
+        .split("\nAtoms\n")
+        .nth(1)
+        .and_then(|rest| rest.split("\nVelocities\n").next())
+        .unwrap()
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split_whitespace().collect())
+        .collect();
+    assert_eq!(atoms.len(), 47);
+    for (i, atom) in atoms.iter().enumerate() {
+        let want = if i < 46 { i / 2 + 1 } else { 0 };
+        assert_eq!(atom.len(), 8, "atom {}: {atom:?}", i + 1);
+        // id type x y z diameter density molecule
+        let diameter: f64 = atom[5].parse().unwrap();
+        let species = if i < 46 {
+            &scene.species.lower
+        } else {
+            &scene.species.tracer
+        };
+        assert_eq!(diameter, species.diameter, "diameter of atom {}", i + 1);
+        assert_eq!(atom[7], want.to_string(), "molecule of atom {}", i + 1);
+    }
+    // YADE: the members made as spheres, then clumped.
+    let script = yade::emit(&scene, &placed).unwrap();
+    assert!(script.main_text().contains("\nRIGID_DIMERS = True"));
+    // The presets keep their spheres.
+    let s46 = presets::load("s46").unwrap();
+    let plain = liggghts::emit(&s46, &placement::place(&s46, 0));
+    assert!(plain
+        .file(liggghts::DECK_INPUT)
+        .unwrap()
+        .contains("\natom_style granular\n"));
+    let script = yade::emit(&s46, &placement::place(&s46, 0)).unwrap();
+    assert!(script.main_text().contains("\nRIGID_DIMERS = False"));
 }
 
 #[test]

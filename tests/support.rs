@@ -110,3 +110,23 @@ pub fn rust_files(dir: &std::path::Path, out: &mut Vec<PathBuf>) {
         }
     }
 }
+
+/// The scenes whose LIGGGHTS decks (`liggghts_inputs/NAME/`) and YADE scripts
+/// (`yade_scripts/NAME.py`) are committed as golden files, by directory name: the presets and
+/// the rigid-dimer layer of `docs/dimers/scenes/d23-rigid.toml`.
+pub fn golden_scenes() -> Vec<(String, bilayer::scene::Scene)> {
+    let mut scenes: Vec<(String, bilayer::scene::Scene)> = bilayer::scene::presets::NAMES
+        .iter()
+        .map(|&name| {
+            (
+                name.to_string(),
+                bilayer::scene::presets::load(name).unwrap(),
+            )
+        })
+        .collect();
+    let dimers =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/dimers/scenes/d23-rigid.toml");
+    let scene = bilayer::valid::ValidScene::from_file(&dimers).unwrap();
+    scenes.push(("d23-rigid".to_string(), scene.scene().clone()));
+    scenes
+}

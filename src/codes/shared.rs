@@ -7,7 +7,7 @@
 use super::bounds::OutputBounds;
 use super::error::CodeError;
 use super::process::ExternalCode;
-use crate::scene::Scene;
+use crate::scene::{LowerBody, Scene};
 use crate::trajectory::{Frame, FrameError, FrameSink, TrajectoryHeader};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -37,18 +37,14 @@ impl ExternalCode {
         }
     }
 
-    /// Refuses a lower layer of bodies (`lower_layer.body`) until the code's deck carries
-    /// them (LIGGGHTS `fix multisphere`, YADE clumps: `docs/dimers.md`, section 1): emitted as
-    /// spheres they would run another model than the scene states.
+    /// The lower layer's bodies (`lower_layer.body`) this code's input carries: every kind
+    /// there is so far. Rigid dimers are LIGGGHTS `fix rigid` bodies and YADE clumps
+    /// (`docs/dimers.md`, section 1). A kind added to [`LowerBody`] must be decided here, for
+    /// both codes, before it compiles: emitted as spheres it would run another model than the
+    /// scene states.
     pub fn check_bodies(&self, scene: &Scene) -> Result<(), CodeError> {
         match scene.lower_layer.body {
-            None => Ok(()),
-            Some(body) => Err(self.unsupported(format!(
-                "lower_layer.body = \"{}\": bilayer does not yet write {}'s rigid bodies \
-                 (docs/dimers.md says how it can); run the scene with the native code",
-                body.name(),
-                self.name
-            ))),
+            None | Some(LowerBody::RigidDimer { .. }) => Ok(()),
         }
     }
 }

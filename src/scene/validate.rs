@@ -477,7 +477,8 @@ impl Scene {
             return Err(invalid(
                 "lower_layer.body.separation",
                 format!(
-                    "{separation} m must lie between the lower diameter {d} m (spheres                      touching) and twice it (the experiment's dimers: d to d + 1.6 mm)"
+                    "{separation} m must lie between the lower diameter {d} m (spheres \
+                     touching) and twice it (the experiment's dimers: d to d + 1.6 mm)"
                 ),
             ));
         }

@@ -42,9 +42,9 @@ fn matrix(deck: &Deck, property: &str) -> Vec<f64> {
 #[test]
 fn committed_decks_match_generator() {
     let update = std::env::var_os(UPDATE_GOLDEN).is_some();
-    for name in presets::NAMES {
-        let (_, deck) = deck_of(name);
-        let dir = inputs_dir(name);
+    for (name, scene) in crate::support::golden_scenes() {
+        let deck = emit(&scene, &placement::place(&scene, 0));
+        let dir = inputs_dir(&name);
         if update {
             write_deck(&dir, &deck).unwrap();
             continue;

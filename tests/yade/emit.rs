@@ -3,7 +3,7 @@
 
 use super::{preset, script_of};
 use bilayer::codes::yade::{self, emit};
-use bilayer::scene::{placement, presets, NormalForceSetting};
+use bilayer::scene::{placement, NormalForceSetting};
 use std::path::PathBuf;
 
 /// Set to regenerate the golden files, `yade_scripts/` with `liggghts_inputs/`.
@@ -12,8 +12,8 @@ const REGENERATE: &str = crate::support::UPDATE_GOLDEN;
 #[test]
 fn committed_yade_scripts_match_the_generator() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("yade_scripts");
-    for name in presets::NAMES {
-        let script = script_of(&preset(name));
+    for (name, scene) in crate::support::golden_scenes() {
+        let script = script_of(&scene);
         if std::env::var_os(REGENERATE).is_some() {
             yade::write_script(&dir, &script).unwrap();
         }

@@ -5,13 +5,16 @@
 //! g_eff(t) = g - A w^2 sin(w t + phase) (LIGGGHTS 3.8.0 cannot move a primitive wall). x, y,
 //! vx, vy are those of the lab frame; z and vz are plate-relative, and the run step converts
 //! them back for a lab-frame scene.
+//!
+//! A rigid-dimer layer (`lower_layer.body = "rigid_dimer"`) is written as `fix rigid
+//! molecule` bodies of two atoms each, placed exactly by the data file ([`rigid_dimers`]).
 
 use super::materials::{self, number, FLOOR, LOWER, PLATE, SIDE_WALL, TRACER, TYPE_COUNT};
 use super::LIGGGHTS;
 use crate::codes::error::CodeError;
 use crate::contact::ContactTable;
 use crate::scene::placement::Placement;
-use crate::scene::{Frame, Geometry, Scene};
+use crate::scene::{Frame, Geometry, LowerBody, Scene};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -137,7 +140,12 @@ fn setup(s: &mut String, scene: &Scene) {
         Geometry::Periodic { .. } => "p p fm",
     };
     let skin = 0.1 * scene.species.lower.diameter;
-    let _ = writeln!(s, "\natom_style granular\natom_modify map array");
+    let style = if rigid_dimers(scene) {
+        "hybrid granular molecular"
+    } else {
+        "granular"
+    };
+    let _ = writeln!(s, "\natom_style {style}\natom_modify map array");
     let _ = writeln!(
         s,
         "boundary {boundary}\nnewton off\ncommunicate single vel yes\nunits si"
@@ -154,6 +162,26 @@ fn setup(s: &mut String, scene: &Scene) {
         let _ = writeln!(s, "neigh_modify exclude group lower lower");
     } else {
         let _ = writeln!(s, "group mobile type {LOWER} {TRACER}");
+    }
+    if rigid_dimers(scene) {
+        let _ = writeln!(
+            s,
+            "# rigid dimers: lower spheres 2k + 1, 2k + 2 are molecule k + 1, one fix rigid body;\n\
+             # no pair is computed between the two spheres of a body"
+        );
+        let _ = writeln!(s, "neigh_modify exclude molecule lower");
+    }
+}
+
+/// Whether the lower layer is of rigid dimers (`lower_layer.body = "rigid_dimer"`): each is
+/// a LAMMPS `fix rigid molecule` body of two atoms, its mass and inertia summed from the
+/// atoms' (their own 2/5 m r^2 included), integrated by fix rigid's velocity Verlet with a
+/// Richardson-iterated quaternion (docs/dimers.md 1.1: it rolls and slides as the closed forms
+/// say, and converges on the tilted-landing reference as dt falls).
+fn rigid_dimers(scene: &Scene) -> bool {
+    match scene.lower_layer.body {
+        None => false,
+        Some(LowerBody::RigidDimer { .. }) => true,
     }
 }
 
@@ -223,7 +251,12 @@ fn forces_and_walls(s: &mut String, scene: &Scene, table: &ContactTable) {
             format!("zplane {}", number(scene.floor_offset())),
         );
     }
-    let _ = writeln!(s, "{}", integrate_fix("mobile", scene.contact.rotation));
+    if rigid_dimers(scene) {
+        let _ = writeln!(s, "{}", integrate_fix("tracer", scene.contact.rotation));
+        let _ = writeln!(s, "fix dimers lower rigid molecule");
+    } else {
+        let _ = writeln!(s, "{}", integrate_fix("mobile", scene.contact.rotation));
+    }
 }
 
 /// The integration fix of group `group`: `nve/sphere` (velocity Verlet of position, velocity
@@ -313,21 +346,27 @@ fn data_file(scene: &Scene, placement: &Placement) -> String {
     }
     let _ = writeln!(s, "\nAtoms\n");
     for (i, p) in placement.positions.iter().enumerate() {
-        let (ty, species) = if i < placement.n_lower {
+        let lower = i < placement.n_lower;
+        let (ty, species) = if lower {
             (LOWER, &scene.species.lower)
         } else {
             (TRACER, &scene.species.tracer)
         };
-        let _ = writeln!(
-            s,
-            "{} {ty} {} {} {} {} {}",
+        let (id, sphere) = (
             i + 1,
-            number(species.diameter),
-            number(species.density),
-            number(p[0]),
-            number(p[1]),
-            number(p[2] - z_p)
+            number(species.diameter) + " " + &number(species.density),
         );
+        let centre = format!("{} {} {}", number(p[0]), number(p[1]), number(p[2] - z_p));
+        if rigid_dimers(scene) {
+            // atom_style hybrid granular molecular: id type x y z, then each sub-style's
+            // fields (diameter density; the molecule: dimer k + 1 for lower spheres 2k and
+            // 2k + 1, 0, no body, for the tracer).
+            let molecule = if lower { i / 2 + 1 } else { 0 };
+            let _ = writeln!(s, "{id} {ty} {centre} {sphere} {molecule}");
+        } else {
+            // atom_style granular: id type diameter density x y z.
+            let _ = writeln!(s, "{id} {ty} {sphere} {centre}");
+        }
     }
     let _ = writeln!(s, "\nVelocities\n");
     for i in 0..placement.positions.len() {

@@ -18,6 +18,13 @@
 //!   velocity, and a vertical wall translated vertically is the same surface. Neither changes
 //!   a force; both remove work YADE would otherwise repeat every step (see issue 14).
 //! * **Collider**: `verletDist` = [`VERLET_DIST_RADII`] x the smaller sphere radius.
+//! * **Rigid dimers** (`lower_layer.body = "rigid_dimer"`): lower spheres 2k and 2k + 1 are
+//!   made, at the placement's centres (which fix the separation), then joined by
+//!   `O.bodies.clump`: mass and inertia are the members' sums (non-overlapping members need
+//!   no volume discretisation; docs/dimers.md 1.2 checks them against the closed forms), no
+//!   interaction is made between members of one clump, and `NewtonIntegrator`
+//!   (`exactAsphericalRot`) advances the clump's angular momentum. Members are recorded as the
+//!   spheres are: their velocities are the clump's v + omega x r.
 //! * Walls carry [`WALL_MASS`]; `NewtonIntegrator(damping=0)`; `O.dt` = the scene's dt.
 //! * Frames: `frames.csv`, one row per particle per frame, `step,time,id,x,y,z,vx,vy,vz`
 //!   (SI), the first at the start of the sample phase and then every `frame_stride()` steps.
@@ -28,7 +35,7 @@ use super::pairs::{scene_pairs, Material, YadePair, WALL_MASS};
 use super::YADE;
 use crate::codes::error::CodeError;
 use crate::scene::placement::Placement;
-use crate::scene::{Frame, Scene};
+use crate::scene::{Frame, LowerBody, Scene};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -318,6 +325,13 @@ fn species(s: &mut String, scene: &Scene, placement: &Placement) {
         "FROZEN = {frozen}  # lower layer kinematic, moving with the plate"
     );
     let _ = writeln!(s, "N_LOWER = {}", placement.n_lower);
+    let dimers = match scene.lower_layer.body {
+        None => "False  # every lower sphere is a body of its own",
+        Some(LowerBody::RigidDimer { .. }) => {
+            "True  # lower spheres 2k, 2k + 1 form rigid dimer k, a YADE clump"
+        }
+    };
+    let _ = writeln!(s, "RIGID_DIMERS = {dimers}");
     if !scene.contact.rotation {
         let _ = writeln!(
             s,
