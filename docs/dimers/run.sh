@@ -37,4 +37,4 @@ for dt in 8e-7 8e-8; do echo "== yade clump_tilt dt $dt"; $Y clump_tilt.py $dt 2
 for dt in 8e-7 8e-8; do echo "== yade free_rotor dt $dt"; $Y free_rotor.py $dt 2>&1 | grep -E '^(start|end|closed)'; done
 echo "== yade tether_pyrunner"; $Y tether_pyrunner.py 2>&1 | grep -E '^(step|wall)'
 cd "$out/calc"
-echo "== calc"; python3 tilt_ref.py 0.1204; python3 tilt_ref.py 0.1204 clip; python3 rotor.py
+echo "== calc"; python3 tilt_ref.py 0.1204; python3 tilt_ref.py 0.1204 clip; python3 rotor.py; python3 rod_exposure.py
