@@ -289,3 +289,125 @@ fn a_dimer_scene_keeps_its_field_through_the_scene_file_and_the_presets_keep_the
         assert!(!text.contains("body"), "{name}: {text}");
     }
 }
+
+/// The experiment's play (m) and the lower-lower pair's restitution for the tether's stop.
+const PLAY: f64 = 1.6e-3;
+
+/// d23 with loose dimers: free spheres held within d + play by a one-sided tether.
+fn d23_loose() -> Scene {
+    let mut scene = d23();
+    scene.name = "d23-loose".into();
+    scene.lower_layer.body = Some(LowerBody::LooseDimer {
+        play: PLAY,
+        stop_restitution: 0.3,
+    });
+    scene
+}
+
+/// Through 0.2 s of the stack collapsing onto the driven plate, every loose dimer keeps its
+/// centres within [d, d + play] to the contacts' and the stop's overlaps (both of order 1e-3
+/// of d at this drive), the separations use the play (they are not rigid), and the spheres of a
+/// dimer turn independently.
+#[test]
+fn loose_dimers_stay_within_their_play_and_are_not_rigid_through_a_driven_run() {
+    let mut scene = d23_loose();
+    scene.time.settle = 0.0;
+    let scene = ValidScene::new(scene).unwrap();
+    let placed = placement::place(&scene, 0);
+    let d = scene.species.lower.diameter;
+    for k in 0..23 {
+        let (a, b) = (placed.positions[2 * k], placed.positions[2 * k + 1]);
+        let s = Vector3::from(a) - Vector3::from(b);
+        assert!(
+            (s.norm() - (d + 0.5 * PLAY)).abs() < 1e-12,
+            "dimer {k} placed at {}",
+            s.norm()
+        );
+    }
+    let steps = (0.2 / scene.dt()).round() as u64;
+    let states = advance(&scene, &placed, steps);
+    let (mut shortest, mut longest) = (f64::INFINITY, 0.0f64);
+    for (x, _, _) in states.iter().step_by(50) {
+        for k in 0..23 {
+            let s = (x[2 * k + 1] - x[2 * k]).norm();
+            shortest = shortest.min(s);
+            longest = longest.max(s);
+        }
+    }
+    println!("loose dimers over 0.2 s: centre distance {shortest:.6e} to {longest:.6e} m");
+    assert!(
+        longest <= (d + PLAY) * (1.0 + 1e-2),
+        "a tether stretched to {longest} m"
+    );
+    assert!(
+        shortest >= d * (1.0 - 1e-2),
+        "two members overlap to {shortest} m"
+    );
+    assert!(
+        longest - shortest > 0.5 * PLAY,
+        "the separations hardly use the play ({shortest} to {longest} m)"
+    );
+    let (_, _, w) = states.last().unwrap();
+    assert!(
+        (0..23).any(|k| (w[2 * k] - w[2 * k + 1]).norm() > 1e-3),
+        "members spin alike"
+    );
+}
+
+#[test]
+fn loose_dimer_fields_are_validated_and_the_external_codes_refuse_the_tether() {
+    let refused = |body: LowerBody, field: &str| {
+        let mut scene = d23_loose();
+        scene.lower_layer.body = Some(body);
+        let error = ValidScene::new(scene).unwrap_err().to_string();
+        assert!(error.contains(field), "{field}: {error}");
+    };
+    let loose = |play, stop_restitution| LowerBody::LooseDimer {
+        play,
+        stop_restitution,
+    };
+    refused(loose(0.0, 0.3), "lower_layer.body.play");
+    refused(loose(f64::NAN, 0.3), "lower_layer.body.play");
+    refused(loose(4e-3, 0.3), "lower_layer.body.play");
+    refused(loose(PLAY, 0.0), "lower_layer.body.stop_restitution");
+    refused(loose(PLAY, 1.5), "lower_layer.body.stop_restitution");
+    refused(loose(PLAY, f64::NAN), "lower_layer.body.stop_restitution");
+    // A loose dimer's members are free spheres: it needs no rotation.
+    let mut scene = d23_loose();
+    scene.contact.rotation = false;
+    ValidScene::new(scene).unwrap();
+    let scene = ValidScene::new(d23_loose()).unwrap();
+    assert_eq!(scene.free_flight(), FreeFlight::Stepped);
+    for code in [Code::Liggghts, Code::Yade] {
+        let error = code.sim().inputs(&scene, 0).unwrap_err().to_string();
+        assert!(error.contains("loose_dimer"), "{error}");
+    }
+}
+
+/// The contact ladder of a dimer scene impacts lone spheres (`impact::benchmarks` drops the
+/// body): before it did, the ladder's two lower spheres were one dimer's members, never met,
+/// and every sphere-sphere row read restitution error -1 and contact time NaN.
+#[test]
+fn the_contact_ladder_of_a_dimer_scene_impacts_lone_spheres() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    for scene in ["d23-rigid", "d23-loose"] {
+        let file = root.join(format!("docs/dimers/scenes/{scene}.toml"));
+        let out = crate::support::bilayer_in(
+            root,
+            &[
+                "validate",
+                file.to_str().unwrap(),
+                "--impacts-only",
+                "--codes",
+                "native",
+                "--json",
+                "--quiet",
+            ],
+        );
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success(), "{scene}: {text}");
+        let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(json["verdict"], "agree", "{scene}: {text}");
+        assert!(!text.contains("NaN"), "{scene}: {text}");
+    }
+}

@@ -42,9 +42,18 @@ impl ExternalCode {
     /// (`docs/dimers.md`, section 1). A kind added to [`LowerBody`] must be decided here, for
     /// both codes, before it compiles: emitted as spheres it would run another model than the
     /// scene states.
+    /// Loose dimers are refused by both: LIGGGHTS has no one-sided bond and its `addforce`
+    /// tether costs some 0.5 ms a step per dimer, and YADE's `PyRunner` tether (10-13 times
+    /// slower than the spheres) is not written (docs/dimers.md 1.1-1.2).
     pub fn check_bodies(&self, scene: &Scene) -> Result<(), CodeError> {
         match scene.lower_layer.body {
             None | Some(LowerBody::RigidDimer { .. }) => Ok(()),
+            Some(LowerBody::LooseDimer { .. }) => Err(self.unsupported(format!(
+                "lower_layer.body = \"loose_dimer\": bilayer does not write {}'s tether \
+                 (docs/dimers.md, section 1, says what it would cost); run the scene with the \
+                 native code",
+                self.name
+            ))),
         }
     }
 }

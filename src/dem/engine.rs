@@ -13,6 +13,7 @@ use super::integrator::{kick_and_drift, runaway_particle, walls_and_kick, KickRe
 use super::neighbours::NeighbourList;
 use super::rigid::Dimers;
 use super::state::{reorder_tail, Particles};
+use super::tether::Tethers;
 use super::walls::{PlateDrive, PlateState};
 use crate::contact::normal::NormalLaw;
 use crate::contact::tangential::TangentialLaw;
@@ -182,6 +183,8 @@ pub struct Engine<N: NormalLaw, T: TangentialLaw, B: Boundary> {
     scratch: FreeFlightScratch,
     /// The lower layer's rigid dimers, if its spheres form them (`lower_layer.body`).
     dimers: Option<Dimers>,
+    /// The tethers of the lower layer's loose dimers, if its spheres form them.
+    tethers: Option<Tethers>,
     laws: PhantomData<(N, T)>,
 }
 
@@ -230,17 +233,34 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             ),
             _ => None,
         };
+        let tethers = match scene.lower_layer.body {
+            Some(LowerBody::LooseDimer {
+                play,
+                stop_restitution,
+            }) if scene.lower_count() > 0 => Some(
+                Tethers::new(
+                    scene.lower_count() / 2,
+                    d_low,
+                    1.0 / particles.inv_mass[0],
+                    play,
+                    stop_restitution,
+                    scene.contact.collision_time,
+                )
+                .expect("a validated scene's stop has a restitution in (0, 1] and t_c > 0"),
+            ),
+            _ => None,
+        };
+        let bodies = dimers.is_some() || tethers.is_some();
         let free_flight = scene.free_flight();
         // Closed-form free flight keeps no bodies (validation refuses the pair).
-        let sleepers = (!free_flight.is_stepped() && dimers.is_none()).then(|| {
+        let sleepers = (!free_flight.is_stepped() && !bodies).then(|| {
             let checked = free_flight == crate::scene::FreeFlight::ClosedFormChecked;
             Sleepers::new(&particles, 0, &drive, scene.dt(), checked)
         });
         // Closed-form free flight keeps the scene order (its bookkeeping is per index).
         // Nor does renumbering (a dimer's members are particles 2k and 2k + 1).
-        let renumber = sleepers.is_none()
-            && dimers.is_none()
-            && particles.mobile().len() >= RENUMBER_MIN_MOBILE;
+        let renumber =
+            sleepers.is_none() && !bodies && particles.mobile().len() >= RENUMBER_MIN_MOBILE;
         let renumbering = renumber.then(|| Renumbering {
             interval: 0.0,
             since: f64::INFINITY,
@@ -277,6 +297,7 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
             wake_reach: N::lookahead(scene.dt()) + MARGIN_PER_DIAMETER * d_low,
             scratch: FreeFlightScratch::default(),
             dimers,
+            tethers,
             laws: PhantomData,
         };
         if let Some(r) = &mut engine.renumbering {
@@ -354,6 +375,9 @@ impl<N: NormalLaw, T: TangentialLaw, B: Boundary> Engine<N, T, B> {
 
     fn pair_forces(&mut self) {
         self.pair_forces_of(None);
+        if let Some(tethers) = &self.tethers {
+            tethers.add_forces(&mut self.particles);
+        }
     }
 
     /// The pair forces of the selected pairs (indices into the mobile and the frozen list;

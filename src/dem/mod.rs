@@ -12,6 +12,7 @@ pub mod integrator;
 pub mod neighbours;
 pub mod rigid;
 pub mod state;
+pub mod tether;
 pub mod walls;
 
 pub use engine::{Engine, SimError};

@@ -72,7 +72,8 @@ impl Particles {
             species_count: species.len() as u8,
             dimer_members: match scene.lower_layer.body {
                 Some(crate::scene::LowerBody::RigidDimer { .. }) => placement.n_lower,
-                None => 0,
+                // A loose dimer's members are free spheres (`super::tether`).
+                Some(crate::scene::LowerBody::LooseDimer { .. }) | None => 0,
             },
             first_mobile: if frozen { placement.n_lower } else { 0 },
         };

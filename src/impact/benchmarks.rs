@@ -98,6 +98,8 @@ fn benchmark(
 /// `base` with `setting` and `change` applied to every pair, validated. A frozen lower layer
 /// is made mobile: its spheres are kinematic in the scene, but the ladder impacts a free lower
 /// sphere to test the contact law itself (a frozen sphere would ignore its initial velocity).
+/// Bodies (`lower_layer.body`) are dropped for the same reason: the ladder's two lower spheres
+/// would be one dimer's members, which never touch (a rigid dimer) or are tethered.
 fn with_pairs(
     base: &Scene,
     setting: NormalForceSetting,
@@ -105,6 +107,7 @@ fn with_pairs(
 ) -> Result<ValidScene, SceneError> {
     let mut scene = base.clone();
     scene.lower_layer.frozen = false;
+    scene.lower_layer.body = None;
     scene.contact.normal_force = setting;
     let c = &mut scene.contact;
     for pair in [

@@ -193,6 +193,18 @@ pub enum LowerBody {
         /// Distance of the two centres, s (m), at least the lower spheres' diameter.
         separation: f64,
     },
+    /// Spheres 2k and 2k + 1 of the lower layer are free spheres held by a one-sided tether
+    /// (`crate::dem::tether`): their centres may come as close as touching (d) and separate up
+    /// to d + `play`, where the tether stops them as a contact would (duration
+    /// `contact.collision_time`, restitution `stop_restitution`). The experiment's play is
+    /// 1.6 mm. The rod is not a body (docs/dimers.md 3.2: its spheres shield it).
+    LooseDimer {
+        /// Largest gap between the two spheres' surfaces (m): the tether length is d + play.
+        play: f64,
+        /// Restitution of the tether's stop (a steel rod's head on a steel sphere: not in the
+        /// paper; 0.3 is the lower-lower pair's, the paper's "dissipative nature of the dimers").
+        stop_restitution: f64,
+    },
 }
 
 impl LowerBody {
@@ -200,6 +212,7 @@ impl LowerBody {
     pub fn name(self) -> &'static str {
         match self {
             LowerBody::RigidDimer { .. } => "rigid_dimer",
+            LowerBody::LooseDimer { .. } => "loose_dimer",
         }
     }
 }

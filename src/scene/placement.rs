@@ -47,6 +47,11 @@ pub fn place(scene: &Scene, run: u64) -> Placement {
         (Arrangement::Random { count }, Some(LowerBody::RigidDimer { separation })) => {
             dimer_stack(scene, *count / 2, separation, plate_z0, &mut rng)
         }
+        // A loose dimer starts at the middle of its play.
+        (Arrangement::Random { count }, Some(LowerBody::LooseDimer { play, .. })) => {
+            let separation = scene.species.lower.diameter + 0.5 * play;
+            dimer_stack(scene, *count / 2, separation, plate_z0, &mut rng)
+        }
         (Arrangement::Random { count }, None) => random_stack(scene, *count, plate_z0, &mut rng),
         (Arrangement::Hexagonal { nx, ny, spacing }, _) => {
             hexagonal(scene, *nx, *ny, *spacing, plate_z0)

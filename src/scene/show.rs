@@ -177,8 +177,12 @@ const SECTIONS: &[Section] = &[
                 doc: "How the lower spheres are joined: { kind = \"rigid_dimer\", separation = \
                       s } makes spheres 2k and 2k + 1 a rigid dimer whose centres stay s (m) \
                       apart, d <= s <= 2 d (the experiment's dimers: d to d + 1.6 mm; \
-                      docs/dimers.md). Native code only, for now: a random, mobile layer of an \
-                      even count in a circular cell, velocity_verlet, stepped free flight.",
+                      docs/dimers.md; native, LIGGGHTS fix rigid, YADE clumps); { kind = \
+                      \"loose_dimer\", play, stop_restitution } keeps them free spheres whose \
+                      centres a one-sided tether stops at d + play (m), the stop lasting t_c with \
+                      restitution stop_restitution in (0, 1] (native only). Either needs a \
+                      random, mobile layer of an even count in a circular cell, velocity_verlet \
+                      and stepped free flight.",
                 default: Absent(
                     "{ kind = \"rigid_dimer\", separation = 0.004 }",
                     "every lower sphere a body of its own",

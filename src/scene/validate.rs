@@ -464,24 +464,13 @@ impl Scene {
     }
 
     /// Dimers (`lower_layer.body`) where the engine carries them: a random, mobile, even
-    /// layer in a circular cell, plain velocity Verlet with rotation, stepped free flight, and
-    /// a separation of at least one diameter and at most two.
+    /// layer in a circular cell, plain velocity Verlet (with rotation for rigid dimers),
+    /// stepped free flight, and the body's own fields ([`Self::validate_body_shape`]).
     fn validate_bodies(&self) -> Result<(), SceneError> {
         let Some(body) = self.lower_layer.body else {
             return Ok(());
         };
-        let LowerBody::RigidDimer { separation } = body;
-        let d = self.species.lower.diameter;
-        positive("lower_layer.body.separation", separation, "m")?;
-        if !(separation >= d * (1.0 - 1e-12) && separation <= 2.0 * d) {
-            return Err(invalid(
-                "lower_layer.body.separation",
-                format!(
-                    "{separation} m must lie between the lower diameter {d} m (spheres \
-                     touching) and twice it (the experiment's dimers: d to d + 1.6 mm)"
-                ),
-            ));
-        }
+        self.validate_body_shape(body)?;
         let refuse = |field: &str, why: &str| {
             Err(invalid(
                 field,
@@ -519,7 +508,7 @@ impl Scene {
                  dimer's contacts are not; use \"velocity_verlet\"",
             );
         }
-        if !self.contact.rotation {
+        if !self.contact.rotation && matches!(body, LowerBody::RigidDimer { .. }) {
             return refuse(
                 "contact.rotation",
                 "a rigid dimer turns under any off-centre force",
@@ -533,6 +522,48 @@ impl Scene {
                     mode.name()
                 ),
             );
+        }
+        Ok(())
+    }
+
+    /// The body's own fields: a rigid dimer's separation between d and 2 d; a loose dimer's
+    /// play in (0, d] and its stop restitution in (0, 1].
+    fn validate_body_shape(&self, body: LowerBody) -> Result<(), SceneError> {
+        let d = self.species.lower.diameter;
+        match body {
+            LowerBody::RigidDimer { separation } => {
+                positive("lower_layer.body.separation", separation, "m")?;
+                if !(separation >= d * (1.0 - 1e-12) && separation <= 2.0 * d) {
+                    return Err(invalid(
+                        "lower_layer.body.separation",
+                        format!(
+                            "{separation} m must lie between the lower diameter {d} m (spheres \
+                             touching) and twice it (the experiment's dimers: d to d + 1.6 mm)"
+                        ),
+                    ));
+                }
+            }
+            LowerBody::LooseDimer {
+                play,
+                stop_restitution,
+            } => {
+                positive("lower_layer.body.play", play, "m")?;
+                if play > d {
+                    return Err(invalid(
+                        "lower_layer.body.play",
+                        format!(
+                            "{play} m is more than the lower diameter {d} m; the experiment's \
+                             play is 1.6 mm"
+                        ),
+                    ));
+                }
+                if !(stop_restitution > 0.0 && stop_restitution <= 1.0) {
+                    return Err(invalid(
+                        "lower_layer.body.stop_restitution",
+                        format!("{stop_restitution} must lie in (0, 1]"),
+                    ));
+                }
+            }
         }
         Ok(())
     }

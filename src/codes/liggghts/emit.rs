@@ -182,6 +182,8 @@ fn rigid_dimers(scene: &Scene) -> bool {
     match scene.lower_layer.body {
         None => false,
         Some(LowerBody::RigidDimer { .. }) => true,
+        // Refused by check_supported: never written.
+        Some(LowerBody::LooseDimer { .. }) => false,
     }
 }
 

@@ -330,6 +330,8 @@ fn species(s: &mut String, scene: &Scene, placement: &Placement) {
         Some(LowerBody::RigidDimer { .. }) => {
             "True  # lower spheres 2k, 2k + 1 form rigid dimer k, a YADE clump"
         }
+        // Refused by check_bodies above: never written.
+        Some(LowerBody::LooseDimer { .. }) => "False",
     };
     let _ = writeln!(s, "RIGID_DIMERS = {dimers}");
     if !scene.contact.rotation {
