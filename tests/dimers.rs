@@ -265,7 +265,8 @@ fn the_external_codes_write_rigid_dimers_as_their_own_rigid_bodies() {
     }
     // YADE: the members made as spheres, then clumped.
     let script = yade::emit(&scene, &placed).unwrap();
-    assert!(script.main_text().contains("\nRIGID_DIMERS = True"));
+    let text = script.main_text();
+    assert!(text.contains("\n    add_clumps()\n") && text.contains("\ndef add_clumps():\n"));
     // The presets keep their spheres.
     let s46 = presets::load("s46").unwrap();
     let plain = liggghts::emit(&s46, &placement::place(&s46, 0));
@@ -274,7 +275,7 @@ fn the_external_codes_write_rigid_dimers_as_their_own_rigid_bodies() {
         .unwrap()
         .contains("\natom_style granular\n"));
     let script = yade::emit(&s46, &placement::place(&s46, 0)).unwrap();
-    assert!(script.main_text().contains("\nRIGID_DIMERS = False"));
+    assert!(!script.main_text().contains("clump"));
 }
 
 #[test]

@@ -24,7 +24,7 @@ TRACER_RADIUS = 0.00238  # (m)
 TRACER_DENSITY = 1410.0  # (kg/m^3)
 FROZEN = False  # lower layer kinematic, moving with the plate
 N_LOWER = 46
-RIGID_DIMERS = True  # lower spheres 2k, 2k + 1 form rigid dimer k, a YADE clump
+# Rigid dimers: lower spheres 2k, 2k + 1 form dimer k, a YADE clump (add_clumps).
 # Initial centres (m), lab frame at t = 0, plate mean at z = 0; lower spheres, then the tracer.
 POSITIONS = [
     (-0.0011710769058980554, -0.009518841684184834, 0.0016320000000000002),
@@ -157,8 +157,7 @@ def add_spheres(mats):
         body.state.vel = (0.0, 0.0, INITIAL_VZ)
         if O.bodies.append(body) != i:
             raise RuntimeError("sphere %d did not get YADE id %d" % (i, i))
-    if RIGID_DIMERS:
-        add_clumps()
+    add_clumps()
 
 
 def add_clumps():

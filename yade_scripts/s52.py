@@ -24,7 +24,6 @@ TRACER_RADIUS = 0.00238  # (m)
 TRACER_DENSITY = 1410.0  # (kg/m^3)
 FROZEN = False  # lower layer kinematic, moving with the plate
 N_LOWER = 52
-RIGID_DIMERS = False  # every lower sphere is a body of its own
 # Initial centres (m), lab frame at t = 0, plate mean at z = 0; lower spheres, then the tracer.
 POSITIONS = [
     (-0.0021585773491149263, -0.009288626219130349, 0.0016320000000000002),
@@ -163,20 +162,6 @@ def add_spheres(mats):
         body.state.vel = (0.0, 0.0, INITIAL_VZ)
         if O.bodies.append(body) != i:
             raise RuntimeError("sphere %d did not get YADE id %d" % (i, i))
-    if RIGID_DIMERS:
-        add_clumps()
-
-
-def add_clumps():
-    """Joins lower spheres 2k, 2k + 1 into clump k, appended after the tracer. The clump is
-    what NewtonIntegrator moves (MOVE_SPHERE; its members are moved with it), starting at the
-    members' velocity with no angular momentum: an aspherical clump is turned from
-    state.angMom, not angVel (docs/dimers.md 1.2)."""
-    for k in range(N_LOWER // 2):
-        clump = O.bodies[O.bodies.clump([2 * k, 2 * k + 1])]
-        clump.groupMask = MOVE_SPHERE
-        clump.state.vel = (0.0, 0.0, INITIAL_VZ)
-        clump.state.angMom = (0.0, 0.0, 0.0)
 
 
 def add_kinematic(body):

@@ -7,8 +7,10 @@
 //! together with the clipped linear spring-dashpot of the contacts (the same law, turned
 //! round):
 //!
-//!     T = max(0, k_c delta + gamma_c d(delta)/dt),   d(delta)/dt = (v_b - v_a) . n,
-//!     F_a = +T n,   F_b = -T n,
+//! ```text
+//! T = max(0, k_c delta + gamma_c d(delta)/dt),   d(delta)/dt = (v_b - v_a) . n,
+//! F_a = +T n,   F_b = -T n,
+//! ```
 //!
 //! and nothing below L: the spheres are free there and touch as any two lower spheres do (their
 //! pair stays in the neighbour list). k_c and gamma_c are `contact::formulas::normal_coefficients`

@@ -110,7 +110,7 @@ pub fn emit(scene: &Scene, placement: &Placement) -> Result<Script, CodeError> {
     species(&mut text, scene, placement);
     contacts(&mut text, &pairs);
     phases(&mut text, scene);
-    text.push_str(&scene_body(scene.contact.rotation));
+    text.push_str(&scene_body(scene.contact.rotation, rigid_dimers(scene)));
     Ok(Script {
         files: vec![(script_name(&scene.name), text)],
     })
@@ -120,15 +120,46 @@ pub fn emit(scene: &Scene, placement: &Placement) -> Result<Script, CodeError> {
 /// rotations.
 const SPHERE_VELOCITY_LINE: &str = "        body.state.vel = (0.0, 0.0, INITIAL_VZ)\n";
 
-/// The fixed simulation body, and for `contact.rotation = false` the same body with every
-/// mobile sphere's rotational degrees of freedom blocked right after it is made: YADE's
+/// The line of `scene_body.py` that ends `add_spheres`, after which a rigid-dimer scene
+/// clumps the dimers' members.
+const LAST_SPHERE_LINE: &str =
+    "            raise RuntimeError(\"sphere %d did not get YADE id %d\" % (i, i))\n";
+
+/// Whether the scene's lower layer is of rigid dimers (YADE clumps). Loose dimers are refused
+/// by `check_bodies` before anything is written.
+fn rigid_dimers(scene: &Scene) -> bool {
+    match scene.lower_layer.body {
+        None | Some(LowerBody::LooseDimer { .. }) => false,
+        Some(LowerBody::RigidDimer { .. }) => true,
+    }
+}
+
+/// The fixed simulation body; for `contact.rotation = false` the same body with every
+/// mobile sphere's rotational degrees of freedom blocked right after it is made (YADE's
 /// `State.blockedDOFs` "XYZ" keeps the angular velocity at its value (zero) "regardless of
-/// applied force/torque" (YADE 2023.02a State documentation). The default body is
-/// `scene_body.py` byte for byte.
-fn scene_body(rotation: bool) -> String {
-    let body = include_str!("scene_body.py");
+/// applied force/torque", YADE 2023.02a State documentation); for rigid dimers the body with
+/// `scene_clumps.py`'s `add_clumps` defined and called at the end of `add_spheres`. A scene of
+/// rotating spheres (every preset) gets `scene_body.py` byte for byte, so the stored YADE
+/// references keep the input hashes they record.
+fn scene_body(rotation: bool, dimers: bool) -> String {
+    let mut body = include_str!("scene_body.py").to_string();
+    if dimers {
+        assert_eq!(
+            body.matches(LAST_SPHERE_LINE).count(),
+            1,
+            "scene_body.py must end add_spheres with exactly one id check"
+        );
+        body = body.replacen(
+            LAST_SPHERE_LINE,
+            &format!(
+                "{LAST_SPHERE_LINE}    add_clumps()\n{}",
+                include_str!("scene_clumps.py")
+            ),
+            1,
+        );
+    }
     if rotation {
-        return body.to_string();
+        return body;
     }
     assert_eq!(
         body.matches(SPHERE_VELOCITY_LINE).count(),
@@ -325,15 +356,12 @@ fn species(s: &mut String, scene: &Scene, placement: &Placement) {
         "FROZEN = {frozen}  # lower layer kinematic, moving with the plate"
     );
     let _ = writeln!(s, "N_LOWER = {}", placement.n_lower);
-    let dimers = match scene.lower_layer.body {
-        None => "False  # every lower sphere is a body of its own",
-        Some(LowerBody::RigidDimer { .. }) => {
-            "True  # lower spheres 2k, 2k + 1 form rigid dimer k, a YADE clump"
-        }
-        // Refused by check_bodies above: never written.
-        Some(LowerBody::LooseDimer { .. }) => "False",
-    };
-    let _ = writeln!(s, "RIGID_DIMERS = {dimers}");
+    if rigid_dimers(scene) {
+        let _ = writeln!(
+            s,
+            "# Rigid dimers: lower spheres 2k, 2k + 1 form dimer k, a YADE clump (add_clumps)."
+        );
+    }
     if !scene.contact.rotation {
         let _ = writeln!(
             s,
